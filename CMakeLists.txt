@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.22)
+project(xgrasp VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+# Dependencies: Debian packages only.
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui)
+find_package(assimp REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
+pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
+
+set(XGRASP_SOURCE_ROOT ${PROJECT_SOURCE_DIR})
+configure_file(core/common/build_info.h.in ${PROJECT_BINARY_DIR}/generated/core/common/build_info.h @ONLY)
+
+add_subdirectory(core)
+add_subdirectory(viz)
+add_subdirectory(scripting)
+add_subdirectory(app)
+add_subdirectory(bench)
+
+enable_testing()
+add_subdirectory(tests)

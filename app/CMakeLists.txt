@@ -1,0 +1,3 @@
+# The xgrasp executable: subcommands are Lua scripts in scripts/cli over the bindings.
+add_executable(xgrasp main.cpp)
+target_link_libraries(xgrasp PRIVATE xg_scripting)

@@ -1,0 +1,230 @@
+#include "core/gripper/atlas.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include <omp.h>
+#include <sstream>
+
+#include "core/common/error.h"
+#include "core/common/hash.h"
+#include "core/io/atomic_file.h"
+
+namespace xg {
+
+namespace {
+
+constexpr char kMagic[8] = {'X', 'G', 'A', 'T', 'L', 'A', 'S', '1'};
+constexpr uint32_t kFormatVersion = 1;
+
+// Rotates fine-grid bitmaps into output pixels: for each output pixel, the index of the fine cell
+// it samples (or -1 outside the grid).
+std::vector<int32_t> rotation_lookup(int size, int fine_size, int ss, double theta) {
+  std::vector<int32_t> lookup(size_t(size) * size, -1);
+  const double c = (size - 1) / 2.0, cf = (fine_size - 1) / 2.0;
+  const double cs = std::cos(theta), sn = std::sin(theta);
+  for (int v = 0; v < size; ++v) {
+    for (int u = 0; u < size; ++u) {
+      double X = u - c, Y = c - v;  // output pixels, y up
+      // R(-θ) takes the image point into the gripper frame.
+      double gx = cs * X + sn * Y, gy = -sn * X + cs * Y;
+      long fx = std::lround(cf + gx * ss), fy = std::lround(cf - gy * ss);
+      if (fx >= 0 && fy >= 0 && fx < fine_size && fy < fine_size)
+        lookup[size_t(v) * size + u] = int32_t(fy * fine_size + fx);
+    }
+  }
+  return lookup;
+}
+
+Bitmap resample(const Bitmap& fine, const std::vector<int32_t>& lookup, int size) {
+  Bitmap out(size, size);
+  const int fw = fine.width();
+  for (int v = 0; v < size; ++v)
+    for (int u = 0; u < size; ++u) {
+      int32_t k = lookup[size_t(v) * size + u];
+      if (k >= 0 && fine.get(k % fw, k / fw)) out.set(u, v);
+    }
+  return out;
+}
+
+template <typename T>
+void put(std::string& buf, const T& v) {
+  buf.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+template <typename T>
+T take(const std::string& buf, size_t& at, const std::string& path) {
+  if (at + sizeof(T) > buf.size()) fail("Atlas::load: '", path, "' is truncated");
+  T v;
+  std::memcpy(&v, buf.data() + at, sizeof v);
+  at += sizeof v;
+  return v;
+}
+
+}  // namespace
+
+size_t Atlas::index(int i, int j) {
+  if (i < 0 || i >= kNumAngles || j < 0 || j >= kNumWidths)
+    fail("Atlas: action (", i, ", ", j, ") is outside 72 angles x 12 widths");
+  return size_t(i) * kNumWidths + size_t(j);
+}
+
+double Atlas::width_m(int j) const {
+  return w_min_m_ + Gripper::opening(j) * (w_max_m_ - w_min_m_);
+}
+
+Atlas Atlas::compute(const Gripper& gripper, const AtlasOptions& options) {
+  if (!(options.m_per_px > 0.0001 && options.m_per_px < 0.05))
+    fail("Atlas::compute: resolution ", options.m_per_px * 1000, " mm/px is outside (0.1, 50)");
+  if (options.supersample < 1 || options.supersample % 2 == 0 || options.supersample > 9)
+    fail("Atlas::compute: supersample must be odd in [1, 9], got ", options.supersample);
+  if (!(options.max_step_px > 0)) fail("Atlas::compute: max_step_px must be > 0");
+
+  Atlas atlas;
+  atlas.m_per_px_ = options.m_per_px;
+  atlas.gripper_name_ = gripper.name();
+  atlas.gripper_hash_ = gripper.content_hash();
+  atlas.w_min_m_ = gripper.w_min_m();
+  atlas.w_max_m_ = gripper.w_max_m();
+  atlas.finger_count_ = gripper.finger_count();
+  const int half = int(std::ceil(gripper.reach_m() / options.m_per_px)) + 2;
+  atlas.size_ = 2 * half + 1;
+  const int ss = options.supersample;
+  FootprintGrid grid{atlas.size_ * ss, options.m_per_px / ss};
+
+  // Fine masks at each width and fine paths, grown width by width: P(j) = P(j-1) ∪ sweep.
+  std::vector<Bitmap> fine_masks, fine_paths;
+  Bitmap path(grid.size, grid.size);
+  for (int j = 0; j < kNumWidths; ++j) {
+    Bitmap mask(grid.size, grid.size);
+    double s1 = Gripper::opening(j);
+    gripper.rasterize_footprint(s1, grid, mask);
+    if (j > 0) {
+      double s0 = Gripper::opening(j - 1);
+      double move_px = gripper.max_speed_m() * (s1 - s0) / options.m_per_px;
+      int steps = std::max(1, int(std::ceil(move_px / options.max_step_px)));
+      for (int k = 1; k < steps; ++k)
+        gripper.rasterize_footprint(s0 + (s1 - s0) * k / steps, grid, path);
+    }
+    path |= mask;
+    fine_masks.push_back(std::move(mask));
+    fine_paths.push_back(path);
+  }
+
+  atlas.masks_.resize(kNumActions);
+  atlas.paths_.resize(kNumActions);
+  const int size = atlas.size_;
+#pragma omp parallel for schedule(dynamic) num_threads(options.threads > 0 ? options.threads : omp_get_max_threads())
+  for (int i = 0; i < kNumAngles; ++i) {
+    auto lookup = rotation_lookup(size, grid.size, ss, angle_deg(i) * std::numbers::pi / 180.0);
+    for (int j = 0; j < kNumWidths; ++j) {
+      atlas.masks_[index(i, j)] = resample(fine_masks[size_t(j)], lookup, size);
+      atlas.paths_[index(i, j)] = resample(fine_paths[size_t(j)], lookup, size);
+    }
+  }
+  return atlas;
+}
+
+void Atlas::check_resolution(double m_per_px, const std::string& what) const {
+  if (std::abs(m_per_px - m_per_px_) > 1e-9)
+    fail(what, ": resolution ", m_per_px * 1000, " mm/px does not match atlas of '", gripper_name_,
+         "' at ", m_per_px_ * 1000, " mm/px");
+}
+
+void Atlas::save(const std::string& path) const {
+  std::string buf(kMagic, sizeof kMagic);
+  put(buf, kFormatVersion);
+  put(buf, gripper_hash_);
+  put(buf, m_per_px_);
+  put(buf, w_min_m_);
+  put(buf, w_max_m_);
+  put(buf, int32_t(size_));
+  put(buf, int32_t(finger_count_));
+  put(buf, int32_t(kNumAngles));
+  put(buf, int32_t(kNumWidths));
+  put(buf, uint32_t(gripper_name_.size()));
+  buf += gripper_name_;
+  for (const auto* set : {&masks_, &paths_})
+    for (const Bitmap& b : *set)
+      buf.append(reinterpret_cast<const char*>(b.words().data()), b.words().size() * 8);
+  put(buf, fnv1a64_bytes(buf.data(), buf.size()));
+  write_file_atomic(path, buf);
+}
+
+Atlas Atlas::load(const std::string& path) {
+  std::string buf = read_file(path, "Atlas::load");
+  if (buf.size() < sizeof kMagic + 8 || std::memcmp(buf.data(), kMagic, sizeof kMagic) != 0)
+    fail("Atlas::load: '", path, "' is not an xgrasp atlas file (bad magic)");
+  uint64_t stored;
+  std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
+  if (fnv1a64_bytes(buf.data(), buf.size() - 8) != stored)
+    fail("Atlas::load: '", path, "' is corrupt (checksum mismatch)");
+  size_t at = sizeof kMagic;
+  uint32_t version = take<uint32_t>(buf, at, path);
+  if (version != kFormatVersion)
+    fail("Atlas::load: '", path, "' has format version ", version, ", expected ", kFormatVersion);
+  Atlas a;
+  a.gripper_hash_ = take<uint64_t>(buf, at, path);
+  a.m_per_px_ = take<double>(buf, at, path);
+  a.w_min_m_ = take<double>(buf, at, path);
+  a.w_max_m_ = take<double>(buf, at, path);
+  a.size_ = take<int32_t>(buf, at, path);
+  a.finger_count_ = take<int32_t>(buf, at, path);
+  int32_t angles = take<int32_t>(buf, at, path), widths = take<int32_t>(buf, at, path);
+  if (angles != kNumAngles || widths != kNumWidths)
+    fail("Atlas::load: '", path, "' has ", angles, " x ", widths, " actions, expected 72 x 12");
+  if (a.size_ <= 0 || a.size_ > 4096 || a.size_ % 2 == 0)
+    fail("Atlas::load: '", path, "' has a bad image size ", a.size_);
+  uint32_t name_len = take<uint32_t>(buf, at, path);
+  if (at + name_len > buf.size()) fail("Atlas::load: '", path, "' is truncated");
+  a.gripper_name_ = buf.substr(at, name_len);
+  at += name_len;
+  Bitmap proto(a.size_, a.size_);
+  size_t bytes = proto.words().size() * 8;
+  if (at + 2 * kNumActions * bytes + 8 != buf.size())
+    fail("Atlas::load: '", path, "' has ", buf.size(), " bytes, expected ",
+         at + 2 * kNumActions * bytes + 8);
+  for (auto* set : {&a.masks_, &a.paths_}) {
+    set->assign(kNumActions, proto);
+    for (Bitmap& b : *set) {
+      std::memcpy(b.words().data(), buf.data() + at, bytes);
+      at += bytes;
+    }
+  }
+  return a;
+}
+
+std::string Atlas::cache_file_name(const Gripper& gripper, double m_per_px) {
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)gripper.content_hash());
+  return gripper.name() + "-" + hash + "-" + std::to_string(std::lround(m_per_px * 1e6)) + "um.xga";
+}
+
+Atlas Atlas::cached(const Gripper& gripper, const AtlasOptions& options,
+                    const std::string& cache_dir, bool* hit) {
+  std::filesystem::path file =
+      std::filesystem::path(cache_dir) / cache_file_name(gripper, options.m_per_px);
+  if (std::filesystem::exists(file)) {
+    try {
+      Atlas a = load(file.string());
+      if (a.gripper_hash_ == gripper.content_hash() &&
+          std::abs(a.m_per_px_ - options.m_per_px) < 1e-12) {
+        if (hit) *hit = true;
+        return a;
+      }
+    } catch (const Error&) {
+      // A corrupt cache entry is rebuilt below.
+    }
+  }
+  if (hit) *hit = false;
+  Atlas a = compute(gripper, options);
+  std::filesystem::create_directories(cache_dir);
+  a.save(file.string());
+  return a;
+}
+
+}  // namespace xg

@@ -1,0 +1,19 @@
+#pragma once
+// Triangle meshes from files (STL, DAE, OBJ, PLY, OFF ... through assimp) as a triangle soup in
+// the file's own frame, scaled, with the file's node transforms applied.
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace xg {
+
+struct TriangleSoup {
+  std::vector<Eigen::Vector3d> vertices;  // 3 per triangle
+  size_t triangle_count() const { return vertices.size() / 3; }
+};
+
+// Throws xg::Error naming the file when it is missing, unreadable or has no triangles.
+TriangleSoup load_mesh(const std::string& path, const Eigen::Vector3d& scale = {1, 1, 1});
+
+}  // namespace xg

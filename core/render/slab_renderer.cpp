@@ -1,0 +1,74 @@
+#include "core/render/slab_renderer.h"
+
+#include <GL/gl.h>
+
+#include <algorithm>
+
+#include "core/common/error.h"
+#include "core/render/gl_context.h"
+
+namespace xg {
+
+void render_slab(const std::vector<Eigen::Vector3f>& triangles, const FootprintGrid& grid,
+                 double d_top, double d_bottom, Bitmap& out) {
+  if (triangles.empty()) return;
+  if (!(d_bottom > d_top)) fail("render_slab: empty slab [", d_top, ", ", d_bottom, "]");
+  const int n = grid.size;
+  OffscreenContext::acquire(n, n);
+  float d_min = triangles[0].z();
+  for (const auto& v : triangles) d_min = std::min(d_min, v.z());
+  const double half = n / 2.0 * grid.cell_m;
+  // CAD meshes have edges on the symmetry planes, exactly where cell centres fall; a tiny offset
+  // keeps rays off those edges so the stencil parity stays right.
+  const double jitter = 0.0137 * grid.cell_m;
+
+  glViewport(0, 0, n, n);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_LIGHTING);
+  glDisable(GL_BLEND);
+  glClearColor(0, 0, 0, 0);
+  glClearStencil(0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+  glScalef(1, 1, -1);  // eye z = -d, so glOrtho's near/far are depths
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glVertexPointer(3, GL_FLOAT, sizeof(Eigen::Vector3f), triangles.data());
+  const GLsizei count = GLsizei(triangles.size());
+
+  // Pass 1: parity of surfaces above the slab top -> stencil bit.
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glOrtho(-half + jitter, half + jitter, -half + jitter, half + jitter, double(d_min) - 1.0, d_top);
+  glEnable(GL_STENCIL_TEST);
+  glStencilFunc(GL_ALWAYS, 0, 1);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_INVERT);
+  glStencilMask(1);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  glDrawArrays(GL_TRIANGLES, 0, count);
+
+  // Pass 2: surfaces inside the slab -> colour.
+  glDisable(GL_STENCIL_TEST);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glLoadIdentity();
+  glOrtho(-half + jitter, half + jitter, -half + jitter, half + jitter, d_top, d_bottom);
+  glColor4f(1, 1, 1, 1);
+  glDrawArrays(GL_TRIANGLES, 0, count);
+  glDisableClientState(GL_VERTEX_ARRAY);
+
+  std::vector<uint8_t> rgba(size_t(n) * n * 4), stencil(size_t(n) * n);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, n, n, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  glReadPixels(0, 0, n, n, GL_STENCIL_INDEX, GL_UNSIGNED_BYTE, stencil.data());
+  if (GLenum err = glGetError(); err != GL_NO_ERROR) fail("render_slab: OpenGL error ", err);
+  for (int r = 0; r < n; ++r) {
+    int y = n - 1 - r;  // GL rows go up, grid rows go down
+    for (int x = 0; x < n; ++x) {
+      size_t k = size_t(r) * n + x;
+      if (rgba[k * 4] > 127 || (stencil[k] & 1)) out.set(x, y);
+    }
+  }
+}
+
+}  // namespace xg

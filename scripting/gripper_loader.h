@@ -1,0 +1,28 @@
+#pragma once
+// Grippers from files. A gripper file is Lua returning a table: a spec (docs/gripper-spec.md) or,
+// when it has a `urdf` field, a URDF sidecar (docs/gripper-urdf.md). Files are evaluated in a
+// fresh, empty Lua state (math, string and table only; no I/O), with an instruction and memory
+// budget, so a gripper file can neither touch the system nor hang.
+#include <string>
+#include <vector>
+
+#include "core/gripper/gripper.h"
+#include "core/gripper/spec.h"
+#include "core/gripper/urdf_gripper.h"
+
+namespace xg::lua {
+
+// Reads a spec file; throws xg::Error "gripper spec 'PATH': FIELD ..." on any problem.
+GripperSpec read_gripper_spec(const std::string& path);
+// Reads a URDF sidecar; the `urdf` path is resolved relative to the sidecar's folder.
+UrdfSidecar read_urdf_sidecar(const std::string& path);
+
+// NAME (a shipped gripper: <home>/assets/grippers/NAME.lua, then .../urdf/NAME.lua) or PATH to a
+// .lua file -> the file's path. Throws listing the shipped names when NAME is unknown.
+std::string resolve_gripper_file(const std::string& name_or_path, const std::string& home);
+// Loads a spec or URDF gripper from NAME or PATH.
+GripperPtr load_gripper(const std::string& name_or_path, const std::string& home);
+// Names of the shipped grippers: specs, then URDF sidecars.
+std::vector<std::string> shipped_grippers(const std::string& home, bool include_urdf = true);
+
+}  // namespace xg::lua

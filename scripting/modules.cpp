@@ -1,0 +1,69 @@
+#include "scripting/modules.h"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cstdlib>
+
+#include "core/common/build_info.h"
+#include "scripting/runtime.h"
+
+namespace xg::lua {
+
+std::string home_dir(lua_State* L) {
+  std::string home = xg::build::kSourceRoot;
+  if (lua_getglobal(L, "xg") == LUA_TTABLE) {
+    if (lua_getfield(L, -1, "home") == LUA_TSTRING) home = lua_tostring(L, -1);
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+  return home;
+}
+
+std::string cache_dir() {
+  if (const char* c = std::getenv("XGRASP_CACHE"); c && *c) return c;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/xgrasp";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/xgrasp";
+  return "/tmp/xgrasp-cache";
+}
+
+namespace {
+
+int time_now(lua_State* L) {
+  using clock = std::chrono::steady_clock;
+  static const auto start = clock::now();
+  lua_pushnumber(L, std::chrono::duration<double>(clock::now() - start).count());
+  return 1;
+}
+
+int time_threads(lua_State* L) {
+  lua_pushinteger(L, omp_get_max_threads());
+  return 1;
+}
+
+int xg_cache_dir(lua_State* L) {
+  lua_pushstring(L, cache_dir().c_str());
+  return 1;
+}
+
+const luaL_Reg time_functions[] = {{"now", time_now}, {"threads", time_threads}, {nullptr, nullptr}};
+
+}  // namespace
+
+void open_xg(lua_State* L) {
+  lua_newtable(L);
+  lua_pushstring(L, xg::build::kVersion);
+  lua_setfield(L, -2, "version");
+  lua_pushstring(L, xg::build::kSourceRoot);
+  lua_setfield(L, -2, "home");
+  lua_pushcfunction(L, xg_cache_dir);
+  lua_setfield(L, -2, "cache_dir");
+  register_module(L, "time", time_functions);
+  open_fs(L);
+  open_image(L);
+  open_atlas(L);
+  open_gripper(L);
+  lua_setglobal(L, "xg");
+}
+
+}  // namespace xg::lua

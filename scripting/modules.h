@@ -1,0 +1,23 @@
+#pragma once
+// The registry of xg modules: open_xg creates the global table `xg` with one submodule per area
+// (xg.gripper, xg.atlas, xg.image, xg.time) and registers every userdata type.
+#include <lua.hpp>
+
+#include <string>
+
+namespace xg::lua {
+
+void open_xg(lua_State* L);
+
+// Per-type registration, one wrap_<Type>.cpp each.
+void open_gripper(lua_State* L);  // xg.gripper, type Gripper
+void open_atlas(lua_State* L);    // xg.atlas, type Atlas
+void open_image(lua_State* L);    // xg.image, type Image
+void open_fs(lua_State* L);       // xg.fs (module only)
+
+// The xgrasp home (folder with scripts/ and assets/): xg.home when set, else the source tree.
+std::string home_dir(lua_State* L);
+// The atlas cache folder: $XGRASP_CACHE, else $XDG_CACHE_HOME/xgrasp, else ~/.cache/xgrasp.
+std::string cache_dir();
+
+}  // namespace xg::lua

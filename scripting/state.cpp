@@ -1,0 +1,1084 @@
+#include "scripting/state.h"
+
+#include <editline/readline.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+
+#include "core/common/build_info.h"
+#include "core/common/error.h"
+#include "scripting/modules.h"
+#include "scripting/runtime.h"
+
+// A note on C++ and longjmp: Lua raises errors with longjmp, which skips C++ destructors. Every
+// lua_CFunction here raises only while no object with a destructor is alive (strings are pushed
+// onto the Lua stack first), or, at worst, leaks a string when an allocation fails.
+
+namespace xg::lua {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+char kStateKey;      // registry[&kStateKey] = State::Impl* (light userdata)
+char kExitSentinel;  // error object of xg.exit (light userdata)
+
+constexpr int kHookCount = 10000;       // instructions between watchdog checks
+constexpr size_t kHeadroom = 1u << 20;  // extra bytes for error reporting past the memory cap
+constexpr int kIncomplete = -1;         // REPL job status: the chunk needs more lines
+
+// SIGINT during a REPL input: stops the running code at its next instruction.
+volatile sig_atomic_t g_interrupted = 0;
+lua_State* volatile g_sigint_L = nullptr;
+
+}  // namespace
+
+struct State::Impl {
+  StateOptions opt;
+  lua_State* L = nullptr;
+  std::string home;
+
+  // allocator
+  size_t mem_used = 0;
+  size_t mem_limit = 0;  // bytes; 0 = none
+  size_t mem_refused = 0;
+  bool mem_headroom = false;
+
+  // the current run
+  bool run_active = false;
+  bool deadline_active = false;
+  Clock::time_point deadline;
+  bool timed_out = false;
+  bool exit_requested = false;
+  int exit_code = 0;
+
+  // warnings
+  bool warn_on = true;
+  bool warn_cont = false;
+
+  // sandbox
+  bool sandboxed = false;
+  fs::path out_root;                    // resolved sandbox_out
+  std::vector<fs::path> read_roots;     // resolved <home>/scripts, <home>/assets
+  std::vector<fs::path> require_roots;  // resolved script roots
+  std::string sandbox_path;             // the only package.path `require` uses in the sandbox
+
+  // original C functions that the wrappers call after their checks
+  lua_CFunction io_open = nullptr, io_lines = nullptr, io_input = nullptr, io_output = nullptr;
+  lua_CFunction base_load = nullptr, base_loadfile = nullptr, base_xpcall = nullptr;
+  lua_CFunction os_remove = nullptr, os_rename = nullptr, os_setlocale = nullptr;
+  lua_CFunction searchpath = nullptr;
+
+  ~Impl() {
+    if (L) {
+      lua_sethook(L, nullptr, 0, 0);
+      lua_close(L);
+    }
+  }
+
+  struct Result {
+    int code = 0;
+    bool exited = false;      // xg.exit / os.exit ended the run
+    bool incomplete = false;  // REPL: the chunk needs more input
+  };
+  struct Job;
+  Result execute(const Job& job, const char* display_name);
+  void begin_run();
+  void end_run();
+  Result finish(int status, int vidx, const char* display_name);
+};
+
+namespace {
+
+using Impl = State::Impl;
+
+Impl* impl_of(lua_State* L) {
+  lua_rawgetp(L, LUA_REGISTRYINDEX, &kStateKey);
+  auto* s = static_cast<Impl*>(lua_touserdata(L, -1));
+  lua_pop(L, 1);
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Allocator with a cap. Lua retries a failed allocation after an emergency collection, then
+// raises "not enough memory".
+void* capped_alloc(void* ud, void* ptr, size_t osize, size_t nsize) {
+  auto* s = static_cast<Impl*>(ud);
+  size_t old = ptr ? osize : 0;
+  if (nsize == 0) {
+    std::free(ptr);
+    s->mem_used -= old;
+    return nullptr;
+  }
+  if (s->mem_limit && nsize > old) {
+    size_t cap = s->mem_limit + (s->mem_headroom ? kHeadroom : 0);
+    size_t grow = nsize - old;
+    if (grow > cap || s->mem_used > cap - grow) {
+      ++s->mem_refused;
+      return nullptr;
+    }
+  }
+  void* p = std::realloc(ptr, nsize);
+  if (!p) {
+    ++s->mem_refused;
+    return nullptr;
+  }
+  s->mem_used = s->mem_used - old + nsize;
+  return p;
+}
+
+int on_panic(lua_State* L) {
+  const char* msg = lua_tostring(L, -1);
+  std::fprintf(stderr, "xgrasp: unprotected Lua error: %s\n", msg ? msg : "(not a string)");
+  return 0;  // Lua aborts
+}
+
+void on_warning(void* ud, const char* msg, int tocont) {
+  auto* s = static_cast<Impl*>(ud);
+  if (!s->warn_cont && !tocont && msg[0] == '@') {  // control message
+    if (std::strcmp(msg, "@off") == 0) s->warn_on = false;
+    if (std::strcmp(msg, "@on") == 0) s->warn_on = true;
+    return;
+  }
+  if (s->warn_on) {
+    if (!s->warn_cont) std::fputs("Lua warning: ", stderr);
+    std::fputs(msg, stderr);
+    if (!tocont) std::fputc('\n', stderr);
+  }
+  s->warn_cont = tocont != 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Watchdog hook: the exit request, Ctrl-C and the timeout. Once one of them fires, the hook runs
+// at every instruction of the thread and raises again, so pcall cannot swallow it; other threads
+// (a coroutine's resumer) raise at their next regular check.
+
+[[noreturn]] void raise_here(lua_State* L, const char* msg) {
+  lua_Debug ar;
+  if (lua_getstack(L, 0, &ar) && lua_getinfo(L, "Sl", &ar) && ar.currentline > 0)
+    lua_pushfstring(L, "%s:%d: %s", ar.short_src, ar.currentline, msg);
+  else
+    lua_pushstring(L, msg);
+  lua_error(L);
+  std::abort();  // not reached
+}
+
+void watchdog_hook(lua_State* L, lua_Debug* ar);
+
+// Makes this thread and the main thread stop at their next instruction.
+void arm_now(lua_State* L, Impl* s) {
+  lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, 1);
+  if (L != s->L) lua_sethook(s->L, watchdog_hook, LUA_MASKCOUNT, 1);
+}
+
+bool stopping(const Impl* s) {
+  return s->exit_requested || s->timed_out || g_interrupted;
+}
+
+void watchdog_hook(lua_State* L, lua_Debug* ar) {
+  Impl* s = impl_of(L);
+  if (!s || !s->run_active) return;
+  if (s->exit_requested) {
+    arm_now(L, s);
+    lua_pushlightuserdata(L, &kExitSentinel);
+    lua_error(L);
+  }
+  if (g_interrupted) {
+    arm_now(L, s);
+    raise_here(L, "interrupted!");
+  }
+  if (s->deadline_active && (s->timed_out || Clock::now() >= s->deadline)) {
+    s->timed_out = true;
+    arm_now(L, s);
+    lua_pushfstring(L, "timeout: script exceeded --timeout %f s",
+                    static_cast<lua_Number>(s->opt.timeout_s));
+    raise_here(L, lua_tostring(L, -1));
+  }
+  // nothing pending: back to the regular check (after Ctrl-C or an earlier run)
+  if (lua_gethookmask(L) != LUA_MASKCOUNT || lua_gethookcount(L) != kHookCount)
+    lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+}
+
+void on_sigint(int) {
+  g_interrupted = 1;
+  signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills (code stuck in C)
+  if (g_sigint_L)
+    lua_sethook(g_sigint_L, watchdog_hook, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+}
+
+// Message handler of every run: "file:line: message" plus a traceback. The exit request passes
+// through untouched. Non-string error objects use __tostring or their type name.
+int message_handler(lua_State* L) {
+  if (lua_touserdata(L, 1) == &kExitSentinel) return 1;
+  if (Impl* s = impl_of(L)) s->mem_headroom = true;
+  const char* msg = lua_tostring(L, 1);
+  if (!msg) {
+    if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING)
+      msg = lua_tostring(L, -1);
+    else
+      msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
+  }
+  luaL_traceback(L, L, msg, 1);
+  return 1;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Strict globals.
+
+int strict_index(lua_State* L) {
+  if (lua_type(L, 2) == LUA_TSTRING)
+    return luaL_error(L, "undefined global '%s'", lua_tostring(L, 2));
+  return luaL_error(L, "undefined global [%s key]", luaL_typename(L, 2));
+}
+
+int strict_newindex(lua_State* L) {
+  lua_Debug ar;
+  if (lua_getstack(L, 1, &ar) && lua_getinfo(L, "S", &ar) && std::strcmp(ar.what, "Lua") == 0) {
+    const char* name = lua_type(L, 2) == LUA_TSTRING ? lua_tostring(L, 2) : luaL_typename(L, 2);
+    return luaL_error(L,
+                      "assignment to undeclared global '%s' inside a function (define it at "
+                      "top level, or use local or rawset)",
+                      name);
+  }
+  lua_rawset(L, 1);
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// xg.exit / os.exit, disabled functions.
+
+int exit_function(lua_State* L) {
+  const char* fname = lua_tostring(L, lua_upvalueindex(1));
+  int code = 0;
+  if (lua_isboolean(L, 1)) {
+    code = lua_toboolean(L, 1) ? 0 : 1;
+  } else if (!lua_isnoneornil(L, 1)) {
+    int is_int = 0;
+    lua_Integer c = lua_tointegerx(L, 1, &is_int);
+    if (lua_type(L, 1) != LUA_TNUMBER || !is_int)
+      return luaL_error(L, "%s: exit code must be an integer in [0, 255] or a boolean, got %s",
+                        fname, luaL_tolstring(L, 1, nullptr));
+    if (c < 0 || c > 255)
+      return luaL_error(L, "%s: exit code %I out of range [0, 255]", fname,
+                        static_cast<LUAI_UACINT>(c));
+    code = static_cast<int>(c);
+  }
+  Impl* s = impl_of(L);
+  if (!s || !s->run_active) return luaL_error(L, "%s: called outside a script run", fname);
+  s->exit_requested = true;
+  s->exit_code = code;
+  arm_now(L, s);
+  lua_pushlightuserdata(L, &kExitSentinel);
+  return lua_error(L);
+}
+
+// xpcall's message handler runs where the error was raised; for an error raised by the watchdog
+// hook that is with hooks disabled, so a Lua handler could loop forever. While the run is stopping
+// the user's handler is skipped and the error passes through.
+int xpcall_handler(lua_State* L) {
+  Impl* s = impl_of(L);
+  if (s && stopping(s)) return 1;
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 1);
+  lua_call(L, lua_gettop(L) - 1, 1);
+  return 1;
+}
+
+int w_xpcall(lua_State* L) {
+  Impl* s = impl_of(L);
+  luaL_checktype(L, 2, LUA_TFUNCTION);
+  if (!lua_iscfunction(L, 2)) {
+    lua_pushvalue(L, 2);
+    lua_pushcclosure(L, xpcall_handler, 1);
+    lua_replace(L, 2);
+  }
+  return s->base_xpcall(L);
+}
+
+// Raises its upvalue (a message).
+int disabled_function(lua_State* L) {
+  return luaL_error(L, "%s", lua_tostring(L, lua_upvalueindex(1)));
+}
+
+void push_disabled(lua_State* L, const char* message) {
+  lua_pushstring(L, message);
+  lua_pushcclosure(L, disabled_function, 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sandbox path checks.
+
+bool resolve_path(std::string_view p, fs::path* out) {
+  std::error_code ec;
+  fs::path abs = fs::absolute(fs::path(p), ec);
+  if (ec) return false;
+  *out = fs::weakly_canonical(abs, ec);
+  return !ec;
+}
+
+bool is_under(const fs::path& p, const fs::path& root) {
+  auto pi = p.begin();
+  for (const auto& part : root) {
+    if (part.empty()) continue;  // trailing separator
+    if (pi == p.end() || *pi != part) return false;
+    ++pi;
+  }
+  return true;
+}
+
+std::string denial_message(const Impl& s, std::string_view path) {
+  std::string shown;
+  for (char c : path) shown += c == '\0' ? std::string("\\0") : std::string(1, c);
+  return "sandbox: access to '" + shown + "' denied (outside --out " + s.opt.sandbox_out + ")";
+}
+
+enum class Access { kRead, kWrite, kRequire };
+
+std::string denial(const Impl& s, std::string_view path, Access access) {
+  if (!s.sandboxed) return {};
+  // a NUL byte would make the checked path differ from the opened one
+  if (path.find('\0') != std::string_view::npos) return denial_message(s, path);
+  fs::path resolved;
+  if (resolve_path(path, &resolved)) {
+    if (is_under(resolved, s.out_root)) return {};
+    if (access != Access::kWrite)
+      for (const auto& root : s.read_roots)
+        if (is_under(resolved, root)) return {};
+    if (access == Access::kRequire)
+      for (const auto& root : s.require_roots)
+        if (is_under(resolved, root)) return {};
+  }
+  return denial_message(s, path);
+}
+
+// Pushes "where: fname: sandbox: ..." and returns true when the string at `idx` is a denied
+// path. Leaves the stack unchanged otherwise.
+bool push_denial(lua_State* L, Impl* s, int idx, Access access, const char* fname) {
+  size_t len = 0;
+  const char* p = lua_tolstring(L, idx, &len);
+  if (!p) return false;
+  std::string why = denial(*s, std::string_view(p, len), access);
+  if (why.empty()) return false;
+  luaL_where(L, 1);
+  lua_pushfstring(L, "%s: ", fname);
+  lua_pushlstring(L, why.data(), why.size());
+  lua_concat(L, 3);
+  return true;
+}
+
+// Raises when the string at `idx` is a denied path.
+void gate(lua_State* L, Impl* s, int idx, Access access, const char* fname) {
+  if (push_denial(L, s, idx, access, fname)) lua_error(L);
+}
+
+void gate(lua_State* L, Impl* s, int idx, bool write, const char* fname) {
+  gate(L, s, idx, write ? Access::kWrite : Access::kRead, fname);
+}
+
+bool is_path_arg(lua_State* L, int idx) {
+  int t = lua_type(L, idx);
+  return t == LUA_TSTRING || t == LUA_TNUMBER;
+}
+
+int w_io_open(lua_State* L) {
+  Impl* s = impl_of(L);
+  luaL_checkstring(L, 1);
+  const char* mode = luaL_optstring(L, 2, "r");
+  gate(L, s, 1, std::strpbrk(mode, "wa+") != nullptr, "io.open");
+  return s->io_open(L);
+}
+
+int w_io_lines(lua_State* L) {
+  Impl* s = impl_of(L);
+  if (is_path_arg(L, 1)) gate(L, s, 1, false, "io.lines");
+  return s->io_lines(L);
+}
+
+int w_io_input(lua_State* L) {
+  Impl* s = impl_of(L);
+  if (is_path_arg(L, 1)) gate(L, s, 1, false, "io.input");
+  return s->io_input(L);
+}
+
+int w_io_output(lua_State* L) {
+  Impl* s = impl_of(L);
+  if (is_path_arg(L, 1)) gate(L, s, 1, true, "io.output");
+  return s->io_output(L);
+}
+
+int w_os_remove(lua_State* L) {
+  Impl* s = impl_of(L);
+  luaL_checkstring(L, 1);
+  gate(L, s, 1, true, "os.remove");
+  return s->os_remove(L);
+}
+
+int w_os_rename(lua_State* L) {
+  Impl* s = impl_of(L);
+  luaL_checkstring(L, 1);
+  luaL_checkstring(L, 2);
+  gate(L, s, 1, true, "os.rename");
+  gate(L, s, 2, true, "os.rename");
+  return s->os_rename(L);
+}
+
+// Sandbox os.tmpname: creates the file under the out folder.
+int w_os_tmpname(lua_State* L) {
+  Impl* s = impl_of(L);
+  char buf[4096];
+  int n = std::snprintf(buf, sizeof buf, "%s/lua_XXXXXX", s->out_root.c_str());
+  int fd = n > 0 && static_cast<size_t>(n) < sizeof buf ? mkstemp(buf) : -1;
+  if (fd == -1)
+    return luaL_error(L, "os.tmpname: cannot create a temporary file under '%s'",
+                      s->out_root.c_str());
+  close(fd);
+  lua_pushstring(L, buf);
+  return 1;
+}
+
+int w_os_setlocale(lua_State* L) {
+  Impl* s = impl_of(L);
+  if (!lua_isnoneornil(L, 1))
+    return luaL_error(L, "os.setlocale: changing the locale to '%s' is disabled in --sandbox mode",
+                      luaL_tolstring(L, 1, nullptr));
+  return s->os_setlocale(L);
+}
+
+int w_searchpath(lua_State* L) {
+  Impl* s = impl_of(L);
+  int n = s->searchpath(L);
+  int first = lua_gettop(L) - n + 1;
+  if (n >= 1 && lua_type(L, first) == LUA_TSTRING) gate(L, s, first, false, "package.searchpath");
+  return n;
+}
+
+// Forces text mode: argument `idx` is the mode of load/loadfile.
+void force_text_mode(lua_State* L, int idx, const char* fname) {
+  const char* mode = luaL_optstring(L, idx, "bt");
+  if (!std::strchr(mode, 't'))
+    luaL_error(L, "%s: binary chunks are disabled (mode '%s')", fname, mode);
+  if (lua_gettop(L) < idx) lua_settop(L, idx);
+  lua_pushliteral(L, "t");
+  lua_replace(L, idx);
+}
+
+int w_load(lua_State* L) {
+  Impl* s = impl_of(L);
+  force_text_mode(L, 3, "load");
+  return s->base_load(L);
+}
+
+int w_loadfile(lua_State* L) {
+  Impl* s = impl_of(L);
+  if (is_path_arg(L, 1)) gate(L, s, 1, false, "loadfile");
+  force_text_mode(L, 2, "loadfile");
+  return s->base_loadfile(L);
+}
+
+int dofile_cont(lua_State* L, int, lua_KContext) {
+  return lua_gettop(L) - 1;
+}
+
+int w_dofile(lua_State* L) {
+  Impl* s = impl_of(L);
+  const char* fname = luaL_optstring(L, 1, nullptr);
+  lua_settop(L, 1);
+  if (fname) gate(L, s, 1, false, "dofile");
+  if (luaL_loadfilex(L, fname, "t") != LUA_OK) return lua_error(L);
+  lua_callk(L, 0, LUA_MULTRET, 0, dofile_cont);
+  return dofile_cont(L, 0, 0);
+}
+
+// package.searchers[2]: Lua modules, text only; in the sandbox only under the script roots.
+int lua_searcher(lua_State* L) {
+  Impl* s = impl_of(L);
+  luaL_checkstring(L, 1);
+  lua_settop(L, 1);
+  lua_pushcfunction(L, s->searchpath);
+  lua_pushvalue(L, 1);
+  if (s->sandboxed) {
+    lua_pushstring(L, s->sandbox_path.c_str());
+  } else {
+    lua_getfield(L, lua_upvalueindex(1), "path");
+    if (lua_type(L, -1) != LUA_TSTRING) return luaL_error(L, "'package.path' must be a string");
+  }
+  lua_call(L, 2, 2);
+  if (lua_isnil(L, -2)) return 1;  // the "no file ..." list
+  lua_pop(L, 1);
+  gate(L, s, 2, Access::kRequire, "require");
+  const char* filename = lua_tostring(L, 2);
+  if (luaL_loadfilex(L, filename, "t") != LUA_OK)
+    return luaL_error(L, "error loading module '%s' from file '%s':\n\t%s", lua_tostring(L, 1),
+                      filename, lua_tostring(L, -1));
+  lua_pushvalue(L, 2);
+  return 2;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Setup (runs protected).
+
+lua_CFunction field_cfunction(lua_State* L, int table, const char* name) {
+  lua_getfield(L, table, name);
+  lua_CFunction f = lua_tocfunction(L, -1);
+  lua_pop(L, 1);
+  if (!f) luaL_error(L, "State: standard function '%s' is missing", name);
+  return f;
+}
+
+void set_cfunction(lua_State* L, int table, const char* name, lua_CFunction f) {
+  lua_pushcfunction(L, f);
+  lua_setfield(L, table, name);
+}
+
+void setup_package(lua_State* L, Impl* s) {
+  lua_getglobal(L, "package");
+  int pkg = lua_gettop(L);
+  s->searchpath = field_cfunction(L, pkg, "searchpath");
+
+  // package.path: the script roots first; alone in the sandbox
+  std::string roots;
+  for (const auto& r : s->opt.script_roots) {
+    if (!roots.empty()) roots += ';';
+    roots += r + "/?.lua;" + r + "/lib/?.lua";
+  }
+  s->sandbox_path = roots;
+  lua_getfield(L, pkg, "path");
+  std::string path = s->sandboxed    ? roots
+                     : roots.empty() ? std::string(lua_tostring(L, -1))
+                                     : roots + ";" + lua_tostring(L, -1);
+  lua_pop(L, 1);
+  lua_pushlstring(L, path.data(), path.size());
+  lua_setfield(L, pkg, "path");
+
+  // searchers: preload, our Lua searcher, and the C searchers only with --allow-exec
+  lua_getfield(L, pkg, "searchers");
+  int searchers = lua_gettop(L);
+  lua_pushvalue(L, pkg);
+  lua_pushcclosure(L, lua_searcher, 1);
+  lua_rawseti(L, searchers, 2);
+  if (!s->opt.allow_exec) {
+    for (lua_Integer i = static_cast<lua_Integer>(lua_rawlen(L, searchers)); i > 2; --i) {
+      lua_pushnil(L);
+      lua_rawseti(L, searchers, i);
+    }
+    push_disabled(L, "package.loadlib is disabled; pass --allow-exec");
+    lua_setfield(L, pkg, "loadlib");
+  }
+  lua_pop(L, 1);
+  if (s->sandboxed) set_cfunction(L, pkg, "searchpath", w_searchpath);
+  lua_pop(L, 1);
+}
+
+void setup_debug(lua_State* L, Impl* s) {
+  lua_getglobal(L, "debug");
+  int dbg = lua_gettop(L);
+  if (s->sandboxed) {
+    static const char* const keep[] = {"traceback", "getinfo", "getlocal", "getmetatable",
+                                       "gethook"};
+    lua_newtable(L);
+    for (const char* name : keep) {
+      lua_getfield(L, dbg, name);
+      lua_setfield(L, -2, name);
+    }
+    lua_replace(L, dbg);
+    lua_pushvalue(L, dbg);
+    lua_setglobal(L, "debug");
+    lua_getfield(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
+    lua_pushvalue(L, dbg);
+    lua_setfield(L, -2, "debug");
+    lua_pop(L, 1);
+  }
+  if (s->opt.timeout_s > 0)
+    push_disabled(L, "debug.sethook is disabled (it would remove the --timeout watchdog)");
+  else if (s->sandboxed)
+    push_disabled(L, "debug.sethook is disabled in --sandbox mode");
+  else
+    lua_getfield(L, dbg, "sethook");
+  lua_setfield(L, dbg, "sethook");
+  lua_pop(L, 1);
+}
+
+void setup_stdlib(lua_State* L, Impl* s) {
+  // base: text-only loading, gated files
+  lua_pushglobaltable(L);
+  int g = lua_gettop(L);
+  s->base_load = field_cfunction(L, g, "load");
+  s->base_loadfile = field_cfunction(L, g, "loadfile");
+  s->base_xpcall = field_cfunction(L, g, "xpcall");
+  set_cfunction(L, g, "xpcall", w_xpcall);
+  set_cfunction(L, g, "load", w_load);
+  set_cfunction(L, g, "loadfile", w_loadfile);
+  set_cfunction(L, g, "dofile", w_dofile);
+  lua_pop(L, 1);
+
+  // io
+  lua_getglobal(L, "io");
+  int io = lua_gettop(L);
+  s->io_open = field_cfunction(L, io, "open");
+  s->io_lines = field_cfunction(L, io, "lines");
+  s->io_input = field_cfunction(L, io, "input");
+  s->io_output = field_cfunction(L, io, "output");
+  if (s->sandboxed) {
+    set_cfunction(L, io, "open", w_io_open);
+    set_cfunction(L, io, "lines", w_io_lines);
+    set_cfunction(L, io, "input", w_io_input);
+    set_cfunction(L, io, "output", w_io_output);
+  }
+  if (!s->opt.allow_exec) {
+    push_disabled(L, "io.popen is disabled; pass --allow-exec");
+    lua_setfield(L, io, "popen");
+  }
+  lua_pop(L, 1);
+
+  // os
+  lua_getglobal(L, "os");
+  int os = lua_gettop(L);
+  s->os_remove = field_cfunction(L, os, "remove");
+  s->os_rename = field_cfunction(L, os, "rename");
+  s->os_setlocale = field_cfunction(L, os, "setlocale");
+  if (s->sandboxed) {
+    set_cfunction(L, os, "remove", w_os_remove);
+    set_cfunction(L, os, "rename", w_os_rename);
+    set_cfunction(L, os, "tmpname", w_os_tmpname);
+    set_cfunction(L, os, "setlocale", w_os_setlocale);
+  }
+  if (!s->opt.allow_exec) {
+    push_disabled(L, "os.execute is disabled; pass --allow-exec");
+    lua_setfield(L, os, "execute");
+  }
+  lua_pushliteral(L, "os.exit");
+  lua_pushcclosure(L, exit_function, 1);
+  lua_setfield(L, os, "exit");
+  lua_pop(L, 1);
+
+  setup_package(L, s);
+  setup_debug(L, s);
+}
+
+void setup_xg(lua_State* L, Impl* s) {
+  int failed = 0;
+  {
+    std::string message;
+    try {
+      open_xg(L);
+    } catch (const std::exception& e) {
+      message = e.what();
+      failed = 1;
+    } catch (...) {
+      message = "unknown exception";
+      failed = 1;
+    }
+    if (failed) lua_pushfstring(L, "open_xg: %s", message.c_str());
+  }
+  if (failed) lua_error(L);
+
+  lua_getglobal(L, "xg");
+  if (!lua_istable(L, -1)) {
+    lua_pop(L, 1);
+    lua_newtable(L);
+    lua_pushvalue(L, -1);
+    lua_setglobal(L, "xg");
+  }
+  lua_pushliteral(L, "exit");
+  lua_pushliteral(L, "xg.exit");
+  lua_pushcclosure(L, exit_function, 1);
+  lua_rawset(L, -3);
+  lua_pushliteral(L, "home");
+  lua_pushstring(L, s->home.c_str());
+  lua_rawset(L, -3);
+  lua_pop(L, 1);
+}
+
+int setup(lua_State* L) {
+  auto* s = static_cast<Impl*>(lua_touserdata(L, 1));
+  lua_pushlightuserdata(L, s);
+  lua_rawsetp(L, LUA_REGISTRYINDEX, &kStateKey);
+  luaL_openlibs(L);
+  setup_stdlib(L, s);
+  setup_xg(L, s);
+
+  // strict globals last, so that the libraries may define theirs
+  lua_pushglobaltable(L);
+  lua_newtable(L);
+  lua_pushcfunction(L, strict_index);
+  lua_setfield(L, -2, "__index");
+  lua_pushcfunction(L, strict_newindex);
+  lua_setfield(L, -2, "__newindex");
+  lua_setmetatable(L, -2);
+  lua_pop(L, 1);
+
+  lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Running chunks.
+
+enum JobKind { kJobFile, kJobString, kJobRepl };
+
+// REPL: runs the chunk and prints its results, tab-separated.
+int repl_body(lua_State* L) {
+  lua_call(L, lua_gettop(L) - 1, LUA_MULTRET);
+  int n = lua_gettop(L);
+  if (n == 0) return 0;
+  luaL_checkstack(L, LUA_MINSTACK, "too many results to print");
+  for (int i = 1; i <= n; ++i) {
+    size_t len = 0;
+    const char* str = luaL_tolstring(L, i, &len);
+    if (i > 1) std::fputc('\t', stdout);
+    std::fwrite(str, 1, len, stdout);
+    lua_pop(L, 1);
+  }
+  std::fputc('\n', stdout);
+  std::fflush(stdout);
+  return 0;
+}
+
+bool ends_with_eof(lua_State* L, int idx) {
+  size_t len = 0;
+  const char* msg = lua_tolstring(L, idx, &len);
+  constexpr size_t kMarkLen = sizeof("<eof>") - 1;
+  return msg && len >= kMarkLen && std::strcmp(msg + len - kMarkLen, "<eof>") == 0;
+}
+
+}  // namespace
+
+struct State::Impl::Job {
+  JobKind kind;
+  const char* source;  // path (file) or code
+  size_t source_len;
+  const char* chunk_name;  // string and REPL jobs
+  const std::vector<std::string>* args;
+  bool allow_incomplete;  // REPL: report "<eof>" syntax errors as kIncomplete
+};
+
+namespace {
+
+// Protected body of every run. Returns (status, value): the chunk's first result, the error
+// object, or nil. Loads, sets `arg`, and calls the chunk under the message handler.
+int run_job(lua_State* L) {
+  const auto* job = static_cast<const Impl::Job*>(lua_touserdata(L, 1));
+  lua_settop(L, 0);
+  lua_pushcfunction(L, message_handler);  // 1
+  int status;
+  if (job->kind == kJobFile) {
+    status = luaL_loadfilex(L, job->source, "t");
+  } else if (job->kind == kJobString) {
+    status = luaL_loadbufferx(L, job->source, job->source_len, job->chunk_name, "t");
+  } else {
+    // an expression first, like lua.c, then a statement
+    lua_pushliteral(L, "return ");
+    lua_pushlstring(L, job->source, job->source_len);
+    lua_concat(L, 2);
+    size_t n = 0;
+    const char* code = lua_tolstring(L, -1, &n);
+    status = luaL_loadbufferx(L, code, n, job->chunk_name, "t");
+    lua_remove(L, -2);
+    if (status != LUA_OK) {
+      lua_pop(L, 1);
+      status = luaL_loadbufferx(L, job->source, job->source_len, job->chunk_name, "t");
+      if (status == LUA_ERRSYNTAX && job->allow_incomplete && ends_with_eof(L, -1)) {
+        lua_pop(L, 1);
+        lua_pushinteger(L, kIncomplete);
+        lua_pushnil(L);
+        return 2;
+      }
+    }
+  }
+  if (status != LUA_OK) {
+    lua_pushinteger(L, status);
+    lua_insert(L, -2);
+    return 2;
+  }
+  int nargs = 0;
+  int nresults = 1;
+  if (job->kind == kJobFile) {
+    const auto& args = *job->args;
+    luaL_checkstack(L, static_cast<int>(args.size()) + 4, "too many script arguments");
+    lua_createtable(L, static_cast<int>(args.size()), 1);
+    lua_pushstring(L, job->source);
+    lua_rawseti(L, -2, 0);
+    for (size_t i = 0; i < args.size(); ++i) {
+      lua_pushlstring(L, args[i].data(), args[i].size());
+      lua_rawseti(L, -2, static_cast<lua_Integer>(i + 1));
+    }
+    lua_pushglobaltable(L);
+    lua_pushliteral(L, "arg");
+    lua_pushvalue(L, -3);
+    lua_rawset(L, -3);
+    lua_pop(L, 2);
+    for (const auto& a : args) lua_pushlstring(L, a.data(), a.size());
+    nargs = static_cast<int>(args.size());
+  } else if (job->kind == kJobRepl) {
+    lua_pushcfunction(L, repl_body);
+    lua_insert(L, -2);
+    nargs = 1;
+    nresults = 0;
+  }
+  status = lua_pcall(L, nargs, nresults, 1);
+  if (status == LUA_OK && nresults == 0) lua_pushnil(L);
+  lua_pushinteger(L, status);
+  lua_insert(L, -2);
+  return 2;
+}
+
+std::string format_seconds(double s) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.14g", s);
+  return buf;
+}
+
+}  // namespace
+
+void State::Impl::begin_run() {
+  run_active = true;
+  timed_out = false;
+  exit_requested = false;
+  exit_code = 0;
+  mem_refused = 0;
+  mem_headroom = false;
+  g_interrupted = 0;
+  deadline_active = opt.timeout_s > 0;
+  if (deadline_active) {
+    double secs = std::min(opt.timeout_s, 1e9);  // ~30 years: no overflow
+    deadline = Clock::now() +
+               std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secs));
+  }
+  lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+}
+
+void State::Impl::end_run() {
+  run_active = false;
+  deadline_active = false;
+  exit_requested = false;
+  mem_headroom = false;
+  g_interrupted = 0;
+  lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+}
+
+State::Impl::Result State::Impl::execute(const Job& job, const char* display_name) {
+  int base = lua_gettop(L);
+  begin_run();
+  lua_pushcfunction(L, run_job);
+  lua_pushlightuserdata(L, const_cast<Job*>(&job));
+  int outer = lua_pcall(L, 1, 2, 0);
+  int status = outer != LUA_OK ? outer : static_cast<int>(lua_tointeger(L, -2));
+  Result r = finish(status, lua_gettop(L), display_name);
+  lua_settop(L, base);
+  end_run();
+  return r;
+}
+
+// Turns the outcome of a run into an exit code and reports errors. Allocates nothing in Lua:
+// the state may be at its memory cap.
+State::Impl::Result State::Impl::finish(int status, int vidx, const char* name) {
+  Result r;
+  mem_headroom = true;
+  if (status == kIncomplete) {
+    r.incomplete = true;
+    return r;
+  }
+  if (exit_requested) {
+    r.exited = true;
+    r.code = exit_code;
+    return r;
+  }
+  const char* msg = lua_type(L, vidx) == LUA_TSTRING ? lua_tostring(L, vidx) : nullptr;
+  if (timed_out) {
+    if (status != LUA_OK && msg && std::strstr(msg, "timeout: script exceeded"))
+      std::fprintf(stderr, "%s\n", msg);
+    else
+      std::fprintf(stderr, "%s: timeout: script exceeded --timeout %s s\n", name,
+                   format_seconds(opt.timeout_s).c_str());
+    r.code = kTimeoutExitCode;
+    return r;
+  }
+  if (status == LUA_OK) {
+    if (lua_type(L, vidx) != LUA_TNUMBER) return r;
+    int is_int = 0;
+    lua_Integer c = lua_tointegerx(L, vidx, &is_int);
+    if (is_int && c >= 0 && c <= 255) {
+      r.code = static_cast<int>(c);
+    } else {
+      std::fprintf(stderr, "%s: returned exit code %s is not an integer in [0, 255]\n", name,
+                   format_seconds(lua_tonumber(L, vidx)).c_str());
+      r.code = 1;
+    }
+    return r;
+  }
+  r.code = 1;
+  if (status == LUA_ERRMEM && mem_limit) {
+    std::fprintf(stderr, "%s: not enough memory (the script exceeded --max-mem-mb %zu)\n", name,
+                 opt.max_mem_mb);
+    return r;
+  }
+  bool memory = msg && std::strstr(msg, "not enough memory");
+  if (status == LUA_ERRMEM || status == LUA_ERRERR)
+    std::fprintf(stderr, "%s: %s\n", name, msg ? msg : "error");
+  else if (msg)
+    std::fprintf(stderr, "%s\n", msg);
+  else
+    std::fprintf(stderr, "%s: (error object is a %s value)\n", name, luaL_typename(L, vidx));
+  if (memory && mem_limit)
+    std::fprintf(stderr, "%s: the script exceeded --max-mem-mb %zu\n", name, opt.max_mem_mb);
+  return r;
+}
+
+State::State(const StateOptions& options) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.opt = options;
+  s.home = options.home.empty() ? std::string(xg::build::kSourceRoot) : options.home;
+  if (!options.sandbox_out.empty()) {
+    s.sandboxed = true;
+    std::error_code ec;
+    fs::create_directories(options.sandbox_out, ec);
+    if (ec)
+      fail("State: cannot create --out directory '", options.sandbox_out, "': ", ec.message());
+    if (!resolve_path(options.sandbox_out, &s.out_root))
+      fail("State: cannot resolve --out directory '", options.sandbox_out, "'");
+    for (const auto& r : {s.home + "/scripts", s.home + "/assets"}) {
+      fs::path p;
+      if (resolve_path(r, &p)) s.read_roots.push_back(p);
+    }
+    for (const auto& r : options.script_roots) {
+      fs::path p;
+      if (resolve_path(r, &p)) s.require_roots.push_back(p);
+    }
+  }
+  s.L = lua_newstate(capped_alloc, &s);
+  if (!s.L) fail("State: cannot create a Lua state (out of memory)");
+  lua_atpanic(s.L, on_panic);
+  lua_setwarnf(s.L, on_warning, &s);
+  lua_pushcfunction(s.L, setup);
+  lua_pushlightuserdata(s.L, &s);
+  if (lua_pcall(s.L, 1, 0, 0) != LUA_OK) {
+    const char* m = lua_tostring(s.L, -1);
+    std::string message = m ? m : "(error object is not a string)";
+    lua_close(s.L);
+    s.L = nullptr;
+    fail("State: setup failed: ", message);
+  }
+  lua_settop(s.L, 0);
+  constexpr size_t kMaxMb = std::numeric_limits<size_t>::max() / 2 / (1u << 20);
+  s.mem_limit = std::min(options.max_mem_mb, kMaxMb) << 20;
+}
+
+State::~State() = default;
+
+lua_State* State::L() {
+  return impl_->L;
+}
+
+const StateOptions& State::options() const {
+  return impl_->opt;
+}
+
+int State::run_file(const std::string& path, const std::vector<std::string>& args) {
+  Impl::Job job{kJobFile, path.c_str(), path.size(), nullptr, &args, false};
+  return impl_->execute(job, path.c_str()).code;
+}
+
+int State::run_string(const std::string& code, const std::string& chunk_name) {
+  bool lua_style = !chunk_name.empty() && (chunk_name[0] == '@' || chunk_name[0] == '=');
+  std::string name = lua_style ? chunk_name : "=" + chunk_name;
+  Impl::Job job{kJobString, code.data(), code.size(), name.c_str(), nullptr, false};
+  return impl_->execute(job, name.c_str() + 1).code;
+}
+
+namespace {
+
+bool read_line(bool tty, const char* prompt, std::string* out) {
+  if (tty) {
+    char* line = readline(prompt);
+    if (!line) return false;
+    *out = line;
+    std::free(line);
+    return true;
+  }
+  char* buf = nullptr;
+  size_t cap = 0;
+  ssize_t n = getline(&buf, &cap, stdin);
+  if (n >= 0) {
+    out->assign(buf, static_cast<size_t>(n));
+    while (!out->empty() && (out->back() == '\n' || out->back() == '\r')) out->pop_back();
+  }
+  std::free(buf);
+  return n >= 0;
+}
+
+}  // namespace
+
+int State::repl(const std::string& history_path) {
+  Impl& s = *impl_;
+  bool tty = isatty(STDIN_FILENO) != 0;
+  if (tty) {
+    using_history();
+    stifle_history(1000);
+    if (!history_path.empty()) read_history(history_path.c_str());
+    std::printf("xgrasp %s (%s) with the xg bindings; Ctrl-D exits\n", xg::build::kVersion,
+                LUA_RELEASE);
+  }
+  int exit_code = 0;
+  std::string chunk;
+  for (;;) {
+    std::string line;
+    bool got = read_line(tty, chunk.empty() ? "> " : ">> ", &line);
+    if (!got && chunk.empty()) {
+      if (tty) std::fputc('\n', stdout);
+      break;
+    }
+    if (got) {
+      if (chunk.empty() && !line.empty() && line[0] == '=') line = "return " + line.substr(1);
+      chunk = chunk.empty() ? line : chunk + "\n" + line;
+    }
+    Impl::Job job{kJobRepl, chunk.data(), chunk.size(), "=stdin", nullptr, got};
+    struct sigaction action = {}, previous = {};
+    action.sa_handler = on_sigint;
+    sigemptyset(&action.sa_mask);
+    g_sigint_L = s.L;
+    sigaction(SIGINT, &action, &previous);
+    Impl::Result r = s.execute(job, "stdin");
+    sigaction(SIGINT, &previous, nullptr);
+    g_sigint_L = nullptr;
+    std::fflush(stdout);
+    if (r.incomplete) continue;
+    if (tty && !chunk.empty()) add_history(chunk.c_str());
+    chunk.clear();
+    if (r.exited) {
+      exit_code = r.code;
+      break;
+    }
+    if (!got) break;
+  }
+  if (tty && !history_path.empty()) write_history(history_path.c_str());
+  return exit_code;
+}
+
+std::string sandbox_denial(lua_State* L, std::string_view path, bool write) {
+  Impl* s = impl_of(L);
+  return s ? denial(*s, path, write ? Access::kWrite : Access::kRead) : std::string();
+}
+
+void check_path_allowed(lua_State* L, const std::string& path, bool write) {
+  bool denied = false;
+  {
+    std::string why = sandbox_denial(L, path, write);
+    if (!why.empty()) {
+      denied = true;
+      luaL_where(L, 1);
+      lua_pushlstring(L, why.data(), why.size());
+      lua_concat(L, 2);
+    }
+  }
+  if (denied) lua_error(L);
+}
+
+}  // namespace xg::lua

@@ -1,0 +1,88 @@
+// Lua type Image (cv::Mat, 8-bit gray or BGR) and module xg.image.
+#include <opencv2/core.hpp>
+
+#include "core/io/image_io.h"
+#include "scripting/modules.h"
+#include "scripting/runtime.h"
+#include "scripting/wrap_Image.h"
+
+namespace xg::lua {
+
+namespace {
+
+cv::Mat& check(lua_State* L, int idx) { return check_type<cv::Mat>(L, idx, kImageType); }
+
+int w_Image_width(lua_State* L) {
+  lua_pushinteger(L, check(L, 1).cols);
+  return 1;
+}
+int w_Image_height(lua_State* L) {
+  lua_pushinteger(L, check(L, 1).rows);
+  return 1;
+}
+int w_Image_channels(lua_State* L) {
+  lua_pushinteger(L, check(L, 1).channels());
+  return 1;
+}
+// image:get(x, y) -> v | b, g, r (0-based pixel coordinates)
+int w_Image_get(lua_State* L) {
+  cv::Mat& m = check(L, 1);
+  int x = int(luaL_checkinteger(L, 2)), y = int(luaL_checkinteger(L, 3));
+  if (x < 0 || y < 0 || x >= m.cols || y >= m.rows)
+    return luaL_error(L, "Image:get: pixel (%d, %d) is outside %d x %d", x, y, m.cols, m.rows);
+  if (m.channels() == 1) {
+    lua_pushinteger(L, m.at<uchar>(y, x));
+    return 1;
+  }
+  cv::Vec3b p = m.at<cv::Vec3b>(y, x);
+  for (int c = 0; c < 3; ++c) lua_pushinteger(L, p[c]);
+  return 3;
+}
+// image:count() -> number of non-zero pixels (any channel)
+int w_Image_count(lua_State* L) {
+  cv::Mat& m = check(L, 1);
+  cv::Mat gray = m;
+  if (m.channels() > 1) cv::extractChannel(m, gray, 0);
+  lua_pushinteger(L, cv::countNonZero(gray));
+  return 1;
+}
+int w_Image_save(lua_State* L) {
+  cv::Mat& m = check(L, 1);
+  std::string path = luaL_checkstring(L, 2);
+  check_path_allowed(L, path, true);
+  return catch_except(L, [&] {
+    save_image(m, path);
+    return 0;
+  });
+}
+
+int w_image_load(lua_State* L) {
+  std::string path = luaL_checkstring(L, 1);
+  check_path_allowed(L, path, false);
+  cv::Mat m;
+  catch_except(L, [&] {
+    m = load_image(path);
+    return 0;
+  });
+  push_image(L, std::move(m));
+  return 1;
+}
+
+const luaL_Reg methods[] = {{"width", w_Image_width}, {"height", w_Image_height},
+                            {"channels", w_Image_channels}, {"get", w_Image_get},
+                            {"count", w_Image_count}, {"save", w_Image_save},
+                            {nullptr, nullptr}};
+const luaL_Reg functions[] = {{"load", w_image_load}, {nullptr, nullptr}};
+
+}  // namespace
+
+void push_image(lua_State* L, cv::Mat image) {
+  push_type(L, kImageType, std::make_shared<cv::Mat>(std::move(image)));
+}
+
+void open_image(lua_State* L) {
+  register_type(L, kImageType, methods);
+  register_module(L, "image", functions);
+}
+
+}  // namespace xg::lua

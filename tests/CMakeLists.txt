@@ -1,0 +1,35 @@
+# Tests mirror the sources: one gtest binary per library, plus Lua script tests run by the app.
+include(GoogleTest)
+
+add_executable(xg_core_tests
+  core/common/test_bitmap.cpp
+  core/gripper/test_spec_gripper.cpp
+  core/gripper/test_atlas.cpp
+  core/gripper/test_urdf_gripper.cpp
+)
+target_link_libraries(xg_core_tests PRIVATE xg_core GTest::gtest_main)
+target_include_directories(xg_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(xg_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+
+add_executable(xg_viz_tests viz/test_atlas_sheet.cpp)
+target_link_libraries(xg_viz_tests PRIVATE xg_viz GTest::gtest_main)
+gtest_discover_tests(xg_viz_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viz)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scripting/test_state.cpp)
+  set(XG_HAVE_STATE_TEST ON)
+endif()
+add_executable(xg_scripting_tests
+  scripting/test_gripper_loader.cpp
+  scripting/test_bindings.cpp
+  $<$<BOOL:${XG_HAVE_STATE_TEST}>:scripting/test_state.cpp>
+)
+target_link_libraries(xg_scripting_tests PRIVATE xg_scripting GTest::gtest_main)
+gtest_discover_tests(xg_scripting_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scripting)
+
+# Lua script tests: each tests/lua/test_*.lua runs through the real executable.
+file(GLOB XG_LUA_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_*.lua)
+foreach(script ${XG_LUA_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME lua.${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lua/run_one.sh $<TARGET_FILE:xgrasp> ${script})
+  set_tests_properties(lua.${name} PROPERTIES LABELS lua TIMEOUT 300)
+endforeach()
