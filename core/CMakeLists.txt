@@ -1,5 +1,6 @@
-# xg_core: no Lua, no windowing. One library; subfolders are its areas.
-add_library(xg_core STATIC
+# xg_core: no Lua, no windowing. One library; subfolders are its areas. Areas that grow list
+# their sources in <area>/sources.cmake (appending to XG_CORE_SOURCES, paths relative to core/).
+set(XG_CORE_SOURCES
   common/bitmap.cpp
   io/atomic_file.cpp
   io/image_io.cpp
@@ -11,7 +12,19 @@ add_library(xg_core STATIC
   gripper/mesh.cpp
   render/gl_context.cpp
   render/slab_renderer.cpp
+  scene/scene.cpp
 )
+foreach(area cloud objects formats label render_scene dataset)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
+  endif()
+endforeach()
+add_library(xg_core STATIC ${XG_CORE_SOURCES})
 target_include_directories(xg_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(xg_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} OpenMP::OpenMP_CXX
-  PRIVATE assimp::assimp urdfdom::urdfdom_model console_bridge PkgConfig::OSMESA)
+  nlohmann_json::nlohmann_json ${XG_CORE_PUBLIC_LIBS}
+  PRIVATE assimp::assimp urdfdom::urdfdom_model console_bridge PkgConfig::OSMESA ${XG_CORE_PRIVATE_LIBS})
+target_include_directories(xg_core PRIVATE ${XG_CORE_PRIVATE_INCLUDES})
+if(XG_CORE_PRIVATE_DEFINITIONS)
+  target_compile_definitions(xg_core PRIVATE ${XG_CORE_PRIVATE_DEFINITIONS})
+endif()

@@ -768,6 +768,10 @@ int run_job(lua_State* L) {
   const auto* job = static_cast<const Impl::Job*>(lua_touserdata(L, 1));
   lua_settop(L, 0);
   lua_pushcfunction(L, message_handler);  // 1
+  // compiling may use the headroom past the memory cap, so that a full state can still run
+  // `big = nil`; the chunk itself runs under the cap
+  Impl* s = impl_of(L);
+  s->mem_headroom = true;
   int status;
   if (job->kind == kJobFile) {
     status = luaL_loadfilex(L, job->source, "t");
@@ -798,6 +802,7 @@ int run_job(lua_State* L) {
     lua_insert(L, -2);
     return 2;
   }
+  s->mem_headroom = false;
   int nargs = 0;
   int nresults = 1;
   if (job->kind == kJobFile) {

@@ -7,6 +7,13 @@ add_executable(xg_core_tests
   core/gripper/test_atlas.cpp
   core/gripper/test_urdf_gripper.cpp
 )
+# Areas that grow list their test files in tests/core/<area>.cmake (appending to XG_CORE_TESTS).
+foreach(area cloud objects formats label render_scene dataset)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/${area}.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/core/${area}.cmake)
+  endif()
+endforeach()
+target_sources(xg_core_tests PRIVATE ${XG_CORE_TESTS})
 target_link_libraries(xg_core_tests PRIVATE xg_core GTest::gtest_main)
 target_include_directories(xg_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)

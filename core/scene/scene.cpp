@@ -1,0 +1,178 @@
+#include "core/scene/scene.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/common/error.h"
+#include "core/io/atomic_file.h"
+#include "core/io/image_io.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace xg {
+
+void CameraIntrinsics::validate(const std::string& what) const {
+  if (!(std::isfinite(fx) && fx > 0) || !(std::isfinite(fy) && fy > 0))
+    fail(what, ": focal lengths must be finite and > 0, got fx=", fx, " fy=", fy);
+  if (!std::isfinite(cx) || !std::isfinite(cy))
+    fail(what, ": principal point must be finite, got cx=", cx, " cy=", cy);
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+    fail(what, ": image size must be positive, got ", width, " x ", height);
+}
+
+Bitmap Scene::object_mask(int label) const {
+  Bitmap out(cols(), rows());
+  if (objects.empty()) return out;
+  for (int v = 0; v < objects.rows; ++v) {
+    const uint16_t* row = objects.ptr<uint16_t>(v);
+    for (int u = 0; u < objects.cols; ++u)
+      if (label == 0 ? row[u] != 0 : row[u] == label) out.set(u, v);
+  }
+  return out;
+}
+
+Eigen::Vector2d Scene::pixel_to_world(double u, double v) const {
+  return {(u - (cols() - 1) / 2.0) * m_per_px, ((rows() - 1) / 2.0 - v) * m_per_px};
+}
+
+Eigen::Vector2d Scene::world_to_pixel(double x, double y) const {
+  return {x / m_per_px + (cols() - 1) / 2.0, (rows() - 1) / 2.0 - y / m_per_px};
+}
+
+void Scene::validate(const std::string& what) const {
+  if (!(m_per_px > 0.0001 && m_per_px < 0.05))
+    fail(what, ": resolution ", m_per_px * 1000, " mm/px is outside (0.1, 50)");
+  if (rgb.empty() || rgb.type() != CV_8UC3) fail(what, ": rgb must be a non-empty 8-bit BGR image");
+  if (height.size() != rgb.size() || height.type() != CV_32F)
+    fail(what, ": height must be float32 of size ", rgb.cols, " x ", rgb.rows, ", got ",
+         height.cols, " x ", height.rows);
+  if (valid.size() != rgb.size() || valid.type() != CV_8U)
+    fail(what, ": valid must be 8-bit of size ", rgb.cols, " x ", rgb.rows);
+  if (!objects.empty() && (objects.size() != rgb.size() || objects.type() != CV_16U))
+    fail(what, ": objects must be 16-bit labels of size ", rgb.cols, " x ", rgb.rows);
+  for (int v = 0; v < height.rows; ++v) {
+    const float* h = height.ptr<float>(v);
+    const uint8_t* ok = valid.ptr<uint8_t>(v);
+    for (int u = 0; u < height.cols; ++u)
+      if (ok[u] && !std::isfinite(h[u]))
+        fail(what, ": height at pixel (", u, ", ", v, ") is ", h[u], " but marked valid");
+  }
+}
+
+namespace {
+
+constexpr int kSceneFormatVersion = 1;
+
+void write_image(const cv::Mat& m, const fs::path& p) {
+  std::vector<uchar> bytes;
+  if (!cv::imencode(p.extension().string(), m, bytes)) fail("save_scene: cannot encode ", p.string());
+  write_file_atomic(p.string(), std::string(bytes.begin(), bytes.end()));
+}
+
+cv::Mat read_image(const fs::path& p, int flags, const std::string& what) {
+  if (!fs::exists(p)) fail(what, ": '", p.string(), "' is missing");
+  std::string bytes = read_file(p.string(), what);
+  cv::Mat m = cv::imdecode(cv::Mat(1, int(bytes.size()), CV_8U, bytes.data()), flags);
+  if (m.empty()) fail(what, ": '", p.string(), "' is not a readable image");
+  return m;
+}
+
+}  // namespace
+
+void save_scene(const Scene& scene, const std::string& dir) {
+  scene.validate("save_scene '" + dir + "'");
+  fs::path target(dir);
+  fs::path tmp = target.string() + ".tmp." + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  write_image(scene.rgb, tmp / "rgb.png");
+  write_image(scene.height, tmp / "height.tiff");
+  write_image(scene.valid, tmp / "valid.png");
+  if (scene.has_ground_truth()) write_image(scene.objects, tmp / "objects.png");
+  json j;
+  j["format"] = "xgrasp-scene";
+  j["version"] = kSceneFormatVersion;
+  j["name"] = scene.name;
+  j["source"] = scene.source;
+  j["mm_per_px"] = scene.m_per_px * 1000;
+  j["width_px"] = scene.cols();
+  j["height_px"] = scene.rows();
+  j["objects"] = json::array();
+  for (const SceneObject& o : scene.object_info)
+    j["objects"].push_back({{"label", o.label}, {"family", o.family}, {"complex", o.complex},
+                            {"seed", o.seed}});
+  if (scene.camera) {
+    const auto& k = *scene.camera;
+    json pose = json::array();
+    const Eigen::Matrix4d m = scene.world_from_camera.matrix();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) pose.push_back(m(r, c));
+    j["camera"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+                   {"width", k.width}, {"height", k.height}, {"world_from_camera", pose}};
+  }
+  write_file_atomic((tmp / "scene.json").string(), j.dump(2) + "\n");
+  std::error_code ec;
+  fs::remove_all(target, ec);
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove_all(tmp);
+    fail("save_scene: cannot move the scene into '", dir, "': ", ec.message());
+  }
+}
+
+Scene load_scene(const std::string& dir) {
+  const std::string what = "load_scene '" + dir + "'";
+  fs::path d(dir);
+  if (!fs::is_directory(d)) fail(what, ": not a folder");
+  json j;
+  try {
+    j = json::parse(read_file((d / "scene.json").string(), what));
+  } catch (const json::exception& e) {
+    fail(what, ": scene.json is not valid JSON: ", e.what());
+  }
+  Scene s;
+  try {
+    if (j.value("format", "") != "xgrasp-scene") fail(what, ": scene.json is not an xgrasp scene");
+    int version = j.at("version").get<int>();
+    if (version != kSceneFormatVersion)
+      fail(what, ": scene format version ", version, ", expected ", kSceneFormatVersion);
+    s.m_per_px = j.at("mm_per_px").get<double>() / 1000;
+    s.name = j.value("name", "");
+    s.source = j.value("source", "");
+    for (const auto& o : j.value("objects", json::array()))
+      s.object_info.push_back({o.at("label").get<int>(), o.at("family").get<std::string>(),
+                               o.value("complex", false), o.value("seed", uint64_t(0))});
+    if (j.contains("camera")) {
+      const auto& c = j["camera"];
+      CameraIntrinsics k{c.at("fx"), c.at("fy"), c.at("cx"), c.at("cy"), c.at("width"),
+                         c.at("height")};
+      k.validate(what + " camera");
+      s.camera = k;
+      const auto& pose = c.at("world_from_camera");
+      if (pose.size() != 16) fail(what, ": camera.world_from_camera needs 16 numbers");
+      Eigen::Matrix4d m;
+      for (int r = 0; r < 4; ++r)
+        for (int col = 0; col < 4; ++col) m(r, col) = pose[size_t(r * 4 + col)].get<double>();
+      s.world_from_camera.matrix() = m;
+    }
+  } catch (const json::exception& e) {
+    fail(what, ": scene.json: ", e.what());
+  }
+  s.rgb = read_image(d / "rgb.png", cv::IMREAD_COLOR, what);
+  s.height = read_image(d / "height.tiff", cv::IMREAD_UNCHANGED, what);
+  s.valid = read_image(d / "valid.png", cv::IMREAD_GRAYSCALE, what);
+  if (fs::exists(d / "objects.png")) s.objects = read_image(d / "objects.png", cv::IMREAD_UNCHANGED, what);
+  if (s.height.type() != CV_32F) fail(what, ": height.tiff must be float32 metres");
+  if (s.cols() != j.value("width_px", -1) || s.rows() != j.value("height_px", -1))
+    fail(what, ": rgb.png is ", s.cols(), " x ", s.rows(), " but scene.json says ",
+         j.value("width_px", -1), " x ", j.value("height_px", -1));
+  s.validate(what);
+  return s;
+}
+
+}  // namespace xg

@@ -1,0 +1,62 @@
+#pragma once
+// Scene: the canonical top-down view of a workspace that every model and rule works on.
+//
+// World (table) frame: z up, the support plane at z = 0. The scene image is an orthographic view
+// from above at `m_per_px`: pixel (u, v) (u right, v down) shows world point
+//   x = (u - (cols - 1) / 2) * m_per_px,   y = ((rows - 1) / 2 - v) * m_per_px,
+// so image up is world +y. `height` is z of the top surface (metres, >= 0 on the table).
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/bitmap.h"
+#include "core/gripper/atlas.h"
+#include "core/scene/camera.h"
+
+namespace xg {
+
+inline constexpr int kDefaultSceneSize = 224;  // pixels; 224 x 1.5 mm = 336 mm square
+
+// Ground truth for one object (synthetic scenes and datasets that label objects).
+struct SceneObject {
+  int label = 0;          // value in Scene::objects
+  std::string family;     // "box", "mug", "mesh:NAME", ...
+  bool complex = false;   // the paper reports simple and complex objects apart
+  uint64_t seed = 0;      // the seed that generated it (0 when not procedural)
+};
+
+struct Scene {
+  double m_per_px = kDefaultMetresPerPixel;
+  cv::Mat rgb;      // CV_8UC3 BGR
+  cv::Mat height;   // CV_32F metres above the support plane
+  cv::Mat valid;    // CV_8U: 255 where height is measured, 0 where unknown
+  cv::Mat objects;  // CV_16U instance labels (0 = none); empty when there is no ground truth
+  std::vector<SceneObject> object_info;
+  std::string source;  // "synthetic", "jacquard", "cornell", "rgbd", "cloud"
+  std::string name;    // identifier, e.g. "scene-000042"
+  // The camera the scene came from, when known (for grasp poses in the camera frame).
+  std::optional<CameraIntrinsics> camera;
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+
+  int rows() const { return rgb.rows; }
+  int cols() const { return rgb.cols; }
+  bool has_ground_truth() const { return !objects.empty(); }
+  // Bitmap of one object's pixels (label k), or of all objects when k == 0.
+  Bitmap object_mask(int label = 0) const;
+  // World point (x, y) in metres of pixel (u, v), and back (continuous pixel coordinates).
+  Eigen::Vector2d pixel_to_world(double u, double v) const;
+  Eigen::Vector2d world_to_pixel(double x, double y) const;
+  // Throws xg::Error naming `what` when sizes or types disagree or the resolution is bad.
+  void validate(const std::string& what) const;
+};
+
+// A scene folder: rgb.png, height.tiff (float32 metres), valid.png, objects.png (16-bit, when
+// ground truth exists) and scene.json (resolution, size, source, objects, camera). Written into
+// a temporary folder and renamed, so a folder either is complete or does not exist.
+void save_scene(const Scene& scene, const std::string& dir);
+// Throws xg::Error naming the file and the problem (missing file, wrong size, bad JSON, NaN).
+Scene load_scene(const std::string& dir);
+
+}  // namespace xg

@@ -1,0 +1,51 @@
+-- Shared helpers for the Lua script tests (loaded with dofile from each test).
+local H = {}
+
+H.xgrasp = assert(arg[1], "usage: test.lua XGRASP WORKDIR")
+H.work = assert(arg[2], "usage: test.lua XGRASP WORKDIR")
+
+local function quote(s)
+  return "'" .. tostring(s):gsub("'", "'\\''") .. "'"
+end
+H.quote = quote
+
+-- Runs xgrasp with the given arguments; returns exit code, stdout, stderr.
+function H.run(...)
+  local parts = { quote(H.xgrasp) }
+  for _, a in ipairs({ ... }) do parts[#parts + 1] = quote(a) end
+  local err_file = H.work .. "/stderr.txt"
+  local cmd = table.concat(parts, " ") .. " 2>" .. quote(err_file)
+  local p = assert(io.popen(cmd, "r"))
+  local out = p:read("a")
+  local _, _, code = p:close()
+  local f = io.open(err_file, "r")
+  local err = f and f:read("a") or ""
+  if f then f:close() end
+  return code, out, err
+end
+
+function H.expect(cond, message)
+  if not cond then error(message or "expectation failed", 2) end
+end
+
+-- Asserts an exit code and that `needle` (plain text) occurs in stdout..stderr.
+function H.expect_run(code, needle, ...)
+  local got, out, err = H.run(...)
+  local all = out .. err
+  if got ~= code then
+    error(("xgrasp %s: exit %s, expected %s\n%s"):format(table.concat({ ... }, " "), tostring(got), code, all), 2)
+  end
+  if needle and not all:find(needle, 1, true) then
+    error(("xgrasp %s: output lacks %q\n%s"):format(table.concat({ ... }, " "), needle, all), 2)
+  end
+  return out, err
+end
+
+function H.write(path, text)
+  local f = assert(io.open(path, "w"))
+  f:write(text)
+  f:close()
+  return path
+end
+
+return H

@@ -1,0 +1,10 @@
+-- Without --allow-exec: os.execute, io.popen, package.loadlib raise; no C modules.
+local t = require("checks")
+t.fails_with("os.execute is disabled; pass --allow-exec", os.execute, "true")
+t.fails_with("io.popen is disabled; pass --allow-exec", io.popen, "echo hi")
+t.fails_with("package.loadlib is disabled; pass --allow-exec", package.loadlib, "libm.so.6", "cos")
+t.eq(#package.searchers, 2, "searchers: preload and Lua only")
+-- bytecode is refused too (it could crash Lua)
+local chunk, err = load(string.dump(function() return 1 end))
+assert(chunk == nil and err:find("binary"), err)
+print("ok")
