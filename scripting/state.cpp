@@ -60,6 +60,8 @@ struct State::Impl {
   bool exit_requested = false;
   int exit_code = 0;
 
+  bool in_repl = false;
+
   // warnings
   bool warn_on = true;
   bool warn_cont = false;
@@ -76,6 +78,7 @@ struct State::Impl {
   lua_CFunction base_load = nullptr, base_loadfile = nullptr, base_xpcall = nullptr;
   lua_CFunction os_remove = nullptr, os_rename = nullptr, os_setlocale = nullptr;
   lua_CFunction searchpath = nullptr;
+  lua_CFunction co_resume = nullptr, co_wrap = nullptr;
 
   ~Impl() {
     if (L) {
@@ -180,7 +183,20 @@ void arm_now(lua_State* L, Impl* s) {
 }
 
 bool stopping(const Impl* s) {
-  return s->exit_requested || s->timed_out || g_interrupted;
+  return s->run_active && (s->exit_requested || s->timed_out || g_interrupted);
+}
+
+// A count hook makes Lua 5.4 trace every instruction (about half the speed), so threads carry the
+// regular check only under a timeout and in the REPL (for Ctrl-C); an exit arms it on demand.
+bool regular_hook(const Impl* s) {
+  return s->opt.timeout_s > 0 || s->in_repl;
+}
+
+void set_regular_hook(lua_State* L, const Impl* s) {
+  if (regular_hook(s))
+    lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+  else
+    lua_sethook(L, nullptr, 0, 0);
 }
 
 void watchdog_hook(lua_State* L, lua_Debug* ar) {
@@ -203,8 +219,8 @@ void watchdog_hook(lua_State* L, lua_Debug* ar) {
     raise_here(L, lua_tostring(L, -1));
   }
   // nothing pending: back to the regular check (after Ctrl-C or an earlier run)
-  if (lua_gethookmask(L) != LUA_MASKCOUNT || lua_gethookcount(L) != kHookCount)
-    lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+  if (!regular_hook(s) || lua_gethookmask(L) != LUA_MASKCOUNT || lua_gethookcount(L) != kHookCount)
+    set_regular_hook(L, s);
 }
 
 void on_sigint(int) {
@@ -301,6 +317,38 @@ int w_xpcall(lua_State* L) {
     lua_replace(L, 2);
   }
   return s->base_xpcall(L);
+}
+
+// When a coroutine gives control back while the run is stopping, its resumer stops too (without
+// a timeout it carries no hook of its own).
+int w_co_resume(lua_State* L) {
+  Impl* s = impl_of(L);
+  int n = s->co_resume(L);
+  if (stopping(s)) arm_now(L, s);
+  return n;
+}
+
+// The function coroutine.wrap returns: upvalue 1 is Lua's own wrapper.
+int wrap_call(lua_State* L) {
+  Impl* s = impl_of(L);
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 1);
+  int status = lua_pcall(L, lua_gettop(L) - 1, LUA_MULTRET, 0);
+  if (stopping(s)) arm_now(L, s);
+  if (status == LUA_OK) return lua_gettop(L);
+  if (status != LUA_ERRMEM && lua_type(L, -1) == LUA_TSTRING) {  // position, as Lua's own
+    luaL_where(L, 1);
+    lua_insert(L, -2);
+    lua_concat(L, 2);
+  }
+  return lua_error(L);
+}
+
+int w_co_wrap(lua_State* L) {
+  Impl* s = impl_of(L);
+  s->co_wrap(L);
+  lua_pushcclosure(L, wrap_call, 1);
+  return 1;
 }
 
 // Raises its upvalue (a message).
@@ -659,6 +707,15 @@ void setup_stdlib(lua_State* L, Impl* s) {
   lua_setfield(L, os, "exit");
   lua_pop(L, 1);
 
+  // coroutine: a stop reaches every resumer
+  lua_getglobal(L, "coroutine");
+  int co = lua_gettop(L);
+  s->co_resume = field_cfunction(L, co, "resume");
+  s->co_wrap = field_cfunction(L, co, "wrap");
+  set_cfunction(L, co, "resume", w_co_resume);
+  set_cfunction(L, co, "wrap", w_co_wrap);
+  lua_pop(L, 1);
+
   setup_package(L, s);
   setup_debug(L, s);
 }
@@ -715,7 +772,7 @@ int setup(lua_State* L) {
   lua_setmetatable(L, -2);
   lua_pop(L, 1);
 
-  lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+  set_regular_hook(L, s);
   return 0;
 }
 
@@ -857,7 +914,7 @@ void State::Impl::begin_run() {
     deadline = Clock::now() +
                std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secs));
   }
-  lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+  set_regular_hook(L, this);
 }
 
 void State::Impl::end_run() {
@@ -866,7 +923,7 @@ void State::Impl::end_run() {
   exit_requested = false;
   mem_headroom = false;
   g_interrupted = 0;
-  lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+  set_regular_hook(L, this);
 }
 
 State::Impl::Result State::Impl::execute(const Job& job, const char* display_name) {
@@ -898,6 +955,7 @@ State::Impl::Result State::Impl::finish(int status, int vidx, const char* name) 
   }
   const char* msg = lua_type(L, vidx) == LUA_TSTRING ? lua_tostring(L, vidx) : nullptr;
   if (timed_out) {
+    std::fflush(stdout);
     if (status != LUA_OK && msg && std::strstr(msg, "timeout: script exceeded"))
       std::fprintf(stderr, "%s\n", msg);
     else
@@ -920,6 +978,7 @@ State::Impl::Result State::Impl::finish(int status, int vidx, const char* name) 
     return r;
   }
   r.code = 1;
+  std::fflush(stdout);  // the script's output first
   if (status == LUA_ERRMEM && mem_limit) {
     std::fprintf(stderr, "%s: not enough memory (the script exceeded --max-mem-mb %zu)\n", name,
                  opt.max_mem_mb);
@@ -1033,6 +1092,7 @@ int State::repl(const std::string& history_path) {
   }
   int exit_code = 0;
   std::string chunk;
+  s.in_repl = true;  // threads made from here on carry the Ctrl-C check
   for (;;) {
     std::string line;
     bool got = read_line(tty, chunk.empty() ? "> " : ">> ", &line);
@@ -1063,6 +1123,7 @@ int State::repl(const std::string& history_path) {
     }
     if (!got) break;
   }
+  s.in_repl = false;
   if (tty && !history_path.empty()) write_history(history_path.c_str());
   return exit_code;
 }

@@ -13,8 +13,9 @@
 //    (malformed bytecode can crash Lua).
 //  - xg.exit([code]) and os.exit([code]) end the script: code is an integer in [0, 255] or a
 //    boolean (true = 0, false = 1), default 0. The script unwinds through an error that pcall,
-//    xpcall and coroutines cannot stop, and run_file returns the code; the process is never
-//    exited from inside Lua.
+//    xpcall and coroutines cannot stop (no further Lua code runs, not even xpcall handlers or
+//    __close metamethods; __gc still runs when the state closes), and run_file returns the code;
+//    the process is never exited from inside Lua.
 //  - Unless StateOptions::allow_exec: os.execute, io.popen and package.loadlib raise
 //    "os.execute is disabled; pass --allow-exec" (and so on), and require loads no C modules.
 //  - Warnings (warn(), errors inside __gc metamethods) go to stderr as "Lua warning: ...".
@@ -23,12 +24,12 @@
 //
 // Sandbox mode (StateOptions::sandbox_out non-empty; the folder is created if missing):
 //  - Files may be read and written only under sandbox_out, and read (never written) under
-//    <home>/scripts and <home>/assets. Paths are made absolute, lexically
-//    normalised and resolved through symlinks for the part that exists, then compared
-//    component-wise; anything else raises
-//    "sandbox: access to 'PATH' denied (outside --out DIR)". The gate covers io.open, io.lines,
-//    io.input, io.output, dofile, loadfile, os.remove, os.rename, package.searchpath and the
-//    bindings (through check_path_allowed). os.tmpname creates its file under sandbox_out.
+//    <home>/scripts and <home>/assets. Paths are made absolute, lexically normalised and
+//    resolved through symlinks for the part that exists, then compared component-wise; anything
+//    else raises "sandbox: access to 'PATH' denied (outside --out DIR)". The gate covers io.open,
+//    io.lines, io.input, io.output, dofile, loadfile, os.remove, os.rename, package.searchpath
+//    and the bindings (through check_path_allowed). os.tmpname creates its file under
+//    sandbox_out. Commands allowed by allow_exec are not confined.
 //  - require loads Lua modules only from the script roots (package.path is informational).
 //  - debug keeps only traceback, getinfo, getlocal, getmetatable and gethook; os.setlocale may
 //    only query.
@@ -39,7 +40,8 @@
 //    "timeout: script exceeded --timeout N s" at its next instruction, again and again, so pcall
 //    cannot swallow it; run_file returns 124. C code (a long binding, a __gc metamethod, where
 //    Lua disables hooks) is not interrupted: the app adds a hard watchdog for that.
-//    debug.sethook is disabled while a timeout is set.
+//    debug.sethook is disabled while a timeout is set. With a count hook Lua 5.4 traces every
+//    instruction, so pure-Lua loops run up to about 2x slower under a timeout (only then).
 //  - max_mem_mb: the Lua heap (MiB) is capped by the allocator. An allocation beyond the cap
 //    fails and Lua raises "not enough memory" (pcall may catch it); an uncaught one makes
 //    run_file print a note naming --max-mem-mb and return 1.
@@ -83,6 +85,7 @@ class State {
 
   // The main thread. Run Lua code through run_file/run_string to get the limits and reports.
   lua_State* L();
+  // The options the state was made with.
   const StateOptions& options() const;
 
   // Runs the script at `path` with the global `arg` = {[0] = path, args...}; the args are also
@@ -93,10 +96,13 @@ class State {
   // Runs `code` like run_file (no `arg`). `chunk_name` appears in messages as is ("name:1: ...");
   // a name starting with '@' or '=' follows Lua's convention.
   int run_string(const std::string& code, const std::string& chunk_name);
-  // Interactive prompt on stdin (libedit when stdin is a terminal, plain lines otherwise):
-  // expressions print their values, incomplete chunks continue on the next line, Ctrl-C
-  // interrupts a running input, Ctrl-D ends. History is read from and appended to
-  // `history_path` (none when empty). Returns 0 at end of input or the xg.exit code.
+  // Interactive prompt on stdin (libedit when stdin is a terminal, plain lines otherwise, without
+  // prompts): each input is first tried as an expression whose values are printed, like lua.c
+  // ("=x" is short for "return x"); incomplete chunks continue on the next line; errors are
+  // reported and the prompt goes on; the limits apply per input; Ctrl-C interrupts a running
+  // input (twice: kills the process, for code stuck in C). History (terminals only) is read from
+  // and written back to `history_path` (none when empty). Returns 0 at end of input, or the
+  // xg.exit code.
   int repl(const std::string& history_path);
 
   struct Impl;

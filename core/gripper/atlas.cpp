@@ -19,12 +19,18 @@ namespace xg {
 namespace {
 
 constexpr char kMagic[8] = {'X', 'G', 'A', 'T', 'L', 'A', 'S', '1'};
-constexpr uint32_t kFormatVersion = 1;
+constexpr uint32_t kFormatVersion = 2;
 
-// Rotates fine-grid bitmaps into output pixels: for each output pixel, the index of the fine cell
-// it samples (or -1 outside the grid).
-std::vector<int32_t> rotation_lookup(int size, int fine_size, int ss, double theta) {
-  std::vector<int32_t> lookup(size_t(size) * size, -1);
+// Rotates fine-grid bitmaps into output pixels: for each output pixel, the fine cell it samples
+// as (word index, bit), or word -1 outside the grid.
+struct Lookup {
+  std::vector<int32_t> word;
+  std::vector<uint8_t> bit;
+};
+
+Lookup rotation_lookup(int size, int fine_size, int ss, double theta) {
+  Lookup lookup{std::vector<int32_t>(size_t(size) * size, -1), std::vector<uint8_t>(size_t(size) * size, 0)};
+  const int words_per_row = (fine_size + 63) / 64;
   const double c = (size - 1) / 2.0, cf = (fine_size - 1) / 2.0;
   const double cs = std::cos(theta), sn = std::sin(theta);
   for (int v = 0; v < size; ++v) {
@@ -33,21 +39,27 @@ std::vector<int32_t> rotation_lookup(int size, int fine_size, int ss, double the
       // R(-θ) takes the image point into the gripper frame.
       double gx = cs * X + sn * Y, gy = -sn * X + cs * Y;
       long fx = std::lround(cf + gx * ss), fy = std::lround(cf - gy * ss);
-      if (fx >= 0 && fy >= 0 && fx < fine_size && fy < fine_size)
-        lookup[size_t(v) * size + u] = int32_t(fy * fine_size + fx);
+      if (fx >= 0 && fy >= 0 && fx < fine_size && fy < fine_size) {
+        size_t at = size_t(v) * size + u;
+        lookup.word[at] = int32_t(fy * words_per_row + (fx >> 6));
+        lookup.bit[at] = uint8_t(fx & 63);
+      }
     }
   }
   return lookup;
 }
 
-Bitmap resample(const Bitmap& fine, const std::vector<int32_t>& lookup, int size) {
+Bitmap resample(const Bitmap& fine, const Lookup& lookup, int size) {
   Bitmap out(size, size);
-  const int fw = fine.width();
-  for (int v = 0; v < size; ++v)
+  const uint64_t* words = fine.words().data();
+  for (int v = 0; v < size; ++v) {
+    uint64_t* row = out.row(v);
     for (int u = 0; u < size; ++u) {
-      int32_t k = lookup[size_t(v) * size + u];
-      if (k >= 0 && fine.get(k % fw, k / fw)) out.set(u, v);
+      size_t at = size_t(v) * size + u;
+      int32_t w = lookup.word[at];
+      if (w >= 0 && ((words[w] >> lookup.bit[at]) & 1ULL)) row[u >> 6] |= 1ULL << (u & 63);
     }
+  }
   return out;
 }
 
@@ -73,6 +85,12 @@ size_t Atlas::index(int i, int j) {
   return size_t(i) * kNumWidths + size_t(j);
 }
 
+const Bitmap& Atlas::finger_path(int k, int i, int j) const {
+  if (k < 0 || k >= finger_count_)
+    fail("Atlas::finger_path: finger ", k, " is outside [0, ", finger_count_, ")");
+  return finger_paths_[size_t(k) * kNumActions + index(i, j)];
+}
+
 double Atlas::width_m(int j) const {
   return w_min_m_ + Gripper::opening(j) * (w_max_m_ - w_min_m_);
 }
@@ -96,34 +114,48 @@ Atlas Atlas::compute(const Gripper& gripper, const AtlasOptions& options) {
   const int ss = options.supersample;
   FootprintGrid grid{atlas.size_ * ss, options.m_per_px / ss};
 
-  // Fine masks at each width and fine paths, grown width by width: P(j) = P(j-1) ∪ sweep.
-  std::vector<Bitmap> fine_masks, fine_paths;
-  Bitmap path(grid.size, grid.size);
+  // Fine masks and per-finger fine paths at each width, grown width by width:
+  // P_k(j) = P_k(j-1) ∪ finger k's footprints on the way from W(j) down to W(j-1).
+  const size_t fingers = size_t(gripper.finger_count());
+  const Bitmap blank(grid.size, grid.size);
+  std::vector<Bitmap> fine_masks;                                          // [j]
+  std::vector<std::vector<Bitmap>> fine_paths(fingers);                    // [k][j]
+  std::vector<Bitmap> path(fingers, blank), finger_mask(fingers, blank);
   for (int j = 0; j < kNumWidths; ++j) {
-    Bitmap mask(grid.size, grid.size);
+    std::fill(finger_mask.begin(), finger_mask.end(), blank);
     double s1 = Gripper::opening(j);
-    gripper.rasterize_footprint(s1, grid, mask);
+    gripper.rasterize_fingers(s1, grid, finger_mask);
     if (j > 0) {
       double s0 = Gripper::opening(j - 1);
       double move_px = gripper.max_speed_m() * (s1 - s0) / options.m_per_px;
       int steps = std::max(1, int(std::ceil(move_px / options.max_step_px)));
-      for (int k = 1; k < steps; ++k)
-        gripper.rasterize_footprint(s0 + (s1 - s0) * k / steps, grid, path);
+      for (int k = 1; k < steps; ++k) gripper.rasterize_fingers(s0 + (s1 - s0) * k / steps, grid, path);
     }
-    path |= mask;
+    Bitmap mask = blank;
+    for (size_t f = 0; f < fingers; ++f) {
+      path[f] |= finger_mask[f];
+      mask |= finger_mask[f];
+      fine_paths[f].push_back(path[f]);
+    }
     fine_masks.push_back(std::move(mask));
-    fine_paths.push_back(path);
   }
 
   atlas.masks_.resize(kNumActions);
   atlas.paths_.resize(kNumActions);
+  atlas.finger_paths_.resize(fingers * kNumActions);
   const int size = atlas.size_;
 #pragma omp parallel for schedule(dynamic) num_threads(options.threads > 0 ? options.threads : omp_get_max_threads())
   for (int i = 0; i < kNumAngles; ++i) {
     auto lookup = rotation_lookup(size, grid.size, ss, angle_deg(i) * std::numbers::pi / 180.0);
     for (int j = 0; j < kNumWidths; ++j) {
       atlas.masks_[index(i, j)] = resample(fine_masks[size_t(j)], lookup, size);
-      atlas.paths_[index(i, j)] = resample(fine_paths[size_t(j)], lookup, size);
+      Bitmap all(size, size);
+      for (size_t f = 0; f < fingers; ++f) {
+        Bitmap fp = resample(fine_paths[f][size_t(j)], lookup, size);
+        all |= fp;
+        atlas.finger_paths_[f * kNumActions + index(i, j)] = std::move(fp);
+      }
+      atlas.paths_[index(i, j)] = std::move(all);
     }
   }
   return atlas;
@@ -148,7 +180,7 @@ void Atlas::save(const std::string& path) const {
   put(buf, int32_t(kNumWidths));
   put(buf, uint32_t(gripper_name_.size()));
   buf += gripper_name_;
-  for (const auto* set : {&masks_, &paths_})
+  for (const auto* set : {&masks_, &finger_paths_})
     for (const Bitmap& b : *set)
       buf.append(reinterpret_cast<const char*>(b.words().data()), b.words().size() * 8);
   put(buf, fnv1a64_bytes(buf.data(), buf.size()));
@@ -185,16 +217,22 @@ Atlas Atlas::load(const std::string& path) {
   at += name_len;
   Bitmap proto(a.size_, a.size_);
   size_t bytes = proto.words().size() * 8;
-  if (at + 2 * kNumActions * bytes + 8 != buf.size())
-    fail("Atlas::load: '", path, "' has ", buf.size(), " bytes, expected ",
-         at + 2 * kNumActions * bytes + 8);
-  for (auto* set : {&a.masks_, &a.paths_}) {
-    set->assign(kNumActions, proto);
+  if (a.finger_count_ < 1 || a.finger_count_ > 8)
+    fail("Atlas::load: '", path, "' has a bad finger count ", a.finger_count_);
+  const size_t expected = at + size_t(1 + a.finger_count_) * kNumActions * bytes + 8;
+  if (expected != buf.size())
+    fail("Atlas::load: '", path, "' has ", buf.size(), " bytes, expected ", expected);
+  a.masks_.assign(kNumActions, proto);
+  a.finger_paths_.assign(size_t(a.finger_count_) * kNumActions, proto);
+  for (auto* set : {&a.masks_, &a.finger_paths_})
     for (Bitmap& b : *set) {
       std::memcpy(b.words().data(), buf.data() + at, bytes);
       at += bytes;
     }
-  }
+  a.paths_.assign(kNumActions, proto);
+  for (int k = 0; k < a.finger_count_; ++k)
+    for (size_t x = 0; x < size_t(kNumActions); ++x)
+      a.paths_[x] |= a.finger_paths_[size_t(k) * kNumActions + x];
   return a;
 }
 

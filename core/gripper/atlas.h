@@ -60,6 +60,9 @@ class Atlas {
 
   const Bitmap& mask(int i, int j) const { return masks_[index(i, j)]; }
   const Bitmap& path(int i, int j) const { return paths_[index(i, j)]; }
+  // Finger k's own path (the union over k is path(i, j)); the decision rule needs every finger
+  // to reach the object.
+  const Bitmap& finger_path(int k, int i, int j) const;
 
   // Throws when `m_per_px` differs from the atlas resolution (message names both, in mm/px).
   void check_resolution(double m_per_px, const std::string& what) const;
@@ -75,6 +78,7 @@ class Atlas {
   int finger_count_ = 0;
   std::vector<Bitmap> masks_;  // index(i, j)
   std::vector<Bitmap> paths_;
+  std::vector<Bitmap> finger_paths_;  // k * kNumActions + index(i, j)
 };
 
 }  // namespace xg

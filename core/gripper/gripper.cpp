@@ -9,4 +9,10 @@ double Gripper::width_m(int j) const {
   return w_min_m_ + opening(j) * (w_max_m_ - w_min_m_);
 }
 
+void Gripper::rasterize_footprint(double s, const FootprintGrid& grid, Bitmap& out) const {
+  std::vector<Bitmap> fingers(size_t(finger_count()), Bitmap(grid.size, grid.size));
+  rasterize_fingers(s, grid, fingers);
+  for (const Bitmap& f : fingers) out |= f;
+}
+
 }  // namespace xg

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/common/bitmap.h"
 
@@ -46,8 +47,12 @@ class Gripper {
   virtual double reach_m() const = 0;
   // Upper bound of how far (m) any footprint point moves per unit change of s.
   virtual double max_speed_m() const = 0;
-  // ORs the fingertip footprint at opening s (angle 0) into `out` (grid.size x grid.size).
-  virtual void rasterize_footprint(double s, const FootprintGrid& grid, Bitmap& out) const = 0;
+  // ORs each finger's fingertip footprint at opening s (angle 0) into out[k] (finger_count()
+  // bitmaps of grid.size x grid.size).
+  virtual void rasterize_fingers(double s, const FootprintGrid& grid,
+                                 std::vector<Bitmap>& out) const = 0;
+  // ORs the union of the fingertip footprints at opening s into `out`.
+  void rasterize_footprint(double s, const FootprintGrid& grid, Bitmap& out) const;
   // Hash of everything that shapes the footprints (cache key).
   virtual uint64_t content_hash() const = 0;
 

@@ -96,14 +96,15 @@ std::vector<Eigen::Vector2d> SpecGripper::pad_polygon_m(int k, double s) const {
   return out;
 }
 
-void SpecGripper::rasterize_footprint(double s, const FootprintGrid& grid, Bitmap& out) const {
+void SpecGripper::rasterize_fingers(double s, const FootprintGrid& grid,
+                                    std::vector<Bitmap>& out) const {
   const double c = grid.centre();
   std::vector<Eigen::Vector2d> cells;
   for (int k = 0; k < finger_count(); ++k) {
     cells.clear();
     for (const auto& p : pad_polygon_m(k, s))
       cells.emplace_back(c + p.x() / grid.cell_m, c - p.y() / grid.cell_m);
-    fill_polygon(cells, out);
+    fill_polygon(cells, out[size_t(k)]);
   }
 }
 

@@ -19,7 +19,8 @@ class SpecGripper : public Gripper {
   std::string kind() const override { return "spec"; }
   double reach_m() const override { return reach_m_; }
   double max_speed_m() const override { return max_speed_m_; }
-  void rasterize_footprint(double s, const FootprintGrid& grid, Bitmap& out) const override;
+  void rasterize_fingers(double s, const FootprintGrid& grid,
+                         std::vector<Bitmap>& out) const override;
   uint64_t content_hash() const override { return hash_; }
 
   // Pad polygon of finger k at opening s, gripper frame, metres.

@@ -176,12 +176,13 @@ std::vector<std::string> UrdfGripper::finger_link_names() const {
   return names;
 }
 
-void UrdfGripper::rasterize_footprint(double s, const FootprintGrid& grid, Bitmap& out) const {
+void UrdfGripper::rasterize_fingers(double s, const FootprintGrid& grid,
+                                    std::vector<Bitmap>& out) const {
   auto tris = finger_triangles(s);
   float tip = -1e9f;
   for (const auto& v : tris) tip = std::max(tip, v.z());
   // A hair beyond the tip so the tip surface itself lies inside the slab.
-  render_slab(tris, grid, tip - sidecar_.band_mm / 1000.0, tip + 1e-5, out);
+  render_slab(tris, triangle_finger_, grid, tip - sidecar_.band_mm / 1000.0, tip + 1e-5, out);
 }
 
 std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
@@ -323,20 +324,58 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
   }
   g->reach_m_ *= 1.05;
 
-  // Fingers: connected pieces of the open footprint at 1 mm.
+  // Fingers: connected pieces of the open footprint at 1 mm; each finger link joins the piece
+  // its own band footprint overlaps most (links outside the band join finger 0, unseen).
   FootprintGrid grid{2 * int(std::ceil(g->reach_m_ / 0.001)) + 3, 0.001};
-  Bitmap open(grid.size, grid.size);
-  g->rasterize_footprint(1.0, grid, open);
+  const size_t link_count = g->impl_->finger_geometry.size();
+  std::vector<uint8_t> link_of_triangle;  // links numbered in finger_geometry's order
+  uint8_t link_index = 0;
+  for (const auto& entry : g->impl_->finger_geometry)
+    link_of_triangle.insert(link_of_triangle.end(), entry.second.size() / 3, link_index++);
+  std::vector<Bitmap> per_link(link_count, Bitmap(grid.size, grid.size));
+  {
+    auto tris = g->finger_triangles(1.0);
+    float tip = -1e9f;
+    for (const auto& v : tris) tip = std::max(tip, v.z());
+    // The renderer takes 8 parts at a time.
+    for (size_t first = 0; first < link_count; first += 8) {
+      std::vector<Eigen::Vector3f> batch;
+      std::vector<uint8_t> batch_part;
+      for (size_t t = 0; t < link_of_triangle.size(); ++t)
+        if (link_of_triangle[t] >= first && link_of_triangle[t] < first + 8) {
+          batch.insert(batch.end(), tris.begin() + long(3 * t), tris.begin() + long(3 * t + 3));
+          batch_part.push_back(uint8_t(link_of_triangle[t] - first));
+        }
+      std::vector<Bitmap> out(std::min<size_t>(8, link_count - first), Bitmap(grid.size, grid.size));
+      render_slab(batch, batch_part, grid, tip - sc.band_mm / 1000.0, tip + 1e-5, out);
+      for (size_t k = 0; k < out.size(); ++k) per_link[first + k] = std::move(out[k]);
+    }
+  }
   cv::Mat img(grid.size, grid.size, CV_8U, cv::Scalar(0));
-  for (int yy = 0; yy < grid.size; ++yy)
-    for (int xx = 0; xx < grid.size; ++xx)
-      if (open.get(xx, yy)) img.at<uchar>(yy, xx) = 255;
+  for (const Bitmap& b : per_link)
+    for (int yy = 0; yy < grid.size; ++yy)
+      for (int xx = 0; xx < grid.size; ++xx)
+        if (b.get(xx, yy)) img.at<uchar>(yy, xx) = 255;
   cv::Mat labels, stats, centroids;
   int n = cv::connectedComponentsWithStats(img, labels, stats, centroids, 8);
+  std::vector<int> piece_finger(size_t(n), -1);
   for (int c = 1; c < n; ++c)
-    if (stats.at<int>(c, cv::CC_STAT_AREA) >= 4) ++g->finger_count_;
+    if (stats.at<int>(c, cv::CC_STAT_AREA) >= 4) piece_finger[size_t(c)] = g->finger_count_++;
   if (g->finger_count_ == 0)
     fail(where(sc), "the fingertip band is empty at full open (check approach and band_mm)");
+  if (g->finger_count_ > 8) fail(where(sc), g->finger_count_, " fingers; at most 8 are supported");
+  std::vector<uint8_t> finger_of_link(link_count, 0);
+  for (size_t l = 0; l < link_count; ++l) {
+    std::vector<int> votes(size_t(g->finger_count_), 0);
+    for (int yy = 0; yy < grid.size; ++yy)
+      for (int xx = 0; xx < grid.size; ++xx)
+        if (per_link[l].get(xx, yy)) {
+          int f = piece_finger[size_t(labels.at<int>(yy, xx))];
+          if (f >= 0) ++votes[size_t(f)];
+        }
+    finger_of_link[l] = uint8_t(std::max_element(votes.begin(), votes.end()) - votes.begin());
+  }
+  for (uint8_t l : link_of_triangle) g->triangle_finger_.push_back(finger_of_link[l]);
   return g;
 }
 

@@ -46,13 +46,17 @@ class UrdfGripper : public Gripper {
   std::string kind() const override { return "urdf"; }
   double reach_m() const override { return reach_m_; }
   double max_speed_m() const override { return max_speed_m_; }
-  void rasterize_footprint(double s, const FootprintGrid& grid, Bitmap& out) const override;
+  void rasterize_fingers(double s, const FootprintGrid& grid,
+                         std::vector<Bitmap>& out) const override;
   uint64_t content_hash() const override { return hash_; }
 
   const UrdfSidecar& sidecar() const { return sidecar_; }
   // Finger mesh vertices at opening s in the view frame (x, y in the palm plane, z = depth
   // along the approach from the centre), metres; 3 per triangle.
   std::vector<Eigen::Vector3f> finger_triangles(double s) const;
+  // Finger index of each triangle of finger_triangles() (fingers are the separate pieces of the
+  // fingertip band at full open; every finger link belongs to the piece it overlaps most).
+  const std::vector<uint8_t>& triangle_fingers() const { return triangle_finger_; }
   // Joint values at opening s (closing joints interpolated, mimic joints followed).
   std::map<std::string, double> joint_values(double s) const;
   std::vector<std::string> finger_link_names() const;
@@ -65,6 +69,7 @@ class UrdfGripper : public Gripper {
   UrdfSidecar sidecar_;
   std::unique_ptr<Impl> impl_;
   int finger_count_ = 0;
+  std::vector<uint8_t> triangle_finger_;
   double reach_m_ = 0;
   double max_speed_m_ = 0;
   uint64_t hash_ = 0;

@@ -9,10 +9,24 @@
 
 namespace xg {
 
-void render_slab(const std::vector<Eigen::Vector3f>& triangles, const FootprintGrid& grid,
-                 double d_top, double d_bottom, Bitmap& out) {
+void render_slab(const std::vector<Eigen::Vector3f>& triangles, const std::vector<uint8_t>& part,
+                 const FootprintGrid& grid, double d_top, double d_bottom, std::vector<Bitmap>& out) {
   if (triangles.empty()) return;
   if (!(d_bottom > d_top)) fail("render_slab: empty slab [", d_top, ", ", d_bottom, "]");
+  if (part.size() * 3 != triangles.size())
+    fail("render_slab: ", part.size(), " part ids for ", triangles.size() / 3, " triangles");
+  if (out.empty() || out.size() > 8) fail("render_slab: 1 to 8 parts, got ", out.size());
+  // Runs of consecutive triangles with the same part, drawn with that part's bit.
+  std::vector<std::pair<GLint, GLsizei>> runs;
+  std::vector<uint8_t> run_part;
+  for (size_t t = 0; t < part.size(); ++t) {
+    if (part[t] >= out.size()) fail("render_slab: part id ", int(part[t]), " >= ", out.size());
+    if (runs.empty() || run_part.back() != part[t]) {
+      runs.push_back({GLint(t * 3), 0});
+      run_part.push_back(part[t]);
+    }
+    runs.back().second += 3;
+  }
   const int n = grid.size;
   OffscreenContext::acquire(n, n);
   float d_min = triangles[0].z();
@@ -35,26 +49,33 @@ void render_slab(const std::vector<Eigen::Vector3f>& triangles, const FootprintG
   glScalef(1, 1, -1);  // eye z = -d, so glOrtho's near/far are depths
   glEnableClientState(GL_VERTEX_ARRAY);
   glVertexPointer(3, GL_FLOAT, sizeof(Eigen::Vector3f), triangles.data());
-  const GLsizei count = GLsizei(triangles.size());
 
   // Pass 1: parity of surfaces above the slab top -> stencil bit.
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
   glOrtho(-half + jitter, half + jitter, -half + jitter, half + jitter, double(d_min) - 1.0, d_top);
   glEnable(GL_STENCIL_TEST);
-  glStencilFunc(GL_ALWAYS, 0, 1);
+  glStencilFunc(GL_ALWAYS, 0, 0xff);
   glStencilOp(GL_KEEP, GL_KEEP, GL_INVERT);
-  glStencilMask(1);
   glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-  glDrawArrays(GL_TRIANGLES, 0, count);
+  for (size_t r = 0; r < runs.size(); ++r) {
+    glStencilMask(1u << run_part[r]);
+    glDrawArrays(GL_TRIANGLES, runs[r].first, runs[r].second);
+  }
+  glStencilMask(0xff);
 
-  // Pass 2: surfaces inside the slab -> colour.
+  // Pass 2: surfaces inside the slab OR their part bit into the red channel.
   glDisable(GL_STENCIL_TEST);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glEnable(GL_COLOR_LOGIC_OP);
+  glLogicOp(GL_OR);
   glLoadIdentity();
   glOrtho(-half + jitter, half + jitter, -half + jitter, half + jitter, d_top, d_bottom);
-  glColor4f(1, 1, 1, 1);
-  glDrawArrays(GL_TRIANGLES, 0, count);
+  for (size_t r = 0; r < runs.size(); ++r) {
+    glColor4ub(GLubyte(1u << run_part[r]), 0, 0, 255);
+    glDrawArrays(GL_TRIANGLES, runs[r].first, runs[r].second);
+  }
+  glDisable(GL_COLOR_LOGIC_OP);
   glDisableClientState(GL_VERTEX_ARRAY);
 
   std::vector<uint8_t> rgba(size_t(n) * n * 4), stencil(size_t(n) * n);
@@ -66,7 +87,10 @@ void render_slab(const std::vector<Eigen::Vector3f>& triangles, const FootprintG
     int y = n - 1 - r;  // GL rows go up, grid rows go down
     for (int x = 0; x < n; ++x) {
       size_t k = size_t(r) * n + x;
-      if (rgba[k * 4] > 127 || (stencil[k] & 1)) out.set(x, y);
+      unsigned bits = rgba[k * 4] | stencil[k];
+      if (!bits) continue;
+      for (size_t p = 0; p < out.size(); ++p)
+        if (bits & (1u << p)) out[p].set(x, y);
     }
   }
 }

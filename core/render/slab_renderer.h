@@ -13,9 +13,11 @@
 namespace xg {
 
 // `triangles`: 3 vertices per triangle in the view frame (x right, y up, z = depth d along the
-// viewing direction, metres). Sets cells of `out` (grid.size square) where the solid meets
-// d in [d_top, d_bottom].
-void render_slab(const std::vector<Eigen::Vector3f>& triangles, const FootprintGrid& grid,
-                 double d_top, double d_bottom, Bitmap& out);
+// viewing direction, metres); `part[t]` in [0, 8) names the solid triangle t belongs to (a
+// finger). Sets cells of `out[part]` (each grid.size square) where that solid meets d in
+// [d_top, d_bottom]. One render does all parts: each part's parity lives in its own stencil bit
+// and its surfaces OR their bit into the colour.
+void render_slab(const std::vector<Eigen::Vector3f>& triangles, const std::vector<uint8_t>& part,
+                 const FootprintGrid& grid, double d_top, double d_bottom, std::vector<Bitmap>& out);
 
 }  // namespace xg

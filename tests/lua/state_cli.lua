@@ -12,7 +12,9 @@ local function xgrasp(args, stdin)
 end
 local function expect(code, args, part, stdin)
   local got, text = xgrasp(args, stdin)
-  if got ~= code then error(("xgrasp %s: exit %s, expected %s\n%s"):format(args, got, code, text), 2) end
+  if got ~= code then
+    error(("xgrasp %s: exit %s, expected %s\n%s"):format(args, got, code, text), 2)
+  end
   if part and not text:find(part, 1, true) then
     error(("xgrasp %s: output lacks %q\n%s"):format(args, part, text), 2)
   end
@@ -58,13 +60,15 @@ expect(1, "run " .. q(t.write(out .. "/c.lua", "error({})")), "(error object is 
 expect(124, "--timeout 0.2 run " .. q(t.write(out .. "/c.lua", "while true do end")),
        "timeout: script exceeded --timeout 0.2 s")
 -- code the hook cannot stop (a __gc metamethod runs without hooks): the watchdog ends it
-expect(124, "--timeout 0.2 run " ..
-              q(t.write(out .. "/c.lua", "setmetatable({}, {__gc = function() while true do end end}) collectgarbage()")),
-       "did not stop")
+local stuck = t.write(out .. "/c.lua",
+  "setmetatable({}, {__gc = function() while true do end end}) collectgarbage()")
+expect(124, "--timeout 0.2 run " .. q(stuck), "did not stop")
 
 -- the sandbox takes --out from the script's own arguments too
-local sandboxed = t.write(out .. "/sb.lua", "local f = assert(io.open(arg[2] .. '/x.txt', 'w')) f:close() print(pcall(io.open, '/etc/passwd'))")
-expect(0, "--sandbox run " .. q(sandboxed) .. " --out " .. q(out .. "/sb"), "sandbox: access to '/etc/passwd' denied")
+local sandboxed = t.write(out .. "/sb.lua", "assert(io.open(arg[2] .. '/x.txt', 'w')):close()\n" ..
+  "print(pcall(io.open, '/etc/passwd'))\n")
+expect(0, "--sandbox run " .. q(sandboxed) .. " --out " .. q(out .. "/sb"),
+       "sandbox: access to '/etc/passwd' denied")
 
 -- subcommands: <scripts>/cli/NAME.lua, summaries from the first comment line
 local scripts = out .. "/scripts"
