@@ -229,7 +229,8 @@ void print_builtin_help(const std::string& name) {
     std::printf(
         "usage: xgrasp [OPTIONS] repl [OPTIONS]\n"
         "Interactive Lua with the xg bindings: expressions print their values, Ctrl-C stops\n"
-        "a running input, Ctrl-D or xg.exit() ends. History: ~/.xgrasp_history.\n");
+        "a running input, Ctrl-D or xg.exit() ends. History: ~/.xgrasp_history\n"
+        "($XGRASP_HISTORY overrides it; empty: no history).\n");
   } else {
     std::printf("usage: xgrasp help [COMMAND]\n");
   }
@@ -290,14 +291,16 @@ std::string history_path() {
   return {};
 }
 
+int print_version() {
+  std::printf("xgrasp %s\n", xg::build::kVersion);
+  return 0;
+}
+
 int run_main(int argc, char** argv) {
   std::vector<std::string> a(argv + 1, argv + argc);
   GlobalFlags f;
   size_t i = parse_flags(a, 0, f);
-  if (f.version) {
-    std::printf("xgrasp %s\n", xg::build::kVersion);
-    return 0;
-  }
+  if (f.version) return print_version();
   const std::string home = resolve_home();
   const fs::path scripts_root = f.scripts ? fs::path(*f.scripts) : fs::path(home) / "scripts";
   if (f.help) {
@@ -314,6 +317,7 @@ int run_main(int argc, char** argv) {
   if (command == "run") {
     mode = kRun;
     i = parse_flags(a, i, f);
+    if (f.version) return print_version();
     if (f.help) {
       print_builtin_help("run");
       return 0;
@@ -325,6 +329,7 @@ int run_main(int argc, char** argv) {
   } else if (command == "repl") {
     mode = kRepl;
     i = parse_flags(a, i, f);
+    if (f.version) return print_version();
     if (f.help) {
       print_builtin_help("repl");
       return 0;

@@ -1,5 +1,7 @@
 #include "scripting/runtime.h"
 
+#include "scripting/state.h"
+
 namespace xg::lua {
 
 static int proxy_gc(lua_State* L) {
@@ -98,6 +100,18 @@ std::string opt_field_string(lua_State* L, int idx, const char* key, const std::
   }
   lua_pop(L, 1);
   return v;
+}
+
+std::string check_path_arg(lua_State* L, int idx, bool write) {
+  const char* path = luaL_checkstring(L, idx);
+  bool denied = false;
+  {
+    std::string denial = sandbox_denial(L, path, write);
+    denied = !denial.empty();
+    if (denied) lua_pushstring(L, denial.c_str());
+  }
+  if (denied) lua_error(L);
+  return path;
 }
 
 void register_module(lua_State* L, const char* name, const luaL_Reg* functions) {

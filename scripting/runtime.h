@@ -79,5 +79,8 @@ void register_module(lua_State* L, const char* name, const luaL_Reg* functions);
 // Sandbox gate for files opened by bindings: raises a Lua error when the active sandbox forbids
 // `path` (for writing when `write`). Implemented by the state (scripting/state.cpp).
 void check_path_allowed(lua_State* L, const std::string& path, bool write);
+// The string argument at `idx` as a path the sandbox allows (for writing when `write`); raises
+// before any C++ object of the caller exists, so call it first.
+std::string check_path_arg(lua_State* L, int idx, bool write);
 
 }  // namespace xg::lua

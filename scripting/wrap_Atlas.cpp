@@ -91,8 +91,7 @@ int w_Atlas_sheet(lua_State* L) {
 }
 int w_Atlas_save(lua_State* L) {
   const Atlas& a = check(L, 1);
-  std::string path = luaL_checkstring(L, 2);
-  check_path_allowed(L, path, true);
+  std::string path = check_path_arg(L, 2, true);
   return catch_except(L, [&] {
     a.save(path);
     return 0;
@@ -101,8 +100,7 @@ int w_Atlas_save(lua_State* L) {
 
 // xg.atlas.load(path) -> Atlas
 int w_atlas_load(lua_State* L) {
-  std::string path = luaL_checkstring(L, 1);
-  check_path_allowed(L, path, false);
+  std::string path = check_path_arg(L, 1, false);
   std::shared_ptr<Atlas> a;
   catch_except(L, [&] {
     a = std::make_shared<Atlas>(Atlas::load(path));

@@ -48,8 +48,7 @@ int w_Image_count(lua_State* L) {
 }
 int w_Image_save(lua_State* L) {
   cv::Mat& m = check(L, 1);
-  std::string path = luaL_checkstring(L, 2);
-  check_path_allowed(L, path, true);
+  std::string path = check_path_arg(L, 2, true);
   return catch_except(L, [&] {
     save_image(m, path);
     return 0;
@@ -57,8 +56,7 @@ int w_Image_save(lua_State* L) {
 }
 
 int w_image_load(lua_State* L) {
-  std::string path = luaL_checkstring(L, 1);
-  check_path_allowed(L, path, false);
+  std::string path = check_path_arg(L, 1, false);
   cv::Mat m;
   catch_except(L, [&] {
     m = load_image(path);

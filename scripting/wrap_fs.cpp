@@ -13,8 +13,7 @@ namespace {
 
 // xg.fs.mkdir(path): creates the folder and its parents; error when that fails.
 int w_fs_mkdir(lua_State* L) {
-  std::string path = luaL_checkstring(L, 1);
-  check_path_allowed(L, path, true);
+  std::string path = check_path_arg(L, 1, true);
   std::error_code ec;
   fs::create_directories(path, ec);
   if (ec || !fs::is_directory(path))
@@ -25,8 +24,7 @@ int w_fs_mkdir(lua_State* L) {
 
 // xg.fs.exists(path) -> boolean
 int w_fs_exists(lua_State* L) {
-  std::string path = luaL_checkstring(L, 1);
-  check_path_allowed(L, path, false);
+  std::string path = check_path_arg(L, 1, false);
   std::error_code ec;
   lua_pushboolean(L, fs::exists(path, ec));
   return 1;
@@ -34,9 +32,8 @@ int w_fs_exists(lua_State* L) {
 
 // xg.fs.list(dir [, ext]) -> sorted file names (without `ext` when given, e.g. ".lua")
 int w_fs_list(lua_State* L) {
-  std::string dir = luaL_checkstring(L, 1);
+  std::string dir = check_path_arg(L, 1, false);
   std::string ext = luaL_optstring(L, 2, "");
-  check_path_allowed(L, dir, false);
   std::vector<std::string> names;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {

@@ -22,13 +22,10 @@ add_executable(xg_viz_tests viz/test_atlas_sheet.cpp)
 target_link_libraries(xg_viz_tests PRIVATE xg_viz GTest::gtest_main)
 gtest_discover_tests(xg_viz_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viz)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scripting/test_state.cpp)
-  set(XG_HAVE_STATE_TEST ON)
-endif()
 add_executable(xg_scripting_tests
   scripting/test_gripper_loader.cpp
   scripting/test_bindings.cpp
-  $<$<BOOL:${XG_HAVE_STATE_TEST}>:scripting/test_state.cpp>
+  scripting/test_state.cpp
 )
 target_link_libraries(xg_scripting_tests PRIVATE xg_scripting GTest::gtest_main)
 gtest_discover_tests(xg_scripting_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scripting)
@@ -39,4 +36,12 @@ foreach(script ${XG_LUA_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME lua.${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lua/run_one.sh $<TARGET_FILE:xgrasp> ${script})
   set_tests_properties(lua.${name} PROPERTIES LABELS lua TIMEOUT 300)
+endforeach()
+
+# Lua state tests: each state_*.lua declares its own flags and expected exit code and output.
+file(GLOB XG_LUA_STATE_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/lua/state_*.lua)
+foreach(script ${XG_LUA_STATE_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME lua.${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lua/run_lua_tests.sh $<TARGET_FILE:xgrasp> ${script})
+  set_tests_properties(lua.${name} PROPERTIES LABELS lua TIMEOUT 120)
 endforeach()

@@ -1,0 +1,252 @@
+#include "core/label/rule.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <map>
+
+#include "core/common/error.h"
+
+namespace xg {
+
+int ActionSet::count() const {
+  int n = 0;
+  for (uint64_t w : bits) n += std::popcount(w);
+  return n;
+}
+
+bool ActionSet::any() const {
+  for (uint64_t w : bits)
+    if (w) return true;
+  return false;
+}
+
+double action_quality(const ActionSet& feasible, int i, int j) {
+  if (!feasible.test(i, j)) return 0;
+  // Distinct feasible width indices, ascending; rank of j among them (1-based).
+  bool width_used[kNumWidths] = {};
+  int size = 0;
+  for (int a = 0; a < kNumAngles; ++a)
+    for (int b = 0; b < kNumWidths; ++b)
+      if (feasible.test(a, b)) {
+        width_used[b] = true;
+        ++size;
+      }
+  if (size == 1) return 1;
+  int rank = 0;
+  for (int b = 0; b <= j; ++b) rank += width_used[b];
+  return 1.0 - double(rank - 1) / double(size - 1);
+}
+
+std::vector<float> action_qualities(const ActionSet& feasible) {
+  std::vector<float> q(kNumActions, 0.f);
+  int size = feasible.count();
+  if (size == 0) return q;
+  int rank_of[kNumWidths] = {};
+  int rank = 0;
+  for (int b = 0; b < kNumWidths; ++b) {
+    bool used = false;
+    for (int a = 0; a < kNumAngles && !used; ++a) used = feasible.test(a, b);
+    if (used) rank_of[b] = ++rank;
+  }
+  for (int a = 0; a < kNumAngles; ++a)
+    for (int b = 0; b < kNumWidths; ++b)
+      if (feasible.test(a, b))
+        q[size_t(a * kNumWidths + b)] =
+            size == 1 ? 1.f : float(1.0 - double(rank_of[b] - 1) / double(size - 1));
+  return q;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ObjectPlanes::ObjectPlanes(const uint16_t* labels, int rows, int cols, int pad)
+    : rows_(rows), cols_(cols), pad_(pad) {
+  if (rows <= 0 || cols <= 0 || pad < 0) fail("ObjectPlanes: bad size ", cols, " x ", rows);
+  stride_ = (cols + 2 * pad + 7) / 8 + 16;
+  labels_.assign(labels, labels + size_t(rows) * cols);
+  std::vector<uint16_t> present;
+  for (uint16_t l : labels_)
+    if (l) present.push_back(l);
+  std::sort(present.begin(), present.end());
+  present.erase(std::unique(present.begin(), present.end()), present.end());
+  present_ = present;
+  const size_t plane_bytes = size_t(rows + 2 * pad + 1) * size_t(stride_);
+  planes_.assign(present.size() + 1, std::vector<uint8_t>(plane_bytes, 0));
+  bboxes_.assign(present.size() + 1, {-1, -1, -1, -1});
+  for (int v = 0; v < rows; ++v)
+    for (int u = 0; u < cols; ++u) {
+      uint16_t l = labels_[size_t(v) * cols + u];
+      if (!l) continue;
+      size_t p = size_t(std::lower_bound(present.begin(), present.end(), l) - present.begin()) + 1;
+      for (size_t plane : {size_t(0), p}) {
+        int x = u + pad;
+        planes_[plane][size_t(v + pad) * stride_ + size_t(x >> 3)] |= uint8_t(1u << (x & 7));
+        auto& b = bboxes_[plane];
+        if (b[0] < 0) b = {u, v, u, v};
+        b = {std::min(b[0], u), std::min(b[1], v), std::max(b[2], u), std::max(b[3], v)};
+      }
+    }
+}
+
+uint16_t ObjectPlanes::label_at(int u, int v) const {
+  if (u < 0 || v < 0 || u >= cols_ || v >= rows_) return 0;
+  return labels_[size_t(v) * cols_ + u];
+}
+
+int ObjectPlanes::plane_index(uint16_t label) const {
+  if (label == 0) return 0;
+  auto it = std::lower_bound(present_.begin(), present_.end(), label);
+  return (it == present_.end() || *it != label) ? -1 : int(it - present_.begin()) + 1;
+}
+
+std::array<int, 4> ObjectPlanes::bbox(uint16_t label) const {
+  int p = plane_index(label);
+  return p < 0 ? std::array<int, 4>{-1, -1, -1, -1} : bboxes_[size_t(p)];
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// Appends the 56-pixel chunks of `b` (relative to its centre) to `out`.
+void chunk_bitmap(const Bitmap& b, std::vector<RuleAtlas::Chunk>& out, int& radius) {
+  const int c = (b.width() - 1) / 2;
+  for (int y = 0; y < b.height(); ++y) {
+    int x = 0;
+    while (x < b.width()) {
+      if (!b.get(x, y)) {
+        ++x;
+        continue;
+      }
+      uint64_t bits = 0;
+      int last = x;
+      for (int k = 0; k < 56 && x + k < b.width(); ++k)
+        if (b.get(x + k, y)) {
+          bits |= 1ULL << k;
+          last = x + k;
+        }
+      out.push_back({int16_t(y - c), int16_t(x - c), bits});
+      radius = std::max({radius, std::abs(y - c), std::abs(x - c), std::abs(last - c)});
+      x += 56;
+    }
+  }
+}
+
+Bitmap minus(const Bitmap& a, const Bitmap* b) {
+  if (!b) return a;
+  Bitmap out = a;
+  for (size_t k = 0; k < out.words().size(); ++k) out.words()[k] &= ~b->words()[k];
+  return out;
+}
+
+// Σ of bit positions of w.
+inline int bit_position_sum(uint64_t w) {
+  return std::popcount(w & 0xAAAAAAAAAAAAAAAAULL) + 2 * std::popcount(w & 0xCCCCCCCCCCCCCCCCULL) +
+         4 * std::popcount(w & 0xF0F0F0F0F0F0F0F0ULL) + 8 * std::popcount(w & 0xFF00FF00FF00FF00ULL) +
+         16 * std::popcount(w & 0xFFFF0000FFFF0000ULL) + 32 * std::popcount(w & 0xFFFFFFFF00000000ULL);
+}
+
+}  // namespace
+
+RuleAtlas::RuleAtlas(const Atlas& atlas) {
+  fingers_ = atlas.finger_count();
+  m_per_px_ = atlas.m_per_px();
+  double tol_px = kStabilityToleranceMm / 1000.0 / m_per_px_;
+  tolerance_px2_ = tol_px * tol_px;
+  mask_.resize(kNumActions);
+  union_delta_.resize(kNumActions);
+  finger_delta_.resize(size_t(kNumActions) * fingers_);
+  angle_bbox_.resize(kNumAngles);
+  auto add = [&](const Bitmap& b) {
+    Range r{uint32_t(chunks_.size()), 0};
+    chunk_bitmap(b, chunks_, radius_);
+    r.end = uint32_t(chunks_.size());
+    return r;
+  };
+  for (int i = 0; i < kNumAngles; ++i) {
+    for (int j = 0; j < kNumWidths; ++j) {
+      const int a = i * kNumWidths + j;
+      mask_[size_t(a)] = add(atlas.mask(i, j));
+      union_delta_[size_t(a)] = add(minus(atlas.path(i, j), j ? &atlas.path(i, j - 1) : nullptr));
+      for (int k = 0; k < fingers_; ++k)
+        finger_delta_[size_t(a) * fingers_ + k] =
+            add(minus(atlas.finger_path(k, i, j), j ? &atlas.finger_path(k, i, j - 1) : nullptr));
+    }
+    // Bounding box of the widest path, in offsets from the grasp point.
+    std::array<int16_t, 4> box{INT16_MAX, INT16_MAX, INT16_MIN, INT16_MIN};
+    for (int j = 0; j < kNumWidths; ++j) {
+      const Range r = union_delta_[size_t(i * kNumWidths + j)];
+      for (uint32_t c = r.begin; c < r.end; ++c) {
+        const Chunk& ch = chunks_[c];
+        int last = ch.dx + 63 - std::countl_zero(ch.bits);
+        box = {std::min<int16_t>(box[0], ch.dx), std::min<int16_t>(box[1], ch.dy),
+               std::max<int16_t>(box[2], int16_t(last)), std::max<int16_t>(box[3], ch.dy)};
+      }
+    }
+    angle_bbox_[size_t(i)] = box;
+  }
+}
+
+ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_t target) const {
+  if (objects.pad() < radius_ + 1)
+    fail("RuleAtlas::evaluate: object planes padded by ", objects.pad(), " px, need ",
+         radius_ + 1);
+  ActionSet out;
+  const int plane = objects.plane_index(target);
+  if (plane <= 0) return out;
+  if (u < -objects.pad() + radius_ || v < -objects.pad() + radius_ ||
+      u >= objects.cols() + objects.pad() - radius_ - 64 ||
+      v >= objects.rows() + objects.pad() - radius_)
+    fail("RuleAtlas::evaluate: grasp point (", u, ", ", v, ") is outside the padded scene");
+  const auto tb = objects.bbox(target);
+  const unsigned all_fingers = (1u << fingers_) - 1;
+  for (int i = 0; i < kNumAngles; ++i) {
+    const auto& box = angle_bbox_[size_t(i)];
+    if (u + box[2] < tb[0] || u + box[0] > tb[2] || v + box[3] < tb[1] || v + box[1] > tb[3])
+      continue;  // the widest path misses the target: no width reaches it
+    unsigned reached = 0;
+    int64_t count = 0, sum_x = 0, sum_y = 0;
+    int contact[8] = {};
+    for (int j = 0; j < kNumWidths; ++j) {
+      const int a = i * kNumWidths + j;
+      // R2: each finger's new path pixels on the target.
+      for (int k = 0; k < fingers_; ++k) {
+        if (reached & (1u << k)) continue;
+        const Range r = finger_delta_[size_t(a) * fingers_ + k];
+        for (uint32_t c = r.begin; c < r.end; ++c) {
+          const Chunk& ch = chunks_[c];
+          contact[k] += std::popcount(ch.bits & objects.fetch(plane, u + ch.dx, v + ch.dy));
+          if (contact[k] >= kMinContactPixels) {
+            reached |= 1u << k;
+            break;
+          }
+        }
+      }
+      // R3: centre of (path ∩ target), accumulated from the union path's increments.
+      const Range r = union_delta_[size_t(a)];
+      for (uint32_t c = r.begin; c < r.end; ++c) {
+        const Chunk& ch = chunks_[c];
+        uint64_t hit = ch.bits & objects.fetch(plane, u + ch.dx, v + ch.dy);
+        if (!hit) continue;
+        int n = std::popcount(hit);
+        count += n;
+        sum_x += int64_t(ch.dx) * n + bit_position_sum(hit);
+        sum_y += int64_t(ch.dy) * n;
+      }
+      if (reached != all_fingers || count == 0) continue;
+      double cx = double(sum_x) / double(count), cy = double(sum_y) / double(count);
+      if (cx * cx + cy * cy > tolerance_px2_) continue;
+      // R1: the mask touches no object at all.
+      bool collides = false;
+      const Range m = mask_[size_t(a)];
+      for (uint32_t c = m.begin; c < m.end && !collides; ++c) {
+        const Chunk& ch = chunks_[c];
+        collides = (ch.bits & objects.fetch(0, u + ch.dx, v + ch.dy)) != 0;
+      }
+      if (!collides) out.set(i, j);
+    }
+  }
+  return out;
+}
+
+}  // namespace xg

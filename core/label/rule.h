@@ -1,0 +1,112 @@
+#pragma once
+// The Graspability Decision Rule (DESIGN.md), evaluated for all 864 actions at a grasp point:
+//   R1  the mask M(a) does not overlap any object (collision);
+//   R2  every finger's own path reaches the target object (contact; one finger alone fails);
+//   R3  the centre of (P(a) ∩ target) lies within kStabilityToleranceMm of the grasp point.
+// And the quality q of the feasible set S: q = 1 if |S| = 1, else 1 - (rank(j) - 1)/(|S| - 1),
+// rank over the distinct width indices in S, ascending (equal widths share a rank).
+//
+// Speed: a RuleAtlas is the atlas compiled into 56-pixel row chunks relative to the grasp
+// point: masks per action, and per angle the path *increments* from width j-1 to j, per finger
+// and for the union. R2 and R3 then accumulate over j in one pass per angle; R1 runs only for
+// actions that pass them; an angle whose widest path misses the target's bounding box is skipped.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/common/bitmap.h"
+#include "core/gripper/atlas.h"
+
+namespace xg {
+
+inline constexpr double kStabilityToleranceMm = 6.0;  // R3: |centre(P ∩ object)| bound
+inline constexpr int kMinContactPixels = 1;          // R2: pixels of each finger's path on it
+
+// Feasibility of the 864 actions, bit i * 12 + j.
+struct ActionSet {
+  std::array<uint64_t, 14> bits{};
+  bool test(int i, int j) const {
+    int a = i * kNumWidths + j;
+    return (bits[size_t(a >> 6)] >> (a & 63)) & 1ULL;
+  }
+  void set(int i, int j) {
+    int a = i * kNumWidths + j;
+    bits[size_t(a >> 6)] |= 1ULL << (a & 63);
+  }
+  int count() const;
+  bool any() const;
+};
+
+// Quality of action (i, j) given the feasible set (0 when (i, j) is infeasible).
+double action_quality(const ActionSet& feasible, int i, int j);
+// All 864 qualities, index i * 12 + j.
+std::vector<float> action_qualities(const ActionSet& feasible);
+
+// Objects of a scene as padded bit planes for chunk fetches at any offset.
+class ObjectPlanes {
+ public:
+  // `labels`: rows x cols label values, row-major (0 = free); `pad` pixels of free border are
+  // added around it (use RuleAtlas::radius() + 1 or more). One plane for all objects and one
+  // per label present.
+  ObjectPlanes(const uint16_t* labels, int rows, int cols, int pad);
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+  int pad() const { return pad_; }
+  uint16_t label_at(int u, int v) const;
+  // 56 bits starting at pixel (u, v) (bit b = pixel u + b) of plane `plane` (0 = all objects,
+  // plane_index(label) for one label). Pixels within `pad` beyond the image read as free.
+  uint64_t fetch(int plane, int u, int v) const {
+    const uint8_t* row = planes_[size_t(plane)].data() + size_t(v + pad_) * size_t(stride_);
+    int x = u + pad_;
+    uint64_t w;
+    __builtin_memcpy(&w, row + (x >> 3), 8);
+    return (w >> (x & 7)) & ((1ULL << 56) - 1);
+  }
+  // Plane of `label`, or -1 when the label is absent.
+  int plane_index(uint16_t label) const;
+  // Bounding box (u0, v0, u1, v1 inclusive) of a label (0 = all objects); all -1 when absent.
+  std::array<int, 4> bbox(uint16_t label) const;
+  // Labels present, ascending.
+  const std::vector<uint16_t>& labels() const { return present_; }
+
+ private:
+  int rows_, cols_, pad_, stride_;
+  std::vector<uint16_t> labels_;
+  std::vector<std::vector<uint8_t>> planes_;  // [0] = all objects, then one per present label
+  std::vector<uint16_t> present_;
+  std::vector<std::array<int, 4>> bboxes_;  // per plane
+};
+
+class RuleAtlas {
+ public:
+  explicit RuleAtlas(const Atlas& atlas);
+  int finger_count() const { return fingers_; }
+  int radius() const { return radius_; }  // max |offset| of any chunk pixel
+  double m_per_px() const { return m_per_px_; }
+
+  // All 864 actions at grasp point (u, v) against the scene's objects; R1 against all of them,
+  // R2 and R3 against `target` (a label present in `objects`). Throws when the padding of
+  // `objects` is smaller than radius() + 1.
+  ActionSet evaluate(const ObjectPlanes& objects, int u, int v, uint16_t target) const;
+
+  struct Chunk {
+    int16_t dy, dx;
+    uint64_t bits;  // 56 pixels from dx
+  };
+
+ private:
+  struct Range {
+    uint32_t begin = 0, end = 0;
+  };
+  int fingers_ = 0;
+  int radius_ = 0;
+  double m_per_px_ = 0;
+  double tolerance_px2_ = 0;
+  std::vector<Chunk> chunks_;
+  std::vector<Range> mask_;          // [i * 12 + j]
+  std::vector<Range> union_delta_;   // [i * 12 + j]
+  std::vector<Range> finger_delta_;  // [(i * 12 + j) * fingers + k]
+  std::vector<std::array<int16_t, 4>> angle_bbox_;  // widest path per angle: dx0, dy0, dx1, dy1
+};
+
+}  // namespace xg
