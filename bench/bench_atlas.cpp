@@ -38,4 +38,4 @@ BENCHMARK(BM_Footprint)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+

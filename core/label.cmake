@@ -1,1 +1,1 @@
-list(APPEND XG_CORE_SOURCES label/rule.cpp)
+list(APPEND XG_CORE_SOURCES label/rule.cpp label/labeler.cpp)

@@ -164,26 +164,33 @@ RuleAtlas::RuleAtlas(const Atlas& atlas) {
     return r;
   };
   for (int i = 0; i < kNumAngles; ++i) {
-    for (int j = 0; j < kNumWidths; ++j) {
-      const int a = i * kNumWidths + j;
-      mask_[size_t(a)] = add(atlas.mask(i, j));
-      union_delta_[size_t(a)] = add(minus(atlas.path(i, j), j ? &atlas.path(i, j - 1) : nullptr));
-      for (int k = 0; k < fingers_; ++k)
-        finger_delta_[size_t(a) * fingers_ + k] =
+    // Per angle, in the order evaluate() reads them: finger increments, union increments, masks.
+    for (int k = 0; k < fingers_; ++k)
+      for (int j = 0; j < kNumWidths; ++j)
+        finger_delta_[size_t(i * kNumWidths + j) * fingers_ + k] =
             add(minus(atlas.finger_path(k, i, j), j ? &atlas.finger_path(k, i, j - 1) : nullptr));
-    }
-    // Bounding box of the widest path, in offsets from the grasp point.
-    std::array<int16_t, 4> box{INT16_MAX, INT16_MAX, INT16_MIN, INT16_MIN};
-    for (int j = 0; j < kNumWidths; ++j) {
-      const Range r = union_delta_[size_t(i * kNumWidths + j)];
-      for (uint32_t c = r.begin; c < r.end; ++c) {
-        const Chunk& ch = chunks_[c];
-        int last = ch.dx + 63 - std::countl_zero(ch.bits);
-        box = {std::min<int16_t>(box[0], ch.dx), std::min<int16_t>(box[1], ch.dy),
-               std::max<int16_t>(box[2], int16_t(last)), std::max<int16_t>(box[3], ch.dy)};
+    for (int j = 0; j < kNumWidths; ++j)
+      union_delta_[size_t(i * kNumWidths + j)] =
+          add(minus(atlas.path(i, j), j ? &atlas.path(i, j - 1) : nullptr));
+    for (int j = 0; j < kNumWidths; ++j) mask_[size_t(i * kNumWidths + j)] = add(atlas.mask(i, j));
+    // Bounding boxes of the widest paths (union and per finger), in offsets from the point.
+    auto bbox_of = [&](auto range_of) {
+      std::array<int16_t, 4> box{INT16_MAX, INT16_MAX, INT16_MIN, INT16_MIN};
+      for (int j = 0; j < kNumWidths; ++j) {
+        const Range r = range_of(j);
+        for (uint32_t c = r.begin; c < r.end; ++c) {
+          const Chunk& ch = chunks_[c];
+          int last = ch.dx + 63 - std::countl_zero(ch.bits);
+          box = {std::min<int16_t>(box[0], ch.dx), std::min<int16_t>(box[1], ch.dy),
+                 std::max<int16_t>(box[2], int16_t(last)), std::max<int16_t>(box[3], ch.dy)};
+        }
       }
-    }
-    angle_bbox_[size_t(i)] = box;
+      return box;
+    };
+    angle_bbox_[size_t(i)] = bbox_of([&](int j) { return union_delta_[size_t(i * kNumWidths + j)]; });
+    for (int k = 0; k < fingers_; ++k)
+      finger_bbox_.push_back(bbox_of(
+          [&](int j) { return finger_delta_[size_t(i * kNumWidths + j) * fingers_ + k]; }));
   }
 }
 
@@ -194,35 +201,44 @@ ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_
   ActionSet out;
   const int plane = objects.plane_index(target);
   if (plane <= 0) return out;
-  if (u < -objects.pad() + radius_ || v < -objects.pad() + radius_ ||
-      u >= objects.cols() + objects.pad() - radius_ - 64 ||
-      v >= objects.rows() + objects.pad() - radius_)
+  // Chunks reach `radius_` pixels around the point; their 8-byte fetches stay inside the
+  // padded rows (ObjectPlanes keeps spare bytes at each row's end).
+  if (u < radius_ - objects.pad() || v < radius_ - objects.pad() ||
+      u >= objects.cols() + objects.pad() - radius_ || v >= objects.rows() + objects.pad() - radius_)
     fail("RuleAtlas::evaluate: grasp point (", u, ", ", v, ") is outside the padded scene");
   const auto tb = objects.bbox(target);
-  const unsigned all_fingers = (1u << fingers_) - 1;
+  auto misses = [&](const std::array<int16_t, 4>& box) {
+    return u + box[2] < tb[0] || u + box[0] > tb[2] || v + box[3] < tb[1] || v + box[1] > tb[3];
+  };
   for (int i = 0; i < kNumAngles; ++i) {
-    const auto& box = angle_bbox_[size_t(i)];
-    if (u + box[2] < tb[0] || u + box[0] > tb[2] || v + box[3] < tb[1] || v + box[1] > tb[3])
-      continue;  // the widest path misses the target: no width reaches it
-    unsigned reached = 0;
-    int64_t count = 0, sum_x = 0, sum_y = 0;
-    int contact[8] = {};
-    for (int j = 0; j < kNumWidths; ++j) {
-      const int a = i * kNumWidths + j;
-      // R2: each finger's new path pixels on the target.
-      for (int k = 0; k < fingers_; ++k) {
-        if (reached & (1u << k)) continue;
-        const Range r = finger_delta_[size_t(a) * fingers_ + k];
-        for (uint32_t c = r.begin; c < r.end; ++c) {
-          const Chunk& ch = chunks_[c];
-          contact[k] += std::popcount(ch.bits & objects.fetch(plane, u + ch.dx, v + ch.dy));
-          if (contact[k] >= kMinContactPixels) {
-            reached |= 1u << k;
-            break;
+    if (misses(angle_bbox_[size_t(i)])) continue;  // no width reaches the target
+    // R2, finger by finger: the first width at which the finger's path touches the target. One
+    // finger that never does rules out the whole angle, so stop there.
+    int all_reach_at = 0;
+    for (int k = 0; k < fingers_ && all_reach_at < kNumWidths; ++k) {
+      int first = kNumWidths;
+      if (!misses(finger_bbox_[size_t(i) * fingers_ + k])) {
+        int contact = 0;
+        for (int j = 0; j < kNumWidths && first == kNumWidths; ++j) {
+          const Range r = finger_delta_[size_t(i * kNumWidths + j) * fingers_ + k];
+          for (uint32_t c = r.begin; c < r.end; ++c) {
+            const Chunk& ch = chunks_[c];
+            contact += std::popcount(ch.bits & objects.fetch(plane, u + ch.dx, v + ch.dy));
+            if (contact >= kMinContactPixels) {
+              first = j;
+              break;
+            }
           }
         }
       }
-      // R3: centre of (path ∩ target), accumulated from the union path's increments.
+      all_reach_at = std::max(all_reach_at, first);
+    }
+    if (all_reach_at >= kNumWidths) continue;
+    // R3: centre of (path ∩ target), accumulated from the union path's increments; R1 (the mask
+    // touches no object at all) only for widths that pass R2 and R3.
+    int64_t count = 0, sum_x = 0, sum_y = 0;
+    for (int j = 0; j < kNumWidths; ++j) {
+      const int a = i * kNumWidths + j;
       const Range r = union_delta_[size_t(a)];
       for (uint32_t c = r.begin; c < r.end; ++c) {
         const Chunk& ch = chunks_[c];
@@ -233,10 +249,9 @@ ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_
         sum_x += int64_t(ch.dx) * n + bit_position_sum(hit);
         sum_y += int64_t(ch.dy) * n;
       }
-      if (reached != all_fingers || count == 0) continue;
+      if (j < all_reach_at || count == 0) continue;
       double cx = double(sum_x) / double(count), cy = double(sum_y) / double(count);
       if (cx * cx + cy * cy > tolerance_px2_) continue;
-      // R1: the mask touches no object at all.
       bool collides = false;
       const Range m = mask_[size_t(a)];
       for (uint32_t c = m.begin; c < m.end && !collides; ++c) {

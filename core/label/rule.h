@@ -106,7 +106,8 @@ class RuleAtlas {
   std::vector<Range> mask_;          // [i * 12 + j]
   std::vector<Range> union_delta_;   // [i * 12 + j]
   std::vector<Range> finger_delta_;  // [(i * 12 + j) * fingers + k]
-  std::vector<std::array<int16_t, 4>> angle_bbox_;  // widest path per angle: dx0, dy0, dx1, dy1
+  std::vector<std::array<int16_t, 4>> angle_bbox_;   // widest path per angle: dx0, dy0, dx1, dy1
+  std::vector<std::array<int16_t, 4>> finger_bbox_;  // widest path per (angle, finger)
 };
 
 }  // namespace xg

@@ -1,0 +1,1 @@
+list(APPEND XG_CORE_TESTS core/label/test_rule.cpp)
