@@ -8,5 +8,8 @@ add_library(xg_scripting STATIC
   wrap_Gripper.cpp
   wrap_Atlas.cpp
   wrap_fs.cpp
+  wrap_Scene.cpp
+  wrap_Dataset.cpp
+  wrap_viz.cpp
 )
 target_link_libraries(xg_scripting PUBLIC xg_viz xg_core PkgConfig::LUA PRIVATE PkgConfig::LIBEDIT)

@@ -14,6 +14,9 @@ void open_gripper(lua_State* L);  // xg.gripper, type Gripper
 void open_atlas(lua_State* L);    // xg.atlas, type Atlas
 void open_image(lua_State* L);    // xg.image, type Image
 void open_fs(lua_State* L);       // xg.fs (module only)
+void open_scene(lua_State* L);    // xg.scene, type Scene
+void open_dataset(lua_State* L);  // xg.dataset, xg.label, types Dataset and RuleAtlas
+void open_viz(lua_State* L);      // xg.viz (module only)
 
 // The xgrasp home (folder with scripts/ and assets/): xg.home when set, else the source tree.
 std::string home_dir(lua_State* L);

@@ -24,10 +24,10 @@ struct PlaneFitOptions {
 // for camera-frame clouds) lies on the positive side: n points towards the camera, d >= 0.
 struct Plane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  double d = 0;                // metres
-  size_t inliers = 0;          // finite points within distance_threshold_m (whole cloud)
-  size_t finite_points = 0;    // finite points in the cloud the plane was fitted to
-  double rms_m = 0;            // RMS distance of the inliers to the refined plane
+  double d = 0;              // metres
+  size_t inliers = 0;        // finite points within distance_threshold_m (whole cloud)
+  size_t finite_points = 0;  // finite points in the cloud the plane was fitted to
+  double rms_m = 0;          // RMS distance of the inliers to the refined plane
   // Signed distance (metres) of p: > 0 on the camera side.
   double distance(const Eigen::Vector3d& p) const { return normal.dot(p) + d; }
   // (a, b, c, d) with (a, b, c) = normal.

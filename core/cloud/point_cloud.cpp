@@ -36,8 +36,8 @@ PointCloud cloud_from_depth(const cv::Mat& depth, const CameraIntrinsics& k, con
     fail("cloud_from_depth: depth is ", depth.cols, " x ", depth.rows, " but the intrinsics say ",
          k.width, " x ", k.height);
   if (!bgr.empty() && (bgr.size() != depth.size() || bgr.type() != CV_8UC3))
-    fail("cloud_from_depth: colour image must be 8-bit BGR of size ", depth.cols, " x ",
-         depth.rows, ", got ", bgr.cols, " x ", bgr.rows);
+    fail("cloud_from_depth: colour image must be 8-bit BGR of size ", depth.cols, " x ", depth.rows,
+         ", got ", bgr.cols, " x ", bgr.rows);
   PointCloud cloud;
   cloud.width = depth.cols;
   cloud.height = depth.rows;

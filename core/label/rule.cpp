@@ -206,6 +206,7 @@ ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_
   if (u < radius_ - objects.pad() || v < radius_ - objects.pad() ||
       u >= objects.cols() + objects.pad() - radius_ || v >= objects.rows() + objects.pad() - radius_)
     fail("RuleAtlas::evaluate: grasp point (", u, ", ", v, ") is outside the padded scene");
+  const ObjectPlanes::View all_objects = objects.view(0), target_plane = objects.view(plane);
   const auto tb = objects.bbox(target);
   auto misses = [&](const std::array<int16_t, 4>& box) {
     return u + box[2] < tb[0] || u + box[0] > tb[2] || v + box[3] < tb[1] || v + box[1] > tb[3];
@@ -223,7 +224,7 @@ ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_
           const Range r = finger_delta_[size_t(i * kNumWidths + j) * fingers_ + k];
           for (uint32_t c = r.begin; c < r.end; ++c) {
             const Chunk& ch = chunks_[c];
-            contact += std::popcount(ch.bits & objects.fetch(plane, u + ch.dx, v + ch.dy));
+            contact += std::popcount(ch.bits & target_plane.fetch(u + ch.dx, v + ch.dy));
             if (contact >= kMinContactPixels) {
               first = j;
               break;
@@ -234,31 +235,36 @@ ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_
       all_reach_at = std::max(all_reach_at, first);
     }
     if (all_reach_at >= kNumWidths) continue;
-    // R3: centre of (path ∩ target), accumulated from the union path's increments; R1 (the mask
-    // touches no object at all) only for widths that pass R2 and R3.
+    // R1 (the mask touches no object at all) for each width that R2 allows, early-exiting on
+    // the first colliding chunk; R3 (centre of path ∩ target) only for widths that pass R1,
+    // accumulated lazily from the union path's increments, so an angle costs at most one pass
+    // over its widest path and none when every width collides.
     int64_t count = 0, sum_x = 0, sum_y = 0;
-    for (int j = 0; j < kNumWidths; ++j) {
+    int accumulated = -1;  // union increments 0..accumulated are in the sums
+    for (int j = all_reach_at; j < kNumWidths; ++j) {
       const int a = i * kNumWidths + j;
-      const Range r = union_delta_[size_t(a)];
-      for (uint32_t c = r.begin; c < r.end; ++c) {
-        const Chunk& ch = chunks_[c];
-        uint64_t hit = ch.bits & objects.fetch(plane, u + ch.dx, v + ch.dy);
-        if (!hit) continue;
-        int n = std::popcount(hit);
-        count += n;
-        sum_x += int64_t(ch.dx) * n + bit_position_sum(hit);
-        sum_y += int64_t(ch.dy) * n;
-      }
-      if (j < all_reach_at || count == 0) continue;
-      double cx = double(sum_x) / double(count), cy = double(sum_y) / double(count);
-      if (cx * cx + cy * cy > tolerance_px2_) continue;
       bool collides = false;
       const Range m = mask_[size_t(a)];
       for (uint32_t c = m.begin; c < m.end && !collides; ++c) {
         const Chunk& ch = chunks_[c];
-        collides = (ch.bits & objects.fetch(0, u + ch.dx, v + ch.dy)) != 0;
+        collides = (ch.bits & all_objects.fetch(u + ch.dx, v + ch.dy)) != 0;
       }
-      if (!collides) out.set(i, j);
+      if (collides) continue;
+      for (; accumulated < j; ++accumulated) {
+        const Range r = union_delta_[size_t(i * kNumWidths + accumulated + 1)];
+        for (uint32_t c = r.begin; c < r.end; ++c) {
+          const Chunk& ch = chunks_[c];
+          uint64_t hit = ch.bits & target_plane.fetch(u + ch.dx, v + ch.dy);
+          if (!hit) continue;
+          int n = std::popcount(hit);
+          count += n;
+          sum_x += int64_t(ch.dx) * n + bit_position_sum(hit);
+          sum_y += int64_t(ch.dy) * n;
+        }
+      }
+      if (count == 0) continue;
+      double cx = double(sum_x) / double(count), cy = double(sum_y) / double(count);
+      if (cx * cx + cy * cy <= tolerance_px2_) out.set(i, j);
     }
   }
   return out;

@@ -11,6 +11,7 @@
 // and for the union. R2 and R3 then accumulate over j in one pass per angle; R1 runs only for
 // actions that pass them; an angle whose widest path misses the target's bounding box is skipped.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -61,6 +62,22 @@ class ObjectPlanes {
     uint64_t w;
     __builtin_memcpy(&w, row + (x >> 3), 8);
     return (w >> (x & 7)) & ((1ULL << 56) - 1);
+  }
+  // A plane's raw view for tight loops: fetch(u, v) as above without the plane lookup.
+  struct View {
+    const uint8_t* origin;  // pixel (0, 0) row start, pad applied
+    int stride;
+    int pad;
+    uint64_t fetch(int u, int v) const {
+      const uint8_t* row = origin + ptrdiff_t(v) * stride;
+      int x = u + pad;
+      uint64_t w;
+      __builtin_memcpy(&w, row + (x >> 3), 8);
+      return (w >> (x & 7)) & ((1ULL << 56) - 1);
+    }
+  };
+  View view(int plane) const {
+    return {planes_[size_t(plane)].data() + size_t(pad_) * size_t(stride_), stride_, pad_};
   }
   // Plane of `label`, or -1 when the label is absent.
   int plane_index(uint16_t label) const;

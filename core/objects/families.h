@@ -57,16 +57,18 @@ std::vector<std::string> families(Split split);
 struct ObjectSpec {
   std::string family;
   Complexity complexity = Complexity::Simple;
-  uint64_t seed = 0;                     // generator seed the dimensions were drawn from
-  std::map<std::string, double> dims;    // e.g. {"radius_m", 0.03}, {"height_m", 0.1}
+  uint64_t seed = 0;                   // generator seed the dimensions were drawn from
+  std::map<std::string, double> dims;  // e.g. {"radius_m", 0.03}, {"height_m", 0.1}
 };
 
-// Draws the dimensions of `family` from a generator seeded with `seed` (deterministic on every
-// platform; see random.h). Throws xg::Error naming an unknown family.
+// Draws the dimensions of `family` from std::mt19937_64 seeded with
+// mix64(seed ^ fnv1a64(family)) (deterministic on every platform; see random.h). Throws
+// xg::Error naming an unknown family.
 ObjectSpec random_spec(const std::string& family, uint64_t seed);
 
-// Picks a family uniformly from families(split) and its dimensions, deterministically for
-// (split, seed), from generator seed split_seed(split, seed) (see the split rule above).
+// Picks a family uniformly from families(split) (first draw of std::mt19937_64 seeded with
+// s = split_seed(split, seed)) and returns random_spec(family, s), so spec.seed == s and the spec
+// can be regenerated from (family, spec.seed) alone. Deterministic for (split, seed).
 ObjectSpec sample_object(Split split, uint64_t seed);
 // mix64(2 * seed + (split == Test)).
 uint64_t split_seed(Split split, uint64_t seed);

@@ -22,8 +22,9 @@ std::string to_obj(const TriangleSoup& soup, const std::string& name = "");
 // The parts as one OBJ with one "o part<k>_<shape>" object each (vertices not shared between
 // parts).
 std::string to_obj(const Object& object);
-// Binary STL bytes: 80-byte header (`header`, truncated or zero-padded), triangle count, and per
-// triangle its unit normal, three vertices and a zero attribute word.
+// Binary STL bytes: 80-byte header (`header`, truncated or zero-padded; a leading "solid",
+// which readers take for ASCII STL, becomes "_olid"), triangle count, and per triangle its unit
+// normal, three vertices and a zero attribute word.
 std::string to_stl_binary(const TriangleSoup& soup, const std::string& header = "xgrasp");
 
 // Writes a soup to `path` in the format its extension names.

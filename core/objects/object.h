@@ -26,8 +26,9 @@ struct Object {
   std::string family;  // family name, or "user_mesh"
   Complexity complexity = Complexity::Simple;  // user meshes count as complex
   std::vector<Part> parts;
-  double volume_m3 = 0;                       // volume of the union of the parts, m^3
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();  // centre of mass (uniform density), object frame, m
+  double volume_m3 = 0;  // volume of the union of the parts, m^3
+  Eigen::Vector3d com =
+      Eigen::Vector3d::Zero();  // centre of mass (uniform density), object frame, m
 
   // All part meshes concatenated, in part order (object frame, metres).
   TriangleSoup mesh() const;
@@ -40,15 +41,14 @@ struct MassProperties {
   Eigen::Vector3d com = Eigen::Vector3d::Zero();
 };
 
-// Volume and centre of mass of the union of convex parts, uniform density. Each part's volume
-// and centroid are exact for its mesh (divergence theorem); where parts overlap, the doubly
-// counted volume is measured by exact vertical-column intervals on a grid of
-// `overlap_columns` x `overlap_columns` columns over the object's xy bounds and subtracted.
-// A single part may be non-convex (a user mesh); two or more must all be convex.
-MassProperties mass_properties(const std::vector<Part>& parts, int overlap_columns = 128);
+// Volume and centre of mass of the union of the parts, uniform density, exact for the meshes:
+// the sum over parts (divergence theorem) corrected by inclusion-exclusion over the non-empty
+// intersections of overlapping parts (convex clipping). A single part may be non-convex (a user
+// mesh); two or more must all be convex. Cost grows with how many parts overlap in one place.
+MassProperties mass_properties(const std::vector<Part>& parts);
 
 // Moves the parts so the lowest vertex is at z = 0 and the centre of mass at x = y = 0, and
-// fills volume_m3 and com. Used by every object constructor.
+// fills volume_m3 and com. make_object calls it after building the parts.
 void finalize_object(Object& object);
 
 struct UserMeshOptions {

@@ -98,13 +98,20 @@ void check_positive(const char* fn, const char* what, double value) {
 
 std::string shape_name(PartShape shape) {
   switch (shape) {
-    case PartShape::Box: return "box";
-    case PartShape::Cylinder: return "cylinder";
-    case PartShape::Sphere: return "sphere";
-    case PartShape::Capsule: return "capsule";
-    case PartShape::Ellipsoid: return "ellipsoid";
-    case PartShape::ConvexMesh: return "convex_mesh";
-    case PartShape::Mesh: return "mesh";
+    case PartShape::Box:
+      return "box";
+    case PartShape::Cylinder:
+      return "cylinder";
+    case PartShape::Sphere:
+      return "sphere";
+    case PartShape::Capsule:
+      return "capsule";
+    case PartShape::Ellipsoid:
+      return "ellipsoid";
+    case PartShape::ConvexMesh:
+      return "convex_mesh";
+    case PartShape::Mesh:
+      return "mesh";
   }
   return "unknown";
 }

@@ -19,7 +19,7 @@
 namespace xg {
 
 inline constexpr int kRoundSegments = 32;  // facets around a cylinder, capsule or sphere
-inline constexpr int kSphereBands = 15;    // latitude bands of a sphere (odd: a band at the equator)
+inline constexpr int kSphereBands = 15;  // latitude bands of a sphere (odd: a band at the equator)
 inline constexpr int kCapsuleCapBands = 8;  // latitude bands of each capsule hemisphere
 
 enum class PartShape {

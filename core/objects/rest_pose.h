@@ -18,10 +18,10 @@ struct StabilityOptions {
 };
 
 struct RestFace {
-  int hull_face = -1;        // index into RestPoses::hull.faces
-  double edge_margin_m = 0;  // distance of the com's projection from the nearest face edge
+  int hull_face = -1;         // index into RestPoses::hull.faces
+  double edge_margin_m = 0;   // distance of the com's projection from the nearest face edge
   double solid_angle_sr = 0;  // solid angle of the face seen from the com, steradians
-  double probability = 0;    // chance of landing on this face (see compute_rest_poses)
+  double probability = 0;     // chance of landing on this face (see compute_rest_poses)
 };
 
 struct RestPoses {

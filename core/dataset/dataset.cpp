@@ -1,0 +1,271 @@
+#include "core/dataset/dataset.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/common/error.h"
+#include "core/common/hash.h"
+#include "core/dataset/label_file.h"
+#include "core/io/atomic_file.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace xg {
+
+namespace {
+
+json params_json(const DatasetParams& p) {
+  json g = json::array();
+  for (const auto& d : p.grippers) {
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)d.hash);
+    g.push_back({{"name", d.name}, {"hash", hash}, {"fingers", d.fingers},
+                 {"w_min_mm", d.w_min_mm}, {"w_max_mm", d.w_max_mm}});
+  }
+  return {{"format", "xgrasp-dataset"},
+          {"version", kDatasetFormatVersion},
+          {"split", split_name(p.split)},
+          {"seed", p.seed},
+          {"scenes", p.scenes},
+          {"grippers", g},
+          {"point_stride_px", p.sampling.stride_px},
+          {"point_margin_px", p.sampling.margin_px},
+          {"rows", p.rows},
+          {"cols", p.cols},
+          {"mm_per_px", p.m_per_px * 1000},
+          {"max_objects", p.max_objects},
+          {"multi_fraction", p.multi_fraction},
+          {"camera", p.camera},
+          {"scene_seed_rule", "scene k uses seed * 1000000 + k"}};
+}
+
+std::string hex64(uint64_t v) {
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", (unsigned long long)v);
+  return b;
+}
+
+std::string encode_image(const cv::Mat& m, const std::string& ext) {
+  std::vector<uchar> bytes;
+  if (!cv::imencode(ext, m, bytes)) fail("write_dataset_scene: cannot encode ", ext);
+  return std::string(bytes.begin(), bytes.end());
+}
+
+json parse_json_file(const std::string& path, const std::string& what) {
+  try {
+    return json::parse(read_file(path, what));
+  } catch (const json::exception& e) {
+    fail(what, ": '", path, "' is not valid JSON: ", e.what());
+  }
+}
+
+}  // namespace
+
+Shard Shard::parse(const std::string& text) {
+  int k = 0, n = 0;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &k, &n, &extra) != 2 || n < 1 || k < 1 || k > n)
+    fail("shard '", text, "' must be K/N with 1 <= K <= N (e.g. 2/4)");
+  return {k, n};
+}
+
+std::string scene_dir_name(int scene) {
+  char b[32];
+  std::snprintf(b, sizeof b, "scene-%06d", scene);
+  return b;
+}
+
+void open_dataset(const std::string& dir, const DatasetParams& params) {
+  if (params.scenes < 1 || params.scenes > 999999)
+    fail("open_dataset: scene count must be in [1, 999999], got ", params.scenes);
+  if (params.grippers.empty()) fail("open_dataset: no grippers given");
+  fs::create_directories(fs::path(dir) / "scenes");
+  const fs::path meta = fs::path(dir) / "dataset.json";
+  json want = params_json(params);
+  if (fs::exists(meta)) {
+    json have = parse_json_file(meta.string(), "open_dataset");
+    for (auto it = want.begin(); it != want.end(); ++it)
+      if (!have.contains(it.key()) || have[it.key()] != it.value())
+        fail("open_dataset: '", dir, "' holds a dataset with ", it.key(), " = ",
+             have.contains(it.key()) ? have[it.key()].dump() : "(missing)", ", not ", it.value().dump(),
+             " (use another --out or the same parameters)");
+  } else {
+    write_file_atomic(meta.string(), want.dump(2) + "\n");
+  }
+  // Leftovers of interrupted runs: temp folders and files are never part of a sample.
+  for (const auto& e : fs::directory_iterator(fs::path(dir) / "scenes"))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) fs::remove_all(e.path());
+}
+
+DatasetParams read_dataset_params(const std::string& dir) {
+  const std::string path = (fs::path(dir) / "dataset.json").string();
+  json j = parse_json_file(path, "read_dataset");
+  DatasetParams p;
+  try {
+    if (j.value("format", "") != "xgrasp-dataset") fail("read_dataset: '", path, "' is not an xgrasp dataset");
+    if (j.at("version").get<int>() != kDatasetFormatVersion)
+      fail("read_dataset: '", path, "' has version ", j.at("version").dump(), ", expected ", kDatasetFormatVersion);
+    p.split = parse_split(j.at("split").get<std::string>());
+    p.seed = j.at("seed").get<uint64_t>();
+    p.scenes = j.at("scenes").get<int>();
+    for (const auto& g : j.at("grippers"))
+      p.grippers.push_back({g.at("name").get<std::string>(),
+                            std::stoull(g.at("hash").get<std::string>(), nullptr, 16),
+                            g.at("fingers").get<int>(), g.at("w_min_mm").get<double>(),
+                            g.at("w_max_mm").get<double>()});
+    p.sampling.stride_px = j.at("point_stride_px").get<int>();
+    p.sampling.margin_px = j.at("point_margin_px").get<int>();
+    p.rows = j.at("rows").get<int>();
+    p.cols = j.at("cols").get<int>();
+    p.m_per_px = j.at("mm_per_px").get<double>() / 1000;
+    p.max_objects = j.at("max_objects").get<int>();
+    p.multi_fraction = j.at("multi_fraction").get<double>();
+    p.camera = j.at("camera").get<bool>();
+  } catch (const json::exception& e) {
+    fail("read_dataset: '", path, "': ", e.what());
+  }
+  return p;
+}
+
+bool scene_complete(const std::string& dir, int scene) {
+  return fs::exists(fs::path(dir) / "scenes" / scene_dir_name(scene) / "manifest.json");
+}
+
+void write_dataset_scene(const std::string& dir, const DatasetParams& p, int scene,
+                         const std::vector<const RuleAtlas*>& rules, int threads) {
+  if (rules.size() != p.grippers.size())
+    fail("write_dataset_scene: ", rules.size(), " rule atlases for ", p.grippers.size(), " grippers");
+  if (scene < 0 || scene >= p.scenes) fail("write_dataset_scene: scene ", scene, " outside [0, ", p.scenes, ")");
+  SyntheticSceneOptions o;
+  o.split = p.split;
+  o.seed = p.seed * 1000000ULL + uint64_t(scene);
+  o.max_objects = p.max_objects;
+  o.multi_fraction = p.multi_fraction;
+  o.view.rows = p.rows;
+  o.view.cols = p.cols;
+  o.view.m_per_px = p.m_per_px;
+  o.render_camera = p.camera;
+  SyntheticScene s = generate_scene(o);
+  s.scene.name = scene_dir_name(scene);
+
+  // Every file as bytes first, then one temp folder, a manifest, and a rename.
+  std::vector<std::pair<std::string, std::string>> files;
+  auto points = sample_grasp_points(s.scene.objects, p.sampling);
+  for (size_t g = 0; g < rules.size(); ++g) {
+    if (std::abs(rules[g]->m_per_px() - p.m_per_px) > 1e-12)
+      fail("write_dataset_scene: gripper '", p.grippers[g].name, "' atlas at ",
+           rules[g]->m_per_px() * 1000, " mm/px does not match the dataset at ", p.m_per_px * 1000,
+           " mm/px");
+    LabelFile l;
+    l.gripper = p.grippers[g].name;
+    l.gripper_hash = p.grippers[g].hash;
+    l.finger_count = p.grippers[g].fingers;
+    l.mm_per_px = p.m_per_px * 1000;
+    l.points = points;
+    l.feasible = label_points(*rules[g], s.scene.objects, points, threads);
+    files.push_back({"labels-" + p.grippers[g].name + ".xgl", encode_labels(l)});
+  }
+  if (p.camera) {
+    files.push_back({"camera-rgb.png", encode_image(s.camera.rgb, ".png")});
+    files.push_back({"camera-depth.tiff", encode_image(s.camera.depth, ".tiff")});
+    const auto& k = s.camera.intrinsics;
+    json pose = json::array();
+    const Eigen::Matrix4d m = s.camera.world_from_camera.matrix();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) pose.push_back(m(r, c));
+    json cam = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width},
+                {"height", k.height}, {"depth_scale", 1.0}, {"world_from_camera", pose}};
+    files.push_back({"camera.json", cam.dump(2) + "\n"});
+  }
+  const fs::path final_dir = fs::path(dir) / "scenes" / scene_dir_name(scene);
+  const fs::path tmp = final_dir.string() + ".tmp." + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  save_scene(s.scene, tmp.string());  // creates tmp (itself atomically)
+  json manifest = {{"scene", scene}, {"files", json::array()}};
+  for (const char* name : {"rgb.png", "height.tiff", "valid.png", "objects.png", "scene.json"}) {
+    std::string bytes = read_file((tmp / name).string(), "write_dataset_scene");
+    manifest["files"].push_back({{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
+  }
+  for (const auto& [name, bytes] : files) {
+    write_file_atomic((tmp / name).string(), bytes);
+    manifest["files"].push_back({{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
+  }
+  write_file_atomic((tmp / "manifest.json").string(), manifest.dump(2) + "\n");
+  std::error_code ec;
+  fs::remove_all(final_dir, ec);
+  fs::rename(tmp, final_dir, ec);
+  if (ec) {
+    fs::remove_all(tmp);
+    fail("write_dataset_scene: cannot move scene ", scene, " into place: ", ec.message());
+  }
+}
+
+std::string verify_scene(const std::string& dir, int scene) {
+  const fs::path d = fs::path(dir) / "scenes" / scene_dir_name(scene);
+  json manifest;
+  try {
+    manifest = json::parse(read_file((d / "manifest.json").string(), "verify_scene"));
+    for (const auto& f : manifest.at("files")) {
+      const fs::path file = d / f.at("name").get<std::string>();
+      if (!fs::exists(file)) return file.string() + ": missing";
+      std::string bytes = read_file(file.string(), "verify_scene");
+      if (bytes.size() != f.at("bytes").get<size_t>())
+        return file.string() + ": " + std::to_string(bytes.size()) + " bytes, manifest says " + f.at("bytes").dump();
+      if (hex64(fnv1a64(bytes)) != f.at("fnv1a64").get<std::string>()) return file.string() + ": checksum mismatch (corrupt)";
+    }
+  } catch (const json::exception& e) {
+    return (d / "manifest.json").string() + ": " + e.what();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+DatasetReport inspect_dataset(const std::string& dir, int max_scenes) {
+  DatasetParams p = read_dataset_params(dir);
+  DatasetReport r;
+  for (const auto& g : p.grippers) r.per_gripper[g.name];
+  for (int k = 0; k < p.scenes && (max_scenes < 0 || r.scenes_complete < max_scenes); ++k) {
+    if (!scene_complete(dir, k)) {
+      ++r.scenes_missing;
+      continue;
+    }
+    std::string problem = verify_scene(dir, k);
+    if (!problem.empty()) {
+      r.problems.push_back(problem);
+      continue;
+    }
+    ++r.scenes_complete;
+    const fs::path d = fs::path(dir) / "scenes" / scene_dir_name(k);
+    Scene s = load_scene(d.string());
+    for (const auto& o : s.object_info) {
+      ++r.objects_per_family[o.family];
+      ++(o.complex ? r.complex_objects : r.simple_objects);
+    }
+    for (const auto& g : p.grippers) {
+      LabelFile l = read_labels((d / ("labels-" + g.name + ".xgl")).string());
+      auto& pg = r.per_gripper[g.name];
+      for (const ActionSet& a : l.feasible) {
+        ++pg.points;
+        int n = a.count();
+        pg.actions += kNumActions;
+        pg.actions_feasible += n;
+        if (n == 0) continue;
+        ++pg.points_feasible;
+        auto q = action_qualities(a);
+        for (int x = 0; x < kNumActions; ++x)
+          if (a.test(x / kNumWidths, x % kNumWidths))
+            ++pg.q_histogram[size_t(std::min(9, int(q[size_t(x)] * 10)))];
+      }
+    }
+  }
+  return r;
+}
+
+}  // namespace xg

@@ -1,0 +1,39 @@
+#pragma once
+// Synthetic scenes: procedural objects (core/objects) resting stably in random poses on a table,
+// rendered top-down (the canonical Scene with ground-truth masks) and through a perspective
+// RGB-D camera with sensor noise. Deterministic for (split, seed).
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <vector>
+
+#include "core/objects/families.h"
+#include "core/objects/object.h"
+#include "core/render/scene_renderer.h"
+#include "core/scene/scene.h"
+
+namespace xg {
+
+struct SyntheticSceneOptions {
+  Split split = Split::Train;
+  uint64_t seed = 0;
+  int max_objects = 3;          // scenes hold 1..max_objects objects...
+  double multi_fraction = 0.4;  // ...with this probability of more than one
+  TopDownOptions view;          // canonical scene size and resolution
+  double gap_m = 0.01;          // least clearance between objects' footprints
+  bool render_camera = true;    // also render the perspective RGB-D view
+  CameraRenderOptions camera;   // intrinsics and noise; the pose is drawn per scene
+};
+
+struct SyntheticScene {
+  Scene scene;                         // labels 1..n in object order, object_info filled
+  RgbdFrame camera;                    // empty when render_camera is false
+  std::vector<Object> objects;         // object frame geometry
+  std::vector<Eigen::Isometry3d> poses;  // world_from_object
+  std::vector<RenderItem> items;       // the world-frame meshes that were rendered
+};
+
+// Throws xg::Error when no object fits the scene after many tries (a view too small).
+SyntheticScene generate_scene(const SyntheticSceneOptions& options);
+
+}  // namespace xg

@@ -1,0 +1,277 @@
+// Lua type Dataset (a dataset being generated: parameters, grippers, compiled rule atlases) and
+// module xg.dataset; type RuleAtlas and module xg.label for the decision rule itself.
+#include <memory>
+
+#include "core/common/error.h"
+#include "core/dataset/dataset.h"
+#include "core/dataset/label_file.h"
+#include "core/label/labeler.h"
+#include "scripting/gripper_loader.h"
+#include "scripting/modules.h"
+#include "scripting/runtime.h"
+#include "scripting/wrap_Atlas.h"
+#include "scripting/wrap_Scene.h"
+
+namespace xg::lua {
+
+namespace {
+
+constexpr const char* kDatasetType = "Dataset";
+constexpr const char* kRuleType = "RuleAtlas";
+
+struct DatasetJob {
+  std::string dir;
+  DatasetParams params;
+  std::vector<std::shared_ptr<Atlas>> atlases;
+  std::vector<std::unique_ptr<RuleAtlas>> rules;
+  std::vector<const RuleAtlas*> rule_ptrs() const {
+    std::vector<const RuleAtlas*> out;
+    for (const auto& r : rules) out.push_back(r.get());
+    return out;
+  }
+};
+
+DatasetJob& check_job(lua_State* L, int idx) { return check_type<DatasetJob>(L, idx, kDatasetType); }
+
+// Reads a list of strings from field `key` of the table at idx.
+std::vector<std::string> string_list(lua_State* L, int idx, const char* key) {
+  std::vector<std::string> out;
+  lua_getfield(L, idx, key);
+  if (!lua_istable(L, -1)) luaL_error(L, "xg.dataset.create: '%s' must be a list of names", key);
+  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
+    lua_rawgeti(L, -1, k);
+    if (!lua_isstring(L, -1)) luaL_error(L, "xg.dataset.create: %s[%d] must be a string", key, int(k));
+    out.push_back(lua_tostring(L, -1));
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+  return out;
+}
+
+// xg.dataset.create{out = DIR, split = "train", seed = 0, scenes = N, grippers = {...},
+//   stride_px = 3, margin_px = 12, max_objects = 3, multi_fraction = 0.4, camera = true,
+//   cache_dir = ...} -> Dataset (dataset.json written or checked)
+int w_dataset_create(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  std::string dir = opt_field_string(L, 1, "out", "");
+  if (dir.empty()) return luaL_error(L, "xg.dataset.create: 'out' (the dataset folder) is required");
+  lua_pushstring(L, dir.c_str());
+  std::string checked = check_path_arg(L, -1, true);
+  lua_pop(L, 1);
+  auto names = string_list(L, 1, "grippers");
+  auto job = std::make_shared<DatasetJob>();
+  job->dir = dir;
+  DatasetParams& p = job->params;
+  std::string split = opt_field_string(L, 1, "split", "train");
+  p.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  p.scenes = opt_field_int(L, 1, "scenes", 0);
+  p.sampling.stride_px = opt_field_int(L, 1, "stride_px", p.sampling.stride_px);
+  p.sampling.margin_px = opt_field_int(L, 1, "margin_px", p.sampling.margin_px);
+  p.max_objects = opt_field_int(L, 1, "max_objects", p.max_objects);
+  p.multi_fraction = opt_field_number(L, 1, "multi_fraction", p.multi_fraction);
+  p.camera = opt_field_bool(L, 1, "camera", true);
+  std::string cache = opt_field_string(L, 1, "cache_dir", cache_dir() + "/atlas");
+  std::string home = home_dir(L);
+  catch_except(L, [&] {
+    p.split = parse_split(split);
+    if (names.empty()) fail("xg.dataset.create: no grippers given");
+    for (const auto& name : names) {
+      GripperPtr g = load_gripper(name, home);
+      AtlasOptions o;
+      o.m_per_px = p.m_per_px;
+      auto atlas = std::make_shared<Atlas>(Atlas::cached(*g, o, cache));
+      p.grippers.push_back({g->name(), g->content_hash(), g->finger_count(), g->w_min_m() * 1000,
+                            g->w_max_m() * 1000});
+      job->rules.push_back(std::make_unique<RuleAtlas>(*atlas));
+      job->atlases.push_back(std::move(atlas));
+    }
+    open_dataset(dir, p);
+    return 0;
+  });
+  push_type(L, kDatasetType, std::move(job));
+  return 1;
+}
+
+int w_Dataset_scenes(lua_State* L) {
+  lua_pushinteger(L, check_job(L, 1).params.scenes);
+  return 1;
+}
+// ds:complete(k) -> boolean
+int w_Dataset_complete(lua_State* L) {
+  DatasetJob& j = check_job(L, 1);
+  lua_pushboolean(L, scene_complete(j.dir, int(luaL_checkinteger(L, 2))));
+  return 1;
+}
+// ds:write(k{, threads}) generates, labels and writes scene k atomically
+int w_Dataset_write(lua_State* L) {
+  DatasetJob& j = check_job(L, 1);
+  int k = int(luaL_checkinteger(L, 2));
+  int threads = int(luaL_optinteger(L, 3, 0));
+  return catch_except(L, [&] {
+    write_dataset_scene(j.dir, j.params, k, j.rule_ptrs(), threads);
+    return 0;
+  });
+}
+
+// xg.dataset.shard("K/N") -> k, n (error for a bad spec)
+int w_dataset_shard(lua_State* L) {
+  std::string text = luaL_checkstring(L, 1);
+  Shard s;
+  catch_except(L, [&] {
+    s = Shard::parse(text);
+    return 0;
+  });
+  lua_pushinteger(L, s.index);
+  lua_pushinteger(L, s.count);
+  return 2;
+}
+
+void set_int(lua_State* L, const char* k, int64_t v) {
+  lua_pushinteger(L, v);
+  lua_setfield(L, -2, k);
+}
+
+// xg.dataset.inspect(dir{, max_scenes}) -> report table
+int w_dataset_inspect(lua_State* L) {
+  std::string dir = check_path_arg(L, 1, false);
+  int max_scenes = int(luaL_optinteger(L, 2, -1));
+  DatasetReport r;
+  DatasetParams p;
+  catch_except(L, [&] {
+    p = read_dataset_params(dir);
+    r = inspect_dataset(dir, max_scenes);
+    return 0;
+  });
+  lua_newtable(L);
+  set_int(L, "scenes", p.scenes);
+  set_int(L, "complete", r.scenes_complete);
+  set_int(L, "missing", r.scenes_missing);
+  set_int(L, "simple_objects", r.simple_objects);
+  set_int(L, "complex_objects", r.complex_objects);
+  lua_pushstring(L, split_name(p.split).c_str());
+  lua_setfield(L, -2, "split");
+  lua_newtable(L);
+  for (size_t k = 0; k < r.problems.size(); ++k) {
+    lua_pushstring(L, r.problems[k].c_str());
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "problems");
+  lua_newtable(L);
+  for (const auto& [family, n] : r.objects_per_family) set_int(L, family.c_str(), n);
+  lua_setfield(L, -2, "families");
+  lua_newtable(L);
+  for (const auto& [name, g] : r.per_gripper) {
+    lua_newtable(L);
+    set_int(L, "points", g.points);
+    set_int(L, "points_feasible", g.points_feasible);
+    set_int(L, "actions", g.actions);
+    set_int(L, "actions_feasible", g.actions_feasible);
+    lua_newtable(L);
+    for (size_t b = 0; b < g.q_histogram.size(); ++b) {
+      lua_pushinteger(L, g.q_histogram[b]);
+      lua_rawseti(L, -2, lua_Integer(b + 1));
+    }
+    lua_setfield(L, -2, "q_histogram");
+    lua_setfield(L, -2, name.c_str());
+  }
+  lua_setfield(L, -2, "grippers");
+  return 1;
+}
+
+// xg.dataset.labels(path) -> { gripper =, points = {{u, v, target, feasible}, ...} }
+int w_dataset_labels(lua_State* L) {
+  std::string path = check_path_arg(L, 1, false);
+  LabelFile l;
+  catch_except(L, [&] {
+    l = read_labels(path);
+    return 0;
+  });
+  lua_newtable(L);
+  lua_pushstring(L, l.gripper.c_str());
+  lua_setfield(L, -2, "gripper");
+  lua_createtable(L, int(l.points.size()), 0);
+  for (size_t k = 0; k < l.points.size(); ++k) {
+    lua_createtable(L, 4, 0);
+    lua_pushinteger(L, l.points[k].u);
+    lua_rawseti(L, -2, 1);
+    lua_pushinteger(L, l.points[k].v);
+    lua_rawseti(L, -2, 2);
+    lua_pushinteger(L, l.points[k].target);
+    lua_rawseti(L, -2, 3);
+    lua_pushinteger(L, l.feasible[k].count());
+    lua_rawseti(L, -2, 4);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "points");
+  return 1;
+}
+
+// ---- xg.label ----
+
+RuleAtlas& check_rule(lua_State* L, int idx) { return check_type<RuleAtlas>(L, idx, kRuleType); }
+
+// xg.label.rule(atlas) -> RuleAtlas (the atlas compiled for the decision rule)
+int w_label_rule(lua_State* L) {
+  const Atlas& a = check_type<const Atlas>(L, 1, kAtlasType);
+  std::shared_ptr<RuleAtlas> r;
+  catch_except(L, [&] {
+    r = std::make_shared<RuleAtlas>(a);
+    return 0;
+  });
+  push_type(L, kRuleType, std::move(r));
+  return 1;
+}
+
+// rule:label(scene, {stride_px = 3, margin_px = 12, threads = 0})
+//   -> {points =, feasible_points =, feasible_actions =}
+int w_RuleAtlas_label(lua_State* L) {
+  RuleAtlas& r = check_rule(L, 1);
+  Scene& s = check_scene(L, 2);
+  PointSampling o;
+  o.stride_px = opt_field_int(L, 3, "stride_px", o.stride_px);
+  o.margin_px = opt_field_int(L, 3, "margin_px", o.margin_px);
+  int threads = opt_field_int(L, 3, "threads", 0);
+  int64_t points = 0, feasible_points = 0, feasible_actions = 0;
+  catch_except(L, [&] {
+    if (!s.has_ground_truth()) fail("RuleAtlas:label: scene '", s.name, "' has no object masks");
+    if (std::abs(s.m_per_px - r.m_per_px()) > 1e-12)
+      fail("RuleAtlas:label: scene at ", s.m_per_px * 1000, " mm/px, atlas at ", r.m_per_px() * 1000, " mm/px");
+    auto pts = sample_grasp_points(s.objects, o);
+    auto sets = label_points(r, s.objects, pts, threads);
+    points = int64_t(pts.size());
+    for (const auto& a : sets) {
+      int n = a.count();
+      feasible_actions += n;
+      feasible_points += n > 0;
+    }
+    return 0;
+  });
+  lua_newtable(L);
+  set_int(L, "points", points);
+  set_int(L, "feasible_points", feasible_points);
+  set_int(L, "feasible_actions", feasible_actions);
+  return 1;
+}
+
+const luaL_Reg dataset_methods[] = {{"scenes", w_Dataset_scenes},
+                                    {"complete", w_Dataset_complete},
+                                    {"write", w_Dataset_write},
+                                    {nullptr, nullptr}};
+const luaL_Reg dataset_functions[] = {{"create", w_dataset_create},
+                                      {"shard", w_dataset_shard},
+                                      {"inspect", w_dataset_inspect},
+                                      {"labels", w_dataset_labels},
+                                      {nullptr, nullptr}};
+const luaL_Reg rule_methods[] = {{"label", w_RuleAtlas_label}, {nullptr, nullptr}};
+const luaL_Reg label_functions[] = {{"rule", w_label_rule}, {nullptr, nullptr}};
+
+}  // namespace
+
+void open_dataset(lua_State* L) {
+  register_type(L, kDatasetType, dataset_methods);
+  register_module(L, "dataset", dataset_functions);
+  register_type(L, kRuleType, rule_methods);
+  register_module(L, "label", label_functions);
+}
+
+}  // namespace xg::lua

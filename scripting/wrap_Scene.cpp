@@ -1,0 +1,161 @@
+// Lua type Scene (the canonical top-down view) and module xg.scene.
+#include <opencv2/imgproc.hpp>
+
+#include "core/objects/families.h"
+#include "core/scene/synthetic.h"
+#include "scripting/modules.h"
+#include "scripting/runtime.h"
+#include "scripting/wrap_Image.h"
+#include "scripting/wrap_Scene.h"
+
+namespace xg::lua {
+
+Scene& check_scene(lua_State* L, int idx) { return check_type<Scene>(L, idx, kSceneType); }
+
+void push_scene(lua_State* L, std::shared_ptr<Scene> scene) {
+  push_type(L, kSceneType, std::move(scene));
+}
+
+namespace {
+
+int w_Scene_width(lua_State* L) {
+  lua_pushinteger(L, check_scene(L, 1).cols());
+  return 1;
+}
+int w_Scene_height_px(lua_State* L) {
+  lua_pushinteger(L, check_scene(L, 1).rows());
+  return 1;
+}
+int w_Scene_mm_per_px(lua_State* L) {
+  lua_pushnumber(L, check_scene(L, 1).m_per_px * 1000);
+  return 1;
+}
+int w_Scene_name(lua_State* L) {
+  lua_pushstring(L, check_scene(L, 1).name.c_str());
+  return 1;
+}
+int w_Scene_source(lua_State* L) {
+  lua_pushstring(L, check_scene(L, 1).source.c_str());
+  return 1;
+}
+// scene:rgb() -> Image (BGR)
+int w_Scene_rgb(lua_State* L) {
+  push_image(L, check_scene(L, 1).rgb.clone());
+  return 1;
+}
+// scene:height_image{max_mm = 100} -> Image: height as a colour map (black = unknown)
+int w_Scene_height_image(lua_State* L) {
+  Scene& s = check_scene(L, 1);
+  double max_mm = opt_field_number(L, 2, "max_mm", 100);
+  if (!(max_mm > 0)) return luaL_error(L, "Scene:height_image: max_mm must be > 0, got %f", max_mm);
+  cv::Mat scaled;
+  s.height.convertTo(scaled, CV_8U, 255.0 / (max_mm / 1000.0));
+  cv::Mat colour;
+  cv::applyColorMap(scaled, colour, cv::COLORMAP_VIRIDIS);
+  colour.setTo(cv::Scalar(0, 0, 0), s.valid == 0);
+  push_image(L, std::move(colour));
+  return 1;
+}
+// scene:height_mm(u, v) -> height at a pixel in mm (nil where unknown)
+int w_Scene_height_mm(lua_State* L) {
+  Scene& s = check_scene(L, 1);
+  int u = int(luaL_checkinteger(L, 2)), v = int(luaL_checkinteger(L, 3));
+  if (u < 0 || v < 0 || u >= s.cols() || v >= s.rows())
+    return luaL_error(L, "Scene:height_mm: pixel (%d, %d) is outside %d x %d", u, v, s.cols(), s.rows());
+  if (!s.valid.at<uint8_t>(v, u)) return 0;
+  lua_pushnumber(L, s.height.at<float>(v, u) * 1000.0);
+  return 1;
+}
+// scene:objects() -> { {label =, family =, complex =, pixels =}, ... } (ground truth)
+int w_Scene_objects(lua_State* L) {
+  Scene& s = check_scene(L, 1);
+  lua_createtable(L, int(s.object_info.size()), 0);
+  for (size_t k = 0; k < s.object_info.size(); ++k) {
+    const auto& o = s.object_info[k];
+    lua_createtable(L, 0, 4);
+    lua_pushinteger(L, o.label);
+    lua_setfield(L, -2, "label");
+    lua_pushstring(L, o.family.c_str());
+    lua_setfield(L, -2, "family");
+    lua_pushboolean(L, o.complex);
+    lua_setfield(L, -2, "complex");
+    lua_pushinteger(L, s.has_ground_truth() ? cv::countNonZero(s.objects == o.label) : 0);
+    lua_setfield(L, -2, "pixels");
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  return 1;
+}
+// scene:mask([label]) -> Image (255 on the object, or on any object when label is omitted)
+int w_Scene_mask(lua_State* L) {
+  Scene& s = check_scene(L, 1);
+  lua_Integer label = luaL_optinteger(L, 2, 0);
+  if (!s.has_ground_truth()) return luaL_error(L, "Scene:mask: scene '%s' has no object masks", s.name.c_str());
+  cv::Mat m = label == 0 ? (s.objects != 0) : (s.objects == int(label));
+  push_image(L, m);
+  return 1;
+}
+// scene:save(dir): a scene folder (rgb.png, height.tiff, valid.png, objects.png, scene.json)
+int w_Scene_save(lua_State* L) {
+  std::string dir = check_path_arg(L, 2, true);
+  Scene& s = check_scene(L, 1);
+  return catch_except(L, [&] {
+    save_scene(s, dir);
+    return 0;
+  });
+}
+
+// xg.scene.load(dir) -> Scene
+int w_scene_load(lua_State* L) {
+  std::string dir = check_path_arg(L, 1, false);
+  std::shared_ptr<Scene> s;
+  catch_except(L, [&] {
+    s = std::make_shared<Scene>(load_scene(dir));
+    return 0;
+  });
+  push_scene(L, std::move(s));
+  return 1;
+}
+
+// xg.scene.synthetic{split = "train", seed = 0, max_objects = 3, multi_fraction = 0.4,
+//                    size_px = 224, res_mm = 1.5, camera = true} -> Scene
+int w_scene_synthetic(lua_State* L) {
+  SyntheticSceneOptions o;
+  std::string split = opt_field_string(L, 1, "split", "train");
+  o.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  o.max_objects = opt_field_int(L, 1, "max_objects", o.max_objects);
+  o.multi_fraction = opt_field_number(L, 1, "multi_fraction", o.multi_fraction);
+  o.view.rows = o.view.cols = opt_field_int(L, 1, "size_px", o.view.rows);
+  o.view.m_per_px = opt_field_number(L, 1, "res_mm", o.view.m_per_px * 1000) / 1000;
+  o.render_camera = opt_field_bool(L, 1, "camera", true);
+  std::shared_ptr<Scene> s;
+  catch_except(L, [&] {
+    o.split = parse_split(split);
+    s = std::make_shared<Scene>(generate_scene(o).scene);
+    return 0;
+  });
+  push_scene(L, std::move(s));
+  return 1;
+}
+
+const luaL_Reg methods[] = {{"width", w_Scene_width},
+                            {"height", w_Scene_height_px},
+                            {"mm_per_px", w_Scene_mm_per_px},
+                            {"name", w_Scene_name},
+                            {"source", w_Scene_source},
+                            {"rgb", w_Scene_rgb},
+                            {"height_image", w_Scene_height_image},
+                            {"height_mm", w_Scene_height_mm},
+                            {"objects", w_Scene_objects},
+                            {"mask", w_Scene_mask},
+                            {"save", w_Scene_save},
+                            {nullptr, nullptr}};
+const luaL_Reg functions[] = {{"load", w_scene_load}, {"synthetic", w_scene_synthetic}, {nullptr, nullptr}};
+
+}  // namespace
+
+void open_scene(lua_State* L) {
+  register_type(L, kSceneType, methods);
+  register_module(L, "scene", functions);
+}
+
+}  // namespace xg::lua

@@ -1,0 +1,89 @@
+-- Generate the XG-Dataset (synthetic scenes relabelled for several grippers) or inspect one
+local cli = require("cli")
+local progress = require("progress")
+
+local opt = cli.parse({
+  command = "dataset",
+  usage = "--out DIR --scenes N --grippers LIST [--seed S] [--split train|test] [--shard K/N]\n" ..
+    "       xgrasp dataset --inspect DIR [--sheet FILE.png]",
+  summary = "Renders synthetic scenes (procedural objects at rest on a table, top-down and through a\n" ..
+    "noisy RGB-D camera) and labels grasp points around the objects with the decision rule for\n" ..
+    "each gripper. Scene k depends only on (split, seed, k): runs are byte-identical, shards merge,\n" ..
+    "and an interrupted run resumes where it stopped. Format: docs/dataset-format.md.",
+  options = {
+    { "out", arg = "DIR", help = "dataset folder (created; reused when the parameters match)" },
+    { "scenes", arg = "N", help = "scenes in the whole dataset", type = "integer", min = 1, max = 999999 },
+    { "grippers", arg = "LIST", help = "comma-separated gripper names or paths",
+      default = "2f-v1,3f-v1,3f-v2,4f-v1,4f-v2" },
+    { "seed", arg = "S", help = "dataset seed", default = 0, type = "integer", min = 0 },
+    { "split", arg = "NAME", help = "object set: train or test", default = "train" },
+    { "shard", arg = "K/N", help = "generate only scenes k with k % N == K - 1", default = "1/1" },
+    { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 20 },
+    { "stride-px", arg = "PX", help = "grasp point grid spacing", default = 3, type = "integer", min = 1, max = 64 },
+    { "margin-px", arg = "PX", help = "grasp points this far around objects", default = 12, type = "integer", min = 0, max = 200 },
+    { "no-camera", help = "skip the perspective RGB-D view", flag = true },
+    { "inspect", arg = "DIR", help = "print statistics of an existing dataset and verify its checksums" },
+    { "sheet", arg = "FILE", help = "with --inspect: write a sample sheet PNG" },
+    { "max-scenes", arg = "N", help = "with --inspect: read at most N scenes", type = "integer", min = 1 },
+  },
+}, arg)
+
+local function inspect(dir)
+  local r = xg.dataset.inspect(dir, opt.max_scenes)
+  print(("dataset   %s: %s split, %d scenes (%d complete, %d missing)"):format(dir, r.split, r.scenes, r.complete, r.missing))
+  print(("objects   %d simple, %d complex"):format(r.simple_objects, r.complex_objects))
+  local fams = {}
+  for f, n in pairs(r.families) do fams[#fams + 1] = ("%s %d"):format(f, n) end
+  table.sort(fams)
+  print("families  " .. table.concat(fams, ", "))
+  local names = {}
+  for name in pairs(r.grippers) do names[#names + 1] = name end
+  table.sort(names)
+  print(("%-16s %9s %9s %9s %10s  q histogram (0.0-0.1 ... 0.9-1.0)"):format("gripper", "points", "positive", "pos rate", "act rate"))
+  for _, name in ipairs(names) do
+    local g = r.grippers[name]
+    local pos = g.points > 0 and g.points_feasible / g.points or 0
+    local act = g.actions > 0 and g.actions_feasible / g.actions or 0
+    print(("%-16s %9d %9d %8.1f%% %9.2f%%  %s"):format(name, g.points, g.points_feasible, 100 * pos, 100 * act,
+      table.concat(g.q_histogram, " ")))
+  end
+  if opt.sheet then
+    xg.viz.dataset_sheet(dir, { scenes = 4 }):save(opt.sheet)
+    print("sheet     " .. opt.sheet)
+  end
+  if #r.problems > 0 then
+    for _, p in ipairs(r.problems) do io.stderr:write("corrupt   " .. p .. "\n") end
+    xg.exit(1)
+  end
+end
+
+if opt.inspect then
+  inspect(opt.inspect)
+  xg.exit(0)
+end
+if not opt.out then cli.fail("dataset", "--out is required (or --inspect DIR)") end
+if not opt.scenes then cli.fail("dataset", "--scenes is required") end
+if opt.split ~= "train" and opt.split ~= "test" then cli.fail("dataset", ("--split must be train or test, got '%s'"):format(opt.split)) end
+local ok, k, n = pcall(xg.dataset.shard, opt.shard)
+if not ok then cli.fail("dataset", tostring(k)) end
+
+local ds = xg.dataset.create({ out = opt.out, split = opt.split, seed = opt.seed, scenes = opt.scenes,
+  grippers = cli.list(opt.grippers), max_objects = opt.max_objects, stride_px = opt.stride_px,
+  margin_px = opt.margin_px, camera = not opt.no_camera })
+
+local mine, todo = 0, {}
+for s = 0, opt.scenes - 1 do
+  if s % n == k - 1 then
+    mine = mine + 1
+    if not ds:complete(s) then todo[#todo + 1] = s end
+  end
+end
+print(("dataset   %s: shard %d/%d owns %d of %d scenes, %d already done, %d to make"):format(
+  opt.out, k, n, mine, opt.scenes, mine - #todo, #todo))
+local bar = progress.new(#todo, "scenes", "scenes")
+for _, s in ipairs(todo) do
+  ds:write(s)
+  bar:step()
+end
+local seconds = bar:finish()
+print(("done      %d scenes in %.1f s; inspect with: xgrasp dataset --inspect %s"):format(#todo, seconds, opt.out))

@@ -1,0 +1,4 @@
+# Tests of core/cloud (point clouds, PCD/PLY, support plane, reprojection, segmentation).
+list(APPEND XG_CORE_TESTS
+  core/cloud/test_cloud.cpp
+)

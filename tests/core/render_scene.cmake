@@ -1,0 +1,1 @@
+list(APPEND XG_CORE_TESTS core/render/test_scene_renderer.cpp)

@@ -1,0 +1,69 @@
+-- xgrasp dataset: determinism, shards, resume after kill -9, corruption, bad input.
+local H = dofile(xg.home .. "/tests/lua/helpers.lua")
+local W = H.work
+local common = { "--scenes", "12", "--grippers", "2f-v1,3f-v2", "--seed", "4" }
+
+local function args(out, ...)
+  local a = { "dataset", "--out", out }
+  for _, x in ipairs(common) do a[#a + 1] = x end
+  for _, x in ipairs({ ... }) do a[#a + 1] = x end
+  return table.unpack(a)
+end
+
+local function same_tree(a, b)
+  return os.execute("diff -r -q " .. H.quote(a) .. " " .. H.quote(b) .. " > /dev/null")
+end
+
+-- Two full runs are byte-identical.
+H.expect_run(0, "12 to make", args(W .. "/a"))
+H.expect_run(0, "12 to make", args(W .. "/b"))
+H.expect(same_tree(W .. "/a", W .. "/b"), "two runs with the same seed differ")
+-- A rerun has nothing left to do.
+H.expect_run(0, "12 already done, 0 to make", args(W .. "/a"))
+
+-- Three shards into one folder equal the single run.
+for k = 1, 3 do H.expect_run(0, "owns 4 of 12", args(W .. "/sharded", "--shard", k .. "/3")) end
+H.expect(same_tree(W .. "/a", W .. "/sharded"), "merged shards differ from one run")
+
+-- kill -9 in the middle, then resume: the same files as the uninterrupted run.
+local parts = { H.quote(H.xgrasp) }
+for _, a in ipairs({ args(W .. "/killed") }) do parts[#parts + 1] = H.quote(a) end
+os.execute("(" .. table.concat(parts, " ") .. " > /dev/null 2>&1 & echo $! > " .. H.quote(W .. "/pid") .. ")")
+local pid = io.open(W .. "/pid"):read("l")
+local done = 0
+for _ = 1, 400 do  -- wait until a few scenes exist (at most ~20 s)
+  os.execute("sleep 0.05")
+  local p = io.popen("ls " .. H.quote(W .. "/killed/scenes") .. " 2>/dev/null | grep -v tmp | wc -l")
+  done = tonumber(p:read("a")) or 0
+  p:close()
+  if done >= 3 then break end
+end
+os.execute("kill -9 " .. pid .. " 2>/dev/null; sleep 0.2")
+local out = H.expect_run(0, "to make", args(W .. "/killed"))
+local already = tonumber(out:match("(%d+) already done"))
+H.expect(already and already >= 1 and already < 12, "the kill did not land mid-run: " .. out)
+H.expect(same_tree(W .. "/a", W .. "/killed"), "resumed dataset differs from the uninterrupted one")
+
+-- Inspect: counts, positive rates and a sample sheet.
+local report = H.expect_run(0, "12 complete, 0 missing", "dataset", "--inspect", W .. "/a", "--sheet", W .. "/sheet.png")
+H.expect(report:find("2f%-v1%s+%d+%s+%d+") and report:find("3f%-v2"), report)
+local sheet = xg.image.load(W .. "/sheet.png")
+H.expect(sheet:width() > 200 and sheet:height() > 200)
+
+-- A corrupt file is detected and named (exit 1).
+local victim = W .. "/b/scenes/scene-000005/labels-2f-v1.xgl"
+local f = io.open(victim, "r+b")
+f:seek("set", 40)
+f:write("\255\255\255\255")
+f:close()
+H.expect_run(1, "scene-000005/labels-2f-v1.xgl: checksum mismatch", "dataset", "--inspect", W .. "/b")
+
+-- Bad input: clear errors, non-zero exit, nothing half-written.
+H.expect_run(2, "shard '5/3' must be K/N", args(W .. "/c", "--shard", "5/3"))
+H.expect_run(2, "shard '0/2' must be K/N", args(W .. "/c", "--shard", "0/2"))
+H.expect_run(1, "unknown gripper 'nope'", "dataset", "--out", W .. "/c", "--scenes", "2", "--grippers", "nope")
+H.expect_run(2, "--split must be train or test", args(W .. "/c", "--split", "val"))
+H.expect_run(1, "seed = 4, not 5", "dataset", "--out", W .. "/a", "--scenes", "12", "--grippers", "2f-v1,3f-v2", "--seed", "5")
+H.expect_run(2, "--scenes is required", "dataset", "--out", W .. "/c")
+H.expect(not xg.fs.exists(W .. "/c/scenes/scene-000000"), "a failed run left a scene behind")
+print("test_cli_dataset: ok")
