@@ -64,6 +64,7 @@ void open_xg(lua_State* L) {
   open_atlas(L);
   open_gripper(L);
   open_scene(L);
+  open_cloud(L);
   open_dataset(L);
   open_viz(L);
   lua_setglobal(L, "xg");

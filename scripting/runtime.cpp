@@ -114,6 +114,19 @@ std::string check_path_arg(lua_State* L, int idx, bool write) {
   return path;
 }
 
+std::string opt_path_field(lua_State* L, int idx, const char* key, bool write) {
+  if (lua_isnoneornil(L, idx)) return "";
+  luaL_checktype(L, idx, LUA_TTABLE);
+  lua_getfield(L, idx, key);
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return "";
+  }
+  std::string path = check_path_arg(L, lua_gettop(L), write);
+  lua_pop(L, 1);
+  return path;
+}
+
 void register_module(lua_State* L, const char* name, const luaL_Reg* functions) {
   lua_newtable(L);
   luaL_setfuncs(L, functions, 0);

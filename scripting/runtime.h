@@ -82,5 +82,7 @@ void check_path_allowed(lua_State* L, const std::string& path, bool write);
 // The string argument at `idx` as a path the sandbox allows (for writing when `write`); raises
 // before any C++ object of the caller exists, so call it first.
 std::string check_path_arg(lua_State* L, int idx, bool write);
+// Field `key` of the option table at idx as a sandbox-checked path ("" when absent).
+std::string opt_path_field(lua_State* L, int idx, const char* key, bool write);
 
 }  // namespace xg::lua

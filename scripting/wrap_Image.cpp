@@ -24,14 +24,19 @@ int w_Image_channels(lua_State* L) {
   lua_pushinteger(L, check(L, 1).channels());
   return 1;
 }
-// image:get(x, y) -> v | b, g, r (0-based pixel coordinates)
+// image:get(x, y) -> v | b, g, r (0-based pixel coordinates; 8/16-bit integers, float)
 int w_Image_get(lua_State* L) {
   cv::Mat& m = check(L, 1);
   int x = int(luaL_checkinteger(L, 2)), y = int(luaL_checkinteger(L, 3));
   if (x < 0 || y < 0 || x >= m.cols || y >= m.rows)
     return luaL_error(L, "Image:get: pixel (%d, %d) is outside %d x %d", x, y, m.cols, m.rows);
   if (m.channels() == 1) {
-    lua_pushinteger(L, m.at<uchar>(y, x));
+    switch (m.depth()) {
+      case CV_8U: lua_pushinteger(L, m.at<uchar>(y, x)); break;
+      case CV_16U: lua_pushinteger(L, m.at<uint16_t>(y, x)); break;
+      case CV_32F: lua_pushnumber(L, m.at<float>(y, x)); break;
+      default: return luaL_error(L, "Image:get: unsupported pixel type");
+    }
     return 1;
   }
   cv::Vec3b p = m.at<cv::Vec3b>(y, x);
@@ -39,6 +44,14 @@ int w_Image_get(lua_State* L) {
   return 3;
 }
 // image:count() -> number of non-zero pixels (any channel)
+// image:max() -> largest value over all channels (e.g. the number of labels of a label image)
+int w_Image_max(lua_State* L) {
+  cv::Mat& m = check(L, 1);
+  double hi = 0;
+  cv::minMaxLoc(m.reshape(1), nullptr, &hi);
+  lua_pushnumber(L, hi);
+  return 1;
+}
 int w_Image_count(lua_State* L) {
   cv::Mat& m = check(L, 1);
   cv::Mat gray = m;
@@ -68,7 +81,7 @@ int w_image_load(lua_State* L) {
 
 const luaL_Reg methods[] = {{"width", w_Image_width}, {"height", w_Image_height},
                             {"channels", w_Image_channels}, {"get", w_Image_get},
-                            {"count", w_Image_count}, {"save", w_Image_save},
+                            {"count", w_Image_count}, {"max", w_Image_max}, {"save", w_Image_save},
                             {nullptr, nullptr}};
 const luaL_Reg functions[] = {{"load", w_image_load}, {nullptr, nullptr}};
 

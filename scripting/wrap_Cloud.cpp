@@ -1,0 +1,233 @@
+// Lua type Cloud (a point cloud, PCL underneath) and module xg.cloud; the real-input constructors
+// of xg.scene (RGB-D files, point clouds, Jacquard, Cornell) live here too since they share the
+// camera-to-scene options.
+#include "core/cloud/cloud_io.h"
+#include "core/cloud/plane.h"
+#include "core/cloud/point_cloud.h"
+#include "core/cloud/reproject.h"
+#include "core/cloud/segment.h"
+#include "core/common/error.h"
+#include "core/formats/cornell.h"
+#include "core/formats/jacquard.h"
+#include "core/formats/rgbd_files.h"
+#include "scripting/modules.h"
+#include "scripting/runtime.h"
+#include "scripting/wrap_Image.h"
+#include "scripting/wrap_Scene.h"
+
+namespace xg::lua {
+
+namespace {
+
+constexpr const char* kCloudType = "Cloud";
+
+PointCloud& check_cloud(lua_State* L, int idx) { return check_type<PointCloud>(L, idx, kCloudType); }
+
+void push_cloud(lua_State* L, PointCloud cloud) {
+  push_type(L, kCloudType, std::make_shared<PointCloud>(std::move(cloud)));
+}
+
+// Scene options from fields size_px, res_mm, centre_mm = {x, y} of the table at idx.
+SceneFromCloudOptions scene_options(lua_State* L, int idx) {
+  SceneFromCloudOptions o;
+  o.rows = o.cols = opt_field_int(L, idx, "size_px", o.rows);
+  o.m_per_px = opt_field_number(L, idx, "res_mm", o.m_per_px * 1000) / 1000;
+  o.centre_xy.x() = opt_field_number(L, idx, "centre_x_mm", 0) / 1000;
+  o.centre_xy.y() = opt_field_number(L, idx, "centre_y_mm", 0) / 1000;
+  o.fill_holes = opt_field_bool(L, idx, "fill_holes", o.fill_holes);
+  return o;
+}
+
+void set_number(lua_State* L, const char* key, double v) {
+  lua_pushnumber(L, v);
+  lua_setfield(L, -2, key);
+}
+
+// Pushes a list of dataset grasps: {u, v, angle_deg, opening_mm, jaw_mm}.
+void push_grasps(lua_State* L, const std::vector<DatasetGrasp>& grasps) {
+  lua_createtable(L, int(grasps.size()), 0);
+  for (size_t k = 0; k < grasps.size(); ++k) {
+    lua_createtable(L, 0, 5);
+    set_number(L, "u", grasps[k].centre_px.x());
+    set_number(L, "v", grasps[k].centre_px.y());
+    set_number(L, "angle_deg", grasps[k].angle_rad * 180 / M_PI);
+    set_number(L, "opening_mm", grasps[k].opening_m * 1000);
+    set_number(L, "jaw_mm", grasps[k].jaw_m * 1000);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+}
+
+int w_Cloud_size(lua_State* L) {
+  lua_pushinteger(L, lua_Integer(check_cloud(L, 1).size()));
+  return 1;
+}
+int w_Cloud_finite(lua_State* L) {
+  lua_pushinteger(L, lua_Integer(check_cloud(L, 1).count_finite()));
+  return 1;
+}
+int w_Cloud_organised(lua_State* L) {
+  PointCloud& c = check_cloud(L, 1);
+  lua_pushboolean(L, c.organised());
+  lua_pushinteger(L, c.width);
+  lua_pushinteger(L, c.height);
+  return 3;
+}
+// cloud:save(path{, {binary = true}}) as PCD or PLY (by extension)
+int w_Cloud_save(lua_State* L) {
+  std::string path = check_path_arg(L, 2, true);
+  PointCloud& c = check_cloud(L, 1);
+  CloudFileOptions o;
+  o.binary = opt_field_bool(L, 3, "binary", true);
+  return catch_except(L, [&] {
+    save_cloud(c, path, o);
+    return 0;
+  });
+}
+// cloud:fit_plane{threshold_mm = 4} -> {a, b, c, d, inliers} (a x + b y + c z + d = 0, metres)
+int w_Cloud_fit_plane(lua_State* L) {
+  PointCloud& c = check_cloud(L, 1);
+  PlaneFitOptions o;
+  o.distance_threshold_m = opt_field_number(L, 2, "threshold_mm", o.distance_threshold_m * 1000) / 1000;
+  Plane p;
+  catch_except(L, [&] {
+    p = fit_support_plane(c, o);
+    return 0;
+  });
+  lua_newtable(L);
+  set_number(L, "a", p.coefficients()[0]);
+  set_number(L, "b", p.coefficients()[1]);
+  set_number(L, "c", p.coefficients()[2]);
+  set_number(L, "d", p.coefficients()[3]);
+  set_number(L, "inliers", double(p.inliers));
+  return 1;
+}
+// cloud:to_scene{size_px, res_mm, world = false} -> Scene, labels Image (segmentation, 16-bit).
+// A camera-frame cloud (world = false) goes through the fitted support plane first.
+int w_Cloud_to_scene(lua_State* L) {
+  PointCloud& c = check_cloud(L, 1);
+  SceneFromCloudOptions o = scene_options(L, 2);
+  bool world = opt_field_bool(L, 2, "world", false);
+  std::shared_ptr<Scene> s;
+  cv::Mat labels;
+  catch_except(L, [&] {
+    PointCloud wc = world ? c : world_cloud_from_camera_cloud(c, std::nullopt, o).cloud;
+    s = std::make_shared<Scene>(scene_from_world_cloud(wc, o));
+    labels = segment_objects(wc, o);
+    return 0;
+  });
+  push_scene(L, std::move(s));
+  push_image(L, std::move(labels));
+  return 2;
+}
+
+// xg.cloud.load(path) -> Cloud (PCD or PLY)
+int w_cloud_load(lua_State* L) {
+  std::string path = check_path_arg(L, 1, false);
+  PointCloud c;
+  catch_except(L, [&] {
+    c = load_cloud(path);
+    return 0;
+  });
+  push_cloud(L, std::move(c));
+  return 1;
+}
+
+// xg.cloud.from_rgbd{rgb = PATH, depth = PATH, camera = PATH} -> Cloud (camera frame, organised)
+int w_cloud_from_rgbd(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  std::string rgb = opt_path_field(L, 1, "rgb", false), depth = opt_path_field(L, 1, "depth", false),
+              camera = opt_path_field(L, 1, "camera", false);
+  PointCloud c;
+  catch_except(L, [&] {
+    if (depth.empty() || camera.empty()) fail("xg.cloud.from_rgbd: 'depth' and 'camera' are required");
+    c = cloud_from_rgbd(load_rgbd(rgb, depth, camera));
+    return 0;
+  });
+  push_cloud(L, std::move(c));
+  return 1;
+}
+
+// xg.scene.from_rgbd{rgb = PATH, depth = PATH, camera = PATH, size_px, res_mm}
+//   -> Scene, labels Image (segmentation of the objects above the table, 16-bit)
+int w_scene_from_rgbd(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  std::string rgb = opt_path_field(L, 1, "rgb", false), depth = opt_path_field(L, 1, "depth", false),
+              camera = opt_path_field(L, 1, "camera", false);
+  SceneFromCloudOptions o = scene_options(L, 1);
+  std::shared_ptr<Scene> s;
+  cv::Mat labels;
+  catch_except(L, [&] {
+    if (depth.empty() || camera.empty()) fail("xg.scene.from_rgbd: 'depth' and 'camera' are required");
+    RgbdFrame f = load_rgbd(rgb, depth, camera);
+    s = std::make_shared<Scene>(scene_from_rgbd(f, o));
+    labels = segment_objects(f, o);
+    return 0;
+  });
+  push_scene(L, std::move(s));
+  push_image(L, std::move(labels));
+  return 2;
+}
+
+// xg.scene.jacquard(prefix_or_dir, {size_px, res_mm, workspace_mm, stereo = false})
+//   -> Scene (object mask as ground truth), grasps
+int w_scene_jacquard(lua_State* L) {
+  std::string prefix = check_path_arg(L, 1, false);
+  JacquardOptions o;
+  o.size = opt_field_int(L, 2, "size_px", o.size);
+  o.m_per_px = opt_field_number(L, 2, "res_mm", o.m_per_px * 1000) / 1000;
+  o.workspace_m = opt_field_number(L, 2, "workspace_mm", 0) / 1000;
+  o.depth = opt_field_bool(L, 2, "stereo", false) ? JacquardDepth::kStereo : JacquardDepth::kPerfect;
+  std::shared_ptr<Scene> s;
+  std::vector<DatasetGrasp> grasps;
+  catch_except(L, [&] {
+    JacquardScene j = load_jacquard(prefix, o);
+    grasps = std::move(j.grasps);
+    s = std::make_shared<Scene>(std::move(j.scene));
+    return 0;
+  });
+  push_scene(L, std::move(s));
+  push_grasps(L, grasps);
+  return 2;
+}
+
+// xg.scene.cornell(pcd_path, {size_px, res_mm}) -> Scene, positive grasps
+int w_scene_cornell(lua_State* L) {
+  std::string path = check_path_arg(L, 1, false);
+  CornellOptions o;
+  o.scene = scene_options(L, 2);
+  std::shared_ptr<Scene> s;
+  std::vector<DatasetGrasp> grasps;
+  catch_except(L, [&] {
+    CornellScene c = load_cornell(path, o);
+    grasps = std::move(c.positives);
+    s = std::make_shared<Scene>(std::move(c.scene));
+    return 0;
+  });
+  push_scene(L, std::move(s));
+  push_grasps(L, grasps);
+  return 2;
+}
+
+const luaL_Reg methods[] = {{"size", w_Cloud_size},           {"finite", w_Cloud_finite},
+                            {"organised", w_Cloud_organised}, {"save", w_Cloud_save},
+                            {"fit_plane", w_Cloud_fit_plane}, {"to_scene", w_Cloud_to_scene},
+                            {nullptr, nullptr}};
+const luaL_Reg functions[] = {
+    {"load", w_cloud_load}, {"from_rgbd", w_cloud_from_rgbd}, {nullptr, nullptr}};
+const luaL_Reg scene_functions[] = {{"from_rgbd", w_scene_from_rgbd},
+                                    {"jacquard", w_scene_jacquard},
+                                    {"cornell", w_scene_cornell},
+                                    {nullptr, nullptr}};
+
+}  // namespace
+
+void open_cloud(lua_State* L) {
+  register_type(L, kCloudType, methods);
+  register_module(L, "cloud", functions);
+  // Add the real-input constructors to xg.scene (created by open_scene).
+  lua_getfield(L, -1, "scene");
+  luaL_setfuncs(L, scene_functions, 0);
+  lua_pop(L, 1);
+}
+
+}  // namespace xg::lua
