@@ -1,5 +1,9 @@
 // Lua type Image (cv::Mat, 8-bit gray or BGR) and module xg.image.
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <stdexcept>
+#include <vector>
 
 #include "core/io/image_io.h"
 #include "scripting/modules.h"
@@ -83,7 +87,40 @@ const luaL_Reg methods[] = {{"width", w_Image_width}, {"height", w_Image_height}
                             {"channels", w_Image_channels}, {"get", w_Image_get},
                             {"count", w_Image_count}, {"max", w_Image_max}, {"save", w_Image_save},
                             {nullptr, nullptr}};
-const luaL_Reg functions[] = {{"load", w_image_load}, {nullptr, nullptr}};
+// xg.image.hconcat({img, ...}) -> Image: side by side, each made 8-bit BGR and scaled to the
+// first one's height (label and float images are stretched to 0-255 for viewing)
+int w_image_hconcat(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  std::vector<cv::Mat> parts;
+  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 1)); ++k) {
+    lua_rawgeti(L, 1, k);
+    parts.push_back(check(L, -1));
+    lua_pop(L, 1);
+  }
+  cv::Mat out;
+  catch_except(L, [&] {
+    if (parts.empty()) throw std::runtime_error("xg.image.hconcat: no images");
+    const int h = parts[0].rows;
+    std::vector<cv::Mat> row;
+    for (cv::Mat m : parts) {
+      if (m.empty()) throw std::runtime_error("xg.image.hconcat: an image is empty");
+      if (m.depth() != CV_8U) {
+        double lo = 0, hi = 0;
+        cv::minMaxLoc(m.reshape(1), &lo, &hi);
+        m.convertTo(m, CV_8U, hi > lo ? 255.0 / (hi - lo) : 1.0, hi > lo ? -lo * 255.0 / (hi - lo) : 0);
+      }
+      if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
+      if (m.rows != h) cv::resize(m, m, {std::max(1, m.cols * h / m.rows), h}, 0, 0, cv::INTER_NEAREST);
+      row.push_back(m);
+    }
+    cv::hconcat(row, out);
+    return 0;
+  });
+  push_image(L, std::move(out));
+  return 1;
+}
+
+const luaL_Reg functions[] = {{"load", w_image_load}, {"hconcat", w_image_hconcat}, {nullptr, nullptr}};
 
 }  // namespace
 

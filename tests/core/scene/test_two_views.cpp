@@ -36,8 +36,16 @@ Agreement compare(const SyntheticScene& s, bool use_pose, bool noise) {
   so.m_per_px = s.scene.m_per_px;
   Scene re = scene_from_rgbd(frame, so);
   // Object pixels: above 5 mm in the reprojection vs the ground-truth masks. Compare where the
-  // camera saw the table or an object (occlusion shadows are unknown, not wrong).
-  cv::Mat seen = re.valid != 0;
+  // camera saw the table or an object (occlusion shadows are unknown, not wrong), and leave out
+  // pixels whose true height is within 3 mm (3 sigma of the noise) of the 5 mm threshold: there
+  // depth alone cannot tell a thin part from the table.
+  // Also leave out the one-pixel ring just outside each object: those pixels are partly covered,
+  // so the point bins of the reprojection see the object where the top-down render's pixel
+  // centre misses it.
+  cv::Mat ambiguous = (s.scene.height > 0.002) & (s.scene.height < 0.008);
+  cv::Mat objects = s.scene.objects != 0, grown;
+  cv::dilate(objects, grown, cv::Mat());
+  cv::Mat seen = (re.valid != 0) & ~ambiguous & ~(grown & ~objects);
   cv::Mat truth = (s.scene.objects != 0) & seen;
   cv::Mat found = (re.height > 0.005) & seen;
   found.convertTo(found, CV_8U);
@@ -60,7 +68,7 @@ Agreement compare(const SyntheticScene& s, bool use_pose, bool noise) {
 
 TEST(TwoViews, ReprojectedCameraAgreesWithTheTopDownRender) {
   for (bool noise : {false, true})
-    for (uint64_t seed : {3u, 8u, 21u}) {
+    for (uint64_t seed = 0; seed < 12; ++seed) {
       SyntheticSceneOptions o;
       o.seed = seed;
       o.split = Split::Test;
