@@ -16,6 +16,11 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+# The decision rule counts bits all the time: use the POPCNT instruction (x86-64-v2: every x86-64
+# CPU since about 2009) rather than libgcc's software fallback.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_options(-march=x86-64-v2)
+endif()
 
 # Dependencies: Debian packages only.
 find_package(Eigen3 REQUIRED NO_MODULE)

@@ -108,24 +108,26 @@ std::array<int, 4> ObjectPlanes::bbox(uint16_t label) const {
 
 namespace {
 
-// Appends the 56-pixel chunks of `b` (relative to its centre) to `out`.
+// Appends the 56-pixel chunks of `b` (relative to its centre) to `out`: each starts at the first
+// set pixel not yet covered in its row.
 void chunk_bitmap(const Bitmap& b, std::vector<RuleAtlas::Chunk>& out, int& radius) {
-  const int c = (b.width() - 1) / 2;
+  const int c = (b.width() - 1) / 2, words = b.words_per_row();
   for (int y = 0; y < b.height(); ++y) {
+    const uint64_t* row = b.row(y);
     int x = 0;
     while (x < b.width()) {
-      if (!b.get(x, y)) {
-        ++x;
-        continue;
-      }
-      uint64_t bits = 0;
-      int last = x;
-      for (int k = 0; k < 56 && x + k < b.width(); ++k)
-        if (b.get(x + k, y)) {
-          bits |= 1ULL << k;
-          last = x + k;
-        }
-      out.push_back({int16_t(y - c), int16_t(x - c), bits});
+      // Next set pixel at or after x.
+      int w = x >> 6;
+      uint64_t bits = w < words ? row[w] & (~0ULL << (x & 63)) : 0;
+      while (!bits && ++w < words) bits = row[w];
+      if (!bits) break;
+      x = (w << 6) + std::countr_zero(bits);
+      // 56 pixels from x (two words straddled).
+      uint64_t lo = row[x >> 6] >> (x & 63);
+      if ((x & 63) && (x >> 6) + 1 < words) lo |= row[(x >> 6) + 1] << (64 - (x & 63));
+      lo &= (1ULL << 56) - 1;
+      int last = x + 63 - std::countl_zero(lo);
+      out.push_back({int16_t(y - c), int16_t(x - c), lo});
       radius = std::max({radius, std::abs(y - c), std::abs(x - c), std::abs(last - c)});
       x += 56;
     }
@@ -211,12 +213,15 @@ ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_
   auto misses = [&](const std::array<int16_t, 4>& box) {
     return u + box[2] < tb[0] || u + box[0] > tb[2] || v + box[3] < tb[1] || v + box[1] > tb[3];
   };
+  int last_failed = 0;
   for (int i = 0; i < kNumAngles; ++i) {
     if (misses(angle_bbox_[size_t(i)])) continue;  // no width reaches the target
     // R2, finger by finger: the first width at which the finger's path touches the target. One
     // finger that never does rules out the whole angle, so stop there.
+    // Neighbouring angles fail alike: start with the finger that failed last time.
     int all_reach_at = 0;
-    for (int k = 0; k < fingers_ && all_reach_at < kNumWidths; ++k) {
+    for (int n = 0; n < fingers_ && all_reach_at < kNumWidths; ++n) {
+      const int k = (n + last_failed) % fingers_;
       int first = kNumWidths;
       if (!misses(finger_bbox_[size_t(i) * fingers_ + k])) {
         int contact = 0;
@@ -233,6 +238,7 @@ ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_
         }
       }
       all_reach_at = std::max(all_reach_at, first);
+      if (first == kNumWidths) last_failed = k;
     }
     if (all_reach_at >= kNumWidths) continue;
     // R1 (the mask touches no object at all) for each width that R2 allows, early-exiting on
