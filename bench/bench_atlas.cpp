@@ -37,5 +37,3 @@ void BM_Footprint(benchmark::State& state) {
 BENCHMARK(BM_Footprint)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
-
-

@@ -12,5 +12,6 @@ add_library(xg_scripting STATIC
   wrap_Dataset.cpp
   wrap_viz.cpp
   wrap_Cloud.cpp
+  wrap_Object.cpp
 )
 target_link_libraries(xg_scripting PUBLIC xg_viz xg_core PkgConfig::LUA PRIVATE PkgConfig::LIBEDIT)

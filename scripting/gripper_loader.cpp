@@ -40,7 +40,9 @@ void* budget_alloc(void* ud, void* ptr, size_t osize, size_t nsize) {
   return out;
 }
 
-void budget_hook(lua_State* L, lua_Debug*) { luaL_error(L, "instruction budget exceeded"); }
+void budget_hook(lua_State* L, lua_Debug*) {
+  luaL_error(L, "instruction budget exceeded");
+}
 
 // Owns a sandboxed state holding the file's table at index 1.
 struct FileTable {
@@ -163,10 +165,11 @@ class Reader {
   // Reads the value on top of the stack as n numbers.
   std::vector<double> read_vec(const std::string& key, int n) {
     if (!lua_istable(L_, -1))
-      bad(key, "must be a table of " + std::to_string(n) + " numbers, got " + luaL_typename(L_, -1));
+      bad(key,
+          "must be a table of " + std::to_string(n) + " numbers, got " + luaL_typename(L_, -1));
     if (lua_rawlen(L_, -1) != size_t(n))
-      bad(key, "must have " + std::to_string(n) + " numbers, got " +
-                   std::to_string(lua_rawlen(L_, -1)));
+      bad(key,
+          "must have " + std::to_string(n) + " numbers, got " + std::to_string(lua_rawlen(L_, -1)));
     std::vector<double> v;
     for (int k = 1; k <= n; ++k) {
       lua_rawgeti(L_, -1, k);
@@ -187,15 +190,17 @@ class Reader {
       if (required) bad(key, "is missing");
       return false;
     }
-    if (!lua_istable(L_, -1)) bad(key, std::string("must be a table, got ") + luaL_typename(L_, -1));
+    if (!lua_istable(L_, -1))
+      bad(key, std::string("must be a table, got ") + luaL_typename(L_, -1));
     return true;
   }
   void reject_unknown() {
     lua_pushnil(L_);
     while (lua_next(L_, -2) != 0) {
       lua_pop(L_, 1);
-      std::string key = lua_type(L_, -1) == LUA_TSTRING ? lua_tostring(L_, -1)
-                                                         : std::string("[") + luaL_typename(L_, -1) + " key]";
+      std::string key = lua_type(L_, -1) == LUA_TSTRING
+                            ? lua_tostring(L_, -1)
+                            : std::string("[") + luaL_typename(L_, -1) + " key]";
       if (!seen_.count(key)) {
         lua_pop(L_, 1);
         std::string known;
@@ -212,8 +217,12 @@ class Reader {
   std::set<std::string> seen_;
 };
 
-Eigen::Vector2d v2(const std::vector<double>& v) { return {v[0], v[1]}; }
-Eigen::Vector3d v3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
+Eigen::Vector2d v2(const std::vector<double>& v) {
+  return {v[0], v[1]};
+}
+Eigen::Vector3d v3(const std::vector<double>& v) {
+  return {v[0], v[1], v[2]};
+}
 
 }  // namespace
 
@@ -240,7 +249,8 @@ GripperSpec read_gripper_spec(const std::string& path) {
   for (size_t k = 1; k <= n; ++k) {
     std::string at = "fingers[" + std::to_string(k) + "]";
     lua_rawgeti(L, -1, lua_Integer(k));
-    if (!lua_istable(L, -1)) top.bad(at, std::string("must be a table, got ") + luaL_typename(L, -1));
+    if (!lua_istable(L, -1))
+      top.bad(at, std::string("must be a table, got ") + luaL_typename(L, -1));
     Reader f(L, where, at + ".");
     FingerSpec finger;
     finger.name = f.string("name", false, "f" + std::to_string(k));
@@ -257,7 +267,8 @@ GripperSpec read_gripper_spec(const std::string& path) {
     }
     if (finger.law == ClosingLaw::kLinear) {
       finger.close_dir = v2(f.vec("close_dir", 2, false, {0, 0}));
-      if (f.has("close_dir") && finger.close_dir.norm() < 1e-9) f.bad("close_dir", "must be non-zero");
+      if (f.has("close_dir") && finger.close_dir.norm() < 1e-9)
+        f.bad("close_dir", "must be non-zero");
       finger.travel_mm = f.number("travel_mm", false, -1);
       if (f.has("travel_mm") && !(finger.travel_mm > 0))
         f.bad("travel_mm", "must be > 0, got " + std::to_string(finger.travel_mm));
@@ -279,7 +290,8 @@ GripperSpec read_gripper_spec(const std::string& path) {
       if (nv < 3) f.bad("pad_polygon_mm", "needs at least 3 vertices, got " + std::to_string(nv));
       for (size_t v = 1; v <= nv; ++v) {
         lua_rawgeti(L, -1, lua_Integer(v));
-        finger.pad_polygon_mm.push_back(v2(f.read_vec("pad_polygon_mm[" + std::to_string(v) + "]", 2)));
+        finger.pad_polygon_mm.push_back(
+            v2(f.read_vec("pad_polygon_mm[" + std::to_string(v) + "]", 2)));
         lua_pop(L, 1);
       }
       lua_pop(L, 1);
@@ -324,7 +336,8 @@ UrdfSidecar read_urdf_sidecar(const std::string& path) {
   top.string("description", false);
   std::string urdf = top.string("urdf", true);
   fs::path up(urdf);
-  sc.urdf_path = (up.is_absolute() ? up : fs::path(path).parent_path() / up).lexically_normal().string();
+  sc.urdf_path =
+      (up.is_absolute() ? up : fs::path(path).parent_path() / up).lexically_normal().string();
   if (!fs::exists(sc.urdf_path)) top.bad("urdf", "file '" + sc.urdf_path + "' does not exist");
   sc.w_min_mm = top.number("w_min_mm", true);
   sc.w_max_mm = top.number("w_max_mm", true);
@@ -377,7 +390,8 @@ std::vector<std::string> shipped_grippers(const std::string& home, bool include_
     std::vector<std::string> here;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(fs::path(home) / sub, ec))
-      if (e.is_regular_file() && e.path().extension() == ".lua") here.push_back(e.path().stem().string());
+      if (e.is_regular_file() && e.path().extension() == ".lua")
+        here.push_back(e.path().stem().string());
     std::sort(here.begin(), here.end());
     names.insert(names.end(), here.begin(), here.end());
   }
@@ -386,10 +400,11 @@ std::vector<std::string> shipped_grippers(const std::string& home, bool include_
 
 std::string resolve_gripper_file(const std::string& name_or_path, const std::string& home) {
   if (name_or_path.empty()) fail("load_gripper: empty gripper name");
-  bool looks_like_path = name_or_path.find('/') != std::string::npos ||
-                         name_or_path.ends_with(".lua");
+  bool looks_like_path =
+      name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".lua");
   if (looks_like_path) {
-    if (!fs::exists(name_or_path)) fail("load_gripper: gripper file '", name_or_path, "' does not exist");
+    if (!fs::exists(name_or_path))
+      fail("load_gripper: gripper file '", name_or_path, "' does not exist");
     return name_or_path;
   }
   for (const char* sub : {"assets/grippers/", "assets/grippers/urdf/"}) {

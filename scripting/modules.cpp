@@ -46,7 +46,8 @@ int xg_cache_dir(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg time_functions[] = {{"now", time_now}, {"threads", time_threads}, {nullptr, nullptr}};
+const luaL_Reg time_functions[] = {
+    {"now", time_now}, {"threads", time_threads}, {nullptr, nullptr}};
 
 }  // namespace
 
@@ -63,6 +64,7 @@ void open_xg(lua_State* L) {
   open_image(L);
   open_atlas(L);
   open_gripper(L);
+  open_object(L);
   open_scene(L);
   open_cloud(L);
   open_dataset(L);

@@ -17,6 +17,7 @@ void open_fs(lua_State* L);       // xg.fs (module only)
 void open_scene(lua_State* L);    // xg.scene, type Scene
 void open_dataset(lua_State* L);  // xg.dataset, xg.label, types Dataset and RuleAtlas
 void open_viz(lua_State* L);      // xg.viz (module only)
+void open_object(lua_State* L);   // xg.object, type Object
 void open_cloud(lua_State* L);    // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
 
 // The xgrasp home (folder with scripts/ and assets/): xg.home when set, else the source tree.

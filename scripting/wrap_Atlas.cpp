@@ -1,8 +1,8 @@
 // Lua type Atlas (the 864 masks and paths of one gripper) and module xg.atlas.
+#include "scripting/wrap_Atlas.h"
 #include "core/io/image_io.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
-#include "scripting/wrap_Atlas.h"
 #include "scripting/wrap_Image.h"
 #include "viz/atlas_sheet.h"
 
@@ -10,7 +10,9 @@ namespace xg::lua {
 
 namespace {
 
-const Atlas& check(lua_State* L, int idx) { return check_type<const Atlas>(L, idx, kAtlasType); }
+const Atlas& check(lua_State* L, int idx) {
+  return check_type<const Atlas>(L, idx, kAtlasType);
+}
 
 // Reads (i, j) at stack positions idx, idx + 1 and checks the range.
 std::pair<int, int> check_action(lua_State* L, int idx, const char* fn) {
@@ -36,13 +38,15 @@ int w_Atlas_gripper(lua_State* L) {
 int w_Atlas_width_mm(lua_State* L) {
   const Atlas& a = check(L, 1);
   lua_Integer j = luaL_checkinteger(L, 2);
-  if (j < 0 || j >= kNumWidths) return luaL_error(L, "Atlas:width_mm: width index %d outside [0, 12)", int(j));
+  if (j < 0 || j >= kNumWidths)
+    return luaL_error(L, "Atlas:width_mm: width index %d outside [0, 12)", int(j));
   lua_pushnumber(L, a.width_m(int(j)) * 1000);
   return 1;
 }
 int w_Atlas_angle_deg(lua_State* L) {
   lua_Integer i = luaL_checkinteger(L, 2);
-  if (i < 0 || i >= kNumAngles) return luaL_error(L, "Atlas:angle_deg: angle index %d outside [0, 72)", int(i));
+  if (i < 0 || i >= kNumAngles)
+    return luaL_error(L, "Atlas:angle_deg: angle index %d outside [0, 72)", int(i));
   lua_pushnumber(L, Atlas::angle_deg(int(i)));
   return 1;
 }

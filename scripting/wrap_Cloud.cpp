@@ -21,7 +21,9 @@ namespace {
 
 constexpr const char* kCloudType = "Cloud";
 
-PointCloud& check_cloud(lua_State* L, int idx) { return check_type<PointCloud>(L, idx, kCloudType); }
+PointCloud& check_cloud(lua_State* L, int idx) {
+  return check_type<PointCloud>(L, idx, kCloudType);
+}
 
 void push_cloud(lua_State* L, PointCloud cloud) {
   push_type(L, kCloudType, std::make_shared<PointCloud>(std::move(cloud)));
@@ -87,7 +89,8 @@ int w_Cloud_save(lua_State* L) {
 int w_Cloud_fit_plane(lua_State* L) {
   PointCloud& c = check_cloud(L, 1);
   PlaneFitOptions o;
-  o.distance_threshold_m = opt_field_number(L, 2, "threshold_mm", o.distance_threshold_m * 1000) / 1000;
+  o.distance_threshold_m =
+      opt_field_number(L, 2, "threshold_mm", o.distance_threshold_m * 1000) / 1000;
   Plane p;
   catch_except(L, [&] {
     p = fit_support_plane(c, o);
@@ -135,11 +138,13 @@ int w_cloud_load(lua_State* L) {
 // xg.cloud.from_rgbd{rgb = PATH, depth = PATH, camera = PATH} -> Cloud (camera frame, organised)
 int w_cloud_from_rgbd(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
-  std::string rgb = opt_path_field(L, 1, "rgb", false), depth = opt_path_field(L, 1, "depth", false),
+  std::string rgb = opt_path_field(L, 1, "rgb", false),
+              depth = opt_path_field(L, 1, "depth", false),
               camera = opt_path_field(L, 1, "camera", false);
   PointCloud c;
   catch_except(L, [&] {
-    if (depth.empty() || camera.empty()) fail("xg.cloud.from_rgbd: 'depth' and 'camera' are required");
+    if (depth.empty() || camera.empty())
+      fail("xg.cloud.from_rgbd: 'depth' and 'camera' are required");
     c = cloud_from_rgbd(load_rgbd(rgb, depth, camera));
     return 0;
   });
@@ -151,13 +156,15 @@ int w_cloud_from_rgbd(lua_State* L) {
 //   -> Scene, labels Image (segmentation of the objects above the table, 16-bit)
 int w_scene_from_rgbd(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
-  std::string rgb = opt_path_field(L, 1, "rgb", false), depth = opt_path_field(L, 1, "depth", false),
+  std::string rgb = opt_path_field(L, 1, "rgb", false),
+              depth = opt_path_field(L, 1, "depth", false),
               camera = opt_path_field(L, 1, "camera", false);
   SceneFromCloudOptions o = scene_options(L, 1);
   std::shared_ptr<Scene> s;
   cv::Mat labels;
   catch_except(L, [&] {
-    if (depth.empty() || camera.empty()) fail("xg.scene.from_rgbd: 'depth' and 'camera' are required");
+    if (depth.empty() || camera.empty())
+      fail("xg.scene.from_rgbd: 'depth' and 'camera' are required");
     RgbdFrame f = load_rgbd(rgb, depth, camera);
     s = std::make_shared<Scene>(scene_from_rgbd(f, o));
     labels = segment_objects(f, o);
@@ -176,7 +183,8 @@ int w_scene_jacquard(lua_State* L) {
   o.size = opt_field_int(L, 2, "size_px", o.size);
   o.m_per_px = opt_field_number(L, 2, "res_mm", o.m_per_px * 1000) / 1000;
   o.workspace_m = opt_field_number(L, 2, "workspace_mm", 0) / 1000;
-  o.depth = opt_field_bool(L, 2, "stereo", false) ? JacquardDepth::kStereo : JacquardDepth::kPerfect;
+  o.depth =
+      opt_field_bool(L, 2, "stereo", false) ? JacquardDepth::kStereo : JacquardDepth::kPerfect;
   std::shared_ptr<Scene> s;
   std::vector<DatasetGrasp> grasps;
   catch_except(L, [&] {
@@ -208,10 +216,10 @@ int w_scene_cornell(lua_State* L) {
   return 2;
 }
 
-const luaL_Reg methods[] = {{"size", w_Cloud_size},           {"finite", w_Cloud_finite},
-                            {"organised", w_Cloud_organised}, {"save", w_Cloud_save},
-                            {"fit_plane", w_Cloud_fit_plane}, {"to_scene", w_Cloud_to_scene},
-                            {nullptr, nullptr}};
+const luaL_Reg methods[] = {
+    {"size", w_Cloud_size}, {"finite", w_Cloud_finite},       {"organised", w_Cloud_organised},
+    {"save", w_Cloud_save}, {"fit_plane", w_Cloud_fit_plane}, {"to_scene", w_Cloud_to_scene},
+    {nullptr, nullptr}};
 const luaL_Reg functions[] = {
     {"load", w_cloud_load}, {"from_rgbd", w_cloud_from_rgbd}, {nullptr, nullptr}};
 const luaL_Reg scene_functions[] = {{"from_rgbd", w_scene_from_rgbd},

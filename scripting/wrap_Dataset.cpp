@@ -1,5 +1,7 @@
 // Lua type Dataset (a dataset being generated: parameters, grippers, compiled rule atlases) and
 // module xg.dataset; type RuleAtlas and module xg.label for the decision rule itself.
+#include <array>
+#include <cmath>
 #include <memory>
 
 #include "core/common/error.h"
@@ -31,7 +33,9 @@ struct DatasetJob {
   }
 };
 
-DatasetJob& check_job(lua_State* L, int idx) { return check_type<DatasetJob>(L, idx, kDatasetType); }
+DatasetJob& check_job(lua_State* L, int idx) {
+  return check_type<DatasetJob>(L, idx, kDatasetType);
+}
 
 // Reads a list of strings from field `key` of the table at idx.
 std::vector<std::string> string_list(lua_State* L, int idx, const char* key) {
@@ -40,7 +44,8 @@ std::vector<std::string> string_list(lua_State* L, int idx, const char* key) {
   if (!lua_istable(L, -1)) luaL_error(L, "xg.dataset.create: '%s' must be a list of names", key);
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
     lua_rawgeti(L, -1, k);
-    if (!lua_isstring(L, -1)) luaL_error(L, "xg.dataset.create: %s[%d] must be a string", key, int(k));
+    if (!lua_isstring(L, -1))
+      luaL_error(L, "xg.dataset.create: %s[%d] must be a string", key, int(k));
     out.push_back(lua_tostring(L, -1));
     lua_pop(L, 1);
   }
@@ -54,7 +59,8 @@ std::vector<std::string> string_list(lua_State* L, int idx, const char* key) {
 int w_dataset_create(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   std::string dir = opt_field_string(L, 1, "out", "");
-  if (dir.empty()) return luaL_error(L, "xg.dataset.create: 'out' (the dataset folder) is required");
+  if (dir.empty())
+    return luaL_error(L, "xg.dataset.create: 'out' (the dataset folder) is required");
   lua_pushstring(L, dir.c_str());
   std::string checked = check_path_arg(L, -1, true);
   lua_pop(L, 1);
@@ -208,7 +214,9 @@ int w_dataset_labels(lua_State* L) {
 
 // ---- xg.label ----
 
-RuleAtlas& check_rule(lua_State* L, int idx) { return check_type<RuleAtlas>(L, idx, kRuleType); }
+RuleAtlas& check_rule(lua_State* L, int idx) {
+  return check_type<RuleAtlas>(L, idx, kRuleType);
+}
 
 // xg.label.rule(atlas) -> RuleAtlas (the atlas compiled for the decision rule)
 int w_label_rule(lua_State* L) {
@@ -222,8 +230,10 @@ int w_label_rule(lua_State* L) {
   return 1;
 }
 
-// rule:label(scene, {stride_px = 3, margin_px = 12, threads = 0})
-//   -> {points =, feasible_points =, feasible_actions =}
+// rule:label(scene, {stride_px = 3, margin_px = 12, threads = 0, points = {{u, v}, ...}})
+//   -> {points =, feasible_points =, feasible_actions =, feasible = {n per point}}
+// Without `points`, grasp points are sampled as the dataset samples them; with them (e.g. a
+// Jacquard scene's grasp centres), exactly those are labelled.
 int w_RuleAtlas_label(lua_State* L) {
   RuleAtlas& r = check_rule(L, 1);
   Scene& s = check_scene(L, 2);
@@ -231,25 +241,47 @@ int w_RuleAtlas_label(lua_State* L) {
   o.stride_px = opt_field_int(L, 3, "stride_px", o.stride_px);
   o.margin_px = opt_field_int(L, 3, "margin_px", o.margin_px);
   int threads = opt_field_int(L, 3, "threads", 0);
-  int64_t points = 0, feasible_points = 0, feasible_actions = 0;
+  std::vector<std::array<int, 2>> given;
+  bool have_points = lua_istable(L, 3) && lua_getfield(L, 3, "points") == LUA_TTABLE;
+  if (have_points) {
+    for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
+      lua_rawgeti(L, -1, k);
+      lua_rawgeti(L, -1, 1);
+      lua_rawgeti(L, -2, 2);
+      if (!lua_isnumber(L, -1) || !lua_isnumber(L, -2))
+        return luaL_error(L, "RuleAtlas:label: points[%d] must be {u, v}", int(k));
+      given.push_back(
+          {int(std::lround(lua_tonumber(L, -2))), int(std::lround(lua_tonumber(L, -1)))});
+      lua_pop(L, 3);
+    }
+  }
+  int64_t feasible_points = 0, feasible_actions = 0;
+  std::vector<int> per_point;
   catch_except(L, [&] {
     if (!s.has_ground_truth()) fail("RuleAtlas:label: scene '", s.name, "' has no object masks");
     if (std::abs(s.m_per_px - r.m_per_px()) > 1e-12)
-      fail("RuleAtlas:label: scene at ", s.m_per_px * 1000, " mm/px, atlas at ", r.m_per_px() * 1000, " mm/px");
-    auto pts = sample_grasp_points(s.objects, o);
+      fail("RuleAtlas:label: scene at ", s.m_per_px * 1000, " mm/px, atlas at ",
+           r.m_per_px() * 1000, " mm/px");
+    auto pts = have_points ? assign_targets(s.objects, given) : sample_grasp_points(s.objects, o);
     auto sets = label_points(r, s.objects, pts, threads);
-    points = int64_t(pts.size());
     for (const auto& a : sets) {
       int n = a.count();
+      per_point.push_back(n);
       feasible_actions += n;
       feasible_points += n > 0;
     }
     return 0;
   });
   lua_newtable(L);
-  set_int(L, "points", points);
+  set_int(L, "points", int64_t(per_point.size()));
   set_int(L, "feasible_points", feasible_points);
   set_int(L, "feasible_actions", feasible_actions);
+  lua_createtable(L, int(per_point.size()), 0);
+  for (size_t k = 0; k < per_point.size(); ++k) {
+    lua_pushinteger(L, per_point[k]);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "feasible");
   return 1;
 }
 

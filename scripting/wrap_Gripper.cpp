@@ -12,7 +12,9 @@ namespace {
 
 constexpr const char* kType = "Gripper";
 
-const Gripper& check(lua_State* L, int idx) { return check_type<const Gripper>(L, idx, kType); }
+const Gripper& check(lua_State* L, int idx) {
+  return check_type<const Gripper>(L, idx, kType);
+}
 
 int w_Gripper_name(lua_State* L) {
   lua_pushstring(L, check(L, 1).name().c_str());
@@ -68,7 +70,8 @@ int w_Gripper_atlas(lua_State* L) {
   bool hit = false;
   std::shared_ptr<Atlas> atlas;
   catch_except(L, [&] {
-    atlas = std::make_shared<Atlas>(use_cache ? Atlas::cached(*g, o, dir, &hit) : Atlas::compute(*g, o));
+    atlas = std::make_shared<Atlas>(use_cache ? Atlas::cached(*g, o, dir, &hit)
+                                              : Atlas::compute(*g, o));
     return 0;
   });
   push_atlas(L, std::move(atlas));
@@ -115,11 +118,16 @@ int w_gripper_resolve(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg methods[] = {{"name", w_Gripper_name},         {"kind", w_Gripper_kind},
-                            {"source", w_Gripper_source},     {"fingers", w_Gripper_fingers},
-                            {"w_min_mm", w_Gripper_w_min_mm}, {"w_max_mm", w_Gripper_w_max_mm},
-                            {"width_mm", w_Gripper_width_mm}, {"reach_mm", w_Gripper_reach_mm},
-                            {"hash", w_Gripper_hash},         {"atlas", w_Gripper_atlas},
+const luaL_Reg methods[] = {{"name", w_Gripper_name},
+                            {"kind", w_Gripper_kind},
+                            {"source", w_Gripper_source},
+                            {"fingers", w_Gripper_fingers},
+                            {"w_min_mm", w_Gripper_w_min_mm},
+                            {"w_max_mm", w_Gripper_w_max_mm},
+                            {"width_mm", w_Gripper_width_mm},
+                            {"reach_mm", w_Gripper_reach_mm},
+                            {"hash", w_Gripper_hash},
+                            {"atlas", w_Gripper_atlas},
                             {nullptr, nullptr}};
 const luaL_Reg functions[] = {{"load", w_gripper_load},
                               {"list", w_gripper_list},

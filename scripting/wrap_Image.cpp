@@ -14,7 +14,9 @@ namespace xg::lua {
 
 namespace {
 
-cv::Mat& check(lua_State* L, int idx) { return check_type<cv::Mat>(L, idx, kImageType); }
+cv::Mat& check(lua_State* L, int idx) {
+  return check_type<cv::Mat>(L, idx, kImageType);
+}
 
 int w_Image_width(lua_State* L) {
   lua_pushinteger(L, check(L, 1).cols);
@@ -36,10 +38,17 @@ int w_Image_get(lua_State* L) {
     return luaL_error(L, "Image:get: pixel (%d, %d) is outside %d x %d", x, y, m.cols, m.rows);
   if (m.channels() == 1) {
     switch (m.depth()) {
-      case CV_8U: lua_pushinteger(L, m.at<uchar>(y, x)); break;
-      case CV_16U: lua_pushinteger(L, m.at<uint16_t>(y, x)); break;
-      case CV_32F: lua_pushnumber(L, m.at<float>(y, x)); break;
-      default: return luaL_error(L, "Image:get: unsupported pixel type");
+      case CV_8U:
+        lua_pushinteger(L, m.at<uchar>(y, x));
+        break;
+      case CV_16U:
+        lua_pushinteger(L, m.at<uint16_t>(y, x));
+        break;
+      case CV_32F:
+        lua_pushnumber(L, m.at<float>(y, x));
+        break;
+      default:
+        return luaL_error(L, "Image:get: unsupported pixel type");
     }
     return 1;
   }
@@ -83,10 +92,10 @@ int w_image_load(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg methods[] = {{"width", w_Image_width}, {"height", w_Image_height},
+const luaL_Reg methods[] = {{"width", w_Image_width},       {"height", w_Image_height},
                             {"channels", w_Image_channels}, {"get", w_Image_get},
-                            {"count", w_Image_count}, {"max", w_Image_max}, {"save", w_Image_save},
-                            {nullptr, nullptr}};
+                            {"count", w_Image_count},       {"max", w_Image_max},
+                            {"save", w_Image_save},         {nullptr, nullptr}};
 // xg.image.hconcat({img, ...}) -> Image: side by side, each made 8-bit BGR and scaled to the
 // first one's height (label and float images are stretched to 0-255 for viewing)
 int w_image_hconcat(lua_State* L) {
@@ -107,10 +116,12 @@ int w_image_hconcat(lua_State* L) {
       if (m.depth() != CV_8U) {
         double lo = 0, hi = 0;
         cv::minMaxLoc(m.reshape(1), &lo, &hi);
-        m.convertTo(m, CV_8U, hi > lo ? 255.0 / (hi - lo) : 1.0, hi > lo ? -lo * 255.0 / (hi - lo) : 0);
+        m.convertTo(m, CV_8U, hi > lo ? 255.0 / (hi - lo) : 1.0,
+                    hi > lo ? -lo * 255.0 / (hi - lo) : 0);
       }
       if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
-      if (m.rows != h) cv::resize(m, m, {std::max(1, m.cols * h / m.rows), h}, 0, 0, cv::INTER_NEAREST);
+      if (m.rows != h)
+        cv::resize(m, m, {std::max(1, m.cols * h / m.rows), h}, 0, 0, cv::INTER_NEAREST);
       row.push_back(m);
     }
     cv::hconcat(row, out);
@@ -120,7 +131,8 @@ int w_image_hconcat(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg functions[] = {{"load", w_image_load}, {"hconcat", w_image_hconcat}, {nullptr, nullptr}};
+const luaL_Reg functions[] = {
+    {"load", w_image_load}, {"hconcat", w_image_hconcat}, {nullptr, nullptr}};
 
 }  // namespace
 

@@ -10,7 +10,9 @@
 
 namespace xg::lua {
 
-Scene& check_scene(lua_State* L, int idx) { return check_type<Scene>(L, idx, kSceneType); }
+Scene& check_scene(lua_State* L, int idx) {
+  return check_type<Scene>(L, idx, kSceneType);
+}
 
 void push_scene(lua_State* L, std::shared_ptr<Scene> scene) {
   push_type(L, kSceneType, std::move(scene));
@@ -61,7 +63,8 @@ int w_Scene_height_mm(lua_State* L) {
   Scene& s = check_scene(L, 1);
   int u = int(luaL_checkinteger(L, 2)), v = int(luaL_checkinteger(L, 3));
   if (u < 0 || v < 0 || u >= s.cols() || v >= s.rows())
-    return luaL_error(L, "Scene:height_mm: pixel (%d, %d) is outside %d x %d", u, v, s.cols(), s.rows());
+    return luaL_error(L, "Scene:height_mm: pixel (%d, %d) is outside %d x %d", u, v, s.cols(),
+                      s.rows());
   if (!s.valid.at<uint8_t>(v, u)) return 0;
   lua_pushnumber(L, s.height.at<float>(v, u) * 1000.0);
   return 1;
@@ -89,7 +92,8 @@ int w_Scene_objects(lua_State* L) {
 int w_Scene_mask(lua_State* L) {
   Scene& s = check_scene(L, 1);
   lua_Integer label = luaL_optinteger(L, 2, 0);
-  if (!s.has_ground_truth()) return luaL_error(L, "Scene:mask: scene '%s' has no object masks", s.name.c_str());
+  if (!s.has_ground_truth())
+    return luaL_error(L, "Scene:mask: scene '%s' has no object masks", s.name.c_str());
   cv::Mat m = label == 0 ? (s.objects != 0) : (s.objects == int(label));
   push_image(L, m);
   return 1;
@@ -117,7 +121,7 @@ int w_scene_load(lua_State* L) {
 }
 
 // xg.scene.synthetic{split = "train", seed = 0, max_objects = 3, multi_fraction = 0.4,
-//                    size_px = 224, res_mm = 1.5, camera = true} -> Scene
+//                    size_px = 224, res_mm = 1.5, camera = true, objects = {Object...}} -> Scene
 int w_scene_synthetic(lua_State* L) {
   SyntheticSceneOptions o;
   std::string split = opt_field_string(L, 1, "split", "train");
@@ -127,6 +131,16 @@ int w_scene_synthetic(lua_State* L) {
   o.view.rows = o.view.cols = opt_field_int(L, 1, "size_px", o.view.rows);
   o.view.m_per_px = opt_field_number(L, 1, "res_mm", o.view.m_per_px * 1000) / 1000;
   o.render_camera = opt_field_bool(L, 1, "camera", true);
+  // objects = {Object, ...}: draw the scene's objects from these instead of the families.
+  if (lua_istable(L, 1) && lua_getfield(L, 1, "objects") == LUA_TTABLE) {
+    for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
+      lua_rawgeti(L, -1, k);
+      const Object* obj = test_object(L, -1);
+      if (!obj) return luaL_error(L, "xg.scene.synthetic: objects[%d] is not an Object", int(k));
+      o.user_objects.push_back(*obj);
+      lua_pop(L, 1);
+    }
+  }
   std::shared_ptr<Scene> s;
   catch_except(L, [&] {
     o.split = parse_split(split);
@@ -149,7 +163,8 @@ const luaL_Reg methods[] = {{"width", w_Scene_width},
                             {"mask", w_Scene_mask},
                             {"save", w_Scene_save},
                             {nullptr, nullptr}};
-const luaL_Reg functions[] = {{"load", w_scene_load}, {"synthetic", w_scene_synthetic}, {nullptr, nullptr}};
+const luaL_Reg functions[] = {
+    {"load", w_scene_load}, {"synthetic", w_scene_synthetic}, {nullptr, nullptr}};
 
 }  // namespace
 

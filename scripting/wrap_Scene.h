@@ -3,6 +3,7 @@
 
 #include <memory>
 
+#include "core/objects/object.h"
 #include "core/scene/scene.h"
 
 namespace xg::lua {
@@ -10,5 +11,7 @@ namespace xg::lua {
 inline constexpr const char* kSceneType = "Scene";
 void push_scene(lua_State* L, std::shared_ptr<Scene> scene);
 Scene& check_scene(lua_State* L, int idx);
+// The Object at idx, or null (wrap_Object.cpp).
+const Object* test_object(lua_State* L, int idx);
 
 }  // namespace xg::lua

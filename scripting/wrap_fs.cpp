@@ -44,7 +44,8 @@ int w_fs_list(lua_State* L) {
     }
     names.push_back(n);
   }
-  if (ec) return luaL_error(L, "xg.fs.list: cannot list '%s': %s", dir.c_str(), ec.message().c_str());
+  if (ec)
+    return luaL_error(L, "xg.fs.list: cannot list '%s': %s", dir.c_str(), ec.message().c_str());
   std::sort(names.begin(), names.end());
   lua_createtable(L, int(names.size()), 0);
   for (size_t k = 0; k < names.size(); ++k) {
@@ -59,6 +60,8 @@ const luaL_Reg functions[] = {
 
 }  // namespace
 
-void open_fs(lua_State* L) { register_module(L, "fs", functions); }
+void open_fs(lua_State* L) {
+  register_module(L, "fs", functions);
+}
 
 }  // namespace xg::lua

@@ -41,6 +41,8 @@ const luaL_Reg functions[] = {{"dataset_sheet", w_viz_dataset_sheet}, {nullptr, 
 
 }  // namespace
 
-void open_viz(lua_State* L) { register_module(L, "viz", functions); }
+void open_viz(lua_State* L) {
+  register_module(L, "viz", functions);
+}
 
 }  // namespace xg::lua

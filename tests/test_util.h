@@ -11,8 +11,12 @@
 
 namespace xg::test {
 
-inline std::string source_root() { return xg::build::kSourceRoot; }
-inline std::string shared_dir() { return source_root() + "/../shared"; }
+inline std::string source_root() {
+  return xg::build::kSourceRoot;
+}
+inline std::string shared_dir() {
+  return source_root() + "/../shared";
+}
 
 // A new empty folder under the system temp dir, named after the running test.
 inline std::filesystem::path temp_dir() {

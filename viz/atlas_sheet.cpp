@@ -47,7 +47,8 @@ cv::Mat atlas_sheet(const Atlas& atlas, const AtlasSheetOptions& o) {
     cv::putText(sheet, text, {4, 14}, font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
     for (int j = 0; j < kNumWidths; ++j) {
       std::snprintf(text, sizeof text, "j%d %.0fmm", j, atlas.width_m(j) * 1000);
-      cv::putText(sheet, text, {left + j * cell + 2, top - 6}, font, 0.3, {0, 0, 0}, 1, cv::LINE_AA);
+      cv::putText(sheet, text, {left + j * cell + 2, top - 6}, font, 0.3, {0, 0, 0}, 1,
+                  cv::LINE_AA);
     }
   }
   for (int r = 0; r < rows; ++r) {

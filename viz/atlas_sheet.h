@@ -8,9 +8,9 @@
 namespace xg::viz {
 
 struct AtlasSheetOptions {
-  int tile_px = 64;       // each action's tile, square
-  int angle_stride = 1;   // draw every k-th angle (1 = all 72)
-  bool labels = true;     // angle on each row, width index + mm on each column
+  int tile_px = 64;      // each action's tile, square
+  int angle_stride = 1;  // draw every k-th angle (1 = all 72)
+  bool labels = true;    // angle on each row, width index + mm on each column
 };
 
 // A BGR image of the whole atlas. Throws xg::Error on bad options.

@@ -42,7 +42,8 @@ cv::Mat dataset_sheet(const std::string& dir, const std::vector<const Atlas*>& a
   if (rows.empty()) fail("dataset_sheet: '", dir, "' holds no complete scene");
   const int cols = 2 + int(p.grippers.size());
   const int label_h = 18, t = o.tile_px;
-  cv::Mat sheet(int(rows.size()) * (t + label_h) + label_h, cols * t, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat sheet(int(rows.size()) * (t + label_h) + label_h, cols * t, CV_8UC3,
+                cv::Scalar(255, 255, 255));
   const auto font = cv::FONT_HERSHEY_SIMPLEX;
   std::vector<std::string> headers = {"scene", "height 0-100 mm"};
   for (const auto& g : p.grippers) headers.push_back(g.name);
@@ -76,7 +77,9 @@ cv::Mat dataset_sheet(const std::string& dir, const std::vector<const Atlas*>& a
       int best_n = 0;
       for (size_t k = 0; k < l.points.size(); ++k) {
         int n = l.feasible[k].count();
-        cv::Vec3b colour = n == 0 ? cv::Vec3b(170, 170, 170) : n < 20 ? cv::Vec3b(0, 220, 255) : cv::Vec3b(0, 180, 0);
+        cv::Vec3b colour = n == 0   ? cv::Vec3b(170, 170, 170)
+                           : n < 20 ? cv::Vec3b(0, 220, 255)
+                                    : cv::Vec3b(0, 180, 0);
         view.at<cv::Vec3b>(l.points[k].v, l.points[k].u) = colour;
         if (n > best_n) {
           best_n = n;

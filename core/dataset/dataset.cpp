@@ -1,8 +1,8 @@
 #include "core/dataset/dataset.h"
 
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -25,8 +25,11 @@ json params_json(const DatasetParams& p) {
   for (const auto& d : p.grippers) {
     char hash[17];
     std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)d.hash);
-    g.push_back({{"name", d.name}, {"hash", hash}, {"fingers", d.fingers},
-                 {"w_min_mm", d.w_min_mm}, {"w_max_mm", d.w_max_mm}});
+    g.push_back({{"name", d.name},
+                 {"hash", hash},
+                 {"fingers", d.fingers},
+                 {"w_min_mm", d.w_min_mm},
+                 {"w_max_mm", d.w_max_mm}});
   }
   return {{"format", "xgrasp-dataset"},
           {"version", kDatasetFormatVersion},
@@ -93,8 +96,8 @@ void open_dataset(const std::string& dir, const DatasetParams& params) {
     for (auto it = want.begin(); it != want.end(); ++it)
       if (!have.contains(it.key()) || have[it.key()] != it.value())
         fail("open_dataset: '", dir, "' holds a dataset with ", it.key(), " = ",
-             have.contains(it.key()) ? have[it.key()].dump() : "(missing)", ", not ", it.value().dump(),
-             " (use another --out or the same parameters)");
+             have.contains(it.key()) ? have[it.key()].dump() : "(missing)", ", not ",
+             it.value().dump(), " (use another --out or the same parameters)");
   } else {
     write_file_atomic(meta.string(), want.dump(2) + "\n");
   }
@@ -108,9 +111,11 @@ DatasetParams read_dataset_params(const std::string& dir) {
   json j = parse_json_file(path, "read_dataset");
   DatasetParams p;
   try {
-    if (j.value("format", "") != "xgrasp-dataset") fail("read_dataset: '", path, "' is not an xgrasp dataset");
+    if (j.value("format", "") != "xgrasp-dataset")
+      fail("read_dataset: '", path, "' is not an xgrasp dataset");
     if (j.at("version").get<int>() != kDatasetFormatVersion)
-      fail("read_dataset: '", path, "' has version ", j.at("version").dump(), ", expected ", kDatasetFormatVersion);
+      fail("read_dataset: '", path, "' has version ", j.at("version").dump(), ", expected ",
+           kDatasetFormatVersion);
     p.split = parse_split(j.at("split").get<std::string>());
     p.seed = j.at("seed").get<uint64_t>();
     p.scenes = j.at("scenes").get<int>();
@@ -140,8 +145,10 @@ bool scene_complete(const std::string& dir, int scene) {
 void write_dataset_scene(const std::string& dir, const DatasetParams& p, int scene,
                          const std::vector<const RuleAtlas*>& rules, int threads) {
   if (rules.size() != p.grippers.size())
-    fail("write_dataset_scene: ", rules.size(), " rule atlases for ", p.grippers.size(), " grippers");
-  if (scene < 0 || scene >= p.scenes) fail("write_dataset_scene: scene ", scene, " outside [0, ", p.scenes, ")");
+    fail("write_dataset_scene: ", rules.size(), " rule atlases for ", p.grippers.size(),
+         " grippers");
+  if (scene < 0 || scene >= p.scenes)
+    fail("write_dataset_scene: scene ", scene, " outside [0, ", p.scenes, ")");
   SyntheticSceneOptions o;
   o.split = p.split;
   o.seed = p.seed * 1000000ULL + uint64_t(scene);
@@ -179,8 +186,10 @@ void write_dataset_scene(const std::string& dir, const DatasetParams& p, int sce
     const Eigen::Matrix4d m = s.camera.world_from_camera.matrix();
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) pose.push_back(m(r, c));
-    json cam = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width},
-                {"height", k.height}, {"depth_scale", 1.0}, {"world_from_camera", pose}};
+    json cam = {{"fx", k.fx},         {"fy", k.fy},
+                {"cx", k.cx},         {"cy", k.cy},
+                {"width", k.width},   {"height", k.height},
+                {"depth_scale", 1.0}, {"world_from_camera", pose}};
     files.push_back({"camera.json", cam.dump(2) + "\n"});
   }
   const fs::path final_dir = fs::path(dir) / "scenes" / scene_dir_name(scene);
@@ -190,11 +199,13 @@ void write_dataset_scene(const std::string& dir, const DatasetParams& p, int sce
   json manifest = {{"scene", scene}, {"files", json::array()}};
   for (const char* name : {"rgb.png", "height.tiff", "valid.png", "objects.png", "scene.json"}) {
     std::string bytes = read_file((tmp / name).string(), "write_dataset_scene");
-    manifest["files"].push_back({{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
+    manifest["files"].push_back(
+        {{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
   }
   for (const auto& [name, bytes] : files) {
     write_file_atomic((tmp / name).string(), bytes);
-    manifest["files"].push_back({{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
+    manifest["files"].push_back(
+        {{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
   }
   write_file_atomic((tmp / "manifest.json").string(), manifest.dump(2) + "\n");
   std::error_code ec;
@@ -216,8 +227,10 @@ std::string verify_scene(const std::string& dir, int scene) {
       if (!fs::exists(file)) return file.string() + ": missing";
       std::string bytes = read_file(file.string(), "verify_scene");
       if (bytes.size() != f.at("bytes").get<size_t>())
-        return file.string() + ": " + std::to_string(bytes.size()) + " bytes, manifest says " + f.at("bytes").dump();
-      if (hex64(fnv1a64(bytes)) != f.at("fnv1a64").get<std::string>()) return file.string() + ": checksum mismatch (corrupt)";
+        return file.string() + ": " + std::to_string(bytes.size()) + " bytes, manifest says " +
+               f.at("bytes").dump();
+      if (hex64(fnv1a64(bytes)) != f.at("fnv1a64").get<std::string>())
+        return file.string() + ": checksum mismatch (corrupt)";
     }
   } catch (const json::exception& e) {
     return (d / "manifest.json").string() + ": " + e.what();

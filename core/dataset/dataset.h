@@ -73,8 +73,8 @@ std::string verify_scene(const std::string& dir, int scene);
 struct DatasetReport {
   int scenes_complete = 0;
   int scenes_missing = 0;
-  std::vector<std::string> problems;                 // corrupt files, named
-  std::map<std::string, int> objects_per_family;     // over complete scenes
+  std::vector<std::string> problems;              // corrupt files, named
+  std::map<std::string, int> objects_per_family;  // over complete scenes
   int simple_objects = 0, complex_objects = 0;
   struct PerGripper {
     int64_t points = 0, points_feasible = 0;  // points with >= 1 feasible action

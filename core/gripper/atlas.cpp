@@ -29,7 +29,8 @@ struct Lookup {
 };
 
 Lookup rotation_lookup(int size, int fine_size, int ss, double theta) {
-  Lookup lookup{std::vector<int32_t>(size_t(size) * size, -1), std::vector<uint8_t>(size_t(size) * size, 0)};
+  Lookup lookup{std::vector<int32_t>(size_t(size) * size, -1),
+                std::vector<uint8_t>(size_t(size) * size, 0)};
   const int words_per_row = (fine_size + 63) / 64;
   const double c = (size - 1) / 2.0, cf = (fine_size - 1) / 2.0;
   const double cs = std::cos(theta), sn = std::sin(theta);
@@ -118,8 +119,8 @@ Atlas Atlas::compute(const Gripper& gripper, const AtlasOptions& options) {
   // P_k(j) = P_k(j-1) ∪ finger k's footprints on the way from W(j) down to W(j-1).
   const size_t fingers = size_t(gripper.finger_count());
   const Bitmap blank(grid.size, grid.size);
-  std::vector<Bitmap> fine_masks;                                          // [j]
-  std::vector<std::vector<Bitmap>> fine_paths(fingers);                    // [k][j]
+  std::vector<Bitmap> fine_masks;                        // [j]
+  std::vector<std::vector<Bitmap>> fine_paths(fingers);  // [k][j]
   std::vector<Bitmap> path(fingers, blank), finger_mask(fingers, blank);
   for (int j = 0; j < kNumWidths; ++j) {
     std::fill(finger_mask.begin(), finger_mask.end(), blank);
@@ -129,7 +130,8 @@ Atlas Atlas::compute(const Gripper& gripper, const AtlasOptions& options) {
       double s0 = Gripper::opening(j - 1);
       double move_px = gripper.max_speed_m() * (s1 - s0) / options.m_per_px;
       int steps = std::max(1, int(std::ceil(move_px / options.max_step_px)));
-      for (int k = 1; k < steps; ++k) gripper.rasterize_fingers(s0 + (s1 - s0) * k / steps, grid, path);
+      for (int k = 1; k < steps; ++k)
+        gripper.rasterize_fingers(s0 + (s1 - s0) * k / steps, grid, path);
     }
     Bitmap mask = blank;
     for (size_t f = 0; f < fingers; ++f) {
@@ -144,7 +146,8 @@ Atlas Atlas::compute(const Gripper& gripper, const AtlasOptions& options) {
   atlas.paths_.resize(kNumActions);
   atlas.finger_paths_.resize(fingers * kNumActions);
   const int size = atlas.size_;
-#pragma omp parallel for schedule(dynamic) num_threads(options.threads > 0 ? options.threads : omp_get_max_threads())
+#pragma omp parallel for schedule(dynamic) \
+    num_threads(options.threads > 0 ? options.threads : omp_get_max_threads())
   for (int i = 0; i < kNumAngles; ++i) {
     auto lookup = rotation_lookup(size, grid.size, ss, angle_deg(i) * std::numbers::pi / 180.0);
     for (int j = 0; j < kNumWidths; ++j) {

@@ -25,9 +25,9 @@ inline constexpr double kDefaultMetresPerPixel = 0.0015;  // 1.5 mm/px, every sc
 
 struct AtlasOptions {
   double m_per_px = kDefaultMetresPerPixel;
-  int supersample = 3;          // odd; footprint grid is this many times finer than the output
-  double max_step_px = 0.5;     // largest pad displacement between path samples, output pixels
-  int threads = 0;              // 0 = OpenMP default
+  int supersample = 3;       // odd; footprint grid is this many times finer than the output
+  double max_step_px = 0.5;  // largest pad displacement between path samples, output pixels
+  int threads = 0;           // 0 = OpenMP default
 };
 
 class Atlas {

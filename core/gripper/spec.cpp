@@ -80,12 +80,12 @@ void validate(const GripperSpec& spec) {
     if (f.pad_polygon_mm.size() < 3)
       fail(where(spec), at, "pad polygon needs at least 3 vertices, got ", f.pad_polygon_mm.size());
     for (size_t v = 0; v < f.pad_polygon_mm.size(); ++v)
-      check_finite(spec, at + "pad_polygon_mm[" + std::to_string(v + 1) + "]",
-                   f.pad_polygon_mm[v]);
+      check_finite(spec, at + "pad_polygon_mm[" + std::to_string(v + 1) + "]", f.pad_polygon_mm[v]);
     if (std::abs(polygon_area(f.pad_polygon_mm)) < 1e-3)
       fail(where(spec), at, "pad polygon has zero area");
     for (const auto& p : f.pad_polygon_mm)
-      if (p.norm() > 500) fail(where(spec), at, "pad polygon vertex is > 500 mm from the contact point");
+      if (p.norm() > 500)
+        fail(where(spec), at, "pad polygon vertex is > 500 mm from the contact point");
   }
 }
 

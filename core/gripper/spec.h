@@ -12,17 +12,17 @@ namespace xg {
 enum class ClosingLaw { kLinear, kRotary };
 
 struct FingerSpec {
-  std::string name;                     // "f1", "f2", ... when the file gives none
-  Eigen::Vector2d root_mm{0, 0};        // contact point at full open (w_max), gripper frame
+  std::string name;               // "f1", "f2", ... when the file gives none
+  Eigen::Vector2d root_mm{0, 0};  // contact point at full open (w_max), gripper frame
   ClosingLaw law = ClosingLaw::kLinear;
-  Eigen::Vector2d close_dir{0, 0};      // linear: travel direction while closing; zero = to origin
-  double travel_mm = -1;                // linear: travel from w_max to w_min; < 0 = (w_max-w_min)/2
-  Eigen::Vector2d pivot_mm{0, 0};       // rotary: pivot in the palm plane
-  double sweep_deg = 0;                 // rotary: signed rotation open -> closed (CCW positive)
+  Eigen::Vector2d close_dir{0, 0};  // linear: travel direction while closing; zero = to origin
+  double travel_mm = -1;            // linear: travel from w_max to w_min; < 0 = (w_max-w_min)/2
+  Eigen::Vector2d pivot_mm{0, 0};   // rotary: pivot in the palm plane
+  double sweep_deg = 0;             // rotary: signed rotation open -> closed (CCW positive)
   std::vector<Eigen::Vector2d> pad_polygon_mm;  // finger frame: origin contact point, +x to object
-  double facing_deg = 0;                // finger frame +x direction at full open...
-  bool has_facing = false;              // ...used only when set
-  double band_mm = -1;                  // < 0 = the gripper's band_mm
+  double facing_deg = 0;                        // finger frame +x direction at full open...
+  bool has_facing = false;                      // ...used only when set
+  double band_mm = -1;                          // < 0 = the gripper's band_mm
 };
 
 struct GripperSpec {

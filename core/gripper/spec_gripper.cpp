@@ -21,7 +21,9 @@ Eigen::Vector2d rotate(const Eigen::Vector2d& v, double a) {
 void hash_vec(uint64_t& h, const Eigen::Vector2d& v) {
   h = fnv1a64_bytes(v.data(), sizeof(double) * 2, h);
 }
-void hash_num(uint64_t& h, double v) { h = fnv1a64_bytes(&v, sizeof v, h); }
+void hash_num(uint64_t& h, double v) {
+  h = fnv1a64_bytes(&v, sizeof v, h);
+}
 
 }  // namespace
 
@@ -86,7 +88,9 @@ SpecGripper::Pose SpecGripper::pose(int k, double s) const {
   return {origin / 1000.0, f.facing_deg * kDeg + a};
 }
 
-Eigen::Vector2d SpecGripper::contact_m(int k, double s) const { return pose(k, s).origin; }
+Eigen::Vector2d SpecGripper::contact_m(int k, double s) const {
+  return pose(k, s).origin;
+}
 
 std::vector<Eigen::Vector2d> SpecGripper::pad_polygon_m(int k, double s) const {
   Pose p = pose(k, s);

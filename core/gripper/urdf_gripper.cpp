@@ -55,7 +55,8 @@ class ParseLog : public console_bridge::OutputHandler {
   ParseLog() { console_bridge::useOutputHandler(this); }
   ~ParseLog() override { console_bridge::restorePreviousOutputHandler(); }
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors += (errors.empty() ? "" : "; ") + text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
+      errors += (errors.empty() ? "" : "; ") + text;
   }
   std::string errors;
 };
@@ -97,7 +98,8 @@ void add_cylinder(double r, double len, std::vector<Eigen::Vector3d>& out) {
   const int n = 32;
   for (int i = 0; i < n; ++i) {
     double a0 = 2 * std::numbers::pi * i / n, a1 = 2 * std::numbers::pi * (i + 1) / n;
-    Eigen::Vector3d p0(r * std::cos(a0), r * std::sin(a0), 0), p1(r * std::cos(a1), r * std::sin(a1), 0);
+    Eigen::Vector3d p0(r * std::cos(a0), r * std::sin(a0), 0),
+        p1(r * std::cos(a1), r * std::sin(a1), 0);
     Eigen::Vector3d lo(0, 0, -len / 2), hi(0, 0, len / 2);
     out.insert(out.end(), {p0 + lo, p1 + lo, p1 + hi, p0 + lo, p1 + hi, p0 + hi});
     out.insert(out.end(), {lo, p1 + lo, p0 + lo, hi, p0 + hi, p1 + hi});
@@ -229,7 +231,8 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
   // Closing joints must exist; finger links are the subtrees they (and their mimics) move.
   std::set<std::string> moving;
   for (const auto& [name, range] : sc.closing_joints) {
-    if (!model->getJoint(name)) fail(where(sc), "joint '", name, "' is not in '", sc.urdf_path, "'");
+    if (!model->getJoint(name))
+      fail(where(sc), "joint '", name, "' is not in '", sc.urdf_path, "'");
     moving.insert(name);
   }
   for (const auto& [name, value] : sc.held_joints)
@@ -313,11 +316,13 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
     for (size_t t = 0; t + 2 < tris.size(); t += 3) {
       float zmax = std::max({tris[t].z(), tris[t + 1].z(), tris[t + 2].z()});
       if (zmax < top) continue;
-      for (int c = 0; c < 3; ++c) g->reach_m_ = std::max(g->reach_m_, double(tris[t + c].head<2>().norm()));
+      for (int c = 0; c < 3; ++c)
+        g->reach_m_ = std::max(g->reach_m_, double(tris[t + c].head<2>().norm()));
     }
     if (!prev.empty()) {
       double d = 0;
-      for (size_t v = 0; v < tris.size(); ++v) d = std::max(d, double((tris[v] - prev[v]).head<2>().norm()));
+      for (size_t v = 0; v < tris.size(); ++v)
+        d = std::max(d, double((tris[v] - prev[v]).head<2>().norm()));
       g->max_speed_m_ = std::max(g->max_speed_m_, d * samples * 1.5);
     }
     prev = std::move(tris);
@@ -346,7 +351,8 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
           batch.insert(batch.end(), tris.begin() + long(3 * t), tris.begin() + long(3 * t + 3));
           batch_part.push_back(uint8_t(link_of_triangle[t] - first));
         }
-      std::vector<Bitmap> out(std::min<size_t>(8, link_count - first), Bitmap(grid.size, grid.size));
+      std::vector<Bitmap> out(std::min<size_t>(8, link_count - first),
+                              Bitmap(grid.size, grid.size));
       render_slab(batch, batch_part, grid, tip - sc.band_mm / 1000.0, tip + 1e-5, out);
       for (size_t k = 0; k < out.size(); ++k) per_link[first + k] = std::move(out[k]);
     }

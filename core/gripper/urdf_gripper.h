@@ -16,7 +16,7 @@
 namespace xg {
 
 struct UrdfSidecar {
-  std::string origin;     // the sidecar file ("" when built in code)
+  std::string origin;  // the sidecar file ("" when built in code)
   std::string name;
   std::string source;
   std::string urdf_path;  // resolved path of the URDF

@@ -31,7 +31,8 @@ void nearest_objects(const cv::Mat& labels, cv::Mat& nearest, cv::Mat& distance)
 }
 
 void check_labels(const cv::Mat& labels, const char* fn) {
-  if (labels.empty() || labels.type() != CV_16U) fail(fn, ": labels must be a non-empty CV_16U image");
+  if (labels.empty() || labels.type() != CV_16U)
+    fail(fn, ": labels must be a non-empty CV_16U image");
 }
 
 }  // namespace
@@ -39,7 +40,8 @@ void check_labels(const cv::Mat& labels, const char* fn) {
 std::vector<GraspPoint> sample_grasp_points(const cv::Mat& labels, const PointSampling& o) {
   check_labels(labels, "sample_grasp_points");
   if (o.stride_px < 1 || o.margin_px < 0)
-    fail("sample_grasp_points: stride ", o.stride_px, " and margin ", o.margin_px, " must be >= 1 / >= 0");
+    fail("sample_grasp_points: stride ", o.stride_px, " and margin ", o.margin_px,
+         " must be >= 1 / >= 0");
   std::vector<GraspPoint> points;
   if (cv::countNonZero(labels) == 0) return points;
   cv::Mat nearest, distance;
@@ -63,7 +65,8 @@ std::vector<GraspPoint> assign_targets(const cv::Mat& labels,
   for (const auto& p : points_px) {
     if (p[0] < 0 || p[1] < 0 || p[0] >= labels.cols || p[1] >= labels.rows) continue;
     uint16_t under = labels.at<uint16_t>(p[1], p[0]);
-    points.push_back({int16_t(p[0]), int16_t(p[1]), under ? under : nearest.at<uint16_t>(p[1], p[0])});
+    points.push_back(
+        {int16_t(p[0]), int16_t(p[1]), under ? under : nearest.at<uint16_t>(p[1], p[0])});
   }
   return points;
 }
@@ -75,10 +78,11 @@ std::vector<ActionSet> label_points(const RuleAtlas& rule, const cv::Mat& labels
   ObjectPlanes planes(contiguous.ptr<uint16_t>(), labels.rows, labels.cols, rule.radius() + 2);
   std::vector<ActionSet> out(points.size());
   const int n = int(points.size());
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads > 0 ? threads : omp_get_max_threads())
+#pragma omp parallel for schedule(dynamic, 16) \
+    num_threads(threads > 0 ? threads : omp_get_max_threads())
   for (int k = 0; k < n; ++k)
-    out[size_t(k)] = rule.evaluate(planes, points[size_t(k)].u, points[size_t(k)].v,
-                                   points[size_t(k)].target);
+    out[size_t(k)] =
+        rule.evaluate(planes, points[size_t(k)].u, points[size_t(k)].v, points[size_t(k)].target);
   return out;
 }
 

@@ -144,8 +144,10 @@ Bitmap minus(const Bitmap& a, const Bitmap* b) {
 // Σ of bit positions of w.
 inline int bit_position_sum(uint64_t w) {
   return std::popcount(w & 0xAAAAAAAAAAAAAAAAULL) + 2 * std::popcount(w & 0xCCCCCCCCCCCCCCCCULL) +
-         4 * std::popcount(w & 0xF0F0F0F0F0F0F0F0ULL) + 8 * std::popcount(w & 0xFF00FF00FF00FF00ULL) +
-         16 * std::popcount(w & 0xFFFF0000FFFF0000ULL) + 32 * std::popcount(w & 0xFFFFFFFF00000000ULL);
+         4 * std::popcount(w & 0xF0F0F0F0F0F0F0F0ULL) +
+         8 * std::popcount(w & 0xFF00FF00FF00FF00ULL) +
+         16 * std::popcount(w & 0xFFFF0000FFFF0000ULL) +
+         32 * std::popcount(w & 0xFFFFFFFF00000000ULL);
 }
 
 }  // namespace
@@ -189,24 +191,25 @@ RuleAtlas::RuleAtlas(const Atlas& atlas) {
       }
       return box;
     };
-    angle_bbox_[size_t(i)] = bbox_of([&](int j) { return union_delta_[size_t(i * kNumWidths + j)]; });
+    angle_bbox_[size_t(i)] =
+        bbox_of([&](int j) { return union_delta_[size_t(i * kNumWidths + j)]; });
     for (int k = 0; k < fingers_; ++k)
-      finger_bbox_.push_back(bbox_of(
-          [&](int j) { return finger_delta_[size_t(i * kNumWidths + j) * fingers_ + k]; }));
+      finger_bbox_.push_back(
+          bbox_of([&](int j) { return finger_delta_[size_t(i * kNumWidths + j) * fingers_ + k]; }));
   }
 }
 
 ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_t target) const {
   if (objects.pad() < radius_ + 1)
-    fail("RuleAtlas::evaluate: object planes padded by ", objects.pad(), " px, need ",
-         radius_ + 1);
+    fail("RuleAtlas::evaluate: object planes padded by ", objects.pad(), " px, need ", radius_ + 1);
   ActionSet out;
   const int plane = objects.plane_index(target);
   if (plane <= 0) return out;
   // Chunks reach `radius_` pixels around the point; their 8-byte fetches stay inside the
   // padded rows (ObjectPlanes keeps spare bytes at each row's end).
   if (u < radius_ - objects.pad() || v < radius_ - objects.pad() ||
-      u >= objects.cols() + objects.pad() - radius_ || v >= objects.rows() + objects.pad() - radius_)
+      u >= objects.cols() + objects.pad() - radius_ ||
+      v >= objects.rows() + objects.pad() - radius_)
     fail("RuleAtlas::evaluate: grasp point (", u, ", ", v, ") is outside the padded scene");
   const ObjectPlanes::View all_objects = objects.view(0), target_plane = objects.view(plane);
   const auto tb = objects.bbox(target);

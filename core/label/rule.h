@@ -21,7 +21,7 @@
 namespace xg {
 
 inline constexpr double kStabilityToleranceMm = 6.0;  // R3: |centre(P ∩ object)| bound
-inline constexpr int kMinContactPixels = 1;          // R2: pixels of each finger's path on it
+inline constexpr int kMinContactPixels = 1;           // R2: pixels of each finger's path on it
 
 // Feasibility of the 864 actions, bit i * 12 + j.
 struct ActionSet {
@@ -120,9 +120,9 @@ class RuleAtlas {
   double m_per_px_ = 0;
   double tolerance_px2_ = 0;
   std::vector<Chunk> chunks_;
-  std::vector<Range> mask_;          // [i * 12 + j]
-  std::vector<Range> union_delta_;   // [i * 12 + j]
-  std::vector<Range> finger_delta_;  // [(i * 12 + j) * fingers + k]
+  std::vector<Range> mask_;                          // [i * 12 + j]
+  std::vector<Range> union_delta_;                   // [i * 12 + j]
+  std::vector<Range> finger_delta_;                  // [(i * 12 + j) * fingers + k]
   std::vector<std::array<int16_t, 4>> angle_bbox_;   // widest path per angle: dx0, dy0, dx1, dy1
   std::vector<std::array<int16_t, 4>> finger_bbox_;  // widest path per (angle, finger)
 };

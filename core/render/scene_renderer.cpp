@@ -138,7 +138,8 @@ Scene render_top_down(const std::vector<RenderItem>& items, const TopDownOptions
       s.rgb.at<cv::Vec3b>(v, u) = {rgb[k * 4 + 2], rgb[k * 4 + 1], rgb[k * 4]};
       double z = top - double(depth[k]) * (top - bottom);
       s.height.at<float>(v, u) = float(std::max(0.0, z));
-      if (ids[k * 4 + 2] == 255) s.objects.at<uint16_t>(v, u) = uint16_t(ids[k * 4] | (ids[k * 4 + 1] << 8));
+      if (ids[k * 4 + 2] == 255)
+        s.objects.at<uint16_t>(v, u) = uint16_t(ids[k * 4] | (ids[k * 4 + 1] << 8));
     }
   }
   // Table pixels read as exactly 0 (the depth buffer's quantisation is about 1e-7 of the range).

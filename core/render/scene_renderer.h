@@ -35,11 +35,11 @@ Scene render_top_down(const std::vector<RenderItem>& items, const TopDownOptions
 
 struct DepthNoise {
   bool enabled = true;
-  double sigma_base_m = 0.001;      // depth noise sigma = base + quad * (z - 0.4 m)^2
+  double sigma_base_m = 0.001;  // depth noise sigma = base + quad * (z - 0.4 m)^2
   double sigma_quad_per_m = 0.0019;
-  double edge_jump_m = 0.01;        // depth discontinuities above this lose their pixels...
-  int edge_width_px = 1;            // ...this far on each side
-  double dropout = 0.01;            // fraction of other pixels lost at random
+  double edge_jump_m = 0.01;  // depth discontinuities above this lose their pixels...
+  int edge_width_px = 1;      // ...this far on each side
+  double dropout = 0.01;      // fraction of other pixels lost at random
 };
 
 struct CameraRenderOptions {

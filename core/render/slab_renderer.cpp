@@ -10,7 +10,8 @@
 namespace xg {
 
 void render_slab(const std::vector<Eigen::Vector3f>& triangles, const std::vector<uint8_t>& part,
-                 const FootprintGrid& grid, double d_top, double d_bottom, std::vector<Bitmap>& out) {
+                 const FootprintGrid& grid, double d_top, double d_bottom,
+                 std::vector<Bitmap>& out) {
   if (triangles.empty()) return;
   if (!(d_bottom > d_top)) fail("render_slab: empty slab [", d_top, ", ", d_bottom, "]");
   if (part.size() * 3 != triangles.size())

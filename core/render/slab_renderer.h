@@ -18,6 +18,7 @@ namespace xg {
 // [d_top, d_bottom]. One render does all parts: each part's parity lives in its own stencil bit
 // and its surfaces OR their bit into the colour.
 void render_slab(const std::vector<Eigen::Vector3f>& triangles, const std::vector<uint8_t>& part,
-                 const FootprintGrid& grid, double d_top, double d_bottom, std::vector<Bitmap>& out);
+                 const FootprintGrid& grid, double d_top, double d_bottom,
+                 std::vector<Bitmap>& out);
 
 }  // namespace xg

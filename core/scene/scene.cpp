@@ -1,8 +1,8 @@
 #include "core/scene/scene.h"
 
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -70,7 +70,8 @@ constexpr int kSceneFormatVersion = 1;
 
 void write_image(const cv::Mat& m, const fs::path& p) {
   std::vector<uchar> bytes;
-  if (!cv::imencode(p.extension().string(), m, bytes)) fail("save_scene: cannot encode ", p.string());
+  if (!cv::imencode(p.extension().string(), m, bytes))
+    fail("save_scene: cannot encode ", p.string());
   write_file_atomic(p.string(), std::string(bytes.begin(), bytes.end()));
 }
 
@@ -104,16 +105,21 @@ void save_scene(const Scene& scene, const std::string& dir) {
   j["height_px"] = scene.rows();
   j["objects"] = json::array();
   for (const SceneObject& o : scene.object_info)
-    j["objects"].push_back({{"label", o.label}, {"family", o.family}, {"complex", o.complex},
-                            {"seed", o.seed}});
+    j["objects"].push_back(
+        {{"label", o.label}, {"family", o.family}, {"complex", o.complex}, {"seed", o.seed}});
   if (scene.camera) {
     const auto& k = *scene.camera;
     json pose = json::array();
     const Eigen::Matrix4d m = scene.world_from_camera.matrix();
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) pose.push_back(m(r, c));
-    j["camera"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
-                   {"width", k.width}, {"height", k.height}, {"world_from_camera", pose}};
+    j["camera"] = {{"fx", k.fx},
+                   {"fy", k.fy},
+                   {"cx", k.cx},
+                   {"cy", k.cy},
+                   {"width", k.width},
+                   {"height", k.height},
+                   {"world_from_camera", pose}};
   }
   write_file_atomic((tmp / "scene.json").string(), j.dump(2) + "\n");
   std::error_code ec;
@@ -149,8 +155,8 @@ Scene load_scene(const std::string& dir) {
                                o.value("complex", false), o.value("seed", uint64_t(0))});
     if (j.contains("camera")) {
       const auto& c = j["camera"];
-      CameraIntrinsics k{c.at("fx"), c.at("fy"), c.at("cx"), c.at("cy"), c.at("width"),
-                         c.at("height")};
+      CameraIntrinsics k{c.at("fx"), c.at("fy"),    c.at("cx"),
+                         c.at("cy"), c.at("width"), c.at("height")};
       k.validate(what + " camera");
       s.camera = k;
       const auto& pose = c.at("world_from_camera");
@@ -166,7 +172,8 @@ Scene load_scene(const std::string& dir) {
   s.rgb = read_image(d / "rgb.png", cv::IMREAD_COLOR, what);
   s.height = read_image(d / "height.tiff", cv::IMREAD_UNCHANGED, what);
   s.valid = read_image(d / "valid.png", cv::IMREAD_GRAYSCALE, what);
-  if (fs::exists(d / "objects.png")) s.objects = read_image(d / "objects.png", cv::IMREAD_UNCHANGED, what);
+  if (fs::exists(d / "objects.png"))
+    s.objects = read_image(d / "objects.png", cv::IMREAD_UNCHANGED, what);
   if (s.height.type() != CV_32F) fail(what, ": height.tiff must be float32 metres");
   if (s.cols() != j.value("width_px", -1) || s.rows() != j.value("height_px", -1))
     fail(what, ": rgb.png is ", s.cols(), " x ", s.rows(), " but scene.json says ",

@@ -21,10 +21,10 @@ inline constexpr int kDefaultSceneSize = 224;  // pixels; 224 x 1.5 mm = 336 mm 
 
 // Ground truth for one object (synthetic scenes and datasets that label objects).
 struct SceneObject {
-  int label = 0;          // value in Scene::objects
-  std::string family;     // "box", "mug", "mesh:NAME", ...
-  bool complex = false;   // the paper reports simple and complex objects apart
-  uint64_t seed = 0;      // the seed that generated it (0 when not procedural)
+  int label = 0;         // value in Scene::objects
+  std::string family;    // "box", "mug", "mesh:NAME", ...
+  bool complex = false;  // the paper reports simple and complex objects apart
+  uint64_t seed = 0;     // the seed that generated it (0 when not procedural)
 };
 
 struct Scene {

@@ -11,8 +11,8 @@ namespace xg {
 
 namespace {
 
-const cv::Vec3b kPalette[] = {{40, 60, 200},  {60, 170, 60},  {200, 120, 40}, {40, 190, 220},
-                              {170, 60, 160}, {200, 200, 60}, {90, 90, 90},   {30, 120, 240},
+const cv::Vec3b kPalette[] = {{40, 60, 200},   {60, 170, 60},  {200, 120, 40}, {40, 190, 220},
+                              {170, 60, 160},  {200, 200, 60}, {90, 90, 90},   {30, 120, 240},
                               {230, 230, 230}, {120, 40, 40}};
 
 }  // namespace
@@ -24,7 +24,8 @@ SyntheticScene generate_scene(const SyntheticSceneOptions& o) {
   int wanted = 1;
   if (o.max_objects > 1 && uniform(rng, 0, 1) < o.multi_fraction)
     wanted = int(uniform_int(rng, 2, o.max_objects));
-  const double half_x = o.view.cols * o.view.m_per_px / 2, half_y = o.view.rows * o.view.m_per_px / 2;
+  const double half_x = o.view.cols * o.view.m_per_px / 2,
+               half_y = o.view.rows * o.view.m_per_px / 2;
   const double edge = 0.012;  // keep objects this far inside the view
 
   SyntheticScene out;
@@ -32,11 +33,18 @@ SyntheticScene generate_scene(const SyntheticSceneOptions& o) {
   std::vector<uint64_t> seeds;
   uint64_t object_seed = o.seed * 64;
   for (int attempt = 0; attempt < 40 && int(out.objects.size()) < wanted; ++attempt) {
-    ObjectSpec spec = sample_object(o.split, object_seed++);
-    Object obj = make_object(spec);
+    ObjectSpec spec;
+    Object obj;
+    if (o.user_objects.empty()) {
+      spec = sample_object(o.split, object_seed++);
+      obj = make_object(spec);
+    } else {
+      obj = o.user_objects[size_t(uniform_int(rng, 0, int64_t(o.user_objects.size()) - 1))];
+    }
     Eigen::Isometry3d pose = random_rest_pose(obj, rng);
     double radius = 0;
-    for (const auto& v : obj.mesh().vertices) radius = std::max(radius, (pose * v).head<2>().norm());
+    for (const auto& v : obj.mesh().vertices)
+      radius = std::max(radius, (pose * v).head<2>().norm());
     if (radius > std::min(half_x, half_y) - edge) continue;  // too big for this view
     bool ok = false;
     Eigen::Vector2d centre;
@@ -48,7 +56,8 @@ SyntheticScene generate_scene(const SyntheticSceneOptions& o) {
       for (const auto& [c, r] : placed) ok = ok && (c - centre).norm() > r + radius + o.gap_m;
     }
     if (!ok) continue;
-    pose.pretranslate(Eigen::Vector3d(centre.x(), centre.y(), 0) + Eigen::Vector3d(o.view.centre_xy.x(), o.view.centre_xy.y(), 0));
+    pose.pretranslate(Eigen::Vector3d(centre.x(), centre.y(), 0) +
+                      Eigen::Vector3d(o.view.centre_xy.x(), o.view.centre_xy.y(), 0));
     placed.push_back({centre, radius});
     RenderItem item;
     for (const auto& v : obj.mesh().vertices) item.mesh.vertices.push_back(pose * v);
@@ -59,7 +68,8 @@ SyntheticScene generate_scene(const SyntheticSceneOptions& o) {
     out.objects.push_back(std::move(obj));
     seeds.push_back(spec.seed);
   }
-  if (out.objects.empty()) fail("generate_scene: no object fits a ", o.view.cols, " x ", o.view.rows, " px view");
+  if (out.objects.empty())
+    fail("generate_scene: no object fits a ", o.view.cols, " x ", o.view.rows, " px view");
 
   out.scene = render_top_down(out.items, o.view);
   for (size_t k = 0; k < out.objects.size(); ++k) {
@@ -73,8 +83,9 @@ SyntheticScene generate_scene(const SyntheticSceneOptions& o) {
     double dist = uniform(rng, 0.45, 0.65), tilt = uniform(rng, 0, 25) * M_PI / 180,
            az = uniform(rng, 0, 2 * M_PI);
     Eigen::Vector3d target(o.view.centre_xy.x(), o.view.centre_xy.y(), 0);
-    Eigen::Vector3d eye = target + dist * Eigen::Vector3d(std::sin(tilt) * std::cos(az),
-                                                          std::sin(tilt) * std::sin(az), std::cos(tilt));
+    Eigen::Vector3d eye =
+        target + dist * Eigen::Vector3d(std::sin(tilt) * std::cos(az),
+                                        std::sin(tilt) * std::sin(az), std::cos(tilt));
     cam.world_from_camera = look_at(eye, target);
     cam.seed = o.seed * 2 + 1;
     out.camera = render_camera(out.items, cam);

@@ -23,14 +23,17 @@ struct SyntheticSceneOptions {
   double gap_m = 0.01;          // least clearance between objects' footprints
   bool render_camera = true;    // also render the perspective RGB-D view
   CameraRenderOptions camera;   // intrinsics and noise; the pose is drawn per scene
+  // User objects (e.g. from load_object_mesh): when non-empty, each scene's objects are drawn
+  // from this list (uniformly, deterministic for the seed) instead of the procedural families.
+  std::vector<Object> user_objects;
 };
 
 struct SyntheticScene {
-  Scene scene;                         // labels 1..n in object order, object_info filled
-  RgbdFrame camera;                    // empty when render_camera is false
-  std::vector<Object> objects;         // object frame geometry
+  Scene scene;                           // labels 1..n in object order, object_info filled
+  RgbdFrame camera;                      // empty when render_camera is false
+  std::vector<Object> objects;           // object frame geometry
   std::vector<Eigen::Isometry3d> poses;  // world_from_object
-  std::vector<RenderItem> items;       // the world-frame meshes that were rendered
+  std::vector<RenderItem> items;         // the world-frame meshes that were rendered
 };
 
 // Throws xg::Error when no object fits the scene after many tries (a view too small).

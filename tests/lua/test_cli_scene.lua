@@ -57,3 +57,12 @@ H.expect_run(2, "exactly one input", "scene", "--out", W .. "/bad4")
 H.expect_run(2, "--depth and --camera go together", "scene", "--out", W .. "/bad5", "--depth", d .. "/camera-depth.tiff")
 for k = 1, 5 do H.expect(not xg.fs.exists(W .. "/bad" .. k), "bad" .. k .. " was written") end
 print("test_cli_scene: ok")
+
+-- Given grasp points (as a source like Jacquard provides them) are labelled as they are; points
+-- outside the image are dropped.
+local rule = xg.label.rule(xg.gripper.load("2f-v1"):atlas())
+local sampled = rule:label(truth)
+local given = rule:label(truth, { points = { { 10, 10 }, { 500, 500 } } })
+H.expect(given.points == 1 and given.feasible[1] == 0, "a point on the bare table has no feasible action")
+H.expect(sampled.points > 100 and sampled.feasible_points > 0, "sampled points around the objects")
+print("test_cli_scene (points): ok")

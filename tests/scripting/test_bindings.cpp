@@ -60,10 +60,15 @@ TEST(Bindings, ImagesSaveAndLoadPng) {
   auto dir = test::temp_dir();
   std::string png = (dir / "mask.png").string();
   EXPECT_EQ(run("local a = xg.gripper.load('franka'):atlas({ cache = false })\n"
-                "a:action_image(3, 7):save('" + png + "')\n"
-                "local back = xg.image.load('" + png + "')\n"
+                "a:action_image(3, 7):save('" +
+                png +
+                "')\n"
+                "local back = xg.image.load('" +
+                png +
+                "')\n"
                 "assert(back:width() == a:size() and back:channels() == 3)\n"
-                "assert(not pcall(back.save, back, '" + (dir / "x.unknownext").string() + "'))\n"),
+                "assert(not pcall(back.save, back, '" +
+                (dir / "x.unknownext").string() + "'))\n"),
             0);
   EXPECT_TRUE(std::filesystem::exists(png));
   EXPECT_FALSE(std::filesystem::exists(dir / "x.unknownext"));
@@ -76,11 +81,17 @@ TEST(Bindings, SandboxGatesTheBindingsToo) {
   std::string inside = (dir / "out" / "ok.png").string();
   std::string outside = (dir / "nope.png").string();
   EXPECT_EQ(run("local a = xg.gripper.load('2f-v1'):atlas({ cache = false })\n"
-                "a:mask(0, 0):save('" + inside + "')\n"
-                "local ok, err = pcall(a.save, a, '" + outside + "')\n"
-                "assert(not ok and err:find('sandbox'), err)\n"
-                "local ok2, err2 = pcall(xg.fs.mkdir, '" + (dir / "elsewhere").string() + "')\n"
-                "assert(not ok2 and err2:find('sandbox'), err2)\n",
+                "a:mask(0, 0):save('" +
+                    inside +
+                    "')\n"
+                    "local ok, err = pcall(a.save, a, '" +
+                    outside +
+                    "')\n"
+                    "assert(not ok and err:find('sandbox'), err)\n"
+                    "local ok2, err2 = pcall(xg.fs.mkdir, '" +
+                    (dir / "elsewhere").string() +
+                    "')\n"
+                    "assert(not ok2 and err2:find('sandbox'), err2)\n",
                 o),
             0);
   EXPECT_TRUE(std::filesystem::exists(inside));

@@ -50,8 +50,8 @@ void expect_spec_error(const std::string& path, const std::string& needle) {
 TEST(GripperLoader, AllShippedSpecsLoadAndGiveAtlases) {
   auto names = shipped_grippers(test::source_root(), false);
   const std::vector<std::string> expected = {
-      "2f-v1", "3f-v1", "3f-v2", "4f-v1", "4f-v2", "barrett", "delto_dg3f",
-      "delto_dg4f", "dh3", "franka", "kinova_kg3", "robotiq_3f", "wsg50"};
+      "2f-v1",      "3f-v1", "3f-v2",  "4f-v1",      "4f-v2",      "barrett", "delto_dg3f",
+      "delto_dg4f", "dh3",   "franka", "kinova_kg3", "robotiq_3f", "wsg50"};
   EXPECT_EQ(names, expected);
   for (const auto& name : names) {
     GripperPtr g = load_gripper(name, test::source_root());
@@ -87,9 +87,9 @@ TEST(GripperLoader, AllUrdfGrippersLoadWithTheirFingersAndStroke) {
     const char* name;
     int fingers;
   };
-  for (auto [name, fingers] : {Expect{"franka-urdf", 2}, Expect{"wsg50-urdf", 2},
-                               Expect{"robotiq_2f_85-urdf", 2}, Expect{"robotiq_3f-urdf", 3},
-                               Expect{"barrett-urdf", 3}}) {
+  for (auto [name, fingers] :
+       {Expect{"franka-urdf", 2}, Expect{"wsg50-urdf", 2}, Expect{"robotiq_2f_85-urdf", 2},
+        Expect{"robotiq_3f-urdf", 3}, Expect{"barrett-urdf", 3}}) {
     GripperPtr g = load_gripper(name, test::source_root());
     EXPECT_EQ(g->kind(), "urdf");
     EXPECT_EQ(g->finger_count(), fingers) << name;
@@ -117,7 +117,8 @@ TEST(GripperLoader, AllUrdfGrippersLoadWithTheirFingersAndStroke) {
 TEST(GripperLoader, BadSpecsNameTheFieldAndTheFile) {
   auto dir = test::temp_dir();
   EXPECT_NO_THROW(read_gripper_spec(write(dir, "good.lua", kGood)));
-  expect_spec_error(write(dir, "missing.lua", replace(kGood, "band_mm = 10,", "")), "band_mm is missing");
+  expect_spec_error(write(dir, "missing.lua", replace(kGood, "band_mm = 10,", "")),
+                    "band_mm is missing");
   expect_spec_error(write(dir, "negative.lua", replace(kGood, "w_min_mm = 0", "w_min_mm = -5")),
                     "w_min_mm must be >= 0");
   expect_spec_error(write(dir, "inverted.lua", replace(kGood, "w_max_mm = 80", "w_max_mm = 0")),
@@ -126,37 +127,51 @@ TEST(GripperLoader, BadSpecsNameTheFieldAndTheFile) {
                           "return { name = 'x', source = 's', w_min_mm = 0, w_max_mm = 9, "
                           "band_mm = 1, fingers = {} }"),
                     "fingers is empty");
-  expect_spec_error(write(dir, "twopoints.lua",
-                          replace(kGood, "{-10, -10}, {0, -10}, {0, 10}, {-10, 10}", "{0, 0}, {1, 1}")),
-                    "fingers[2].pad_polygon_mm needs at least 3 vertices");
-  expect_spec_error(write(dir, "flat.lua",
-                          replace(kGood, "{-10, -10}, {0, -10}, {0, 10}, {-10, 10}", "{0, 0}, {1, 1}, {2, 2}")),
-                    "zero area");
-  expect_spec_error(write(dir, "nan.lua", replace(kGood, "band_mm = 10", "band_mm = 0/0")), "band_mm must be a finite number");
-  expect_spec_error(write(dir, "inf.lua", replace(kGood, "root_mm = { 40, 0 }", "root_mm = { math.huge, 0 }")),
-                    "fingers[1].root_mm");
-  expect_spec_error(write(dir, "unknown.lua", replace(kGood, "band_mm = 10,", "band_mm = 10, colour = 'red',")),
-                    "colour is not a known field");
-  expect_spec_error(write(dir, "unknown_pad.lua", replace(kGood, "thick_mm = 10", "thick_mm = 10, depth_mm = 3")),
-                    "fingers[1].pad.depth_mm is not a known field");
+  expect_spec_error(
+      write(dir, "twopoints.lua",
+            replace(kGood, "{-10, -10}, {0, -10}, {0, 10}, {-10, 10}", "{0, 0}, {1, 1}")),
+      "fingers[2].pad_polygon_mm needs at least 3 vertices");
+  expect_spec_error(
+      write(dir, "flat.lua",
+            replace(kGood, "{-10, -10}, {0, -10}, {0, 10}, {-10, 10}", "{0, 0}, {1, 1}, {2, 2}")),
+      "zero area");
+  expect_spec_error(write(dir, "nan.lua", replace(kGood, "band_mm = 10", "band_mm = 0/0")),
+                    "band_mm must be a finite number");
+  expect_spec_error(
+      write(dir, "inf.lua", replace(kGood, "root_mm = { 40, 0 }", "root_mm = { math.huge, 0 }")),
+      "fingers[1].root_mm");
+  expect_spec_error(
+      write(dir, "unknown.lua", replace(kGood, "band_mm = 10,", "band_mm = 10, colour = 'red',")),
+      "colour is not a known field");
+  expect_spec_error(
+      write(dir, "unknown_pad.lua", replace(kGood, "thick_mm = 10", "thick_mm = 10, depth_mm = 3")),
+      "fingers[1].pad.depth_mm is not a known field");
   expect_spec_error(write(dir, "negpad.lua", replace(kGood, "across_mm = 20", "across_mm = -3")),
                     "fingers[1].pad.across_mm must be > 0");
-  expect_spec_error(write(dir, "both.lua", replace(kGood, "pad = { across_mm = 20, thick_mm = 10 }",
-                                                  "pad = { across_mm = 20, thick_mm = 10 }, pad_polygon_mm = {{0,0},{1,0},{0,1}}")),
-                    "give exactly one");
+  expect_spec_error(
+      write(
+          dir, "both.lua",
+          replace(kGood, "pad = { across_mm = 20, thick_mm = 10 }",
+                  "pad = { across_mm = 20, thick_mm = 10 }, pad_polygon_mm = {{0,0},{1,0},{0,1}}")),
+      "give exactly one");
   expect_spec_error(write(dir, "type.lua", replace(kGood, "w_max_mm = 80", "w_max_mm = '80'")),
                     "w_max_mm must be a number, got string");
-  expect_spec_error(write(dir, "law.lua", replace(kGood, "root_mm = { 40, 0 },", "root_mm = { 40, 0 }, law = 'magic',")),
-                    "fingers[1].law must be");
-  expect_spec_error(write(dir, "rotary.lua", replace(kGood, "root_mm = { 40, 0 },", "root_mm = { 40, 0 }, law = 'rotary',")),
-                    "fingers[1].pivot_mm is missing");
+  expect_spec_error(
+      write(dir, "law.lua",
+            replace(kGood, "root_mm = { 40, 0 },", "root_mm = { 40, 0 }, law = 'magic',")),
+      "fingers[1].law must be");
+  expect_spec_error(
+      write(dir, "rotary.lua",
+            replace(kGood, "root_mm = { 40, 0 },", "root_mm = { 40, 0 }, law = 'rotary',")),
+      "fingers[1].pivot_mm is missing");
   expect_spec_error(write(dir, "number.lua", "return 42"), "must return a table, got number");
   expect_spec_error(write(dir, "nothing.lua", "local x = 1"), "must return a table, got nil");
   expect_spec_error(write(dir, "syntax.lua", "return { name = "), "syntax.lua");
   expect_spec_error(write(dir, "raises.lua", "error('boom')"), "boom");
   expect_spec_error(write(dir, "loop.lua", "while true do end"), "instruction budget");
-  expect_spec_error(write(dir, "memory.lua", "local t = {} for i = 1, 1e8 do t[i] = i end return t"),
-                    "not enough memory");
+  expect_spec_error(
+      write(dir, "memory.lua", "local t = {} for i = 1, 1e8 do t[i] = i end return t"),
+      "not enough memory");
   expect_spec_error(write(dir, "io.lua", "return io.open('/etc/passwd')"), "io");
   expect_spec_error((dir / "absent.lua").string(), "cannot read");
 }
@@ -165,7 +180,8 @@ TEST(GripperLoader, ResolvesNamesAndPaths) {
   auto dir = test::temp_dir();
   std::string home = test::source_root();
   EXPECT_EQ(resolve_gripper_file("wsg50", home), home + "/assets/grippers/wsg50.lua");
-  EXPECT_EQ(resolve_gripper_file("franka-urdf", home), home + "/assets/grippers/urdf/franka-urdf.lua");
+  EXPECT_EQ(resolve_gripper_file("franka-urdf", home),
+            home + "/assets/grippers/urdf/franka-urdf.lua");
   std::string own = write(dir, "own.lua", kGood);
   EXPECT_EQ(load_gripper(own, home)->name(), "ok");
   try {
@@ -185,7 +201,8 @@ TEST(GripperLoader, BadSidecarsNameTheProblem) {
                      "', joints = { panda_finger_joint1 = { open = 0.04, closed = 0 } }, approach "
                      "= {0, 0, 1}, closing_axis = {0, 1, 0}, w_min_mm = 0, w_max_mm = 80 }";
   EXPECT_EQ(load_gripper(write(dir, "good.lua", good), test::source_root())->finger_count(), 2);
-  auto expect_error = [&](const std::string& name, const std::string& text, const std::string& needle) {
+  auto expect_error = [&](const std::string& name, const std::string& text,
+                          const std::string& needle) {
     try {
       load_gripper(write(dir, name, text), test::source_root());
       ADD_FAILURE() << "no error: " << needle;
@@ -195,9 +212,12 @@ TEST(GripperLoader, BadSidecarsNameTheProblem) {
   };
   expect_error("nourdf.lua", replace(good, urdf, "/nonexistent/model.urdf"), "does not exist");
   expect_error("joint.lua", replace(good, "panda_finger_joint1", "elbow"), "joint 'elbow'");
-  expect_error("axis.lua", replace(good, "approach = {0, 0, 1}", "approach = {0, 0}"), "approach must have 3 numbers");
-  expect_error("extra.lua", replace(good, "w_min_mm = 0", "w_min_mm = 0, speed = 3"), "speed is not a known field");
-  expect_error("range.lua", replace(good, "closed = 0", "shut = 0"), "joints.panda_finger_joint1.closed is missing");
+  expect_error("axis.lua", replace(good, "approach = {0, 0, 1}", "approach = {0, 0}"),
+               "approach must have 3 numbers");
+  expect_error("extra.lua", replace(good, "w_min_mm = 0", "w_min_mm = 0, speed = 3"),
+               "speed is not a known field");
+  expect_error("range.lua", replace(good, "closed = 0", "shut = 0"),
+               "joints.panda_finger_joint1.closed is missing");
 }
 
 }  // namespace xg::lua

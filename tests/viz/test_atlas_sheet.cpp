@@ -25,8 +25,12 @@ TEST(AtlasSheet, OneTilePerActionWithColoursWhereTheBitmapsAre) {
       if (p == cv::Vec3b(0, 0, 230)) ++red;
       if (p == cv::Vec3b(230, 120, 0)) ++blue;
       if (p == cv::Vec3b(200, 0, 200)) ++magenta;
-      if (m && q) ASSERT_EQ(p, cv::Vec3b(200, 0, 200));
-      if (!m && q) ASSERT_EQ(p, cv::Vec3b(230, 120, 0));
+      if (m && q) {
+        ASSERT_EQ(p, cv::Vec3b(200, 0, 200));
+      }
+      if (!m && q) {
+        ASSERT_EQ(p, cv::Vec3b(230, 120, 0));
+      }
     }
   EXPECT_EQ(red, 0);  // the mask always lies inside the path
   EXPECT_EQ(magenta, a.mask(0, 11).count());

@@ -77,7 +77,9 @@ TEST(Atlas, MaskInsidePathAndPathGrowsWithWidth) {
       for (int j = 0; j < kNumWidths; ++j) {
         ASSERT_GT(a->mask(i, j).count(), 0);
         ASSERT_TRUE(a->mask(i, j).subset_of(a->path(i, j))) << i << "," << j;
-        if (j > 0) ASSERT_TRUE(a->path(i, j - 1).subset_of(a->path(i, j))) << i << "," << j;
+        if (j > 0) {
+          ASSERT_TRUE(a->path(i, j - 1).subset_of(a->path(i, j))) << i << "," << j;
+        }
       }
 }
 

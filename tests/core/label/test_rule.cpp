@@ -20,7 +20,8 @@ struct Labels {
   Labels(int r, int c) : rows(r), cols(c), data(size_t(r) * c, 0) {}
   void box(uint16_t l, int u0, int v0, int u1, int v1) {
     for (int v = std::max(0, v0); v <= std::min(rows - 1, v1); ++v)
-      for (int u = std::max(0, u0); u <= std::min(cols - 1, u1); ++u) data[size_t(v) * cols + u] = l;
+      for (int u = std::max(0, u0); u <= std::min(cols - 1, u1); ++u)
+        data[size_t(v) * cols + u] = l;
   }
   void disc(uint16_t l, int cu, int cv, int r) {
     for (int v = cv - r; v <= cv + r; ++v)
@@ -125,8 +126,12 @@ TEST(Rule, CentredParallelGraspOnABox) {
   // Closing along x (θ = 0, 180): widths whose pads clear the 20 px box pass; narrower collide.
   for (int j = 0; j < kNumWidths; ++j) {
     double gap_px = a.width_m(j) / a.m_per_px();
-    if (gap_px > 22) EXPECT_TRUE(s.test(0, j) && s.test(36, j)) << j;
-    if (gap_px < 19) EXPECT_FALSE(s.test(0, j) || s.test(36, j)) << j;
+    if (gap_px > 22) {
+      EXPECT_TRUE(s.test(0, j) && s.test(36, j)) << j;
+    }
+    if (gap_px < 19) {
+      EXPECT_FALSE(s.test(0, j) || s.test(36, j)) << j;
+    }
   }
   // Closing along y across the 40 px length: 84 mm = 56 px opens wide enough only near full open.
   EXPECT_FALSE(s.test(18, 0));

@@ -129,7 +129,8 @@ TEST(SyntheticScene, DeterministicLabelledAndSplitAware) {
     t.split = Split::Test;
     t.seed = seed;
     t.render_camera = false;
-    for (const auto& info : generate_scene(t).scene.object_info) held_out = held_out || family_info(info.family).test_only;
+    for (const auto& info : generate_scene(t).scene.object_info)
+      held_out = held_out || family_info(info.family).test_only;
   }
   EXPECT_TRUE(held_out);
 }

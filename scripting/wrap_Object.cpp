@@ -1,0 +1,174 @@
+// Lua type Object (a graspable object: procedural family or user mesh, with its convex parts)
+// and module xg.object.
+#include "core/objects/families.h"
+#include "core/objects/mesh_export.h"
+#include "core/objects/object.h"
+#include "scripting/modules.h"
+#include "scripting/runtime.h"
+
+namespace xg::lua {
+
+namespace {
+
+constexpr const char* kObjectType = "Object";
+
+const Object& check_object(lua_State* L, int idx) {
+  return check_type<const Object>(L, idx, kObjectType);
+}
+
+void push_object(lua_State* L, Object o) {
+  push_type(L, kObjectType, std::make_shared<Object>(std::move(o)));
+}
+
+int w_Object_name(lua_State* L) {
+  lua_pushstring(L, check_object(L, 1).name.c_str());
+  return 1;
+}
+int w_Object_family(lua_State* L) {
+  lua_pushstring(L, check_object(L, 1).family.c_str());
+  return 1;
+}
+int w_Object_complex(lua_State* L) {
+  lua_pushboolean(L, check_object(L, 1).complexity == Complexity::Complex);
+  return 1;
+}
+int w_Object_parts(lua_State* L) {
+  lua_pushinteger(L, lua_Integer(check_object(L, 1).parts.size()));
+  return 1;
+}
+int w_Object_triangles(lua_State* L) {
+  lua_pushinteger(L, lua_Integer(check_object(L, 1).triangle_count()));
+  return 1;
+}
+int w_Object_volume_cm3(lua_State* L) {
+  lua_pushnumber(L, check_object(L, 1).volume_m3 * 1e6);
+  return 1;
+}
+// object:size_mm() -> x, y, z extent of the bounding box in mm
+int w_Object_size_mm(lua_State* L) {
+  const Object& o = check_object(L, 1);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (const auto& v : o.mesh().vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  for (int k = 0; k < 3; ++k) lua_pushnumber(L, (hi[k] - lo[k]) * 1000);
+  return 3;
+}
+// object:save(path{, {parts = false}}): OBJ or binary STL by extension; with parts, one file per
+// convex part (<stem>_partK.<ext>) for physics. Returns the files written.
+int w_Object_save(lua_State* L) {
+  std::string path = check_path_arg(L, 2, true);
+  const Object& o = check_object(L, 1);
+  bool parts = opt_field_bool(L, 3, "parts", false);
+  std::vector<std::string> files;
+  catch_except(L, [&] {
+    if (parts) {
+      files = write_object_parts(path, o);
+    } else {
+      write_object_mesh(path, o);
+      files = {path};
+    }
+    return 0;
+  });
+  lua_createtable(L, int(files.size()), 0);
+  for (size_t k = 0; k < files.size(); ++k) {
+    lua_pushstring(L, files[k].c_str());
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  return 1;
+}
+
+// xg.object.load(path{, {scale = 1}}) -> Object (any mesh assimp reads; scale: file units -> m)
+int w_object_load(lua_State* L) {
+  std::string path = check_path_arg(L, 1, false);
+  UserMeshOptions o;
+  o.scale = opt_field_number(L, 2, "scale", 1.0);
+  Object obj;
+  catch_except(L, [&] {
+    obj = load_object_mesh(path, o);
+    return 0;
+  });
+  push_object(L, std::move(obj));
+  return 1;
+}
+
+// xg.object.procedural(family, seed) -> Object
+int w_object_procedural(lua_State* L) {
+  std::string family = luaL_checkstring(L, 1);
+  lua_Integer seed = luaL_optinteger(L, 2, 0);
+  Object obj;
+  catch_except(L, [&] {
+    obj = make_object(family, uint64_t(seed));
+    return 0;
+  });
+  push_object(L, std::move(obj));
+  return 1;
+}
+
+// xg.object.sample(split, seed) -> Object (what the dataset draws for that split and seed)
+int w_object_sample(lua_State* L) {
+  std::string split = luaL_checkstring(L, 1);
+  lua_Integer seed = luaL_optinteger(L, 2, 0);
+  Object obj;
+  catch_except(L, [&] {
+    obj = make_object(sample_object(parse_split(split), uint64_t(seed)));
+    return 0;
+  });
+  push_object(L, std::move(obj));
+  return 1;
+}
+
+// xg.object.families([split]) -> { {name =, complex =, test_only =}, ... }
+int w_object_families(lua_State* L) {
+  const char* split = luaL_optstring(L, 1, nullptr);
+  std::vector<std::string> names;
+  catch_except(L, [&] {
+    if (split)
+      names = families(parse_split(split));
+    else
+      for (const auto& f : all_families()) names.push_back(f.name);
+    return 0;
+  });
+  lua_createtable(L, int(names.size()), 0);
+  for (size_t k = 0; k < names.size(); ++k) {
+    const FamilyInfo& f = family_info(names[k]);
+    lua_createtable(L, 0, 3);
+    lua_pushstring(L, f.name.c_str());
+    lua_setfield(L, -2, "name");
+    lua_pushboolean(L, f.complexity == Complexity::Complex);
+    lua_setfield(L, -2, "complex");
+    lua_pushboolean(L, f.test_only);
+    lua_setfield(L, -2, "test_only");
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  return 1;
+}
+
+const luaL_Reg methods[] = {{"name", w_Object_name},
+                            {"family", w_Object_family},
+                            {"complex", w_Object_complex},
+                            {"parts", w_Object_parts},
+                            {"triangles", w_Object_triangles},
+                            {"volume_cm3", w_Object_volume_cm3},
+                            {"size_mm", w_Object_size_mm},
+                            {"save", w_Object_save},
+                            {nullptr, nullptr}};
+const luaL_Reg functions[] = {{"load", w_object_load},
+                              {"procedural", w_object_procedural},
+                              {"sample", w_object_sample},
+                              {"families", w_object_families},
+                              {nullptr, nullptr}};
+
+}  // namespace
+
+const Object* test_object(lua_State* L, int idx) {
+  return test_type<const Object>(L, idx, kObjectType);
+}
+
+void open_object(lua_State* L) {
+  register_type(L, kObjectType, methods);
+  register_module(L, "object", functions);
+}
+
+}  // namespace xg::lua
