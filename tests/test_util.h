@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "core/common/bitmap.h"
@@ -26,6 +27,16 @@ inline std::filesystem::path temp_dir() {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// True when `needle` occurs in `s` (for checking error messages).
+inline bool contains(const std::string& s, const std::string& needle) {
+  return s.find(needle) != std::string::npos;
+}
+
+// Writes `text` to `p` as is (fixtures).
+inline void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
 }
 
 // True when every set pixel of `a` lies within `radius` pixels (Chebyshev) of a set pixel of b.

@@ -19,9 +19,7 @@ using xg::lua::StateOptions;
 
 namespace {
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using xg::test::contains;
 bool lacks(const std::string& text, const std::string& part) {
   return !contains(text, part);
 }

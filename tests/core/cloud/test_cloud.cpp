@@ -25,9 +25,7 @@ namespace {
 
 using test::error_of;
 
-bool contains(const std::string& s, const std::string& needle) {
-  return s.find(needle) != std::string::npos;
-}
+using test::contains;
 
 // Median of the scene heights over the pixels set in `mask` shrunk by `margin` pixels.
 double median_height(const Scene& s, const cv::Mat& mask, int margin) {
@@ -72,9 +70,7 @@ PointCloud small_cloud(bool organised, bool color) {
   return c;
 }
 
-void write_text(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
+using test::write_text;
 
 }  // namespace
 

@@ -22,13 +22,9 @@ namespace {
 using test::error_of;
 namespace fs = std::filesystem;
 
-bool contains(const std::string& s, const std::string& needle) {
-  return s.find(needle) != std::string::npos;
-}
+using test::contains;
 
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
+using test::write_text;
 
 const char* kHeader =
     "# .PCD v.7 - Point Cloud Data file format\n"
