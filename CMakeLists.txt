@@ -31,6 +31,10 @@ find_package(OpenMP REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+# Found now so a machine that lacks them fails at configure time; the model (LibTorch) and the
+# physics trials (MuJoCo) link them in their own libraries.
+find_package(Torch REQUIRED)
+find_package(mujoco REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
