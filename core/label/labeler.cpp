@@ -3,6 +3,8 @@
 #include <omp.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+
 #include "core/common/error.h"
 
 namespace xg {
@@ -77,12 +79,14 @@ std::vector<ActionSet> label_points(const RuleAtlas& rule, const cv::Mat& labels
   cv::Mat contiguous = labels.isContinuous() ? labels : labels.clone();
   ObjectPlanes planes(contiguous.ptr<uint16_t>(), labels.rows, labels.cols, rule.radius() + 2);
   std::vector<ActionSet> out(points.size());
-  const int n = int(points.size());
-#pragma omp parallel for schedule(dynamic, 16) \
+  // Blocks of points, each evaluated angle-major by one thread.
+  const size_t block = 128, blocks = (points.size() + block - 1) / block;
+#pragma omp parallel for schedule(dynamic, 1) \
     num_threads(threads > 0 ? threads : omp_get_max_threads())
-  for (int k = 0; k < n; ++k)
-    out[size_t(k)] =
-        rule.evaluate(planes, points[size_t(k)].u, points[size_t(k)].v, points[size_t(k)].target);
+  for (size_t b = 0; b < blocks; ++b) {
+    size_t first = b * block, n = std::min(block, points.size() - first);
+    rule.evaluate_batch(planes, points.data() + first, n, out.data() + first);
+  }
   return out;
 }
 

@@ -15,11 +15,6 @@ struct PointSampling {
   int margin_px = 12;  // how far around the objects points are taken (18 mm at 1.5 mm/px)
 };
 
-struct GraspPoint {
-  int16_t u = 0, v = 0;  // scene pixel
-  uint16_t target = 0;   // object label the rule's R2/R3 use
-};
-
 // Grid points (every stride, aligned to the image origin) within margin of an object, in row
 // order, each with its target: the object under the point, else the nearest object.
 // `labels` is CV_16U. Deterministic.

@@ -176,7 +176,19 @@ RuleAtlas::RuleAtlas(const Atlas& atlas) {
     for (int j = 0; j < kNumWidths; ++j)
       union_delta_[size_t(i * kNumWidths + j)] =
           add(minus(atlas.path(i, j), j ? &atlas.path(i, j - 1) : nullptr));
-    for (int j = 0; j < kNumWidths; ++j) mask_[size_t(i * kNumWidths + j)] = add(atlas.mask(i, j));
+    // Mask chunks nearest the grasp point first: at points on an object those collide first.
+    for (int j = 0; j < kNumWidths; ++j) {
+      Range r = add(atlas.mask(i, j));
+      std::stable_sort(
+          chunks_.begin() + r.begin, chunks_.begin() + r.end, [](const Chunk& a, const Chunk& b) {
+            auto d = [](const Chunk& c) {
+              int mid = c.dx + (63 - std::countl_zero(c.bits) + std::countr_zero(c.bits)) / 2;
+              return mid * mid + int(c.dy) * c.dy;
+            };
+            return d(a) < d(b);
+          });
+      mask_[size_t(i * kNumWidths + j)] = r;
+    }
     // Bounding boxes of the widest paths (union and per finger), in offsets from the point.
     auto bbox_of = [&](auto range_of) {
       std::array<int16_t, 4> box{INT16_MAX, INT16_MAX, INT16_MIN, INT16_MIN};
@@ -199,83 +211,127 @@ RuleAtlas::RuleAtlas(const Atlas& atlas) {
   }
 }
 
-ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_t target) const {
-  if (objects.pad() < radius_ + 1)
-    fail("RuleAtlas::evaluate: object planes padded by ", objects.pad(), " px, need ", radius_ + 1);
-  ActionSet out;
-  const int plane = objects.plane_index(target);
-  if (plane <= 0) return out;
-  // Chunks reach `radius_` pixels around the point; their 8-byte fetches stay inside the
-  // padded rows (ObjectPlanes keeps spare bytes at each row's end).
-  if (u < radius_ - objects.pad() || v < radius_ - objects.pad() ||
-      u >= objects.cols() + objects.pad() - radius_ ||
-      v >= objects.rows() + objects.pad() - radius_)
-    fail("RuleAtlas::evaluate: grasp point (", u, ", ", v, ") is outside the padded scene");
-  const ObjectPlanes::View all_objects = objects.view(0), target_plane = objects.view(plane);
-  const auto tb = objects.bbox(target);
+// The part of a row-ordered chunk range whose rows (v + dy) fall within [v0, v1].
+static inline std::pair<uint32_t, uint32_t> rows_within(const std::vector<RuleAtlas::Chunk>& chunks,
+                                                        uint32_t begin, uint32_t end, int v, int v0,
+                                                        int v1) {
+  auto first = std::lower_bound(chunks.begin() + begin, chunks.begin() + end, v0 - v,
+                                [](const RuleAtlas::Chunk& c, int dy) { return c.dy < dy; });
+  auto last = std::upper_bound(first, chunks.begin() + end, v1 - v,
+                               [](int dy, const RuleAtlas::Chunk& c) { return dy < c.dy; });
+  return {uint32_t(first - chunks.begin()), uint32_t(last - chunks.begin())};
+}
+
+void RuleAtlas::evaluate_angle(int i, int u, int v, const ObjectPlanes::View& target_plane,
+                               const ObjectPlanes::View& all_objects, const std::array<int, 4>& tb,
+                               const std::array<int, 4>& ab, int& last_failed,
+                               ActionSet& out) const {
+  (void)ab;
   auto misses = [&](const std::array<int16_t, 4>& box) {
     return u + box[2] < tb[0] || u + box[0] > tb[2] || v + box[3] < tb[1] || v + box[1] > tb[3];
   };
-  int last_failed = 0;
-  for (int i = 0; i < kNumAngles; ++i) {
-    if (misses(angle_bbox_[size_t(i)])) continue;  // no width reaches the target
-    // R2, finger by finger: the first width at which the finger's path touches the target. One
-    // finger that never does rules out the whole angle, so stop there.
-    // Neighbouring angles fail alike: start with the finger that failed last time.
-    int all_reach_at = 0;
-    for (int n = 0; n < fingers_ && all_reach_at < kNumWidths; ++n) {
-      const int k = (n + last_failed) % fingers_;
-      int first = kNumWidths;
-      if (!misses(finger_bbox_[size_t(i) * fingers_ + k])) {
-        int contact = 0;
-        for (int j = 0; j < kNumWidths && first == kNumWidths; ++j) {
-          const Range r = finger_delta_[size_t(i * kNumWidths + j) * fingers_ + k];
-          for (uint32_t c = r.begin; c < r.end; ++c) {
-            const Chunk& ch = chunks_[c];
-            contact += std::popcount(ch.bits & target_plane.fetch(u + ch.dx, v + ch.dy));
-            if (contact >= kMinContactPixels) {
-              first = j;
-              break;
-            }
+  if (misses(angle_bbox_[size_t(i)])) return;  // no width reaches the target
+  // R2, finger by finger: the first width at which the finger's path touches the target. One
+  // finger that never does rules out the whole angle, so stop there.
+  // Neighbouring angles fail alike: start with the finger that failed last time.
+  int all_reach_at = 0;
+  for (int n = 0; n < fingers_ && all_reach_at < kNumWidths; ++n) {
+    const int k = (n + last_failed) % fingers_;
+    int first = kNumWidths;
+    if (!misses(finger_bbox_[size_t(i) * fingers_ + k])) {
+      int contact = 0;
+      for (int j = 0; j < kNumWidths && first == kNumWidths; ++j) {
+        const Range r = finger_delta_[size_t(i * kNumWidths + j) * fingers_ + k];
+        const auto [c0, c1] = rows_within(chunks_, r.begin, r.end, v, tb[1], tb[3]);
+        for (uint32_t c = c0; c < c1; ++c) {
+          const Chunk& ch = chunks_[c];
+          if (u + ch.dx > tb[2] || u + ch.dx + 55 < tb[0]) continue;  // beside the target
+          contact += std::popcount(ch.bits & target_plane.fetch(u + ch.dx, v + ch.dy));
+          if (contact >= kMinContactPixels) {
+            first = j;
+            break;
           }
         }
       }
-      all_reach_at = std::max(all_reach_at, first);
-      if (first == kNumWidths) last_failed = k;
     }
-    if (all_reach_at >= kNumWidths) continue;
-    // R1 (the mask touches no object at all) for each width that R2 allows, early-exiting on
-    // the first colliding chunk; R3 (centre of path ∩ target) only for widths that pass R1,
-    // accumulated lazily from the union path's increments, so an angle costs at most one pass
-    // over its widest path and none when every width collides.
-    int64_t count = 0, sum_x = 0, sum_y = 0;
-    int accumulated = -1;  // union increments 0..accumulated are in the sums
-    for (int j = all_reach_at; j < kNumWidths; ++j) {
-      const int a = i * kNumWidths + j;
-      bool collides = false;
-      const Range m = mask_[size_t(a)];
-      for (uint32_t c = m.begin; c < m.end && !collides; ++c) {
-        const Chunk& ch = chunks_[c];
-        collides = (ch.bits & all_objects.fetch(u + ch.dx, v + ch.dy)) != 0;
-      }
-      if (collides) continue;
-      for (; accumulated < j; ++accumulated) {
-        const Range r = union_delta_[size_t(i * kNumWidths + accumulated + 1)];
-        for (uint32_t c = r.begin; c < r.end; ++c) {
-          const Chunk& ch = chunks_[c];
-          uint64_t hit = ch.bits & target_plane.fetch(u + ch.dx, v + ch.dy);
-          if (!hit) continue;
-          int n = std::popcount(hit);
-          count += n;
-          sum_x += int64_t(ch.dx) * n + bit_position_sum(hit);
-          sum_y += int64_t(ch.dy) * n;
-        }
-      }
-      if (count == 0) continue;
-      double cx = double(sum_x) / double(count), cy = double(sum_y) / double(count);
-      if (cx * cx + cy * cy <= tolerance_px2_) out.set(i, j);
-    }
+    all_reach_at = std::max(all_reach_at, first);
+    if (first == kNumWidths) last_failed = k;
   }
+  if (all_reach_at >= kNumWidths) return;
+  // R1 (the mask touches no object at all) for each width that R2 allows, early-exiting on
+  // the first colliding chunk; R3 (centre of path ∩ target) only for widths that pass R1,
+  // accumulated lazily from the union path's increments, so an angle costs at most one pass
+  // over its widest path and none when every width collides.
+  int64_t count = 0, sum_x = 0, sum_y = 0;
+  int accumulated = -1;  // union increments 0..accumulated are in the sums
+  for (int j = all_reach_at; j < kNumWidths; ++j) {
+    const int a = i * kNumWidths + j;
+    bool collides = false;
+    const Range m = mask_[size_t(a)];
+    for (uint32_t c = m.begin; c < m.end && !collides; ++c) {
+      const Chunk& ch = chunks_[c];
+      const int row = v + ch.dy, x = u + ch.dx;
+      if (row < ab[1] || row > ab[3] || x > ab[2] || x + 55 < ab[0]) continue;  // no object there
+      collides = (ch.bits & all_objects.fetch(x, row)) != 0;
+    }
+    if (collides) continue;
+    for (; accumulated < j; ++accumulated) {
+      const Range r = union_delta_[size_t(i * kNumWidths + accumulated + 1)];
+      const auto [c0, c1] = rows_within(chunks_, r.begin, r.end, v, tb[1], tb[3]);
+      for (uint32_t c = c0; c < c1; ++c) {
+        const Chunk& ch = chunks_[c];
+        if (u + ch.dx > tb[2] || u + ch.dx + 55 < tb[0]) continue;
+        uint64_t hit = ch.bits & target_plane.fetch(u + ch.dx, v + ch.dy);
+        if (!hit) continue;
+        int n = std::popcount(hit);
+        count += n;
+        sum_x += int64_t(ch.dx) * n + bit_position_sum(hit);
+        sum_y += int64_t(ch.dy) * n;
+      }
+    }
+    if (count == 0) continue;
+    double cx = double(sum_x) / double(count), cy = double(sum_y) / double(count);
+    if (cx * cx + cy * cy <= tolerance_px2_) out.set(i, j);
+  }
+}
+
+void RuleAtlas::evaluate_batch(const ObjectPlanes& objects, const GraspPoint* points, size_t n,
+                               ActionSet* out) const {
+  if (objects.pad() < radius_ + 1)
+    fail("RuleAtlas::evaluate: object planes padded by ", objects.pad(), " px, need ", radius_ + 1);
+  struct State {
+    int plane;
+    std::array<int, 4> box;
+    int last_failed;
+  };
+  std::vector<State> state(n);
+  for (size_t p = 0; p < n; ++p) {
+    const int u = points[p].u, v = points[p].v;
+    // Chunks reach `radius_` pixels around the point; their 8-byte fetches stay inside the
+    // padded rows (ObjectPlanes keeps spare bytes at each row's end).
+    if (u < radius_ - objects.pad() || v < radius_ - objects.pad() ||
+        u >= objects.cols() + objects.pad() - radius_ ||
+        v >= objects.rows() + objects.pad() - radius_)
+      fail("RuleAtlas::evaluate: grasp point (", u, ", ", v, ") is outside the padded scene");
+    const int plane = objects.plane_index(points[p].target);
+    state[p] = {plane, plane > 0 ? objects.bbox(points[p].target) : std::array<int, 4>{}, 0};
+    out[p] = ActionSet();
+  }
+  const ObjectPlanes::View all_objects = objects.view(0);
+  const auto ab = objects.bbox(0);
+  // Angle-major: one angle's chunks stay in cache while every point uses them.
+  for (int i = 0; i < kNumAngles; ++i)
+    for (size_t p = 0; p < n; ++p) {
+      if (state[p].plane <= 0) continue;
+      evaluate_angle(i, points[p].u, points[p].v, objects.view(state[p].plane), all_objects,
+                     state[p].box, ab, state[p].last_failed, out[p]);
+    }
+}
+
+ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_t target) const {
+  GraspPoint point{int16_t(u), int16_t(v), target};
+  ActionSet out;
+  evaluate_batch(objects, &point, 1, &out);
   return out;
 }
 

@@ -23,6 +23,11 @@ namespace xg {
 inline constexpr double kStabilityToleranceMm = 6.0;  // R3: |centre(P ∩ object)| bound
 inline constexpr int kMinContactPixels = 1;           // R2: pixels of each finger's path on it
 
+struct GraspPoint {
+  int16_t u = 0, v = 0;  // scene pixel
+  uint16_t target = 0;   // object label the rule's R2/R3 use
+};
+
 // Feasibility of the 864 actions, bit i * 12 + j.
 struct ActionSet {
   std::array<uint64_t, 14> bits{};
@@ -105,6 +110,10 @@ class RuleAtlas {
   // R2 and R3 against `target` (a label present in `objects`). Throws when the padding of
   // `objects` is smaller than radius() + 1.
   ActionSet evaluate(const ObjectPlanes& objects, int u, int v, uint16_t target) const;
+  // evaluate() for n points at once (angle-major, so each angle's chunks are read from cache
+  // for all points): out[k] belongs to points[k]; a point whose target is absent gets none.
+  void evaluate_batch(const ObjectPlanes& objects, const GraspPoint* points, size_t n,
+                      ActionSet* out) const;
 
   struct Chunk {
     int16_t dy, dx;
@@ -115,6 +124,9 @@ class RuleAtlas {
   struct Range {
     uint32_t begin = 0, end = 0;
   };
+  void evaluate_angle(int i, int u, int v, const ObjectPlanes::View& target_plane,
+                      const ObjectPlanes::View& all_objects, const std::array<int, 4>& tb,
+                      const std::array<int, 4>& ab, int& last_failed, ActionSet& out) const;
   int fingers_ = 0;
   int radius_ = 0;
   double m_per_px_ = 0;
