@@ -28,3 +28,9 @@ target_include_directories(xg_core PRIVATE ${XG_CORE_PRIVATE_INCLUDES})
 if(XG_CORE_PRIVATE_DEFINITIONS)
   target_compile_definitions(xg_core PRIVATE ${XG_CORE_PRIVATE_DEFINITIONS})
 endif()
+
+# xg_model: GPP + AWP in LibTorch, a library of its own so that only what uses the model loads
+# libtorch (about a second of start-up). model.h is torch-free; torch stays in model/*.cpp.
+add_library(xg_model STATIC model/inputs.cpp model/networks.cpp model/model.cpp)
+target_link_libraries(xg_model PUBLIC xg_core PRIVATE ${TORCH_LIBRARIES})
+target_include_directories(xg_model PRIVATE ${TORCH_INCLUDE_DIRS})

@@ -1,0 +1,247 @@
+#include "core/model/model.h"
+
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <sstream>
+
+#include "core/common/error.h"
+#include "core/common/hash.h"
+#include "core/io/atomic_file.h"
+#include "core/model/model_impl.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace xg {
+
+torch::Tensor to_tensor(const std::vector<float>& data, int64_t n, int64_t c, int64_t h,
+                        int64_t w) {
+  if (int64_t(data.size()) != n * c * h * w)
+    fail("to_tensor: ", data.size(), " values for a ", n, "x", c, "x", h, "x", w, " tensor");
+  return torch::from_blob(const_cast<float*>(data.data()), {n, c, h, w}, torch::kFloat32).clone();
+}
+
+void GraspModel::Impl::check(const Scene& scene, const Atlas& atlas, const char* what) const {
+  if (std::abs(scene.m_per_px - meta.m_per_px) > 1e-12)
+    fail(what, ": scene resolution ", scene.m_per_px * 1000, " mm/px does not match the model's ",
+         meta.m_per_px * 1000, " mm/px");
+  atlas.check_resolution(meta.m_per_px, what);
+  if (scene.rows() != meta.scene_px || scene.cols() != meta.scene_px)
+    fail(what, ": scene is ", scene.cols(), " x ", scene.rows(), " px, the model takes ",
+         meta.scene_px, " x ", meta.scene_px);
+}
+
+torch::Tensor GraspModel::Impl::gripper_features(const Atlas& atlas) const {
+  const std::pair<uint64_t, int64_t> key{atlas.gripper_hash(),
+                                         std::llround(atlas.m_per_px() * 1e9)};
+  {
+    std::lock_guard<std::mutex> lock(cache_mutex);
+    auto it = gripper_cache.find(key);
+    if (it != gripper_cache.end()) return it->second;
+  }
+  auto images = to_tensor(awp_gripper_images(atlas, meta.crop_px, meta.downsample), kNumWidths, 2,
+                          meta.crop_px, meta.crop_px);
+  torch::Tensor feats;
+  {
+    torch::NoGradGuard no_grad;
+    feats = const_cast<nets::AwpImpl&>(*awp).gripper_features(images);
+  }
+  std::lock_guard<std::mutex> lock(cache_mutex);
+  gripper_cache[key] = feats;
+  return feats;
+}
+
+GraspModel GraspModel::create(const ModelMeta& meta) {
+  if (meta.crop_px != kAwpCropPx || meta.downsample != kAwpDownsample ||
+      meta.embedding != kEmbeddingDim || meta.angles != kNumAngles || meta.widths != kNumWidths)
+    fail("GraspModel::create: this build supports crop ", kAwpCropPx, ", downsample ",
+         kAwpDownsample, ", embedding ", kEmbeddingDim, ", 72 x 12 actions");
+  torch::manual_seed(meta.seed);
+  GraspModel m;
+  m.impl_ = std::make_shared<Impl>();
+  m.impl_->meta = meta;
+  m.impl_->gpp = nets::Gpp();
+  m.impl_->awp = nets::Awp();
+  m.impl_->gpp->eval();
+  m.impl_->awp->eval();
+  return m;
+}
+
+const ModelMeta& GraspModel::meta() const {
+  return impl_->meta;
+}
+ModelMeta& GraspModel::meta() {
+  return impl_->meta;
+}
+
+std::pair<int64_t, int64_t> GraspModel::parameter_counts() const {
+  auto count = [](const torch::nn::Module& m) {
+    int64_t n = 0;
+    for (const auto& p : m.parameters()) n += p.numel();
+    return n;
+  };
+  return {count(*impl_->gpp), count(*impl_->awp)};
+}
+
+namespace {
+
+json meta_json(const ModelMeta& m, uint64_t weights_hash, size_t weights_bytes) {
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)weights_hash);
+  return {{"format", "xgrasp-model"},
+          {"version", m.version},
+          {"mm_per_px", m.m_per_px * 1000},
+          {"scene_px", m.scene_px},
+          {"awp_crop_px", m.crop_px},
+          {"awp_downsample", m.downsample},
+          {"angles", m.angles},
+          {"widths", m.widths},
+          {"embedding", m.embedding},
+          {"training_grippers", m.training_grippers},
+          {"prototype", m.prototype},
+          {"seed", m.seed},
+          {"notes", m.notes},
+          {"weights", {{"file", "weights.pt"}, {"bytes", weights_bytes}, {"fnv1a64", hash}}}};
+}
+
+}  // namespace
+
+void GraspModel::save(const std::string& dir) const {
+  torch::serialize::OutputArchive gpp_archive, awp_archive, archive;
+  impl_->gpp->save(gpp_archive);
+  impl_->awp->save(awp_archive);
+  archive.write("gpp", gpp_archive);
+  archive.write("awp", awp_archive);
+  std::ostringstream buf;
+  archive.save_to(buf);
+  const std::string weights = buf.str();
+  const fs::path target(dir), tmp = target.string() + ".tmp." + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  write_file_atomic((tmp / "weights.pt").string(), weights);
+  write_file_atomic((tmp / "model.json").string(),
+                    meta_json(impl_->meta, fnv1a64(weights), weights.size()).dump(2) + "\n");
+  std::error_code ec;
+  fs::remove_all(target, ec);
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove_all(tmp);
+    fail("GraspModel::save: cannot move the model into '", dir, "': ", ec.message());
+  }
+}
+
+GraspModel GraspModel::load(const std::string& dir) {
+  const std::string meta_path = (fs::path(dir) / "model.json").string();
+  const std::string weights_path = (fs::path(dir) / "weights.pt").string();
+  json j;
+  try {
+    j = json::parse(read_file(meta_path, "GraspModel::load"));
+  } catch (const json::exception& e) {
+    fail("GraspModel::load: '", meta_path, "' is not valid JSON: ", e.what());
+  }
+  ModelMeta m;
+  std::string expected_hash;
+  size_t expected_bytes = 0;
+  try {
+    if (j.value("format", "") != "xgrasp-model")
+      fail("GraspModel::load: '", meta_path, "' is not an xgrasp model");
+    m.version = j.at("version").get<int>();
+    if (m.version != kModelFormatVersion)
+      fail("GraspModel::load: '", meta_path, "' has model version ", m.version,
+           ", this build reads ", kModelFormatVersion);
+    m.m_per_px = j.at("mm_per_px").get<double>() / 1000;
+    m.scene_px = j.at("scene_px").get<int>();
+    m.crop_px = j.at("awp_crop_px").get<int>();
+    m.downsample = j.at("awp_downsample").get<int>();
+    m.angles = j.at("angles").get<int>();
+    m.widths = j.at("widths").get<int>();
+    m.embedding = j.at("embedding").get<int>();
+    m.training_grippers = j.at("training_grippers").get<std::vector<std::string>>();
+    m.prototype = j.at("prototype").get<std::vector<float>>();
+    m.seed = j.value("seed", uint64_t(0));
+    m.notes = j.value("notes", "");
+    expected_hash = j.at("weights").at("fnv1a64").get<std::string>();
+    expected_bytes = j.at("weights").at("bytes").get<size_t>();
+  } catch (const json::exception& e) {
+    fail("GraspModel::load: '", meta_path, "': ", e.what());
+  }
+  if (m.angles != kNumAngles || m.widths != kNumWidths)
+    fail("GraspModel::load: '", meta_path, "' has a ", m.angles, " x ", m.widths,
+         " action space, expected 72 x 12");
+  if (m.embedding != kEmbeddingDim || m.crop_px != kAwpCropPx || m.downsample != kAwpDownsample)
+    fail("GraspModel::load: '", meta_path, "' has embedding ", m.embedding, ", crop ", m.crop_px,
+         ", downsample ", m.downsample, "; this build has ", kEmbeddingDim, ", ", kAwpCropPx, ", ",
+         kAwpDownsample);
+  if (!m.prototype.empty() && m.prototype.size() != size_t(kEmbeddingDim))
+    fail("GraspModel::load: '", meta_path, "' has a prototype of ", m.prototype.size(),
+         " values, expected ", kEmbeddingDim);
+  const std::string weights = read_file(weights_path, "GraspModel::load");
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)fnv1a64(weights));
+  if (weights.size() != expected_bytes || expected_hash != hash)
+    fail("GraspModel::load: '", weights_path, "' is truncated or corrupt (", weights.size(),
+         " bytes, checksum ", hash, "; model.json says ", expected_bytes, " bytes, ", expected_hash,
+         ")");
+  GraspModel model = create(m);
+  try {
+    std::istringstream in(weights);
+    torch::serialize::InputArchive archive, gpp_archive, awp_archive;
+    archive.load_from(in);
+    archive.read("gpp", gpp_archive);
+    archive.read("awp", awp_archive);
+    model.impl_->gpp->load(gpp_archive);
+    model.impl_->awp->load(awp_archive);
+  } catch (const c10::Error& e) {
+    fail("GraspModel::load: '", weights_path,
+         "' does not fit this model: ", std::string(e.what_without_backtrace()).substr(0, 300));
+  }
+  model.impl_->gpp->eval();
+  model.impl_->awp->eval();
+  return model;
+}
+
+cv::Mat GraspModel::heatmap(const Scene& scene, const Atlas& atlas) const {
+  impl_->check(scene, atlas, "GraspModel::heatmap");
+  torch::NoGradGuard no_grad;
+  auto s = to_tensor(scene_channels(scene), 1, 4, scene.rows(), scene.cols());
+  auto g = to_tensor(gripper_canvas(atlas, scene.rows(), scene.cols()), 1, 2, scene.rows(),
+                     scene.cols());
+  auto logits = impl_->gpp->forward(s, g);
+  auto prob = torch::sigmoid(logits).squeeze().contiguous();
+  cv::Mat out(scene.rows(), scene.cols(), CV_32F);
+  std::memcpy(out.data, prob.data_ptr<float>(),
+              sizeof(float) * size_t(scene.rows()) * scene.cols());
+  return out;
+}
+
+AwpOutput GraspModel::awp(const Scene& scene, int u, int v, const Atlas& atlas) const {
+  impl_->check(scene, atlas, "GraspModel::awp");
+  torch::NoGradGuard no_grad;
+  const int c = impl_->meta.crop_px;
+  auto crops =
+      to_tensor(awp_scene_crops(scene, u, v, c, impl_->meta.downsample), kNumAngles, 4, c, c);
+  auto sf = impl_->awp->scene_features(crops);
+  auto gf = impl_->gripper_features(atlas);
+  auto emb = impl_->awp->all_pairs(sf, gf).contiguous();  // row i * 12 + j
+  AwpOutput out;
+  out.embeddings.assign(emb.data_ptr<float>(), emb.data_ptr<float>() + emb.numel());
+  if (!impl_->meta.prototype.empty()) {
+    auto proto =
+        torch::from_blob(impl_->meta.prototype.data(), {1, kEmbeddingDim}, torch::kFloat32);
+    auto d = (emb - proto).pow(2).sum(1).contiguous();
+    out.distance.assign(d.data_ptr<float>(), d.data_ptr<float>() + d.numel());
+    out.ranking.resize(kNumActions);
+    std::iota(out.ranking.begin(), out.ranking.end(), 0);
+    std::stable_sort(out.ranking.begin(), out.ranking.end(), [&](int a, int b) {
+      return out.distance[size_t(a)] < out.distance[size_t(b)];
+    });
+  }
+  return out;
+}
+
+}  // namespace xg
