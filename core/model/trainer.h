@@ -1,0 +1,49 @@
+#pragma once
+// Training of the GPP and the AWP on an XG-Dataset (torch-free header).
+//   GPP: binary cross-entropy on the labelled grasp points (1 where the gripper has a feasible
+//        action, 0 where it has none) and on pixels far from every object (0).
+//   AWP: triplet loss with the quality-aware anchor: anchor = the best feasible action at a point
+//        (smallest feasible width), positive = another feasible action, negative = an infeasible
+//        one; loss = max(0, |a - p|^2 - |a - n|^2 + margin). The success prototype is the mean
+//        anchor embedding of the last epoch.
+// Scenes are split into train and validation by scene index (every scene holds its own object
+// instances, so the split is by object). After every epoch a checkpoint is written atomically;
+// with `resume`, training continues from it.
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/gripper/atlas.h"
+#include "core/model/model.h"
+
+namespace xg {
+
+struct TrainOptions {
+  std::string data_dir;
+  std::string out_dir;  // model files; checkpoint in out_dir + ".checkpoint"
+  int epochs = 10;
+  double learning_rate = 1e-3;
+  double margin = 0.5;       // triplet margin
+  int points_per_scene = 8;  // AWP triplets per (scene, gripper) per epoch
+  double val_fraction = 0.1;
+  uint64_t seed = 0;
+  int threads = 0;  // 0 = hardware
+  bool resume = false;
+  int max_scenes = -1;  // < 0: all complete scenes
+};
+
+struct EpochStats {
+  int epoch = 0;
+  double gpp_train = 0, gpp_val = 0;  // mean BCE
+  double awp_train = 0, awp_val = 0;  // mean triplet loss
+  double seconds = 0;
+};
+
+// `atlases` maps each dataset gripper name to its atlas (at the dataset's resolution). `log` is
+// called after every epoch. Returns all epochs' statistics (also written to out_dir/losses.csv).
+std::vector<EpochStats> train_model(const TrainOptions& options,
+                                    const std::map<std::string, const Atlas*>& atlases,
+                                    const std::function<void(const EpochStats&)>& log = {});
+
+}  // namespace xg
