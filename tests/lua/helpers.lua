@@ -1,12 +1,12 @@
--- Shared helpers for the Lua script tests (loaded with dofile from each test).
+-- Helpers for the CLI script tests (tests/lua/test_*.lua, loaded with dofile): the xgrasp binary
+-- and a work folder from arg, and running the binary; the generic checks live in checks.lua.
+local checks = dofile(xg.home .. "/tests/lua/checks.lua")
 local H = {}
 
 H.xgrasp = assert(arg[1], "usage: test.lua XGRASP WORKDIR")
 H.work = assert(arg[2], "usage: test.lua XGRASP WORKDIR")
 
-local function quote(s)
-  return "'" .. tostring(s):gsub("'", "'\\''") .. "'"
-end
+local quote = function(s) return checks.shquote(tostring(s)) end
 H.quote = quote
 
 -- Runs xgrasp with the given arguments; returns exit code, stdout, stderr.
@@ -41,11 +41,6 @@ function H.expect_run(code, needle, ...)
   return out, err
 end
 
-function H.write(path, text)
-  local f = assert(io.open(path, "w"))
-  f:write(text)
-  f:close()
-  return path
-end
+H.write = checks.write
 
 return H
