@@ -40,41 +40,36 @@ std::vector<float> gripper_canvas(const Atlas& atlas, int rows, int cols) {
   return out;
 }
 
-std::vector<float> awp_scene_crops(const Scene& scene, int u, int v, int crop, int ds) {
-  if (crop < 3 || crop % 2 == 0) fail("awp_scene_crops: crop must be odd and >= 3, got ", crop);
+std::vector<float> awp_scene_patch(const Scene& scene, int u, int v, int patch, int ds) {
+  if (patch < 3 || patch % 2 == 0) fail("awp_scene_patch: patch must be odd and >= 3, got ", patch);
   if (u < 0 || v < 0 || u >= scene.cols() || v >= scene.rows())
-    fail("awp_scene_crops: grasp point (", u, ", ", v, ") is outside the ", scene.cols(), " x ",
+    fail("awp_scene_patch: grasp point (", u, ", ", v, ") is outside the ", scene.cols(), " x ",
          scene.rows(), " scene");
-  // One 4-channel float image (B, G, R, height) to warp.
-  std::vector<float> flat = scene_channels(scene);
-  const int rows = scene.rows(), cols = scene.cols();
-  const size_t plane = size_t(rows) * cols;
-  cv::Mat src(rows, cols, CV_32FC4);
-  for (int r = 0; r < rows; ++r)
-    for (int q = 0; q < cols; ++q) {
-      const size_t k = size_t(r) * cols + q;
-      src.at<cv::Vec4f>(r, q) = {flat[k], flat[plane + k], flat[2 * plane + k],
-                                 flat[3 * plane + k]};
+  const int c = (patch - 1) / 2;
+  const size_t plane = size_t(patch) * patch;
+  std::vector<float> out(4 * plane, 0.f);
+  for (int y = 0; y < patch; ++y) {
+    const int sv = v + (y - c) * ds;
+    if (sv < 0 || sv >= scene.rows()) continue;
+    for (int x = 0; x < patch; ++x) {
+      const int su = u + (x - c) * ds;
+      if (su < 0 || su >= scene.cols()) continue;
+      const size_t k = size_t(y) * patch + x;
+      const cv::Vec3b p = scene.rgb.at<cv::Vec3b>(sv, su);
+      for (int ch = 0; ch < 3; ++ch) out[size_t(ch) * plane + k] = p[ch] / 255.f;
+      out[3 * plane + k] =
+          scene.valid.at<uint8_t>(sv, su) ? scene.height.at<float>(sv, su) / 0.1f : 0.f;
     }
-  const double c = (crop - 1) / 2.0;
-  const size_t crop_plane = size_t(crop) * crop;
-  std::vector<float> out(size_t(kNumAngles) * 4 * crop_plane);
-  cv::Mat dst;
-  for (int i = 0; i < kNumAngles; ++i) {
-    const double t = Atlas::angle_deg(i) * M_PI / 180, cs = std::cos(t), sn = std::sin(t);
-    // dst(x, y) = src(M (x, y, 1)): gripper-frame offset ((x - c), (c - y)) * ds turned by θ.
-    cv::Mat m = (cv::Mat_<double>(2, 3) << ds * cs, ds * sn, u - ds * c * (cs + sn), -ds * sn,
-                 ds * cs, v + ds * c * (sn - cs));
-    cv::warpAffine(src, dst, m, {crop, crop}, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0, 0));
-    float* o = out.data() + size_t(i) * 4 * crop_plane;
-    for (int y = 0; y < crop; ++y)
-      for (int x = 0; x < crop; ++x) {
-        const cv::Vec4f p = dst.at<cv::Vec4f>(y, x);
-        for (int ch = 0; ch < 4; ++ch) o[size_t(ch) * crop_plane + size_t(y) * crop + x] = p[ch];
-      }
   }
   return out;
+}
+
+std::array<double, 2> awp_grid_point(int i, int gx, int gy, int grid, double cell_px, int patch) {
+  const double t = Atlas::angle_deg(i) * M_PI / 180, cs = std::cos(t), sn = std::sin(t);
+  const double g = (grid - 1) / 2.0, c = (patch - 1) / 2.0;
+  const double ox = (gx - g) * cell_px, oy = (g - gy) * cell_px;  // gripper frame, y up
+  const double X = cs * ox - sn * oy, Y = sn * ox + cs * oy;      // image frame, y up
+  return {c + X, c - Y};
 }
 
 std::vector<float> awp_gripper_images(const Atlas& atlas, int crop, int ds) {

@@ -56,6 +56,15 @@ torch::Tensor GraspModel::Impl::gripper_features(const Atlas& atlas) const {
   return feats;
 }
 
+torch::Tensor GraspModel::Impl::scene_features(const Scene& scene, int u, int v,
+                                               const std::vector<int64_t>& angles) const {
+  const int p = kAwpPatchPx;
+  auto patch = to_tensor(awp_scene_patch(scene, u, v, p, meta.downsample), 1, 4, p, p);
+  auto map = const_cast<nets::AwpImpl&>(*awp).scene_map(patch);
+  auto grid = angle_grid.index_select(0, torch::tensor(angles, torch::kLong));
+  return const_cast<nets::AwpImpl&>(*awp).sample_angles(map, grid);
+}
+
 GraspModel GraspModel::create(const ModelMeta& meta) {
   if (meta.crop_px != kAwpCropPx || meta.downsample != kAwpDownsample ||
       meta.embedding != kEmbeddingDim || meta.angles != kNumAngles || meta.widths != kNumWidths)
@@ -69,6 +78,17 @@ GraspModel GraspModel::create(const ModelMeta& meta) {
   m.impl_->awp = nets::Awp();
   m.impl_->gpp->eval();
   m.impl_->awp->eval();
+  // grid_sample coordinates (align_corners = false): patch pixel x -> (2 x + 1) / P - 1.
+  std::vector<float> grid;
+  for (int i = 0; i < kNumAngles; ++i)
+    for (int gy = 0; gy < kAwpGrid; ++gy)
+      for (int gx = 0; gx < kAwpGrid; ++gx) {
+        auto pt = awp_grid_point(i, gx, gy, kAwpGrid, kAwpCellPx, kAwpPatchPx);
+        grid.push_back(float((2 * pt[0] + 1) / kAwpPatchPx - 1));
+        grid.push_back(float((2 * pt[1] + 1) / kAwpPatchPx - 1));
+      }
+  m.impl_->angle_grid =
+      torch::from_blob(grid.data(), {kNumAngles, kAwpGrid, kAwpGrid, 2}, torch::kFloat32).clone();
   return m;
 }
 
@@ -222,10 +242,9 @@ cv::Mat GraspModel::heatmap(const Scene& scene, const Atlas& atlas) const {
 AwpOutput GraspModel::awp(const Scene& scene, int u, int v, const Atlas& atlas) const {
   impl_->check(scene, atlas, "GraspModel::awp");
   torch::NoGradGuard no_grad;
-  const int c = impl_->meta.crop_px;
-  auto crops =
-      to_tensor(awp_scene_crops(scene, u, v, c, impl_->meta.downsample), kNumAngles, 4, c, c);
-  auto sf = impl_->awp->scene_features(crops);
+  std::vector<int64_t> angles(kNumAngles);
+  std::iota(angles.begin(), angles.end(), 0);
+  auto sf = impl_->scene_features(scene, u, v, angles);
   auto gf = impl_->gripper_features(atlas);
   auto emb = impl_->awp->all_pairs(sf, gf).contiguous();  // row i * 12 + j
   AwpOutput out;

@@ -8,17 +8,21 @@
 // encoder branches fused channel-wise at every scale; output: grasp-point logits at scene size.
 //
 // AWP, factored: the 864 scene-action pairs share work without sharing embeddings.
-//   - The scene around the point is rotated by -θ_i for each of the 72 angles (so the gripper at
-//     θ_i appears at θ = 0) and cropped to kAwpCropPx at m_per_px * kAwpDownsample; a scene
-//     encoder turns each of the 72 crops into a feature map.
-//   - The canonical gripper images G(0, j), j = 0..11 (mask, path; pooled to the same grid) go
-//     through a gripper encoder once per gripper.
-//   - Action (i, j): head(scene_i ⊕ gripper_j) → 128-d, L2-normalised. Rotating the scene by -θ
-//     and pairing it with G(0, j) is the same pair as the scene with G(i, j).
+//   - One axis-aligned patch around the point (kAwpPatchPx at m_per_px * kAwpDownsample) goes
+//     through the scene encoder once; for each of the 72 angles its feature map is sampled on a
+//     kAwpGrid x kAwpGrid grid turned by θ_i (bilinear), i.e. the scene as the gripper at θ_i
+//     sees it.
+//   - The canonical gripper images G(0, j), j = 0..11 (mask, path; pooled to the AWP grid), go
+//     through a gripper encoder once per gripper (cached).
+//   - Action (i, j): head(relu(scene_i + gripper_j)) → 128-d, L2-normalised. The sum of the two
+//     projected maps is a 1x1 convolution of their concatenation, so each action's embedding
+//     comes from its own scene-action pair; turning the scene by -θ_i and pairing it with G(0, j)
+//     is the pair of the scene with G(i, j).
 // The chosen action is the one nearest the success prototype (the mean anchor embedding learnt
 // with the triplet loss, stored with the weights); the full ranking is returned.
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -31,8 +35,11 @@ namespace xg {
 
 inline constexpr int kModelFormatVersion = 1;
 inline constexpr int kEmbeddingDim = 128;
-inline constexpr int kAwpCropPx = 81;     // AWP crop side, in AWP pixels (odd: a centre pixel)
+inline constexpr int kAwpCropPx = 81;     // gripper image side, in AWP pixels (odd: a centre)
+inline constexpr int kAwpPatchPx = 121;   // scene patch side, AWP pixels (holds the turned grid)
 inline constexpr int kAwpDownsample = 2;  // AWP pixel = this many scene pixels (3 mm at 1.5)
+inline constexpr int kAwpGrid = 5;        // pair features: kAwpGrid^2 cells...
+inline constexpr double kAwpCellPx = 16;  // ...this many AWP pixels apart (5 x 16 x 3 mm = 240 mm)
 
 // Everything a model file must agree with (DESIGN.md "Model files").
 struct ModelMeta {
@@ -88,10 +95,14 @@ class GraspModel {
 std::vector<float> scene_channels(const Scene& scene);
 // The gripper's widest action (mask, path) centred on a rows x cols canvas, CHW.
 std::vector<float> gripper_canvas(const Atlas& atlas, int rows, int cols);
-// The 72 rotated AWP crops around (u, v): 72 x 4 x crop x crop, CHW per angle. Crop pixel (x, y)
-// of angle i shows the scene point at gripper-frame offset ((x - c), (c - y)) * downsample
-// pixels turned by θ_i, c = (crop - 1) / 2 (the same frame the atlas uses).
-std::vector<float> awp_scene_crops(const Scene& scene, int u, int v, int crop, int downsample);
+// The axis-aligned AWP scene patch around (u, v): 4 x patch x patch (CHW), patch pixel (x, y)
+// showing scene pixel (u + (x - c) * downsample, v + (y - c) * downsample), c = (patch - 1) / 2,
+// zero outside the scene.
+std::vector<float> awp_scene_patch(const Scene& scene, int u, int v, int patch, int downsample);
+// Where angle i's grid cell (gx, gy) samples the patch, in patch pixels (x, y): the gripper-frame
+// offset ((gx - g), (g - gy)) * cell_px turned by θ_i into the image (y down), g = (grid - 1) / 2.
+// The same frame the atlas uses: at θ = 90° the gripper's +x is the patch's up.
+std::array<double, 2> awp_grid_point(int i, int gx, int gy, int grid, double cell_px, int patch);
 // G(0, j) for j = 0..11, max-pooled by `downsample` and centred on crop x crop: 12 x 2 x crop^2.
 std::vector<float> awp_gripper_images(const Atlas& atlas, int crop, int downsample);
 

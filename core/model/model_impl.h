@@ -16,7 +16,12 @@ struct GraspModel::Impl {
   mutable std::mutex cache_mutex;
   mutable std::map<std::pair<uint64_t, int64_t>, torch::Tensor> gripper_cache;
 
+  torch::Tensor angle_grid;  // (72, 5, 5, 2): each angle's turned grid, grid_sample coordinates
+
   torch::Tensor gripper_features(const Atlas& atlas) const;
+  // The scene at (u, v) as each listed angle sees it: (angles, 32, 5, 5).
+  torch::Tensor scene_features(const Scene& scene, int u, int v,
+                               const std::vector<int64_t>& angles) const;
   void check(const Scene& scene, const Atlas& atlas, const char* what) const;
 };
 

@@ -67,26 +67,33 @@ AwpImpl::AwpImpl() {
   scene = register_module("scene", AwpEncoder(4));
   gripper = register_module("gripper", AwpEncoder(2));
   scene_proj =
-      register_module("scene_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 48, 1)));
+      register_module("scene_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 32, 1)));
   gripper_proj = register_module(
-      "gripper_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 48, 1).bias(false)));
-  head_conv = register_module(
-      "head_conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(48, 32, 3).stride(2).padding(1)));
-  head_fc = register_module("head_fc", torch::nn::Linear(32 * 3 * 3, 128));
+      "gripper_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 32, 1).bias(false)));
+  fc1 = register_module("fc1", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 64, 5)));
+  fc2 = register_module("fc2", torch::nn::Conv2d(torch::nn::Conv2dOptions(64, 128, 1)));
 }
 
-torch::Tensor AwpImpl::scene_features(const torch::Tensor& crops) {
-  return scene_proj(scene(crops));
+torch::Tensor AwpImpl::scene_map(const torch::Tensor& patch) {
+  return scene_proj(scene(patch));
+}
+
+torch::Tensor AwpImpl::sample_angles(const torch::Tensor& map, const torch::Tensor& grid) {
+  return F::grid_sample(map.expand({grid.size(0), map.size(1), map.size(2), map.size(3)}), grid,
+                        F::GridSampleFuncOptions()
+                            .mode(torch::kBilinear)
+                            .padding_mode(torch::kZeros)
+                            .align_corners(false));
 }
 
 torch::Tensor AwpImpl::gripper_features(const torch::Tensor& images) {
-  return gripper_proj(gripper(images));
+  return gripper_proj(
+      F::adaptive_avg_pool2d(gripper(images), F::AdaptiveAvgPool2dFuncOptions({5, 5})));
 }
 
 torch::Tensor AwpImpl::head(const torch::Tensor& fused) {
-  auto x = torch::relu(head_conv(torch::relu(fused)));
-  x = head_fc(x.flatten(1));
-  return F::normalize(x, F::NormalizeFuncOptions().dim(1));
+  auto x = torch::relu(fc1(torch::relu(fused)));
+  return F::normalize(fc2(x).flatten(1), F::NormalizeFuncOptions().dim(1));
 }
 
 torch::Tensor AwpImpl::pair(const torch::Tensor& sf, const torch::Tensor& gf,

@@ -33,11 +33,14 @@ struct AwpEncoderImpl : torch::nn::Module {
 TORCH_MODULE(AwpEncoder);
 
 // The AWP: scene and gripper encoders, projections fused by addition (a 1x1 conv of their
-// concatenation), and a light head to a 128-d unit embedding per pair.
+// concatenation) on a 5 x 5 grid, and a light head to a 128-d unit embedding per pair.
 struct AwpImpl : torch::nn::Module {
   AwpImpl();
-  torch::Tensor scene_features(const torch::Tensor& crops);     // (A, 4, c, c) -> (A, 48, 6, 6)
-  torch::Tensor gripper_features(const torch::Tensor& images);  // (W, 2, c, c) -> (W, 48, 6, 6)
+  // (1, 4, P, P) scene patch -> projected feature map (1, 32, h, w).
+  torch::Tensor scene_map(const torch::Tensor& patch);
+  // The map sampled on each angle's turned grid: grid (A, 5, 5, 2) in [-1, 1] -> (A, 32, 5, 5).
+  torch::Tensor sample_angles(const torch::Tensor& map, const torch::Tensor& grid);
+  torch::Tensor gripper_features(const torch::Tensor& images);  // (W, 2, c, c) -> (W, 32, 5, 5)
   // Embeddings of pairs (scene_index[k], gripper_index[k]) -> (K, 128).
   torch::Tensor pair(const torch::Tensor& scene_feats, const torch::Tensor& gripper_feats,
                      const torch::Tensor& scene_index, const torch::Tensor& gripper_index);
@@ -45,8 +48,10 @@ struct AwpImpl : torch::nn::Module {
   torch::Tensor all_pairs(const torch::Tensor& scene_feats, const torch::Tensor& gripper_feats);
   torch::Tensor head(const torch::Tensor& fused);
   AwpEncoder scene{nullptr}, gripper{nullptr};
-  torch::nn::Conv2d scene_proj{nullptr}, gripper_proj{nullptr}, head_conv{nullptr};
-  torch::nn::Linear head_fc{nullptr};
+  torch::nn::Conv2d scene_proj{nullptr}, gripper_proj{nullptr};
+  // The head's two dense layers as convolutions (5x5 valid, then 1x1): the same maps as linear
+  // layers, but on oneDNN; Debian's libtorch has only the generic BLAS, 4-5x slower here.
+  torch::nn::Conv2d fc1{nullptr}, fc2{nullptr};
 };
 TORCH_MODULE(Awp);
 

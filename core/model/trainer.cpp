@@ -194,14 +194,9 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
           for (const Triplet& t : triplets) {
             const auto& pt = s.labels[g].points[size_t(t.point)];
             // Only the three angles this triplet needs.
-            auto all = awp_scene_crops(s.scene, pt.u, pt.v, c, impl.meta.downsample);
-            const size_t per = size_t(4) * c * c;
-            std::vector<float> three;
-            for (int a : {t.anchor, t.positive, t.negative}) {
-              const float* src = all.data() + size_t(a / kNumWidths) * per;
-              three.insert(three.end(), src, src + per);
-            }
-            auto sf = impl.awp->scene_features(to_tensor(three, 3, 4, c, c));
+            auto sf = impl.scene_features(
+                s.scene, pt.u, pt.v,
+                {t.anchor / kNumWidths, t.positive / kNumWidths, t.negative / kNumWidths});
             auto si = torch::tensor({0, 1, 2}, torch::kLong);
             auto gi = torch::tensor(
                 {t.anchor % kNumWidths, t.positive % kNumWidths, t.negative % kNumWidths},

@@ -41,23 +41,38 @@ ModelMeta meta() {
 
 }  // namespace
 
-TEST(ModelInputs, CropsTurnWithTheAngle) {
-  // A 30 mm tall block 30 px above the grasp point (image up).
+TEST(ModelInputs, PatchIsAxisAlignedAndGridsTurnWithTheAngle) {
+  // A 30 mm tall block 30 scene px above the grasp point (image up).
   Scene s = blank_scene();
-  cv::rectangle(s.height, cv::Rect(105, 72, 14, 14), cv::Scalar(0.03), cv::FILLED);
-  const int c = (kAwpCropPx - 1) / 2, plane = kAwpCropPx * kAwpCropPx;
-  auto crops = awp_scene_crops(s, 112, 112, kAwpCropPx, kAwpDownsample);
-  ASSERT_EQ(crops.size(), size_t(kNumAngles) * 4 * plane);
-  auto height_at = [&](int i, int x, int y) {
-    return crops[size_t(i) * 4 * plane + 3 * plane + y * kAwpCropPx + x];
+  cv::rectangle(s.height, cv::Rect(105, 75, 14, 14), cv::Scalar(0.03), cv::FILLED);
+  const int c = (kAwpPatchPx - 1) / 2, plane = kAwpPatchPx * kAwpPatchPx;
+  auto patch = awp_scene_patch(s, 112, 112, kAwpPatchPx, kAwpDownsample);
+  ASSERT_EQ(patch.size(), size_t(4) * plane);
+  auto height_at = [&](int x, int y) {
+    return patch[size_t(3) * plane + size_t(y) * kAwpPatchPx + x];
   };
-  // θ = 0: the block is above the centre in the crop too (15 crop px at 2 scene px each).
-  EXPECT_NEAR(height_at(0, c, c - 15), 0.3f, 1e-3);
-  EXPECT_NEAR(height_at(0, c + 15, c), 0.0f, 1e-6);
-  // θ = 90°: the gripper's +x points image up, so the block sits on the crop's +x side.
-  EXPECT_NEAR(height_at(18, c + 15, c), 0.3f, 1e-3);
-  EXPECT_NEAR(height_at(18, c, c - 15), 0.0f, 1e-6);
-  EXPECT_THROW(awp_scene_crops(s, -1, 5, kAwpCropPx, kAwpDownsample), Error);
+  EXPECT_NEAR(height_at(c, c - 15), 0.3f, 1e-6);  // 15 patch px = 30 scene px up
+  EXPECT_NEAR(height_at(c + 15, c), 0.0f, 1e-6);
+  EXPECT_NEAR(height_at(0, 0), 0.0f, 1e-6);  // beyond the scene: zero
+  // The grid's gripper +x: image right at θ = 0, image up at 90°, left at 180°.
+  const int g = (kAwpGrid - 1) / 2;
+  auto right = awp_grid_point(0, g + 1, g, kAwpGrid, kAwpCellPx, kAwpPatchPx);
+  EXPECT_NEAR(right[0], c + kAwpCellPx, 1e-9);
+  EXPECT_NEAR(right[1], c, 1e-9);
+  auto up = awp_grid_point(18, g + 1, g, kAwpGrid, kAwpCellPx, kAwpPatchPx);
+  EXPECT_NEAR(up[0], c, 1e-9);
+  EXPECT_NEAR(up[1], c - kAwpCellPx, 1e-9);
+  auto left = awp_grid_point(36, g + 1, g, kAwpGrid, kAwpCellPx, kAwpPatchPx);
+  EXPECT_NEAR(left[0], c - kAwpCellPx, 1e-9);
+  // Every grid of every angle stays inside the patch.
+  for (int i = 0; i < kNumAngles; ++i)
+    for (int gy : {0, kAwpGrid - 1})
+      for (int gx : {0, kAwpGrid - 1}) {
+        auto p = awp_grid_point(i, gx, gy, kAwpGrid, kAwpCellPx, kAwpPatchPx);
+        EXPECT_GE(p[0], 0);
+        EXPECT_LE(p[0], kAwpPatchPx - 1);
+      }
+  EXPECT_THROW(awp_scene_patch(s, -1, 5, kAwpPatchPx, kAwpDownsample), Error);
 }
 
 TEST(ModelInputs, GripperImagesAreTheCanonicalActionsPooled) {
