@@ -226,7 +226,6 @@ void RuleAtlas::evaluate_angle(int i, int u, int v, const ObjectPlanes::View& ta
                                const ObjectPlanes::View& all_objects, const std::array<int, 4>& tb,
                                const std::array<int, 4>& ab, int& last_failed,
                                ActionSet& out) const {
-  (void)ab;
   auto misses = [&](const std::array<int16_t, 4>& box) {
     return u + box[2] < tb[0] || u + box[0] > tb[2] || v + box[3] < tb[1] || v + box[1] > tb[3];
   };

@@ -61,13 +61,7 @@ class ObjectPlanes {
   uint16_t label_at(int u, int v) const;
   // 56 bits starting at pixel (u, v) (bit b = pixel u + b) of plane `plane` (0 = all objects,
   // plane_index(label) for one label). Pixels within `pad` beyond the image read as free.
-  uint64_t fetch(int plane, int u, int v) const {
-    const uint8_t* row = planes_[size_t(plane)].data() + size_t(v + pad_) * size_t(stride_);
-    int x = u + pad_;
-    uint64_t w;
-    __builtin_memcpy(&w, row + (x >> 3), 8);
-    return (w >> (x & 7)) & ((1ULL << 56) - 1);
-  }
+  uint64_t fetch(int plane, int u, int v) const { return view(plane).fetch(u, v); }
   // A plane's raw view for tight loops: fetch(u, v) as above without the plane lookup.
   struct View {
     const uint8_t* origin;  // pixel (0, 0) row start, pad applied

@@ -8,17 +8,25 @@
 
 namespace xg {
 
+namespace {
+
+// Writes scene pixel (su, sv) as the four model channels at index k of planes `plane` apart.
+void put_scene_pixel(const Scene& scene, int su, int sv, float* out, size_t plane, size_t k) {
+  const cv::Vec3b p = scene.rgb.at<cv::Vec3b>(sv, su);
+  for (int ch = 0; ch < 3; ++ch) out[size_t(ch) * plane + k] = p[ch] / 255.f;
+  out[3 * plane + k] =
+      scene.valid.at<uint8_t>(sv, su) ? scene.height.at<float>(sv, su) / 0.1f : 0.f;
+}
+
+}  // namespace
+
 std::vector<float> scene_channels(const Scene& scene) {
   const int rows = scene.rows(), cols = scene.cols();
   std::vector<float> out(size_t(4) * rows * cols);
   const size_t plane = size_t(rows) * cols;
   for (int v = 0; v < rows; ++v)
     for (int u = 0; u < cols; ++u) {
-      const size_t k = size_t(v) * cols + u;
-      const cv::Vec3b p = scene.rgb.at<cv::Vec3b>(v, u);
-      for (int c = 0; c < 3; ++c) out[size_t(c) * plane + k] = p[c] / 255.f;
-      out[3 * plane + k] =
-          scene.valid.at<uint8_t>(v, u) ? scene.height.at<float>(v, u) / 0.1f : 0.f;
+      put_scene_pixel(scene, u, v, out.data(), plane, size_t(v) * cols + u);
     }
   return out;
 }
@@ -54,11 +62,7 @@ std::vector<float> awp_scene_patch(const Scene& scene, int u, int v, int patch, 
     for (int x = 0; x < patch; ++x) {
       const int su = u + (x - c) * ds;
       if (su < 0 || su >= scene.cols()) continue;
-      const size_t k = size_t(y) * patch + x;
-      const cv::Vec3b p = scene.rgb.at<cv::Vec3b>(sv, su);
-      for (int ch = 0; ch < 3; ++ch) out[size_t(ch) * plane + k] = p[ch] / 255.f;
-      out[3 * plane + k] =
-          scene.valid.at<uint8_t>(sv, su) ? scene.height.at<float>(sv, su) / 0.1f : 0.f;
+      put_scene_pixel(scene, su, sv, out.data(), plane, size_t(y) * patch + x);
     }
   }
   return out;

@@ -96,6 +96,17 @@ void draw(const Batch& b, int w, int h, std::vector<uint8_t>& rgb, std::vector<u
   if (GLenum err = glGetError(); err != GL_NO_ERROR) fail("render: OpenGL error ", err);
 }
 
+// GL's RGBA rows (bottom-up) as an 8-bit BGR image (top-down).
+cv::Mat read_bgr(const std::vector<uint8_t>& rgba, int w, int h) {
+  cv::Mat out(h, w, CV_8UC3);
+  for (int r = 0; r < h; ++r)
+    for (int u = 0; u < w; ++u) {
+      size_t k = (size_t(r) * w + u) * 4;
+      out.at<cv::Vec3b>(h - 1 - r, u) = {rgba[k + 2], rgba[k + 1], rgba[k]};
+    }
+  return out;
+}
+
 double items_top(const std::vector<RenderItem>& items) {
   double top = 0;
   for (const auto& it : items)
@@ -127,7 +138,7 @@ Scene render_top_down(const std::vector<RenderItem>& items, const TopDownOptions
 
   Scene s;
   s.m_per_px = o.m_per_px;
-  s.rgb.create(o.rows, o.cols, CV_8UC3);
+  s.rgb = read_bgr(rgb, o.cols, o.rows);
   s.height.create(o.rows, o.cols, CV_32F);
   s.valid = cv::Mat(o.rows, o.cols, CV_8U, cv::Scalar(255));
   s.objects = cv::Mat(o.rows, o.cols, CV_16U, cv::Scalar(0));
@@ -135,7 +146,6 @@ Scene render_top_down(const std::vector<RenderItem>& items, const TopDownOptions
     int v = o.rows - 1 - r;
     for (int u = 0; u < o.cols; ++u) {
       size_t k = size_t(r) * o.cols + u;
-      s.rgb.at<cv::Vec3b>(v, u) = {rgb[k * 4 + 2], rgb[k * 4 + 1], rgb[k * 4]};
       double z = top - double(depth[k]) * (top - bottom);
       s.height.at<float>(v, u) = float(std::max(0.0, z));
       if (ids[k * 4 + 2] == 255)
@@ -192,13 +202,12 @@ RgbdFrame render_camera(const std::vector<RenderItem>& items, const CameraRender
   f.intrinsics = K;
   f.world_from_camera = o.world_from_camera;
   f.has_pose = true;
-  f.rgb.create(K.height, K.width, CV_8UC3);
+  f.rgb = read_bgr(rgb, K.width, K.height);
   f.depth = cv::Mat(K.height, K.width, CV_32F, cv::Scalar(0));
   for (int rr = 0; rr < K.height; ++rr) {
     int v = K.height - 1 - rr;
     for (int u = 0; u < K.width; ++u) {
       size_t k = size_t(rr) * K.width + u;
-      f.rgb.at<cv::Vec3b>(v, u) = {rgb[k * 4 + 2], rgb[k * 4 + 1], rgb[k * 4]};
       double d = depth[k];
       if (d < 1.0) f.depth.at<float>(v, u) = float(near * far / (far - d * (far - near)));
     }

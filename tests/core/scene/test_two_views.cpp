@@ -26,8 +26,7 @@ struct Agreement {
   double median_height_error_m = 0;
 };
 
-Agreement compare(const SyntheticScene& s, bool use_pose, bool noise) {
-  SyntheticSceneOptions o;
+Agreement compare(const SyntheticScene& s, bool use_pose) {
   RgbdFrame frame = s.camera;
   frame.has_pose = use_pose;
   SceneFromCloudOptions so;
@@ -60,7 +59,6 @@ Agreement compare(const SyntheticScene& s, bool use_pose, bool noise) {
         errors.push_back(std::abs(re.height.at<float>(v, u) - s.scene.height.at<float>(v, u)));
   std::sort(errors.begin(), errors.end());
   a.median_height_error_m = errors.empty() ? 1.0 : errors[errors.size() / 2];
-  (void)noise;
   return a;
 }
 
@@ -75,7 +73,7 @@ TEST(TwoViews, ReprojectedCameraAgreesWithTheTopDownRender) {
       o.camera.noise.enabled = noise;
       SyntheticScene s = generate_scene(o);
       for (bool use_pose : {true, false}) {
-        Agreement a = compare(s, use_pose, noise);
+        Agreement a = compare(s, use_pose);
         std::printf("seed %d noise %d pose %d: IoU %.3f, median height error %.2f mm\n", int(seed),
                     int(noise), int(use_pose), a.iou, a.median_height_error_m * 1000);
         // With the true pose the frames coincide. Without it the fitted plane leaves the yaw
