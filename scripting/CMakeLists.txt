@@ -13,5 +13,7 @@ add_library(xg_scripting STATIC
   wrap_viz.cpp
   wrap_Cloud.cpp
   wrap_Object.cpp
+  wrap_Model.cpp
+  wrap_json.cpp
 )
-target_link_libraries(xg_scripting PUBLIC xg_viz xg_core PkgConfig::LUA PRIVATE PkgConfig::LIBEDIT)
+target_link_libraries(xg_scripting PUBLIC xg_viz xg_model xg_core PkgConfig::LUA PRIVATE PkgConfig::LIBEDIT)

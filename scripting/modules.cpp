@@ -69,6 +69,8 @@ void open_xg(lua_State* L) {
   open_cloud(L);
   open_dataset(L);
   open_viz(L);
+  open_model(L);
+  open_json(L);
   lua_setglobal(L, "xg");
 }
 

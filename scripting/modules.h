@@ -18,7 +18,9 @@ void open_scene(lua_State* L);    // xg.scene, type Scene
 void open_dataset(lua_State* L);  // xg.dataset, xg.label, types Dataset and RuleAtlas
 void open_viz(lua_State* L);      // xg.viz (module only)
 void open_object(lua_State* L);   // xg.object, type Object
-void open_cloud(lua_State* L);    // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
+void open_cloud(lua_State* L);
+void open_model(lua_State* L);
+void open_json(lua_State* L);     // xg.json (module only)    // xg.model, types Model and Tensor    // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
 
 // The xgrasp home (folder with scripts/ and assets/): xg.home when set, else the source tree.
 std::string home_dir(lua_State* L);

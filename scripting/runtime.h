@@ -8,6 +8,7 @@
 #include <lua.hpp>
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
@@ -65,6 +66,16 @@ int catch_except(lua_State* L, Body&& body) {
   }
   if (failed) return luaL_error(L, "%s", message.c_str());
   return results;
+}
+
+// Field writers for the table on top of the stack: t[key] = v.
+inline void set_number(lua_State* L, const char* key, double v) {
+  lua_pushnumber(L, v);
+  lua_setfield(L, -2, key);
+}
+inline void set_int(lua_State* L, const char* key, int64_t v) {
+  lua_pushinteger(L, v);
+  lua_setfield(L, -2, key);
 }
 
 // Optional field readers for option tables at stack index `idx` (absent or nil gives `fallback`).

@@ -40,11 +40,6 @@ SceneFromCloudOptions scene_options(lua_State* L, int idx) {
   return o;
 }
 
-void set_number(lua_State* L, const char* key, double v) {
-  lua_pushnumber(L, v);
-  lua_setfield(L, -2, key);
-}
-
 // Pushes a list of dataset grasps: {u, v, angle_deg, opening_mm, jaw_mm}.
 void push_grasps(lua_State* L, const std::vector<DatasetGrasp>& grasps) {
   lua_createtable(L, int(grasps.size()), 0);

@@ -132,11 +132,6 @@ int w_dataset_shard(lua_State* L) {
   return 2;
 }
 
-void set_int(lua_State* L, const char* k, int64_t v) {
-  lua_pushinteger(L, v);
-  lua_setfield(L, -2, k);
-}
-
 // xg.dataset.inspect(dir{, max_scenes}) -> report table
 int w_dataset_inspect(lua_State* L) {
   std::string dir = check_path_arg(L, 1, false);
@@ -285,6 +280,34 @@ int w_RuleAtlas_label(lua_State* L) {
   return 1;
 }
 
+// rule:check(scene, u, v, angle_index, width_index) -> passes (boolean), feasible actions at the
+// point (integer): the decision rule for one action at one point, against the object the point
+// belongs to (the nearest), as the labels are made.
+int w_RuleAtlas_check(lua_State* L) {
+  RuleAtlas& r = check_rule(L, 1);
+  Scene& s = check_scene(L, 2);
+  const lua_Integer u = luaL_checkinteger(L, 3), v = luaL_checkinteger(L, 4),
+                    i = luaL_checkinteger(L, 5), j = luaL_checkinteger(L, 6);
+  if (i < 0 || i >= kNumAngles || j < 0 || j >= kNumWidths)
+    return luaL_error(L, "RuleAtlas:check: action (%d, %d) is outside 72 x 12", int(i), int(j));
+  if (u < 0 || v < 0 || u >= s.cols() || v >= s.rows())
+    return luaL_error(L, "RuleAtlas:check: point (%d, %d) is outside the %d x %d scene", int(u),
+                      int(v), s.cols(), s.rows());
+  ActionSet set;
+  catch_except(L, [&] {
+    if (!s.has_ground_truth()) fail("RuleAtlas:check: scene '", s.name, "' has no object masks");
+    if (std::abs(s.m_per_px - r.m_per_px()) > 1e-12)
+      fail("RuleAtlas:check: scene at ", s.m_per_px * 1000, " mm/px, atlas at ",
+           r.m_per_px() * 1000, " mm/px");
+    auto pts = assign_targets(s.objects, {{int(u), int(v)}});
+    set = label_points(r, s.objects, pts, 1).front();
+    return 0;
+  });
+  lua_pushboolean(L, set.test(int(i), int(j)));
+  lua_pushinteger(L, set.count());
+  return 2;
+}
+
 const luaL_Reg dataset_methods[] = {{"scenes", w_Dataset_scenes},
                                     {"complete", w_Dataset_complete},
                                     {"write", w_Dataset_write},
@@ -294,7 +317,8 @@ const luaL_Reg dataset_functions[] = {{"create", w_dataset_create},
                                       {"inspect", w_dataset_inspect},
                                       {"labels", w_dataset_labels},
                                       {nullptr, nullptr}};
-const luaL_Reg rule_methods[] = {{"label", w_RuleAtlas_label}, {nullptr, nullptr}};
+const luaL_Reg rule_methods[] = {
+    {"label", w_RuleAtlas_label}, {"check", w_RuleAtlas_check}, {nullptr, nullptr}};
 const luaL_Reg label_functions[] = {{"rule", w_label_rule}, {nullptr, nullptr}};
 
 }  // namespace

@@ -1,13 +1,17 @@
 #include "core/model/model.h"
 
+#include <malloc.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <numeric>
 #include <sstream>
+#include <thread>
 
 #include "core/common/error.h"
 #include "core/common/hash.h"
@@ -36,7 +40,7 @@ void GraspModel::Impl::check(const Scene& scene, const Atlas& atlas, const char*
          meta.scene_px, " x ", meta.scene_px);
 }
 
-torch::Tensor GraspModel::Impl::gripper_features(const Atlas& atlas) const {
+GraspModel::Impl::GripperFeatures GraspModel::Impl::gripper_features(const Atlas& atlas) const {
   const std::pair<uint64_t, int64_t> key{atlas.gripper_hash(),
                                          std::llround(atlas.m_per_px() * 1e9)};
   {
@@ -46,26 +50,52 @@ torch::Tensor GraspModel::Impl::gripper_features(const Atlas& atlas) const {
   }
   auto images = to_tensor(awp_gripper_images(atlas, meta.crop_px, meta.downsample), kNumWidths, 2,
                           meta.crop_px, meta.crop_px);
-  torch::Tensor feats;
+  auto canvas = to_tensor(gripper_canvas(atlas, meta.scene_px, meta.scene_px), 1, 2, meta.scene_px,
+                          meta.scene_px);
+  GripperFeatures feats;
   {
     torch::NoGradGuard no_grad;
-    feats = const_cast<nets::AwpImpl&>(*awp).gripper_features(images);
+    feats.awp = const_cast<nets::AwpImpl&>(*awp).gripper_features(images);
+    feats.gpp = const_cast<nets::GppImpl&>(*gpp).gripper_features(canvas);
   }
   std::lock_guard<std::mutex> lock(cache_mutex);
   gripper_cache[key] = feats;
   return feats;
 }
 
+torch::Tensor GraspModel::Impl::gpp_logits(const Scene& scene, const Atlas& atlas) const {
+  auto s = to_tensor(scene_channels(scene), 1, 4, scene.rows(), scene.cols());
+  return const_cast<nets::GppImpl&>(*gpp).forward(s, gripper_features(atlas).gpp);
+}
+
 torch::Tensor GraspModel::Impl::scene_features(const Scene& scene, int u, int v,
                                                const std::vector<int64_t>& angles) const {
   const int p = kAwpPatchPx;
-  auto patch = to_tensor(awp_scene_patch(scene, u, v, p, meta.downsample), 1, 4, p, p);
-  auto map = const_cast<nets::AwpImpl&>(*awp).scene_map(patch);
-  auto grid = angle_grid.index_select(0, torch::tensor(angles, torch::kLong));
-  return const_cast<nets::AwpImpl&>(*awp).sample_angles(map, grid);
+  auto patch = to_tensor(awp_scene_patch(scene, u, v, p, kAwpPatchDownsample), 1, 4, p, p);
+  auto index = torch::tensor(angles, torch::kLong);
+  auto crops = nets::turn_crops(patch, angle_grid.index_select(0, index),
+                                torch::zeros({int64_t(angles.size())}, torch::kLong));
+  return const_cast<nets::AwpImpl&>(*awp).scene_features(crops);
 }
 
+namespace {
+
+// Once per process: every core for torch, and keep freed tensor memory in the heap. glibc gives
+// blocks over its mmap threshold back to the kernel on free, so each AWP call (a few MB of
+// intermediates) page-faults all of it again: measured 14 ms against 4 ms per call here.
+void tune_process() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    torch::set_num_threads(int(std::max(1u, std::thread::hardware_concurrency())));
+  });
+}
+
+}  // namespace
+
 GraspModel GraspModel::create(const ModelMeta& meta) {
+  tune_process();
   if (meta.crop_px != kAwpCropPx || meta.downsample != kAwpDownsample ||
       meta.embedding != kEmbeddingDim || meta.angles != kNumAngles || meta.widths != kNumWidths)
     fail("GraspModel::create: this build supports crop ", kAwpCropPx, ", downsample ",
@@ -228,11 +258,7 @@ GraspModel GraspModel::load(const std::string& dir) {
 cv::Mat GraspModel::heatmap(const Scene& scene, const Atlas& atlas) const {
   impl_->check(scene, atlas, "GraspModel::heatmap");
   torch::NoGradGuard no_grad;
-  auto s = to_tensor(scene_channels(scene), 1, 4, scene.rows(), scene.cols());
-  auto g = to_tensor(gripper_canvas(atlas, scene.rows(), scene.cols()), 1, 2, scene.rows(),
-                     scene.cols());
-  auto logits = impl_->gpp->forward(s, g);
-  auto prob = torch::sigmoid(logits).squeeze().contiguous();
+  auto prob = torch::sigmoid(impl_->gpp_logits(scene, atlas)).squeeze().contiguous();
   cv::Mat out(scene.rows(), scene.cols(), CV_32F);
   std::memcpy(out.data, prob.data_ptr<float>(),
               sizeof(float) * size_t(scene.rows()) * scene.cols());
@@ -245,7 +271,7 @@ AwpOutput GraspModel::awp(const Scene& scene, int u, int v, const Atlas& atlas) 
   std::vector<int64_t> angles(kNumAngles);
   std::iota(angles.begin(), angles.end(), 0);
   auto sf = impl_->scene_features(scene, u, v, angles);
-  auto gf = impl_->gripper_features(atlas);
+  auto gf = impl_->gripper_features(atlas).awp;
   auto emb = impl_->awp->all_pairs(sf, gf).contiguous();  // row i * 12 + j
   AwpOutput out;
   out.embeddings.assign(emb.data_ptr<float>(), emb.data_ptr<float>() + emb.numel());
@@ -260,6 +286,71 @@ AwpOutput GraspModel::awp(const Scene& scene, int u, int v, const Atlas& atlas) 
       return out.distance[size_t(a)] < out.distance[size_t(b)];
     });
   }
+  return out;
+}
+
+std::vector<std::array<int, 2>> heatmap_peaks(const cv::Mat& heat, int count, double spacing_px) {
+  std::vector<int> order(size_t(heat.rows) * heat.cols);
+  std::iota(order.begin(), order.end(), 0);
+  const float* h = heat.ptr<float>();
+  const size_t keep = std::min(order.size(), size_t(std::max(count, 1)) * 400);
+  std::partial_sort(order.begin(), order.begin() + long(keep), order.end(),
+                    [&](int a, int b) { return h[a] > h[b] || (h[a] == h[b] && a < b); });
+  std::vector<std::array<int, 2>> peaks;
+  for (size_t k = 0; k < keep && int(peaks.size()) < count; ++k) {
+    const int u = order[k] % heat.cols, v = order[k] / heat.cols;
+    bool near = false;
+    for (const auto& p : peaks) near = near || std::hypot(p[0] - u, p[1] - v) < spacing_px;
+    if (!near) peaks.push_back({u, v});
+  }
+  return peaks;
+}
+
+Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
+                               const PredictOptions& o) const {
+  if (o.points < 1 || o.top_k < 1)
+    fail("GraspModel::predict: points and top_k must be >= 1, got ", o.points, " and ", o.top_k);
+  if (o.width_margin < 0 || o.width_margin >= kNumWidths)
+    fail("GraspModel::predict: width_margin must be in [0, 11], got ", o.width_margin);
+  if (impl_->meta.prototype.empty())
+    fail("GraspModel::predict: the model has no prototype (it was never trained)");
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  Prediction out;
+  out.heatmap = heatmap(scene, atlas);
+  const auto t1 = clock::now();
+  std::vector<GraspCandidate> all;
+  float best_score = -1;
+  for (const auto& p : heatmap_peaks(out.heatmap, o.points, o.peak_spacing_px)) {
+    AwpOutput a = awp(scene, p[0], p[1], atlas);
+    const float heat = out.heatmap.at<float>(p[1], p[0]);
+    for (int r = 0; r < std::min(o.top_k, kNumActions); ++r) {
+      const int action = a.ranking[size_t(r)];
+      GraspCandidate c;
+      c.u = p[0];
+      c.v = p[1];
+      c.angle_index = action / kNumWidths;
+      c.awp_width_index = action % kNumWidths;
+      c.width_index = std::min(kNumWidths - 1, c.awp_width_index + o.width_margin);
+      c.heat = heat;
+      c.distance = a.distance[size_t(action)];
+      c.score = heat * std::max(0.f, 1 - c.distance / 4);
+      all.push_back(c);
+    }
+    if (all[all.size() - size_t(std::min(o.top_k, kNumActions))].score > best_score) {
+      best_score = all[all.size() - size_t(std::min(o.top_k, kNumActions))].score;
+      out.awp = std::move(a);
+    }
+  }
+  std::stable_sort(all.begin(), all.end(), [](const GraspCandidate& a, const GraspCandidate& b) {
+    return a.score > b.score;
+  });
+  all.resize(std::min(all.size(), size_t(o.top_k)));
+  out.candidates = std::move(all);
+  const auto t2 = clock::now();
+  out.gpp_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  out.awp_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  out.total_ms = std::chrono::duration<double, std::milli>(t2 - t0).count();
   return out;
 }
 

@@ -8,16 +8,16 @@
 // encoder branches fused channel-wise at every scale; output: grasp-point logits at scene size.
 //
 // AWP, factored: the 864 scene-action pairs share work without sharing embeddings.
-//   - One axis-aligned patch around the point (kAwpPatchPx at m_per_px * kAwpDownsample) goes
-//     through the scene encoder once; for each of the 72 angles its feature map is sampled on a
-//     kAwpGrid x kAwpGrid grid turned by θ_i (bilinear), i.e. the scene as the gripper at θ_i
-//     sees it.
-//   - The canonical gripper images G(0, j), j = 0..11 (mask, path; pooled to the AWP grid), go
-//     through a gripper encoder once per gripper (cached).
+//   - One axis-aligned patch around the point (kAwpPatchPx at 2 scene px per pixel) is sampled
+//     (bilinear) on a kAwpCropPx x kAwpCropPx grid turned by θ_i, 6 mm apart, for each of the 72
+//     angles: the scene as the gripper at θ_i sees it, at full angular precision.
+//   - The 72 turned crops go through the scene encoder (one batch); the canonical gripper images
+//     G(0, j), j = 0..11 (mask, path; max-pooled to 6 mm), through the gripper encoder once per
+//     gripper (cached). Both give 6 x 6 maps.
 //   - Action (i, j): head(relu(scene_i + gripper_j)) → 128-d, L2-normalised. The sum of the two
 //     projected maps is a 1x1 convolution of their concatenation, so each action's embedding
-//     comes from its own scene-action pair; turning the scene by -θ_i and pairing it with G(0, j)
-//     is the pair of the scene with G(i, j).
+//     comes from its own scene-action pair; the scene turned by -θ_i paired with G(0, j) is the
+//     pair of the scene with G(i, j).
 // The chosen action is the one nearest the success prototype (the mean anchor embedding learnt
 // with the triplet loss, stored with the weights); the full ranking is returned.
 #include <opencv2/core.hpp>
@@ -35,11 +35,12 @@ namespace xg {
 
 inline constexpr int kModelFormatVersion = 1;
 inline constexpr int kEmbeddingDim = 128;
-inline constexpr int kAwpCropPx = 81;     // gripper image side, in AWP pixels (odd: a centre)
-inline constexpr int kAwpPatchPx = 121;   // scene patch side, AWP pixels (holds the turned grid)
-inline constexpr int kAwpDownsample = 2;  // AWP pixel = this many scene pixels (3 mm at 1.5)
-inline constexpr int kAwpGrid = 5;        // pair features: kAwpGrid^2 cells...
-inline constexpr double kAwpCellPx = 16;  // ...this many AWP pixels apart (5 x 16 x 3 mm = 240 mm)
+inline constexpr int kAwpCropPx = 41;  // side of a turned scene crop and of a gripper image (odd)
+inline constexpr int kAwpDownsample = 4;       // crop pixel = 4 scene px (6 mm at 1.5 mm/px)
+inline constexpr int kAwpPatchPx = 121;        // axis-aligned scene patch the crops come from...
+inline constexpr int kAwpPatchDownsample = 2;  // ...at 2 scene px per pixel (holds every turn)
+inline constexpr int kAwpGrid = kAwpCropPx;    // the crop grid: 41 x 41 samples...
+inline constexpr double kAwpCellPx = double(kAwpDownsample) / kAwpPatchDownsample;  // ...2 apart
 
 // Everything a model file must agree with (DESIGN.md "Model files").
 struct ModelMeta {
@@ -61,6 +62,35 @@ struct AwpOutput {
   std::vector<int> ranking;       // actions, nearest first
 };
 
+// A grasp the model proposes: a point, an action, and how the model rates it.
+struct GraspCandidate {
+  int u = 0, v = 0;                      // scene pixel
+  int angle_index = 0, width_index = 0;  // θ = 5° * angle_index, W_g(width_index)
+  int awp_width_index = 0;               // the width of the action nearest the prototype
+  float heat = 0;                        // GPP heatmap at the point, [0, 1]
+  float distance = 0;  // squared distance of the nearest action to the prototype, [0, 4]
+  float score = 0;     // heat * (1 - distance / 4), [0, 1]
+  int action() const { return angle_index * kNumWidths + width_index; }
+};
+
+struct PredictOptions {
+  int points = 1;              // GPP peaks the AWP looks at (each costs one AWP pass)
+  int top_k = 5;               // candidates returned, best first
+  double peak_spacing_px = 8;  // peaks closer than this to a better one are skipped
+  // Width steps added to the action nearest the prototype (capped at the widest). The prototype
+  // is the best-quality action, the smallest width that passes, so the nearest action sits on
+  // the collision boundary and a near miss collides; one step of clearance doubled the rule
+  // success of the shipped model on novel grippers (docs/model.md). 0 = the nearest action.
+  int width_margin = 1;
+};
+
+struct Prediction {
+  cv::Mat heatmap;                         // CV_32F, scene size, [0, 1]
+  std::vector<GraspCandidate> candidates;  // best first; candidates[0] is the grasp
+  AwpOutput awp;                           // of the best candidate's point
+  double gpp_ms = 0, awp_ms = 0, total_ms = 0;
+};
+
 class GraspModel {
  public:
   // A new model with random weights (deterministic for `seed`).
@@ -79,6 +109,10 @@ class GraspModel {
   cv::Mat heatmap(const Scene& scene, const Atlas& atlas) const;
   // AWP for one grasp point (scene pixel); needs a trained prototype for `distance`/`ranking`.
   AwpOutput awp(const Scene& scene, int u, int v, const Atlas& atlas) const;
+
+  // The whole predictor: GPP heatmap, its best `points` peaks, the AWP at each, candidates ranked
+  // by score (nearest the prototype at the hottest point first). Needs a trained prototype.
+  Prediction predict(const Scene& scene, const Atlas& atlas, const PredictOptions& options) const;
 
   // Number of trainable parameters (GPP, AWP).
   std::pair<int64_t, int64_t> parameter_counts() const;
@@ -99,10 +133,13 @@ std::vector<float> gripper_canvas(const Atlas& atlas, int rows, int cols);
 // showing scene pixel (u + (x - c) * downsample, v + (y - c) * downsample), c = (patch - 1) / 2,
 // zero outside the scene.
 std::vector<float> awp_scene_patch(const Scene& scene, int u, int v, int patch, int downsample);
-// Where angle i's grid cell (gx, gy) samples the patch, in patch pixels (x, y): the gripper-frame
+// Where angle i's crop pixel (gx, gy) samples the patch, in patch pixels (x, y): the gripper-frame
 // offset ((gx - g), (g - gy)) * cell_px turned by θ_i into the image (y down), g = (grid - 1) / 2.
 // The same frame the atlas uses: at θ = 90° the gripper's +x is the patch's up.
 std::array<double, 2> awp_grid_point(int i, int gx, int gy, int grid, double cell_px, int patch);
+// The `count` hottest pixels of a heatmap, each at least `spacing_px` from the hotter ones kept
+// before it, hottest first, as (u, v).
+std::vector<std::array<int, 2>> heatmap_peaks(const cv::Mat& heat, int count, double spacing_px);
 // G(0, j) for j = 0..11, max-pooled by `downsample` and centred on crop x crop: 12 x 2 x crop^2.
 std::vector<float> awp_gripper_images(const Atlas& atlas, int crop, int downsample);
 

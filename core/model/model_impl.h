@@ -12,14 +12,20 @@ struct GraspModel::Impl {
   ModelMeta meta;
   nets::Gpp gpp;
   nets::Awp awp;
-  // Gripper features per atlas (content hash + resolution), computed once.
+  // Gripper features per atlas (content hash + resolution), computed once for both networks.
+  struct GripperFeatures {
+    torch::Tensor awp;               // (12, 32, 6, 6)
+    std::vector<torch::Tensor> gpp;  // the GPP gripper branch, per scale
+  };
   mutable std::mutex cache_mutex;
-  mutable std::map<std::pair<uint64_t, int64_t>, torch::Tensor> gripper_cache;
+  mutable std::map<std::pair<uint64_t, int64_t>, GripperFeatures> gripper_cache;
 
-  torch::Tensor angle_grid;  // (72, 5, 5, 2): each angle's turned grid, grid_sample coordinates
+  torch::Tensor angle_grid;  // (72, 41, 41, 2): each angle's turned crop, grid_sample coordinates
 
-  torch::Tensor gripper_features(const Atlas& atlas) const;
-  // The scene at (u, v) as each listed angle sees it: (angles, 32, 5, 5).
+  GripperFeatures gripper_features(const Atlas& atlas) const;
+  // GPP logits (1, 1, rows, cols) with the cached gripper branch.
+  torch::Tensor gpp_logits(const Scene& scene, const Atlas& atlas) const;
+  // The scene at (u, v) as each listed angle sees it: (angles, 32, 6, 6).
   torch::Tensor scene_features(const Scene& scene, int u, int v,
                                const std::vector<int64_t>& angles) const;
   void check(const Scene& scene, const Atlas& atlas, const char* what) const;

@@ -16,51 +16,70 @@ torch::Tensor ConvBlockImpl::forward(const torch::Tensor& x) {
 }
 
 GppImpl::GppImpl() {
-  s1 = register_module("s1", ConvBlock(4, 16));
+  s1 = register_module("s1", ConvBlock(4, 16, 2));
   s2 = register_module("s2", ConvBlock(16, 32, 2));
   s3 = register_module("s3", ConvBlock(32, 48, 2));
   s4 = register_module("s4", ConvBlock(48, 64, 2));
-  g1 = register_module("g1", ConvBlock(2, 8));
+  g1 = register_module("g1", ConvBlock(2, 8, 2));
   g2 = register_module("g2", ConvBlock(8, 16, 2));
   g3 = register_module("g3", ConvBlock(16, 24, 2));
   g4 = register_module("g4", ConvBlock(24, 32, 2));
-  bottleneck = register_module("bottleneck", ConvBlock(64 + 32, 64));
+  bottleneck = register_module("bottleneck", ConvBlock(64 + 32 + 32, 64));
   d3 = register_module("d3", ConvBlock(64 + 48 + 24, 48));
   d2 = register_module("d2", ConvBlock(48 + 32 + 16, 32));
   d1 = register_module("d1", ConvBlock(32 + 16 + 8, 16));
   out = register_module("out", torch::nn::Conv2d(torch::nn::Conv2dOptions(16, 1, 1)));
 }
 
-torch::Tensor GppImpl::forward(const torch::Tensor& scene_in, const torch::Tensor& gripper_in) {
-  // Work at half resolution (the scene is 1.5 mm/px; grasp points need no finer grid).
-  auto half = [](const torch::Tensor& t) { return F::avg_pool2d(t, F::AvgPool2dFuncOptions(2)); };
-  auto scene = half(scene_in), gripper = F::max_pool2d(gripper_in, F::MaxPool2dFuncOptions(2));
-  auto a1 = s1(scene), b1 = g1(gripper);
-  auto a2 = s2(a1), b2 = g2(b1);
-  auto a3 = s3(a2), b3 = g3(b2);
-  auto a4 = s4(a3), b4 = g4(b3);
-  auto x = bottleneck(torch::cat({a4, b4}, 1));
+namespace {
+
+torch::Tensor half(const torch::Tensor& t) {
+  return F::avg_pool2d(t, F::AvgPool2dFuncOptions(2));
+}
+
+torch::Tensor upsample(const torch::Tensor& t, int64_t rows, int64_t cols) {
+  return F::interpolate(t, F::InterpolateFuncOptions()
+                               .size(std::vector<int64_t>{rows, cols})
+                               .mode(torch::kBilinear)
+                               .align_corners(false));
+}
+
+}  // namespace
+
+std::vector<torch::Tensor> GppImpl::gripper_features(const torch::Tensor& gripper_in) {
+  auto b1 = g1(F::max_pool2d(gripper_in, F::MaxPool2dFuncOptions(2)));
+  auto b2 = g2(b1);
+  auto b3 = g3(b2);
+  auto b4 = g4(b3);
+  // The whole gripper at every bottleneck cell: where the fingers are relative to the point is
+  // more than a 7 x 7 map's neighbourhood can tell.
+  auto global = b4.mean({2, 3}, true).expand_as(b4);
+  return {b1, b2, b3, b4, global};
+}
+
+torch::Tensor GppImpl::forward(const torch::Tensor& scene_in, const std::vector<torch::Tensor>& g) {
+  auto a1 = s1(half(scene_in));
+  auto a2 = s2(a1);
+  auto a3 = s3(a2);
+  auto a4 = s4(a3);
+  auto x = bottleneck(torch::cat({a4, g[3], g[4]}, 1));
   auto up = [](const torch::Tensor& t, const torch::Tensor& like) {
-    return F::interpolate(t, F::InterpolateFuncOptions()
-                                 .size(std::vector<int64_t>{like.size(2), like.size(3)})
-                                 .mode(torch::kBilinear)
-                                 .align_corners(false));
+    return upsample(t, like.size(2), like.size(3));
   };
-  x = d3(torch::cat({up(x, a3), a3, b3}, 1));
-  x = d2(torch::cat({up(x, a2), a2, b2}, 1));
-  x = d1(torch::cat({up(x, a1), a1, b1}, 1));
-  return up(out(x), scene_in);
+  x = d3(torch::cat({up(x, a3), a3, g[2]}, 1));
+  x = d2(torch::cat({up(x, a2), a2, g[1]}, 1));
+  x = d1(torch::cat({up(x, a1), a1, g[0]}, 1));
+  return upsample(out(x), scene_in.size(2), scene_in.size(3));
 }
 
 AwpEncoderImpl::AwpEncoderImpl(int in) {
-  c1 = register_module("c1", ConvBlock(in, 16, 2));  // 81 -> 41
-  c2 = register_module("c2", ConvBlock(16, 32, 2));  // 41 -> 21
-  c3 = register_module("c3", ConvBlock(32, 32, 2));  // 21 -> 11
-  c4 = register_module("c4", ConvBlock(32, 32, 2));  // 11 -> 6
+  c1 = register_module("c1", ConvBlock(in, 16, 2));  // 41 -> 21
+  c2 = register_module("c2", ConvBlock(16, 32, 2));  // 21 -> 11
+  c3 = register_module("c3", ConvBlock(32, 32, 2));  // 11 -> 6
 }
 
 torch::Tensor AwpEncoderImpl::forward(const torch::Tensor& x) {
-  return c4(c3(c2(c1(x))));
+  return c3(c2(c1(x)));
 }
 
 AwpImpl::AwpImpl() {
@@ -70,16 +89,17 @@ AwpImpl::AwpImpl() {
       register_module("scene_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 32, 1)));
   gripper_proj = register_module(
       "gripper_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 32, 1).bias(false)));
-  fc1 = register_module("fc1", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 64, 5)));
+  fc1 = register_module("fc1", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 64, 6)));
   fc2 = register_module("fc2", torch::nn::Conv2d(torch::nn::Conv2dOptions(64, 128, 1)));
 }
 
-torch::Tensor AwpImpl::scene_map(const torch::Tensor& patch) {
-  return scene_proj(scene(patch));
+torch::Tensor AwpImpl::scene_features(const torch::Tensor& crops) {
+  return scene_proj(scene(crops));
 }
 
-torch::Tensor AwpImpl::sample_angles(const torch::Tensor& map, const torch::Tensor& grid) {
-  return F::grid_sample(map.expand({grid.size(0), map.size(1), map.size(2), map.size(3)}), grid,
+torch::Tensor turn_crops(const torch::Tensor& patches, const torch::Tensor& grids,
+                         const torch::Tensor& index) {
+  return F::grid_sample(patches.index_select(0, index), grids,
                         F::GridSampleFuncOptions()
                             .mode(torch::kBilinear)
                             .padding_mode(torch::kZeros)
@@ -87,8 +107,7 @@ torch::Tensor AwpImpl::sample_angles(const torch::Tensor& map, const torch::Tens
 }
 
 torch::Tensor AwpImpl::gripper_features(const torch::Tensor& images) {
-  return gripper_proj(
-      F::adaptive_avg_pool2d(gripper(images), F::AdaptiveAvgPool2dFuncOptions({5, 5})));
+  return gripper_proj(gripper(images));
 }
 
 torch::Tensor AwpImpl::head(const torch::Tensor& fused) {

@@ -13,10 +13,17 @@ struct ConvBlockImpl : torch::nn::Module {
 };
 TORCH_MODULE(ConvBlock);
 
-// U-Net over (scene 4 ch, gripper 2 ch) at half the scene resolution; logits at scene size.
+// U-Net over (scene 4 ch, gripper 2 ch): the input is pooled to half the scene resolution, the
+// first block has stride 2, so features start at a quarter (6 mm at 1.5 mm/px) and the logits are
+// upsampled to scene size. The gripper branch depends on the gripper alone: its features (one
+// tensor per scale, plus their global mean at the bottleneck) are computed once per gripper.
 struct GppImpl : torch::nn::Module {
   GppImpl();
-  torch::Tensor forward(const torch::Tensor& scene, const torch::Tensor& gripper);
+  std::vector<torch::Tensor> gripper_features(const torch::Tensor& gripper);
+  torch::Tensor forward(const torch::Tensor& scene, const std::vector<torch::Tensor>& gripper);
+  torch::Tensor forward(const torch::Tensor& scene, const torch::Tensor& gripper) {
+    return forward(scene, gripper_features(gripper));
+  }
   ConvBlock s1{nullptr}, s2{nullptr}, s3{nullptr}, s4{nullptr};  // scene branch
   ConvBlock g1{nullptr}, g2{nullptr}, g3{nullptr}, g4{nullptr};  // gripper branch
   ConvBlock bottleneck{nullptr}, d3{nullptr}, d2{nullptr}, d1{nullptr};
@@ -24,23 +31,21 @@ struct GppImpl : torch::nn::Module {
 };
 TORCH_MODULE(Gpp);
 
-// Encoder of AWP crops: (N, in, 81, 81) -> (N, 32, 6, 6).
+// Encoder of AWP crops: (N, in, 41, 41) -> (N, 32, 6, 6).
 struct AwpEncoderImpl : torch::nn::Module {
   explicit AwpEncoderImpl(int in);
   torch::Tensor forward(const torch::Tensor& x);
-  ConvBlock c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr};
+  ConvBlock c1{nullptr}, c2{nullptr}, c3{nullptr};
 };
 TORCH_MODULE(AwpEncoder);
 
 // The AWP: scene and gripper encoders, projections fused by addition (a 1x1 conv of their
-// concatenation) on a 5 x 5 grid, and a light head to a 128-d unit embedding per pair.
+// concatenation) on their 6 x 6 maps, and a light head to a 128-d unit embedding per pair.
 struct AwpImpl : torch::nn::Module {
   AwpImpl();
-  // (1, 4, P, P) scene patch -> projected feature map (1, 32, h, w).
-  torch::Tensor scene_map(const torch::Tensor& patch);
-  // The map sampled on each angle's turned grid: grid (A, 5, 5, 2) in [-1, 1] -> (A, 32, 5, 5).
-  torch::Tensor sample_angles(const torch::Tensor& map, const torch::Tensor& grid);
-  torch::Tensor gripper_features(const torch::Tensor& images);  // (W, 2, c, c) -> (W, 32, 5, 5)
+  // Turned crops (A, 4, 41, 41) -> projected scene features (A, 32, 6, 6).
+  torch::Tensor scene_features(const torch::Tensor& crops);
+  torch::Tensor gripper_features(const torch::Tensor& images);  // (W, 2, 41, 41) -> (W, 32, 6, 6)
   // Embeddings of pairs (scene_index[k], gripper_index[k]) -> (K, 128).
   torch::Tensor pair(const torch::Tensor& scene_feats, const torch::Tensor& gripper_feats,
                      const torch::Tensor& scene_index, const torch::Tensor& gripper_index);
@@ -49,10 +54,14 @@ struct AwpImpl : torch::nn::Module {
   torch::Tensor head(const torch::Tensor& fused);
   AwpEncoder scene{nullptr}, gripper{nullptr};
   torch::nn::Conv2d scene_proj{nullptr}, gripper_proj{nullptr};
-  // The head's two dense layers as convolutions (5x5 valid, then 1x1): the same maps as linear
+  // The head's two dense layers as convolutions (6x6 valid, then 1x1): the same maps as linear
   // layers, but on oneDNN; Debian's libtorch has only the generic BLAS, 4-5x slower here.
   torch::nn::Conv2d fc1{nullptr}, fc2{nullptr};
 };
+// Patches (N, C, P, P) sampled (bilinear, zero outside) on grids (M, G, G, 2) in grid_sample
+// coordinates, grid m on patch index[m] -> (M, C, G, G).
+torch::Tensor turn_crops(const torch::Tensor& patches, const torch::Tensor& grids,
+                         const torch::Tensor& index);
 TORCH_MODULE(Awp);
 
 }  // namespace xg::nets

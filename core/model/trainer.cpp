@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include <opencv2/imgproc.hpp>
 #include "core/common/error.h"
@@ -47,6 +48,39 @@ void gpp_targets(const Sample& s, size_t g, torch::Tensor& target, torch::Tensor
   }
 }
 
+// Gripper g's part of a sample turned by k quarter turns counter-clockwise (as seen in the
+// image): pixel (u, v) of a side-n scene goes to (v, n - 1 - u) per turn, and action (i, j) to
+// (i + 18, j) (see turn_action). Feasibility is exactly invariant under quarter turns (90° is a
+// multiple of the 5° angle step), so this is exact data augmentation. The feasible sets stay as
+// they are: the GPP needs only whether a point has any, and sampled actions are turned after.
+Sample rotate_sample(const Sample& s, size_t g, int k) {
+  static const int codes[] = {0, cv::ROTATE_90_COUNTERCLOCKWISE, cv::ROTATE_180,
+                              cv::ROTATE_90_CLOCKWISE};
+  Sample out;
+  out.scene = s.scene;
+  if (k != 0)
+    for (cv::Mat* m : {&out.scene.rgb, &out.scene.height, &out.scene.valid, &out.scene.objects})
+      if (!m->empty()) {
+        cv::Mat r;
+        cv::rotate(*m, r, codes[k]);
+        *m = r;
+      }
+  out.labels.resize(s.labels.size());
+  LabelFile& l = out.labels[g] = s.labels[g];
+  const int n = s.scene.cols();
+  for (auto& p : l.points)
+    for (int t = 0; t < k; ++t) {
+      const int16_t u = p.u;
+      p.u = p.v;
+      p.v = int16_t(n - 1 - u);
+    }
+  return out;
+}
+
+int turn_action(int a, int k) {
+  return ((a / kNumWidths + 18 * k) % kNumAngles) * kNumWidths + a % kNumWidths;
+}
+
 struct Triplet {
   int point;
   int anchor, positive, negative;  // actions i * 12 + j
@@ -78,7 +112,20 @@ std::vector<Triplet> sample_triplets(const LabelFile& l, int count, std::mt19937
     int anchor = best[rng() % best.size()];
     int positive = anchor;
     while (positive == anchor) positive = good[rng() % good.size()];
-    out.push_back({p, anchor, positive, bad[rng() % bad.size()]});
+    // Every other negative is a hard one: infeasible, within 2 angle steps and 2 widths of the
+    // anchor (where the boundary between success and failure runs); the others are any failure.
+    int negative = bad[rng() % bad.size()];
+    if (t % 2 == 1) {
+      std::vector<int> near;
+      const int ai = anchor / kNumWidths, aj = anchor % kNumWidths;
+      for (int di = -2; di <= 2; ++di)
+        for (int dj = -2; dj <= 2; ++dj) {
+          const int i = (ai + di + kNumAngles) % kNumAngles, j = aj + dj;
+          if (j >= 0 && j < kNumWidths && !f.test(i, j)) near.push_back(i * kNumWidths + j);
+        }
+      if (!near.empty()) negative = near[rng() % near.size()];
+    }
+    out.push_back({p, anchor, positive, negative});
   }
   return out;
 }
@@ -101,7 +148,6 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   if (o.epochs < 1) fail("train_model: epochs must be >= 1, got ", o.epochs);
   if (!(o.val_fraction >= 0 && o.val_fraction < 1))
     fail("train_model: val_fraction must be in [0, 1)");
-  if (o.threads > 0) torch::set_num_threads(o.threads);
   DatasetParams p = read_dataset_params(o.data_dir);
   std::vector<const Atlas*> atlas_of;
   std::vector<std::string> names;
@@ -134,6 +180,8 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   meta.seed = o.seed;
   meta.training_grippers = names;
   GraspModel model = GraspModel::create(meta);
+  torch::set_num_threads(o.threads > 0 ? o.threads
+                                       : int(std::max(1u, std::thread::hardware_concurrency())));
   std::vector<EpochStats> history;
   int start_epoch = 1;
   if (o.resume && fs::exists(fs::path(checkpoint) / "model.json")) {
@@ -161,21 +209,93 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     optimiser.load(a);
   }
 
+  std::vector<torch::Tensor> canvases;
+  for (const Atlas* a : atlas_of)
+    canvases.push_back(to_tensor(gripper_canvas(*a, p.rows, p.cols), 1, 2, p.rows, p.cols));
+  // Embeddings (T, 3, 128) of each triplet's anchor, positive and negative at its point.
+  auto embed_triplets = [&](const Scene& scene, const LabelFile& labels,
+                            const std::vector<Triplet>& triplets, const torch::Tensor& gf) {
+    // All triplets in one batch: one patch per triplet, turned for the anchor's, the positive's
+    // and the negative's angles, the 3 T crops through the scene encoder together.
+    const int P = kAwpPatchPx;
+    const int64_t T = int64_t(triplets.size());
+    std::vector<float> patches;
+    patches.reserve(size_t(T) * 4 * P * P);
+    std::vector<int64_t> patch_index, angles, widths;
+    for (size_t k = 0; k < triplets.size(); ++k) {
+      const Triplet& t = triplets[k];
+      const auto& pt = labels.points[size_t(t.point)];
+      auto patch = awp_scene_patch(scene, pt.u, pt.v, P, kAwpPatchDownsample);
+      patches.insert(patches.end(), patch.begin(), patch.end());
+      for (int a : {t.anchor, t.positive, t.negative}) {
+        patch_index.push_back(int64_t(k));
+        angles.push_back(a / kNumWidths);
+        widths.push_back(a % kNumWidths);
+      }
+    }
+    auto crops = nets::turn_crops(to_tensor(patches, T, 4, P, P),
+                                  impl.angle_grid.index_select(0, torch::tensor(angles)),
+                                  torch::tensor(patch_index, torch::kLong));
+    auto sf = impl.awp->scene_features(crops);
+    auto e =
+        impl.awp
+            ->pair(sf, gf, torch::arange(3 * T, torch::kLong), torch::tensor(widths, torch::kLong))
+            .reshape({T, 3, kEmbeddingDim});
+    return e;
+  };
+  auto gripper_images = [&](size_t g) {
+    const int c = impl.meta.crop_px;
+    return to_tensor(awp_gripper_images(*atlas_of[g], c, impl.meta.downsample), kNumWidths, 2, c,
+                     c);
+  };
+  // The prototype as predict sees it: the mean anchor embedding with the weights as they are
+  // after the epoch and batch norm on its running statistics (training mode would use batch
+  // statistics), over up to 200 training scenes, 4 anchors per scene and gripper.
+  auto compute_prototype = [&](uint64_t salt) {
+    impl.gpp->eval();
+    impl.awp->eval();
+    torch::NoGradGuard no_grad;
+    std::mt19937_64 rng(o.seed * 7919ULL + salt);
+    torch::Tensor sum = torch::zeros({kEmbeddingDim});
+    int64_t n = 0;
+    std::vector<torch::Tensor> gfs;
+    for (size_t g = 0; g < names.size(); ++g)
+      gfs.push_back(impl.awp->gripper_features(gripper_images(g)));
+    const size_t stride = std::max<size_t>(1, train.size() / 200);
+    for (size_t k = 0; k < train.size(); k += stride)
+      for (size_t g = 0; g < names.size(); ++g) {
+        auto triplets = sample_triplets(train[k].labels[g], 4, rng);
+        if (triplets.empty()) continue;
+        auto e = embed_triplets(train[k].scene, train[k].labels[g], triplets, gfs[g]);
+        sum += e.select(1, 0).sum(0);
+        n += e.size(0);
+      }
+    if (n > 0) {
+      auto mean = (sum / double(n)).contiguous();
+      impl.meta.prototype.assign(mean.data_ptr<float>(), mean.data_ptr<float>() + kEmbeddingDim);
+    }
+  };
+  int current_epoch = 0;
+  // The prototype the loss pulls towards: at the start of every epoch the one computed after the
+  // last (from the checkpoint when resuming), then a running mean of the anchors.
+  torch::Tensor prototype;
   auto run_epoch = [&](std::vector<Sample>& samples, bool training, std::mt19937_64& rng,
-                       double& gpp_loss, double& awp_loss, torch::Tensor* anchor_sum,
-                       int64_t* anchors) {
+                       double& gpp_loss, double& awp_loss, int64_t* triplets_seen) {
     impl.gpp->train(training);
     impl.awp->train(training);
     torch::AutoGradMode grad(training);
     double gl = 0, al = 0;
-    int gn = 0, an = 0;
-    for (auto& s : samples) {
+    int gn = 0, an = 0, step = 0;
+    const int steps = int(samples.size() * names.size());
+    for (auto& original : samples) {
       for (size_t g = 0; g < names.size(); ++g) {
+        // Training steps see the scene in a random quarter turn; validation as it is.
+        const int turns = training && p.rows == p.cols ? int(rng() % 4) : 0;
+        const Sample turned = turns ? rotate_sample(original, g, turns) : Sample{};
+        const Sample& s = turns ? turned : original;
         impl.gripper_cache.clear();  // the gripper encoder changes while training
-        const Atlas& atlas = *atlas_of[g];
         auto scene_t = to_tensor(scene_channels(s.scene), 1, 4, s.scene.rows(), s.scene.cols());
-        auto grip_t = to_tensor(gripper_canvas(atlas, s.scene.rows(), s.scene.cols()), 1, 2,
-                                s.scene.rows(), s.scene.cols());
+        auto grip_t = canvases[g];
         torch::Tensor target, mask;
         gpp_targets(s, g, target, mask);
         auto logits = impl.gpp->forward(scene_t, grip_t);
@@ -186,41 +306,41 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
         gl += loss_gpp.item<double>();
         ++gn;
         auto triplets = sample_triplets(s.labels[g], o.points_per_scene, rng);
+        for (Triplet& t : triplets)
+          for (int* a : {&t.anchor, &t.positive, &t.negative}) *a = turn_action(*a, turns);
         if (!triplets.empty()) {
-          const int c = impl.meta.crop_px;
-          auto gf = impl.awp->gripper_features(
-              to_tensor(awp_gripper_images(atlas, c, impl.meta.downsample), kNumWidths, 2, c, c));
-          std::vector<torch::Tensor> a_emb, p_emb, n_emb;
-          for (const Triplet& t : triplets) {
-            const auto& pt = s.labels[g].points[size_t(t.point)];
-            // Only the three angles this triplet needs.
-            auto sf = impl.scene_features(
-                s.scene, pt.u, pt.v,
-                {t.anchor / kNumWidths, t.positive / kNumWidths, t.negative / kNumWidths});
-            auto si = torch::tensor({0, 1, 2}, torch::kLong);
-            auto gi = torch::tensor(
-                {t.anchor % kNumWidths, t.positive % kNumWidths, t.negative % kNumWidths},
-                torch::kLong);
-            auto e = impl.awp->pair(sf, gf, si, gi);
-            a_emb.push_back(e[0]);
-            p_emb.push_back(e[1]);
-            n_emb.push_back(e[2]);
-          }
-          auto A = torch::stack(a_emb), P = torch::stack(p_emb), N = torch::stack(n_emb);
+          auto gf = impl.awp->gripper_features(gripper_images(g));
+          auto e = embed_triplets(s.scene, s.labels[g], triplets, gf);
+          auto A = e.select(1, 0), P_ = e.select(1, 1), N = e.select(1, 2);
           auto loss_awp =
-              torch::relu((A - P).pow(2).sum(1) - (A - N).pow(2).sum(1) + o.margin).mean();
+              torch::relu((A - P_).pow(2).sum(1) - (A - N).pow(2).sum(1) + o.margin).mean();
+          // The same margin around the prototype: anchors nearer to it than failures. Inference
+          // picks the action nearest the prototype, so this is the rule training optimises.
+          if (!prototype.defined()) prototype = A.detach().mean(0);
+          auto c = prototype.unsqueeze(0);
+          loss_awp = loss_awp +
+                     torch::relu((A - c).pow(2).sum(1) - (N - c).pow(2).sum(1) + o.margin).mean();
+          if (training) prototype = 0.99 * prototype + 0.01 * A.detach().mean(0);
           loss = loss + loss_awp;
           al += loss_awp.item<double>();
           ++an;
-          if (anchor_sum) {
-            *anchor_sum += A.detach().sum(0);
-            *anchors += A.size(0);
-          }
+          if (triplets_seen) *triplets_seen += A.size(0);
         }
         if (training) {
           optimiser.zero_grad();
           loss.backward();
           optimiser.step();
+        }
+        if (o.on_step) {
+          TrainProgress pr;
+          pr.epoch = current_epoch;
+          pr.epochs = o.epochs;
+          pr.step = ++step;
+          pr.steps = steps;
+          pr.validation = !training;
+          pr.gpp_loss = gl / std::max(gn, 1);
+          pr.awp_loss = al / std::max(an, 1);
+          o.on_step(pr);
         }
       }
     }
@@ -230,21 +350,20 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
 
   for (int epoch = start_epoch; epoch <= o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
+    current_epoch = epoch;
+    prototype = impl.meta.prototype.empty() ? torch::Tensor()
+                                            : torch::tensor(impl.meta.prototype, torch::kFloat32);
     std::mt19937_64 rng(o.seed * 1000003ULL + uint64_t(epoch));
     std::shuffle(train.begin(), train.end(), rng);
     EpochStats e;
     e.epoch = epoch;
-    torch::Tensor anchor_sum = torch::zeros({kEmbeddingDim});
-    int64_t anchors = 0;
-    run_epoch(train, true, rng, e.gpp_train, e.awp_train, &anchor_sum, &anchors);
-    if (!val.empty()) run_epoch(val, false, rng, e.gpp_val, e.awp_val, nullptr, nullptr);
+    int64_t triplets_seen = 0;
+    run_epoch(train, true, rng, e.gpp_train, e.awp_train, &triplets_seen);
+    if (!val.empty()) run_epoch(val, false, rng, e.gpp_val, e.awp_val, nullptr);
     impl.gpp->eval();
     impl.awp->eval();
     impl.gripper_cache.clear();
-    if (anchors > 0) {
-      auto mean = (anchor_sum / double(anchors)).contiguous();
-      impl.meta.prototype.assign(mean.data_ptr<float>(), mean.data_ptr<float>() + kEmbeddingDim);
-    }
+    if (triplets_seen > 0) compute_prototype(uint64_t(epoch));
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     history.push_back(e);
     // Checkpoint: model, optimiser and losses together (folder written, then renamed).

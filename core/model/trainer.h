@@ -19,6 +19,14 @@
 
 namespace xg {
 
+// Where training is, reported after every (scene, gripper) step.
+struct TrainProgress {
+  int epoch = 0, epochs = 0;
+  int step = 0, steps = 0;  // within this epoch's pass (training or validation)
+  bool validation = false;
+  double gpp_loss = 0, awp_loss = 0;  // running means of this pass
+};
+
 struct TrainOptions {
   std::string data_dir;
   std::string out_dir;  // model files; checkpoint in out_dir + ".checkpoint"
@@ -30,7 +38,8 @@ struct TrainOptions {
   uint64_t seed = 0;
   int threads = 0;  // 0 = hardware
   bool resume = false;
-  int max_scenes = -1;  // < 0: all complete scenes
+  int max_scenes = -1;                                // < 0: all complete scenes
+  std::function<void(const TrainProgress&)> on_step;  // optional
 };
 
 struct EpochStats {

@@ -44,6 +44,27 @@ Eigen::Vector2d Scene::world_to_pixel(double x, double y) const {
   return {x / m_per_px + (cols() - 1) / 2.0, (rows() - 1) / 2.0 - y / m_per_px};
 }
 
+GraspPose grasp_pose_world(const Scene& scene, double u, double v, double theta) {
+  GraspPose p;
+  const Eigen::Vector2d xy = scene.pixel_to_world(u, v);
+  const int iu = int(std::lround(u)), iv = int(std::lround(v));
+  double z = 0;
+  if (iu >= 0 && iv >= 0 && iu < scene.cols() && iv < scene.rows() &&
+      scene.valid.at<uint8_t>(iv, iu))
+    z = scene.height.at<float>(iv, iu);
+  p.position = {xy.x(), xy.y(), z};
+  p.closing = {std::cos(theta), std::sin(theta), 0};
+  return p;
+}
+
+GraspPose transform_pose(const Eigen::Isometry3d& to_from_world, const GraspPose& pose) {
+  GraspPose out;
+  out.position = to_from_world * pose.position;
+  out.approach = to_from_world.linear() * pose.approach;
+  out.closing = to_from_world.linear() * pose.closing;
+  return out;
+}
+
 void Scene::validate(const std::string& what) const {
   if (!(m_per_px > 0.0001 && m_per_px < 0.05))
     fail(what, ": resolution ", m_per_px * 1000, " mm/px is outside (0.1, 50)");

@@ -52,6 +52,20 @@ struct Scene {
   void validate(const std::string& what) const;
 };
 
+// A top-down grasp as a pose: where the gripper centre goes and how it is turned. Directions are
+// unit vectors; the position is in metres.
+struct GraspPose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d approach = -Eigen::Vector3d::UnitZ();  // the fingers move along this
+  Eigen::Vector3d closing = Eigen::Vector3d::UnitX();    // the gripper's +x (the atlas's θ)
+};
+// The grasp at scene pixel (u, v) and angle θ (radians, from image right towards image up), in
+// the scene's world frame (Scene::pixel_to_world, z up from the support plane): the position is
+// the surface under the grasp centre (its height, 0 where unknown), the approach straight down.
+GraspPose grasp_pose_world(const Scene& scene, double u, double v, double theta_rad);
+// The same pose in another frame: `to_from_world` * pose.
+GraspPose transform_pose(const Eigen::Isometry3d& to_from_world, const GraspPose& pose);
+
 // A scene folder: rgb.png, height.tiff (float32 metres), valid.png, objects.png (16-bit, when
 // ground truth exists) and scene.json (resolution, size, source, objects, camera). Written into
 // a temporary folder and renamed, so a folder either is complete or does not exist.

@@ -30,6 +30,7 @@ function M:draw(final)
   local filled = self.total > 0 and math.floor(width * self.done / self.total) or width
   local line = ("%s [%s%s] %d/%d %.2f %s/s ETA %s"):format(self.label, ("#"):rep(filled),
     ("."):rep(width - filled), self.done, self.total, rate, self.unit, hms(eta))
+  if self.note then line = line .. "  " .. self.note end
   if self.tty then
     io.stderr:write("\r" .. line .. (final and "\n" or ""))
   elseif final or self.done == 0 or (self.done % math.max(1, self.total // 10) == 0) then
@@ -39,6 +40,13 @@ end
 
 function M:step(n)
   self.done = self.done + (n or 1)
+  self:draw(false)
+end
+
+-- bar:set(done{, note}): absolute progress, with an optional note after the ETA (e.g. losses)
+function M:set(done, note)
+  self.done = done
+  self.note = note
   self:draw(false)
 end
 

@@ -46,7 +46,7 @@ TEST(ModelInputs, PatchIsAxisAlignedAndGridsTurnWithTheAngle) {
   Scene s = blank_scene();
   cv::rectangle(s.height, cv::Rect(105, 75, 14, 14), cv::Scalar(0.03), cv::FILLED);
   const int c = (kAwpPatchPx - 1) / 2, plane = kAwpPatchPx * kAwpPatchPx;
-  auto patch = awp_scene_patch(s, 112, 112, kAwpPatchPx, kAwpDownsample);
+  auto patch = awp_scene_patch(s, 112, 112, kAwpPatchPx, kAwpPatchDownsample);
   ASSERT_EQ(patch.size(), size_t(4) * plane);
   auto height_at = [&](int x, int y) {
     return patch[size_t(3) * plane + size_t(y) * kAwpPatchPx + x];
@@ -72,21 +72,21 @@ TEST(ModelInputs, PatchIsAxisAlignedAndGridsTurnWithTheAngle) {
         EXPECT_GE(p[0], 0);
         EXPECT_LE(p[0], kAwpPatchPx - 1);
       }
-  EXPECT_THROW(awp_scene_patch(s, -1, 5, kAwpPatchPx, kAwpDownsample), Error);
+  EXPECT_THROW(awp_scene_patch(s, -1, 5, kAwpPatchPx, kAwpPatchDownsample), Error);
 }
 
 TEST(ModelInputs, GripperImagesAreTheCanonicalActionsPooled) {
   auto imgs = awp_gripper_images(atlas(), kAwpCropPx, kAwpDownsample);
   const int c = (kAwpCropPx - 1) / 2, plane = kAwpCropPx * kAwpCropPx;
-  // j = 11: pads at +-42 mm = +-28 scene px = +-14 AWP px (plus the 10 mm pad behind).
+  // j = 11: pads at +-42 mm = +-28 scene px = +-7 crop px (plus the 10 mm pad behind).
   const float* mask11 = imgs.data() + size_t(11) * 2 * plane;
-  EXPECT_EQ(mask11[c * kAwpCropPx + c + 16], 1.f);
-  EXPECT_EQ(mask11[c * kAwpCropPx + c - 16], 1.f);
+  EXPECT_EQ(mask11[c * kAwpCropPx + c + 8], 1.f);
+  EXPECT_EQ(mask11[c * kAwpCropPx + c - 8], 1.f);
   EXPECT_EQ(mask11[c * kAwpCropPx + c], 0.f);
   // The path at j = 11 covers the centre line between the pads; the mask does not.
   const float* path11 = mask11 + plane;
-  EXPECT_EQ(path11[c * kAwpCropPx + c + 8], 1.f);
-  EXPECT_EQ(mask11[c * kAwpCropPx + c + 8], 0.f);
+  EXPECT_EQ(path11[c * kAwpCropPx + c + 4], 1.f);
+  EXPECT_EQ(mask11[c * kAwpCropPx + c + 4], 0.f);
   auto canvas = gripper_canvas(atlas(), 224, 224);
   EXPECT_EQ(canvas[112 * 224 + 112 + 30], 1.f);  // mask, right pad
   EXPECT_EQ(canvas[112 * 224 + 112], 0.f);
@@ -179,6 +179,83 @@ TEST(Model, BadFilesAndMismatchesAreClearErrors) {
   o.m_per_px = 0.002;
   Atlas coarse_atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)), o);
   expect_error([&] { m.awp(blank_scene(), 100, 100, coarse_atlas); }, "does not match atlas");
+}
+
+TEST(ModelInputs, HeatmapPeaksAreHottestFirstAndSpaced) {
+  cv::Mat heat(100, 120, CV_32F, cv::Scalar(0));
+  heat.at<float>(20, 30) = 0.9f;
+  heat.at<float>(21, 31) = 0.8f;  // next to the hottest: skipped at spacing 8
+  heat.at<float>(70, 90) = 0.7f;
+  heat.at<float>(50, 10) = 0.6f;
+  auto peaks = heatmap_peaks(heat, 3, 8);
+  ASSERT_EQ(peaks.size(), 3u);
+  EXPECT_EQ(peaks[0], (std::array<int, 2>{30, 20}));
+  EXPECT_EQ(peaks[1], (std::array<int, 2>{90, 70}));
+  EXPECT_EQ(peaks[2], (std::array<int, 2>{10, 50}));
+  // Without spacing the neighbour comes second.
+  EXPECT_EQ(heatmap_peaks(heat, 2, 0)[1], (std::array<int, 2>{31, 21}));
+}
+
+TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
+  GraspModel m = GraspModel::create(meta());
+  Scene s = blank_scene();
+  cv::rectangle(s.height, cv::Rect(100, 100, 20, 30), cv::Scalar(0.04), cv::FILLED);
+  EXPECT_THROW(m.predict(s, atlas(), {}), Error);  // untrained: no prototype
+  AwpOutput any = m.awp(s, 60, 60, atlas());
+  m.meta().prototype.assign(any.embeddings.begin() + 5 * kEmbeddingDim,
+                            any.embeddings.begin() + 6 * kEmbeddingDim);
+  PredictOptions o;
+  o.top_k = 7;
+  Prediction p = m.predict(s, atlas(), o);
+  ASSERT_EQ(p.candidates.size(), 7u);
+  // One point: the heatmap's hottest pixel, and the AWP's ranking there.
+  cv::Point hottest;
+  cv::minMaxLoc(p.heatmap, nullptr, nullptr, nullptr, &hottest);
+  AwpOutput there = m.awp(s, hottest.x, hottest.y, atlas());
+  for (size_t k = 0; k < p.candidates.size(); ++k) {
+    const GraspCandidate& c = p.candidates[k];
+    EXPECT_EQ(c.u, hottest.x);
+    EXPECT_EQ(c.v, hottest.y);
+    EXPECT_EQ(c.angle_index * kNumWidths + c.awp_width_index, there.ranking[k]);
+    EXPECT_EQ(c.width_index, std::min(11, c.awp_width_index + 1));  // the default margin
+    EXPECT_NEAR(c.score, c.heat * (1 - c.distance / 4), 1e-6);
+    if (k > 0) {
+      EXPECT_LE(c.score, p.candidates[k - 1].score);
+    }
+  }
+  EXPECT_GT(p.gpp_ms, 0);
+  EXPECT_GT(p.awp_ms, 0);
+  EXPECT_NEAR(p.total_ms, p.gpp_ms + p.awp_ms, 1e-6);
+  // Several points: candidates may come from any of them, still best first.
+  o.points = 3;
+  o.top_k = 30;
+  Prediction q = m.predict(s, atlas(), o);
+  auto peaks = heatmap_peaks(q.heatmap, 3, o.peak_spacing_px);
+  for (const auto& c : q.candidates) {
+    bool at_peak = false;
+    for (const auto& pk : peaks) at_peak = at_peak || (pk[0] == c.u && pk[1] == c.v);
+    EXPECT_TRUE(at_peak) << c.u << ", " << c.v;
+  }
+  EXPECT_GE(q.candidates[0].score, p.candidates[0].score - 1e-6);
+  // Without the margin the action is the nearest itself.
+  o.width_margin = 0;
+  for (const auto& c : m.predict(s, atlas(), o).candidates)
+    EXPECT_EQ(c.width_index, c.awp_width_index);
+  o.width_margin = 12;
+  EXPECT_THROW(m.predict(s, atlas(), o), Error);
+  o.width_margin = 1;
+  o.points = 0;
+  EXPECT_THROW(m.predict(s, atlas(), o), Error);
+}
+
+TEST(Model, TheGripperChangesTheHeatmapAndCachingDoesNot) {
+  GraspModel m = GraspModel::create(meta());
+  Scene s = blank_scene();
+  cv::rectangle(s.height, cv::Rect(100, 100, 20, 30), cv::Scalar(0.04), cv::FILLED);
+  Atlas wide = Atlas::compute(SpecGripper(test::parallel_jaw(20, 140)));
+  cv::Mat a1 = m.heatmap(s, atlas()), b = m.heatmap(s, wide), a2 = m.heatmap(s, atlas());
+  EXPECT_EQ(cv::norm(a1, a2, cv::NORM_INF), 0.0);  // the cached gripper branch is the same
+  EXPECT_GT(cv::norm(a1, b, cv::NORM_INF), 1e-6);
 }
 
 }  // namespace xg

@@ -1,0 +1,461 @@
+// Lua type Model (GPP + AWP with their metadata), type Tensor (a float matrix, e.g. the 864 x 128
+// embeddings) and module xg.model (load, create, train). Actions are 0-based, as in Atlas:
+// action a = angle_index * 12 + width_index.
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "core/common/error.h"
+#include "core/dataset/dataset.h"
+#include "core/model/model.h"
+#include "core/model/trainer.h"
+#include "scripting/gripper_loader.h"
+#include "scripting/modules.h"
+#include "scripting/runtime.h"
+#include "scripting/wrap_Atlas.h"
+#include "scripting/wrap_Image.h"
+#include "scripting/wrap_Scene.h"
+
+namespace xg::lua {
+
+namespace {
+
+constexpr const char* kModelType = "Model";
+constexpr const char* kTensorType = "Tensor";
+constexpr const char* kGripperType = "Gripper";
+
+// A row-major float matrix.
+struct Tensor {
+  int rows = 0, cols = 0;
+  std::vector<float> data;
+};
+
+GraspModel& check_model(lua_State* L, int idx) {
+  return check_type<GraspModel>(L, idx, kModelType);
+}
+
+Tensor& check_tensor(lua_State* L, int idx) {
+  return check_type<Tensor>(L, idx, kTensorType);
+}
+
+void push_vec3(lua_State* L, const Eigen::Vector3d& v) {
+  lua_createtable(L, 3, 0);
+  for (int k = 0; k < 3; ++k) {
+    lua_pushnumber(L, v[k]);
+    lua_rawseti(L, -2, k + 1);
+  }
+}
+
+void push_pose(lua_State* L, const GraspPose& p) {
+  lua_newtable(L);
+  push_vec3(L, p.position);
+  lua_setfield(L, -2, "position_m");
+  push_vec3(L, p.approach);
+  lua_setfield(L, -2, "approach");
+  push_vec3(L, p.closing);
+  lua_setfield(L, -2, "closing");
+}
+
+// The atlas for argument idx: an Atlas as it is, or a Gripper's atlas at the model's resolution
+// (from the cache). Keeps the atlas alive in `holder`.
+const Atlas& atlas_arg(lua_State* L, int idx, const GraspModel& model,
+                       std::shared_ptr<Atlas>& holder, const char* fn) {
+  if (auto* a = test_type<const Atlas>(L, idx, kAtlasType)) return *a;
+  if (auto* g = test_type<const Gripper>(L, idx, kGripperType)) {
+    catch_except(L, [&] {
+      AtlasOptions o;
+      o.m_per_px = model.meta().m_per_px;
+      holder = std::make_shared<Atlas>(Atlas::cached(*g, o, cache_dir() + "/atlas"));
+      return 0;
+    });
+    return *holder;
+  }
+  luaL_error(L, "Model:%s: argument %d must be an Atlas or a Gripper, got %s", fn, idx,
+             luaL_typename(L, idx));
+  return *holder;  // not reached
+}
+
+// The grasp point arguments (u, v) at idx, idx + 1, checked against the scene.
+std::pair<int, int> point_arg(lua_State* L, int idx, const Scene& scene, const char* fn) {
+  lua_Integer u = luaL_checkinteger(L, idx), v = luaL_checkinteger(L, idx + 1);
+  if (u < 0 || v < 0 || u >= scene.cols() || v >= scene.rows())
+    luaL_error(L, "Model:%s: point (%d, %d) is outside the %d x %d scene", fn, int(u), int(v),
+               scene.cols(), scene.rows());
+  return {int(u), int(v)};
+}
+
+void push_candidate(lua_State* L, const GraspCandidate& c, const Atlas& atlas) {
+  lua_newtable(L);
+  lua_createtable(L, 2, 0);
+  lua_pushinteger(L, c.u);
+  lua_rawseti(L, -2, 1);
+  lua_pushinteger(L, c.v);
+  lua_rawseti(L, -2, 2);
+  lua_setfield(L, -2, "point_px");
+  set_int(L, "angle_index", c.angle_index);
+  set_number(L, "angle_deg", Atlas::angle_deg(c.angle_index));
+  set_int(L, "width_index", c.width_index);
+  set_int(L, "awp_width_index", c.awp_width_index);
+  set_number(L, "width_mm", atlas.width_m(c.width_index) * 1000);
+  set_number(L, "score", c.score);
+  set_number(L, "heat", c.heat);
+  set_number(L, "distance", c.distance);
+}
+
+// model:predict(scene, atlas_or_gripper{, {top_k = 5, points = 1, peak_spacing_px = 8,
+//   width_margin = 1}})
+//   -> grasp table (see docs/model.md), heatmap Image
+int w_Model_predict(lua_State* L) {
+  const GraspModel& m = check_model(L, 1);
+  const Scene& scene = check_scene(L, 2);
+  std::shared_ptr<Atlas> holder;
+  const Atlas& atlas = atlas_arg(L, 3, m, holder, "predict");
+  PredictOptions o;
+  o.top_k = opt_field_int(L, 4, "top_k", o.top_k);
+  o.points = opt_field_int(L, 4, "points", o.points);
+  o.peak_spacing_px = opt_field_number(L, 4, "peak_spacing_px", o.peak_spacing_px);
+  o.width_margin = opt_field_int(L, 4, "width_margin", o.width_margin);
+  Prediction p;
+  catch_except(L, [&] {
+    p = m.predict(scene, atlas, o);
+    return 0;
+  });
+  const GraspCandidate& best = p.candidates.front();
+  push_candidate(L, best, atlas);
+  lua_pushstring(L, atlas.gripper_name().c_str());
+  lua_setfield(L, -2, "gripper");
+  lua_newtable(L);
+  set_number(L, "gpp", p.gpp_ms);
+  set_number(L, "awp", p.awp_ms);
+  set_number(L, "total", p.total_ms);
+  lua_setfield(L, -2, "timing_ms");
+  lua_createtable(L, int(p.candidates.size()), 0);
+  for (size_t k = 0; k < p.candidates.size(); ++k) {
+    push_candidate(L, p.candidates[k], atlas);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "candidates");
+  const GraspPose world =
+      grasp_pose_world(scene, best.u, best.v, Atlas::angle_deg(best.angle_index) * M_PI / 180);
+  push_pose(L, world);
+  lua_setfield(L, -2, "pose_world");
+  if (scene.camera) {
+    push_pose(L, transform_pose(scene.world_from_camera.inverse(), world));
+    lua_setfield(L, -2, "pose_camera");
+  }
+  push_image(L, p.heatmap);
+  return 2;
+}
+
+// model:heatmap(scene, atlas_or_gripper) -> Image (float, [0, 1], scene size)
+int w_Model_heatmap(lua_State* L) {
+  const GraspModel& m = check_model(L, 1);
+  const Scene& scene = check_scene(L, 2);
+  std::shared_ptr<Atlas> holder;
+  const Atlas& atlas = atlas_arg(L, 3, m, holder, "heatmap");
+  cv::Mat heat;
+  catch_except(L, [&] {
+    heat = m.heatmap(scene, atlas);
+    return 0;
+  });
+  push_image(L, heat);
+  return 1;
+}
+
+// model:embeddings(scene, u, v, atlas_or_gripper) or (scene, {u, v}, atlas_or_gripper) -> Tensor
+// (864 x 128, row a = i * 12 + j),
+//   ranking (list of the 864 actions, nearest the prototype first; empty when untrained),
+//   distances Tensor (864 x 1, squared distance to the prototype; nil when untrained)
+int w_Model_embeddings(lua_State* L) {
+  const GraspModel& m = check_model(L, 1);
+  const Scene& scene = check_scene(L, 2);
+  // The point as two integers (u, v) or as one table {u, v} (e.g. a grasp's point_px).
+  if (lua_istable(L, 3)) {  // stack: model, scene, {u, v}, gripper -> model, scene, u, v, gripper
+    lua_rawgeti(L, 3, 1);
+    lua_rawgeti(L, 3, 2);
+    lua_replace(L, 3);
+    lua_insert(L, 3);
+  }
+  auto [u, v] = point_arg(L, 3, scene, "embeddings");
+  std::shared_ptr<Atlas> holder;
+  const Atlas& atlas = atlas_arg(L, 5, m, holder, "embeddings");
+  AwpOutput out;
+  catch_except(L, [&] {
+    out = m.awp(scene, u, v, atlas);
+    return 0;
+  });
+  auto t = std::make_shared<Tensor>();
+  t->rows = kNumActions;
+  t->cols = kEmbeddingDim;
+  t->data = std::move(out.embeddings);
+  push_type(L, kTensorType, t);
+  lua_createtable(L, int(out.ranking.size()), 0);
+  for (size_t k = 0; k < out.ranking.size(); ++k) {
+    lua_pushinteger(L, out.ranking[k]);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  if (out.distance.empty()) {
+    lua_pushnil(L);
+  } else {
+    auto d = std::make_shared<Tensor>();
+    d->rows = kNumActions;
+    d->cols = 1;
+    d->data = std::move(out.distance);
+    push_type(L, kTensorType, d);
+  }
+  return 3;
+}
+
+// model:meta() -> {version, mm_per_px, scene_px, awp_crop_px, awp_downsample, embedding,
+//   training_grippers, seed, notes, trained, parameters = {gpp, awp}}
+int w_Model_meta(lua_State* L) {
+  const GraspModel& m = check_model(L, 1);
+  const ModelMeta& meta = m.meta();
+  lua_newtable(L);
+  set_int(L, "version", meta.version);
+  set_number(L, "mm_per_px", meta.m_per_px * 1000);
+  set_int(L, "scene_px", meta.scene_px);
+  set_int(L, "awp_crop_px", meta.crop_px);
+  set_int(L, "awp_downsample", meta.downsample);
+  set_int(L, "embedding", meta.embedding);
+  lua_createtable(L, int(meta.training_grippers.size()), 0);
+  for (size_t k = 0; k < meta.training_grippers.size(); ++k) {
+    lua_pushstring(L, meta.training_grippers[k].c_str());
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "training_grippers");
+  set_number(L, "seed", double(meta.seed));
+  lua_pushstring(L, meta.notes.c_str());
+  lua_setfield(L, -2, "notes");
+  lua_pushboolean(L, !meta.prototype.empty());
+  lua_setfield(L, -2, "trained");
+  auto [gpp, awp] = m.parameter_counts();
+  lua_newtable(L);
+  set_int(L, "gpp", gpp);
+  set_int(L, "awp", awp);
+  lua_setfield(L, -2, "parameters");
+  return 1;
+}
+
+// model:save(dir) writes DIR/model.json and DIR/weights.pt atomically
+int w_Model_save(lua_State* L) {
+  const GraspModel& m = check_model(L, 1);
+  std::string dir = check_path_arg(L, 2, true);
+  return catch_except(L, [&] {
+    m.save(dir);
+    return 0;
+  });
+}
+
+// model:set_notes(text)
+int w_Model_set_notes(lua_State* L) {
+  check_model(L, 1).meta().notes = luaL_checkstring(L, 2);
+  return 0;
+}
+
+// xg.model.load(dir) -> Model
+int w_model_load(lua_State* L) {
+  std::string dir = check_path_arg(L, 1, false);
+  std::shared_ptr<GraspModel> m;
+  catch_except(L, [&] {
+    m = std::make_shared<GraspModel>(GraspModel::load(dir));
+    return 0;
+  });
+  push_type(L, kModelType, std::move(m));
+  return 1;
+}
+
+// xg.model.create{seed = 0, res_mm = 1.5, scene_px = 224} -> Model with random weights and no
+// prototype (for tests and timing; predict needs a trained model)
+int w_model_create(lua_State* L) {
+  ModelMeta meta;
+  meta.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  meta.m_per_px = opt_field_number(L, 1, "res_mm", meta.m_per_px * 1000) / 1000;
+  meta.scene_px = opt_field_int(L, 1, "scene_px", meta.scene_px);
+  if (!(meta.m_per_px > 0) || meta.scene_px < 32)
+    return luaL_error(L, "xg.model.create: res_mm must be > 0 and scene_px >= 32");
+  std::shared_ptr<GraspModel> m;
+  catch_except(L, [&] {
+    m = std::make_shared<GraspModel>(GraspModel::create(meta));
+    return 0;
+  });
+  push_type(L, kModelType, std::move(m));
+  return 1;
+}
+
+void push_epoch(lua_State* L, const EpochStats& e) {
+  lua_newtable(L);
+  set_int(L, "epoch", e.epoch);
+  set_number(L, "gpp_train", e.gpp_train);
+  set_number(L, "gpp_val", e.gpp_val);
+  set_number(L, "awp_train", e.awp_train);
+  set_number(L, "awp_val", e.awp_val);
+  set_number(L, "seconds", e.seconds);
+}
+
+// Calls the Lua function in registry slot `ref` with the table pushed by `push`; a Lua error
+// (or an interrupt) becomes a C++ exception, so it unwinds through the trainer safely.
+template <typename Push>
+void call_back(lua_State* L, int ref, Push&& push) {
+  if (ref == LUA_NOREF) return;
+  lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
+  push();
+  if (lua_pcall(L, 1, 0, 0) != LUA_OK) {
+    std::string msg = lua_isstring(L, -1) ? lua_tostring(L, -1) : "error in a callback";
+    lua_pop(L, 1);
+    fail("xg.model.train: ", msg);
+  }
+}
+
+int function_ref(lua_State* L, int idx, const char* key) {
+  lua_getfield(L, idx, key);
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return LUA_NOREF;
+  }
+  if (!lua_isfunction(L, -1)) luaL_error(L, "xg.model.train: '%s' must be a function", key);
+  return luaL_ref(L, LUA_REGISTRYINDEX);
+}
+
+// xg.model.train{data = DIR, out = DIR, epochs = 10, lr = 1e-3, margin = 0.5,
+//   points_per_scene = 8, val_fraction = 0.1, seed = 0, threads = 0, resume = false,
+//   max_scenes = -1, progress = function(p) end, epoch = function(e) end} -> list of epochs
+// The dataset's grippers are loaded by name and their atlases taken from the cache; a gripper
+// whose definition changed since the dataset was labelled is an error.
+int w_model_train(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  TrainOptions o;
+  o.data_dir = opt_path_field(L, 1, "data", false);
+  o.out_dir = opt_path_field(L, 1, "out", true);
+  if (o.data_dir.empty() || o.out_dir.empty())
+    return luaL_error(L, "xg.model.train: 'data' and 'out' are required");
+  o.epochs = opt_field_int(L, 1, "epochs", o.epochs);
+  o.learning_rate = opt_field_number(L, 1, "lr", o.learning_rate);
+  o.margin = opt_field_number(L, 1, "margin", o.margin);
+  o.points_per_scene = opt_field_int(L, 1, "points_per_scene", o.points_per_scene);
+  o.val_fraction = opt_field_number(L, 1, "val_fraction", o.val_fraction);
+  o.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  o.threads = opt_field_int(L, 1, "threads", 0);
+  o.resume = opt_field_bool(L, 1, "resume", false);
+  o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
+  const int progress_ref = function_ref(L, 1, "progress");
+  const int epoch_ref = function_ref(L, 1, "epoch");
+  const std::string home = home_dir(L);
+  std::vector<EpochStats> history;
+  std::vector<std::shared_ptr<Atlas>> atlases;
+  std::string error;
+  try {
+    DatasetParams p = read_dataset_params(o.data_dir);
+    std::map<std::string, const Atlas*> by_name;
+    for (const auto& dg : p.grippers) {
+      GripperPtr g = load_gripper(resolve_gripper_file(dg.name, home), home);
+      if (g->content_hash() != dg.hash)
+        fail("xg.model.train: gripper '", dg.name, "' has changed since '", o.data_dir,
+             "' was labelled; relabel the dataset");
+      AtlasOptions ao;
+      ao.m_per_px = p.m_per_px;
+      atlases.push_back(std::make_shared<Atlas>(Atlas::cached(*g, ao, cache_dir() + "/atlas")));
+      by_name[dg.name] = atlases.back().get();
+    }
+    o.on_step = [&](const TrainProgress& pr) {
+      call_back(L, progress_ref, [&] {
+        lua_newtable(L);
+        set_int(L, "epoch", pr.epoch);
+        set_int(L, "epochs", pr.epochs);
+        set_int(L, "step", pr.step);
+        set_int(L, "steps", pr.steps);
+        lua_pushboolean(L, pr.validation);
+        lua_setfield(L, -2, "validation");
+        set_number(L, "gpp_loss", pr.gpp_loss);
+        set_number(L, "awp_loss", pr.awp_loss);
+      });
+    };
+    history = train_model(o, by_name, [&](const EpochStats& e) {
+      call_back(L, epoch_ref, [&] { push_epoch(L, e); });
+    });
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  luaL_unref(L, LUA_REGISTRYINDEX, progress_ref);
+  luaL_unref(L, LUA_REGISTRYINDEX, epoch_ref);
+  if (!error.empty()) return luaL_error(L, "%s", error.c_str());
+  lua_createtable(L, int(history.size()), 0);
+  for (size_t k = 0; k < history.size(); ++k) {
+    push_epoch(L, history[k]);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  return 1;
+}
+
+// ---- Tensor ----
+
+int w_Tensor_size(lua_State* L) {
+  const Tensor& t = check_tensor(L, 1);
+  lua_pushinteger(L, t.rows);
+  lua_pushinteger(L, t.cols);
+  return 2;
+}
+
+// t:get(row, col), 0-based
+int w_Tensor_get(lua_State* L) {
+  const Tensor& t = check_tensor(L, 1);
+  lua_Integer r = luaL_checkinteger(L, 2), c = luaL_optinteger(L, 3, 0);
+  if (r < 0 || c < 0 || r >= t.rows || c >= t.cols)
+    return luaL_error(L, "Tensor:get: (%d, %d) is outside %d x %d", int(r), int(c), t.rows, t.cols);
+  lua_pushnumber(L, t.data[size_t(r) * t.cols + size_t(c)]);
+  return 1;
+}
+
+// t:row(r) -> list of cols numbers, 0-based r
+int w_Tensor_row(lua_State* L) {
+  const Tensor& t = check_tensor(L, 1);
+  lua_Integer r = luaL_checkinteger(L, 2);
+  if (r < 0 || r >= t.rows)
+    return luaL_error(L, "Tensor:row: row %d is outside [0, %d)", int(r), t.rows);
+  lua_createtable(L, t.cols, 0);
+  for (int c = 0; c < t.cols; ++c) {
+    lua_pushnumber(L, t.data[size_t(r) * t.cols + size_t(c)]);
+    lua_rawseti(L, -2, c + 1);
+  }
+  return 1;
+}
+
+// t:dot(r1, r2) -> the dot product of two rows
+int w_Tensor_dot(lua_State* L) {
+  const Tensor& t = check_tensor(L, 1);
+  lua_Integer a = luaL_checkinteger(L, 2), b = luaL_checkinteger(L, 3);
+  if (a < 0 || b < 0 || a >= t.rows || b >= t.rows)
+    return luaL_error(L, "Tensor:dot: rows (%d, %d) outside [0, %d)", int(a), int(b), t.rows);
+  double s = 0;
+  for (int c = 0; c < t.cols; ++c)
+    s += double(t.data[size_t(a) * t.cols + size_t(c)]) * t.data[size_t(b) * t.cols + size_t(c)];
+  lua_pushnumber(L, s);
+  return 1;
+}
+
+const luaL_Reg model_methods[] = {{"predict", w_Model_predict},
+                                  {"heatmap", w_Model_heatmap},
+                                  {"embeddings", w_Model_embeddings},
+                                  {"meta", w_Model_meta},
+                                  {"save", w_Model_save},
+                                  {"set_notes", w_Model_set_notes},
+                                  {nullptr, nullptr}};
+const luaL_Reg tensor_methods[] = {{"size", w_Tensor_size},
+                                   {"get", w_Tensor_get},
+                                   {"row", w_Tensor_row},
+                                   {"dot", w_Tensor_dot},
+                                   {nullptr, nullptr}};
+const luaL_Reg functions[] = {{"load", w_model_load},
+                              {"create", w_model_create},
+                              {"train", w_model_train},
+                              {nullptr, nullptr}};
+
+}  // namespace
+
+void open_model(lua_State* L) {
+  register_type(L, kModelType, model_methods);
+  register_type(L, kTensorType, tensor_methods);
+  register_module(L, "model", functions);
+}
+
+}  // namespace xg::lua

@@ -1,0 +1,78 @@
+-- Train the GPP and the AWP on an XG-Dataset; checkpoints every epoch, resumes after a kill
+local cli = require("cli")
+local progress = require("progress")
+
+local opt = cli.parse({
+  command = "train",
+  usage = "--data DIR --out MODEL [--epochs 10] [--resume] [--seed S] [--threads N]",
+  summary = "Trains the Grasp Point Predictor (masked BCE on the labelled points) and the Angle-Width\n" ..
+    "Predictor (triplet loss around the best-quality action) on a dataset from `xgrasp dataset`,\n" ..
+    "for the grippers it was labelled with. Scenes are split into training and validation by\n" ..
+    "scene (each scene has its own objects). After every epoch MODEL.checkpoint/ is written\n" ..
+    "atomically; --resume continues from it. MODEL/ gets model.json, weights.pt, losses.csv\n" ..
+    "and losses.png.",
+  options = {
+    { "data", arg = "DIR", help = "dataset folder", required = true },
+    { "out", arg = "MODEL", help = "model folder to write", required = true },
+    { "epochs", arg = "N", help = "passes over the training scenes", default = 10, type = "integer", min = 1, max = 100000 },
+    { "lr", arg = "RATE", help = "Adam learning rate", default = 1e-3, type = "number", min = 1e-7, max = 1 },
+    { "margin", arg = "M", help = "triplet margin (squared distances of unit vectors)", default = 0.5, type = "number", min = 0, max = 4 },
+    { "points-per-scene", arg = "N", help = "AWP triplets per scene and gripper per epoch", default = 8, type = "integer", min = 1, max = 1000 },
+    { "val-fraction", arg = "F", help = "share of scenes held out for validation", default = 0.1, type = "number", min = 0, max = 0.9 },
+    { "max-scenes", arg = "N", help = "use at most N scenes (default: all)", type = "integer", min = 1 },
+    { "seed", arg = "S", help = "seed for weights, split and sampling", default = 0, type = "integer", min = 0 },
+    { "threads", arg = "N", help = "torch threads (default: all cores)", default = 0, type = "integer", min = 0, max = 256 },
+    { "resume", help = "continue from MODEL.checkpoint when it exists", flag = true },
+    { "notes", arg = "TEXT", help = "free text stored in model.json" },
+  },
+}, arg)
+
+local function loss_plot(history)
+  local x, gt, gv, at, av = {}, {}, {}, {}, {}
+  for k, e in ipairs(history) do
+    x[k], gt[k], gv[k], at[k], av[k] = e.epoch, e.gpp_train, e.gpp_val, e.awp_train, e.awp_val
+  end
+  local series = { { name = "GPP train", x = x, y = gt }, { name = "AWP train", x = x, y = at } }
+  if opt.val_fraction > 0 then
+    series[3] = { name = "GPP val", x = x, y = gv }
+    series[4] = { name = "AWP val", x = x, y = av }
+  end
+  return xg.viz.plot({ series = series, title = "xgrasp train: " .. opt.data, x_label = "epoch",
+    y_label = "loss" })
+end
+
+local bar, bar_epoch
+local history = xg.model.train({
+  data = opt.data, out = opt.out, epochs = opt.epochs, lr = opt.lr, margin = opt.margin,
+  points_per_scene = opt.points_per_scene, val_fraction = opt.val_fraction,
+  max_scenes = opt.max_scenes or -1, seed = opt.seed, threads = opt.threads, resume = opt.resume,
+  progress = function(p)
+    local key = p.epoch .. (p.validation and "v" or "t")
+    if bar_epoch ~= key then
+      if bar then bar:finish() end
+      bar = progress.new(p.steps, ("epoch %d/%d %s"):format(p.epoch, p.epochs,
+        p.validation and "val  " or "train"), "steps")
+      bar_epoch = key
+    end
+    bar:set(p.step, ("gpp %.4f awp %.4f"):format(p.gpp_loss, p.awp_loss))
+  end,
+  epoch = function(e)
+    if bar then bar:finish() end
+    bar, bar_epoch = nil, nil
+    print(("epoch %3d  gpp %.4f / %.4f  awp %.4f / %.4f  (train / val)  %.0f s"):format(
+      e.epoch, e.gpp_train, e.gpp_val, e.awp_train, e.awp_val, e.seconds))
+  end,
+})
+
+if opt.notes then  -- notes live in model.json only (the weights checksum does not cover them)
+  local meta = xg.json.read(opt.out .. "/model.json")
+  meta.notes = opt.notes
+  xg.json.write(opt.out .. "/model.json", meta)
+end
+xg.model.load(opt.out)  -- what was written loads
+local png = opt.out .. "/losses.png"
+loss_plot(history):save(png)
+local last = history[#history]
+print(("model     %s (%d epochs; last: gpp %.4f / %.4f, awp %.4f / %.4f)"):format(opt.out, #history,
+  last.gpp_train, last.gpp_val, last.awp_train, last.awp_val))
+print("curves    " .. opt.out .. "/losses.csv, " .. png)

@@ -1,0 +1,93 @@
+-- xgrasp train and predict end to end on a tiny dataset: losses and curves, resume after kill -9,
+-- grasp.json and overlay.png, the camera-frame pose, and bad input.
+local H = dofile(xg.home .. "/tests/lua/helpers.lua")
+local C = dofile(xg.home .. "/tests/lua/checks.lua")
+local W = H.work
+
+H.expect_run(0, "done", "dataset", "--out", W .. "/data", "--scenes", "6", "--grippers", "2f-v1",
+  "--seed", "3", "--no-camera", "--stride-px", "6")
+local train = { "train", "--data", W .. "/data", "--points-per-scene", "4", "--val-fraction", "0.3",
+  "--threads", "1", "--seed", "2" }
+local function train_args(out, epochs, ...)
+  local a = { table.unpack(train) }
+  for _, x in ipairs({ "--out", out, "--epochs", tostring(epochs), ... }) do a[#a + 1] = x end
+  return table.unpack(a)
+end
+
+local function csv_rows(path)
+  local rows = {}
+  for line in io.lines(path) do rows[#rows + 1] = line end
+  return rows
+end
+
+-- Two epochs: losses.csv (header + 2 rows), losses.png, a prototype and the training gripper.
+local out = H.expect_run(0, "epoch   2", train_args(W .. "/m", 2, "--notes", "tiny"))
+C.contains(out, "losses.png", "train prints where the curves are")
+C.eq(#csv_rows(W .. "/m/losses.csv"), 3, "losses.csv rows")
+H.expect(xg.image.load(W .. "/m/losses.png"):width() == 640, "losses.png")
+local meta = xg.json.read(W .. "/m/model.json")
+C.eq(meta.training_grippers[1], "2f-v1", "training gripper recorded")
+C.eq(#meta.prototype, 128, "prototype stored")
+C.eq(meta.notes, "tiny", "notes stored")
+
+-- Resume after kill -9: start 3 epochs, kill once the first checkpoint exists, resume; the
+-- epochs done before the kill are kept exactly.
+local parts = { H.quote(H.xgrasp) }
+for _, a in ipairs({ train_args(W .. "/k", 3) }) do parts[#parts + 1] = H.quote(a) end
+os.execute("(" .. table.concat(parts, " ") .. " > /dev/null 2>&1 & echo $! > " .. H.quote(W .. "/pid") .. ")")
+local pid = io.open(W .. "/pid"):read("l")
+local before
+for _ = 1, 1200 do  -- at most ~60 s
+  os.execute("sleep 0.05")
+  local f = io.open(W .. "/k.checkpoint/losses.csv")
+  if f then
+    f:close()
+    before = csv_rows(W .. "/k.checkpoint/losses.csv")
+    break
+  end
+end
+os.execute("kill -9 " .. pid .. " 2>/dev/null")
+H.expect(before and #before >= 2, "no checkpoint appeared before the kill")
+H.expect_run(0, "epoch   3", train_args(W .. "/k", 3, "--resume"))
+local after = csv_rows(W .. "/k/losses.csv")
+C.eq(#after, 4, "resumed run has all three epochs")
+for k = 2, #before do C.eq(after[k], before[k], "epoch kept across the kill") end
+
+-- Predict on a scene with a camera: grasp.json fields, the overlay, the camera-frame pose.
+H.expect_run(0, "scene", "scene", "--synthetic", "--seed", "5", "--out", W .. "/scene")
+out = H.expect_run(0, "grasp.json", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
+  "--model", W .. "/m", "--top-k", "4", "--out", W .. "/p")
+local g = xg.json.read(W .. "/p/grasp.json")
+C.eq(g.gripper, "wsg50", "grasp.gripper")
+for _, k in ipairs({ "angle_deg", "width_index", "width_mm", "score" }) do
+  H.expect(type(g[k]) == "number", "grasp." .. k .. " missing")
+end
+C.eq(#g.point_px, 2, "point_px")
+C.eq(#g.candidates, 4, "top-k candidates")
+C.eq(g.candidates[1].angle_index, g.angle_index, "the grasp is the first candidate")
+H.expect(g.timing_ms.total >= g.timing_ms.gpp and g.timing_ms.gpp > 0, "timings")
+H.expect(g.width_mm >= 0 and g.width_mm <= 110 + 1e-9, "width within the WSG 50 stroke")
+H.expect(math.abs(g.angle_deg - 5 * g.angle_index) < 1e-9, "angle_deg = 5 * angle_index")
+-- The camera looks down at the table from 0.45-0.65 m: the grasp is in front of it, the
+-- approach points away from the camera, and both directions are unit vectors.
+local pc = g.pose_camera
+H.expect(pc, "pose_camera missing for a scene with a camera")
+H.expect(pc.position_m[3] > 0.3 and pc.position_m[3] < 0.8, "camera depth " .. pc.position_m[3])
+H.expect(pc.approach[3] > 0.8, "approach should point into the image")
+local n = math.sqrt(pc.closing[1] ^ 2 + pc.closing[2] ^ 2 + pc.closing[3] ^ 2)
+H.expect(math.abs(n - 1) < 1e-9, "closing is a unit vector")
+local overlay = xg.image.load(W .. "/p/overlay.png")
+C.eq(overlay:width(), 2 * 2 * 224, "overlay shows scene and heatmap at 2x")
+
+-- Bad input: exit codes and messages that name the problem; nothing half-written.
+H.expect_run(2, "give exactly one input", "predict", "--gripper", "wsg50", "--out", W .. "/x")
+H.expect_run(1, "cannot read", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
+  "--model", W .. "/nope", "--out", W .. "/x")
+os.execute("cp -r " .. H.quote(W .. "/m") .. " " .. H.quote(W .. "/cut") .. " && truncate -s 2000 " .. H.quote(W .. "/cut/weights.pt"))
+H.expect_run(1, "truncated or corrupt", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
+  "--model", W .. "/cut", "--out", W .. "/x")
+H.expect(not xg.fs.exists(W .. "/x/grasp.json"), "a failed predict wrote grasp.json")
+H.expect_run(1, "unknown gripper", "predict", "--scene", W .. "/scene", "--gripper", "no-such",
+  "--model", W .. "/m", "--out", W .. "/x")
+H.expect_run(1, "dataset.json", "train", "--data", W .. "/scene", "--out", W .. "/bad")
+print("ok")
