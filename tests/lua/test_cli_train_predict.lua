@@ -79,6 +79,21 @@ H.expect(math.abs(n - 1) < 1e-9, "closing is a unit vector")
 local overlay = xg.image.load(W .. "/p/overlay.png")
 C.eq(overlay:width(), 2 * 2 * 224, "overlay shows scene and heatmap at 2x")
 
+-- A camera's RGB-D files and a point cloud go through the same reprojection as xgrasp scene.
+H.expect_run(0, "to make", "dataset", "--out", W .. "/cam", "--scenes", "1", "--grippers", "2f-v1", "--seed", "9")
+local d = W .. "/cam/scenes/scene-000000"
+H.expect_run(0, "camera    position", "predict", "--rgb", d .. "/camera-rgb.png", "--depth",
+  d .. "/camera-depth.tiff", "--intrinsics", d .. "/camera.json", "--gripper", "robotiq_3f",
+  "--model", W .. "/m", "--out", W .. "/prgbd")
+H.expect(xg.json.read(W .. "/prgbd/grasp.json").pose_camera, "RGB-D input gives pose_camera")
+xg.cloud.from_rgbd({ rgb = d .. "/camera-rgb.png", depth = d .. "/camera-depth.tiff",
+  camera = d .. "/camera.json" }):save(W .. "/frame.pcd")
+H.expect_run(0, "grasp.json", "predict", "--cloud", W .. "/frame.pcd", "--gripper", "delto_dg4f",
+  "--model", W .. "/m", "--out", W .. "/pcloud")
+C.eq(xg.json.read(W .. "/pcloud/grasp.json").fingers, 4, "cloud input, 4 fingers")
+H.expect_run(2, "--depth and --intrinsics go together", "predict", "--depth", d .. "/camera-depth.tiff",
+  "--gripper", "wsg50", "--out", W .. "/x")
+
 -- Bad input: exit codes and messages that name the problem; nothing half-written.
 H.expect_run(2, "give exactly one input", "predict", "--gripper", "wsg50", "--out", W .. "/x")
 H.expect_run(1, "cannot read", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
