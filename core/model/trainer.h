@@ -4,8 +4,12 @@
 //        action, 0 where it has none) and on pixels far from every object (0).
 //   AWP: triplet loss with the quality-aware anchor: anchor = the best feasible action at a point
 //        (smallest feasible width), positive = another feasible action, negative = an infeasible
-//        one; loss = max(0, |a - p|^2 - |a - n|^2 + margin). The success prototype is the mean
-//        anchor embedding of the last epoch.
+//        one (every other one a hard negative near the anchor in angle and width);
+//        loss = max(0, |a - p|^2 - |a - n|^2 + margin) + max(0, |a - c|^2 - |n - c|^2 + margin)
+//        with c the prototype (a running mean of the anchors). The success prototype stored is
+//        the mean anchor embedding after the last epoch, in inference mode.
+//   Augmentation: each training step turns the scene by a random multiple of 90° (exact: the
+//        actions turn with it, i -> i + 18 per turn).
 // Scenes are split into train and validation by scene index (every scene holds its own object
 // instances, so the split is by object). After every epoch a checkpoint is written atomically;
 // with `resume`, training continues from it.
