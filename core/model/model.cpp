@@ -321,10 +321,12 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
   const auto t1 = clock::now();
   std::vector<GraspCandidate> all;
   float best_score = -1;
+  const int per_point = std::min(o.top_k, kNumActions);
   for (const auto& p : heatmap_peaks(out.heatmap, o.points, o.peak_spacing_px)) {
     AwpOutput a = awp(scene, p[0], p[1], atlas);
     const float heat = out.heatmap.at<float>(p[1], p[0]);
-    for (int r = 0; r < std::min(o.top_k, kNumActions); ++r) {
+    const size_t first = all.size();  // this point's best candidate
+    for (int r = 0; r < per_point; ++r) {
       const int action = a.ranking[size_t(r)];
       GraspCandidate c;
       c.u = p[0];
@@ -337,8 +339,8 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
       c.score = heat * std::max(0.f, 1 - c.distance / 4);
       all.push_back(c);
     }
-    if (all[all.size() - size_t(std::min(o.top_k, kNumActions))].score > best_score) {
-      best_score = all[all.size() - size_t(std::min(o.top_k, kNumActions))].score;
+    if (all[first].score > best_score) {
+      best_score = all[first].score;
       out.awp = std::move(a);
     }
   }

@@ -243,11 +243,14 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
             .reshape({T, 3, kEmbeddingDim});
     return e;
   };
-  auto gripper_images = [&](size_t g) {
+  // The AWP gripper images G(0, j) per gripper: fixed inputs, prepared once.
+  std::vector<torch::Tensor> gripper_image_tensors;
+  for (const Atlas* a : atlas_of) {
     const int c = impl.meta.crop_px;
-    return to_tensor(awp_gripper_images(*atlas_of[g], c, impl.meta.downsample), kNumWidths, 2, c,
-                     c);
-  };
+    gripper_image_tensors.push_back(
+        to_tensor(awp_gripper_images(*a, c, impl.meta.downsample), kNumWidths, 2, c, c));
+  }
+  auto gripper_images = [&](size_t g) { return gripper_image_tensors[g]; };
   // The prototype as predict sees it: the mean anchor embedding with the weights as they are
   // after the epoch and batch norm on its running statistics (training mode would use batch
   // statistics), over up to 200 training scenes, 4 anchors per scene and gripper.
