@@ -20,6 +20,7 @@ void open_viz(lua_State* L);      // xg.viz (module only)
 void open_object(lua_State* L);   // xg.object, type Object
 void open_cloud(lua_State* L);
 void open_model(lua_State* L);
+void open_window(lua_State* L);  // xg.window (module only)
 void open_json(lua_State* L);     // xg.json (module only)    // xg.model, types Model and Tensor    // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
 
 // The xgrasp home (folder with scripts/ and assets/): xg.home when set, else the source tree.

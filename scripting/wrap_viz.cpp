@@ -8,9 +8,13 @@
 #include "scripting/wrap_Atlas.h"
 #include "scripting/wrap_Image.h"
 #include "scripting/wrap_Scene.h"
+#include "viz/atlas_sheet.h"
 #include "viz/dataset_sheet.h"
+#include "viz/footprint.h"
 #include "viz/grasp_overlay.h"
+#include "viz/heatmap.h"
 #include "viz/plot.h"
+#include "viz/score_map.h"
 
 namespace xg::lua {
 
@@ -57,10 +61,28 @@ std::vector<double> number_list(lua_State* L, int idx, const char* key, const ch
   return out;
 }
 
-// xg.viz.plot{series = {{name =, x = {...}, y = {...}}, ...}, title, x_label, y_label,
-//   width = 640, height = 400, log_y = false} -> Image
-int w_viz_plot(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+// The series list of field "series" of the table at 1 as PlotSeries (name, x, y).
+std::vector<viz::PlotSeries> series_arg(lua_State* L, const char* fn) {
+  std::vector<viz::PlotSeries> series;
+  lua_getfield(L, 1, "series");
+  if (!lua_istable(L, -1)) luaL_error(L, "%s: 'series' must be a list of tables", fn);
+  const int list = lua_gettop(L);
+  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, list)); ++k) {
+    lua_rawgeti(L, list, k);
+    if (!lua_istable(L, -1)) luaL_error(L, "%s: series[%d] must be a table", fn, int(k));
+    const int t = lua_gettop(L);
+    viz::PlotSeries s;
+    s.name = opt_field_string(L, t, "name", "series " + std::to_string(k));
+    s.x = number_list(L, t, "x", fn);
+    s.y = number_list(L, t, "y", fn);
+    series.push_back(std::move(s));
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+  return series;
+}
+
+viz::PlotOptions plot_options(lua_State* L) {
   viz::PlotOptions o;
   o.title = opt_field_string(L, 1, "title", "");
   o.x_label = opt_field_string(L, 1, "x_label", "");
@@ -68,23 +90,16 @@ int w_viz_plot(lua_State* L) {
   o.width = opt_field_int(L, 1, "width", o.width);
   o.height = opt_field_int(L, 1, "height", o.height);
   o.log_y = opt_field_bool(L, 1, "log_y", false);
-  std::vector<viz::PlotSeries> series;
-  lua_getfield(L, 1, "series");
-  if (!lua_istable(L, -1)) return luaL_error(L, "xg.viz.plot: 'series' must be a list of tables");
-  const int list = lua_gettop(L);
-  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, list)); ++k) {
-    lua_rawgeti(L, list, k);
-    if (!lua_istable(L, -1))
-      return luaL_error(L, "xg.viz.plot: series[%d] must be a table", int(k));
-    const int t = lua_gettop(L);
-    viz::PlotSeries s;
-    s.name = opt_field_string(L, t, "name", "series " + std::to_string(k));
-    s.x = number_list(L, t, "x", "xg.viz.plot");
-    s.y = number_list(L, t, "y", "xg.viz.plot");
-    series.push_back(std::move(s));
-    lua_pop(L, 1);
-  }
-  lua_pop(L, 1);
+  o.log_x = opt_field_bool(L, 1, "log_x", false);
+  return o;
+}
+
+// xg.viz.plot{series = {{name =, x = {...}, y = {...}}, ...}, title, x_label, y_label,
+//   width = 640, height = 400, log_y = false} -> Image
+int w_viz_plot(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  viz::PlotOptions o = plot_options(L);
+  std::vector<viz::PlotSeries> series = series_arg(L, "xg.viz.plot");
   cv::Mat img;
   catch_except(L, [&] {
     img = viz::line_plot(series, o);
@@ -143,9 +158,251 @@ int w_viz_grasp_overlay(lua_State* L) {
   return 1;
 }
 
+// xg.viz.scatter_plot{series = {{name =, x = {...}, y = {...}}, ...}, title, x_label, y_label,
+//   width, height, log_x, log_y} -> Image: markers labelled with their series' name (Fig. 7).
+int w_viz_scatter_plot(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  viz::PlotOptions o = plot_options(L);
+  std::vector<viz::PlotSeries> series = series_arg(L, "xg.viz.scatter_plot");
+  cv::Mat img;
+  catch_except(L, [&] {
+    img = viz::scatter_plot(series, o);
+    return 0;
+  });
+  push_image(L, std::move(img));
+  return 1;
+}
+
+// xg.viz.bar_chart{groups = {"a", ...}, series = {{name =, values = {...}}, ...}, title,
+//   y_label, y_max, width = 720, height = 400, value_labels = true} -> Image
+int w_viz_bar_chart(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  viz::BarChartOptions o;
+  o.title = opt_field_string(L, 1, "title", "");
+  o.y_label = opt_field_string(L, 1, "y_label", "");
+  o.width = opt_field_int(L, 1, "width", o.width);
+  o.height = opt_field_int(L, 1, "height", o.height);
+  o.y_max = opt_field_number(L, 1, "y_max", NAN);
+  o.value_labels = opt_field_bool(L, 1, "value_labels", true);
+  lua_getfield(L, 1, "groups");
+  if (!lua_istable(L, -1))
+    return luaL_error(L, "xg.viz.bar_chart: 'groups' must be a list of names");
+  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
+    lua_rawgeti(L, -1, k);
+    const char* name = lua_tostring(L, -1);
+    if (!name) return luaL_error(L, "xg.viz.bar_chart: groups[%d] must be a string", int(k));
+    o.groups.emplace_back(name);
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+  std::vector<viz::BarSeries> series;
+  lua_getfield(L, 1, "series");
+  if (!lua_istable(L, -1))
+    return luaL_error(L, "xg.viz.bar_chart: 'series' must be a list of tables");
+  const int list = lua_gettop(L);
+  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, list)); ++k) {
+    lua_rawgeti(L, list, k);
+    if (!lua_istable(L, -1))
+      return luaL_error(L, "xg.viz.bar_chart: series[%d] must be a table", int(k));
+    const int t = lua_gettop(L);
+    viz::BarSeries s;
+    s.name = opt_field_string(L, t, "name", "series " + std::to_string(k));
+    s.values = number_list(L, t, "values", "xg.viz.bar_chart");
+    series.push_back(std::move(s));
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+  cv::Mat img;
+  catch_except(L, [&] {
+    img = viz::bar_chart(series, o);
+    return 0;
+  });
+  push_image(L, std::move(img));
+  return 1;
+}
+
+// xg.viz.heatmap(heat{, under{, opts}}) -> Image. `heat` is a float Image (e.g. model:heatmap);
+//   `under` a Scene (its RGB), a BGR Image of the same size, or nil; opts = {alpha = 0.6,
+//   scale = 2, lo = 0, hi = 1, auto_range = false, grey = true, title = "", label = "",
+//   colour_bar = true}.
+int w_viz_heatmap(lua_State* L) {
+  const cv::Mat& heat = check_type<cv::Mat>(L, 1, kImageType);
+  cv::Mat under;
+  if (const Scene* s = test_type<Scene>(L, 2, kSceneType))
+    under = s->rgb;
+  else if (!lua_isnoneornil(L, 2))
+    under = check_type<cv::Mat>(L, 2, kImageType);
+  viz::HeatmapOptions o;
+  o.alpha = opt_field_number(L, 3, "alpha", o.alpha);
+  o.scale = opt_field_int(L, 3, "scale", o.scale);
+  o.lo = opt_field_number(L, 3, "lo", o.lo);
+  o.hi = opt_field_number(L, 3, "hi", o.hi);
+  o.auto_range = opt_field_bool(L, 3, "auto_range", o.auto_range);
+  o.grey_under = opt_field_bool(L, 3, "grey", o.grey_under);
+  o.title = opt_field_string(L, 3, "title", "");
+  o.label = opt_field_string(L, 3, "label", "");
+  o.colour_bar = opt_field_bool(L, 3, "colour_bar", true);
+  cv::Mat img;
+  catch_except(L, [&] {
+    img = viz::heatmap_overlay(heat, under, o);
+    return 0;
+  });
+  push_image(L, std::move(img));
+  return 1;
+}
+
+// xg.viz.footprints(scene, atlas, grasp{, {scale = 3, crop_px = 0, sweep = true, caption = ""}})
+//   -> Image: each fingertip in its own colour, the closing sweep, closing arrows.
+int w_viz_footprints(lua_State* L) {
+  const Scene& scene = check_scene(L, 1);
+  const Atlas& atlas = check_type<const Atlas>(L, 2, kAtlasType);
+  viz::OverlayGrasp g = grasp_arg(L, 3);
+  viz::FootprintOptions o;
+  o.scale = opt_field_int(L, 4, "scale", o.scale);
+  o.crop_px = opt_field_int(L, 4, "crop_px", o.crop_px);
+  o.sweep = opt_field_bool(L, 4, "sweep", o.sweep);
+  o.caption = opt_field_string(L, 4, "caption", "");
+  cv::Mat img;
+  catch_except(L, [&] {
+    img = viz::grasp_footprints(scene, atlas, g, o);
+    return 0;
+  });
+  push_image(L, std::move(img));
+  return 1;
+}
+
+// 864 numbers (row a = i * 12 + j) from the list at idx as a 72 x 12 CV_32F map.
+cv::Mat action_map(lua_State* L, int idx, const char* what) {
+  if (!lua_istable(L, idx))
+    luaL_error(L, "xg.viz.score_map: %s must be a list of 864 numbers (one per action)", what);
+  const lua_Integer n = lua_Integer(lua_rawlen(L, idx));
+  if (n != kNumActions)
+    luaL_error(L, "xg.viz.score_map: %s has %d values, expected 864 (72 angles x 12 widths)", what,
+               int(n));
+  cv::Mat m(kNumAngles, kNumWidths, CV_32F);
+  for (int a = 0; a < kNumActions; ++a) {
+    lua_rawgeti(L, idx, a + 1);
+    float v = lua_isboolean(L, -1) ? float(lua_toboolean(L, -1))
+                                   : (lua_isnumber(L, -1) ? float(lua_tonumber(L, -1)) : NAN);
+    m.at<float>(a / kNumWidths, a % kNumWidths) = v;
+    lua_pop(L, 1);
+  }
+  return m;
+}
+
+// xg.viz.score_map(scores{, {title, label = "score", low_is_good = false, chosen = {i, j},
+//   feasible = {864 booleans}, widths_mm = {12 numbers}, cell_w = 8, cell_h = 16}}) -> Image.
+//   `scores` lists the 864 actions' scores, row a = i * 12 + j (for example the AWP distances).
+int w_viz_score_map(lua_State* L) {
+  cv::Mat scores = action_map(L, 1, "scores");
+  viz::ScoreMapOptions o;
+  o.title = opt_field_string(L, 2, "title", "");
+  o.label = opt_field_string(L, 2, "label", o.label);
+  o.low_is_good = opt_field_bool(L, 2, "low_is_good", false);
+  o.cell_w = opt_field_int(L, 2, "cell_w", o.cell_w);
+  o.cell_h = opt_field_int(L, 2, "cell_h", o.cell_h);
+  if (lua_istable(L, 2)) {
+    lua_getfield(L, 2, "chosen");
+    if (lua_istable(L, -1)) {
+      lua_rawgeti(L, -1, 1);
+      lua_rawgeti(L, -2, 2);
+      o.chosen_angle = int(luaL_checkinteger(L, -2));
+      o.chosen_width = int(luaL_checkinteger(L, -1));
+      lua_pop(L, 2);
+    }
+    lua_pop(L, 1);
+    lua_getfield(L, 2, "feasible");
+    if (!lua_isnil(L, -1)) {
+      cv::Mat f = action_map(L, lua_gettop(L), "feasible");
+      f.convertTo(o.feasible, CV_8U);
+    }
+    lua_pop(L, 1);
+    lua_getfield(L, 2, "widths_mm");
+    if (lua_istable(L, -1)) o.widths_mm = number_list(L, 2, "widths_mm", "xg.viz.score_map");
+    lua_pop(L, 1);
+  }
+  cv::Mat img;
+  catch_except(L, [&] {
+    img = viz::score_map(scores, o);
+    return 0;
+  });
+  push_image(L, std::move(img));
+  return 1;
+}
+
+// xg.viz.caption(image, text_or_lines) -> Image: the image with the text in a white band under it
+int w_viz_caption(lua_State* L) {
+  const cv::Mat& image = check_type<cv::Mat>(L, 1, kImageType);
+  std::vector<std::string> lines;
+  if (lua_istable(L, 2)) {
+    for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 2)); ++k) {
+      lua_rawgeti(L, 2, k);
+      const char* text = lua_tostring(L, -1);
+      if (!text) return luaL_error(L, "xg.viz.caption: lines[%d] must be a string", int(k));
+      lines.emplace_back(text);
+      lua_pop(L, 1);
+    }
+  } else {
+    lines.emplace_back(luaL_checkstring(L, 2));
+  }
+  cv::Mat img;
+  catch_except(L, [&] {
+    img = viz::add_caption(image, lines);
+    return 0;
+  });
+  push_image(L, std::move(img));
+  return 1;
+}
+
+// xg.viz.atlas_sheet(atlas{, {tile_px = 64, angle_stride = 1, labels = true}}) -> Image: the
+//   contact sheet of every action (the same as atlas:sheet)
+int w_viz_atlas_sheet(lua_State* L) {
+  const Atlas& atlas = check_type<const Atlas>(L, 1, kAtlasType);
+  viz::AtlasSheetOptions o;
+  o.tile_px = opt_field_int(L, 2, "tile_px", o.tile_px);
+  o.angle_stride = opt_field_int(L, 2, "angle_stride", o.angle_stride);
+  o.labels = opt_field_bool(L, 2, "labels", o.labels);
+  cv::Mat sheet;
+  catch_except(L, [&] {
+    sheet = viz::atlas_sheet(atlas, o);
+    return 0;
+  });
+  push_image(L, std::move(sheet));
+  return 1;
+}
+
+// xg.viz.text_panel(lines, {width = 360, height = 240}) -> Image: the lines as text on white
+int w_viz_text_panel(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  std::vector<std::string> lines;
+  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 1)); ++k) {
+    lua_rawgeti(L, 1, k);
+    const char* text = lua_tostring(L, -1);
+    if (!text) return luaL_error(L, "xg.viz.text_panel: lines[%d] must be a string", int(k));
+    lines.emplace_back(text);
+    lua_pop(L, 1);
+  }
+  const int width = opt_field_int(L, 2, "width", 360), height = opt_field_int(L, 2, "height", 240);
+  cv::Mat img;
+  catch_except(L, [&] {
+    img = viz::text_panel(lines, width, height);
+    return 0;
+  });
+  push_image(L, std::move(img));
+  return 1;
+}
+
 const luaL_Reg functions[] = {{"dataset_sheet", w_viz_dataset_sheet},
                               {"plot", w_viz_plot},
                               {"grasp_overlay", w_viz_grasp_overlay},
+                              {"scatter_plot", w_viz_scatter_plot},
+                              {"bar_chart", w_viz_bar_chart},
+                              {"heatmap", w_viz_heatmap},
+                              {"footprints", w_viz_footprints},
+                              {"score_map", w_viz_score_map},
+                              {"text_panel", w_viz_text_panel},
+                              {"atlas_sheet", w_viz_atlas_sheet},
+                              {"caption", w_viz_caption},
                               {nullptr, nullptr}};
 
 }  // namespace

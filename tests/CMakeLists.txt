@@ -23,7 +23,7 @@ target_link_libraries(xg_model_tests PRIVATE xg_model GTest::gtest_main)
 target_include_directories(xg_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_model_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS model)
 
-add_executable(xg_viz_tests viz/test_atlas_sheet.cpp viz/test_plot_overlay.cpp)
+add_executable(xg_viz_tests viz/test_atlas_sheet.cpp viz/test_plot_overlay.cpp viz/test_viz_images.cpp)
 target_link_libraries(xg_viz_tests PRIVATE xg_viz GTest::gtest_main)
 gtest_discover_tests(xg_viz_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viz)
 

@@ -1,6 +1,7 @@
 -- Predict a grasp for a gripper on a scene, RGB-D images or a point cloud; write grasp.json and overlay.png
 local cli = require("cli")
 local models = require("models")
+local inputs = require("inputs")
 
 local opt = cli.parse({
   command = "predict",
@@ -12,43 +13,21 @@ local opt = cli.parse({
     "width, score, timings, top-k candidates, the pose in the scene frame and, for RGB-D input, in\n" ..
     "the camera frame), overlay.png (the action's mask red and path blue | the heatmap) and\n" ..
     "scene/ (the scene the model saw).",
-  options = {
-    { "scene", arg = "DIR", help = "scene folder (from xgrasp scene or a dataset)" },
-    { "rgb", arg = "FILE", help = "colour image (optional with --depth)" },
-    { "depth", arg = "FILE", help = "depth image: 16-bit PNG (x depth_scale) or float TIFF (metres)" },
-    { "intrinsics", arg = "FILE", help = "camera JSON: fx, fy, cx, cy, width, height, depth_scale[, world_from_camera]" },
-    { "camera", arg = "FILE", help = "same as --intrinsics" },
-    { "cloud", arg = "FILE", help = "point cloud (PCD or PLY) in a camera frame" },
+  options = inputs.with({
     { "gripper", arg = "NAME|PATH", help = "shipped gripper name, .lua spec or URDF sidecar", required = true },
     { "model", arg = "DIR", help = "model folder", default = models.default },
     { "top-k", arg = "K", help = "candidates listed in grasp.json", default = 5, type = "integer", min = 1, max = 864 },
     { "width-margin", arg = "STEPS", help = "width steps added to the action nearest the prototype", default = 1, type = "integer", min = 0, max = 11 },
     { "points", arg = "N", help = "GPP peaks the AWP looks at (each about 4 ms)", default = 1, type = "integer", min = 1, max = 64 },
     { "out", arg = "DIR", help = "output folder (created)", required = true },
-  },
+  }),
   epilog = "Shipped grippers: " .. table.concat(xg.gripper.list(), ", "),
 }, arg)
-
-local camera_file = opt.intrinsics or opt.camera
-local sources = (opt.scene and 1 or 0) + (opt.depth and 1 or 0) + (opt.cloud and 1 or 0)
-if sources ~= 1 then cli.fail("predict", "give exactly one input: --scene, --depth (with --intrinsics) or --cloud") end
-if (opt.depth and not camera_file) or (camera_file and not opt.depth) then
-  cli.fail("predict", "--depth and --intrinsics go together")
-end
 
 local model = xg.model.load(models.resolve(opt.model))
 local meta = model:meta()
 if not meta.trained then cli.fail("predict", "model '" .. opt.model .. "' has no prototype (never trained)") end
-local view = { size_px = meta.scene_px, res_mm = meta.mm_per_px }
-local scene
-if opt.scene then
-  scene = xg.scene.load(opt.scene)
-elseif opt.depth then
-  view.rgb, view.depth, view.camera = opt.rgb, opt.depth, camera_file
-  scene = xg.scene.from_rgbd(view)
-else
-  scene = xg.cloud.load(opt.cloud):to_scene(view)
-end
+local scene = inputs.scene(opt, "predict", { size_px = meta.scene_px, res_mm = meta.mm_per_px })
 
 local gripper = xg.gripper.load(opt.gripper)
 local atlas = gripper:atlas({ res_mm = meta.mm_per_px })
