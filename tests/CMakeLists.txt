@@ -24,6 +24,7 @@ target_include_directories(xg_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_model_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS model)
 
 add_executable(xg_viz_tests viz/test_atlas_sheet.cpp viz/test_plot_overlay.cpp)
+target_sources(xg_viz_tests PRIVATE viz/test_tsne.cpp viz/test_scatter.cpp)
 target_link_libraries(xg_viz_tests PRIVATE xg_viz GTest::gtest_main)
 gtest_discover_tests(xg_viz_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viz)
 
