@@ -230,7 +230,10 @@ void print_builtin_help(const std::string& name) {
         "usage: xgrasp [OPTIONS] repl [OPTIONS]\n"
         "Interactive Lua with the xg bindings: expressions print their values, Ctrl-C stops\n"
         "a running input, Ctrl-D or xg.exit() ends. History: ~/.xgrasp_history\n"
-        "($XGRASP_HISTORY overrides it; empty: no history).\n");
+        "($XGRASP_HISTORY overrides it; empty: no history).\n"
+        "Tab completes names (xg.vi -> xg.viz., obj: -> its methods). help(x) documents a\n"
+        "function, module or object: help(xg.image.load), help(img), help(\"xg.viz\"); help()\n"
+        "lists the modules. The full reference: docs/lua-api.md (xgrasp api-docs).\n");
   } else {
     std::printf("usage: xgrasp help [COMMAND]\n");
   }

@@ -46,8 +46,27 @@ int xg_cache_dir(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg time_functions[] = {
-    {"now", time_now}, {"threads", time_threads}, {nullptr, nullptr}};
+const Function time_functions[] = {
+    {"now", time_now,
+     "xg.time.now() -> seconds\n"
+     "Wall-clock seconds (monotonic) since the first call in this process, for timing."},
+    {"threads", time_threads,
+     "xg.time.threads() -> integer\n"
+     "The number of OpenMP threads the C++ side uses (from the hardware or OMP_NUM_THREADS)."},
+    {nullptr, nullptr, nullptr}};
+
+const Function xg_functions[] = {
+    {"cache_dir", xg_cache_dir,
+     "xg.cache_dir() -> path\n"
+     "The cache folder (atlases under <cache>/atlas): $XGRASP_CACHE, else "
+     "$XDG_CACHE_HOME/xgrasp, else ~/.cache/xgrasp."},
+    {"docs", docs_binding,
+     "xg.docs([x]) -> table\n"
+     "The binding documentation as data (what help() prints and `xgrasp api-docs` writes). "
+     "Without x: {sections = {{kind, name, summary, functions = {{name, signature, description, "
+     "documented}, ...}}, ...}, undocumented = {qualified names}}. With x (a function, module, "
+     "object or name such as \"xg.image.load\"): its entry or section, or nil."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
@@ -57,9 +76,9 @@ void open_xg(lua_State* L) {
   lua_setfield(L, -2, "version");
   lua_pushstring(L, xg::build::kSourceRoot);
   lua_setfield(L, -2, "home");
-  lua_pushcfunction(L, xg_cache_dir);
-  lua_setfield(L, -2, "cache_dir");
-  register_module(L, "time", time_functions);
+  register_functions(L, "xg", xg_functions,
+                     "The bindings, one submodule per area; also xg.version and xg.home.");
+  register_module(L, "time", time_functions, "Timing and thread count for benchmarks.");
   open_fs(L);
   open_image(L);
   open_atlas(L);

@@ -22,8 +22,26 @@ struct Proxy {
   std::shared_ptr<void> object;
 };
 
+// A documented binding: what register_module / register_type take, one line per function.
+// `doc` is the one place a binding is documented (help() in the REPL and docs/lua-api.md both
+// read it): its first line is the Lua signature, e.g.
+//   "xg.image.load(path) -> Image\nReads a PNG, JPEG or TIFF file; error naming the file."
+// and the lines after it a short description (arguments, units, errors). Arrays of Function end
+// with {nullptr, nullptr, nullptr}; name, fn and doc must outlive the state (string literals).
+struct Function {
+  const char* name;
+  lua_CFunction fn;
+  const char* doc;
+};
+
 // Creates metatable `type_name` with __gc, __close, __tostring, __index = methods, plus the common
-// methods `type()` and `release()`. `methods` ends with {nullptr, nullptr}.
+// methods `type()` and `release()` (documented once for every type), and records the methods'
+// docs under "TypeName:method" with the type's one-line `summary`.
+void register_type(lua_State* L, const char* type_name, const Function* methods,
+                   const char* summary);
+// The same without docs (kept for files not converted yet): the methods are listed as
+// undocumented by help(), `xgrasp api-docs` and the docs test. `methods` ends with {nullptr,
+// nullptr}.
 void register_type(lua_State* L, const char* type_name, const luaL_Reg* methods);
 
 // Pushes `object` as userdata of a registered type.
@@ -84,8 +102,38 @@ int opt_field_int(lua_State* L, int idx, const char* key, int fallback);
 bool opt_field_bool(lua_State* L, int idx, const char* key, bool fallback);
 std::string opt_field_string(lua_State* L, int idx, const char* key, const std::string& fallback);
 
-// Registers a submodule xg.<name> (a table of functions) into the `xg` table at stack top.
+// Registers a submodule xg.<name> (a table of functions) into the `xg` table at stack top and
+// records each function's doc under "xg.<name>.<function>", with the module's one-line `summary`.
+void register_module(lua_State* L, const char* name, const Function* functions,
+                     const char* summary);
+// The same without docs (kept for files not converted yet; listed as undocumented).
 void register_module(lua_State* L, const char* name, const luaL_Reg* functions);
+// Adds documented functions to xg.<name>, made earlier by register_module, in the `xg` table at
+// stack top (e.g. the real-input constructors of xg.scene that live in wrap_Cloud.cpp).
+void extend_module(lua_State* L, const char* name, const Function* functions);
+// Sets documented functions on the table at stack top, documented as section `section` ("xg" for
+// the top-level xg.cache_dir, "" for globals such as help); `summary` describes the section.
+void register_functions(lua_State* L, const char* section, const Function* functions,
+                        const char* summary);
+// Documents the function value at `idx` (a closure made by hand) as `section`.`name`; it is not
+// set anywhere, the caller does that.
+void document(lua_State* L, int idx, const char* section, const char* name, const char* doc);
+
+// The binding behind xg.docs([value]) (listed in modules.cpp): without an argument, the whole
+// documentation registry as a table {sections = {...}, undocumented = {...}}; with a function,
+// its entry {name =, signature =, description =} or nil. See runtime.cpp for the layout.
+int docs_binding(lua_State* L);
+// Pushes the registry entry of the value at `idx`: the function's entry table, the section table
+// of a module table, type name or userdata, or the entry or section called so when it is a
+// string ("xg.image.load", "Image:width", "xg.viz", "Image"); pushes nil when there is none.
+// Entries: {name = qualified, doc = string or nil}; sections: {kind = "module"|"type"|"common"|
+// "globals", name =, summary =, functions = {entries}}.
+void push_doc_entry(lua_State* L, int idx);
+// Pushes the list of sections (in registration order) / the common-methods section.
+void push_doc_sections(lua_State* L);
+// Qualified names of the functions reachable from the global `xg` (nested tables too) and from
+// every registered type's methods that have no doc, sorted.
+std::vector<std::string> undocumented_functions(lua_State* L);
 
 // Sandbox gate for files opened by bindings: raises a Lua error when the active sandbox forbids
 // `path` (for writing when `write`). Implemented by the state (scripting/state.cpp).

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -571,6 +572,209 @@ int lua_searcher(lua_State* L) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// help(): the text comes from the documentation registry (scripting/runtime.h).
+
+// Field `key` of the table at `t` as a string ("" when absent).
+std::string field_string(lua_State* L, int t, const char* key) {
+  lua_getfield(L, t, key);
+  std::string v = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "";
+  lua_pop(L, 1);
+  return v;
+}
+
+// Each line of `text` after `indent`, words wrapped to lines of at most `width` characters.
+std::string indented(const std::string& text, const std::string& indent, size_t width = 80) {
+  std::string out;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = indent;
+    size_t pos = start;
+    while (pos < end) {
+      size_t word_end = std::min(text.find(' ', pos), end);
+      std::string word = text.substr(pos, word_end - pos);
+      if (line.size() > indent.size() && line.size() + 1 + word.size() > width) {
+        out += line + "\n";
+        line = indent;
+      }
+      line += (line.size() > indent.size() ? " " : "") + word;
+      pos = word_end + 1;
+    }
+    out += (line.size() > indent.size() ? line : std::string()) + "\n";
+    start = end + 1;
+  }
+  return out;
+}
+
+std::string first_line(const std::string& doc) {
+  return doc.substr(0, doc.find('\n'));
+}
+
+// A function entry (table at `e`): its signature, then the description indented.
+std::string entry_help(lua_State* L, int e) {
+  std::string name = field_string(L, e, "name"), doc = field_string(L, e, "doc");
+  if (doc.empty()) return name + ": no documentation yet (registered without a doc string)\n";
+  size_t nl = doc.find('\n');
+  std::string out = doc.substr(0, nl) + "\n";
+  if (nl != std::string::npos) out += indented(doc.substr(nl + 1), "  ");
+  return out;
+}
+
+// One line per function of the section at `s`: its signature, or its name when undocumented.
+std::string section_lines(lua_State* L, int s) {
+  std::string out;
+  lua_getfield(L, s, "functions");
+  int fns = lua_gettop(L);
+  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, fns)); ++k) {
+    lua_rawgeti(L, fns, k);
+    std::string doc = field_string(L, -1, "doc");
+    out += "  " +
+           (doc.empty() ? field_string(L, -1, "name") + "  (undocumented)" : first_line(doc)) +
+           "\n";
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+  return out;
+}
+
+struct SectionInfo {
+  std::string kind, name, summary;
+};
+
+std::vector<SectionInfo> section_infos(lua_State* L) {
+  std::vector<SectionInfo> out;
+  push_doc_sections(L);
+  int list = lua_gettop(L);
+  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, list)); ++k) {
+    lua_rawgeti(L, list, k);
+    out.push_back(
+        {field_string(L, -1, "kind"), field_string(L, -1, "name"), field_string(L, -1, "summary")});
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+  std::sort(out.begin(), out.end(),
+            [](const SectionInfo& a, const SectionInfo& b) { return a.name < b.name; });
+  return out;
+}
+
+// A module, type or other section (table at `s`).
+std::string section_help(lua_State* L, int s) {
+  std::string kind = field_string(L, s, "kind"), name = field_string(L, s, "name");
+  std::string summary = field_string(L, s, "summary");
+  std::string out = name + (summary.empty() ? "" : ": " + summary) + "\n";
+  if (kind == "type") {
+    out += "\nMethods:\n" + section_lines(L, s);
+    lua_pushliteral(L, "Common methods");
+    push_doc_entry(L, -1);
+    if (lua_istable(L, -1)) out += section_lines(L, lua_gettop(L));
+    lua_pop(L, 2);
+    out += "\nhelp(\"" + name + ":method\") shows one method.\n";
+    return out;
+  }
+  out += "\n" + section_lines(L, s);
+  if (name == "xg") {
+    out += "\nModules:\n";
+    for (const auto& i : section_infos(L))
+      if (i.kind == "module" && i.name != "xg") out += "  " + i.name + "\n";
+  }
+  return out;
+}
+
+std::string general_help(lua_State* L) {
+  std::string out =
+      "help(x) documents the xg bindings:\n"
+      "  help(xg.image.load)   a function: its signature and description\n"
+      "  help(xg.viz)          a module: its functions (also help(\"xg.viz\"))\n"
+      "  help(img)             an object: its type and methods (also help(\"Image\"))\n"
+      "  help(\"Image:width\")   a method by name\n"
+      "In the REPL, Tab completes names: xg.<Tab>, xg.image.<Tab>, img:<Tab>.\n"
+      "The same text for every binding is in docs/lua-api.md (xgrasp api-docs).\n";
+  auto infos = section_infos(L);
+  for (const char* kind : {"module", "type"}) {
+    out += std::string("\n") + (std::strcmp(kind, "module") == 0 ? "Modules" : "Types") + ":\n";
+    size_t width = 0;
+    for (const auto& i : infos)
+      if (i.kind == kind) width = std::max(width, i.name.size());
+    for (const auto& i : infos)
+      if (i.kind == kind)
+        out += "  " + i.name + std::string(width - i.name.size() + 2, ' ') +
+               (i.summary.empty() ? "(undocumented)" : i.summary) + "\n";
+  }
+  return out;
+}
+
+// The message for a value without documentation.
+std::string no_help(lua_State* L, int idx) {
+  switch (lua_type(L, idx)) {
+    case LUA_TNIL:
+      return "help: got nil (an undefined field or a misspelt name?); help() lists the modules\n";
+    case LUA_TSTRING:
+      return std::string("help: nothing called '") + lua_tostring(L, idx) +
+             "' is documented; help() lists the modules\n";
+    case LUA_TFUNCTION: {
+      lua_Debug ar;
+      lua_pushvalue(L, idx);
+      lua_getinfo(L, ">S", &ar);
+      if (std::strcmp(ar.what, "C") == 0)
+        return "help: no documentation for this C function (not an xg binding)\n";
+      return std::string("help: no documentation for a Lua function (defined at ") + ar.short_src +
+             ":" + std::to_string(ar.linedefined) + ")\n";
+    }
+    case LUA_TUSERDATA:
+      if (luaL_getmetafield(L, idx, "__name") == LUA_TSTRING) {
+        std::string name = lua_tostring(L, -1);
+        lua_pop(L, 1);
+        return "help: no documentation for type " + name + " (not an xg type)\n";
+      }
+      [[fallthrough]];
+    default:
+      return std::string("help: no documentation for a ") + luaL_typename(L, idx) +
+             " value; help() lists the modules\n";
+  }
+}
+
+std::string help_text_impl(lua_State* L, int idx) {
+  int top = lua_gettop(L);
+  std::string out;
+  if (idx == 0) {
+    out = general_help(L);
+  } else {
+    idx = lua_absindex(L, idx);
+    push_doc_entry(L, idx);
+    if (!lua_istable(L, -1))
+      out = no_help(L, idx);
+    else if (field_string(L, -1, "kind").empty())
+      out = entry_help(L, lua_gettop(L));
+    else
+      out = section_help(L, lua_gettop(L));
+  }
+  lua_settop(L, top);
+  return out;
+}
+
+int help_binding(lua_State* L) {
+  std::string text = help_text_impl(L, lua_isnone(L, 1) ? 0 : 1);
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  std::fflush(stdout);
+  return 0;
+}
+
+const Function global_functions[] = {
+    {"help", help_binding,
+     "help([x])\n"
+     "Prints the documentation of x: a function (xg.image.load), a module (xg.viz or \"xg.viz\"), "
+     "an object or type (img or \"Image\"), a method by name (\"Image:width\"); without x, how to "
+     "use help and the list of modules and types. Anything undocumented gets a message, not an "
+     "error."},
+    {nullptr, nullptr, nullptr}};
+
+const char* const kExitDoc =
+    "xg.exit([code])\n"
+    "Ends the script (or the REPL) with exit code `code`: an integer in [0, 255] or a boolean "
+    "(true = 0, false = 1); default 0. pcall cannot stop it. os.exit does the same.";
+
+// ---------------------------------------------------------------------------------------------
 // Setup (runs protected).
 
 lua_CFunction field_cfunction(lua_State* L, int table, const char* name) {
@@ -747,10 +951,15 @@ void setup_xg(lua_State* L, Impl* s) {
   lua_pushliteral(L, "exit");
   lua_pushliteral(L, "xg.exit");
   lua_pushcclosure(L, exit_function, 1);
+  document(L, -1, "xg", "exit", kExitDoc);
   lua_rawset(L, -3);
   lua_pushliteral(L, "home");
   lua_pushstring(L, s->home.c_str());
   lua_rawset(L, -3);
+  lua_pop(L, 1);
+
+  lua_pushglobaltable(L);
+  register_functions(L, "", global_functions, "Functions available everywhere, besides Lua's own.");
   lua_pop(L, 1);
 }
 
@@ -1057,6 +1266,190 @@ int State::run_string(const std::string& code, const std::string& chunk_name) {
   return impl_->execute(job, name.c_str() + 1).code;
 }
 
+std::string help_text(lua_State* L, int idx) {
+  return help_text_impl(L, idx);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tab completion.
+
+namespace {
+
+bool is_name_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+}
+
+bool is_identifier(const char* s) {
+  if (!*s || std::isdigit(static_cast<unsigned char>(*s))) return false;
+  for (; *s; ++s)
+    if (!is_name_char(*s)) return false;
+  return true;
+}
+
+struct CompletionQuery {
+  const std::vector<std::string>* path;  // names to follow from the globals
+  bool methods;                          // "a:b": functions of the value and its __index
+  const char* partial;                   // what the candidates start with
+};
+
+// Replaces the value at the top with its field `key`, read raw and through __index tables
+// (never through __index functions or other metamethods). False (and the value popped) when
+// there is none.
+bool raw_field(lua_State* L, const char* key) {
+  for (int depth = 0; depth < 8; ++depth) {
+    int v = lua_gettop(L);
+    if (lua_type(L, v) == LUA_TTABLE) {
+      lua_pushstring(L, key);
+      if (lua_rawget(L, v) != LUA_TNIL) {
+        lua_remove(L, v);
+        return true;
+      }
+      lua_pop(L, 1);
+    } else if (lua_type(L, v) != LUA_TUSERDATA) {
+      lua_pop(L, 1);
+      return false;
+    }
+    if (!lua_getmetatable(L, v)) {
+      lua_pop(L, 1);
+      return false;
+    }
+    lua_pushliteral(L, "__index");
+    lua_rawget(L, -2);
+    lua_remove(L, -2);
+    lua_remove(L, v);
+  }
+  lua_pop(L, 1);
+  return false;
+}
+
+// Adds to the table at `out` the identifier keys of the table at `t` that start with `partial`:
+// out[key] = whether the value is a table. Only function values when `functions_only`.
+void add_keys(lua_State* L, int t, int out, const char* partial, bool functions_only) {
+  size_t n = std::strlen(partial);
+  lua_pushnil(L);
+  while (lua_next(L, t)) {
+    if (lua_type(L, -2) == LUA_TSTRING) {
+      const char* key = lua_tostring(L, -2);
+      bool wanted = std::strncmp(key, partial, n) == 0 && is_identifier(key) &&
+                    (!functions_only || lua_type(L, -1) == LUA_TFUNCTION);
+      if (wanted) {
+        lua_pushvalue(L, -2);
+        lua_rawget(L, out);
+        bool known = !lua_isnil(L, -1);
+        lua_pop(L, 1);
+        if (!known) {
+          bool table = lua_type(L, -1) == LUA_TTABLE;
+          lua_pushvalue(L, -2);
+          lua_pushboolean(L, table);
+          lua_rawset(L, out);
+        }
+      }
+    }
+    lua_pop(L, 1);
+  }
+}
+
+// Protected: pushes {[candidate key] = is_table} for the query (light userdata at 1).
+int completion_keys(lua_State* L) {
+  const auto* q = static_cast<const CompletionQuery*>(lua_touserdata(L, 1));
+  luaL_checkstack(L, 40, "completion");
+  lua_newtable(L);
+  int out = lua_gettop(L);
+  lua_pushglobaltable(L);
+  for (const std::string& name : *q->path)
+    if (!raw_field(L, name.c_str())) return 1;
+  int v = lua_gettop(L);
+  if (lua_type(L, v) == LUA_TTABLE) add_keys(L, v, out, q->partial, q->methods);
+  // the __index chain of tables and userdata (an object's methods)
+  lua_pushvalue(L, v);
+  for (int depth = 0; depth < 8; ++depth) {
+    int t = lua_gettop(L);
+    if (!lua_istable(L, t) && lua_type(L, t) != LUA_TUSERDATA) break;
+    if (!lua_getmetatable(L, t)) break;
+    lua_pushliteral(L, "__index");
+    lua_rawget(L, -2);
+    if (!lua_istable(L, -1)) break;
+    add_keys(L, lua_gettop(L), out, q->partial, q->methods);
+  }
+  lua_settop(L, out);
+  return 1;
+}
+
+}  // namespace
+
+std::vector<std::string> completions(lua_State* L, const std::string& prefix) {
+  // the trailing chain of names and separators
+  size_t start = prefix.size();
+  while (start > 0 &&
+         (is_name_char(prefix[start - 1]) || prefix[start - 1] == '.' || prefix[start - 1] == ':'))
+    --start;
+  const std::string head = prefix.substr(0, start), chain = prefix.substr(start);
+  if (!head.empty() && (head.back() == '"' || head.back() == '\'')) return {};  // in a string
+  size_t last = chain.find_last_of(".:");
+  std::vector<std::string> path;
+  bool methods = false;
+  std::string partial = chain;
+  if (last != std::string::npos) {
+    methods = chain[last] == ':';
+    partial = chain.substr(last + 1);
+    std::string before = chain.substr(0, last);
+    size_t pos = 0;
+    for (;;) {
+      size_t dot = before.find('.', pos);
+      std::string name =
+          before.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
+      if (!is_identifier(name.c_str())) return {};  // "a..b", "1.5", "a:b.c"
+      path.push_back(name);
+      if (dot == std::string::npos) break;
+      pos = dot + 1;
+    }
+  }
+  if (!partial.empty() && std::isdigit(static_cast<unsigned char>(partial[0]))) return {};
+  CompletionQuery q{&path, methods, partial.c_str()};
+  std::vector<std::string> out;
+  int top = lua_gettop(L);
+  if (!lua_checkstack(L, 8)) return out;
+  lua_pushcfunction(L, completion_keys);
+  lua_pushlightuserdata(L, &q);
+  if (lua_pcall(L, 1, 1, 0) == LUA_OK && lua_istable(L, -1)) {
+    const std::string base = head + chain.substr(0, chain.size() - partial.size());
+    lua_pushnil(L);
+    while (lua_next(L, -2)) {
+      out.push_back(base + lua_tostring(L, -2) + (lua_toboolean(L, -1) ? "." : ""));
+      lua_pop(L, 1);
+    }
+  }
+  lua_settop(L, top);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+namespace {
+
+// libedit's completion hook: the word before the cursor (names, '.' and ':' are not word breaks)
+// against the REPL's state.
+lua_State* g_complete_L = nullptr;
+std::vector<std::string> g_matches;
+size_t g_next_match = 0;
+char kWordBreaks[] = " \t\n\"\\'`@$><=;|&{(,)}[]+-*/%^~#";
+
+char* next_match(const char* text, int state) {
+  if (state == 0) {
+    g_matches = g_complete_L ? completions(g_complete_L, text) : std::vector<std::string>();
+    g_next_match = 0;
+  }
+  if (g_next_match >= g_matches.size()) return nullptr;
+  return strdup(g_matches[g_next_match++].c_str());
+}
+
+char** complete_hook(const char* text, int, int) {
+  rl_attempted_completion_over = 1;  // no file-name completion
+  rl_completion_append_character = '\0';
+  return rl_completion_matches(text, next_match);
+}
+
+}  // namespace
+
 namespace {
 
 bool read_line(bool tty, const char* prompt, std::string* out) {
@@ -1084,11 +1477,16 @@ int State::repl(const std::string& history_path) {
   Impl& s = *impl_;
   bool tty = isatty(STDIN_FILENO) != 0;
   if (tty) {
+    g_complete_L = s.L;
+    rl_attempted_completion_function = complete_hook;
+    rl_basic_word_break_characters = kWordBreaks;
+    rl_completer_word_break_characters = kWordBreaks;
     using_history();
     stifle_history(1000);
     if (!history_path.empty()) read_history(history_path.c_str());
-    std::printf("xgrasp %s (%s) with the xg bindings; Ctrl-D exits\n", xg::build::kVersion,
-                LUA_RELEASE);
+    std::printf(
+        "xgrasp %s (%s) with the xg bindings; help() documents them, Tab completes, Ctrl-D exits\n",
+        xg::build::kVersion, LUA_RELEASE);
   }
   int exit_code = 0;
   std::string chunk;
@@ -1124,6 +1522,7 @@ int State::repl(const std::string& history_path) {
     if (!got) break;
   }
   s.in_repl = false;
+  g_complete_L = nullptr;
   if (tty && !history_path.empty()) write_history(history_path.c_str());
   return exit_code;
 }

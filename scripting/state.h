@@ -100,7 +100,8 @@ class State {
   // prompts): each input is first tried as an expression whose values are printed, like lua.c
   // ("=x" is short for "return x"); incomplete chunks continue on the next line; errors are
   // reported and the prompt goes on; the limits apply per input; Ctrl-C interrupts a running
-  // input (twice: kills the process, for code stuck in C). History (terminals only) is read from
+  // input (twice: kills the process, for code stuck in C). On a terminal Tab completes names
+  // (see completions) and help(x) documents any binding. History (terminals only) is read from
   // and written back to `history_path` (none when empty). Returns 0 at end of input, or the
   // xg.exit code.
   int repl(const std::string& history_path);
@@ -110,6 +111,22 @@ class State {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// The text help(value) prints for the value at stack index `idx` (0: help() without an argument):
+// a function's signature and description, a module's or a type's (or a userdata's) summary and
+// the first lines of its functions, or, for a string, whatever is called so ("xg.image.load",
+// "Image:width", "xg.viz", "Image"). Anything undocumented gets a message saying so, never an
+// error. The `help` global of every State prints it; the docs come from the registry filled by
+// register_module / register_type (scripting/runtime.h).
+std::string help_text(lua_State* L, int idx);
+
+// Completions for the REPL's Tab key: `prefix` is the text before the cursor; its trailing name
+// chain ("xg.vi", "xg.viz.he", "img:w", "pri") is looked up in the live globals without running
+// any Lua code (raw reads; __index is followed only where it is a table). Returns the sorted
+// candidates, each `prefix` with the chain's last part completed; a table gets a trailing "."
+// ("xg.vi" -> "xg.viz."). "name:" lists the methods of a userdata or table. Empty when nothing
+// matches or the chain does not lead to a table or userdata.
+std::vector<std::string> completions(lua_State* L, const std::string& prefix);
 
 // Why the sandbox of the State that owns `L` forbids `path` (for writing when `write`): the
 // message "sandbox: access to 'PATH' denied (outside --out DIR)", or empty when allowed (always

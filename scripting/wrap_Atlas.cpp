@@ -50,7 +50,6 @@ int w_Atlas_angle_deg(lua_State* L) {
   lua_pushnumber(L, Atlas::angle_deg(int(i)));
   return 1;
 }
-// atlas:mask(i, j) / atlas:path(i, j) -> Image (gray, 255 = set)
 int w_Atlas_mask(lua_State* L) {
   const Atlas& a = check(L, 1);
   auto [i, j] = check_action(L, 2, "mask");
@@ -63,7 +62,6 @@ int w_Atlas_path(lua_State* L) {
   push_image(L, bitmap_to_mat(a.path(i, j)));
   return 1;
 }
-// atlas:count(i, j) -> mask pixels, path pixels
 int w_Atlas_count(lua_State* L) {
   const Atlas& a = check(L, 1);
   auto [i, j] = check_action(L, 2, "count");
@@ -71,14 +69,12 @@ int w_Atlas_count(lua_State* L) {
   lua_pushinteger(L, a.path(i, j).count());
   return 2;
 }
-// atlas:action_image(i, j) -> Image (mask red, path blue)
 int w_Atlas_action_image(lua_State* L) {
   const Atlas& a = check(L, 1);
   auto [i, j] = check_action(L, 2, "action_image");
   push_image(L, viz::action_image(a, i, j));
   return 1;
 }
-// atlas:sheet{tile_px = 64, angle_stride = 1, labels = true} -> Image
 int w_Atlas_sheet(lua_State* L) {
   const Atlas& a = check(L, 1);
   viz::AtlasSheetOptions o;
@@ -102,7 +98,6 @@ int w_Atlas_save(lua_State* L) {
   });
 }
 
-// xg.atlas.load(path) -> Atlas
 int w_atlas_load(lua_State* L) {
   std::string path = check_path_arg(L, 1, false);
   std::shared_ptr<Atlas> a;
@@ -114,19 +109,47 @@ int w_atlas_load(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg methods[] = {{"size", w_Atlas_size},
-                            {"mm_per_px", w_Atlas_mm_per_px},
-                            {"gripper", w_Atlas_gripper},
-                            {"width_mm", w_Atlas_width_mm},
-                            {"angle_deg", w_Atlas_angle_deg},
-                            {"mask", w_Atlas_mask},
-                            {"path", w_Atlas_path},
-                            {"count", w_Atlas_count},
-                            {"action_image", w_Atlas_action_image},
-                            {"sheet", w_Atlas_sheet},
-                            {"save", w_Atlas_save},
-                            {nullptr, nullptr}};
-const luaL_Reg functions[] = {{"load", w_atlas_load}, {nullptr, nullptr}};
+const Function methods[] = {
+    {"size", w_Atlas_size,
+     "atlas:size() -> integer\n"
+     "The side of every mask and path image in pixels (odd; the grasp point is the centre "
+     "pixel)."},
+    {"mm_per_px", w_Atlas_mm_per_px, "atlas:mm_per_px() -> number\nThe resolution, mm per pixel."},
+    {"gripper", w_Atlas_gripper, "atlas:gripper() -> string\nThe gripper's name."},
+    {"width_mm", w_Atlas_width_mm,
+     "atlas:width_mm(j) -> number\n"
+     "The opening W(j) in mm of width index j in [0, 12) (j = 0: w_min, 11: w_max)."},
+    {"angle_deg", w_Atlas_angle_deg,
+     "atlas:angle_deg(i) -> number\n"
+     "The angle 5 * i in degrees of angle index i in [0, 72), counter-clockwise as seen in the "
+     "image."},
+    {"mask", w_Atlas_mask,
+     "atlas:mask(i, j) -> Image\n"
+     "The fingertip footprint M(i, j) (gray, 255 = set) for angle index i in [0, 72) and width "
+     "index j in [0, 12); error outside those ranges."},
+    {"path", w_Atlas_path,
+     "atlas:path(i, j) -> Image\n"
+     "The closing path P(i, j): the footprints while the width goes from W(j) to w_min (gray, "
+     "255 = set)."},
+    {"count", w_Atlas_count,
+     "atlas:count(i, j) -> mask_px, path_px\nThe set pixels of M(i, j) and of P(i, j)."},
+    {"action_image", w_Atlas_action_image,
+     "atlas:action_image(i, j) -> Image\n"
+     "One action as a BGR image at atlas size: mask red, path blue, the grasp point as a cross."},
+    {"sheet", w_Atlas_sheet,
+     "atlas:sheet{tile_px = 64, angle_stride = 1, labels = true} -> Image\n"
+     "A contact sheet of the atlas: one row per angle (every angle_stride-th), one column per "
+     "width, tiles of tile_px pixels; labels adds the angle per row and the width index and mm "
+     "per column."},
+    {"save", w_Atlas_save,
+     "atlas:save(path)\nWrites the atlas file (as the cache stores it) atomically."},
+    {nullptr, nullptr, nullptr}};
+const Function functions[] = {
+    {"load", w_atlas_load,
+     "xg.atlas.load(path) -> Atlas\n"
+     "Reads an atlas file written by atlas:save (or the cache); error naming the file on a bad "
+     "magic, version, size or checksum. Make one with gripper:atlas{...}."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
@@ -135,8 +158,10 @@ void push_atlas(lua_State* L, std::shared_ptr<Atlas> atlas) {
 }
 
 void open_atlas(lua_State* L) {
-  register_type(L, kAtlasType, methods);
-  register_module(L, "atlas", functions);
+  register_type(L, kAtlasType, methods,
+                "A gripper's images G(a) for all 864 actions: 72 angles x 12 widths, each a mask "
+                "and a path, at one resolution.");
+  register_module(L, "atlas", functions, "Atlas files (gripper:atlas{...} makes atlases).");
 }
 
 }  // namespace xg::lua

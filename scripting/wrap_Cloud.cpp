@@ -29,7 +29,8 @@ void push_cloud(lua_State* L, PointCloud cloud) {
   push_type(L, kCloudType, std::make_shared<PointCloud>(std::move(cloud)));
 }
 
-// Scene options from fields size_px, res_mm, centre_mm = {x, y} of the table at idx.
+// Scene options from fields size_px, res_mm, centre_x_mm, centre_y_mm, fill_holes of the table
+// at idx.
 SceneFromCloudOptions scene_options(lua_State* L, int idx) {
   SceneFromCloudOptions o;
   o.rows = o.cols = opt_field_int(L, idx, "size_px", o.rows);
@@ -69,7 +70,6 @@ int w_Cloud_organised(lua_State* L) {
   lua_pushinteger(L, c.height);
   return 3;
 }
-// cloud:save(path{, {binary = true}}) as PCD or PLY (by extension)
 int w_Cloud_save(lua_State* L) {
   std::string path = check_path_arg(L, 2, true);
   PointCloud& c = check_cloud(L, 1);
@@ -80,7 +80,6 @@ int w_Cloud_save(lua_State* L) {
     return 0;
   });
 }
-// cloud:fit_plane{threshold_mm = 4} -> {a, b, c, d, inliers} (a x + b y + c z + d = 0, metres)
 int w_Cloud_fit_plane(lua_State* L) {
   PointCloud& c = check_cloud(L, 1);
   PlaneFitOptions o;
@@ -99,8 +98,6 @@ int w_Cloud_fit_plane(lua_State* L) {
   set_number(L, "inliers", double(p.inliers));
   return 1;
 }
-// cloud:to_scene{size_px, res_mm, world = false} -> Scene, labels Image (segmentation, 16-bit).
-// A camera-frame cloud (world = false) goes through the fitted support plane first.
 int w_Cloud_to_scene(lua_State* L) {
   PointCloud& c = check_cloud(L, 1);
   SceneFromCloudOptions o = scene_options(L, 2);
@@ -118,7 +115,6 @@ int w_Cloud_to_scene(lua_State* L) {
   return 2;
 }
 
-// xg.cloud.load(path) -> Cloud (PCD or PLY)
 int w_cloud_load(lua_State* L) {
   std::string path = check_path_arg(L, 1, false);
   PointCloud c;
@@ -130,7 +126,6 @@ int w_cloud_load(lua_State* L) {
   return 1;
 }
 
-// xg.cloud.from_rgbd{rgb = PATH, depth = PATH, camera = PATH} -> Cloud (camera frame, organised)
 int w_cloud_from_rgbd(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   std::string rgb = opt_path_field(L, 1, "rgb", false),
@@ -147,8 +142,6 @@ int w_cloud_from_rgbd(lua_State* L) {
   return 1;
 }
 
-// xg.scene.from_rgbd{rgb = PATH, depth = PATH, camera = PATH, size_px, res_mm}
-//   -> Scene, labels Image (segmentation of the objects above the table, 16-bit)
 int w_scene_from_rgbd(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   std::string rgb = opt_path_field(L, 1, "rgb", false),
@@ -170,8 +163,6 @@ int w_scene_from_rgbd(lua_State* L) {
   return 2;
 }
 
-// xg.scene.jacquard(prefix_or_dir, {size_px, res_mm, workspace_mm, stereo = false})
-//   -> Scene (object mask as ground truth), grasps
 int w_scene_jacquard(lua_State* L) {
   std::string prefix = check_path_arg(L, 1, false);
   JacquardOptions o;
@@ -193,7 +184,6 @@ int w_scene_jacquard(lua_State* L) {
   return 2;
 }
 
-// xg.scene.cornell(pcd_path, {size_px, res_mm}) -> Scene, positive grasps
 int w_scene_cornell(lua_State* L) {
   std::string path = check_path_arg(L, 1, false);
   CornellOptions o;
@@ -211,26 +201,73 @@ int w_scene_cornell(lua_State* L) {
   return 2;
 }
 
-const luaL_Reg methods[] = {
-    {"size", w_Cloud_size}, {"finite", w_Cloud_finite},       {"organised", w_Cloud_organised},
-    {"save", w_Cloud_save}, {"fit_plane", w_Cloud_fit_plane}, {"to_scene", w_Cloud_to_scene},
-    {nullptr, nullptr}};
-const luaL_Reg functions[] = {
-    {"load", w_cloud_load}, {"from_rgbd", w_cloud_from_rgbd}, {nullptr, nullptr}};
-const luaL_Reg scene_functions[] = {{"from_rgbd", w_scene_from_rgbd},
-                                    {"jacquard", w_scene_jacquard},
-                                    {"cornell", w_scene_cornell},
-                                    {nullptr, nullptr}};
+#define XG_SCENE_OPTIONS \
+  "size_px = 224, res_mm = 1.5, centre_x_mm = 0, centre_y_mm = 0, fill_holes = true"
+#define XG_SCENE_OPTIONS_DOC                                                     \
+  "The scene is size_px square at res_mm mm/px, centred on world (centre_x_mm, " \
+  "centre_y_mm); fill_holes fills isolated missing pixels from their measured neighbours."
+
+const Function methods[] = {
+    {"size", w_Cloud_size, "cloud:size() -> integer\nThe number of points, NaN ones included."},
+    {"finite", w_Cloud_finite, "cloud:finite() -> integer\nThe number of finite points."},
+    {"organised", w_Cloud_organised,
+     "cloud:organised() -> boolean, width, height\n"
+     "Whether the points form an image grid (as from a depth camera), and its size."},
+    {"save", w_Cloud_save,
+     "cloud:save(path [, {binary = true}])\n"
+     "Writes PCD or PLY (by extension) atomically; a PCD keeps the organised grid. Error naming "
+     "the path for an unknown extension or a failed write."},
+    {"fit_plane", w_Cloud_fit_plane,
+     "cloud:fit_plane{threshold_mm = 4} -> {a =, b =, c =, d =, inliers =}\n"
+     "The support plane a x + b y + c z + d = 0 (metres) by RANSAC with an inlier band of "
+     "threshold_mm; error when no plane is found."},
+    {"to_scene", w_Cloud_to_scene,
+     "cloud:to_scene{" XG_SCENE_OPTIONS ", world = false} -> Scene, labels\n"
+     "The canonical scene of the cloud and a 16-bit label Image of the objects above the table. "
+     "A camera-frame cloud (world = false) is levelled on its fitted support plane "
+     "first. " XG_SCENE_OPTIONS_DOC},
+    {nullptr, nullptr, nullptr}};
+const Function functions[] = {
+    {"load", w_cloud_load,
+     "xg.cloud.load(path) -> Cloud\n"
+     "Reads a .pcd or .ply file (organised PCD keeps its grid, colours when present); error "
+     "naming the file when it is missing, corrupt, or has no finite point."},
+    {"from_rgbd", w_cloud_from_rgbd,
+     "xg.cloud.from_rgbd{rgb = PATH, depth = PATH, camera = PATH} -> Cloud\n"
+     "The organised camera-frame cloud of a depth image (16-bit PNG scaled by the camera's "
+     "depth_scale, or float TIFF in metres) with the camera JSON; rgb is optional. Error when "
+     "depth or camera is missing, or naming the file that is bad."},
+    {nullptr, nullptr, nullptr}};
+const Function scene_functions[] = {
+    {"from_rgbd", w_scene_from_rgbd,
+     "xg.scene.from_rgbd{rgb = PATH, depth = PATH, camera = PATH, " XG_SCENE_OPTIONS
+     "} -> Scene, labels\n"
+     "The canonical scene of an RGB-D frame (through the camera pose in the JSON, or the fitted "
+     "support plane) and a 16-bit label Image of the objects above the "
+     "table. " XG_SCENE_OPTIONS_DOC},
+    {"jacquard", w_scene_jacquard,
+     "xg.scene.jacquard(prefix_or_dir [, {size_px = 224, res_mm = 1.5, workspace_mm = 0, stereo "
+     "= false}]) -> Scene, grasps\n"
+     "A Jacquard scene by file prefix (\".../0_1a2b3c\") or a folder with one scene: the object "
+     "mask as ground truth and the dataset's grasps {{u =, v =, angle_deg =, opening_mm =, "
+     "jaw_mm =}, ...} in scene pixels. workspace_mm is the source image's physical width (0: "
+     "size_px * res_mm); stereo uses the stereo depth instead of the perfect one."},
+    {"cornell", w_scene_cornell,
+     "xg.scene.cornell(pcd_path [, {" XG_SCENE_OPTIONS "}]) -> Scene, grasps\n"
+     "A Cornell scene from its pcdNNNN.txt file (the PNG and cpos file next to it) and its "
+     "positive grasps {{u =, v =, angle_deg =, opening_mm =, jaw_mm =}, ...}."},
+    {nullptr, nullptr, nullptr}};
+
+#undef XG_SCENE_OPTIONS
+#undef XG_SCENE_OPTIONS_DOC
 
 }  // namespace
 
 void open_cloud(lua_State* L) {
-  register_type(L, kCloudType, methods);
-  register_module(L, "cloud", functions);
+  register_type(L, kCloudType, methods, "A point cloud (PCL underneath), metres.");
+  register_module(L, "cloud", functions, "Point clouds from files and RGB-D frames.");
   // Add the real-input constructors to xg.scene (created by open_scene).
-  lua_getfield(L, -1, "scene");
-  luaL_setfuncs(L, scene_functions, 0);
-  lua_pop(L, 1);
+  extend_module(L, "scene", scene_functions);
 }
 
 }  // namespace xg::lua

@@ -53,9 +53,6 @@ std::vector<std::string> string_list(lua_State* L, int idx, const char* key) {
   return out;
 }
 
-// xg.dataset.create{out = DIR, split = "train", seed = 0, scenes = N, grippers = {...},
-//   stride_px = 3, margin_px = 12, max_objects = 3, multi_fraction = 0.4, camera = true,
-//   cache_dir = ...} -> Dataset (dataset.json written or checked)
 int w_dataset_create(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   std::string dir = opt_field_string(L, 1, "out", "");
@@ -102,13 +99,11 @@ int w_Dataset_scenes(lua_State* L) {
   lua_pushinteger(L, check_job(L, 1).params.scenes);
   return 1;
 }
-// ds:complete(k) -> boolean
 int w_Dataset_complete(lua_State* L) {
   DatasetJob& j = check_job(L, 1);
   lua_pushboolean(L, scene_complete(j.dir, int(luaL_checkinteger(L, 2))));
   return 1;
 }
-// ds:write(k{, threads}) generates, labels and writes scene k atomically
 int w_Dataset_write(lua_State* L) {
   DatasetJob& j = check_job(L, 1);
   int k = int(luaL_checkinteger(L, 2));
@@ -119,7 +114,6 @@ int w_Dataset_write(lua_State* L) {
   });
 }
 
-// xg.dataset.shard("K/N") -> k, n (error for a bad spec)
 int w_dataset_shard(lua_State* L) {
   std::string text = luaL_checkstring(L, 1);
   Shard s;
@@ -132,7 +126,6 @@ int w_dataset_shard(lua_State* L) {
   return 2;
 }
 
-// xg.dataset.inspect(dir{, max_scenes}) -> report table
 int w_dataset_inspect(lua_State* L) {
   std::string dir = check_path_arg(L, 1, false);
   int max_scenes = int(luaL_optinteger(L, 2, -1));
@@ -179,7 +172,6 @@ int w_dataset_inspect(lua_State* L) {
   return 1;
 }
 
-// xg.dataset.labels(path) -> { gripper =, points = {{u, v, target, feasible}, ...} }
 int w_dataset_labels(lua_State* L) {
   std::string path = check_path_arg(L, 1, false);
   LabelFile l;
@@ -213,7 +205,6 @@ RuleAtlas& check_rule(lua_State* L, int idx) {
   return check_type<RuleAtlas>(L, idx, kRuleType);
 }
 
-// xg.label.rule(atlas) -> RuleAtlas (the atlas compiled for the decision rule)
 int w_label_rule(lua_State* L) {
   const Atlas& a = check_type<const Atlas>(L, 1, kAtlasType);
   std::shared_ptr<RuleAtlas> r;
@@ -225,10 +216,6 @@ int w_label_rule(lua_State* L) {
   return 1;
 }
 
-// rule:label(scene, {stride_px = 3, margin_px = 12, threads = 0, points = {{u, v}, ...}})
-//   -> {points =, feasible_points =, feasible_actions =, feasible = {n per point}}
-// Without `points`, grasp points are sampled as the dataset samples them; with them (e.g. a
-// Jacquard scene's grasp centres), exactly those are labelled.
 int w_RuleAtlas_label(lua_State* L) {
   RuleAtlas& r = check_rule(L, 1);
   Scene& s = check_scene(L, 2);
@@ -280,9 +267,6 @@ int w_RuleAtlas_label(lua_State* L) {
   return 1;
 }
 
-// rule:check(scene, u, v, angle_index, width_index) -> passes (boolean), feasible actions at the
-// point (integer): the decision rule for one action at one point, against the object the point
-// belongs to (the nearest), as the labels are made.
 int w_RuleAtlas_check(lua_State* L) {
   RuleAtlas& r = check_rule(L, 1);
   Scene& s = check_scene(L, 2);
@@ -308,26 +292,68 @@ int w_RuleAtlas_check(lua_State* L) {
   return 2;
 }
 
-const luaL_Reg dataset_methods[] = {{"scenes", w_Dataset_scenes},
-                                    {"complete", w_Dataset_complete},
-                                    {"write", w_Dataset_write},
-                                    {nullptr, nullptr}};
-const luaL_Reg dataset_functions[] = {{"create", w_dataset_create},
-                                      {"shard", w_dataset_shard},
-                                      {"inspect", w_dataset_inspect},
-                                      {"labels", w_dataset_labels},
-                                      {nullptr, nullptr}};
-const luaL_Reg rule_methods[] = {
-    {"label", w_RuleAtlas_label}, {"check", w_RuleAtlas_check}, {nullptr, nullptr}};
-const luaL_Reg label_functions[] = {{"rule", w_label_rule}, {nullptr, nullptr}};
+const Function dataset_methods[] = {
+    {"scenes", w_Dataset_scenes, "ds:scenes() -> integer\nThe dataset's scene count."},
+    {"complete", w_Dataset_complete,
+     "ds:complete(k) -> boolean\nWhether scene k (0-based) has been written completely."},
+    {"write", w_Dataset_write,
+     "ds:write(k [, threads = 0])\n"
+     "Generates, labels and writes scene k in [0, scenes) atomically (threads 0: the OpenMP "
+     "default); rerunning after an interruption resumes cleanly."},
+    {nullptr, nullptr, nullptr}};
+const Function dataset_functions[] = {
+    {"create", w_dataset_create,
+     "xg.dataset.create{out = DIR, scenes = N, grippers = {names}, split = \"train\", seed = 0, "
+     "stride_px = 3, margin_px = 12, max_objects = 3, multi_fraction = 0.4, camera = true, "
+     "cache_dir = <cache>/atlas} -> Dataset\n"
+     "Opens the dataset folder out for N scenes (1..999999) labelled for the named grippers: "
+     "writes out/dataset.json, or checks that an existing one has the same parameters (error "
+     "naming the first difference). Grasp points lie every stride_px pixels within margin_px of "
+     "an object; the scene options are those of xg.scene.synthetic."},
+    {"shard", w_dataset_shard,
+     "xg.dataset.shard(\"K/N\") -> k, n\n"
+     "Parses a shard spec: shard K of N (1-based) owns the scenes s with s % N == K - 1. Error "
+     "naming the value for \"0/2\", \"5/3\" or \"a/b\"."},
+    {"inspect", w_dataset_inspect,
+     "xg.dataset.inspect(dir [, max_scenes = -1]) -> report\n"
+     "Reads every scene (verifying checksums; max_scenes < 0: all) and reports {scenes, "
+     "complete, missing, split, simple_objects, complex_objects, problems = {messages}, families "
+     "= {name = count}, grippers = {name = {points, points_feasible, actions, actions_feasible, "
+     "q_histogram = {10 bins}}}}."},
+    {"labels", w_dataset_labels,
+     "xg.dataset.labels(path) -> {gripper =, points = {{u, v, target, feasible}, ...}}\n"
+     "Reads one labels file: per grasp point its pixel, target object label and number of "
+     "feasible actions."},
+    {nullptr, nullptr, nullptr}};
+const Function rule_methods[] = {
+    {"label", w_RuleAtlas_label,
+     "rule:label(scene [, {stride_px = 3, margin_px = 12, threads = 0, points = {{u, v}, ...}}]) "
+     "-> {points =, feasible_points =, feasible_actions =, feasible = {n, ...}}\n"
+     "Applies the decision rule (R1-R3) at grasp points of a scene with object masks: sampled as "
+     "the dataset samples them, or exactly the given points (e.g. a Jacquard scene's grasp "
+     "centres). feasible lists each point's feasible action count. Error when the scene has no "
+     "masks or another resolution than the atlas."},
+    {"check", w_RuleAtlas_check,
+     "rule:check(scene, u, v, i, j) -> passes, feasible\n"
+     "The decision rule for action (angle index i, width index j) at pixel (u, v), against the "
+     "object the point belongs to (the nearest), as the labels are made: whether it passes, and "
+     "how many actions pass there."},
+    {nullptr, nullptr, nullptr}};
+const Function label_functions[] = {
+    {"rule", w_label_rule,
+     "xg.label.rule(atlas) -> RuleAtlas\nThe atlas compiled for the decision rule."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
 void open_dataset(lua_State* L) {
-  register_type(L, kDatasetType, dataset_methods);
-  register_module(L, "dataset", dataset_functions);
-  register_type(L, kRuleType, rule_methods);
-  register_module(L, "label", label_functions);
+  register_type(L, kDatasetType, dataset_methods,
+                "A dataset being generated: its parameters, grippers and compiled rule atlases.");
+  register_module(L, "dataset", dataset_functions,
+                  "Labelled multi-gripper datasets: create, write, shard, inspect.");
+  register_type(L, kRuleType, rule_methods,
+                "An atlas compiled for the decision rule (collision, contact, stability).");
+  register_module(L, "label", label_functions, "The graspability decision rule itself.");
 }
 
 }  // namespace xg::lua

@@ -40,7 +40,6 @@ int w_Gripper_w_max_mm(lua_State* L) {
   lua_pushnumber(L, check(L, 1).w_max_m() * 1000);
   return 1;
 }
-// gripper:width_mm(j) -> W(j) in mm, j in [0, 12)
 int w_Gripper_width_mm(lua_State* L) {
   const Gripper& g = check(L, 1);
   int j = int(luaL_checkinteger(L, 2));
@@ -59,7 +58,6 @@ int w_Gripper_hash(lua_State* L) {
   lua_pushstring(L, buf);
   return 1;
 }
-// gripper:atlas{res_mm = 1.5, cache = true, cache_dir = ..., supersample = 3} -> Atlas, hit
 int w_Gripper_atlas(lua_State* L) {
   auto g = check_shared<const Gripper>(L, 1, kType);
   AtlasOptions o;
@@ -79,7 +77,6 @@ int w_Gripper_atlas(lua_State* L) {
   return 2;
 }
 
-// xg.gripper.load(name_or_path) -> Gripper
 int w_gripper_load(lua_State* L) {
   std::string what = luaL_checkstring(L, 1);
   std::string home = home_dir(L);
@@ -93,7 +90,6 @@ int w_gripper_load(lua_State* L) {
   return 1;
 }
 
-// xg.gripper.list{urdf = true} -> {names...}
 int w_gripper_list(lua_State* L) {
   bool urdf = opt_field_bool(L, 1, "urdf", true);
   auto names = shipped_grippers(home_dir(L), urdf);
@@ -105,7 +101,6 @@ int w_gripper_list(lua_State* L) {
   return 1;
 }
 
-// xg.gripper.resolve(name_or_path) -> file path
 int w_gripper_resolve(lua_State* L) {
   std::string what = luaL_checkstring(L, 1);
   std::string home = home_dir(L);
@@ -118,27 +113,53 @@ int w_gripper_resolve(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg methods[] = {{"name", w_Gripper_name},
-                            {"kind", w_Gripper_kind},
-                            {"source", w_Gripper_source},
-                            {"fingers", w_Gripper_fingers},
-                            {"w_min_mm", w_Gripper_w_min_mm},
-                            {"w_max_mm", w_Gripper_w_max_mm},
-                            {"width_mm", w_Gripper_width_mm},
-                            {"reach_mm", w_Gripper_reach_mm},
-                            {"hash", w_Gripper_hash},
-                            {"atlas", w_Gripper_atlas},
-                            {nullptr, nullptr}};
-const luaL_Reg functions[] = {{"load", w_gripper_load},
-                              {"list", w_gripper_list},
-                              {"resolve", w_gripper_resolve},
-                              {nullptr, nullptr}};
+const Function methods[] = {
+    {"name", w_Gripper_name, "gripper:name() -> string\nThe gripper's name, e.g. \"2f-v1\"."},
+    {"kind", w_Gripper_kind,
+     "gripper:kind() -> string\n\"spec\" (a Lua spec file) or \"urdf\" (a URDF with a sidecar)."},
+    {"source", w_Gripper_source,
+     "gripper:source() -> string\nWhere the gripper's numbers came from."},
+    {"fingers", w_Gripper_fingers, "gripper:fingers() -> integer\nThe number of fingers."},
+    {"w_min_mm", w_Gripper_w_min_mm,
+     "gripper:w_min_mm() -> number\nThe smallest opening in mm (width index 0)."},
+    {"w_max_mm", w_Gripper_w_max_mm,
+     "gripper:w_max_mm() -> number\nThe largest opening in mm (width index 11)."},
+    {"width_mm", w_Gripper_width_mm,
+     "gripper:width_mm(j) -> number\n"
+     "W(j) = w_min + j/11 (w_max - w_min) in mm for width index j in [0, 12); error outside."},
+    {"reach_mm", w_Gripper_reach_mm,
+     "gripper:reach_mm() -> number\n"
+     "The radius in mm around the grasp point that holds every footprint at every opening."},
+    {"hash", w_Gripper_hash,
+     "gripper:hash() -> string\n"
+     "16 hex digits of everything that shapes the footprints (the atlas cache key)."},
+    {"atlas", w_Gripper_atlas,
+     "gripper:atlas{res_mm = 1.5, supersample = 3, cache = true, cache_dir = <cache>/atlas} "
+     "-> Atlas, hit\n"
+     "The gripper's 864 masks and paths at res_mm mm/px; supersample (odd) is the footprint "
+     "grid's refinement. With cache, read from or stored in cache_dir (default "
+     "xg.cache_dir() .. \"/atlas\"); hit tells whether it came from the cache."},
+    {nullptr, nullptr, nullptr}};
+const Function functions[] = {
+    {"load", w_gripper_load,
+     "xg.gripper.load(name_or_path) -> Gripper\n"
+     "A shipped gripper by name (assets/grippers/NAME.lua, then assets/grippers/urdf/NAME.lua) "
+     "or a spec or URDF sidecar file by path; error listing the shipped names for an unknown "
+     "name."},
+    {"list", w_gripper_list,
+     "xg.gripper.list{urdf = true} -> {names}\n"
+     "The shipped grippers' names: the specs, then (with urdf) the URDF sidecars."},
+    {"resolve", w_gripper_resolve,
+     "xg.gripper.resolve(name_or_path) -> path\n"
+     "The file xg.gripper.load would read for name_or_path; error for an unknown name."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
 void open_gripper(lua_State* L) {
-  register_type(L, kType, methods);
-  register_module(L, "gripper", functions);
+  register_type(L, kType, methods,
+                "A gripper (from a spec or a URDF): fingers, opening range and footprints.");
+  register_module(L, "gripper", functions, "Shipped and user grippers.");
 }
 
 }  // namespace xg::lua

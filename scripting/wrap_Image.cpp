@@ -30,7 +30,6 @@ int w_Image_channels(lua_State* L) {
   lua_pushinteger(L, check(L, 1).channels());
   return 1;
 }
-// image:get(x, y) -> v | b, g, r (0-based pixel coordinates; 8/16-bit integers, float)
 int w_Image_get(lua_State* L) {
   cv::Mat& m = check(L, 1);
   int x = int(luaL_checkinteger(L, 2)), y = int(luaL_checkinteger(L, 3));
@@ -56,8 +55,6 @@ int w_Image_get(lua_State* L) {
   for (int c = 0; c < 3; ++c) lua_pushinteger(L, p[c]);
   return 3;
 }
-// image:count() -> number of non-zero pixels (any channel)
-// image:max() -> largest value over all channels (e.g. the number of labels of a label image)
 int w_Image_max(lua_State* L) {
   cv::Mat& m = check(L, 1);
   double hi = 0;
@@ -92,12 +89,6 @@ int w_image_load(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg methods[] = {{"width", w_Image_width},       {"height", w_Image_height},
-                            {"channels", w_Image_channels}, {"get", w_Image_get},
-                            {"count", w_Image_count},       {"max", w_Image_max},
-                            {"save", w_Image_save},         {nullptr, nullptr}};
-// xg.image.hconcat({img, ...}) -> Image: side by side, each made 8-bit BGR and scaled to the
-// first one's height (label and float images are stretched to 0-255 for viewing)
 int w_image_hconcat(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   std::vector<cv::Mat> parts;
@@ -131,8 +122,37 @@ int w_image_hconcat(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg functions[] = {
-    {"load", w_image_load}, {"hconcat", w_image_hconcat}, {nullptr, nullptr}};
+const Function methods[] = {
+    {"width", w_Image_width, "img:width() -> integer\nWidth in pixels."},
+    {"height", w_Image_height, "img:height() -> integer\nHeight in pixels."},
+    {"channels", w_Image_channels,
+     "img:channels() -> integer\n1 (gray, label or float image) or 3 (BGR)."},
+    {"get", w_Image_get,
+     "img:get(x, y) -> v | b, g, r\n"
+     "The pixel at 0-based column x, row y: one value for a 1-channel image (8- or 16-bit "
+     "integer, or float), b, g, r for a colour one. Error when (x, y) is outside the image."},
+    {"count", w_Image_count,
+     "img:count() -> integer\n"
+     "The number of non-zero pixels (of the first channel for a colour image)."},
+    {"max", w_Image_max,
+     "img:max() -> number\n"
+     "The largest value over all channels (e.g. the number of labels of a label image)."},
+    {"save", w_Image_save,
+     "img:save(path)\n"
+     "Writes the image atomically, format by extension (.png, .jpg, .tiff, ...); error naming the "
+     "path when it cannot be written or the extension is unknown."},
+    {nullptr, nullptr, nullptr}};
+
+const Function functions[] = {
+    {"load", w_image_load,
+     "xg.image.load(path) -> Image\n"
+     "Reads an image file (PNG, JPEG, TIFF, ...) as stored: colour as BGR, 16-bit and float kept. "
+     "Error naming the path when it is missing or unreadable."},
+    {"hconcat", w_image_hconcat,
+     "xg.image.hconcat({img, ...}) -> Image\n"
+     "The images side by side, each made 8-bit BGR and scaled to the first one's height (label "
+     "and float images are stretched to 0-255 for viewing). Error for an empty list or image."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
@@ -141,8 +161,9 @@ void push_image(lua_State* L, cv::Mat image) {
 }
 
 void open_image(lua_State* L) {
-  register_type(L, kImageType, methods);
-  register_module(L, "image", functions);
+  register_type(L, kImageType, methods,
+                "An image (OpenCV matrix): 8-bit gray or BGR, 16-bit labels, or float maps.");
+  register_module(L, "image", functions, "Image files and side-by-side composites.");
 }
 
 }  // namespace xg::lua

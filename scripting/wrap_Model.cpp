@@ -102,9 +102,6 @@ void push_candidate(lua_State* L, const GraspCandidate& c, const Atlas& atlas) {
   set_number(L, "distance", c.distance);
 }
 
-// model:predict(scene, atlas_or_gripper{, {top_k = 5, points = 1, peak_spacing_px = 8,
-//   width_margin = 1}})
-//   -> grasp table (see docs/model.md), heatmap Image
 int w_Model_predict(lua_State* L) {
   const GraspModel& m = check_model(L, 1);
   const Scene& scene = check_scene(L, 2);
@@ -147,7 +144,6 @@ int w_Model_predict(lua_State* L) {
   return 2;
 }
 
-// model:heatmap(scene, atlas_or_gripper) -> Image (float, [0, 1], scene size)
 int w_Model_heatmap(lua_State* L) {
   const GraspModel& m = check_model(L, 1);
   const Scene& scene = check_scene(L, 2);
@@ -162,10 +158,6 @@ int w_Model_heatmap(lua_State* L) {
   return 1;
 }
 
-// model:embeddings(scene, u, v, atlas_or_gripper) or (scene, {u, v}, atlas_or_gripper) -> Tensor
-// (864 x 128, row a = i * 12 + j),
-//   ranking (list of the 864 actions, nearest the prototype first; empty when untrained),
-//   distances Tensor (864 x 1, squared distance to the prototype; nil when untrained)
 int w_Model_embeddings(lua_State* L) {
   const GraspModel& m = check_model(L, 1);
   const Scene& scene = check_scene(L, 2);
@@ -206,8 +198,6 @@ int w_Model_embeddings(lua_State* L) {
   return 3;
 }
 
-// model:meta() -> {version, mm_per_px, scene_px, awp_crop_px, awp_downsample, embedding,
-//   training_grippers, seed, notes, trained, parameters = {gpp, awp}}
 int w_Model_meta(lua_State* L) {
   const GraspModel& m = check_model(L, 1);
   const ModelMeta& meta = m.meta();
@@ -237,7 +227,6 @@ int w_Model_meta(lua_State* L) {
   return 1;
 }
 
-// model:save(dir) writes DIR/model.json and DIR/weights.pt atomically
 int w_Model_save(lua_State* L) {
   const GraspModel& m = check_model(L, 1);
   std::string dir = check_path_arg(L, 2, true);
@@ -247,13 +236,11 @@ int w_Model_save(lua_State* L) {
   });
 }
 
-// model:set_notes(text)
 int w_Model_set_notes(lua_State* L) {
   check_model(L, 1).meta().notes = luaL_checkstring(L, 2);
   return 0;
 }
 
-// xg.model.load(dir) -> Model
 int w_model_load(lua_State* L) {
   std::string dir = check_path_arg(L, 1, false);
   std::shared_ptr<GraspModel> m;
@@ -265,8 +252,6 @@ int w_model_load(lua_State* L) {
   return 1;
 }
 
-// xg.model.create{seed = 0, res_mm = 1.5, scene_px = 224} -> Model with random weights and no
-// prototype (for tests and timing; predict needs a trained model)
 int w_model_create(lua_State* L) {
   ModelMeta meta;
   meta.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
@@ -317,11 +302,6 @@ int function_ref(lua_State* L, int idx, const char* key) {
   return luaL_ref(L, LUA_REGISTRYINDEX);
 }
 
-// xg.model.train{data = DIR, out = DIR, epochs = 10, lr = 1e-3, margin = 0.5,
-//   points_per_scene = 8, val_fraction = 0.1, seed = 0, threads = 0, resume = false,
-//   max_scenes = -1, progress = function(p) end, epoch = function(e) end} -> list of epochs
-// The dataset's grippers are loaded by name and their atlases taken from the cache; a gripper
-// whose definition changed since the dataset was labelled is an error.
 int w_model_train(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   TrainOptions o;
@@ -396,7 +376,6 @@ int w_Tensor_size(lua_State* L) {
   return 2;
 }
 
-// t:get(row, col), 0-based
 int w_Tensor_get(lua_State* L) {
   const Tensor& t = check_tensor(L, 1);
   lua_Integer r = luaL_checkinteger(L, 2), c = luaL_optinteger(L, 3, 0);
@@ -406,7 +385,6 @@ int w_Tensor_get(lua_State* L) {
   return 1;
 }
 
-// t:row(r) -> list of cols numbers, 0-based r
 int w_Tensor_row(lua_State* L) {
   const Tensor& t = check_tensor(L, 1);
   lua_Integer r = luaL_checkinteger(L, 2);
@@ -420,7 +398,6 @@ int w_Tensor_row(lua_State* L) {
   return 1;
 }
 
-// t:dot(r1, r2) -> the dot product of two rows
 int w_Tensor_dot(lua_State* L) {
   const Tensor& t = check_tensor(L, 1);
   lua_Integer a = luaL_checkinteger(L, 2), b = luaL_checkinteger(L, 3);
@@ -433,29 +410,73 @@ int w_Tensor_dot(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg model_methods[] = {{"predict", w_Model_predict},
-                                  {"heatmap", w_Model_heatmap},
-                                  {"embeddings", w_Model_embeddings},
-                                  {"meta", w_Model_meta},
-                                  {"save", w_Model_save},
-                                  {"set_notes", w_Model_set_notes},
-                                  {nullptr, nullptr}};
-const luaL_Reg tensor_methods[] = {{"size", w_Tensor_size},
-                                   {"get", w_Tensor_get},
-                                   {"row", w_Tensor_row},
-                                   {"dot", w_Tensor_dot},
-                                   {nullptr, nullptr}};
-const luaL_Reg functions[] = {{"load", w_model_load},
-                              {"create", w_model_create},
-                              {"train", w_model_train},
-                              {nullptr, nullptr}};
+const Function model_methods[] = {
+    {"predict", w_Model_predict,
+     "model:predict(scene, atlas_or_gripper [, {top_k = 5, points = 1, peak_spacing_px = 8, "
+     "width_margin = 1}]) -> grasp, heatmap\n"
+     "The best grasp for the gripper (an Atlas, or a Gripper whose atlas at the model's "
+     "resolution comes from the cache): the AWP runs at the `points` best GPP heatmap peaks at "
+     "least peak_spacing_px apart, and width_margin widens the action nearest the prototype by "
+     "that many steps. grasp = {point_px = {u, v}, angle_index, angle_deg, width_index, "
+     "awp_width_index, width_mm, score, heat, distance, gripper, timing_ms = {gpp, awp, total}, "
+     "candidates = {top_k of the same, best first}, pose_world = {position_m, approach, "
+     "closing}, pose_camera (when the scene has a camera)}; heatmap is the float GPP Image. "
+     "Needs a trained model (docs/model.md)."},
+    {"heatmap", w_Model_heatmap,
+     "model:heatmap(scene, atlas_or_gripper) -> Image\n"
+     "The GPP heatmap for the gripper: float in [0, 1], scene size."},
+    {"embeddings", w_Model_embeddings,
+     "model:embeddings(scene, u, v | {u, v}, atlas_or_gripper) -> Tensor, ranking, distances\n"
+     "The AWP's 864 x 128 action embeddings at pixel (u, v), row a = i * 12 + j (0-based); "
+     "ranking lists the 864 actions nearest the prototype first and distances (864 x 1 Tensor) "
+     "their squared distances; both empty/nil for an untrained model. Error for a point outside "
+     "the scene."},
+    {"meta", w_Model_meta,
+     "model:meta() -> table\n"
+     "The model's metadata: {version, mm_per_px, scene_px, awp_crop_px, awp_downsample, "
+     "embedding, training_grippers = {names}, seed, notes, trained (has a prototype), "
+     "parameters = {gpp, awp}}."},
+    {"save", w_Model_save, "model:save(dir)\nWrites dir/model.json and dir/weights.pt atomically."},
+    {"set_notes", w_Model_set_notes,
+     "model:set_notes(text)\nSets the free-text notes saved with the metadata."},
+    {nullptr, nullptr, nullptr}};
+const Function tensor_methods[] = {
+    {"size", w_Tensor_size, "t:size() -> rows, cols\nThe matrix's shape."},
+    {"get", w_Tensor_get,
+     "t:get(row [, col = 0]) -> number\nOne element, 0-based; error outside the matrix."},
+    {"row", w_Tensor_row, "t:row(r) -> {numbers}\nRow r (0-based) as a list of cols numbers."},
+    {"dot", w_Tensor_dot, "t:dot(r1, r2) -> number\nThe dot product of rows r1 and r2 (0-based)."},
+    {nullptr, nullptr, nullptr}};
+const Function functions[] = {
+    {"load", w_model_load,
+     "xg.model.load(dir) -> Model\n"
+     "Reads a model folder (model.json + weights.pt); error naming the file when the metadata "
+     "or checksums do not match."},
+    {"create", w_model_create,
+     "xg.model.create{seed = 0, res_mm = 1.5, scene_px = 224} -> Model\n"
+     "A model with random weights and no prototype, for tests and timing (predict needs a "
+     "trained one). Error unless res_mm > 0 and scene_px >= 32."},
+    {"train", w_model_train,
+     "xg.model.train{data = DIR, out = DIR, epochs = 10, lr = 1e-3, margin = 0.5, "
+     "points_per_scene = 8, val_fraction = 0.1, seed = 0, threads = 0, resume = false, "
+     "max_scenes = -1, progress = function(p), epoch = function(e)} -> {epochs}\n"
+     "Trains GPP and AWP on the dataset in data and writes the model to out (checkpoint each "
+     "epoch; resume continues from it). margin is the triplet margin, points_per_scene the AWP "
+     "triplets per scene and gripper, max_scenes < 0 uses all complete scenes, threads 0 the "
+     "hardware. progress gets {epoch, epochs, step, steps, validation, gpp_loss, awp_loss}; "
+     "epoch and the result list get {epoch, gpp_train, gpp_val, awp_train, awp_val, seconds}. "
+     "The dataset's grippers are loaded by name; one whose definition changed since labelling "
+     "is an error."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
 void open_model(lua_State* L) {
-  register_type(L, kModelType, model_methods);
-  register_type(L, kTensorType, tensor_methods);
-  register_module(L, "model", functions);
+  register_type(L, kModelType, model_methods,
+                "A grasp model: GPP (where) + AWP (angle and width) with its metadata.");
+  register_type(L, kTensorType, tensor_methods,
+                "A row-major float matrix, e.g. the 864 x 128 AWP embeddings.");
+  register_module(L, "model", functions, "Grasp models: load, create, train.");
 }
 
 }  // namespace xg::lua

@@ -44,7 +44,6 @@ int w_Object_volume_cm3(lua_State* L) {
   lua_pushnumber(L, check_object(L, 1).volume_m3 * 1e6);
   return 1;
 }
-// object:size_mm() -> x, y, z extent of the bounding box in mm
 int w_Object_size_mm(lua_State* L) {
   const Object& o = check_object(L, 1);
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
@@ -55,8 +54,6 @@ int w_Object_size_mm(lua_State* L) {
   for (int k = 0; k < 3; ++k) lua_pushnumber(L, (hi[k] - lo[k]) * 1000);
   return 3;
 }
-// object:save(path{, {parts = false}}): OBJ or binary STL by extension; with parts, one file per
-// convex part (<stem>_partK.<ext>) for physics. Returns the files written.
 int w_Object_save(lua_State* L) {
   std::string path = check_path_arg(L, 2, true);
   const Object& o = check_object(L, 1);
@@ -79,7 +76,6 @@ int w_Object_save(lua_State* L) {
   return 1;
 }
 
-// xg.object.load(path{, {scale = 1}}) -> Object (any mesh assimp reads; scale: file units -> m)
 int w_object_load(lua_State* L) {
   std::string path = check_path_arg(L, 1, false);
   UserMeshOptions o;
@@ -93,7 +89,6 @@ int w_object_load(lua_State* L) {
   return 1;
 }
 
-// xg.object.procedural(family, seed) -> Object
 int w_object_procedural(lua_State* L) {
   std::string family = luaL_checkstring(L, 1);
   lua_Integer seed = luaL_optinteger(L, 2, 0);
@@ -106,7 +101,6 @@ int w_object_procedural(lua_State* L) {
   return 1;
 }
 
-// xg.object.sample(split, seed) -> Object (what the dataset draws for that split and seed)
 int w_object_sample(lua_State* L) {
   std::string split = luaL_checkstring(L, 1);
   lua_Integer seed = luaL_optinteger(L, 2, 0);
@@ -119,7 +113,6 @@ int w_object_sample(lua_State* L) {
   return 1;
 }
 
-// xg.object.families([split]) -> { {name =, complex =, test_only =}, ... }
 int w_object_families(lua_State* L) {
   const char* split = luaL_optstring(L, 1, nullptr);
   std::vector<std::string> names;
@@ -145,20 +138,41 @@ int w_object_families(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg methods[] = {{"name", w_Object_name},
-                            {"family", w_Object_family},
-                            {"complex", w_Object_complex},
-                            {"parts", w_Object_parts},
-                            {"triangles", w_Object_triangles},
-                            {"volume_cm3", w_Object_volume_cm3},
-                            {"size_mm", w_Object_size_mm},
-                            {"save", w_Object_save},
-                            {nullptr, nullptr}};
-const luaL_Reg functions[] = {{"load", w_object_load},
-                              {"procedural", w_object_procedural},
-                              {"sample", w_object_sample},
-                              {"families", w_object_families},
-                              {nullptr, nullptr}};
+const Function methods[] = {
+    {"name", w_Object_name, "object:name() -> string\nThe object's name."},
+    {"family", w_Object_family,
+     "object:family() -> string\nIts procedural family (e.g. \"box\"); \"user_mesh\" for a loaded "
+     "mesh."},
+    {"complex", w_Object_complex,
+     "object:complex() -> boolean\nWhether its family counts as complex (not simple)."},
+    {"parts", w_Object_parts, "object:parts() -> integer\nThe number of convex parts."},
+    {"triangles", w_Object_triangles,
+     "object:triangles() -> integer\nThe triangles of the merged mesh."},
+    {"volume_cm3", w_Object_volume_cm3, "object:volume_cm3() -> number\nThe volume in cm^3."},
+    {"size_mm", w_Object_size_mm,
+     "object:size_mm() -> x, y, z\nThe bounding box's extent in mm (z up, base at z = 0)."},
+    {"save", w_Object_save,
+     "object:save(path [, {parts = false}]) -> {paths}\n"
+     "Writes the mesh as OBJ or binary STL (by extension); with parts, one file per convex part "
+     "(<stem>_part<k>.<ext>, k from 0) for physics. Returns the files written."},
+    {nullptr, nullptr, nullptr}};
+const Function functions[] = {
+    {"load", w_object_load,
+     "xg.object.load(path [, {scale = 1}]) -> Object\n"
+     "A user mesh (any format assimp reads), scale converting file units to metres. Error naming "
+     "the file when it is unreadable, empty, non-finite or encloses no volume."},
+    {"procedural", w_object_procedural,
+     "xg.object.procedural(family [, seed = 0]) -> Object\n"
+     "An object of a procedural family with dimensions drawn from seed; error for an unknown "
+     "family (xg.object.families() lists them)."},
+    {"sample", w_object_sample,
+     "xg.object.sample(split [, seed = 0]) -> Object\n"
+     "The object the dataset draws for split (\"train\" or \"test\") and seed."},
+    {"families", w_object_families,
+     "xg.object.families([split]) -> {{name =, complex =, test_only =}, ...}\n"
+     "The procedural families, or those a split draws from (\"test\" includes the held-out, "
+     "test-only ones)."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
@@ -167,8 +181,9 @@ const Object* test_object(lua_State* L, int idx) {
 }
 
 void open_object(lua_State* L) {
-  register_type(L, kObjectType, methods);
-  register_module(L, "object", functions);
+  register_type(L, kObjectType, methods,
+                "A graspable object (procedural family or user mesh) with its convex parts.");
+  register_module(L, "object", functions, "Procedural object families and user meshes.");
 }
 
 }  // namespace xg::lua

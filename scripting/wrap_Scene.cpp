@@ -40,12 +40,10 @@ int w_Scene_source(lua_State* L) {
   lua_pushstring(L, check_scene(L, 1).source.c_str());
   return 1;
 }
-// scene:rgb() -> Image (BGR)
 int w_Scene_rgb(lua_State* L) {
   push_image(L, check_scene(L, 1).rgb.clone());
   return 1;
 }
-// scene:height_image{max_mm = 100} -> Image: height as a colour map (black = unknown)
 int w_Scene_height_image(lua_State* L) {
   Scene& s = check_scene(L, 1);
   double max_mm = opt_field_number(L, 2, "max_mm", 100);
@@ -58,7 +56,6 @@ int w_Scene_height_image(lua_State* L) {
   push_image(L, std::move(colour));
   return 1;
 }
-// scene:height_mm(u, v) -> height at a pixel in mm (nil where unknown)
 int w_Scene_height_mm(lua_State* L) {
   Scene& s = check_scene(L, 1);
   int u = int(luaL_checkinteger(L, 2)), v = int(luaL_checkinteger(L, 3));
@@ -69,7 +66,6 @@ int w_Scene_height_mm(lua_State* L) {
   lua_pushnumber(L, s.height.at<float>(v, u) * 1000.0);
   return 1;
 }
-// scene:objects() -> { {label =, family =, complex =, pixels =}, ... } (ground truth)
 int w_Scene_objects(lua_State* L) {
   Scene& s = check_scene(L, 1);
   lua_createtable(L, int(s.object_info.size()), 0);
@@ -88,7 +84,6 @@ int w_Scene_objects(lua_State* L) {
   }
   return 1;
 }
-// scene:mask([label]) -> Image (255 on the object, or on any object when label is omitted)
 int w_Scene_mask(lua_State* L) {
   Scene& s = check_scene(L, 1);
   lua_Integer label = luaL_optinteger(L, 2, 0);
@@ -98,7 +93,6 @@ int w_Scene_mask(lua_State* L) {
   push_image(L, m);
   return 1;
 }
-// scene:save(dir): a scene folder (rgb.png, height.tiff, valid.png, objects.png, scene.json)
 int w_Scene_save(lua_State* L) {
   std::string dir = check_path_arg(L, 2, true);
   Scene& s = check_scene(L, 1);
@@ -108,7 +102,6 @@ int w_Scene_save(lua_State* L) {
   });
 }
 
-// xg.scene.load(dir) -> Scene
 int w_scene_load(lua_State* L) {
   std::string dir = check_path_arg(L, 1, false);
   std::shared_ptr<Scene> s;
@@ -120,8 +113,6 @@ int w_scene_load(lua_State* L) {
   return 1;
 }
 
-// xg.scene.synthetic{split = "train", seed = 0, max_objects = 3, multi_fraction = 0.4,
-//                    size_px = 224, res_mm = 1.5, camera = true, objects = {Object...}} -> Scene
 int w_scene_synthetic(lua_State* L) {
   SyntheticSceneOptions o;
   std::string split = opt_field_string(L, 1, "split", "train");
@@ -131,7 +122,6 @@ int w_scene_synthetic(lua_State* L) {
   o.view.rows = o.view.cols = opt_field_int(L, 1, "size_px", o.view.rows);
   o.view.m_per_px = opt_field_number(L, 1, "res_mm", o.view.m_per_px * 1000) / 1000;
   o.render_camera = opt_field_bool(L, 1, "camera", true);
-  // objects = {Object, ...}: draw the scene's objects from these instead of the families.
   if (lua_istable(L, 1) && lua_getfield(L, 1, "objects") == LUA_TTABLE) {
     for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
       lua_rawgeti(L, -1, k);
@@ -151,26 +141,58 @@ int w_scene_synthetic(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg methods[] = {{"width", w_Scene_width},
-                            {"height", w_Scene_height_px},
-                            {"mm_per_px", w_Scene_mm_per_px},
-                            {"name", w_Scene_name},
-                            {"source", w_Scene_source},
-                            {"rgb", w_Scene_rgb},
-                            {"height_image", w_Scene_height_image},
-                            {"height_mm", w_Scene_height_mm},
-                            {"objects", w_Scene_objects},
-                            {"mask", w_Scene_mask},
-                            {"save", w_Scene_save},
-                            {nullptr, nullptr}};
-const luaL_Reg functions[] = {
-    {"load", w_scene_load}, {"synthetic", w_scene_synthetic}, {nullptr, nullptr}};
+const Function methods[] = {
+    {"width", w_Scene_width, "scene:width() -> integer\nColumns in pixels."},
+    {"height", w_Scene_height_px,
+     "scene:height() -> integer\nRows in pixels (the height map is scene:height_mm)."},
+    {"mm_per_px", w_Scene_mm_per_px, "scene:mm_per_px() -> number\nThe resolution, mm per pixel."},
+    {"name", w_Scene_name, "scene:name() -> string\nThe scene's name."},
+    {"source", w_Scene_source,
+     "scene:source() -> string\nWhere it came from (synthetic, RGB-D, cloud, Jacquard, ...)."},
+    {"rgb", w_Scene_rgb, "scene:rgb() -> Image\nA copy of the top-down colour image (BGR)."},
+    {"height_image", w_Scene_height_image,
+     "scene:height_image{max_mm = 100} -> Image\n"
+     "The height above the support plane as a viridis colour map from 0 to max_mm (black where "
+     "unknown); error unless max_mm > 0."},
+    {"height_mm", w_Scene_height_mm,
+     "scene:height_mm(u, v) -> number | nil\n"
+     "The height above the support plane in mm at 0-based pixel (u, v); nil where unknown, error "
+     "outside the scene."},
+    {"objects", w_Scene_objects,
+     "scene:objects() -> {{label =, family =, complex =, pixels =}, ...}\n"
+     "The ground-truth objects: label in the masks, family name, complex (boolean) and mask "
+     "pixels (0 without masks)."},
+    {"mask", w_Scene_mask,
+     "scene:mask([label]) -> Image\n"
+     "255 on the object with that label, or on any object when label is omitted or 0; error "
+     "when the scene has no object masks."},
+    {"save", w_Scene_save,
+     "scene:save(dir)\n"
+     "Writes a scene folder (rgb.png, height.tiff, valid.png, objects.png, scene.json) "
+     "atomically: it is complete or absent."},
+    {nullptr, nullptr, nullptr}};
+const Function functions[] = {
+    {"load", w_scene_load,
+     "xg.scene.load(dir) -> Scene\n"
+     "Reads a scene folder written by scene:save or `xgrasp scene`; error naming the file and "
+     "the problem."},
+    {"synthetic", w_scene_synthetic,
+     "xg.scene.synthetic{split = \"train\", seed = 0, max_objects = 3, multi_fraction = 0.4, "
+     "size_px = 224, res_mm = 1.5, camera = true, objects = {Object, ...}} -> Scene\n"
+     "A rendered table-top scene with 1..max_objects objects (more than one with probability "
+     "multi_fraction) from the split's families (\"train\" or \"test\"), deterministic for "
+     "the seed; size_px square at res_mm mm/px. camera also renders the perspective RGB-D view "
+     "(the scene gets its camera pose); objects draws from these Objects instead of the "
+     "families."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
 void open_scene(lua_State* L) {
-  register_type(L, kSceneType, methods);
-  register_module(L, "scene", functions);
+  register_type(L, kSceneType, methods,
+                "The canonical top-down scene: RGB, height, validity, resolution, object masks.");
+  register_module(L, "scene", functions,
+                  "Scenes: synthetic, from folders, RGB-D files, Jacquard and Cornell.");
 }
 
 }  // namespace xg::lua

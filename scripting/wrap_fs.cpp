@@ -11,7 +11,6 @@ namespace xg::lua {
 
 namespace {
 
-// xg.fs.mkdir(path): creates the folder and its parents; error when that fails.
 int w_fs_mkdir(lua_State* L) {
   std::string path = check_path_arg(L, 1, true);
   std::error_code ec;
@@ -22,7 +21,6 @@ int w_fs_mkdir(lua_State* L) {
   return 0;
 }
 
-// xg.fs.exists(path) -> boolean
 int w_fs_exists(lua_State* L) {
   std::string path = check_path_arg(L, 1, false);
   std::error_code ec;
@@ -30,7 +28,6 @@ int w_fs_exists(lua_State* L) {
   return 1;
 }
 
-// xg.fs.list(dir [, ext]) -> sorted file names (without `ext` when given, e.g. ".lua")
 int w_fs_list(lua_State* L) {
   std::string dir = check_path_arg(L, 1, false);
   std::string ext = luaL_optstring(L, 2, "");
@@ -55,13 +52,23 @@ int w_fs_list(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg functions[] = {
-    {"mkdir", w_fs_mkdir}, {"exists", w_fs_exists}, {"list", w_fs_list}, {nullptr, nullptr}};
+const Function functions[] = {
+    {"mkdir", w_fs_mkdir,
+     "xg.fs.mkdir(path)\n"
+     "Creates the folder and its parents (nothing when it exists); error naming the path when "
+     "that fails."},
+    {"exists", w_fs_exists, "xg.fs.exists(path) -> boolean\nWhether a file or folder is there."},
+    {"list", w_fs_list,
+     "xg.fs.list(dir [, ext]) -> {names}\n"
+     "The sorted entry names of dir; with ext (e.g. \".lua\") only those files, without the "
+     "extension. Error naming dir when it cannot be listed."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
 void open_fs(lua_State* L) {
-  register_module(L, "fs", functions);
+  register_module(L, "fs", functions,
+                  "The few file-system calls scripts need; paths go through the --sandbox gate.");
 }
 
 }  // namespace xg::lua

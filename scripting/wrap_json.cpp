@@ -111,7 +111,6 @@ void push_json(lua_State* L, const json& j) {
   }
 }
 
-// xg.json.encode(value{, indent = 2}) -> string
 int w_json_encode(lua_State* L) {
   const int indent = int(luaL_optinteger(L, 2, 2));
   json j = to_json(L, 1, 0);
@@ -119,7 +118,6 @@ int w_json_encode(lua_State* L) {
   return 1;
 }
 
-// xg.json.decode(text) -> value (error naming the position for bad JSON)
 int w_json_decode(lua_State* L) {
   const char* text = luaL_checkstring(L, 1);
   json j;
@@ -135,7 +133,6 @@ int w_json_decode(lua_State* L) {
   return 1;
 }
 
-// xg.json.write(path, value) writes the file atomically (pretty, newline at the end)
 int w_json_write(lua_State* L) {
   std::string path = check_path_arg(L, 1, true);
   json j = to_json(L, 2, 0);
@@ -145,7 +142,6 @@ int w_json_write(lua_State* L) {
   });
 }
 
-// xg.json.read(path) -> value (error naming the file for a missing or bad file)
 int w_json_read(lua_State* L) {
   std::string path = check_path_arg(L, 1, false);
   json j;
@@ -162,16 +158,28 @@ int w_json_read(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg functions[] = {{"encode", w_json_encode},
-                              {"decode", w_json_decode},
-                              {"write", w_json_write},
-                              {"read", w_json_read},
-                              {nullptr, nullptr}};
+const Function functions[] = {
+    {"encode", w_json_encode,
+     "xg.json.encode(value [, indent]) -> string\n"
+     "JSON text of a Lua value, indented by `indent` spaces (default 2; -1: one line). Tables "
+     "with keys 1..n are arrays, others objects with sorted keys; NaN and inf become null. Error "
+     "for functions, userdata or tables nested over 64 deep."},
+    {"decode", w_json_decode,
+     "xg.json.decode(text) -> value\n"
+     "The Lua value of JSON text (null becomes nil); error naming the position for bad JSON."},
+    {"write", w_json_write,
+     "xg.json.write(path, value)\n"
+     "Writes value as pretty JSON (2 spaces, newline at the end) atomically."},
+    {"read", w_json_read,
+     "xg.json.read(path) -> value\n"
+     "Reads a JSON file; error naming the file when it is missing or not valid JSON."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
 void open_json(lua_State* L) {
-  register_module(L, "json", functions);
+  register_module(L, "json", functions,
+                  "Lua values to JSON text and files and back (grasp.json, reports, settings).");
 }
 
 }  // namespace xg::lua

@@ -32,6 +32,7 @@ add_executable(xg_scripting_tests
   scripting/test_gripper_loader.cpp
   scripting/test_bindings.cpp
   scripting/test_state.cpp
+  scripting/test_docs.cpp
 )
 target_link_libraries(xg_scripting_tests PRIVATE xg_scripting GTest::gtest_main)
 gtest_discover_tests(xg_scripting_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scripting)
