@@ -14,7 +14,7 @@ set(XG_CORE_SOURCES
   render/slab_renderer.cpp
   scene/scene.cpp
 )
-foreach(area cloud objects formats label render_scene dataset)
+foreach(area cloud objects formats label render_scene dataset sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
   endif()

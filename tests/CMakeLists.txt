@@ -8,7 +8,7 @@ add_executable(xg_core_tests
   core/gripper/test_urdf_gripper.cpp
 )
 # Areas that grow list their test files in tests/core/<area>.cmake (appending to XG_CORE_TESTS).
-foreach(area cloud objects formats label render_scene dataset)
+foreach(area cloud objects formats label render_scene dataset sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/${area}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/core/${area}.cmake)
   endif()

@@ -1,0 +1,1 @@
+list(APPEND XG_CORE_TESTS core/sim/test_sim.cpp)
