@@ -8,7 +8,7 @@ add_executable(xg_core_tests
   core/gripper/test_urdf_gripper.cpp
 )
 # Areas that grow list their test files in tests/core/<area>.cmake (appending to XG_CORE_TESTS).
-foreach(area cloud objects formats label render_scene dataset)
+foreach(area cloud objects formats label render_scene dataset sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/${area}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/core/${area}.cmake)
   endif()
@@ -24,6 +24,7 @@ target_include_directories(xg_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_model_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS model)
 
 add_executable(xg_viz_tests viz/test_atlas_sheet.cpp viz/test_plot_overlay.cpp viz/test_viz_images.cpp)
+target_sources(xg_viz_tests PRIVATE viz/test_tsne.cpp viz/test_scatter.cpp)
 target_link_libraries(xg_viz_tests PRIVATE xg_viz GTest::gtest_main)
 gtest_discover_tests(xg_viz_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viz)
 
@@ -31,6 +32,7 @@ add_executable(xg_scripting_tests
   scripting/test_gripper_loader.cpp
   scripting/test_bindings.cpp
   scripting/test_state.cpp
+  scripting/test_docs.cpp
 )
 target_link_libraries(xg_scripting_tests PRIVATE xg_scripting GTest::gtest_main)
 gtest_discover_tests(xg_scripting_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scripting)
