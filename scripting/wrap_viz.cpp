@@ -392,23 +392,70 @@ int w_viz_text_panel(lua_State* L) {
   return 1;
 }
 
-const luaL_Reg functions[] = {{"dataset_sheet", w_viz_dataset_sheet},
-                              {"plot", w_viz_plot},
-                              {"grasp_overlay", w_viz_grasp_overlay},
-                              {"scatter_plot", w_viz_scatter_plot},
-                              {"bar_chart", w_viz_bar_chart},
-                              {"heatmap", w_viz_heatmap},
-                              {"footprints", w_viz_footprints},
-                              {"score_map", w_viz_score_map},
-                              {"text_panel", w_viz_text_panel},
-                              {"atlas_sheet", w_viz_atlas_sheet},
-                              {"caption", w_viz_caption},
-                              {nullptr, nullptr}};
+const Function functions[] = {
+    {"dataset_sheet", w_viz_dataset_sheet,
+     "xg.viz.dataset_sheet(dir [, {scenes = 4, tile_px = 224}]) -> Image\n"
+     "A sample sheet of a dataset folder: per scene the RGB with outlines, the height map and per "
+     "gripper the grasp points coloured by their feasible-action count with the best action "
+     "drawn. Error naming the folder when it holds no complete scene."},
+    {"plot", w_viz_plot,
+     "xg.viz.plot{series = {{name =, x = {...}, y = {...}}, ...}, title =, x_label =, y_label =, "
+     "width = 640, height = 400, log_x = false, log_y = false} -> Image\n"
+     "Line plot (loss curves, rates): round-valued ticks, one colour per series, a legend. "
+     "Non-finite values are skipped; error when a series has x and y of different lengths."},
+    {"scatter_plot", w_viz_scatter_plot,
+     "xg.viz.scatter_plot{series = ..., title =, x_label =, y_label =, log_x =, log_y =, width, "
+     "height} -> Image\n"
+     "The same axes with markers, each labelled with its series' name: success rate against "
+     "time, one point per method (the paper's Fig. 7)."},
+    {"bar_chart", w_viz_bar_chart,
+     "xg.viz.bar_chart{groups = {\"wsg50\", ...}, series = {{name =, values = {...}}, ...}, "
+     "title =, y_label =, y_max = auto, width = 720, height = 400, value_labels = true} -> Image\n"
+     "Grouped bars: per group one bar per series (NaN leaves a bar out), a legend. Error when a "
+     "series has not one value per group or a value is infinite."},
+    {"grasp_overlay", w_viz_grasp_overlay,
+     "xg.viz.grasp_overlay(scene, atlas, grasp [, heatmap [, {scale = 2, caption = \"\", others = "
+     "{grasp, ...}}]]) -> Image\n"
+     "The action's fingertip mask (red) and closing path (blue) at the grasp point, next to the "
+     "heatmap (when given) with the point and the other candidates marked. A grasp is a table "
+     "{point_px = {u, v}, angle_index =, width_index =} (what model:predict returns)."},
+    {"heatmap", w_viz_heatmap,
+     "xg.viz.heatmap(heat [, under [, {alpha = 0.6, scale = 2, lo = 0, hi = 1, auto_range = "
+     "false, grey = true, title = \"\", label = \"\", colour_bar = true}]]) -> Image\n"
+     "A float map (e.g. model:heatmap) in the inferno colour map over `under` (a Scene, a BGR "
+     "Image of the map's size, or nil), with a colour bar from lo to hi (auto_range: the map's "
+     "own extremes). NaN pixels are transparent. Error on a non-float or empty map or a size "
+     "mismatch."},
+    {"footprints", w_viz_footprints,
+     "xg.viz.footprints(scene, atlas, grasp [, {scale = 3, crop_px = 0, sweep = true, caption = "
+     "\"\"}]) -> Image\n"
+     "The grasp as its fingers: each fingertip at the grasp width in its own colour, the closing "
+     "sweep in light blue, an arrow per finger to where it stops fully closed; crop_px > 0 cuts "
+     "a square around the point. Error for an action outside 72 x 12 or a point off the scene."},
+    {"score_map", w_viz_score_map,
+     "xg.viz.score_map(scores [, {title =, label = \"score\", low_is_good = false, chosen = {i, "
+     "j}, feasible = {864 booleans}, widths_mm = {12 numbers}, cell_w = 8, cell_h = 16}]) -> "
+     "Image\n"
+     "The 864 scores (list, entry a + 1 for action a = i * 12 + j, e.g. the AWP distances) on "
+     "the 72 angles x 12 widths grid with a colour bar; low_is_good draws low values bright; the "
+     "chosen action outlined, feasible ones dotted. Error on NaN (naming the action) or not 864 "
+     "values."},
+    {"text_panel", w_viz_text_panel,
+     "xg.viz.text_panel(lines [, {width = 360, height = 240}]) -> Image\n"
+     "The lines as text on white (cut where they do not fit), for help screens next to images."},
+    {"caption", w_viz_caption,
+     "xg.viz.caption(image, text | lines) -> Image\n"
+     "The image with the text in a white band under it, one line each."},
+    {"atlas_sheet", w_viz_atlas_sheet,
+     "xg.viz.atlas_sheet(atlas [, {tile_px = 64, angle_stride = 1, labels = true}]) -> Image\n"
+     "The atlas contact sheet, rows = angles, columns = widths (the same as atlas:sheet)."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
 void open_viz(lua_State* L) {
-  register_module(L, "viz", functions);
+  register_module(L, "viz", functions,
+                  "Diagnostic images: heatmaps, overlays, footprints, score maps, plots, t-SNE.");
 }
 
 }  // namespace xg::lua

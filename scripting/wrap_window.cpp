@@ -159,16 +159,28 @@ int w_window_close(lua_State* L) {
   return 0;
 }
 
-const luaL_Reg functions[] = {{"available", w_window_available},
-                              {"show", w_window_show},
-                              {"wait_key", w_window_wait_key},
-                              {"close", w_window_close},
-                              {nullptr, nullptr}};
+const Function functions[] = {
+    {"available", w_window_available,
+     "xg.window.available() -> boolean\n"
+     "Whether a display is there to open windows on ($DISPLAY or $WAYLAND_DISPLAY)."},
+    {"show", w_window_show,
+     "xg.window.show(title, image)\n"
+     "Shows the image in the window `title` (opened at the image's size on first use). Error "
+     "without a display or for an empty image."},
+    {"wait_key", w_window_wait_key,
+     "xg.window.wait_key([ms = 0]) -> key | nil\n"
+     "The next key pressed in a window: one character, or \"left\", \"right\", \"up\", \"down\", "
+     "\"escape\", \"enter\", \"backspace\", \"code:N\"; nil after ms milliseconds without a key "
+     "(0 waits for ever) or when every window was closed."},
+    {"close", w_window_close,
+     "xg.window.close([title])\n"
+     "Closes the window, or all of them."},
+    {nullptr, nullptr, nullptr}};
 
 }  // namespace
 
 void open_window(lua_State* L) {
-  register_module(L, "window", functions);
+  register_module(L, "window", functions, "Desktop windows for interactive views (xgrasp view).");
 }
 
 }  // namespace xg::lua
