@@ -280,16 +280,31 @@ TsneResult optimise(const Eigen::SparseMatrix<double, Eigen::RowMajor>& joint, c
 
   std::vector<double> y = gaussian_start(size_t(n) * Dim, o.seed, 1e-4);
   std::vector<double> update(y.size(), 0), gains(y.size(), 1), grad(y.size());
-  std::vector<double> repulsion(y.size()), z_part(static_cast<size_t>(n));
+  std::vector<double> repulsion(y.size()), attraction(y.size()), z_part(static_cast<size_t>(n));
   SpaceTree<Dim> tree;
 
-  // Repulsive forces of the current layout into `repulsion`; returns the normaliser Z.
-  auto repulse_all = [&] {
+  // Forces of the current layout, one parallel pass (one barrier per step): the repulsion (BH,
+  // unnormalised) and the attraction sum_j p_ij q_ij (y_i - y_j) of each point. Returns Z.
+  auto forces = [&] {
     tree.build(y, n);
-    std::fill(repulsion.begin(), repulsion.end(), 0);
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 64) if (n >= kParallelMin)
-    for (int i = 0; i < n; ++i)
-      z_part[size_t(i)] = tree.repulse(&y[size_t(i) * Dim], theta2, &repulsion[size_t(i) * Dim]);
+    for (int i = 0; i < n; ++i) {
+      const double* yi = &y[size_t(i) * Dim];
+      double* rep = &repulsion[size_t(i) * Dim];
+      double* att = &attraction[size_t(i) * Dim];
+      for (int d = 0; d < Dim; ++d) rep[d] = att[d] = 0;
+      z_part[size_t(i)] = tree.repulse(yi, theta2, rep);
+      for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
+        const double* yj = &y[size_t(col[e]) * Dim];
+        double diff[Dim], d2 = 0;
+        for (int d = 0; d < Dim; ++d) {
+          diff[d] = yi[d] - yj[d];
+          d2 += diff[d] * diff[d];
+        }
+        const double f = val[e] / (1 + d2);
+        for (int d = 0; d < Dim; ++d) att[d] += f * diff[d];
+      }
+    }
     double z = 0;
     for (double v : z_part) z += v;  // fixed order: the same for any thread count
     return std::max(z, std::numeric_limits<double>::min());
@@ -299,26 +314,9 @@ TsneResult optimise(const Eigen::SparseMatrix<double, Eigen::RowMajor>& joint, c
     const bool early = it < o.exaggeration_iterations;
     const double exaggeration = early ? o.exaggeration : 1;
     const double momentum = early ? 0.5 : 0.8;
-    const double z = repulse_all();
-#pragma omp parallel for num_threads(threads) schedule(static) if (n >= kParallelMin)
-    for (int i = 0; i < n; ++i) {
-      const double* yi = &y[size_t(i) * Dim];
-      double attract[Dim] = {};
-      for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
-        const double* yj = &y[size_t(col[e]) * Dim];
-        double diff[Dim], d2 = 0;
-        for (int d = 0; d < Dim; ++d) {
-          diff[d] = yi[d] - yj[d];
-          d2 += diff[d] * diff[d];
-        }
-        const double f = val[e] / (1 + d2);
-        for (int d = 0; d < Dim; ++d) attract[d] += f * diff[d];
-      }
-      for (int d = 0; d < Dim; ++d) {
-        const size_t c = size_t(i) * Dim + d;
-        grad[c] = 4 * (exaggeration * attract[d] - repulsion[c] / z);
-      }
-    }
+    const double z = forces();
+    for (size_t c = 0; c < y.size(); ++c)
+      grad[c] = 4 * (exaggeration * attraction[c] - repulsion[c] / z);
     for (size_t c = 0; c < y.size(); ++c) {
       const bool same_sign = (grad[c] > 0) == (update[c] > 0);
       gains[c] = std::max(same_sign ? gains[c] * 0.8 : gains[c] + 0.2, 0.01);
@@ -335,7 +333,7 @@ TsneResult optimise(const Eigen::SparseMatrix<double, Eigen::RowMajor>& joint, c
   }
 
   // KL(P || Q) of the final layout, Q_ij = q_ij / Z.
-  const double z = repulse_all();
+  const double z = forces();
   double kl = 0;
   for (int i = 0; i < n; ++i)
     for (int e = row_start[i]; e < row_start[i + 1]; ++e) {

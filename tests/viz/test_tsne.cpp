@@ -117,10 +117,10 @@ TEST(Tsne, ThreeDimensionsHaveThreeColumnsAndKeepTheClusters) {
 
 TEST(Tsne, DeterministicForASeedAndAnyThreadCount) {
   std::vector<int> label;
-  const TsnePoints x = blobs(3, 40, 8, label);
+  const TsnePoints x = blobs(3, 200, 8, label);  // enough points for the parallel code path
   TsneOptions o;
   o.perplexity = 10;
-  o.iterations = 300;
+  o.iterations = 150;
   o.threads = 1;
   const Eigen::MatrixXd a = tsne(x, o).coords;
   o.threads = 2;
