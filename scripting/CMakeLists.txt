@@ -11,6 +11,7 @@ add_library(xg_scripting STATIC
   wrap_Scene.cpp
   wrap_Dataset.cpp
   wrap_viz.cpp
+  wrap_viz_tsne.cpp
   wrap_Cloud.cpp
   wrap_Object.cpp
   wrap_Model.cpp

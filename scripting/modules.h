@@ -17,6 +17,7 @@ void open_fs(lua_State* L);       // xg.fs (module only)
 void open_scene(lua_State* L);    // xg.scene, type Scene
 void open_dataset(lua_State* L);  // xg.dataset, xg.label, types Dataset and RuleAtlas
 void open_viz(lua_State* L);      // xg.viz (module only)
+void add_viz_tsne(lua_State* L);  // xg.viz.tsne, scatter, action_labels (wrap_viz_tsne.cpp)
 void open_object(lua_State* L);   // xg.object, type Object
 void open_cloud(lua_State* L);
 void open_model(lua_State* L);

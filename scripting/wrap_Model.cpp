@@ -15,6 +15,7 @@
 #include "scripting/wrap_Atlas.h"
 #include "scripting/wrap_Image.h"
 #include "scripting/wrap_Scene.h"
+#include "scripting/wrap_Tensor.h"
 
 namespace xg::lua {
 
@@ -477,6 +478,24 @@ void open_model(lua_State* L) {
   register_type(L, kTensorType, tensor_methods,
                 "A row-major float matrix, e.g. the 864 x 128 AWP embeddings.");
   register_module(L, "model", functions, "Grasp models: load, create, train.");
+}
+
+// ---- Tensor access for other bindings (scripting/wrap_Tensor.h) ----
+
+const float* test_tensor(lua_State* L, int idx, int* rows, int* cols) {
+  const Tensor* t = test_type<const Tensor>(L, idx, kTensorType);
+  if (!t) return nullptr;
+  *rows = t->rows;
+  *cols = t->cols;
+  return t->data.data();
+}
+
+void push_tensor(lua_State* L, int rows, int cols, std::vector<float> data) {
+  auto t = std::make_shared<Tensor>();
+  t->rows = rows;
+  t->cols = cols;
+  t->data = std::move(data);
+  push_type(L, kTensorType, t);
 }
 
 }  // namespace xg::lua

@@ -152,6 +152,7 @@ const luaL_Reg functions[] = {{"dataset_sheet", w_viz_dataset_sheet},
 
 void open_viz(lua_State* L) {
   register_module(L, "viz", functions);
+  add_viz_tsne(L);
 }
 
 }  // namespace xg::lua
