@@ -126,6 +126,7 @@ viz::TsnePoints points_arg(lua_State* L, int idx, const char* fn) {
 
 int w_viz_tsne(lua_State* L) {
   const char* fn = "xg.viz.tsne";
+  if (!lua_isnoneornil(L, 2)) luaL_checktype(L, 2, LUA_TTABLE);
   int progress_ref = LUA_NOREF;
   if (lua_istable(L, 2)) {
     lua_getfield(L, 2, "progress");

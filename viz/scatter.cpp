@@ -330,7 +330,8 @@ cv::Mat scatter_3d(const Eigen::MatrixXd& xyz, const ScatterOptions& o, const Co
   // Back panes: on each axis the side facing away from the eye.
   Eigen::Vector3d back;
   for (int a = 0; a < 3; ++a) back[a] = v.eye[a] >= 0 ? -box[a] : box[a];
-  const double ss = 2;  // supersampling
+  // Supersampling: rendered at twice the size and reduced, for images up to 2048 x 2048.
+  const double ss = o.width <= 2048 && o.height <= 2048 ? 2 : 1;
   const int W = int(o.width * ss), H = int(o.height * ss);
   GlBatch panes, lines, cubes;
   std::array<std::vector<double>, 3> ticks;  // world coordinates of each axis's ticks

@@ -2,10 +2,10 @@
 // Scatter plots of embedded points (e.g. a t-SNE of AWP embeddings, viz/tsne.h), coloured by a
 // class (feasible / infeasible) with a legend, or by a continuous value (q) with a colour bar.
 //   2 columns: drawn with OpenCV, equal scale on both axes, ticks, axis labels.
-//   3 columns: points as small shaded cubes rendered with OSMesa (OffscreenContext, 2x
-//     supersampled), orthographic view from (azimuth, elevation), equal scale on the three axes,
-//     the three back panes with grid lines, labelled axes with ticks; text added with OpenCV.
-//     Points farther from the viewer are drawn paler (depth cue).
+//   3 columns: points as small shaded cubes rendered with OSMesa (OffscreenContext; 2x
+//     supersampled up to 2048 x 2048), orthographic view from (azimuth, elevation), equal scale on
+//     the three axes, the three back panes with grid lines, labelled axes with ticks; text added
+//     with OpenCV. Points farther from the viewer are drawn paler (depth cue).
 // Both return an 8-bit BGR image of width x height pixels with the title at the top and the
 // legend or colour bar at the right.
 #include <Eigen/Core>

@@ -221,6 +221,13 @@ TEST(Scatter3D, TheViewAngleMovesThePointsAndTheLegendIsDrawn) {
   EXPECT_GT(count_colour(key, kRed, 2), 40);
   EXPECT_GT(count_colour(key, kBlue, 2), 40);
   EXPECT_GT(dark_pixels(key), 100);
+  // Large images render without supersampling, at the size asked for.
+  o.width = 2600;
+  o.height = 2100;
+  std::vector<cv::Point2f> c;
+  const cv::Mat large = scatter(p, o, &c);
+  EXPECT_EQ(large.size(), cv::Size(2600, 2100));
+  EXPECT_GT(tinted(large, c[0], 2, true), 5);
 }
 
 TEST(Scatter, GoldenImages) {
