@@ -16,5 +16,6 @@ add_library(xg_scripting STATIC
   wrap_Object.cpp
   wrap_Model.cpp
   wrap_json.cpp
+  wrap_Sim.cpp
 )
 target_link_libraries(xg_scripting PUBLIC xg_viz xg_model xg_core PkgConfig::LUA PRIVATE PkgConfig::LIBEDIT)

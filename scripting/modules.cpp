@@ -90,6 +90,7 @@ void open_xg(lua_State* L) {
   open_viz(L);
   open_model(L);
   open_json(L);
+  open_sim(L);
   lua_setglobal(L, "xg");
 }
 

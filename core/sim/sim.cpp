@@ -417,8 +417,9 @@ std::string build_mjcf(const TrialPlan& p, const Gripper& gripper, const SimOpti
   x << "<mujoco model=\"xgrasp-trial\">\n"
     << "  <compiler angle=\"radian\"/>\n"
     << "  <option timestep=\"" << num(o.timestep_s) << "\" gravity=\"0 0 " << num(-kGravity)
-    << "\" integrator=\"implicit\" cone=\"elliptic\" iterations=\"50\" tolerance=\"1e-8\">\n"
-    << "    <flag multiccd=\"enable\"/>\n  </option>\n"
+    << "\" integrator=\"implicit\" cone=\"" << (o.elliptic_cones ? "elliptic" : "pyramidal")
+    << "\" iterations=\"" << o.solver_iterations << "\" tolerance=\"1e-8\">\n"
+    << "    <flag multiccd=\"" << (o.multi_ccd ? "enable" : "disable") << "\"/>\n  </option>\n"
     << "  <size njmax=\"600\" nconmax=\"150\" nstack=\"100000\"/>\n"
     << "  <asset>\n"
     << assets.str() << "  </asset>\n"
@@ -535,6 +536,8 @@ void validate(const SimOptions& o) {
   };
   positive("timestep_s", o.timestep_s);
   if (o.timestep_s > 0.01) fail("SimOptions: timestep_s must be <= 0.01, got ", o.timestep_s);
+  if (o.solver_iterations < 1 || o.solver_iterations > 1000)
+    fail("SimOptions: solver_iterations must be in [1, 1000], got ", o.solver_iterations);
   positive("density_kg_m3", o.density_kg_m3);
   positive("friction", o.friction);
   non_negative("torsional_friction_m", o.torsional_friction_m);
@@ -808,7 +811,7 @@ SimResult run_trial(const SimWorld& world, const Gripper& gripper, const SimGras
       target_y = tau >= half ? o.shake_amplitude_m * std::sin(w * (tau - half)) : 0;
     });
     target_x = target_y = 0;
-    run_until(d->time + 0.2, nullptr);
+    run_until(d->time + 0.1, nullptr);
   }
   const double lift = com_z() - r.rest_height_m;
   const int held = count_contacts(nullptr, nullptr);

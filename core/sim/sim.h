@@ -78,12 +78,15 @@ SimGrasp sim_grasp(const Gripper& gripper, double u_px, double v_px, int angle_i
 struct SimOptions {
   // Physics.
   double timestep_s = 0.002;
+  bool elliptic_cones = true;  // friction cones: elliptic (accurate) or pyramidal (cheaper)
+  bool multi_ccd = true;       // several contact points between convex meshes (MuJoCo multiccd)
+  int solver_iterations = 50;
   double density_kg_m3 = 500;          // object density (mass = density x volume)
   double friction = 1.0;               // sliding friction, pads against objects
   double torsional_friction_m = 0.01;  // pads: torsional friction (MuJoCo condim 4), metres
   double table_friction = 0.5;         // sliding friction, objects against the table
   double finger_force_n = 40;          // closing force of each finger (force control)
-  double finger_speed_m_s = 0.15;      // free closing speed (sets the finger joint damping)
+  double finger_speed_m_s = 0.2;       // free closing speed (sets the finger joint damping)
   bool couple_fingers = true;          // one opening s for all fingers (the spec's closing law)
   double hand_mass_kg = 0.8;           // palm; each finger pad weighs finger_mass_kg
   double finger_mass_kg = 0.05;
@@ -101,15 +104,15 @@ struct SimOptions {
                                 // within the gripper's reach (taller objects are grasped
                                 // finger_length - palm_margin below their top)
   double approach_m = 0.03;     // start this far above that highest point
-  double settle_s = 0.2;        // objects settle before the hand moves
+  double settle_s = 0.1;        // objects settle before the hand moves
   double descend_speed_m_s = 0.3;
-  double close_s = 0.5;
+  double close_s = 0.35;
   double lift_m = 0.10;
   double lift_s = 0.5;
   double hold_s = 1.0;
   double shake_amplitude_m = 0.01;  // along the hand's x and y
   double shake_hz = 3;
-  int shake_cycles = 2;
+  int shake_cycles = 1;  // per axis
   double success_lift_m = 0.05;
   // Frames: a perspective render (core/render, OSMesa) after each phase; with
   // frame_interval_s > 0 also every that many seconds of simulated time.

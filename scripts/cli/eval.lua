@@ -1,0 +1,39 @@
+-- Reproduce a table of the paper: xgrasp eval --table N [options] (xgrasp eval --table N --help)
+local cli = require("cli")
+
+-- Each table is scripts/eval/table<N>.lua returning function(argv).
+local tables = {}
+for _, name in ipairs(xg.fs.list(xg.home .. "/scripts/eval", ".lua")) do
+  local n = name:match("^table(%d+)$")
+  if n then tables[#tables + 1] = tonumber(n) end
+end
+table.sort(tables)
+local listed = table.concat(tables, ", ")
+
+local number, rest = nil, {}
+local k = 1
+while k <= #arg do
+  local a = arg[k]
+  if a == "--table" then
+    number = arg[k + 1]
+    if number == nil then cli.fail("eval", "--table needs a number (available: " .. listed .. ")") end
+    k = k + 2
+  else
+    local v = a:match("^%-%-table=(.*)$")
+    if v then number = v else rest[#rest + 1] = a end
+    k = k + 1
+  end
+end
+if number == nil then
+  print("usage: xgrasp eval --table N [options]   (xgrasp eval --table N --help for its options)")
+  print("Reproduces a table of the paper and writes results.json and a markdown table under --out.")
+  print("tables: " .. listed)
+  local asked = rest[1] == "--help" or rest[1] == "-h"
+  xg.exit(asked and 0 or 2)
+end
+local n = tonumber(number)
+local found = false
+for _, t in ipairs(tables) do found = found or t == n end
+if not found then cli.fail("eval", ("no table '%s' (available: %s)"):format(number, listed)) end
+local run = dofile(xg.home .. "/scripts/eval/table" .. n .. ".lua")
+run(rest)

@@ -1,0 +1,236 @@
+-- Table 2 (the paper's simulation experiment), with MuJoCo physics instead of Isaac Sim:
+-- test objects (simple and complex) in random resting poses, one grasp per attempt and gripper
+-- from each method, tried in physics; success rate Simple / Complex / Total per gripper.
+local cli = require("cli")
+local models = require("models")
+local progress = require("progress")
+
+local NOVEL = "wsg50,franka,robotiq_3f,barrett,kinova_kg3,delto_dg3f,dh3"
+-- Methods that exist: the shipped model, and the decision rule searched on the ground-truth
+-- masks (an oracle reference, marked as such: it sees what no model sees).
+local METHODS = {
+  xgrasp = { label = "XGrasp", note = "the model (GPP + AWP) on the scene, top-1 action" },
+  rule = { label = "Rule (GT masks)", note = "reference: decision rule searched on ground-truth masks" },
+}
+
+local function pct(ok, n)
+  if n == 0 then return "-" end
+  return ("%.1f"):format(100 * ok / n)
+end
+
+return function(argv)
+  local opt = cli.parse({
+    command = "eval --table 2",
+    usage = "--out DIR [--objects 30] [--simple 18] [--attempts 5] [--grippers LIST] [--methods LIST]\n" ..
+      "        [--model DIR] [--seed 0] [--threads 0] [--force-n 40] [--density 500]",
+    summary = "The paper's Table 2 with MuJoCo physics: --objects test objects (--simple of them simple,\n" ..
+      "the rest complex; drawn from the test split in seed order), each in --attempts random resting\n" ..
+      "poses alone on the table. Per attempt and gripper every method picks one grasp, and a\n" ..
+      "physics trial decides (lifted >= 5 cm and still held after the hold and the shake). A trial\n" ..
+      "that cannot run counts as a failure and is listed. Methods: xgrasp (the model), rule (the\n" ..
+      "decision rule searched on the ground-truth masks: an oracle reference, not a method of the\n" ..
+      "paper). Writes DIR/results.json (every trial) and DIR/table2.md.",
+    options = {
+      { "out", arg = "DIR", help = "output folder", required = true },
+      { "objects", arg = "N", help = "test objects", default = 30, type = "integer", min = 1, max = 10000 },
+      { "simple", arg = "N", help = "how many of them simple (default: 60 %, 18 of 30)", type = "integer", min = 0, max = 10000 },
+      { "attempts", arg = "N", help = "random poses per object", default = 5, type = "integer", min = 1, max = 1000 },
+      { "grippers", arg = "LIST", help = "comma-separated gripper names or paths", default = NOVEL },
+      { "methods", arg = "LIST", help = "xgrasp, rule", default = "xgrasp,rule" },
+      { "model", arg = "DIR", help = "model folder", default = models.default },
+      { "seed", arg = "S", help = "first object seed; poses use seed * 100000 + k", default = 0, type = "integer", min = 0 },
+      { "threads", arg = "N", help = "trial threads (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
+      { "width-margin", arg = "STEPS", help = "XGrasp: width steps added to the nearest-prototype action", default = 1, type = "integer", min = 0, max = 11 },
+      { "force-n", arg = "N", help = "closing force of each finger", default = 40, type = "number", min = 0.1, max = 10000 },
+      { "density", arg = "KG_M3", help = "object density", default = 500, type = "number", min = 1, max = 100000 },
+    },
+  }, argv)
+  local t_start = xg.time.now()
+  local n_simple = opt.simple or math.floor(opt.objects * 0.6 + 0.5)
+  if n_simple > opt.objects then cli.fail("eval", "--simple exceeds --objects") end
+  local n_complex = opt.objects - n_simple
+  local methods = cli.list(opt.methods)
+  for _, m in ipairs(methods) do
+    if not METHODS[m] then cli.fail("eval", ("unknown method '%s' (available: xgrasp, rule)"):format(m)) end
+  end
+
+  local model_dir, model, res_mm = nil, nil, 1.5
+  for _, m in ipairs(methods) do
+    if m == "xgrasp" then
+      model_dir = models.resolve(opt.model)
+      model = xg.model.load(model_dir)
+      res_mm = model:meta().mm_per_px
+    end
+  end
+
+  -- Objects: the test split in seed order until the quotas are met.
+  local objects, have_s, have_c = {}, 0, 0
+  local s = opt.seed
+  while have_s < n_simple or have_c < n_complex do
+    if s - opt.seed > 100000 then cli.fail("eval", "could not draw enough test objects") end
+    local o = xg.object.sample("test", s)
+    if o:complex() and have_c < n_complex then
+      have_c = have_c + 1
+      objects[#objects + 1] = { object = o, seed = s, complex = true }
+    elseif not o:complex() and have_s < n_simple then
+      have_s = have_s + 1
+      objects[#objects + 1] = { object = o, seed = s, complex = false }
+    end
+    s = s + 1
+  end
+
+  -- Scenes: each object alone in each attempt's random resting pose.
+  local worlds = {}
+  for k, o in ipairs(objects) do
+    for a = 1, opt.attempts do
+      local pose_seed = opt.seed * 100000 + (k - 1) * opt.attempts + (a - 1)
+      local ok, world = pcall(xg.sim.synthetic, { split = "test", seed = pose_seed, max_objects = 1,
+        objects = { o.object }, res_mm = res_mm })
+      worlds[#worlds + 1] = { obj = o, attempt = a, pose_seed = pose_seed, world = ok and world or nil,
+        error = (not ok) and tostring(world) or nil }
+    end
+  end
+
+  local grippers = {}
+  for _, name in ipairs(cli.list(opt.grippers)) do
+    local g = xg.gripper.load(name)
+    local atlas = g:atlas({ res_mm = res_mm })
+    grippers[#grippers + 1] = { name = g:name(), gripper = g, atlas = atlas,
+      rule = xg.label.rule(atlas), fingers = g:fingers() }
+  end
+
+  -- Grasps from every method (XGrasp: the model; rule: the oracle search).
+  local jobs, records = {}, {}
+  local bar = progress.new(#worlds * #grippers * #methods, "table 2 grasps", "grasps")
+  for _, g in ipairs(grippers) do
+    for _, w in ipairs(worlds) do
+      local scene = w.world and w.world:scene()
+      for _, m in ipairs(methods) do
+        local rec = { gripper = g.name, method = m, object = w.obj.object:name(), family = w.obj.object:family(),
+          complex = w.obj.complex, object_seed = w.obj.seed, attempt = w.attempt, pose_seed = w.pose_seed }
+        local grasp, err = nil, w.error
+        if not err then
+          local ok, res
+          if m == "xgrasp" then
+            ok, res = pcall(model.predict, model, scene, g.atlas, { top_k = 1, width_margin = opt.width_margin })
+          else
+            ok, res = pcall(xg.sim.rule_grasp, g.rule, w.world)
+          end
+          if ok then grasp = res else err = tostring(res) end
+        end
+        if grasp then
+          rec.grasp = { point_px = grasp.point_px, angle_index = grasp.angle_index, width_index = grasp.width_index }
+          if m == "rule" then rec.grasp.feasible_actions = grasp.feasible_actions end
+          jobs[#jobs + 1] = { world = w.world, gripper = g.gripper, grasp = rec.grasp }
+          rec.job = #jobs
+        else
+          rec.error = err
+        end
+        records[#records + 1] = rec
+        bar:step()
+      end
+    end
+  end
+  bar:finish()
+
+  -- Physics, in parallel, in chunks so the bar moves.
+  local sim_opts = { threads = opt.threads, finger_force_n = opt.force_n, density_kg_m3 = opt.density }
+  local results = {}
+  local tbar = progress.new(#jobs, "table 2 trials", "trials")
+  local chunk = math.max(8, 4 * xg.time.threads())
+  for first = 1, #jobs, chunk do
+    local part = {}
+    for k = first, math.min(#jobs, first + chunk - 1) do part[#part + 1] = jobs[k] end
+    local rs = xg.sim.trials(part, sim_opts)
+    for k, r in ipairs(rs) do results[first + k - 1] = r end
+    tbar:step(#part)
+  end
+  tbar:finish()
+
+  -- Tally: per gripper and method, simple / complex / total.
+  local tally = {}
+  local errors = 0
+  for _, rec in ipairs(records) do
+    local r = rec.job and results[rec.job]
+    if r then
+      rec.success, rec.outcome = r.success, r.outcome
+      if r.error then
+        rec.error = r.error
+      else
+        rec.lift_mm = r.lift_m * 1000
+        rec.contacts = r.contacts
+        rec.fingers_touching = r.fingers_touching
+      end
+    else
+      rec.success, rec.outcome = false, "error"
+    end
+    rec.job = nil
+    if rec.error then errors = errors + 1 end
+    local key = rec.gripper .. "/" .. rec.method
+    local t = tally[key] or { simple_ok = 0, simple_n = 0, complex_ok = 0, complex_n = 0, errors = 0 }
+    tally[key] = t
+    local kind = rec.complex and "complex" or "simple"
+    t[kind .. "_n"] = t[kind .. "_n"] + 1
+    if rec.success then t[kind .. "_ok"] = t[kind .. "_ok"] + 1 end
+    if rec.error then t.errors = t.errors + 1 end
+  end
+
+  local wall = xg.time.now() - t_start
+  local summary = {}
+  local lines = {
+    "# Table 2 (MuJoCo): grasp success in physics simulation, %",
+    "",
+    ("%d test objects (%d simple, %d complex) x %d random resting poses, one grasp per method, pose and gripper; "
+      .. "success = lifted >= 5 cm and still held after a 1 s hold and a shake."):format(#objects, n_simple,
+      n_complex, opt.attempts),
+    "",
+  }
+  local head, rule = "| Gripper |", "|---|"
+  for _, m in ipairs(methods) do
+    head = head .. (" %s Simple | %s Complex | %s Total |"):format(METHODS[m].label, METHODS[m].label, METHODS[m].label)
+    rule = rule .. "---:|---:|---:|"
+  end
+  lines[#lines + 1] = head
+  lines[#lines + 1] = rule
+  local all = {}
+  for _, g in ipairs(grippers) do
+    local row = "| " .. g.name .. " |"
+    summary[g.name] = {}
+    for _, m in ipairs(methods) do
+      local t = tally[g.name .. "/" .. m]
+      local ok, n = t.simple_ok + t.complex_ok, t.simple_n + t.complex_n
+      summary[g.name][m] = { simple = t.simple_ok / math.max(1, t.simple_n), complex = t.complex_ok / math.max(1, t.complex_n),
+        total = ok / math.max(1, n), simple_n = t.simple_n, complex_n = t.complex_n, errors = t.errors }
+      row = row .. (" %s | %s | %s |"):format(pct(t.simple_ok, t.simple_n), pct(t.complex_ok, t.complex_n), pct(ok, n))
+      local a = all[m] or { so = 0, sn = 0, co = 0, cn = 0 }
+      all[m] = a
+      a.so, a.sn, a.co, a.cn = a.so + t.simple_ok, a.sn + t.simple_n, a.co + t.complex_ok, a.cn + t.complex_n
+    end
+    lines[#lines + 1] = row
+  end
+  local row = "| **all** |"
+  for _, m in ipairs(methods) do
+    local a = all[m]
+    row = row .. (" %s | %s | %s |"):format(pct(a.so, a.sn), pct(a.co, a.cn), pct(a.so + a.co, a.sn + a.cn))
+  end
+  lines[#lines + 1] = row
+  lines[#lines + 1] = ""
+  for _, m in ipairs(methods) do lines[#lines + 1] = ("- %s: %s."):format(METHODS[m].label, METHODS[m].note) end
+  lines[#lines + 1] = ("- %d of %d trials could not run and count as failures (listed in results.json)."):format(errors, #records)
+  lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)."):format(wall, xg.time.threads())
+  local md = table.concat(lines, "\n") .. "\n"
+
+  xg.fs.mkdir(opt.out)
+  xg.json.write(opt.out .. "/results.json", {
+    format = "xgrasp-eval-table2", model = model_dir, methods = methods, objects = #objects, simple = n_simple,
+    complex = n_complex, attempts = opt.attempts, seed = opt.seed, force_n = opt.force_n, density_kg_m3 = opt.density,
+    width_margin = opt.width_margin, wall_s = wall, threads = xg.time.threads(), errors = errors,
+    summary = summary, trials = records,
+  })
+  local f = assert(io.open(opt.out .. "/table2.md.tmp", "w"))
+  f:write(md)
+  f:close()
+  assert(os.rename(opt.out .. "/table2.md.tmp", opt.out .. "/table2.md"))
+  io.write(md)
+  print("wrote     " .. opt.out .. "/results.json, " .. opt.out .. "/table2.md")
+end
