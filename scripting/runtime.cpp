@@ -181,8 +181,6 @@ void set_documented(lua_State* L, int table, const Reg* regs) {
   }
 }
 
-}  // namespace
-
 template <typename Reg>
 void register_type_impl(lua_State* L, const char* type_name, const Reg* methods,
                         const char* summary) {
@@ -218,6 +216,8 @@ void register_type_impl(lua_State* L, const char* type_name, const Reg* methods,
   lua_pop(L, 1);
 }
 
+}  // namespace
+
 void register_type(lua_State* L, const char* type_name, const Function* methods,
                    const char* summary) {
   register_type_impl(L, type_name, methods, summary);
@@ -226,6 +226,7 @@ void register_type(lua_State* L, const char* type_name, const Function* methods,
 void register_type(lua_State* L, const char* type_name, const luaL_Reg* methods) {
   register_type_impl(L, type_name, methods, nullptr);
 }
+
 Proxy* check_proxy(lua_State* L, int idx, const char* type_name) {
   auto* p = static_cast<Proxy*>(luaL_testudata(L, idx, type_name));
   if (!p) {
@@ -303,6 +304,8 @@ std::string opt_path_field(lua_State* L, int idx, const char* key, bool write) {
   return path;
 }
 
+namespace {
+
 template <typename Reg>
 void register_module_impl(lua_State* L, const char* name, const Reg* functions,
                           const char* summary) {
@@ -319,6 +322,8 @@ void register_module_impl(lua_State* L, const char* name, const Reg* functions,
   lua_pop(L, 1);
   lua_setfield(L, -2, name);
 }
+
+}  // namespace
 
 void register_module(lua_State* L, const char* name, const Function* functions,
                      const char* summary) {
