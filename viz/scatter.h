@@ -25,6 +25,7 @@ struct ScatterOptions {
 
   // Colouring: `classes`, `values`, or neither (every point in the first palette colour).
   std::vector<int> classes;               // one per point, 0 .. K-1; higher ids drawn on top
+                                          // (2D; in 3D the nearer point hides the farther)
   std::vector<std::string> class_names;   // legend text per class id (default "class k")
   std::vector<cv::Scalar> class_colours;  // BGR per class id (default: a 10-colour palette)
   std::vector<double> values;             // one per point: viridis colour map, colour bar;

@@ -177,7 +177,8 @@ class SpaceTree {
         const double f = mass * q * q;
         for (int d = 0; d < Dim; ++d) force[d] += f * diff[size_t(d)];
       } else {
-        for (int c = 0; c < kChildren; ++c) stack[top++] = nd.first_child + c;
+        for (int c = 0; c < kChildren; ++c)
+          if (nodes_[size_t(nd.first_child + c)].count > 0) stack[top++] = nd.first_child + c;
       }
     }
     return z;
