@@ -17,6 +17,7 @@
 
 #include "core/common/error.h"
 #include "core/gripper/spec_gripper.h"
+#include "core/gripper/urdf_gripper.h"
 #include "core/objects/hull.h"
 #include "core/render/scene_renderer.h"
 
@@ -115,6 +116,7 @@ struct FingerModel {
   double range = 0;                      // joint travel full open -> closed (m or rad)
   double lever_m = 0;                    // rotary: contact distance from the pivot
   std::vector<Eigen::Vector2d> outline;  // pad polygon hull in the body frame at q = 0
+  std::vector<Eigen::Vector3d> hull;     // URDF: hull vertices of the finger in the body frame
   bool box = false;                      // the pad is a rectangle: a MuJoCo box
   Eigen::Vector2d box_centre{0, 0}, box_half{0, 0};
   double box_yaw = 0;
@@ -183,21 +185,74 @@ struct TrialPlan {
   int target = 0;        // index into world->bodies
 };
 
-const SpecGripper& spec_gripper(const Gripper& gripper, const char* fn) {
+// URDF fingers: each finger's links (the part within finger_length of its tip) as one convex
+// hull, moved along the straight line its band centroid travels from full open to closed (a slide
+// joint: exact for prismatic jaws, a chord of the arc for linkages and hinges).
+std::vector<FingerModel> finger_models(const UrdfGripper& g, const SimOptions& o, const char* fn) {
+  const auto open = g.finger_triangles(1.0), closed = g.finger_triangles(0.0);
+  const auto& owner = g.triangle_fingers();
+  float tip = -1e9f;
+  for (const auto& v : open) tip = std::max(tip, v.z());
+  const double band = g.sidecar().band_mm / 1000.0;
+  std::vector<FingerModel> out;
+  for (int k = 0; k < g.finger_count(); ++k) {
+    FingerModel fm;
+    fm.name = "finger" + std::to_string(k + 1);
+    std::vector<Eigen::Vector3d> pts;
+    Eigen::Vector2d c_open{0, 0}, c_closed{0, 0};
+    int n_band = 0;
+    for (size_t t = 0; t < owner.size(); ++t) {
+      if (owner[t] != k) continue;
+      for (int c = 0; c < 3; ++c) {
+        const Eigen::Vector3f& v = open[3 * t + size_t(c)];
+        const double up = tip - v.z();  // height above the fingertips
+        if (up > o.finger_length_m) continue;
+        pts.emplace_back(v.x(), v.y(), std::max(0.0, up));
+        if (up <= band) {
+          c_open += v.head<2>().cast<double>();
+          c_closed += closed[3 * t + size_t(c)].head<2>().cast<double>();
+          ++n_band;
+        }
+      }
+    }
+    if (n_band == 0 || pts.size() < 4)
+      fail(fn, ": finger ", k + 1, " of gripper '", g.name(), "' has no geometry near its tip");
+    const Eigen::Vector2d travel = (c_closed - c_open) / n_band;
+    if (travel.norm() < 1e-4)
+      fail(fn, ": finger ", k + 1, " of gripper '", g.name(), "' moves ", travel.norm() * 1000,
+           " mm from open to closed; a trial needs closing fingers");
+    fm.axis = travel.normalized();
+    fm.range = travel.norm();
+    try {
+      fm.hull = convex_hull(pts).vertices;
+    } catch (const Error& e) {
+      fail(fn, ": finger ", k + 1, " of gripper '", g.name(),
+           "': degenerate convex hull: ", e.what());
+    }
+    for (const auto& v : fm.hull) fm.outline.push_back(v.head<2>());
+    fm.outline = hull2(fm.outline);
+    out.push_back(std::move(fm));
+  }
+  return out;
+}
+
+std::vector<FingerModel> gripper_fingers(const Gripper& gripper, const SimOptions& o,
+                                         const char* fn) {
   if (gripper.finger_count() <= 0)
     fail(fn, ": gripper '", gripper.name(), "' has ", gripper.finger_count(),
          " fingers; a trial needs at least one");
-  const auto* spec = dynamic_cast<const SpecGripper*>(&gripper);
-  if (!spec)
-    fail(fn, ": gripper '", gripper.name(), "' is a ", gripper.kind(),
-         " gripper; physics trials support spec grippers (load its spec file)");
-  return *spec;
+  if (const auto* spec = dynamic_cast<const SpecGripper*>(&gripper)) return finger_models(*spec);
+  if (const auto* urdf = dynamic_cast<const UrdfGripper*>(&gripper))
+    return finger_models(*urdf, o, fn);
+  fail(fn, ": gripper '", gripper.name(), "' is a ", gripper.kind(),
+       " gripper, which physics trials do not model (spec and URDF grippers only)");
 }
 
 TrialPlan plan_trial(const SimWorld& world, const Gripper& gripper, const SimGrasp& grasp,
                      const SimOptions& o, const char* fn) {
   validate(o);
-  const SpecGripper& g = spec_gripper(gripper, fn);
+  const Gripper& g = gripper;
+  std::vector<FingerModel> fingers = gripper_fingers(gripper, o, fn);
   const Scene& scene = world.scene;
   if (world.bodies.empty()) fail(fn, ": the world has no objects");
   if (scene.rows() <= 0 || scene.cols() <= 0 || !(scene.m_per_px > 0))
@@ -223,7 +278,7 @@ TrialPlan plan_trial(const SimWorld& world, const Gripper& gripper, const SimGra
 
   TrialPlan p;
   p.world = &world;
-  p.fingers = finger_models(g);
+  p.fingers = std::move(fingers);
   p.opening = span > 0 ? std::clamp((grasp.width_m - g.w_min_m()) / span, 0.0, 1.0) : 1.0;
   p.xy = scene.pixel_to_world(grasp.u_px, grasp.v_px);
   p.angle = grasp.angle_rad;
@@ -390,6 +445,12 @@ std::string build_mjcf(const TrialPlan& p, const Gripper& gripper, const SimOpti
              << " " << num(f.box_centre.y()) << " " << num(L / 2) << "\" quat=\""
              << quat(yaw(f.box_yaw)) << "\" size=\"" << num(f.box_half.x()) << " "
              << num(f.box_half.y()) << " " << num(L / 2) << "\"" << contact << "/>\n";
+    } else if (!f.hull.empty()) {
+      assets << "    <mesh name=\"pad" << k << "\" vertex=\"";
+      for (const auto& v : f.hull) assets << vec3(v) << " ";
+      assets << "\"/>\n";
+      bodies << "        <geom name=\"pad" << k << "\" type=\"mesh\" mesh=\"pad" << k << "\""
+             << contact << "/>\n";
     } else {
       if (f.outline.size() < 3)
         fail(fn, ": finger ", k, " ('", f.name, "') of gripper '", gripper.name(),
@@ -655,7 +716,9 @@ SimResult run_trial(const SimWorld& world, const Gripper& gripper, const SimGras
       frames->object_body.push_back(body_id(m, "obj" + std::to_string(k)));
     }
     for (int k = 0; k < nf; ++k) {
-      frames->finger_mesh.push_back(prism_soup(p.fingers[size_t(k)].outline, 0, o.finger_length_m));
+      const FingerModel& f = p.fingers[size_t(k)];
+      frames->finger_mesh.push_back(f.hull.empty() ? prism_soup(f.outline, 0, o.finger_length_m)
+                                                   : convex_hull(f.hull).mesh());
       frames->finger_body.push_back(finger_body[size_t(k)]);
     }
     const double ph = p.palm_half;

@@ -11,7 +11,9 @@
 //     (linear closing law: along the finger's closing direction) or a hinge (rotary law: about
 //     its pivot), each pad the finger's pad polygon extruded along the approach axis. The
 //     spec's one opening s drives all fingers (joint couplings), as the closing law says; each
-//     finger pushes with a force limit (force control).
+//     finger pushes with a force limit (force control). A UrdfGripper's fingers are the convex
+//     hulls of their links near the tip, each on a slide along the straight line its tip
+//     travels from open to closed (exact for prismatic jaws, a chord for linkages).
 // and runs the top-down grasp: the hand waits above the scene, descends to the grasp height,
 // closes until contact and the force limit, lifts, holds, shakes. Success: the target object
 // ends at least `success_lift_m` above where it rested and is still touched by a finger.
@@ -148,9 +150,9 @@ struct SimResult {
 };
 
 // Runs one trial. Throws xg::Error naming the function and the value for a grasp outside the
-// scene, a width outside [w_min, w_max], a gripper with no fingers or that is not a spec
-// gripper, an empty world, an object part with no triangles or a degenerate convex hull, or a
-// simulation that becomes unstable.
+// scene, a width outside [w_min, w_max], a gripper with no fingers (or one that is neither a
+// spec nor a URDF gripper, or a URDF finger that does not move), an empty world, an object part
+// with no triangles or a degenerate convex hull, or a simulation that becomes unstable.
 SimResult run_trial(const SimWorld& world, const Gripper& gripper, const SimGrasp& grasp,
                     const SimOptions& options = {});
 

@@ -6,6 +6,7 @@
 
 #include "core/common/error.h"
 #include "core/gripper/spec_gripper.h"
+#include "core/gripper/urdf_gripper.h"
 #include "core/objects/primitives.h"
 #include "core/objects/rest_pose.h"
 #include "core/render/scene_renderer.h"
@@ -222,6 +223,28 @@ TEST(Sim, RotaryFingersFollowTheirClosingLaw) {
   const SimResult r = run_trial(w, *g, grasp_at(w, 0, 0, 0, 0.08));
   EXPECT_TRUE(r.success) << r.outcome;
   EXPECT_EQ(r.fingers_touching, 2);
+}
+
+TEST(Sim, UrdfGripperFingersSlideAlongTheirTravel) {
+  // The Franka hand from its URDF (shared/grippers-urdf): the finger links become convex pads
+  // that slide as the prismatic joints move them; a centred grasp lifts a small box.
+  UrdfSidecar sc;
+  sc.name = "franka-urdf-test";
+  sc.source = "test";
+  sc.urdf_path = test::shared_dir() + "/grippers-urdf/franka/model.urdf";
+  sc.closing_joints["panda_finger_joint1"] = {0.04, 0.0};
+  sc.approach = {0, 0, 1};
+  sc.closing_axis = {0, 1, 0};
+  sc.w_min_mm = 0;
+  sc.w_max_mm = 80;
+  sc.band_mm = 10;
+  const GripperPtr g = UrdfGripper::load(sc);
+  const SimWorld w = world_of(box_object({0.02, 0.015, 0.015}));
+  const SimResult r = run_trial(w, *g, grasp_at(w, 0, 0, 0, 0.07));
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_EQ(r.fingers_touching, 2);
+  // Beside the box the same grasp touches nothing.
+  EXPECT_EQ(run_trial(w, *g, grasp_at(w, 0, 0.06, 0, 0.07)).outcome, "not touched");
 }
 
 TEST(Sim, ProceduralObjectsOfEveryShapeRestWhereTheyWere) {
