@@ -131,8 +131,10 @@ class SpaceTree {
 
   void build(const std::vector<double>& y, int n) {
     nodes_.clear();
+    centres_.clear();
     nodes_.reserve(size_t(n) * 2 + 1);
-    std::array<double, Dim> lo, hi;
+    centres_.reserve(size_t(n) * 2 + 1);
+    std::array<double, Dim> lo, hi, centre;
     lo.fill(std::numeric_limits<double>::infinity());
     hi.fill(-std::numeric_limits<double>::infinity());
     for (int i = 0; i < n; ++i)
@@ -140,14 +142,12 @@ class SpaceTree {
         lo[size_t(d)] = std::min(lo[size_t(d)], y[size_t(i) * Dim + d]);
         hi[size_t(d)] = std::max(hi[size_t(d)], y[size_t(i) * Dim + d]);
       }
-    Node root;
     double half = 0;
     for (int d = 0; d < Dim; ++d) {
-      root.centre[size_t(d)] = (lo[size_t(d)] + hi[size_t(d)]) / 2;
+      centre[size_t(d)] = (lo[size_t(d)] + hi[size_t(d)]) / 2;
       half = std::max(half, (hi[size_t(d)] - lo[size_t(d)]) / 2);
     }
-    root.half = half * (1 + 1e-9) + 1e-12;
-    nodes_.push_back(root);
+    add_node(centre, half * (1 + 1e-9) + 1e-12);
     for (int i = 0; i < n; ++i) insert(&y[size_t(i) * Dim]);
   }
 
@@ -160,15 +160,13 @@ class SpaceTree {
     stack[top++] = 0;
     while (top > 0) {
       const Node& nd = nodes_[size_t(stack[--top])];
-      if (nd.count == 0) continue;
       std::array<double, Dim> diff;
       double d2 = 0;
       for (int d = 0; d < Dim; ++d) {
         diff[size_t(d)] = p[d] - nd.com[size_t(d)];
         d2 += diff[size_t(d)] * diff[size_t(d)];
       }
-      const double width = 2 * nd.half;
-      if (nd.first_child < 0 || width * width < theta2 * d2) {
+      if (nd.first_child < 0 || nd.width2 < theta2 * d2) {
         // A leaf at distance 0 holds p itself (identical points always share a leaf).
         const double mass = nd.count - (nd.first_child < 0 && d2 == 0 ? 1 : 0);
         if (mass <= 0) continue;
@@ -185,18 +183,26 @@ class SpaceTree {
   }
 
  private:
+  // What the walk reads, kept small; the cell centres (for building) live apart in centres_.
   struct Node {
-    std::array<double, Dim> centre{}, com{};
-    double half = 0;  // the cell is centre ± half in every coordinate
+    std::array<double, Dim> com{};
+    double width2 = 0;  // squared cell width
     int count = 0;
     int first_child = -1;  // children first_child .. first_child + kChildren - 1
   };
 
-  int child_of(const Node& nd, const double* p) const {
+  void add_node(const std::array<double, Dim>& centre, double half) {
+    Node nd;
+    nd.width2 = 4 * half * half;
+    nodes_.push_back(nd);
+    centres_.push_back({centre, half});
+  }
+
+  int child_of(size_t node, const double* p) const {
     int c = 0;
     for (int d = 0; d < Dim; ++d)
-      if (p[d] >= nd.centre[size_t(d)]) c |= 1 << d;
-    return nd.first_child + c;
+      if (p[d] >= centres_[node].first[size_t(d)]) c |= 1 << d;
+    return nodes_[node].first_child + c;
   }
 
   void add_mass(Node& nd, const double* p) {
@@ -208,8 +214,8 @@ class SpaceTree {
   void insert(const double* p) {
     size_t node = 0;
     for (int depth = 0;; ++depth) {
-      Node& nd = nodes_[node];
-      if (nd.first_child < 0) {
+      if (nodes_[node].first_child < 0) {
+        Node& nd = nodes_[node];
         if (nd.count == 0) {
           add_mass(nd, p);
           return;
@@ -222,27 +228,26 @@ class SpaceTree {
         }
         // Split: the points already here (all at com) move to their child.
         const Node old = nd;
+        const auto [centre, half] = centres_[node];
         const int first = int(nodes_.size());
         for (int c = 0; c < kChildren; ++c) {
-          Node child;
-          child.half = old.half / 2;
+          std::array<double, Dim> cc;
           for (int d = 0; d < Dim; ++d)
-            child.centre[size_t(d)] = old.centre[size_t(d)] + ((c >> d) & 1 ? 1 : -1) * child.half;
-          nodes_.push_back(child);
+            cc[size_t(d)] = centre[size_t(d)] + ((c >> d) & 1 ? 1 : -1) * half / 2;
+          add_node(cc, half / 2);
         }
-        Node& parent = nodes_[node];  // push_back may have moved it
-        parent.first_child = first;
-        Node& moved = nodes_[size_t(child_of(parent, old.com.data()))];
+        nodes_[node].first_child = first;  // add_node may have moved the nodes
+        Node& moved = nodes_[size_t(child_of(node, old.com.data()))];
         moved.com = old.com;
         moved.count = old.count;
       }
-      Node& here = nodes_[node];
-      add_mass(here, p);
-      node = size_t(child_of(here, p));
+      add_mass(nodes_[node], p);
+      node = size_t(child_of(node, p));
     }
   }
 
   std::vector<Node> nodes_;
+  std::vector<std::pair<std::array<double, Dim>, double>> centres_;  // per node: centre, half
 };
 
 // ---- optimisation ----
