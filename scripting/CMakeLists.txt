@@ -11,10 +11,12 @@ add_library(xg_scripting STATIC
   wrap_Scene.cpp
   wrap_Dataset.cpp
   wrap_viz.cpp
+  wrap_viz_tsne.cpp
   wrap_Cloud.cpp
   wrap_Object.cpp
   wrap_Model.cpp
   wrap_json.cpp
   wrap_window.cpp
+  wrap_Sim.cpp
 )
 target_link_libraries(xg_scripting PUBLIC xg_viz xg_model xg_core PkgConfig::LUA PRIVATE PkgConfig::LIBEDIT)

@@ -91,6 +91,7 @@ void open_xg(lua_State* L) {
   open_model(L);
   open_json(L);
   open_window(L);
+  open_sim(L);
   lua_setglobal(L, "xg");
 }
 

@@ -456,6 +456,7 @@ const Function functions[] = {
 void open_viz(lua_State* L) {
   register_module(L, "viz", functions,
                   "Diagnostic images: heatmaps, overlays, footprints, score maps, plots, t-SNE.");
+  add_viz_tsne(L);
 }
 
 }  // namespace xg::lua

@@ -2,10 +2,10 @@
 // Scatter plots of embedded points (e.g. a t-SNE of AWP embeddings, viz/tsne.h), coloured by a
 // class (feasible / infeasible) with a legend, or by a continuous value (q) with a colour bar.
 //   2 columns: drawn with OpenCV, equal scale on both axes, ticks, axis labels.
-//   3 columns: points as small shaded cubes rendered with OSMesa (OffscreenContext, 2x
-//     supersampled), orthographic view from (azimuth, elevation), equal scale on the three axes,
-//     the three back panes with grid lines, labelled axes with ticks; text added with OpenCV.
-//     Points farther from the viewer are drawn paler (depth cue).
+//   3 columns: points as small shaded cubes rendered with OSMesa (OffscreenContext; 2x
+//     supersampled up to 2048 x 2048), orthographic view from (azimuth, elevation), equal scale on
+//     the three axes, the three back panes with grid lines, labelled axes with ticks; text added
+//     with OpenCV. Points farther from the viewer are drawn paler (depth cue).
 // Both return an 8-bit BGR image of width x height pixels with the title at the top and the
 // legend or colour bar at the right.
 #include <Eigen/Core>
@@ -25,6 +25,7 @@ struct ScatterOptions {
 
   // Colouring: `classes`, `values`, or neither (every point in the first palette colour).
   std::vector<int> classes;               // one per point, 0 .. K-1; higher ids drawn on top
+                                          // (2D; in 3D the nearer point hides the farther)
   std::vector<std::string> class_names;   // legend text per class id (default "class k")
   std::vector<cv::Scalar> class_colours;  // BGR per class id (default: a 10-colour palette)
   std::vector<double> values;             // one per point: viridis colour map, colour bar;
