@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <numeric>
@@ -80,15 +81,20 @@ torch::Tensor GraspModel::Impl::scene_features(const Scene& scene, int u, int v,
 
 namespace {
 
-// Once per process: every core for torch, and keep freed tensor memory in the heap. glibc gives
-// blocks over its mmap threshold back to the kernel on free, so each AWP call (a few MB of
-// intermediates) page-faults all of it again: measured 14 ms against 4 ms per call here.
+// Once per process: every core for torch (or $XGRASP_THREADS: on a machine whose cores are busy
+// with other work, spinning torch threads wait for each other, and one thread is faster), and
+// keep freed tensor memory in the heap. glibc gives blocks over its mmap threshold back to the
+// kernel on free, so each AWP call (a few MB of intermediates) page-faults all of it again:
+// measured 14 ms against 4 ms per call here.
 void tune_process() {
   static std::once_flag once;
   std::call_once(once, [] {
     mallopt(M_MMAP_THRESHOLD, 256 << 20);
     mallopt(M_TRIM_THRESHOLD, 512 << 20);
-    torch::set_num_threads(int(std::max(1u, std::thread::hardware_concurrency())));
+    int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    if (const char* env = std::getenv("XGRASP_THREADS"); env && std::atoi(env) > 0)
+      threads = std::atoi(env);
+    torch::set_num_threads(threads);
   });
 }
 
