@@ -27,6 +27,9 @@ SimOptions check_options(lua_State* L, int idx) {
   if (lua_isnoneornil(L, idx)) return o;
   luaL_checktype(L, idx, LUA_TTABLE);
   o.timestep_s = opt_field_number(L, idx, "timestep_s", o.timestep_s);
+  o.contact_dmin = opt_field_number(L, idx, "contact_dmin", o.contact_dmin);
+  o.contact_dmax = opt_field_number(L, idx, "contact_dmax", o.contact_dmax);
+  o.contact_time_s = opt_field_number(L, idx, "contact_time_s", o.contact_time_s);
   o.elliptic_cones = opt_field_bool(L, idx, "elliptic_cones", o.elliptic_cones);
   o.multi_ccd = opt_field_bool(L, idx, "multi_ccd", o.multi_ccd);
   o.solver_iterations = opt_field_int(L, idx, "solver_iterations", o.solver_iterations);
@@ -358,7 +361,7 @@ int w_sim_rule_grasp(lua_State* L) {
 #define XG_SIM_OPTS                                                                             \
   "opts: density_kg_m3 = 500, friction = 1 (pads), table_friction = 0.5, finger_force_n = 40 "  \
   "(each finger), finger_speed_mm_s = 200, couple_fingers = true, finger_length_mm = 100, "     \
-  "clearance_mm = 4, settle_s = 0.1, close_s = 0.35, lift_mm = 100, hold_s = 1, "               \
+  "clearance_mm = 2, settle_s = 0.1, close_s = 0.35, lift_mm = 100, hold_s = 1, "               \
   "shake_amplitude_mm = 10, shake_hz = 3, shake_cycles = 1 (per axis), success_lift_mm = 50, "  \
   "timestep_s = 0.002, elliptic_cones = true, multi_ccd = true, solver_iterations = 50, "       \
   "frames = false, frame_interval_s = 0 (frames after each phase only), frame_width_px = 320, " \
@@ -390,7 +393,8 @@ const Function functions[] = {
      "object_height_m, lift_m, held_lift_m, rest_height_m, contacts, fingers_touching, "
      "contacts_end, target_label, grasp_height_m, descent_blocked, sim_time_s, steps, build_ms, "
      "run_ms, frames = {Image...}?, frame_labels?}\n"
-     "One MuJoCo trial of a top-down grasp (spec grippers): descend, close with the force "
+     "One MuJoCo trial of a top-down grasp (spec grippers; URDF grippers approximated): descend, "
+     "close with the force "
      "limit, lift, hold, shake; success = the target lifted >= success_lift_mm and still "
      "touched. grasp as grasp.json: point_px = {u, v}, angle_deg or angle_index, width_mm or "
      "width_index. Errors name the bad value (grasp outside the scene, width outside the "

@@ -318,6 +318,14 @@ TrialPlan plan_trial(const SimWorld& world, const Gripper& gripper, const SimGra
   return p;
 }
 
+// Contact impedance: how hard contacts are (MuJoCo solimp d from dmin at zero penetration to
+// dmax at `width`). Near 1 the contacts barely give, whatever the masses: MuJoCo scales contact
+// softness by the bodies' inertia, so a light object squeezed with tens of newtons would sink
+// millimetres into the pads and the table with the default (0.9, 0.95).
+std::string solimp(const SimOptions& o) {
+  return num(o.contact_dmin) + " " + num(o.contact_dmax) + " 0.001";
+}
+
 // Object geoms: primitives as themselves, meshes by their convex hull (validated here, so a
 // degenerate part is an xg::Error naming it rather than a MuJoCo compile message).
 void write_object(std::ostringstream& assets, std::ostringstream& bodies, const SimBody& b,
@@ -386,10 +394,10 @@ void write_object(std::ostringstream& assets, std::ostringstream& bodies, const 
     if (!mesh)
       bodies << " pos=\"" << vec3(part.pose.translation()) << "\" quat=\""
              << quat(part.pose.linear()) << "\"";
-    bodies << " density=\"" << num(o.density_kg_m3) << "\" solref=\"" << num(o.contact_time_s)
-           << " 1\" friction=\"" << num(o.table_friction) << " 0.005 0.0001\" contype=\""
-           << kObjectType << "\" conaffinity=\"" << (kObjectType | kTableType | kGripperType)
-           << "\" rgba=\"0.8 0.4 0.2 1\"/>\n";
+    bodies << " density=\"" << num(o.density_kg_m3) << "\" solimp=\"" << solimp(o) << "\" solref=\""
+           << num(o.contact_time_s) << " 1\" friction=\"" << num(o.table_friction)
+           << " 0.005 0.0001\" contype=\"" << kObjectType << "\" conaffinity=\""
+           << (kObjectType | kTableType | kGripperType) << "\" rgba=\"0.8 0.4 0.2 1\"/>\n";
   }
   bodies << "    </body>\n";
 }
@@ -419,6 +427,14 @@ std::string build_mjcf(const TrialPlan& p, const Gripper& gripper, const SimOpti
          << "\" size=\"" << num(ph) << " " << num(ph) << " " << num(T / 2) << "\" contype=\""
          << kGripperType << "\" conaffinity=\"" << kObjectType << "\" rgba=\"0.3 0.3 0.35 1\"/>\n";
   const double damping = o.finger_force_n / o.finger_speed_m_s;
+  // Reflected inertia of the finger drive (MuJoCo armature), 4 x timestep x damping: MuJoCo
+  // integrates joint damping implicitly but computes constraint forces with the plain inertia,
+  // so a finger whose damping outweighs its inertia would push through its joint limits and
+  // into objects. A geared finger drive is heavy along its joint anyway.
+  const double armature = 4 * o.timestep_s * damping;
+  // Joint limits and couplings as hard as the contacts (the same mass scaling applies).
+  const std::string limit =
+      " solimplimit=\"" + solimp(o) + "\" solreflimit=\"" + num(o.contact_time_s) + " 1\"";
   const double fi = o.finger_mass_kg * 1e-3;
   for (size_t k = 0; k < p.fingers.size(); ++k) {
     const FingerModel& f = p.fingers[k];
@@ -429,16 +445,19 @@ std::string build_mjcf(const TrialPlan& p, const Gripper& gripper, const SimOpti
     if (f.rotary)
       bodies << "        <joint name=\"" << jn << "\" type=\"hinge\" axis=\"0 0 " << num(f.sign)
              << "\" limited=\"true\" range=\"" << num(q_open) << " " << num(f.range)
-             << "\" damping=\"" << num(damping * f.lever_m * f.lever_m) << "\"/>\n";
+             << "\" damping=\"" << num(damping * f.lever_m * f.lever_m) << "\" armature=\""
+             << num(armature * f.lever_m * f.lever_m) << "\"" << limit << "/>\n";
     else
       bodies << "        <joint name=\"" << jn << "\" type=\"slide\" axis=\"" << num(f.axis.x())
              << " " << num(f.axis.y()) << " 0\" limited=\"true\" range=\"" << num(q_open) << " "
-             << num(f.range) << "\" damping=\"" << num(damping) << "\"/>\n";
+             << num(f.range) << "\" damping=\"" << num(damping) << "\" armature=\"" << num(armature)
+             << "\"" << limit << "/>\n";
     bodies << "        <inertial pos=\"0 0 " << num(L / 2) << "\" mass=\"" << num(o.finger_mass_kg)
            << "\" diaginertia=\"" << num(fi) << " " << num(fi) << " " << num(fi) << "\"/>\n";
     const std::string contact = " contype=\"" + std::to_string(kGripperType) + "\" conaffinity=\"" +
-                                std::to_string(kObjectType) + "\" condim=\"4\" solref=\"" +
-                                num(o.contact_time_s) + " 1\" friction=\"" + num(o.friction) + " " +
+                                std::to_string(kObjectType) + "\" condim=\"4\" solimp=\"" +
+                                solimp(o) + "\" solref=\"" + num(o.contact_time_s) +
+                                " 1\" friction=\"" + num(o.friction) + " " +
                                 num(o.torsional_friction_m) + " 0.0001\" rgba=\"0.2 0.2 0.25 1\"";
     if (f.box) {
       bodies << "        <geom name=\"pad" << k << "\" type=\"box\" pos=\"" << num(f.box_centre.x())
@@ -470,7 +489,8 @@ std::string build_mjcf(const TrialPlan& p, const Gripper& gripper, const SimOpti
               << num(o.finger_force_n) << "\"/>\n";
     if (o.couple_fingers && k > 0)
       equality << "    <joint joint1=\"" << jn << "\" joint2=\"f0\" polycoef=\"0 "
-               << num(f.range / p.fingers[0].range) << " 0 0 0\"/>\n";
+               << num(f.range / p.fingers[0].range) << " 0 0 0\" solimp=\"" << solimp(o)
+               << "\" solref=\"" << num(o.contact_time_s) << " 1\"/>\n";
   }
   bodies << "    </body>\n";
 
@@ -485,9 +505,9 @@ std::string build_mjcf(const TrialPlan& p, const Gripper& gripper, const SimOpti
     << "  <asset>\n"
     << assets.str() << "  </asset>\n"
     << "  <worldbody>\n"
-    << "    <geom name=\"table\" type=\"plane\" size=\"2 2 0.1\" friction=\""
-    << num(o.table_friction) << " 0.005 0.0001\" contype=\"" << kTableType << "\" conaffinity=\""
-    << kObjectType << "\"/>\n"
+    << "    <geom name=\"table\" type=\"plane\" size=\"2 2 0.1\" solimp=\"" << solimp(o)
+    << "\" solref=\"" << num(o.contact_time_s) << "\" friction=\"" << num(o.table_friction)
+    << " 0.005 0.0001\" contype=\"" << kTableType << "\" conaffinity=\"" << kObjectType << "\"/>\n"
     << bodies.str() << "  </worldbody>\n";
   if (!equality.str().empty()) x << "  <equality>\n" << equality.str() << "  </equality>\n";
   x << "  <actuator>\n" << actuators.str() << "  </actuator>\n</mujoco>\n";
@@ -611,6 +631,9 @@ void validate(const SimOptions& o) {
   positive("finger_length_m", o.finger_length_m);
   positive("palm_thickness_m", o.palm_thickness_m);
   positive("contact_time_s", o.contact_time_s);
+  if (!(o.contact_dmin > 0 && o.contact_dmin < 1 && o.contact_dmax > 0 && o.contact_dmax < 1))
+    fail("SimOptions: contact_dmin ", o.contact_dmin, " and contact_dmax ", o.contact_dmax,
+         " must be in (0, 1)");
   if (o.contact_time_s < 2 * o.timestep_s)
     fail("SimOptions: contact_time_s ", o.contact_time_s, " must be at least 2 timesteps (",
          2 * o.timestep_s, ")");
@@ -745,11 +768,21 @@ SimResult run_trial(const SimWorld& world, const Gripper& gripper, const SimGras
   };
   capture("start");
 
+  // Every phase's length, generously: a trial that steps longer is stuck (never happens with
+  // valid options; a guard so that nothing hangs).
+  const double planned_s = o.settle_s + (p.z_start - p.z_tip) / o.descend_speed_m_s + 0.1 +
+                           o.close_s + o.lift_s + o.hold_s + 2.0 * o.shake_cycles / o.shake_hz +
+                           0.1;
+  const int max_steps = int(2 * planned_s / o.timestep_s) + 1000;
   auto check_stable = [&] {
     for (int w : {mjWARN_BADQACC, mjWARN_BADQVEL, mjWARN_BADQPOS})
       if (d->warning[w].number > 0)
-        fail(fn, ": the simulation became unstable at t = ", d->time, " s (gripper '",
-             gripper.name(), "', object '", world.bodies[size_t(p.target)].object.name, "')");
+        fail(fn, ": the simulation became unstable at step ", r.steps, " (gripper '",
+             gripper.name(), "', object '", world.bodies[size_t(p.target)].object.name,
+             "'); try a smaller timestep_s");
+    if (r.steps > max_steps)
+      fail(fn, ": the trial ran past ", max_steps, " steps (gripper '", gripper.name(),
+           "', object '", world.bodies[size_t(p.target)].object.name, "')");
   };
   // Steps until simulated time t_end, calling `control(t)` before each step.
   auto run_until = [&](double t_end, const std::function<void(double)>& control) {
@@ -757,7 +790,10 @@ SimResult run_trial(const SimWorld& world, const Gripper& gripper, const SimGras
       if (control) control(d->time);
       set_ctrl();
       mj_step(m, d);
-      ++r.steps;
+      // MuJoCo resets the data (time back to 0) when it meets a bad number: stop at once.
+      if (++r.steps > max_steps || d->warning[mjWARN_BADQACC].number > 0 ||
+          d->warning[mjWARN_BADQVEL].number > 0 || d->warning[mjWARN_BADQPOS].number > 0)
+        check_stable();
       if (frames && d->time >= next_frame) {
         capture("t=" + num(std::round(d->time * 1000) / 1000));
         next_frame += o.frame_interval_s;

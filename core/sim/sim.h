@@ -93,6 +93,8 @@ struct SimOptions {
   double hand_mass_kg = 0.8;           // palm; each finger pad weighs finger_mass_kg
   double finger_mass_kg = 0.05;
   double hand_stiffness_n_m = 4000;  // hand position servos (critically damped)
+  double contact_dmin = 0.99;        // contact impedance (MuJoCo solimp) at no penetration...
+  double contact_dmax = 0.999;       // ...and at 1 mm: near 1 = hard contacts
   double contact_time_s = 0.01;      // contact stiffness of pads and objects (MuJoCo solref
                                      // time constant; >= 2 timesteps)
   double descent_stop_n = 10;        // the descent stops when objects push the hand up harder
@@ -101,7 +103,7 @@ struct SimOptions {
   double finger_length_m = 0.10;
   double palm_thickness_m = 0.02;
   // Motion.
-  double clearance_m = 0.004;   // fingertips stop this far above the table at the lowest...
+  double clearance_m = 0.002;   // fingertips stop this far above the table at the lowest...
   double palm_margin_m = 0.01;  // ...and the palm at least this far above the highest point
                                 // within the gripper's reach (taller objects are grasped
                                 // finger_length - palm_margin below their top)
