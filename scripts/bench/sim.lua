@@ -51,7 +51,9 @@ return function(argv)
   for _, r in ipairs(results) do
     if r.error then errors = errors + 1 end
   end
-  local serial_rate = 1000 / cli.median(wall)
+  local total_ms = 0
+  for _, v in ipairs(wall) do total_ms = total_ms + v end
+  local serial_rate = 1000 * #wall / total_ms  -- mean, not median: the same mix of trials
   print(("parallel  %d trials in %.2f s on %d thread(s): %.1f trials/s (serial %.1f trials/s, x%.2f)%s"):format(
     #jobs, dt, opt.threads > 0 and opt.threads or xg.time.threads(), #jobs / dt, serial_rate,
     (#jobs / dt) / serial_rate, errors > 0 and (", %d errors"):format(errors) or ""))
