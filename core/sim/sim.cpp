@@ -185,10 +185,11 @@ struct TrialPlan {
   int target = 0;        // index into world->bodies
 };
 
-// URDF fingers: each finger's links (the part within finger_length of its tip) as one convex
-// hull, moved along the straight line its band centroid travels from full open to closed (a slide
-// joint: exact for prismatic jaws, a chord of the arc for linkages and hinges).
-std::vector<FingerModel> finger_models(const UrdfGripper& g, const SimOptions& o, const char* fn) {
+// URDF fingers: each finger's fingertip band (the atlas's footprint: its mesh within band_mm of
+// the tip at full open), as the 2D hull of those vertices extruded finger_length up like a spec
+// pad, on a slide along the straight line the band's centroid travels from open to closed (exact
+// for prismatic jaws, a chord of the arc for linkages and hinges).
+std::vector<FingerModel> finger_models(const UrdfGripper& g, const char* fn) {
   const auto open = g.finger_triangles(1.0), closed = g.finger_triangles(0.0);
   const auto& owner = g.triangle_fingers();
   float tip = -1e9f;
@@ -198,39 +199,28 @@ std::vector<FingerModel> finger_models(const UrdfGripper& g, const SimOptions& o
   for (int k = 0; k < g.finger_count(); ++k) {
     FingerModel fm;
     fm.name = "finger" + std::to_string(k + 1);
-    std::vector<Eigen::Vector3d> pts;
+    std::vector<Eigen::Vector2d> pts;
     Eigen::Vector2d c_open{0, 0}, c_closed{0, 0};
-    int n_band = 0;
     for (size_t t = 0; t < owner.size(); ++t) {
       if (owner[t] != k) continue;
       for (int c = 0; c < 3; ++c) {
         const Eigen::Vector3f& v = open[3 * t + size_t(c)];
-        const double up = tip - v.z();  // height above the fingertips
-        if (up > o.finger_length_m) continue;
-        pts.emplace_back(v.x(), v.y(), std::max(0.0, up));
-        if (up <= band) {
-          c_open += v.head<2>().cast<double>();
-          c_closed += closed[3 * t + size_t(c)].head<2>().cast<double>();
-          ++n_band;
-        }
+        if (tip - v.z() > band) continue;
+        pts.emplace_back(v.x(), v.y());
+        c_open += v.head<2>().cast<double>();
+        c_closed += closed[3 * t + size_t(c)].head<2>().cast<double>();
       }
     }
-    if (n_band == 0 || pts.size() < 4)
-      fail(fn, ": finger ", k + 1, " of gripper '", g.name(), "' has no geometry near its tip");
-    const Eigen::Vector2d travel = (c_closed - c_open) / n_band;
+    fm.outline = hull2(pts);
+    if (fm.outline.size() < 3)
+      fail(fn, ": finger ", k + 1, " of gripper '", g.name(),
+           "' has no fingertip area within its band");
+    const Eigen::Vector2d travel = (c_closed - c_open) / double(pts.size());
     if (travel.norm() < 1e-4)
       fail(fn, ": finger ", k + 1, " of gripper '", g.name(), "' moves ", travel.norm() * 1000,
            " mm from open to closed; a trial needs closing fingers");
     fm.axis = travel.normalized();
     fm.range = travel.norm();
-    try {
-      fm.hull = convex_hull(pts).vertices;
-    } catch (const Error& e) {
-      fail(fn, ": finger ", k + 1, " of gripper '", g.name(),
-           "': degenerate convex hull: ", e.what());
-    }
-    for (const auto& v : fm.hull) fm.outline.push_back(v.head<2>());
-    fm.outline = hull2(fm.outline);
     out.push_back(std::move(fm));
   }
   return out;
@@ -243,7 +233,7 @@ std::vector<FingerModel> gripper_fingers(const Gripper& gripper, const SimOption
          " fingers; a trial needs at least one");
   if (const auto* spec = dynamic_cast<const SpecGripper*>(&gripper)) return finger_models(*spec);
   if (const auto* urdf = dynamic_cast<const UrdfGripper*>(&gripper))
-    return finger_models(*urdf, o, fn);
+    return finger_models(*urdf, fn);
   fail(fn, ": gripper '", gripper.name(), "' is a ", gripper.kind(),
        " gripper, which physics trials do not model (spec and URDF grippers only)");
 }

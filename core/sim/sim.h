@@ -11,9 +11,9 @@
 //     (linear closing law: along the finger's closing direction) or a hinge (rotary law: about
 //     its pivot), each pad the finger's pad polygon extruded along the approach axis. The
 //     spec's one opening s drives all fingers (joint couplings), as the closing law says; each
-//     finger pushes with a force limit (force control). A UrdfGripper's fingers are the convex
-//     hulls of their links near the tip, each on a slide along the straight line its tip
-//     travels from open to closed (exact for prismatic jaws, a chord for linkages).
+//     finger pushes with a force limit (force control). A UrdfGripper's fingers are their fingertip
+//     bands (the atlas footprint) extruded the same way, each on a slide along the straight
+//     line its band travels from open to closed (exact for prismatic jaws, a chord for linkages).
 // and runs the top-down grasp: the hand waits above the scene, descends to the grasp height,
 // closes until contact and the force limit, lifts, holds, shakes. Success: the target object
 // ends at least `success_lift_m` above where it rested and is still touched by a finger.
