@@ -351,6 +351,22 @@ TEST(Sim, BadInputIsAClearError) {
   EXPECT_TRUE(test::contains(e, "SimOptions: timestep_s must be > 0, got 0")) << e;
 }
 
+TEST(Sim, AnOpenUserMeshIsGraspedByItsConvexHull) {
+  // A box with its top face missing (open, not a closed manifold): the object keeps its
+  // triangles, physics uses the convex hull, and the trial runs like any other.
+  const Object closed = box_object({0.02, 0.015, 0.015});
+  TriangleSoup open;
+  const auto& v = closed.parts[0].mesh.vertices;
+  for (size_t t = 0; t + 2 < v.size(); t += 3)
+    if (!(v[t].z() > 0.029 && v[t + 1].z() > 0.029 && v[t + 2].z() > 0.029))
+      open.vertices.insert(open.vertices.end(), {v[t], v[t + 1], v[t + 2]});
+  ASSERT_LT(open.triangle_count(), closed.parts[0].mesh.triangle_count());
+  const Object obj = object_from_mesh(open, "open-box", "test");
+  const SimWorld w = world_of(obj);
+  const SimResult r = run_trial(w, *parallel_gripper(), grasp_at(w, 0, 0, 0, 0.07));
+  EXPECT_TRUE(r.success) << r.outcome;
+}
+
 TEST(Sim, AFailingTrialIsCountedAndTheRestCarryOn) {
   auto w = std::make_shared<SimWorld>(world_of(box_object({0.02, 0.015, 0.015})));
   const GripperPtr g = parallel_gripper();
