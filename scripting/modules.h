@@ -22,8 +22,9 @@ void open_object(lua_State* L);   // xg.object, type Object
 void open_cloud(lua_State* L);
 void open_model(lua_State* L);
 void open_window(lua_State* L);  // xg.window (module only)
-void open_json(lua_State* L);     // xg.json (module only)    // xg.model, types Model and Tensor    // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
-void open_sim(lua_State* L);     // xg.sim, type SimWorld (physics trials, wrap_Sim.cpp)
+void open_json(lua_State* L);  // xg.json (module only)    // xg.model, types Model and Tensor    //
+                               // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
+void open_sim(lua_State* L);   // xg.sim, type SimWorld (physics trials, wrap_Sim.cpp)
 
 // The xgrasp home (folder with scripts/ and assets/): xg.home when set, else the source tree.
 std::string home_dir(lua_State* L);

@@ -75,20 +75,6 @@ int w_Atlas_action_image(lua_State* L) {
   push_image(L, viz::action_image(a, i, j));
   return 1;
 }
-int w_Atlas_sheet(lua_State* L) {
-  const Atlas& a = check(L, 1);
-  viz::AtlasSheetOptions o;
-  o.tile_px = opt_field_int(L, 2, "tile_px", o.tile_px);
-  o.angle_stride = opt_field_int(L, 2, "angle_stride", o.angle_stride);
-  o.labels = opt_field_bool(L, 2, "labels", o.labels);
-  cv::Mat sheet;
-  catch_except(L, [&] {
-    sheet = viz::atlas_sheet(a, o);
-    return 0;
-  });
-  push_image(L, std::move(sheet));
-  return 1;
-}
 int w_Atlas_save(lua_State* L) {
   const Atlas& a = check(L, 1);
   std::string path = check_path_arg(L, 2, true);
@@ -136,7 +122,7 @@ const Function methods[] = {
     {"action_image", w_Atlas_action_image,
      "atlas:action_image(i, j) -> Image\n"
      "One action as a BGR image at atlas size: mask red, path blue, the grasp point as a cross."},
-    {"sheet", w_Atlas_sheet,
+    {"sheet", w_atlas_sheet,
      "atlas:sheet{tile_px = 64, angle_stride = 1, labels = true} -> Image\n"
      "A contact sheet of the atlas: one row per angle (every angle_stride-th), one column per "
      "width, tiles of tile_px pixels; labels adds the angle per row and the width index and mm "
@@ -152,6 +138,21 @@ const Function functions[] = {
     {nullptr, nullptr, nullptr}};
 
 }  // namespace
+
+int w_atlas_sheet(lua_State* L) {
+  const Atlas& a = check(L, 1);
+  viz::AtlasSheetOptions o;
+  o.tile_px = opt_field_int(L, 2, "tile_px", o.tile_px);
+  o.angle_stride = opt_field_int(L, 2, "angle_stride", o.angle_stride);
+  o.labels = opt_field_bool(L, 2, "labels", o.labels);
+  cv::Mat sheet;
+  catch_except(L, [&] {
+    sheet = viz::atlas_sheet(a, o);
+    return 0;
+  });
+  push_image(L, std::move(sheet));
+  return 1;
+}
 
 void push_atlas(lua_State* L, std::shared_ptr<Atlas> atlas) {
   push_type(L, kAtlasType, std::move(atlas));

@@ -354,23 +354,6 @@ int w_viz_caption(lua_State* L) {
   return 1;
 }
 
-// xg.viz.atlas_sheet(atlas{, {tile_px = 64, angle_stride = 1, labels = true}}) -> Image: the
-//   contact sheet of every action (the same as atlas:sheet)
-int w_viz_atlas_sheet(lua_State* L) {
-  const Atlas& atlas = check_type<const Atlas>(L, 1, kAtlasType);
-  viz::AtlasSheetOptions o;
-  o.tile_px = opt_field_int(L, 2, "tile_px", o.tile_px);
-  o.angle_stride = opt_field_int(L, 2, "angle_stride", o.angle_stride);
-  o.labels = opt_field_bool(L, 2, "labels", o.labels);
-  cv::Mat sheet;
-  catch_except(L, [&] {
-    sheet = viz::atlas_sheet(atlas, o);
-    return 0;
-  });
-  push_image(L, std::move(sheet));
-  return 1;
-}
-
 // xg.viz.text_panel(lines, {width = 360, height = 240}) -> Image: the lines as text on white
 int w_viz_text_panel(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
@@ -446,7 +429,7 @@ const Function functions[] = {
     {"caption", w_viz_caption,
      "xg.viz.caption(image, text | lines) -> Image\n"
      "The image with the text in a white band under it, one line each."},
-    {"atlas_sheet", w_viz_atlas_sheet,
+    {"atlas_sheet", w_atlas_sheet,
      "xg.viz.atlas_sheet(atlas [, {tile_px = 64, angle_stride = 1, labels = true}]) -> Image\n"
      "The atlas contact sheet, rows = angles, columns = widths (the same as atlas:sheet)."},
     {nullptr, nullptr, nullptr}};
