@@ -201,6 +201,98 @@ int w_scene_cornell(lua_State* L) {
   return 2;
 }
 
+// xg.scene.segment(scene [, opts]) -> Scene, labels, segments: the PCL segmentation of a
+// canonical scene's own height map (one world point per measured pixel), as a scene whose object
+// masks are the segments.
+int w_scene_segment(lua_State* L) {
+  const Scene& in = check_scene(L, 1);
+  SegmentationOptions so;
+  so.min_height_m = opt_field_number(L, 2, "min_height_mm", so.min_height_m * 1000) / 1000;
+  so.cluster_tolerance_m = opt_field_number(L, 2, "cluster_tolerance_mm", 0) / 1000;
+  so.min_cluster_points = opt_field_int(L, 2, "min_cluster_points", so.min_cluster_points);
+  so.min_cluster_pixels = opt_field_int(L, 2, "min_cluster_pixels", so.min_cluster_pixels);
+  const bool walls = opt_field_bool(L, 2, "walls", true);
+  std::shared_ptr<Scene> out;
+  cv::Mat labels;
+  struct Segment {
+    int label;
+    int64_t pixels;
+    double u, v;
+  };
+  std::vector<Segment> segments;
+  catch_except(L, [&] {
+    if (so.cluster_tolerance_m < 0)
+      fail("xg.scene.segment: cluster_tolerance_mm must be >= 0, got ",
+           so.cluster_tolerance_m * 1000);
+    SceneFromCloudOptions o;
+    o.rows = in.rows();
+    o.cols = in.cols();
+    o.m_per_px = in.m_per_px;
+    o.fill_holes = false;
+    PointCloud cloud;
+    for (int v = 0; v < in.rows(); ++v)
+      for (int u = 0; u < in.cols(); ++u) {
+        if (!in.valid.at<uint8_t>(v, u)) continue;
+        const Eigen::Vector2d xy = in.pixel_to_world(u, v);
+        const float z = in.height.at<float>(v, u);
+        cloud.points.emplace_back(float(xy.x()), float(xy.y()), z);
+        // The walls a height map implies: from this pixel down to a lower right or lower
+        // neighbour, one point per pixel step (they show no pixel: the top point wins).
+        if (!walls) continue;
+        for (const auto& [du, dv] :
+             {std::pair{1, 0}, std::pair{0, 1}, std::pair{-1, 0}, std::pair{0, -1}}) {
+          const int nu = u + du, nv = v + dv;
+          if (nu < 0 || nv < 0 || nu >= in.cols() || nv >= in.rows() ||
+              !in.valid.at<uint8_t>(nv, nu))
+            continue;
+          const float low = in.height.at<float>(nv, nu);
+          for (double w = z - in.m_per_px; w > low; w -= in.m_per_px)
+            cloud.points.emplace_back(float(xy.x()), float(xy.y()), float(w));
+        }
+      }
+    cloud.width = int(cloud.points.size());
+    cloud.height = 1;
+    labels = segment_objects(cloud, o, so);
+    double max_label = 0;
+    cv::minMaxLoc(labels, nullptr, &max_label);
+    segments.resize(size_t(max_label));
+    for (size_t k = 0; k < segments.size(); ++k) segments[k] = {int(k) + 1, 0, 0, 0};
+    for (int v = 0; v < labels.rows; ++v)
+      for (int u = 0; u < labels.cols; ++u) {
+        const int l = labels.at<uint16_t>(v, u);
+        if (l == 0) continue;
+        Segment& g = segments[size_t(l - 1)];
+        ++g.pixels;
+        g.u += u;
+        g.v += v;
+      }
+    out = std::make_shared<Scene>(in);
+    out->objects = labels.clone();
+    out->object_info.clear();
+    for (Segment& g : segments) {
+      if (g.pixels > 0) g.u /= double(g.pixels), g.v /= double(g.pixels);
+      out->object_info.push_back({g.label, "segment", false, 0});
+    }
+    return 0;
+  });
+  push_scene(L, std::move(out));
+  push_image(L, std::move(labels));
+  lua_createtable(L, int(segments.size()), 0);
+  for (size_t k = 0; k < segments.size(); ++k) {
+    lua_createtable(L, 0, 4);
+    set_int(L, "label", segments[k].label);
+    set_int(L, "pixels", segments[k].pixels);
+    lua_createtable(L, 2, 0);
+    lua_pushnumber(L, segments[k].u);
+    lua_rawseti(L, -2, 1);
+    lua_pushnumber(L, segments[k].v);
+    lua_rawseti(L, -2, 2);
+    lua_setfield(L, -2, "centroid_px");
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  return 3;
+}
+
 #define XG_SCENE_OPTIONS \
   "size_px = 224, res_mm = 1.5, centre_x_mm = 0, centre_y_mm = 0, fill_holes = true"
 #define XG_SCENE_OPTIONS_DOC                                                     \
@@ -245,6 +337,17 @@ const Function scene_functions[] = {
      "The canonical scene of an RGB-D frame (through the camera pose in the JSON, or the fitted "
      "support plane) and a 16-bit label Image of the objects above the "
      "table. " XG_SCENE_OPTIONS_DOC},
+    {"segment", w_scene_segment,
+     "xg.scene.segment(scene [, {min_height_mm = 5, cluster_tolerance_mm = 0, "
+     "min_cluster_points = 30, min_cluster_pixels = 10, walls = true}]) -> Scene, labels, "
+     "segments\n"
+     "Objects from geometry alone, for methods that must not see ground truth: the scene's "
+     "height map as a cloud (one point per measured pixel; walls adds the vertical steps "
+     "between neighbours, one point per pixel of height) segmented by PCL (points above "
+     "min_height_mm, Euclidean clusters within cluster_tolerance_mm, 0 = 2 pixels). Returns a "
+     "copy of the scene whose object masks are the segments (family \"segment\"; any ground "
+     "truth replaced), the 16-bit label Image, and the segments {{label =, pixels =, "
+     "centroid_px = {u, v}}, ...} largest first (labels 1..K)."},
     {"jacquard", w_scene_jacquard,
      "xg.scene.jacquard(prefix_or_dir [, {size_px = 224, res_mm = 1.5, workspace_mm = 0, stereo "
      "= false}]) -> Scene, grasps\n"

@@ -5,13 +5,15 @@ local cli = require("cli")
 local models = require("models")
 local progress = require("progress")
 
+local registry = require("methods")
+
 local NOVEL = "wsg50,franka,robotiq_3f,barrett,kinova_kg3,delto_dg3f,dh3"
--- Methods that exist: the shipped model, and the decision rule searched on the ground-truth
--- masks (an oracle reference, marked as such: it sees what no model sees).
-local METHODS = {
-  xgrasp = { label = "XGrasp", note = "the model (GPP + AWP) on the scene, top-1 action" },
-  rule = { label = "Rule (GT masks)", note = "reference: decision rule searched on ground-truth masks" },
-}
+-- The methods come from scripts/lib/methods.lua: xgrasp (the model), centroid_awp and analytic_pcl
+-- (training-free baselines on the PCL segmentation of the height map) and rule (the decision rule
+-- searched on the ground-truth masks: an oracle reference, marked as such: it sees what no model
+-- sees).
+local METHODS = {}
+for _, name in ipairs(registry.names) do METHODS[name] = registry.get(name) end
 
 local function pct(ok, n)
   if n == 0 then return "-" end
@@ -27,16 +29,17 @@ return function(argv)
       "the rest complex; drawn from the test split in seed order), each in --attempts random resting\n" ..
       "poses alone on the table. Per attempt and gripper every method picks one grasp, and a\n" ..
       "physics trial decides (lifted >= 5 cm and still held after the hold and the shake). A trial\n" ..
-      "that cannot run counts as a failure and is listed. Methods: xgrasp (the model), rule (the\n" ..
-      "decision rule searched on the ground-truth masks: an oracle reference, not a method of the\n" ..
-      "paper). Writes DIR/results.json (every trial) and DIR/table2.md.",
+      "that cannot run counts as a failure and is listed. Methods: xgrasp (the model), centroid_awp\n" ..
+      "(PCL segment centroids + the AWP), analytic_pcl (decision-rule search on the PCL segments),\n" ..
+      "rule (the decision rule searched on the ground-truth masks: an oracle reference, not a method\n" ..
+      "of the paper). Writes DIR/results.json (every trial) and DIR/table2.md.",
     options = {
       { "out", arg = "DIR", help = "output folder", required = true },
       { "objects", arg = "N", help = "test objects", default = 30, type = "integer", min = 1, max = 10000 },
       { "simple", arg = "N", help = "how many of them simple (default: 60 %, 18 of 30)", type = "integer", min = 0, max = 10000 },
       { "attempts", arg = "N", help = "random poses per object", default = 5, type = "integer", min = 1, max = 1000 },
       { "grippers", arg = "LIST", help = "comma-separated gripper names or paths", default = NOVEL },
-      { "methods", arg = "LIST", help = "xgrasp, rule", default = "xgrasp,rule" },
+      { "methods", arg = "LIST", help = table.concat(registry.names, ", "), default = table.concat(registry.names, ",") },
       { "model", arg = "DIR", help = "model folder", default = models.default },
       { "seed", arg = "S", help = "first object seed; poses use seed * 100000 + k", default = 0, type = "integer", min = 0 },
       { "threads", arg = "N", help = "trial threads (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
@@ -49,18 +52,16 @@ return function(argv)
   local n_simple = opt.simple or math.floor(opt.objects * 0.6 + 0.5)
   if n_simple > opt.objects then cli.fail("eval", "--simple exceeds --objects") end
   local n_complex = opt.objects - n_simple
-  local methods = cli.list(opt.methods)
-  for _, m in ipairs(methods) do
-    if not METHODS[m] then cli.fail("eval", ("unknown method '%s' (available: xgrasp, rule)"):format(m)) end
-  end
+  local chosen = registry.parse(opt.methods, "eval --table 2")
+  local methods = {}
+  for k, m in ipairs(chosen) do methods[k] = m.name end
 
-  local model_dir, model, res_mm = nil, nil, 1.5
-  for _, m in ipairs(methods) do
-    if m == "xgrasp" then
-      model_dir = models.resolve(opt.model)
-      model = xg.model.load(model_dir)
-      res_mm = model:meta().mm_per_px
-    end
+  local model_dir, res_mm = nil, 1.5
+  local ctx = { width_margin = opt.width_margin }
+  if registry.need_model(chosen) then
+    model_dir = models.resolve(opt.model)
+    ctx.model = xg.model.load(model_dir)
+    res_mm = ctx.model:meta().mm_per_px
   end
 
   -- Objects: the test split in seed order until the quotas are met.
@@ -99,7 +100,16 @@ return function(argv)
       rule = xg.label.rule(atlas), fingers = g:fingers() }
   end
 
-  -- Grasps from every method (XGrasp: the model; rule: the oracle search).
+  -- Warm-up (LibTorch's first calls allocate and pick kernels): one untimed grasp per method.
+  for _, w in ipairs(worlds) do
+    if w.world then
+      ctx.world = w.world
+      for _, m in ipairs(methods) do pcall(METHODS[m].predict, ctx, w.world:scene(), grippers[1]) end
+      break
+    end
+  end
+
+  -- Grasps from every method (scripts/lib/methods.lua), timed per grasp.
   local jobs, records = {}, {}
   local bar = progress.new(#worlds * #grippers * #methods, "table 2 grasps", "grasps")
   for _, g in ipairs(grippers) do
@@ -110,17 +120,14 @@ return function(argv)
           complex = w.obj.complex, object_seed = w.obj.seed, attempt = w.attempt, pose_seed = w.pose_seed }
         local grasp, err = nil, w.error
         if not err then
-          local ok, res
-          if m == "xgrasp" then
-            ok, res = pcall(model.predict, model, scene, g.atlas, { top_k = 1, width_margin = opt.width_margin })
-          else
-            ok, res = pcall(xg.sim.rule_grasp, g.rule, w.world)
-          end
+          ctx.world = w.world
+          local ok, res = pcall(METHODS[m].predict, ctx, scene, g)
           if ok then grasp = res else err = tostring(res) end
         end
         if grasp then
           rec.grasp = { point_px = grasp.point_px, angle_index = grasp.angle_index, width_index = grasp.width_index }
-          if m == "rule" then rec.grasp.feasible_actions = grasp.feasible_actions end
+          rec.grasp.feasible_actions = grasp.feasible_actions
+          rec.ms = grasp.ms
           jobs[#jobs + 1] = { world = w.world, gripper = g.gripper, grasp = rec.grasp }
           rec.job = #jobs
         else
@@ -215,7 +222,14 @@ return function(argv)
   end
   lines[#lines + 1] = row
   lines[#lines + 1] = ""
-  for _, m in ipairs(methods) do lines[#lines + 1] = ("- %s: %s."):format(METHODS[m].label, METHODS[m].note) end
+  for _, m in ipairs(methods) do
+    local ms = {}
+    for _, rec in ipairs(records) do
+      if rec.method == m and rec.ms then ms[#ms + 1] = rec.ms end
+    end
+    local t = #ms > 0 and (" Median %.1f ms per grasp."):format(cli.median(ms)) or ""
+    lines[#lines + 1] = ("- %s: %s.%s"):format(METHODS[m].label, METHODS[m].note, t)
+  end
   lines[#lines + 1] = ("- %d of %d trials could not run and count as failures (listed in results.json)."):format(errors, #records)
   lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)."):format(wall, xg.time.threads())
   local md = table.concat(lines, "\n") .. "\n"

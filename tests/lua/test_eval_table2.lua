@@ -2,30 +2,52 @@
 local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 
 -- The dispatcher: usage without --table, unknown tables and methods are errors.
-H.expect_run(2, "tables: 2", "eval")
+H.expect_run(2, "tables: 1, 2", "eval")
 H.expect_run(0, "usage: xgrasp eval --table N", "eval", "--help")
 H.expect_run(2, "no table '9'", "eval", "--table", "9", "--out", H.work .. "/x")
-H.expect_run(2, "unknown method 'nope'", "eval", "--table", "2", "--methods", "nope", "--out", H.work .. "/x")
+H.expect_run(2, "--methods: unknown method 'nope' (available: xgrasp, centroid_awp, analytic_pcl, rule)", "eval",
+  "--table", "2", "--methods", "xgrasp,nope", "--out", H.work .. "/x")
 H.expect_run(0, "--attempts", "eval", "--table", "2", "--help")
 
--- Two objects (one simple, one complex), one pose each, one gripper, both methods.
+-- Two objects (one simple, one complex), one pose each, one gripper, every method (the default).
 local out = H.work .. "/t2"
 local text = H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "2", "--simple", "1",
   "--attempts", "1", "--grippers", "wsg50", "--out", out)
 H.expect(text:find("XGrasp Simple", 1, true) and text:find("Rule (GT masks) Total", 1, true), text)
+H.expect(text:find("Centroid + AWP Total", 1, true) and text:find("Analytic (PCL masks) Total", 1, true), text)
 local md = assert(io.open(out .. "/table2.md")):read("a")
 H.expect(md:find("| **all** |", 1, true), md)
+H.expect(md:find("Analytic %(PCL masks%): .- Median [%d.]+ ms per grasp"), md)
 local r = xg.json.read(out .. "/results.json")
 H.expect(r.format == "xgrasp-eval-table2" and r.objects == 2 and r.simple == 1 and r.complex == 1, "header")
-H.expect(#r.trials == 4, "2 objects x 1 pose x 1 gripper x 2 methods = 4 trials, got " .. #r.trials)
-local kinds = {}
+H.expect(#r.trials == 8, "2 objects x 1 pose x 1 gripper x 4 methods = 8 trials, got " .. #r.trials)
+local kinds, per_method = {}, {}
 for _, t in ipairs(r.trials) do
-  H.expect(t.gripper == "wsg50" and (t.method == "xgrasp" or t.method == "rule"), "trial fields")
+  H.expect(t.gripper == "wsg50", "trial gripper")
+  per_method[t.method] = (per_method[t.method] or 0) + 1
   H.expect(type(t.success) == "boolean" and type(t.outcome) == "string", "trial outcome")
+  H.expect(t.error == nil, "trial error: " .. tostring(t.error))
+  local u, v = t.grasp.point_px[1], t.grasp.point_px[2]
+  H.expect(u >= 0 and v >= 0 and u < 224 and v < 224, "grasp point inside the scene")
+  H.expect(t.grasp.angle_index >= 0 and t.grasp.angle_index < 72 and t.grasp.width_index >= 0
+    and t.grasp.width_index < 12, "action inside 72 x 12")
+  H.expect(type(t.ms) == "number" and t.ms > 0, "grasp time recorded")
   kinds[t.complex and "complex" or "simple"] = true
+end
+for _, m in ipairs({ "xgrasp", "centroid_awp", "analytic_pcl", "rule" }) do
+  H.expect(per_method[m] == 2, ("method %s: %s trials, expected 2"):format(m, tostring(per_method[m])))
 end
 H.expect(kinds.simple and kinds.complex, "both kinds of object")
 local s = r.summary.wsg50
-H.expect(s.xgrasp.simple_n == 1 and s.rule.complex_n == 1, "summary counts")
-H.expect(s.rule.total >= 0 and s.rule.total <= 1, "rates")
+H.expect(s.xgrasp.simple_n == 1 and s.rule.complex_n == 1 and s.analytic_pcl.simple_n == 1, "summary counts")
+for _, m in ipairs({ "xgrasp", "centroid_awp", "analytic_pcl", "rule" }) do
+  H.expect(s[m].total >= 0 and s[m].total <= 1, "rates")
+end
+
+-- --methods picks a subset, in the given order.
+local out2 = H.work .. "/t2b"
+H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "1", "--simple", "1", "--attempts", "1",
+  "--grippers", "wsg50", "--methods", "analytic_pcl", "--out", out2)
+local r2 = xg.json.read(out2 .. "/results.json")
+H.expect(#r2.trials == 1 and r2.trials[1].method == "analytic_pcl" and r2.methods[1] == "analytic_pcl", "subset")
 print("test_eval_table2: ok")

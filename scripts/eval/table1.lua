@@ -1,0 +1,188 @@
+-- Table 1 (the paper's main comparison): held-out synthetic test scenes x novel grippers; every
+-- method predicts one grasp per scene and gripper from what a robot has (the canonical scene's RGB
+-- and height), and the decision rule (R1-R3, RuleAtlas:check) against the ground-truth masks at
+-- the predicted point decides success.
+local cli = require("cli")
+local models = require("models")
+local progress = require("progress")
+local methods = require("methods")
+
+local GRIPPERS = "wsg50,franka,robotiq_3f,barrett,kinova_kg3,delto_dg3f,dh3,delto_dg4f"
+local NOVEL = { wsg50 = true, franka = true, robotiq_3f = true, barrett = true, kinova_kg3 = true,
+  delto_dg3f = true, dh3 = true }
+
+local function mean(xs)
+  local s = 0
+  for _, x in ipairs(xs) do s = s + x end
+  return #xs > 0 and s / #xs or 0 / 0
+end
+
+local function write_text(path, text)
+  local f = assert(io.open(path .. ".tmp", "w"))
+  f:write(text)
+  f:close()
+  assert(os.rename(path .. ".tmp", path))
+end
+
+return function(argv)
+  local command = "eval --table 1"
+  local opt = cli.parse({
+    command = command,
+    usage = "--out DIR [--scenes 300] [--methods LIST] [--grippers LIST] [--model DIR] [--seed 0]\n" ..
+      "        [--max-objects 3] [--multi-fraction 0.4] [--width-margin 1] [--threads 0]",
+    summary = "The paper's Table 1 on synthetic scenes: --scenes held-out test scenes (test objects, seeds\n" ..
+      "--seed.., 1..--max-objects objects) x the grippers; each method predicts one grasp per scene\n" ..
+      "and gripper from the scene's RGB and height (never the ground-truth masks, except the rule\n" ..
+      "reference), and the decision rule R1-R3 against the ground-truth masks at the predicted point\n" ..
+      "decides success. Methods: " .. table.concat(methods.names, ", ") .. " (rule: the decision rule\n" ..
+      "on the ground-truth masks, an oracle reference). Writes DIR/results.json (method -> gripper ->\n" ..
+      "{sr, n, ms_mean, ms_median}), DIR/trials.json (every trial), DIR/table1.md and\n" ..
+      "DIR/success_vs_time.png, DIR/success_by_gripper.png.",
+    options = {
+      { "out", arg = "DIR", help = "output folder", required = true },
+      { "scenes", arg = "N", help = "test scenes", default = 300, type = "integer", min = 1, max = 1000000 },
+      { "methods", arg = "LIST", help = table.concat(methods.names, ", "), default = table.concat(methods.names, ",") },
+      { "grippers", arg = "LIST", help = "comma-separated gripper names or paths", default = GRIPPERS },
+      { "model", arg = "DIR", help = "model folder", default = models.default },
+      { "seed", arg = "S", help = "first scene seed", default = 0, type = "integer", min = 0 },
+      { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 10 },
+      { "multi-fraction", arg = "P", help = "share of scenes with more than one object", default = 0.4, type = "number", min = 0, max = 1 },
+      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP: width steps added to the AWP's action", default = 1, type = "integer", min = 0, max = 11 },
+      { "threads", arg = "N", help = "decision-rule threads of the analytic search (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
+    },
+  }, argv)
+  local t_start = xg.time.now()
+  local list = methods.parse(opt.methods, command)
+
+  local ctx = { width_margin = opt.width_margin, threads = opt.threads }
+  local model_dir, res_mm = nil, 1.5
+  if methods.need_model(list) then
+    model_dir = models.resolve(opt.model)
+    ctx.model = xg.model.load(model_dir)
+    res_mm = ctx.model:meta().mm_per_px
+  end
+
+  local grippers = {}
+  for _, name in ipairs(cli.list(opt.grippers)) do
+    local g = xg.gripper.load(name)
+    local atlas = g:atlas({ res_mm = res_mm })
+    grippers[#grippers + 1] = { name = g:name(), atlas = atlas, rule = xg.label.rule(atlas) }
+  end
+  if #grippers == 0 then cli.fail(command, "--grippers: no gripper given") end
+
+  -- Warm-up (LibTorch's first calls allocate and pick kernels): one untimed grasp per method.
+  if #list > 0 then
+    local warm = xg.scene.synthetic({ split = "test", seed = opt.seed, max_objects = opt.max_objects,
+      multi_fraction = opt.multi_fraction, res_mm = res_mm, camera = false })
+    for _, m in ipairs(list) do pcall(m.predict, ctx, warm, grippers[1]) end
+  end
+
+  -- Per method and gripper: successes and times. Scenes one at a time (each is made, used by every
+  -- gripper and method, and dropped).
+  local acc, trials = {}, {}
+  for _, m in ipairs(list) do
+    acc[m.name] = {}
+    for _, g in ipairs(grippers) do acc[m.name][g.name] = { ok = 0, n = 0, ms = {}, errors = 0 } end
+  end
+  local bar = progress.new(opt.scenes * #grippers * #list, "table 1", "grasps")
+  local n_multi, n_complex_scenes = 0, 0
+  for k = 0, opt.scenes - 1 do
+    local seed = opt.seed + k
+    local scene = xg.scene.synthetic({ split = "test", seed = seed, max_objects = opt.max_objects,
+      multi_fraction = opt.multi_fraction, res_mm = res_mm, camera = false })
+    local objs = scene:objects()
+    local complex = false
+    for _, o in ipairs(objs) do complex = complex or o.complex end
+    if #objs > 1 then n_multi = n_multi + 1 end
+    if complex then n_complex_scenes = n_complex_scenes + 1 end
+    for _, g in ipairs(grippers) do
+      for _, m in ipairs(list) do
+        local a = acc[m.name][g.name]
+        local rec = { scene_seed = seed, objects = #objs, gripper = g.name, method = m.name }
+        local ok, grasp = pcall(m.predict, ctx, scene, g)
+        if ok then
+          local u, v = grasp.point_px[1], grasp.point_px[2]
+          local passes = g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index)
+          rec.point_px, rec.angle_index, rec.width_index = { u, v }, grasp.angle_index, grasp.width_index
+          rec.ms, rec.success = grasp.ms, passes
+          a.ms[#a.ms + 1] = grasp.ms
+          if passes then a.ok = a.ok + 1 end
+        else
+          rec.error, rec.success = tostring(grasp), false
+          a.errors = a.errors + 1
+        end
+        a.n = a.n + 1
+        trials[#trials + 1] = rec
+        bar:step()
+      end
+    end
+  end
+  bar:finish()
+  local wall = xg.time.now() - t_start
+
+  -- results.json: method -> gripper -> {sr, n, ms_mean, ms_median} (what xgrasp viz results reads).
+  local results = {}
+  for _, m in ipairs(list) do
+    results[m.name] = {}
+    for _, g in ipairs(grippers) do
+      local a = acc[m.name][g.name]
+      results[m.name][g.name] = { sr = a.ok / math.max(1, a.n), n = a.n, ms_mean = mean(a.ms),
+        ms_median = #a.ms > 0 and cli.median(a.ms) or 0 / 0, errors = a.errors }
+    end
+  end
+  xg.fs.mkdir(opt.out)
+  xg.json.write(opt.out .. "/results.json", results)
+  xg.json.write(opt.out .. "/trials.json", {
+    format = "xgrasp-eval-table1", model = model_dir, methods = cli.list(opt.methods), scenes = opt.scenes,
+    seed = opt.seed, max_objects = opt.max_objects, multi_fraction = opt.multi_fraction,
+    width_margin = opt.width_margin, multi_object_scenes = n_multi, scenes_with_complex = n_complex_scenes,
+    wall_s = wall, threads = xg.time.threads(), trials = trials,
+  })
+
+  -- table1.md: rows methods, columns grippers + the novel average, like the paper's Table 1.
+  local lines = {
+    "# Table 1 (synthetic, decision rule): grasp success rate %, and time per grasp",
+    "",
+    ("%d held-out test scenes (test objects, seeds %d..%d; %d with several objects, %d with a complex object) "
+      .. "x %d grippers, one grasp per method, scene and gripper from the canonical scene (RGB + height); "
+      .. "success = the predicted action passes R1-R3 against the ground-truth masks at the predicted point.")
+      :format(opt.scenes, opt.seed, opt.seed + opt.scenes - 1, n_multi, n_complex_scenes, #grippers),
+    "",
+  }
+  local head, sep = "| Method |", "|---|"
+  for _, g in ipairs(grippers) do
+    head, sep = head .. " " .. g.name .. " |", sep .. "---:|"
+  end
+  head, sep = head .. " avg (novel) | ms median | ms mean |", sep .. "---:|---:|---:|"
+  lines[#lines + 1] = head
+  lines[#lines + 1] = sep
+  local errors = 0
+  for _, m in ipairs(list) do
+    local row = "| " .. m.label .. (m.reference and " *(reference)*" or "") .. " |"
+    local sum, cnt, all_ms = 0, 0, {}
+    for _, g in ipairs(grippers) do
+      local r, a = results[m.name][g.name], acc[m.name][g.name]
+      row = row .. (" %.1f |"):format(100 * r.sr)
+      if NOVEL[g.name] then sum, cnt = sum + r.sr, cnt + 1 end
+      for _, x in ipairs(a.ms) do all_ms[#all_ms + 1] = x end
+      errors = errors + a.errors
+    end
+    row = row .. (cnt > 0 and (" %.1f |"):format(100 * sum / cnt) or " - |")
+    row = row .. (" %.1f | %.1f |"):format(#all_ms > 0 and cli.median(all_ms) or 0 / 0, mean(all_ms))
+    lines[#lines + 1] = row
+  end
+  lines[#lines + 1] = "| GR-ConvNet, GR-ConvNet + AWP | not yet measured (need training) |"
+  lines[#lines + 1] = ""
+  for _, m in ipairs(list) do lines[#lines + 1] = ("- %s: %s."):format(m.label, m.note) end
+  lines[#lines + 1] = "- avg (novel): the mean over the seven novel grippers present (delto_dg4f has its own column only)."
+  lines[#lines + 1] = "- The perspective-noise column (the scene through a noisy camera view and PCL) is not yet measured."
+  lines[#lines + 1] = ("- %d of %d trials raised an error and count as failures (trials.json)."):format(errors, #trials)
+  lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)."):format(wall, xg.time.threads())
+  local md = table.concat(lines, "\n") .. "\n"
+  write_text(opt.out .. "/table1.md", md)
+
+  -- The figures, from results.json, as xgrasp viz results draws them.
+  dofile(xg.home .. "/scripts/viz/results.lua")({ "--results", opt.out .. "/results.json", "--out", opt.out })
+  io.write(md)
+  print("wrote     " .. opt.out .. "/results.json, trials.json, table1.md")
+end

@@ -1,0 +1,75 @@
+-- `xgrasp eval --table 1` on a tiny experiment: results.json (method -> gripper -> {sr, n, ms_mean,
+-- ms_median}), trials.json, the markdown table and the scatter plot; bad options fail clearly.
+local H = dofile(xg.home .. "/tests/lua/helpers.lua")
+
+H.expect_run(0, "--scenes", "eval", "--table", "1", "--help")
+H.expect_run(2, "--methods: unknown method 'centroid' (available: xgrasp, centroid_awp, analytic_pcl, rule)",
+  "eval", "--table", "1", "--scenes", "1", "--methods", "xgrasp,centroid", "--out", H.work .. "/x")
+H.expect_run(2, "--scenes", "eval", "--table", "1", "--scenes", "0", "--out", H.work .. "/x")
+
+-- xg.scene.segment (what centroid_awp and analytic_pcl see): on single-object scenes one segment
+-- that covers (nearly) the ground-truth mask; bad options are errors naming the option.
+for seed = 2, 4 do
+  local scene = xg.scene.synthetic({ split = "test", seed = seed, max_objects = 1, camera = false })
+  local seg, labels, segments = xg.scene.segment(scene, { min_height_mm = 2 })
+  local gt = scene:objects()[1].pixels
+  H.expect(#segments == 1, ("seed %d: %d segments of one object"):format(seed, #segments))
+  H.expect(math.abs(segments[1].pixels - gt) <= 0.1 * gt, ("seed %d: %d px vs %d"):format(seed, segments[1].pixels, gt))
+  H.expect(labels:width() == 224 and seg:objects()[1].family == "segment" and seg:mask(1):count() == segments[1].pixels,
+    "segmented scene")
+end
+local ok, err = pcall(xg.scene.segment, xg.scene.synthetic({ split = "test", seed = 0, camera = false }),
+  { cluster_tolerance_mm = -1 })
+H.expect(not ok and tostring(err):find("cluster_tolerance_mm", 1, true), tostring(err))
+
+-- Two scenes, two grippers, every method (the default).
+local out = H.work .. "/t1"
+local text = H.expect_run(0, "| Method | wsg50 | delto_dg4f |", "eval", "--table", "1", "--scenes", "2",
+  "--grippers", "wsg50,delto_dg4f", "--out", out)
+local methods = { "xgrasp", "centroid_awp", "analytic_pcl", "rule" }
+local r = xg.json.read(out .. "/results.json")
+for _, m in ipairs(methods) do
+  H.expect(type(r[m]) == "table", "results.json lacks method " .. m)
+  for _, g in ipairs({ "wsg50", "delto_dg4f" }) do
+    local e = r[m][g]
+    H.expect(type(e) == "table", ("results.json lacks %s/%s"):format(m, g))
+    H.expect(e.n == 2, ("%s/%s: n = %s, expected 2"):format(m, g, tostring(e.n)))
+    H.expect(e.sr >= 0 and e.sr <= 1, ("%s/%s: sr %s outside [0, 1]"):format(m, g, tostring(e.sr)))
+    H.expect(e.ms_mean > 0 and e.ms_median > 0, ("%s/%s: times"):format(m, g))
+    H.expect(e.errors == 0, ("%s/%s: %d errors"):format(m, g, e.errors))
+  end
+end
+local n = 0
+for _ in pairs(r) do n = n + 1 end
+H.expect(n == #methods, "results.json holds exactly the methods run, got " .. n)
+
+-- Every trial is listed, and its success is the rule at its grasp against the ground truth.
+local t = xg.json.read(out .. "/trials.json")
+H.expect(t.format == "xgrasp-eval-table1" and t.scenes == 2 and #t.trials == 2 * 2 * 4, "trials.json")
+local ok_count = {}
+for _, tr in ipairs(t.trials) do
+  H.expect(type(tr.success) == "boolean" and tr.error == nil, "trial outcome")
+  local key = tr.method .. "/" .. tr.gripper
+  ok_count[key] = (ok_count[key] or 0) + (tr.success and 1 or 0)
+end
+for _, m in ipairs(methods) do
+  for _, g in ipairs({ "wsg50", "delto_dg4f" }) do
+    H.expect(math.abs(ok_count[m .. "/" .. g] / 2 - r[m][g].sr) < 1e-9, "sr matches the trials")
+  end
+end
+-- Recheck one trial's success with the rule directly.
+local first = t.trials[1]
+local scene = xg.scene.synthetic({ split = "test", seed = first.scene_seed, camera = false })
+local rule = xg.label.rule(xg.gripper.load(first.gripper):atlas({ res_mm = 1.5 }))
+H.expect(rule:check(scene, first.point_px[1], first.point_px[2], first.angle_index, first.width_index) == first.success,
+  "trial success is RuleAtlas:check on the ground truth")
+
+local md = assert(io.open(out .. "/table1.md")):read("a")
+H.expect(md:find("| XGrasp |", 1, true) and md:find("| Centroid + AWP |", 1, true)
+  and md:find("| Analytic (PCL masks) |", 1, true) and md:find("| Rule (GT masks) *(reference)* |", 1, true), md)
+H.expect(md:find("GR-ConvNet", 1, true) and md:find("not yet measured", 1, true), md)
+H.expect(text:find("success_vs_time.png", 1, true), text)
+local png = xg.image.load(out .. "/success_vs_time.png")
+H.expect(png:width() > 100 and png:height() > 100, "scatter plot size")
+H.expect(xg.fs.exists(out .. "/success_by_gripper.png"), "bar chart")
+print("test_eval_table1: ok")
