@@ -42,7 +42,7 @@ return function(argv)
       { "methods", arg = "LIST", help = table.concat(registry.names, ", "), default = table.concat(registry.names, ",") },
       { "model", arg = "DIR", help = "model folder", default = models.default },
       { "seed", arg = "S", help = "first object seed; poses use seed * 100000 + k", default = 0, type = "integer", min = 0 },
-      { "threads", arg = "N", help = "trial threads (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
+      { "threads", arg = "N", help = "trial threads and the analytic search's rule threads (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
       { "width-margin", arg = "STEPS", help = "XGrasp: width steps added to the nearest-prototype action", default = 1, type = "integer", min = 0, max = 11 },
       { "force-n", arg = "N", help = "closing force of each finger", default = 40, type = "number", min = 0.1, max = 10000 },
       { "density", arg = "KG_M3", help = "object density", default = 500, type = "number", min = 1, max = 100000 },
@@ -57,7 +57,7 @@ return function(argv)
   for k, m in ipairs(chosen) do methods[k] = m.name end
 
   local model_dir, res_mm = nil, 1.5
-  local ctx = { width_margin = opt.width_margin }
+  local ctx = { width_margin = opt.width_margin, threads = opt.threads }
   if registry.need_model(chosen) then
     model_dir = models.resolve(opt.model)
     ctx.model = xg.model.load(model_dir)
