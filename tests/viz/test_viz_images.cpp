@@ -10,7 +10,9 @@
 #include "core/gripper/spec_gripper.h"
 #include "tests/core/gripper/grippers.h"
 #include "tests/viz/golden.h"
+#include "viz/atlas_sheet.h"
 #include "viz/footprint.h"
+#include "viz/grasp_overlay.h"
 #include "viz/heatmap.h"
 #include "viz/plot.h"
 #include "viz/score_map.h"
@@ -269,6 +271,31 @@ TEST(ScatterPlot, MarksEachMethodWhereItsNumbersAre) {
   EXPECT_LT(b.y, a.y);  // higher success is higher up
   EXPECT_LT(a.y, g.y);
   test::expect_golden(img, "scatter_plot");
+}
+
+// The older pictures against their goldens too: loss curves, the mask/path overlay with the
+// heatmap, and an atlas contact sheet.
+TEST(Goldens, LinePlotOverlayAndAtlasSheet) {
+  PlotOptions o;
+  o.title = "training losses";
+  o.x_label = "epoch";
+  o.y_label = "loss";
+  test::expect_golden(line_plot({{"gpp_train", {1, 2, 3, 4}, {0.07, 0.036, 0.031, 0.028}},
+                                 {"gpp_val", {1, 2, 3, 4}, {0.069, 0.073, 0.094, 0.081}}},
+                                o),
+                      "line_plot");
+  Scene s = grey_scene();
+  Atlas three = Atlas::compute(SpecGripper(test::asymmetric_3f()));
+  cv::Mat heat(96, 96, CV_32F, cv::Scalar(0));
+  cv::circle(heat, {48, 48}, 10, cv::Scalar(1), cv::FILLED);
+  OverlayOptions oo;
+  oo.caption = "test-3f";
+  oo.others = {{30, 60, 0, 0}};
+  test::expect_golden(grasp_overlay(s, three, {48, 48, 13, 8}, heat, oo), "grasp_overlay");
+  AtlasSheetOptions so;
+  so.angle_stride = 18;
+  so.tile_px = 48;
+  test::expect_golden(atlas_sheet(three, so), "atlas_sheet");
 }
 
 }  // namespace xg::viz
