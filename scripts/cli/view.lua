@@ -53,6 +53,14 @@ for _, n in ipairs(opt.grippers and cli.list(opt.grippers) or xg.gripper.list())
   if n ~= opt.gripper then names[#names + 1] = n end
 end
 
+local shipped = {}
+for _, n in ipairs(xg.gripper.list()) do shipped[n] = true end
+for _, n in ipairs(names) do
+  if not shipped[n] and not xg.fs.exists(n) then
+    cli.fail("view", ("unknown gripper '%s' (not shipped, and no such file)"):format(n))
+  end
+end
+
 local grippers = {}  -- per name: {gripper, atlas, grasp, heat, rule}, loaded on first use
 local function gripper_state(name)
   if not grippers[name] then

@@ -49,6 +49,12 @@ local ok, failure = pcall(function()
     if xg.fs.exists("/tmp/.X11-unix/X" .. display:sub(2)) then break end
     sh("sleep 0.1")
   end
+  -- An unknown gripper in the cycle list is refused before any window opens.
+  sh(("%s%s view --scene %s --gripper wsg50 --grippers wsg50,no_such_gripper > %s 2>&1; echo $? >> %s"):format(env,
+    q(H.xgrasp), q(W .. "/scene"), q(W .. "/bad.out"), q(W .. "/bad.out")))
+  local bad = read(W .. "/bad.out")
+  C.contains(bad, "unknown gripper 'no_such_gripper'", "view names the unknown gripper")
+  H.expect(bad:match("2%s*$"), "view exits 2 for an unknown gripper:\n" .. bad)
   sh(("(%s%s view --scene %s --gripper wsg50 --grippers wsg50,robotiq_3f --save-dir %s > %s 2>&1 & echo $! > %s)"):format(
     env, q(H.xgrasp), q(W .. "/scene"), q(W .. "/saved"), q(W .. "/view.out"), q(W .. "/view.pid")))
   local wid = ""
