@@ -239,26 +239,36 @@ int w_sim_world(lua_State* L) {
   return 1;
 }
 
-int w_sim_trial(lua_State* L) {
-  const SimOptions o = check_options(L, 4);
-  const Gripper& g = check_gripper(L, 2);
-  const SimGrasp grasp = check_grasp(L, 3, g);
+// The arguments (world, gripper, grasp [, opts]) of xg.sim.trial and xg.sim.mjcf, checked in
+// the order that raises before any C++ object needs destroying.
+struct TrialArgs {
+  SimOptions options;
+  const Gripper* gripper;
+  SimGrasp grasp;
+  const SimWorld* world;
+};
+TrialArgs trial_args(lua_State* L) {
+  TrialArgs a;
+  a.options = check_options(L, 4);
+  a.gripper = &check_gripper(L, 2);
+  a.grasp = check_grasp(L, 3, *a.gripper);
   world_arg(L, 1);
-  const SimWorld& w = check_type<SimWorld>(L, 1, kWorldType);
+  a.world = &check_type<SimWorld>(L, 1, kWorldType);
+  return a;
+}
+
+int w_sim_trial(lua_State* L) {
+  const TrialArgs a = trial_args(L);
   return catch_except(L, [&] {
-    push_result(L, run_trial(w, g, grasp, o));
+    push_result(L, run_trial(*a.world, *a.gripper, a.grasp, a.options));
     return 1;
   });
 }
 
 int w_sim_mjcf(lua_State* L) {
-  const SimOptions o = check_options(L, 4);
-  const Gripper& g = check_gripper(L, 2);
-  const SimGrasp grasp = check_grasp(L, 3, g);
-  world_arg(L, 1);
-  const SimWorld& w = check_type<SimWorld>(L, 1, kWorldType);
+  const TrialArgs a = trial_args(L);
   return catch_except(L, [&] {
-    const std::string xml = trial_mjcf(w, g, grasp, o);
+    const std::string xml = trial_mjcf(*a.world, *a.gripper, a.grasp, a.options);
     lua_pushlstring(L, xml.data(), xml.size());
     return 1;
   });

@@ -122,4 +122,27 @@ function M.median(values)
   return (v[n // 2] + v[n // 2 + 1]) / 2
 end
 
+-- A command whose subcommands are scripts xg.home/scripts/FOLDER/NAME.lua, each returning a
+-- function of its arguments (xgrasp bench NAME, xgrasp viz NAME): runs NAME with argv[2..], or
+-- prints the list for --help (exit 0) or no name (exit 2); an unknown name is a usage error.
+-- `noun` names the things listed ("benchmarks", "images").
+function M.dispatch(command, folder, noun, argv)
+  local name = argv[1]
+  local available = xg.fs.list(xg.home .. "/scripts/" .. folder, ".lua")
+  if name == nil or name == "--help" or name == "-h" then
+    print(("usage: xgrasp %s NAME [options]   (xgrasp %s NAME --help for its options)"):format(command, command))
+    print(noun .. ": " .. table.concat(available, ", "))
+    xg.exit(name == nil and 2 or 0)
+  end
+  local found = false
+  for _, a in ipairs(available) do found = found or a == name end
+  if not found then
+    M.fail(command, ("unknown %s '%s' (available: %s)"):format((noun:gsub("s$", "")), name,
+      table.concat(available, ", ")))
+  end
+  local rest = {}
+  for k = 2, #argv do rest[#rest + 1] = argv[k] end
+  dofile(xg.home .. "/scripts/" .. folder .. "/" .. name .. ".lua")(rest)
+end
+
 return M
