@@ -218,6 +218,8 @@ int w_Model_meta(lua_State* L) {
   set_number(L, "seed", double(meta.seed));
   lua_pushstring(L, meta.notes.c_str());
   lua_setfield(L, -2, "notes");
+  lua_pushstring(L, meta.gripper_channels.c_str());
+  lua_setfield(L, -2, "gripper_channels");
   lua_pushboolean(L, !meta.prototype.empty());
   lua_setfield(L, -2, "trained");
   auto [gpp, awp] = m.parameter_counts();
@@ -319,6 +321,26 @@ int w_model_train(lua_State* L) {
   o.threads = opt_field_int(L, 1, "threads", 0);
   o.resume = opt_field_bool(L, 1, "resume", false);
   o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
+  o.labels = opt_field_string(L, 1, "labels", o.labels);
+  o.gripper_channels = opt_field_string(L, 1, "gripper_channels", o.gripper_channels);
+  o.awp_loss = opt_field_string(L, 1, "awp_loss", o.awp_loss);
+  lua_getfield(L, 1, "grippers");
+  if (lua_istable(L, -1)) {
+    for (lua_Integer k = 1;; ++k) {
+      lua_rawgeti(L, -1, k);
+      if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        break;
+      }
+      if (!lua_isstring(L, -1))
+        return luaL_error(L, "xg.model.train: grippers[%d] must be a gripper name", int(k));
+      o.grippers.push_back(lua_tostring(L, -1));
+      lua_pop(L, 1);
+    }
+  } else if (!lua_isnil(L, -1)) {
+    return luaL_error(L, "xg.model.train: 'grippers' must be a list of gripper names");
+  }
+  lua_pop(L, 1);
   const int progress_ref = function_ref(L, 1, "progress");
   const int epoch_ref = function_ref(L, 1, "epoch");
   const std::string home = home_dir(L);
@@ -435,7 +457,8 @@ const Function model_methods[] = {
     {"meta", w_Model_meta,
      "model:meta() -> table\n"
      "The model's metadata: {version, mm_per_px, scene_px, awp_crop_px, awp_downsample, "
-     "embedding, training_grippers = {names}, seed, notes, trained (has a prototype), "
+     "embedding, training_grippers = {names}, seed, notes, gripper_channels, trained (has a "
+     "prototype), "
      "parameters = {gpp, awp}}."},
     {"save", w_Model_save, "model:save(dir)\nWrites dir/model.json and dir/weights.pt atomically."},
     {"set_notes", w_Model_set_notes,
@@ -460,11 +483,16 @@ const Function functions[] = {
     {"train", w_model_train,
      "xg.model.train{data = DIR, out = DIR, epochs = 10, lr = 1e-3, margin = 0.5, "
      "points_per_scene = 8, val_fraction = 0.1, seed = 0, threads = 0, resume = false, "
-     "max_scenes = -1, progress = function(p), epoch = function(e)} -> {epochs}\n"
+     "max_scenes = -1, grippers = {names}, labels = 'relabelled', gripper_channels = 'both', "
+     "awp_loss = 'triplet', progress = function(p), epoch = function(e)} -> {epochs}\n"
      "Trains GPP and AWP on the dataset in data and writes the model to out (checkpoint each "
      "epoch; resume continues from it). margin is the triplet margin, points_per_scene the AWP "
      "triplets per scene and gripper, max_scenes < 0 uses all complete scenes, threads 0 the "
-     "hardware. progress gets {epoch, epochs, step, steps, validation, gpp_loss, awp_loss}; "
+     "hardware. The ablation options: grippers, the dataset grippers trained on (default all); "
+     "labels 'base' keeps one annotated grasp per point instead of every feasible action; "
+     "gripper_channels 'mask' or 'path' zeroes the other channel (recorded in the model); "
+     "awp_loss 'contrastive' (pairwise) or 'regression' (MSE of q) instead of the triplet loss. "
+     "progress gets {epoch, epochs, step, steps, validation, gpp_loss, awp_loss}; "
      "epoch and the result list get {epoch, gpp_train, gpp_val, awp_train, awp_val, seconds}. "
      "The dataset's grippers are loaded by name; one whose definition changed since labelling "
      "is an error."},

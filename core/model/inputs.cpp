@@ -1,6 +1,7 @@
 // Model inputs from scenes and atlases (no torch here).
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/common/error.h"
@@ -46,6 +47,23 @@ std::vector<float> gripper_canvas(const Atlas& atlas, int rows, int cols) {
       if (path.get(x, y)) out[plane + k] = 1.f;
     }
   return out;
+}
+
+void select_gripper_channels(std::vector<float>& images, int count, size_t plane,
+                             const std::string& channels) {
+  int drop = -1;
+  if (channels == "mask")
+    drop = 1;
+  else if (channels == "path")
+    drop = 0;
+  else if (channels != "both")
+    fail("select_gripper_channels: channels must be both, mask or path, got '", channels, "'");
+  if (images.size() != size_t(count) * 2 * plane)
+    fail("select_gripper_channels: ", images.size(), " values are not ", count, " x 2 x ", plane);
+  if (drop < 0) return;
+  for (int n = 0; n < count; ++n)
+    std::fill_n(images.begin() + std::ptrdiff_t((size_t(n) * 2 + size_t(drop)) * plane), plane,
+                0.f);
 }
 
 std::vector<float> awp_scene_patch(const Scene& scene, int u, int v, int patch, int ds) {

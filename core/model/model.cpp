@@ -49,10 +49,14 @@ GraspModel::Impl::GripperFeatures GraspModel::Impl::gripper_features(const Atlas
     auto it = gripper_cache.find(key);
     if (it != gripper_cache.end()) return it->second;
   }
-  auto images = to_tensor(awp_gripper_images(atlas, meta.crop_px, meta.downsample), kNumWidths, 2,
-                          meta.crop_px, meta.crop_px);
-  auto canvas = to_tensor(gripper_canvas(atlas, meta.scene_px, meta.scene_px), 1, 2, meta.scene_px,
-                          meta.scene_px);
+  auto image_data = awp_gripper_images(atlas, meta.crop_px, meta.downsample);
+  select_gripper_channels(image_data, kNumWidths, size_t(meta.crop_px) * meta.crop_px,
+                          meta.gripper_channels);
+  auto canvas_data = gripper_canvas(atlas, meta.scene_px, meta.scene_px);
+  select_gripper_channels(canvas_data, 1, size_t(meta.scene_px) * meta.scene_px,
+                          meta.gripper_channels);
+  auto images = to_tensor(image_data, kNumWidths, 2, meta.crop_px, meta.crop_px);
+  auto canvas = to_tensor(canvas_data, 1, 2, meta.scene_px, meta.scene_px);
   GripperFeatures feats;
   {
     torch::NoGradGuard no_grad;
@@ -161,6 +165,7 @@ json meta_json(const ModelMeta& m, uint64_t weights_hash, size_t weights_bytes) 
           {"training_grippers", m.training_grippers},
           {"prototype", m.prototype},
           {"seed", m.seed},
+          {"gripper_channels", m.gripper_channels},
           {"notes", m.notes},
           {"weights", {{"file", "weights.pt"}, {"bytes", weights_bytes}, {"fnv1a64", hash}}}};
 }
@@ -221,6 +226,11 @@ GraspModel GraspModel::load(const std::string& dir) {
     m.prototype = j.at("prototype").get<std::vector<float>>();
     m.seed = j.value("seed", uint64_t(0));
     m.notes = j.value("notes", "");
+    m.gripper_channels = j.value("gripper_channels", "both");
+    if (m.gripper_channels != "both" && m.gripper_channels != "mask" &&
+        m.gripper_channels != "path")
+      fail("GraspModel::load: '", meta_path, "' has gripper_channels '", m.gripper_channels,
+           "', expected both, mask or path");
     expected_hash = j.at("weights").at("fnv1a64").get<std::string>();
     expected_bytes = j.at("weights").at("bytes").get<size_t>();
   } catch (const json::exception& e) {

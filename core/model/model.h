@@ -53,6 +53,9 @@ struct ModelMeta {
   std::vector<std::string> training_grippers;
   std::vector<float> prototype;  // kEmbeddingDim values, empty before training
   uint64_t seed = 0;
+  // Which gripper channels the networks see: "both", "mask" or "path" (the other one zeroed,
+  // in training and in predict alike).
+  std::string gripper_channels = "both";
   std::string notes;
 };
 
@@ -142,5 +145,10 @@ std::array<double, 2> awp_grid_point(int i, int gx, int gy, int grid, double cel
 std::vector<std::array<int, 2>> heatmap_peaks(const cv::Mat& heat, int count, double spacing_px);
 // G(0, j) for j = 0..11, max-pooled by `downsample` and centred on crop x crop: 12 x 2 x crop^2.
 std::vector<float> awp_gripper_images(const Atlas& atlas, int crop, int downsample);
+// Zeroes the channel `channels` leaves out ("mask": the path, "path": the mask, "both": none) in
+// CHW images of 2 channels (mask, path), `count` images of `plane` pixels each. Throws for any
+// other value, naming it.
+void select_gripper_channels(std::vector<float>& images, int count, size_t plane,
+                             const std::string& channels);
 
 }  // namespace xg

@@ -142,16 +142,57 @@ std::string csv(const std::vector<EpochStats>& all) {
 
 }  // namespace
 
+void reduce_to_base_annotation(LabelFile& l) {
+  for (ActionSet& f : l.feasible) {
+    if (!f.any()) continue;
+    int best_j = kNumWidths;
+    for (int a = 0; a < kNumActions; ++a)
+      if (f.test(a / kNumWidths, a % kNumWidths)) best_j = std::min(best_j, a % kNumWidths);
+    int best_len = 0, best_i = 0;
+    for (int start = 0; start < kNumAngles; ++start) {
+      if (!f.test(start, best_j)) continue;
+      if (f.test((start + kNumAngles - 1) % kNumAngles, best_j) && best_len > 0) continue;
+      int len = 0;
+      while (len < kNumAngles && f.test((start + len) % kNumAngles, best_j)) ++len;
+      if (len > best_len) best_len = len, best_i = (start + (len - 1) / 2) % kNumAngles;
+    }
+    ActionSet base;
+    std::vector<int> angles{best_i};
+    if (l.finger_count == 2) angles.push_back((best_i + kNumAngles / 2) % kNumAngles);
+    for (int i : angles)
+      for (int j = best_j; j < kNumWidths; ++j)
+        if (f.test(i, j)) base.set(i, j);
+    f = base;
+  }
+}
+
 std::vector<EpochStats> train_model(const TrainOptions& o,
                                     const std::map<std::string, const Atlas*>& atlases,
                                     const std::function<void(const EpochStats&)>& log) {
   if (o.epochs < 1) fail("train_model: epochs must be >= 1, got ", o.epochs);
   if (!(o.val_fraction >= 0 && o.val_fraction < 1))
     fail("train_model: val_fraction must be in [0, 1)");
+  if (o.labels != "relabelled" && o.labels != "base")
+    fail("train_model: labels must be relabelled or base, got '", o.labels, "'");
+  if (o.awp_loss != "triplet" && o.awp_loss != "contrastive" && o.awp_loss != "regression")
+    fail("train_model: awp_loss must be triplet, contrastive or regression, got '", o.awp_loss,
+         "'");
+  {
+    std::vector<float> probe(2);
+    select_gripper_channels(probe, 1, 1, o.gripper_channels);  // throws naming a bad value
+  }
   DatasetParams p = read_dataset_params(o.data_dir);
+  for (const auto& want : o.grippers) {
+    bool found = false;
+    for (const auto& g : p.grippers) found = found || g.name == want;
+    if (!found) fail("train_model: '", o.data_dir, "' has no labels for gripper '", want, "'");
+  }
   std::vector<const Atlas*> atlas_of;
   std::vector<std::string> names;
   for (const auto& g : p.grippers) {
+    if (!o.grippers.empty() &&
+        std::find(o.grippers.begin(), o.grippers.end(), g.name) == o.grippers.end())
+      continue;
     auto it = atlases.find(g.name);
     if (it == atlases.end()) fail("train_model: no atlas given for dataset gripper '", g.name, "'");
     it->second->check_resolution(p.m_per_px, "train_model");
@@ -165,8 +206,10 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     if (!scene_complete(o.data_dir, k)) continue;
     const fs::path d = fs::path(o.data_dir) / "scenes" / scene_dir_name(k);
     Sample s{load_scene(d.string()), {}};
-    for (const auto& n : names)
+    for (const auto& n : names) {
       s.labels.push_back(read_labels((d / ("labels-" + n + ".xgl")).string()));
+      if (o.labels == "base") reduce_to_base_annotation(s.labels.back());
+    }
     const bool is_val = double(split_rng() >> 11) * 0x1.0p-53 < o.val_fraction;
     (is_val ? val : train).push_back(std::move(s));
     ++used;
@@ -179,6 +222,13 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   meta.scene_px = p.rows;
   meta.seed = o.seed;
   meta.training_grippers = names;
+  meta.gripper_channels = o.gripper_channels;
+  {
+    std::ostringstream notes;
+    notes << "labels " << o.labels << ", gripper channels " << o.gripper_channels << ", AWP loss "
+          << o.awp_loss;
+    meta.notes = notes.str();
+  }
   GraspModel model = GraspModel::create(meta);
   torch::set_num_threads(o.threads > 0 ? o.threads
                                        : int(std::max(1u, std::thread::hardware_concurrency())));
@@ -210,8 +260,11 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   }
 
   std::vector<torch::Tensor> canvases;
-  for (const Atlas* a : atlas_of)
-    canvases.push_back(to_tensor(gripper_canvas(*a, p.rows, p.cols), 1, 2, p.rows, p.cols));
+  for (const Atlas* a : atlas_of) {
+    auto canvas = gripper_canvas(*a, p.rows, p.cols);
+    select_gripper_channels(canvas, 1, size_t(p.rows) * p.cols, o.gripper_channels);
+    canvases.push_back(to_tensor(canvas, 1, 2, p.rows, p.cols));
+  }
   // Embeddings (T, 3, 128) of each triplet's anchor, positive and negative at its point.
   auto embed_triplets = [&](const Scene& scene, const LabelFile& labels,
                             const std::vector<Triplet>& triplets, const torch::Tensor& gf) {
@@ -247,8 +300,9 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   std::vector<torch::Tensor> gripper_image_tensors;
   for (const Atlas* a : atlas_of) {
     const int c = impl.meta.crop_px;
-    gripper_image_tensors.push_back(
-        to_tensor(awp_gripper_images(*a, c, impl.meta.downsample), kNumWidths, 2, c, c));
+    auto images = awp_gripper_images(*a, c, impl.meta.downsample);
+    select_gripper_channels(images, kNumWidths, size_t(c) * c, o.gripper_channels);
+    gripper_image_tensors.push_back(to_tensor(images, kNumWidths, 2, c, c));
   }
   auto gripper_images = [&](size_t g) { return gripper_image_tensors[g]; };
   // The prototype as predict sees it: the mean anchor embedding with the weights as they are
@@ -315,14 +369,42 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
           auto gf = impl.awp->gripper_features(gripper_images(g));
           auto e = embed_triplets(s.scene, s.labels[g], triplets, gf);
           auto A = e.select(1, 0), P_ = e.select(1, 1), N = e.select(1, 2);
-          auto loss_awp =
-              torch::relu((A - P_).pow(2).sum(1) - (A - N).pow(2).sum(1) + o.margin).mean();
-          // The same margin around the prototype: anchors nearer to it than failures. Inference
-          // picks the action nearest the prototype, so this is the rule training optimises.
           if (!prototype.defined()) prototype = A.detach().mean(0);
           auto c = prototype.unsqueeze(0);
-          loss_awp = loss_awp +
-                     torch::relu((A - c).pow(2).sum(1) - (N - c).pow(2).sum(1) + o.margin).mean();
+          torch::Tensor loss_awp;
+          if (o.awp_loss == "triplet") {
+            loss_awp =
+                torch::relu((A - P_).pow(2).sum(1) - (A - N).pow(2).sum(1) + o.margin).mean();
+            // The same margin around the prototype: anchors nearer to it than failures.
+            // Inference picks the action nearest the prototype, so this is the rule training
+            // optimises.
+            loss_awp = loss_awp +
+                       torch::relu((A - c).pow(2).sum(1) - (N - c).pow(2).sum(1) + o.margin).mean();
+          } else if (o.awp_loss == "contrastive") {
+            // Pairs, not triplets: (anchor, positive) pulled together, (anchor, negative) pushed
+            // apart beyond the margin in distance; the same two pairs with the prototype.
+            auto pull = [](const torch::Tensor& x, const torch::Tensor& y) {
+              return (x - y).pow(2).sum(1);
+            };
+            auto push = [&](const torch::Tensor& x, const torch::Tensor& y) {
+              return torch::relu(o.margin - ((x - y).pow(2).sum(1) + 1e-9).sqrt()).pow(2);
+            };
+            loss_awp = (pull(A, P_) + push(A, N) + pull(A, c) + push(N, c)).mean();
+          } else {
+            // Regression of the quality: q = 1 - |e - c|^2 / 4 (4 is the largest squared
+            // distance of unit vectors), so the highest predicted q is the action nearest c.
+            std::vector<float> q;
+            for (const Triplet& t : triplets) {
+              const ActionSet& f = s.labels[g].feasible[size_t(t.point)];
+              for (int a : {t.anchor, t.positive, t.negative}) {
+                const int u = turn_action(a, (4 - turns) % 4);  // back to the label's frame
+                q.push_back(float(action_quality(f, u / kNumWidths, u % kNumWidths)));
+              }
+            }
+            auto target = torch::tensor(q).reshape({int64_t(triplets.size()), 3});
+            auto predicted = 1 - (e - c.unsqueeze(0)).pow(2).sum(2) / 4;
+            loss_awp = torch::mse_loss(predicted, target);
+          }
           if (training) prototype = 0.99 * prototype + 0.01 * A.detach().mean(0);
           loss = loss + loss_awp;
           al += loss_awp.item<double>();

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "core/dataset/label_file.h"
 #include "core/gripper/atlas.h"
 #include "core/model/model.h"
 
@@ -42,7 +43,23 @@ struct TrainOptions {
   uint64_t seed = 0;
   int threads = 0;  // 0 = hardware
   bool resume = false;
-  int max_scenes = -1;                                // < 0: all complete scenes
+  int max_scenes = -1;  // < 0: all complete scenes
+  // Ablations (the evaluation's Tables 4-6); the defaults are the shipped model's recipe.
+  //   grippers: the dataset grippers trained on (empty: all of them).
+  //   labels: "relabelled" (every feasible action of the decision rule) or "base" (what one
+  //     annotated grasp per point gives, as a base dataset without relabelling would: the best
+  //     action at one angle, the middle of its widest feasible run, and wider openings at that
+  //     angle (and at the opposite angle for a 2-finger gripper); every other action counts as
+  //     a failure).
+  //   gripper_channels: "both", "mask" (fingertip masks only) or "path" (closing paths only);
+  //     recorded in the model, which feeds predict the same channels.
+  //   awp_loss: "triplet" (quality-aware anchor, margin), "contrastive" (pairwise: feasible
+  //     pairs pulled together, infeasible pushed beyond the margin in distance) or
+  //     "regression" (MSE of q against 1 - |e - c|^2 / 4, c the prototype).
+  std::vector<std::string> grippers;
+  std::string labels = "relabelled";
+  std::string gripper_channels = "both";
+  std::string awp_loss = "triplet";
   std::function<void(const TrainProgress&)> on_step;  // optional
 };
 
@@ -52,6 +69,14 @@ struct EpochStats {
   double awp_train = 0, awp_val = 0;  // mean triplet loss
   double seconds = 0;
 };
+
+// The base annotation of each point (TrainOptions::labels = "base"): one grasp, as a base dataset
+// without relabelling has it. At the best width (the smallest feasible one), the angle in the
+// middle of the longest circular run of feasible angles at that width; that angle's wider
+// feasible openings stay feasible (an annotated grasp also holds when opened wider), and for a
+// 2-finger gripper the opposite angle's too (the same rectangle). Everything else is dropped;
+// points without a feasible action keep their empty set.
+void reduce_to_base_annotation(LabelFile& labels);
 
 // `atlases` maps each dataset gripper name to its atlas (at the dataset's resolution). `log` is
 // called after every epoch. Returns all epochs' statistics (also written to out_dir/losses.csv).

@@ -126,6 +126,21 @@ end
 -- function of its arguments (xgrasp bench NAME, xgrasp viz NAME): runs NAME with argv[2..], or
 -- prints the list for --help (exit 0) or no name (exit 2); an unknown name is a usage error.
 -- `noun` names the things listed ("benchmarks", "images").
+-- Writes `text` to `path` atomically (a temp file beside it, then renamed): a reader never sees
+-- half a file, and an interrupted run leaves the old one.
+function M.write_text(path, text)
+  local tmp = path .. ".tmp"
+  local f, err = io.open(tmp, "w")
+  if not f then error(("cannot write '%s': %s"):format(tmp, tostring(err)), 2) end
+  f:write(text)
+  f:close()
+  local ok, rerr = os.rename(tmp, path)
+  if not ok then
+    os.remove(tmp)
+    error(("cannot move '%s' into place: %s"):format(path, tostring(rerr)), 2)
+  end
+end
+
 function M.dispatch(command, folder, noun, argv)
   local name = argv[1]
   local available = xg.fs.list(xg.home .. "/scripts/" .. folder, ".lua")

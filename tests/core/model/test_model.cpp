@@ -11,6 +11,7 @@
 
 #include "core/common/error.h"
 #include "core/gripper/spec_gripper.h"
+#include "core/io/atomic_file.h"
 #include "tests/core/gripper/grippers.h"
 #include "tests/test_util.h"
 
@@ -256,6 +257,59 @@ TEST(Model, TheGripperChangesTheHeatmapAndCachingDoesNot) {
   cv::Mat a1 = m.heatmap(s, atlas()), b = m.heatmap(s, wide), a2 = m.heatmap(s, atlas());
   EXPECT_EQ(cv::norm(a1, a2, cv::NORM_INF), 0.0);  // the cached gripper branch is the same
   EXPECT_GT(cv::norm(a1, b, cv::NORM_INF), 1e-6);
+}
+
+TEST(ModelInputs, GripperChannelSelectionZeroesTheOtherChannel) {
+  const size_t plane = 4;
+  std::vector<float> images(2 * 2 * plane, 1.f);  // two images, mask and path all ones
+  auto mask_only = images;
+  select_gripper_channels(mask_only, 2, plane, "mask");
+  auto path_only = images;
+  select_gripper_channels(path_only, 2, plane, "path");
+  auto both = images;
+  select_gripper_channels(both, 2, plane, "both");
+  for (size_t n = 0; n < 2; ++n)
+    for (size_t k = 0; k < plane; ++k) {
+      EXPECT_EQ(mask_only[(2 * n) * plane + k], 1.f);
+      EXPECT_EQ(mask_only[(2 * n + 1) * plane + k], 0.f);
+      EXPECT_EQ(path_only[(2 * n) * plane + k], 0.f);
+      EXPECT_EQ(path_only[(2 * n + 1) * plane + k], 1.f);
+    }
+  EXPECT_EQ(both, images);
+  EXPECT_THROW(select_gripper_channels(both, 2, plane, "rgb"), Error);
+  EXPECT_THROW(select_gripper_channels(both, 3, plane, "mask"), Error);  // wrong size
+}
+
+TEST(Model, GripperChannelsRoundTripAndChangeTheAwp) {
+  auto dir = test::temp_dir();
+  ModelMeta m = meta();
+  m.prototype.assign(kEmbeddingDim, 0.f);
+  m.prototype[0] = 1.f;
+  GraspModel both = GraspModel::create(m);
+  m.gripper_channels = "mask";
+  GraspModel mask = GraspModel::create(m);
+  mask.save((dir / "mask").string());
+  GraspModel loaded = GraspModel::load((dir / "mask").string());
+  EXPECT_EQ(loaded.meta().gripper_channels, "mask");
+  Scene scene = blank_scene();
+  cv::rectangle(scene.height, cv::Rect(100, 90, 20, 40), cv::Scalar(0.04), cv::FILLED);
+  // Same weights (same seed); only the gripper input differs.
+  auto a = both.awp(scene, 110, 110, atlas()), b = mask.awp(scene, 110, 110, atlas()),
+       c = loaded.awp(scene, 110, 110, atlas());
+  EXPECT_NE(a.embeddings, b.embeddings);
+  EXPECT_EQ(b.embeddings, c.embeddings);
+  // A model file with an unknown channel choice is refused, naming it.
+  auto text = read_file((dir / "mask" / "model.json").string(), "test");
+  auto at = text.find("\"mask\"");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 6, "\"rgbd\"");
+  write_file_atomic((dir / "mask" / "model.json").string(), text);
+  try {
+    GraspModel::load((dir / "mask").string());
+    ADD_FAILURE() << "loaded a model with gripper_channels rgbd";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rgbd"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace xg

@@ -80,4 +80,82 @@ TEST(Trainer, BadOptionsAndMissingAtlasesAreErrors) {
   EXPECT_THROW(train_model(o, {{atlas.gripper_name(), &atlas}}), Error);
 }
 
+TEST(Trainer, BaseAnnotationKeepsOneGraspAndItsWiderOpenings) {
+  LabelFile l;
+  l.finger_count = 2;
+  ActionSet f;
+  // Width 3 feasible at angles 10..20 (the longest run, middle 15) and 30..32; at angles 10..20
+  // every wider opening too; angle 51 (15 + 180°) feasible at widths 5 and 6 only.
+  for (int i = 10; i <= 20; ++i)
+    for (int j = 3; j < kNumWidths; ++j) f.set(i, j);
+  for (int i = 30; i <= 32; ++i) f.set(i, 3);
+  f.set(51, 5);
+  f.set(51, 6);
+  f.set(60, 7);
+  l.feasible = {f, ActionSet{}};
+  l.points = {GraspPoint{}, GraspPoint{}};
+  reduce_to_base_annotation(l);
+  const ActionSet& b = l.feasible[0];
+  for (int i = 0; i < kNumAngles; ++i)
+    for (int j = 0; j < kNumWidths; ++j) {
+      const bool expected = (i == 15 && j >= 3) || (i == 51 && (j == 5 || j == 6));
+      EXPECT_EQ(b.test(i, j), expected) << "action (" << i << ", " << j << ")";
+      if (b.test(i, j)) EXPECT_TRUE(f.test(i, j)) << "base is a subset of the feasible set";
+    }
+  EXPECT_FALSE(l.feasible[1].any());
+  // A 3-finger gripper has no opposite-angle twin; a run that wraps around 0 is one run.
+  l.finger_count = 3;
+  ActionSet w;
+  for (int i : {70, 71, 0, 1, 2}) w.set(i, 0);
+  w.set(40, 0);
+  l.feasible = {w};
+  l.points = {GraspPoint{}};
+  reduce_to_base_annotation(l);
+  EXPECT_EQ(l.feasible[0].count(), 1);
+  EXPECT_TRUE(l.feasible[0].test(0, 0));
+}
+
+TEST(Trainer, AblationOptionsTrainAndBadValuesAreErrors) {
+  auto dir = test::temp_dir();
+  Atlas atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
+  std::map<std::string, const Atlas*> atlases = {{atlas.gripper_name(), &atlas}};
+  TrainOptions o;
+  o.data_dir = tiny_dataset(dir, atlas);
+  o.epochs = 1;
+  o.val_fraction = 0;
+  o.points_per_scene = 4;
+  o.threads = 1;
+  int k = 0;
+  for (const char* loss : {"contrastive", "regression"})
+    for (const char* channels : {"mask", "path"}) {
+      o.out_dir = (dir / ("m" + std::to_string(k++))).string();
+      o.awp_loss = loss;
+      o.gripper_channels = channels;
+      o.labels = k % 2 ? "base" : "relabelled";
+      auto h = train_model(o, atlases);
+      ASSERT_EQ(h.size(), 1u);
+      EXPECT_TRUE(std::isfinite(h[0].awp_train) && h[0].awp_train >= 0) << loss;
+      GraspModel m = GraspModel::load(o.out_dir);
+      EXPECT_EQ(m.meta().gripper_channels, channels);
+      EXPECT_NE(m.meta().notes.find(loss), std::string::npos);
+    }
+  o.out_dir = (dir / "bad").string();
+  o.awp_loss = "hinge";
+  EXPECT_THROW(train_model(o, atlases), Error);
+  o.awp_loss = "triplet";
+  o.labels = "sparse";
+  EXPECT_THROW(train_model(o, atlases), Error);
+  o.labels = "base";
+  o.gripper_channels = "depth";
+  EXPECT_THROW(train_model(o, atlases), Error);
+  o.gripper_channels = "both";
+  o.grippers = {"no-such-gripper"};
+  try {
+    train_model(o, atlases);
+    ADD_FAILURE() << "an unknown gripper trained";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no-such-gripper"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace xg

@@ -1,0 +1,231 @@
+-- ablation: the training ablations of the evaluation (Tables 4, 5 and 6), one shared runner.
+--
+--   local ablation = require("ablation")
+--   ablation.run(argv, {
+--     number = 4, title = "...", what = "training-set composition",
+--     rows = { { key = "all5", label = "all five", train = { grippers = {...}, labels = ... } }, ... },
+--   })
+--
+-- Every row trains a model on the same dataset with the same scaled budget (--epochs passes,
+-- --points-per-scene AWP triplets per scene and gripper, --seed, one torch thread by default),
+-- differing only in its `train` options (xg.model.train: grippers, labels, gripper_channels,
+-- awp_loss), then predicts one grasp per held-out test scene and novel gripper, judged by the
+-- decision rule against the ground-truth masks, as Table 1 does for XGrasp.
+--
+-- Resumable: the dataset (WORK/data) is written scene by scene, each row's model
+-- (WORK/models/<key>) continues from its checkpoint, and a row whose evaluation is recorded
+-- (WORK/models/<key>/eval-<scenes>-<seed>.json) is not evaluated again. Rows with the same
+-- `train` options (the default recipe appears in all three tables) share one model folder.
+local cli = require("cli")
+local progress = require("progress")
+
+local M = {}
+
+M.TRAINING = { "2f-v1", "3f-v1", "3f-v2", "4f-v1", "4f-v2" }
+M.NOVEL = { "wsg50", "franka", "robotiq_3f", "barrett", "kinova_kg3", "delto_dg3f", "dh3" }
+
+local function mean(xs)
+  local s = 0
+  for _, x in ipairs(xs) do s = s + x end
+  return #xs > 0 and s / #xs or 0 / 0
+end
+
+-- The folder name of a training configuration: the same options give the same folder.
+function M.model_key(train)
+  local g = train.grippers and table.concat(train.grippers, "+") or "all"
+  return ("%s_%s_%s_%s"):format(g, train.labels or "relabelled", train.gripper_channels or "both",
+    train.awp_loss or "triplet")
+end
+
+local function ensure_dataset(dir, opt)
+  local ds = xg.dataset.create({ out = dir, split = "train", seed = opt.data_seed,
+    scenes = opt.train_scenes, grippers = M.TRAINING, camera = false })
+  local todo = {}
+  for s = 0, opt.train_scenes - 1 do
+    if not ds:complete(s) then todo[#todo + 1] = s end
+  end
+  if #todo > 0 then
+    print(("dataset   %s: %d of %d scenes to make"):format(dir, #todo, opt.train_scenes))
+    local bar = progress.new(#todo, "dataset", "scenes")
+    for _, s in ipairs(todo) do
+      ds:write(s)
+      bar:step()
+    end
+    bar:finish()
+  end
+end
+
+local function train_row(dir, data, row, opt)
+  if xg.fs.exists(dir .. "/model.json") then return end
+  local bar, bar_epoch
+  local cfg = { data = data, out = dir, epochs = opt.epochs, points_per_scene = opt.points_per_scene,
+    seed = opt.seed, threads = opt.threads, resume = true, max_scenes = -1 }
+  for k, v in pairs(row.train) do cfg[k] = v end
+  cfg.progress = function(p)
+    local key = p.epoch .. (p.validation and "v" or "t")
+    if bar_epoch ~= key then
+      if bar then bar:finish() end
+      bar = progress.new(p.steps, ("%s %d/%d %s"):format(row.key, p.epoch, p.epochs,
+        p.validation and "val  " or "train"), "steps")
+      bar_epoch = key
+    end
+    bar:set(p.step, ("gpp %.4f awp %.4f"):format(p.gpp_loss, p.awp_loss))
+  end
+  cfg.epoch = function(e)
+    if bar then bar:finish() end
+    bar, bar_epoch = nil, nil
+    print(("%-12s epoch %d  gpp %.4f / %.4f  awp %.4f / %.4f  %.0f s"):format(row.key, e.epoch,
+      e.gpp_train, e.gpp_val, e.awp_train, e.awp_val, e.seconds))
+  end
+  xg.model.train(cfg)
+end
+
+-- Success of one model on the held-out scenes: gripper -> {sr, n, ms_mean, ms_median, point_ok}.
+local function evaluate_row(dir, row, grippers, opt)
+  local cache = ("%s/eval-%d-%d.json"):format(dir, opt.scenes, opt.eval_seed)
+  if xg.fs.exists(cache) then return xg.json.read(cache) end
+  local model = xg.model.load(dir)
+  local acc = {}
+  for _, g in ipairs(grippers) do acc[g.name] = { ok = 0, n = 0, point_ok = 0, ms = {} } end
+  local bar = progress.new(opt.scenes * #grippers, "eval " .. row.key, "grasps")
+  for k = 0, opt.scenes - 1 do
+    local scene = xg.scene.synthetic({ split = "test", seed = opt.eval_seed + k, max_objects = 3,
+      multi_fraction = 0.4, camera = false })
+    for _, g in ipairs(grippers) do
+      local grasp = model:predict(scene, g.atlas, { top_k = 1, width_margin = opt.width_margin })
+      local ok, feasible = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2],
+        grasp.angle_index, grasp.width_index)
+      local a = acc[g.name]
+      a.n = a.n + 1
+      if ok then a.ok = a.ok + 1 end
+      if feasible > 0 then a.point_ok = a.point_ok + 1 end
+      a.ms[#a.ms + 1] = grasp.timing_ms.total
+      bar:step()
+    end
+  end
+  bar:finish()
+  local out = {}
+  for _, g in ipairs(grippers) do
+    local a = acc[g.name]
+    out[g.name] = { sr = a.ok / a.n, n = a.n, point_ok = a.point_ok / a.n, ms_mean = mean(a.ms),
+      ms_median = cli.median(a.ms), errors = 0 }
+  end
+  xg.json.write(cache, out)
+  return out
+end
+
+function M.run(argv, spec)
+  local command = "eval --table " .. spec.number
+  local keys = {}
+  for _, r in ipairs(spec.rows) do keys[#keys + 1] = r.key end
+  local opt = cli.parse({
+    command = command,
+    usage = "--out DIR [--work DIR] [--rows LIST] [--train-scenes 600] [--epochs 4] [--scenes 100] [--seed 1]",
+    summary = spec.summary .. "\n" ..
+      "Every row trains its own model on the same dataset (--train-scenes synthetic training scenes\n" ..
+      "labelled for the five training grippers, written to WORK/data once) with the same scaled\n" ..
+      "budget (--epochs, --points-per-scene, --seed, --threads), then predicts one grasp per held-out\n" ..
+      "test scene (seeds --eval-seed.., as Table 1) and novel gripper; the decision rule against the\n" ..
+      "ground-truth masks decides success. Rows: " .. table.concat(keys, ", ") .. ".\n" ..
+      "Resumes after an interruption: the dataset, each model (checkpoint per epoch) and each row's\n" ..
+      "evaluation are kept under --work. Writes DIR/results.json (row -> gripper -> {sr, n, ms_mean,\n" ..
+      "ms_median, point_ok}), DIR/table" .. spec.number .. ".md and DIR/success_by_gripper.png.",
+    options = {
+      { "out", arg = "DIR", help = "output folder", required = true },
+      { "work", arg = "DIR", help = "dataset and models (default: OUT/work)" },
+      { "rows", arg = "LIST", help = "rows to run", default = table.concat(keys, ",") },
+      { "train-scenes", arg = "N", help = "training scenes in the dataset", default = 600, type = "integer", min = 2, max = 100000 },
+      { "data-seed", arg = "S", help = "seed of the training dataset", default = 1, type = "integer", min = 0 },
+      { "epochs", arg = "N", help = "training passes per row", default = 4, type = "integer", min = 1, max = 1000 },
+      { "points-per-scene", arg = "N", help = "AWP triplets per scene and gripper", default = 16, type = "integer", min = 1, max = 1000 },
+      { "seed", arg = "S", help = "training seed (weights, split, sampling)", default = 1, type = "integer", min = 0 },
+      { "threads", arg = "N", help = "torch threads for training (0 = all cores)", default = 1, type = "integer", min = 0, max = 256 },
+      { "scenes", arg = "N", help = "held-out test scenes per gripper", default = 100, type = "integer", min = 1, max = 100000 },
+      { "eval-seed", arg = "S", help = "first test scene seed", default = 0, type = "integer", min = 0 },
+      { "grippers", arg = "LIST", help = "grippers evaluated", default = table.concat(M.NOVEL, ",") },
+      { "width-margin", arg = "STEPS", help = "width steps added to the AWP's action", default = 1, type = "integer", min = 0, max = 11 },
+    },
+  }, argv)
+  local t_start = xg.time.now()
+  local by_key = {}
+  for _, r in ipairs(spec.rows) do by_key[r.key] = r end
+  local rows = {}
+  for _, k in ipairs(cli.list(opt.rows)) do
+    if not by_key[k] then
+      cli.fail(command, ("--rows: unknown row '%s' (available: %s)"):format(k, table.concat(keys, ", ")))
+    end
+    rows[#rows + 1] = by_key[k]
+  end
+  if #rows == 0 then cli.fail(command, "--rows: no row given") end
+  local work = opt.work or (opt.out .. "/work")
+  xg.fs.mkdir(work)
+  xg.fs.mkdir(work .. "/models")
+  xg.fs.mkdir(opt.out)
+  local grippers = {}
+  for _, name in ipairs(cli.list(opt.grippers)) do
+    local g = xg.gripper.load(name)
+    local atlas = g:atlas({ res_mm = 1.5 })
+    grippers[#grippers + 1] = { name = g:name(), atlas = atlas, rule = xg.label.rule(atlas) }
+  end
+
+  local data = work .. "/data"
+  ensure_dataset(data, opt)
+  local results, models = {}, {}
+  for _, row in ipairs(rows) do
+    local dir = work .. "/models/" .. M.model_key(row.train)
+    local t0 = xg.time.now()
+    train_row(dir, data, row, opt)
+    results[row.key] = evaluate_row(dir, row, grippers, opt)
+    local meta = xg.model.load(dir):meta()
+    models[row.key] = { dir = dir, notes = meta.notes, training_grippers = meta.training_grippers,
+      seconds = xg.time.now() - t0 }
+    models[row.key].train_seconds = 0
+    local f = io.open(dir .. "/losses.csv")
+    if f then
+      for line in f:lines() do
+        local s = tonumber(line:match(",([^,]+)$"))  -- the seconds column; nil for the header
+        if s then models[row.key].train_seconds = models[row.key].train_seconds + s end
+      end
+      f:close()
+    end
+  end
+  local wall = xg.time.now() - t_start
+  xg.json.write(opt.out .. "/results.json", results)
+  xg.json.write(opt.out .. "/runs.json", { format = "xgrasp-eval-table" .. spec.number, rows = models,
+    train_scenes = opt.train_scenes, data_seed = opt.data_seed, epochs = opt.epochs,
+    points_per_scene = opt.points_per_scene, seed = opt.seed, threads = opt.threads,
+    scenes = opt.scenes, eval_seed = opt.eval_seed, width_margin = opt.width_margin, wall_s = wall })
+
+  local lines = { "# Table " .. spec.number .. ": " .. spec.title, "",
+    ("%s. Every row: %d training scenes (seed %d), %d epochs, %d AWP triplets per scene and gripper, "
+      .. "seed %d; evaluated on %d held-out test scenes (seeds %d..%d) x %d grippers, one grasp each, "
+      .. "success = R1-R3 against the ground-truth masks (width margin %d)."):format(spec.what,
+      opt.train_scenes, opt.data_seed, opt.epochs, opt.points_per_scene, opt.seed, opt.scenes,
+      opt.eval_seed, opt.eval_seed + opt.scenes - 1, #grippers, opt.width_margin), "" }
+  local head, sep = "| " .. spec.column .. " |", "|---|"
+  for _, g in ipairs(grippers) do head, sep = head .. " " .. g.name .. " |", sep .. "---:|" end
+  lines[#lines + 1] = head .. " avg | point ok | train s |"
+  lines[#lines + 1] = sep .. "---:|---:|---:|"
+  for _, row in ipairs(rows) do
+    local line, sum, pok = "| " .. row.label .. " |", 0, 0
+    for _, g in ipairs(grippers) do
+      local r = results[row.key][g.name]
+      line = line .. (" %.1f |"):format(100 * r.sr)
+      sum, pok = sum + r.sr, pok + r.point_ok
+    end
+    lines[#lines + 1] = line .. (" %.1f | %.1f | %.0f |"):format(100 * sum / #grippers,
+      100 * pok / #grippers, models[row.key].train_seconds)
+  end
+  lines[#lines + 1] = ""
+  for _, row in ipairs(rows) do lines[#lines + 1] = ("- %s: %s"):format(row.label, row.note) end
+  lines[#lines + 1] = "- point ok: the share of chosen points where some action passes (the GPP's part)."
+  lines[#lines + 1] = ("- Wall time %.0f s (training and evaluation; rows already done are reused)."):format(wall)
+  local md = table.concat(lines, "\n") .. "\n"
+  cli.write_text(opt.out .. "/table" .. spec.number .. ".md", md)
+  dofile(xg.home .. "/scripts/viz/results.lua")({ "--results", opt.out .. "/results.json", "--out", opt.out })
+  os.remove(opt.out .. "/success_vs_time.png")  -- the rows differ in training, not in time
+  io.write(md)
+  print("wrote     " .. opt.out .. "/results.json, runs.json, table" .. spec.number .. ".md")
+end
+
+return M
