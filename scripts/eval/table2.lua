@@ -32,7 +32,8 @@ return function(argv)
       "that cannot run counts as a failure and is listed. Methods: xgrasp (the model), centroid_awp\n" ..
       "(PCL segment centroids + the AWP), analytic_pcl (decision-rule search on the PCL segments),\n" ..
       "rule (the decision rule searched on the ground-truth masks: an oracle reference, not a method\n" ..
-      "of the paper). Writes DIR/results.json (every trial) and DIR/table2.md.",
+      "of the paper). Writes DIR/results.json (every trial) and DIR/table2.md; each finished\n" ..
+      "(gripper, method) part is kept in DIR/parts/, so a rerun with the same options resumes.",
     options = {
       { "out", arg = "DIR", help = "output folder", required = true },
       { "objects", arg = "N", help = "test objects", default = 30, type = "integer", min = 1, max = 10000 },
@@ -109,69 +110,95 @@ return function(argv)
     end
   end
 
-  -- Grasps from every method (scripts/lib/methods.lua), timed per grasp.
-  local jobs, records = {}, {}
-  local bar = progress.new(#worlds * #grippers * #methods, "table 2 grasps", "grasps")
+  -- Per gripper and method: a grasp for every attempt (timed), then the physics trials (in
+  -- parallel, in chunks). Each finished (gripper, method) part is written to DIR/parts/ at once;
+  -- a rerun with the same parameters reads it back instead of redoing it, so an interrupted run
+  -- resumes where it stopped.
+  local sim_opts = { threads = opt.threads, finger_force_n = opt.force_n, density_kg_m3 = opt.density }
+  local params = { objects = #objects, simple = n_simple, attempts = opt.attempts, seed = opt.seed,
+    force_n = opt.force_n, density_kg_m3 = opt.density, width_margin = opt.width_margin,
+    model = model_dir or "" }
+  local function same_params(p)
+    if type(p) ~= "table" then return false end
+    for k, v in pairs(params) do
+      if p[k] ~= v then return false end
+    end
+    return true
+  end
+  local parts_dir = opt.out .. "/parts"
+  xg.fs.mkdir(opt.out)
+  xg.fs.mkdir(parts_dir)
+  local records, resumed = {}, 0
+  local bar = progress.new(2 * #worlds * #grippers * #methods, "table 2", "steps")
   for _, g in ipairs(grippers) do
-    for _, w in ipairs(worlds) do
-      local scene = w.world and w.world:scene()
-      for _, m in ipairs(methods) do
-        local rec = { gripper = g.name, method = m, object = w.obj.object:name(), family = w.obj.object:family(),
-          complex = w.obj.complex, object_seed = w.obj.seed, attempt = w.attempt, pose_seed = w.pose_seed }
-        local grasp, err = nil, w.error
-        if not err then
-          ctx.world = w.world
-          local ok, res = pcall(METHODS[m].predict, ctx, scene, g)
-          if ok then grasp = res else err = tostring(res) end
+    for _, m in ipairs(methods) do
+      local path = ("%s/%s__%s.json"):format(parts_dir, g.name:gsub("[^%w_%-]", "_"), m)
+      local part = xg.fs.exists(path) and xg.json.read(path) or nil
+      if part and same_params(part.params) and #part.records == #worlds then
+        for _, rec in ipairs(part.records) do records[#records + 1] = rec end
+        resumed = resumed + 1
+        bar:step(2 * #worlds)
+      else
+        local recs, jobs = {}, {}
+        for _, w in ipairs(worlds) do
+          local rec = { gripper = g.name, method = m, object = w.obj.object:name(), family = w.obj.object:family(),
+            complex = w.obj.complex, object_seed = w.obj.seed, attempt = w.attempt, pose_seed = w.pose_seed }
+          local grasp, err = nil, w.error
+          if not err then
+            ctx.world = w.world
+            local ok, res = pcall(METHODS[m].predict, ctx, w.world:scene(), g)
+            if ok then grasp = res else err = tostring(res) end
+          end
+          if grasp then
+            rec.grasp = { point_px = grasp.point_px, angle_index = grasp.angle_index, width_index = grasp.width_index }
+            rec.grasp.feasible_actions = grasp.feasible_actions
+            rec.ms = grasp.ms
+            jobs[#jobs + 1] = { world = w.world, gripper = g.gripper, grasp = rec.grasp, rec = rec }
+          else
+            rec.error = err
+          end
+          recs[#recs + 1] = rec
+          bar:step()
         end
-        if grasp then
-          rec.grasp = { point_px = grasp.point_px, angle_index = grasp.angle_index, width_index = grasp.width_index }
-          rec.grasp.feasible_actions = grasp.feasible_actions
-          rec.ms = grasp.ms
-          jobs[#jobs + 1] = { world = w.world, gripper = g.gripper, grasp = rec.grasp }
-          rec.job = #jobs
-        else
-          rec.error = err
+        bar:step(#worlds - #jobs)
+        local chunk = math.max(8, 4 * xg.time.threads())
+        for first = 1, #jobs, chunk do
+          local batch = {}
+          local batch_recs = {}
+          for k = first, math.min(#jobs, first + chunk - 1) do
+            batch[#batch + 1] = { world = jobs[k].world, gripper = jobs[k].gripper, grasp = jobs[k].grasp }
+            batch_recs[#batch_recs + 1] = jobs[k].rec
+          end
+          local rs = xg.sim.trials(batch, sim_opts)
+          for k, r in ipairs(rs) do
+            local rec = batch_recs[k]
+            rec.success, rec.outcome = r.success, r.outcome
+            if r.error then
+              rec.error = r.error
+            else
+              rec.lift_mm = r.lift_m * 1000
+              rec.contacts = r.contacts
+              rec.fingers_touching = r.fingers_touching
+            end
+          end
+          bar:step(#batch)
         end
-        records[#records + 1] = rec
-        bar:step()
+        for _, rec in ipairs(recs) do
+          if rec.success == nil then rec.success, rec.outcome = false, "error" end
+          records[#records + 1] = rec
+        end
+        xg.json.write(path, { params = params, records = recs })
       end
     end
   end
   bar:finish()
-
-  -- Physics, in parallel, in chunks so the bar moves.
-  local sim_opts = { threads = opt.threads, finger_force_n = opt.force_n, density_kg_m3 = opt.density }
-  local results = {}
-  local tbar = progress.new(#jobs, "table 2 trials", "trials")
-  local chunk = math.max(8, 4 * xg.time.threads())
-  for first = 1, #jobs, chunk do
-    local part = {}
-    for k = first, math.min(#jobs, first + chunk - 1) do part[#part + 1] = jobs[k] end
-    local rs = xg.sim.trials(part, sim_opts)
-    for k, r in ipairs(rs) do results[first + k - 1] = r end
-    tbar:step(#part)
-  end
-  tbar:finish()
+  if resumed > 0 then print(("resumed   %d of %d (gripper, method) parts from %s"):format(resumed,
+    #grippers * #methods, parts_dir)) end
 
   -- Tally: per gripper and method, simple / complex / total.
   local tally = {}
   local errors = 0
   for _, rec in ipairs(records) do
-    local r = rec.job and results[rec.job]
-    if r then
-      rec.success, rec.outcome = r.success, r.outcome
-      if r.error then
-        rec.error = r.error
-      else
-        rec.lift_mm = r.lift_m * 1000
-        rec.contacts = r.contacts
-        rec.fingers_touching = r.fingers_touching
-      end
-    else
-      rec.success, rec.outcome = false, "error"
-    end
-    rec.job = nil
     if rec.error then errors = errors + 1 end
     local key = rec.gripper .. "/" .. rec.method
     local t = tally[key] or { simple_ok = 0, simple_n = 0, complex_ok = 0, complex_n = 0, errors = 0 }
@@ -234,17 +261,13 @@ return function(argv)
   lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)."):format(wall, xg.time.threads())
   local md = table.concat(lines, "\n") .. "\n"
 
-  xg.fs.mkdir(opt.out)
   xg.json.write(opt.out .. "/results.json", {
     format = "xgrasp-eval-table2", model = model_dir, methods = methods, objects = #objects, simple = n_simple,
     complex = n_complex, attempts = opt.attempts, seed = opt.seed, force_n = opt.force_n, density_kg_m3 = opt.density,
     width_margin = opt.width_margin, wall_s = wall, threads = xg.time.threads(), errors = errors,
     summary = summary, trials = records,
   })
-  local f = assert(io.open(opt.out .. "/table2.md.tmp", "w"))
-  f:write(md)
-  f:close()
-  assert(os.rename(opt.out .. "/table2.md.tmp", opt.out .. "/table2.md"))
+  cli.write_text(opt.out .. "/table2.md", md)
   io.write(md)
   print("wrote     " .. opt.out .. "/results.json, " .. opt.out .. "/table2.md")
 end

@@ -44,6 +44,26 @@ for _, m in ipairs({ "xgrasp", "centroid_awp", "analytic_pcl", "rule" }) do
   H.expect(s[m].total >= 0 and s[m].total <= 1, "rates")
 end
 
+-- Resume: a rerun with the same options reads every finished (gripper, method) part back; a lost
+-- part (an interrupted run) is redone alone; other options redo everything.
+local again = H.expect_run(0, "resumed   4 of 4", "eval", "--table", "2", "--objects", "2", "--simple", "1",
+  "--attempts", "1", "--grippers", "wsg50", "--out", out)
+local r_again = xg.json.read(out .. "/results.json")
+H.expect(#r_again.trials == #r.trials, "resumed trial count")
+for k, t in ipairs(r.trials) do
+  local u = r_again.trials[k]
+  H.expect(u.method == t.method and u.success == t.success and u.ms == t.ms, "resumed trial " .. k)
+end
+H.expect(again:find("| wsg50 |", 1, true), again)
+os.remove(out .. "/parts/wsg50__rule.json")
+H.expect_run(0, "resumed   3 of 4", "eval", "--table", "2", "--objects", "2", "--simple", "1",
+  "--attempts", "1", "--grippers", "wsg50", "--out", out)
+H.expect(xg.fs.exists(out .. "/parts/wsg50__rule.json"), "the lost part is written again")
+local code, fresh = H.run("eval", "--table", "2", "--objects", "2", "--simple", "1", "--attempts", "1",
+  "--grippers", "wsg50", "--force-n", "30", "--methods", "rule", "--out", out)
+H.expect(code == 0 and not fresh:find("resumed", 1, true), "other options start afresh:\n" .. fresh)
+H.expect(xg.json.read(out .. "/results.json").force_n == 30, "the new run's results")
+
 -- --methods picks a subset, in the given order.
 local out2 = H.work .. "/t2b"
 H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "1", "--simple", "1", "--attempts", "1",
