@@ -1,6 +1,7 @@
 // Lua type Scene (the canonical top-down view) and module xg.scene.
 #include <opencv2/imgproc.hpp>
 
+#include "core/cloud/reproject.h"
 #include "core/objects/families.h"
 #include "core/scene/synthetic.h"
 #include "scripting/modules.h"
@@ -122,6 +123,9 @@ int w_scene_synthetic(lua_State* L) {
   o.view.rows = o.view.cols = opt_field_int(L, 1, "size_px", o.view.rows);
   o.view.m_per_px = opt_field_number(L, 1, "res_mm", o.view.m_per_px * 1000) / 1000;
   o.render_camera = opt_field_bool(L, 1, "camera", true);
+  const bool reprojected = opt_field_bool(L, 1, "reprojected", false);
+  if (reprojected && !o.render_camera)
+    return luaL_error(L, "xg.scene.synthetic: reprojected = true needs camera = true");
   if (lua_istable(L, 1) && lua_getfield(L, 1, "objects") == LUA_TTABLE) {
     for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
       lua_rawgeti(L, -1, k);
@@ -131,14 +135,31 @@ int w_scene_synthetic(lua_State* L) {
       lua_pop(L, 1);
     }
   }
-  std::shared_ptr<Scene> s;
+  std::shared_ptr<Scene> s, view;
   catch_except(L, [&] {
     o.split = parse_split(split);
-    s = std::make_shared<Scene>(generate_scene(o).scene);
+    SyntheticScene made = generate_scene(o);
+    if (reprojected) {
+      // What a robot's camera gives, on the canonical pixel grid: the noisy perspective frame
+      // through the cloud pipeline. The ground-truth masks are the canonical scene's, so a grasp
+      // found on the view is judged against the true objects.
+      SceneFromCloudOptions ro;
+      ro.rows = o.view.rows;
+      ro.cols = o.view.cols;
+      ro.m_per_px = o.view.m_per_px;
+      ro.centre_xy = o.view.centre_xy;
+      view = std::make_shared<Scene>(scene_from_rgbd(made.camera, ro));
+      view->objects = made.scene.objects.clone();
+      view->object_info = made.scene.object_info;
+      view->name = made.scene.name + " (camera view)";
+    }
+    s = std::make_shared<Scene>(std::move(made.scene));
     return 0;
   });
   push_scene(L, std::move(s));
-  return 1;
+  if (!view) return 1;
+  push_scene(L, std::move(view));
+  return 2;
 }
 
 const Function methods[] = {
@@ -178,12 +199,15 @@ const Function functions[] = {
      "the problem."},
     {"synthetic", w_scene_synthetic,
      "xg.scene.synthetic{split = \"train\", seed = 0, max_objects = 3, multi_fraction = 0.4, "
-     "size_px = 224, res_mm = 1.5, camera = true, objects = {Object, ...}} -> Scene\n"
+     "size_px = 224, res_mm = 1.5, camera = true, reprojected = false, objects = {Object, ...}} "
+     "-> Scene [, Scene]\n"
      "A rendered table-top scene with 1..max_objects objects (more than one with probability "
      "multi_fraction) from the split's families (\"train\" or \"test\"), deterministic for "
      "the seed; size_px square at res_mm mm/px. camera also renders the perspective RGB-D view "
      "(the scene gets its camera pose); objects draws from these Objects instead of the "
-     "families."},
+     "families. reprojected = true (needs camera) also returns, second, the scene rebuilt from "
+     "that noisy perspective RGB-D frame through the cloud pipeline (as xg.scene.from_rgbd) on "
+     "the same pixel grid, carrying the first scene's ground-truth object masks."},
     {nullptr, nullptr, nullptr}};
 
 }  // namespace

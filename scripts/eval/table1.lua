@@ -17,19 +17,12 @@ local function mean(xs)
   return #xs > 0 and s / #xs or 0 / 0
 end
 
-local function write_text(path, text)
-  local f = assert(io.open(path .. ".tmp", "w"))
-  f:write(text)
-  f:close()
-  assert(os.rename(path .. ".tmp", path))
-end
-
 return function(argv)
   local command = "eval --table 1"
   local opt = cli.parse({
     command = command,
     usage = "--out DIR [--scenes 300] [--methods LIST] [--grippers LIST] [--model DIR] [--seed 0]\n" ..
-      "        [--max-objects 3] [--multi-fraction 0.4] [--width-margin 1] [--threads 0]",
+      "        [--max-objects 3] [--multi-fraction 0.4] [--width-margin 1] [--threads 0] [--views LIST]",
     summary = "The paper's Table 1 on synthetic scenes: --scenes held-out test scenes (test objects, seeds\n" ..
       "--seed.., 1..--max-objects objects) x the grippers; each method predicts one grasp per scene\n" ..
       "and gripper from the scene's RGB and height (never the ground-truth masks, except the rule\n" ..
@@ -37,7 +30,9 @@ return function(argv)
       "decides success. Methods: " .. table.concat(methods.names, ", ") .. " (rule: the decision rule\n" ..
       "on the ground-truth masks, an oracle reference). Writes DIR/results.json (method -> gripper ->\n" ..
       "{sr, n, ms_mean, ms_median}), DIR/trials.json (every trial), DIR/table1.md and\n" ..
-      "DIR/success_vs_time.png, DIR/success_by_gripper.png.",
+      "DIR/success_vs_time.png, DIR/success_by_gripper.png. The camera view (--views): the same scene\n" ..
+      "through its noisy perspective RGB-D frame and the cloud pipeline (as from a real camera),\n" ..
+      "judged against the same ground truth; its results go to DIR/results-camera.json.",
     options = {
       { "out", arg = "DIR", help = "output folder", required = true },
       { "scenes", arg = "N", help = "test scenes", default = 300, type = "integer", min = 1, max = 1000000 },
@@ -49,10 +44,19 @@ return function(argv)
       { "multi-fraction", arg = "P", help = "share of scenes with more than one object", default = 0.4, type = "number", min = 0, max = 1 },
       { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP: width steps added to the AWP's action", default = 1, type = "integer", min = 0, max = 11 },
       { "threads", arg = "N", help = "decision-rule threads of the analytic search (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
+      { "views", arg = "LIST", help = "canonical (the rendered top-down scene) and/or camera (the noisy perspective view through PCL)", default = "canonical,camera" },
     },
   }, argv)
   local t_start = xg.time.now()
   local list = methods.parse(opt.methods, command)
+  local views, want = {}, {}
+  for _, v in ipairs(cli.list(opt.views)) do
+    if v ~= "canonical" and v ~= "camera" then
+      cli.fail(command, ("--views: unknown view '%s' (available: canonical, camera)"):format(v))
+    end
+    if not want[v] then views[#views + 1], want[v] = v, true end
+  end
+  if #views == 0 then cli.fail(command, "--views: no view given") end
 
   local ctx = { width_margin = opt.width_margin, threads = opt.threads }
   local model_dir, res_mm = nil, 1.5
@@ -77,112 +81,153 @@ return function(argv)
     for _, m in ipairs(list) do pcall(m.predict, ctx, warm, grippers[1]) end
   end
 
-  -- Per method and gripper: successes and times. Scenes one at a time (each is made, used by every
-  -- gripper and method, and dropped).
+  -- Per view, method and gripper: successes and times. Scenes one at a time (each is made, used by
+  -- every view, gripper and method, and dropped).
   local acc, trials = {}, {}
-  for _, m in ipairs(list) do
-    acc[m.name] = {}
-    for _, g in ipairs(grippers) do acc[m.name][g.name] = { ok = 0, n = 0, ms = {}, errors = 0 } end
+  for _, view in ipairs(views) do
+    acc[view] = {}
+    for _, m in ipairs(list) do
+      acc[view][m.name] = {}
+      for _, g in ipairs(grippers) do acc[view][m.name][g.name] = { ok = 0, n = 0, ms = {}, errors = 0 } end
+    end
   end
-  local bar = progress.new(opt.scenes * #grippers * #list, "table 1", "grasps")
+  local bar = progress.new(opt.scenes * #grippers * #list * #views, "table 1", "grasps")
   local n_multi, n_complex_scenes = 0, 0
   for k = 0, opt.scenes - 1 do
     local seed = opt.seed + k
-    local scene = xg.scene.synthetic({ split = "test", seed = seed, max_objects = opt.max_objects,
-      multi_fraction = opt.multi_fraction, res_mm = res_mm, camera = false })
-    local objs = scene:objects()
+    local scene_opts = { split = "test", seed = seed, max_objects = opt.max_objects,
+      multi_fraction = opt.multi_fraction, res_mm = res_mm, camera = want.camera == true,
+      reprojected = want.camera == true }
+    local ok_scene, canonical, camera = pcall(xg.scene.synthetic, scene_opts)
+    if not ok_scene then cli.fail(command, ("scene seed %d: %s"):format(seed, tostring(canonical))) end
+    local by_view = { canonical = canonical, camera = camera }
+    local objs = canonical:objects()
     local complex = false
     for _, o in ipairs(objs) do complex = complex or o.complex end
     if #objs > 1 then n_multi = n_multi + 1 end
     if complex then n_complex_scenes = n_complex_scenes + 1 end
-    for _, g in ipairs(grippers) do
-      for _, m in ipairs(list) do
-        local a = acc[m.name][g.name]
-        local rec = { scene_seed = seed, objects = #objs, gripper = g.name, method = m.name }
-        local ok, grasp = pcall(m.predict, ctx, scene, g)
-        if ok then
-          local u, v = grasp.point_px[1], grasp.point_px[2]
-          local passes = g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index)
-          rec.point_px, rec.angle_index, rec.width_index = { u, v }, grasp.angle_index, grasp.width_index
-          rec.ms, rec.success = grasp.ms, passes
-          a.ms[#a.ms + 1] = grasp.ms
-          if passes then a.ok = a.ok + 1 end
-        else
-          rec.error, rec.success = tostring(grasp), false
-          a.errors = a.errors + 1
+    for _, view in ipairs(views) do
+      local scene = by_view[view]
+      for _, g in ipairs(grippers) do
+        for _, m in ipairs(list) do
+          local a = acc[view][m.name][g.name]
+          local rec = { scene_seed = seed, objects = #objs, gripper = g.name, method = m.name, view = view }
+          local ok, grasp = pcall(m.predict, ctx, scene, g)
+          if ok then
+            local u, v = grasp.point_px[1], grasp.point_px[2]
+            local passes = g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index)
+            rec.point_px, rec.angle_index, rec.width_index = { u, v }, grasp.angle_index, grasp.width_index
+            rec.ms, rec.success = grasp.ms, passes
+            a.ms[#a.ms + 1] = grasp.ms
+            if passes then a.ok = a.ok + 1 end
+          else
+            rec.error, rec.success = tostring(grasp), false
+            a.errors = a.errors + 1
+          end
+          a.n = a.n + 1
+          trials[#trials + 1] = rec
+          bar:step()
         end
-        a.n = a.n + 1
-        trials[#trials + 1] = rec
-        bar:step()
       end
     end
   end
   bar:finish()
   local wall = xg.time.now() - t_start
 
-  -- results.json: method -> gripper -> {sr, n, ms_mean, ms_median} (what xgrasp viz results reads).
-  local results = {}
-  for _, m in ipairs(list) do
-    results[m.name] = {}
-    for _, g in ipairs(grippers) do
-      local a = acc[m.name][g.name]
-      results[m.name][g.name] = { sr = a.ok / math.max(1, a.n), n = a.n, ms_mean = mean(a.ms),
-        ms_median = #a.ms > 0 and cli.median(a.ms) or 0 / 0, errors = a.errors }
-    end
-  end
+  -- results.json (the first view; results-<view>.json for the others): method -> gripper ->
+  -- {sr, n, ms_mean, ms_median} (what xgrasp viz results reads).
+  local results, files = {}, {}
   xg.fs.mkdir(opt.out)
-  xg.json.write(opt.out .. "/results.json", results)
+  for vi, view in ipairs(views) do
+    results[view] = {}
+    for _, m in ipairs(list) do
+      results[view][m.name] = {}
+      for _, g in ipairs(grippers) do
+        local a = acc[view][m.name][g.name]
+        results[view][m.name][g.name] = { sr = a.ok / math.max(1, a.n), n = a.n, ms_mean = mean(a.ms),
+          ms_median = #a.ms > 0 and cli.median(a.ms) or 0 / 0, errors = a.errors }
+      end
+    end
+    files[view] = vi == 1 and "results.json" or ("results-" .. view .. ".json")
+    xg.json.write(opt.out .. "/" .. files[view], results[view])
+  end
   xg.json.write(opt.out .. "/trials.json", {
     format = "xgrasp-eval-table1", model = model_dir, methods = cli.list(opt.methods), scenes = opt.scenes,
-    seed = opt.seed, max_objects = opt.max_objects, multi_fraction = opt.multi_fraction,
+    seed = opt.seed, max_objects = opt.max_objects, multi_fraction = opt.multi_fraction, views = views,
     width_margin = opt.width_margin, multi_object_scenes = n_multi, scenes_with_complex = n_complex_scenes,
     wall_s = wall, threads = xg.time.threads(), trials = trials,
   })
 
-  -- table1.md: rows methods, columns grippers + the novel average, like the paper's Table 1.
+  -- table1.md: per view, rows methods, columns grippers + the novel average, like the paper's
+  -- Table 1; the first view's table also gets the other views' averages as columns.
+  local VIEW_TITLE = {
+    canonical = "Canonical scene (the rendered top-down RGB + height)",
+    camera = "Camera view (the noisy perspective RGB-D frame reprojected through the PCL cloud pipeline)",
+  }
+  local function novel_avg(view, m)
+    local sum, cnt = 0, 0
+    for _, g in ipairs(grippers) do
+      if NOVEL[g.name] then sum, cnt = sum + results[view][m.name][g.name].sr, cnt + 1 end
+    end
+    return cnt > 0 and (" %.1f |"):format(100 * sum / cnt) or " - |"
+  end
   local lines = {
     "# Table 1 (synthetic, decision rule): grasp success rate %, and time per grasp",
     "",
     ("%d held-out test scenes (test objects, seeds %d..%d; %d with several objects, %d with a complex object) "
-      .. "x %d grippers, one grasp per method, scene and gripper from the canonical scene (RGB + height); "
-      .. "success = the predicted action passes R1-R3 against the ground-truth masks at the predicted point.")
+      .. "x %d grippers, one grasp per method, scene and gripper from what a robot has (RGB + height, never the "
+      .. "masks); success = the predicted action passes R1-R3 against the ground-truth masks at the predicted point.")
       :format(opt.scenes, opt.seed, opt.seed + opt.scenes - 1, n_multi, n_complex_scenes, #grippers),
-    "",
   }
-  local head, sep = "| Method |", "|---|"
-  for _, g in ipairs(grippers) do
-    head, sep = head .. " " .. g.name .. " |", sep .. "---:|"
-  end
-  head, sep = head .. " avg (novel) | ms median | ms mean |", sep .. "---:|---:|---:|"
-  lines[#lines + 1] = head
-  lines[#lines + 1] = sep
   local errors = 0
-  for _, m in ipairs(list) do
-    local row = "| " .. m.label .. (m.reference and " *(reference)*" or "") .. " |"
-    local sum, cnt, all_ms = 0, 0, {}
+  for vi, view in ipairs(views) do
+    lines[#lines + 1] = ""
+    lines[#lines + 1] = "## " .. VIEW_TITLE[view] .. " (`" .. files[view] .. "`)"
+    lines[#lines + 1] = ""
+    local head, sep = "| Method |", "|---|"
     for _, g in ipairs(grippers) do
-      local r, a = results[m.name][g.name], acc[m.name][g.name]
-      row = row .. (" %.1f |"):format(100 * r.sr)
-      if NOVEL[g.name] then sum, cnt = sum + r.sr, cnt + 1 end
-      for _, x in ipairs(a.ms) do all_ms[#all_ms + 1] = x end
-      errors = errors + a.errors
+      head, sep = head .. " " .. g.name .. " |", sep .. "---:|"
     end
-    row = row .. (cnt > 0 and (" %.1f |"):format(100 * sum / cnt) or " - |")
-    row = row .. (" %.1f | %.1f |"):format(#all_ms > 0 and cli.median(all_ms) or 0 / 0, mean(all_ms))
-    lines[#lines + 1] = row
+    head, sep = head .. " avg (novel) |", sep .. "---:|"
+    if vi == 1 then
+      for k = 2, #views do head, sep = head .. " avg (novel), " .. views[k] .. " view |", sep .. "---:|" end
+    end
+    head, sep = head .. " ms median | ms mean |", sep .. "---:|---:|"
+    lines[#lines + 1] = head
+    lines[#lines + 1] = sep
+    for _, m in ipairs(list) do
+      local row = "| " .. m.label .. (m.reference and " *(reference)*" or "") .. " |"
+      local all_ms = {}
+      for _, g in ipairs(grippers) do
+        local r, a = results[view][m.name][g.name], acc[view][m.name][g.name]
+        row = row .. (" %.1f |"):format(100 * r.sr)
+        for _, x in ipairs(a.ms) do all_ms[#all_ms + 1] = x end
+        errors = errors + a.errors
+      end
+      row = row .. novel_avg(view, m)
+      if vi == 1 then
+        for k = 2, #views do row = row .. novel_avg(views[k], m) end
+      end
+      row = row .. (" %.1f | %.1f |"):format(#all_ms > 0 and cli.median(all_ms) or 0 / 0, mean(all_ms))
+      lines[#lines + 1] = row
+    end
   end
-  lines[#lines + 1] = "| GR-ConvNet, GR-ConvNet + AWP | not yet measured (need training) |"
   lines[#lines + 1] = ""
   for _, m in ipairs(list) do lines[#lines + 1] = ("- %s: %s."):format(m.label, m.note) end
   lines[#lines + 1] = "- avg (novel): the mean over the seven novel grippers present (delto_dg4f has its own column only)."
-  lines[#lines + 1] = "- The perspective-noise column (the scene through a noisy camera view and PCL) is not yet measured."
+  if want.camera then
+    lines[#lines + 1] = "- Camera view: the scene's perspective RGB-D frame (depth noise, edge dropouts) reprojected to the "
+      .. "canonical grid (`xg.scene.synthetic{reprojected = true}`); the ground-truth masks stay those of the rendered scene."
+  end
   lines[#lines + 1] = ("- %d of %d trials raised an error and count as failures (trials.json)."):format(errors, #trials)
   lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)."):format(wall, xg.time.threads())
   local md = table.concat(lines, "\n") .. "\n"
-  write_text(opt.out .. "/table1.md", md)
+  cli.write_text(opt.out .. "/table1.md", md)
 
   -- The figures, from results.json, as xgrasp viz results draws them.
   dofile(xg.home .. "/scripts/viz/results.lua")({ "--results", opt.out .. "/results.json", "--out", opt.out })
   io.write(md)
-  print("wrote     " .. opt.out .. "/results.json, trials.json, table1.md")
+  local written = {}
+  for _, view in ipairs(views) do written[#written + 1] = files[view] end
+  print("wrote     " .. opt.out .. "/" .. table.concat(written, ", ") .. ", trials.json, table1.md")
 end

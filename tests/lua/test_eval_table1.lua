@@ -25,7 +25,7 @@ H.expect(not ok and tostring(err):find("cluster_tolerance_mm", 1, true), tostrin
 -- Two scenes, two grippers, every method (the default).
 local out = H.work .. "/t1"
 local text = H.expect_run(0, "| Method | wsg50 | delto_dg4f |", "eval", "--table", "1", "--scenes", "2",
-  "--grippers", "wsg50,delto_dg4f", "--out", out)
+  "--grippers", "wsg50,delto_dg4f", "--views", "canonical", "--out", out)
 local methods = { "xgrasp", "centroid_awp", "analytic_pcl", "rule" }
 local r = xg.json.read(out .. "/results.json")
 for _, m in ipairs(methods) do
@@ -67,9 +67,42 @@ H.expect(rule:check(scene, first.point_px[1], first.point_px[2], first.angle_ind
 local md = assert(io.open(out .. "/table1.md")):read("a")
 H.expect(md:find("| XGrasp |", 1, true) and md:find("| Centroid + AWP |", 1, true)
   and md:find("| Analytic (PCL masks) |", 1, true) and md:find("| Rule (GT masks) *(reference)* |", 1, true), md)
-H.expect(md:find("GR-ConvNet", 1, true) and md:find("not yet measured", 1, true), md)
 H.expect(text:find("success_vs_time.png", 1, true), text)
 local png = xg.image.load(out .. "/success_vs_time.png")
 H.expect(png:width() > 100 and png:height() > 100, "scatter plot size")
 H.expect(xg.fs.exists(out .. "/success_by_gripper.png"), "bar chart")
+H.expect(not xg.fs.exists(out .. "/results-camera.json"), "no camera view asked for")
+
+-- The camera view: xg.scene.synthetic{reprojected = true} gives the noisy perspective frame on the
+-- canonical grid, with the rendered scene's ground-truth masks.
+local canon, view = xg.scene.synthetic({ split = "test", seed = 5, reprojected = true })
+H.expect(view and view:width() == canon:width() and view:height() == canon:height(), "camera view grid")
+H.expect(#view:objects() == #canon:objects() and view:mask(1):count() == canon:mask(1):count(), "same masks")
+local near, raised = 0, 0
+for v = 0, 223, 2 do
+  for u = 0, 223, 2 do
+    local a = canon:height_mm(u, v)
+    if a and a > 2 then
+      raised = raised + 1
+      local b = view:height_mm(u, v)
+      if b and math.abs(a - b) < 3 then near = near + 1 end
+    end
+  end
+end
+H.expect(raised > 50 and near > 0.6 * raised, ("object heights seen by the camera: %d of %d"):format(near, raised))
+local ok_v, err_v = pcall(xg.scene.synthetic, { seed = 1, camera = false, reprojected = true })
+H.expect(not ok_v and tostring(err_v):find("needs camera", 1, true), tostring(err_v))
+H.expect_run(2, "--views: unknown view 'noisy'", "eval", "--table", "1", "--scenes", "1", "--views", "noisy",
+  "--out", H.work .. "/x")
+local outc = H.work .. "/t1c"
+local textc = H.expect_run(0, "## Camera view", "eval", "--table", "1", "--scenes", "1", "--grippers", "wsg50",
+  "--methods", "xgrasp,rule", "--out", outc)
+H.expect(textc:find("avg (novel), camera view", 1, true), textc)
+local rc = xg.json.read(outc .. "/results-camera.json")
+local r1 = xg.json.read(outc .. "/results.json")
+H.expect(rc.xgrasp.wsg50.n == 1 and rc.rule.wsg50.n == 1, "camera-view results")
+H.expect(rc.rule.wsg50.sr == r1.rule.wsg50.sr, "the GT-mask reference sees the same masks in both views")
+local views_seen = {}
+for _, tr in ipairs(xg.json.read(outc .. "/trials.json").trials) do views_seen[tr.view] = (views_seen[tr.view] or 0) + 1 end
+H.expect(views_seen.canonical == 2 and views_seen.camera == 2, "trials per view")
 print("test_eval_table1: ok")
