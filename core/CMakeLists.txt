@@ -29,8 +29,9 @@ if(XG_CORE_PRIVATE_DEFINITIONS)
   target_compile_definitions(xg_core PRIVATE ${XG_CORE_PRIVATE_DEFINITIONS})
 endif()
 
-# xg_model: GPP + AWP in LibTorch, a library of its own so that only what uses the model loads
+# xg_model: GPP + AWP (and the GR-ConvNet baseline) in LibTorch, a library of its own so that only what uses the model loads
 # libtorch (about a second of start-up). model.h is torch-free; torch stays in model/*.cpp.
-add_library(xg_model STATIC model/inputs.cpp model/networks.cpp model/model.cpp model/trainer.cpp)
+add_library(xg_model STATIC model/inputs.cpp model/networks.cpp model/model.cpp model/trainer.cpp
+  model/grconvnet.cpp)
 target_link_libraries(xg_model PUBLIC xg_core PRIVATE ${TORCH_LIBRARIES})
 target_include_directories(xg_model PRIVATE ${TORCH_INCLUDE_DIRS})

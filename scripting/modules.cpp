@@ -89,6 +89,7 @@ void open_xg(lua_State* L) {
   open_dataset(L);
   open_viz(L);
   open_model(L);
+  open_grconvnet(L);
   open_json(L);
   open_window(L);
   open_sim(L);

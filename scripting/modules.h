@@ -10,21 +10,21 @@ namespace xg::lua {
 void open_xg(lua_State* L);
 
 // Per-type registration, one wrap_<Type>.cpp each.
-void open_gripper(lua_State* L);  // xg.gripper, type Gripper
-void open_atlas(lua_State* L);    // xg.atlas, type Atlas
-void open_image(lua_State* L);    // xg.image, type Image
-void open_fs(lua_State* L);       // xg.fs (module only)
-void open_scene(lua_State* L);    // xg.scene, type Scene
-void open_dataset(lua_State* L);  // xg.dataset, xg.label, types Dataset and RuleAtlas
-void open_viz(lua_State* L);      // xg.viz (module only)
-void add_viz_tsne(lua_State* L);  // xg.viz.tsne, scatter, action_labels (wrap_viz_tsne.cpp)
-void open_object(lua_State* L);   // xg.object, type Object
-void open_cloud(lua_State* L);
-void open_model(lua_State* L);
-void open_window(lua_State* L);  // xg.window (module only)
-void open_json(lua_State* L);  // xg.json (module only)    // xg.model, types Model and Tensor    //
-                               // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
-void open_sim(lua_State* L);   // xg.sim, type SimWorld (physics trials, wrap_Sim.cpp)
+void open_gripper(lua_State* L);    // xg.gripper, type Gripper
+void open_atlas(lua_State* L);      // xg.atlas, type Atlas
+void open_image(lua_State* L);      // xg.image, type Image
+void open_fs(lua_State* L);         // xg.fs (module only)
+void open_scene(lua_State* L);      // xg.scene, type Scene
+void open_dataset(lua_State* L);    // xg.dataset, xg.label, types Dataset and RuleAtlas
+void open_viz(lua_State* L);        // xg.viz (module only)
+void add_viz_tsne(lua_State* L);    // xg.viz.tsne, scatter, action_labels (wrap_viz_tsne.cpp)
+void open_object(lua_State* L);     // xg.object, type Object
+void open_cloud(lua_State* L);      // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
+void open_model(lua_State* L);      // xg.model, types Model and Tensor
+void open_grconvnet(lua_State* L);  // xg.grconvnet, type GrConvNet (wrap_GrConvNet.cpp)
+void open_window(lua_State* L);     // xg.window (module only)
+void open_json(lua_State* L);       // xg.json (module only)
+void open_sim(lua_State* L);        // xg.sim, type SimWorld (physics trials, wrap_Sim.cpp)
 
 // The xgrasp home (folder with scripts/ and assets/): xg.home when set, else the source tree.
 std::string home_dir(lua_State* L);

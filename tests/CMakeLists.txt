@@ -18,7 +18,8 @@ target_link_libraries(xg_core_tests PRIVATE xg_core GTest::gtest_main)
 target_include_directories(xg_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
-add_executable(xg_model_tests core/model/test_model.cpp core/model/test_trainer.cpp)
+add_executable(xg_model_tests core/model/test_model.cpp core/model/test_trainer.cpp
+  core/model/test_grconvnet.cpp)
 target_link_libraries(xg_model_tests PRIVATE xg_model GTest::gtest_main)
 target_include_directories(xg_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_model_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS model)

@@ -1,31 +1,100 @@
--- Train the GPP and the AWP on an XG-Dataset; checkpoints every epoch, resumes after a kill
+-- Train the GPP and the AWP (or the GR-ConvNet baseline) on an XG-Dataset; checkpoints every
+-- epoch, resumes after a kill
 local cli = require("cli")
 local progress = require("progress")
 
 local opt = cli.parse({
   command = "train",
-  usage = "--data DIR --out MODEL [--epochs 10] [--resume] [--seed S] [--threads N]",
+  usage = "--data DIR --out MODEL [--arch xgrasp|grconvnet] [--epochs 10] [--resume] [--seed S]\n" ..
+    "        [--threads N] [--gripper NAME] [--batch N]",
   summary = "Trains the Grasp Point Predictor (masked BCE on the labelled points) and the Angle-Width\n" ..
     "Predictor (triplet loss around the best-quality action) on a dataset from `xgrasp dataset`,\n" ..
     "for the grippers it was labelled with. Scenes are split into training and validation by\n" ..
     "scene (each scene has its own objects). After every epoch MODEL.checkpoint/ is written\n" ..
     "atomically; --resume continues from it. MODEL/ gets model.json, weights.pt, losses.csv\n" ..
-    "and losses.png.",
+    "and losses.png.\n" ..
+    "With --arch grconvnet it trains the GR-ConvNet baseline instead (docs/baselines.md): quality,\n" ..
+    "cos 2θ, sin 2θ and width maps from the scene, on the labels of ONE dataset gripper (--gripper,\n" ..
+    "a 2-finger one), smooth-L1 losses, --batch scenes per step; --margin and --points-per-scene\n" ..
+    "do not apply. Load the result with xg.grconvnet.load.",
   options = {
     { "data", arg = "DIR", help = "dataset folder", required = true },
     { "out", arg = "MODEL", help = "model folder to write", required = true },
+    { "arch", arg = "NAME", help = "xgrasp (GPP + AWP) or grconvnet (the 2-finger baseline)", default = "xgrasp" },
     { "epochs", arg = "N", help = "passes over the training scenes", default = 10, type = "integer", min = 1, max = 100000 },
     { "lr", arg = "RATE", help = "Adam learning rate", default = 1e-3, type = "number", min = 1e-7, max = 1 },
-    { "margin", arg = "M", help = "triplet margin (squared distances of unit vectors)", default = 0.5, type = "number", min = 0, max = 4 },
-    { "points-per-scene", arg = "N", help = "AWP triplets per scene and gripper per epoch", default = 8, type = "integer", min = 1, max = 1000 },
+    { "margin", arg = "M", help = "xgrasp: triplet margin (squared distances of unit vectors)", default = 0.5, type = "number", min = 0, max = 4 },
+    { "points-per-scene", arg = "N", help = "xgrasp: AWP triplets per scene and gripper per epoch", default = 8, type = "integer", min = 1, max = 1000 },
+    { "gripper", arg = "NAME", help = "grconvnet: the dataset gripper whose labels it learns (default: 2f-v1)" },
+    { "batch", arg = "N", help = "grconvnet: scenes per step (default: 4)", type = "integer", min = 1, max = 1024 },
     { "val-fraction", arg = "F", help = "share of scenes held out for validation", default = 0.1, type = "number", min = 0, max = 0.9 },
     { "max-scenes", arg = "N", help = "use at most N scenes (default: all)", type = "integer", min = 1 },
     { "seed", arg = "S", help = "seed for weights, split and sampling", default = 0, type = "integer", min = 0 },
-    { "threads", arg = "N", help = "torch threads (default: all cores)", default = 0, type = "integer", min = 0, max = 256 },
+    { "threads", arg = "N", help = "torch threads, 0 = all cores (default: 0 for xgrasp, 1 for grconvnet)", type = "integer", min = 0, max = 256 },
     { "resume", help = "continue from MODEL.checkpoint when it exists", flag = true },
     { "notes", arg = "TEXT", help = "free text stored in model.json" },
   },
 }, arg)
+if opt.arch ~= "xgrasp" and opt.arch ~= "grconvnet" then
+  cli.fail("train", ("--arch must be xgrasp or grconvnet, got '%s'"):format(opt.arch))
+end
+if opt.arch == "xgrasp" and (opt.gripper or opt.batch) then
+  cli.fail("train", "--gripper and --batch are options of --arch grconvnet")
+end
+
+local function set_notes()
+  if opt.notes then  -- notes live in model.json only (the weights checksum does not cover them)
+    local meta = xg.json.read(opt.out .. "/model.json")
+    meta.notes = opt.notes
+    xg.json.write(opt.out .. "/model.json", meta)
+  end
+end
+
+if opt.arch == "grconvnet" then
+  local bar, bar_epoch
+  local history = xg.grconvnet.train({
+    data = opt.data, out = opt.out, gripper = opt.gripper or "2f-v1", epochs = opt.epochs, lr = opt.lr,
+    batch = opt.batch or 4, val_fraction = opt.val_fraction, max_scenes = opt.max_scenes or -1,
+    seed = opt.seed, threads = opt.threads or 1, resume = opt.resume,
+    progress = function(p)
+      local key = p.epoch .. (p.validation and "v" or "t")
+      if bar_epoch ~= key then
+        if bar then bar:finish() end
+        bar = progress.new(p.steps, ("epoch %d/%d %s"):format(p.epoch, p.epochs,
+          p.validation and "val  " or "train"), "steps")
+        bar_epoch = key
+      end
+      bar:set(p.step, ("loss %.4f"):format(p.loss))
+    end,
+    epoch = function(e)
+      if bar then bar:finish() end
+      bar, bar_epoch = nil, nil
+      print(("epoch %3d  loss %.4f / %.4f  (quality %.4f / %.4f, angle %.4f / %.4f, width %.4f / %.4f; "
+        .. "train / val)  %.0f s"):format(e.epoch, e.train, e.val, e.quality_train, e.quality_val,
+        e.angle_train, e.angle_val, e.width_train, e.width_val, e.seconds))
+    end,
+  })
+  set_notes()
+  xg.grconvnet.load(opt.out)  -- what was written loads
+  local x, series = {}, {}
+  local keys = { { "train", "total train" }, { "quality_train", "quality train" },
+    { "angle_train", "angle train" }, { "width_train", "width train" } }
+  if opt.val_fraction > 0 then keys[#keys + 1] = { "val", "total val" } end
+  for k, e in ipairs(history) do x[k] = e.epoch end
+  for _, kv in ipairs(keys) do
+    local y = {}
+    for k, e in ipairs(history) do y[k] = e[kv[1]] end
+    series[#series + 1] = { name = kv[2], x = x, y = y }
+  end
+  local png = opt.out .. "/losses.png"
+  xg.viz.plot({ series = series, title = "xgrasp train --arch grconvnet: " .. opt.data, x_label = "epoch",
+    y_label = "smooth-L1 loss" }):save(png)
+  local last = history[#history]
+  print(("model     %s (GR-ConvNet, %d epochs; last: loss %.4f / %.4f)"):format(opt.out, #history,
+    last.train, last.val))
+  print("curves    " .. opt.out .. "/losses.csv, " .. png)
+  return
+end
 
 local function loss_plot(history)
   local x, gt, gv, at, av = {}, {}, {}, {}, {}
@@ -45,7 +114,7 @@ local bar, bar_epoch
 local history = xg.model.train({
   data = opt.data, out = opt.out, epochs = opt.epochs, lr = opt.lr, margin = opt.margin,
   points_per_scene = opt.points_per_scene, val_fraction = opt.val_fraction,
-  max_scenes = opt.max_scenes or -1, seed = opt.seed, threads = opt.threads, resume = opt.resume,
+  max_scenes = opt.max_scenes or -1, seed = opt.seed, threads = opt.threads or 0, resume = opt.resume,
   progress = function(p)
     local key = p.epoch .. (p.validation and "v" or "t")
     if bar_epoch ~= key then
@@ -64,11 +133,7 @@ local history = xg.model.train({
   end,
 })
 
-if opt.notes then  -- notes live in model.json only (the weights checksum does not cover them)
-  local meta = xg.json.read(opt.out .. "/model.json")
-  meta.notes = opt.notes
-  xg.json.write(opt.out .. "/model.json", meta)
-end
+set_notes()
 xg.model.load(opt.out)  -- what was written loads
 local png = opt.out .. "/losses.png"
 loss_plot(history):save(png)
