@@ -28,14 +28,16 @@ return function(argv)
   local command = "eval --table 1"
   local opt = cli.parse({
     command = command,
-    usage = "--out DIR [--scenes 300] [--methods LIST] [--grippers LIST] [--model DIR] [--seed 0]\n" ..
-      "        [--max-objects 3] [--multi-fraction 0.4] [--width-margin 1] [--threads 0]",
+    usage = "--out DIR [--scenes 300] [--methods LIST] [--grippers LIST] [--model DIR] [--grconvnet DIR]\n" ..
+      "        [--seed 0] [--max-objects 3] [--multi-fraction 0.4] [--width-margin 1] [--threads 0]",
     summary = "The paper's Table 1 on synthetic scenes: --scenes held-out test scenes (test objects, seeds\n" ..
       "--seed.., 1..--max-objects objects) x the grippers; each method predicts one grasp per scene\n" ..
       "and gripper from the scene's RGB and height (never the ground-truth masks, except the rule\n" ..
       "reference), and the decision rule R1-R3 against the ground-truth masks at the predicted point\n" ..
-      "decides success. Methods: " .. table.concat(methods.names, ", ") .. " (rule: the decision rule\n" ..
-      "on the ground-truth masks, an oracle reference). Writes DIR/results.json (method -> gripper ->\n" ..
+      "decides success. Methods: " .. table.concat(methods.names, ", ") .. "\n" ..
+      "(grconvnet: the GR-ConvNet baseline trained on 2f-v1 labels, from --grconvnet; grconvnet_awp:\n" ..
+      "its point, the AWP's action there; rule: the decision rule on the ground-truth masks, an\n" ..
+      "oracle reference). Writes DIR/results.json (method -> gripper ->\n" ..
       "{sr, n, ms_mean, ms_median}), DIR/trials.json (every trial), DIR/table1.md and\n" ..
       "DIR/success_vs_time.png, DIR/success_by_gripper.png.",
     options = {
@@ -44,23 +46,20 @@ return function(argv)
       { "methods", arg = "LIST", help = table.concat(methods.names, ", "), default = table.concat(methods.names, ",") },
       { "grippers", arg = "LIST", help = "comma-separated gripper names or paths", default = GRIPPERS },
       { "model", arg = "DIR", help = "model folder", default = models.default },
+      { "grconvnet", arg = "DIR", help = "GR-ConvNet folder (grconvnet, grconvnet_awp)", default = methods.grconvnet_default },
       { "seed", arg = "S", help = "first scene seed", default = 0, type = "integer", min = 0 },
       { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 10 },
       { "multi-fraction", arg = "P", help = "share of scenes with more than one object", default = 0.4, type = "number", min = 0, max = 1 },
-      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP: width steps added to the AWP's action", default = 1, type = "integer", min = 0, max = 11 },
+      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the AWP's action", default = 1, type = "integer", min = 0, max = 11 },
       { "threads", arg = "N", help = "decision-rule threads of the analytic search (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
     },
   }, argv)
   local t_start = xg.time.now()
   local list = methods.parse(opt.methods, command)
 
-  local ctx = { width_margin = opt.width_margin, threads = opt.threads }
-  local model_dir, res_mm = nil, 1.5
-  if methods.need_model(list) then
-    model_dir = models.resolve(opt.model)
-    ctx.model = xg.model.load(model_dir)
-    res_mm = ctx.model:meta().mm_per_px
-  end
+  local ctx = methods.context({ methods = list, model = opt.model, grconvnet = opt.grconvnet,
+    width_margin = opt.width_margin, threads = opt.threads })
+  local model_dir, res_mm = ctx.model_dir, ctx.mm_per_px
 
   local grippers = {}
   for _, name in ipairs(cli.list(opt.grippers)) do
@@ -133,7 +132,7 @@ return function(argv)
   xg.fs.mkdir(opt.out)
   xg.json.write(opt.out .. "/results.json", results)
   xg.json.write(opt.out .. "/trials.json", {
-    format = "xgrasp-eval-table1", model = model_dir, methods = cli.list(opt.methods), scenes = opt.scenes,
+    format = "xgrasp-eval-table1", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir, methods = cli.list(opt.methods), scenes = opt.scenes,
     seed = opt.seed, max_objects = opt.max_objects, multi_fraction = opt.multi_fraction,
     width_margin = opt.width_margin, multi_object_scenes = n_multi, scenes_with_complex = n_complex_scenes,
     wall_s = wall, threads = xg.time.threads(), trials = trials,
@@ -171,7 +170,6 @@ return function(argv)
     row = row .. (" %.1f | %.1f |"):format(#all_ms > 0 and cli.median(all_ms) or 0 / 0, mean(all_ms))
     lines[#lines + 1] = row
   end
-  lines[#lines + 1] = "| GR-ConvNet, GR-ConvNet + AWP | not yet measured (need training) |"
   lines[#lines + 1] = ""
   for _, m in ipairs(list) do lines[#lines + 1] = ("- %s: %s."):format(m.label, m.note) end
   lines[#lines + 1] = "- avg (novel): the mean over the seven novel grippers present (delto_dg4f has its own column only)."

@@ -9,9 +9,10 @@ local registry = require("methods")
 
 local NOVEL = "wsg50,franka,robotiq_3f,barrett,kinova_kg3,delto_dg3f,dh3"
 -- The methods come from scripts/lib/methods.lua: xgrasp (the model), centroid_awp and analytic_pcl
--- (training-free baselines on the PCL segmentation of the height map) and rule (the decision rule
--- searched on the ground-truth masks: an oracle reference, marked as such: it sees what no model
--- sees).
+-- (training-free baselines on the PCL segmentation of the height map), grconvnet and grconvnet_awp
+-- (the GR-ConvNet baseline trained on 2-finger labels, alone and with the AWP at its point) and
+-- rule (the decision rule searched on the ground-truth masks: an oracle reference, marked as such:
+-- it sees what no model sees).
 local METHODS = {}
 for _, name in ipairs(registry.names) do METHODS[name] = registry.get(name) end
 
@@ -24,15 +25,17 @@ return function(argv)
   local opt = cli.parse({
     command = "eval --table 2",
     usage = "--out DIR [--objects 30] [--simple 18] [--attempts 5] [--grippers LIST] [--methods LIST]\n" ..
-      "        [--model DIR] [--seed 0] [--threads 0] [--force-n 40] [--density 500]",
+      "        [--model DIR] [--grconvnet DIR] [--seed 0] [--threads 0] [--force-n 40] [--density 500]",
     summary = "The paper's Table 2 with MuJoCo physics: --objects test objects (--simple of them simple,\n" ..
       "the rest complex; drawn from the test split in seed order), each in --attempts random resting\n" ..
       "poses alone on the table. Per attempt and gripper every method picks one grasp, and a\n" ..
       "physics trial decides (lifted >= 5 cm and still held after the hold and the shake). A trial\n" ..
       "that cannot run counts as a failure and is listed. Methods: xgrasp (the model), centroid_awp\n" ..
-      "(PCL segment centroids + the AWP), analytic_pcl (decision-rule search on the PCL segments),\n" ..
-      "rule (the decision rule searched on the ground-truth masks: an oracle reference, not a method\n" ..
-      "of the paper). Writes DIR/results.json (every trial) and DIR/table2.md.",
+      "(PCL segment centroids + the AWP), grconvnet (the GR-ConvNet baseline trained on 2f-v1\n" ..
+      "labels, from --grconvnet), grconvnet_awp (its point, the AWP's action there), analytic_pcl\n" ..
+      "(decision-rule search on the PCL segments), rule (the decision rule searched on the\n" ..
+      "ground-truth masks: an oracle reference, not a method of the paper). Writes\n" ..
+      "DIR/results.json (every trial) and DIR/table2.md.",
     options = {
       { "out", arg = "DIR", help = "output folder", required = true },
       { "objects", arg = "N", help = "test objects", default = 30, type = "integer", min = 1, max = 10000 },
@@ -41,9 +44,10 @@ return function(argv)
       { "grippers", arg = "LIST", help = "comma-separated gripper names or paths", default = NOVEL },
       { "methods", arg = "LIST", help = table.concat(registry.names, ", "), default = table.concat(registry.names, ",") },
       { "model", arg = "DIR", help = "model folder", default = models.default },
+      { "grconvnet", arg = "DIR", help = "GR-ConvNet folder (grconvnet, grconvnet_awp)", default = registry.grconvnet_default },
       { "seed", arg = "S", help = "first object seed; poses use seed * 100000 + k", default = 0, type = "integer", min = 0 },
       { "threads", arg = "N", help = "trial threads and the analytic search's rule threads (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
-      { "width-margin", arg = "STEPS", help = "XGrasp: width steps added to the nearest-prototype action", default = 1, type = "integer", min = 0, max = 11 },
+      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the nearest-prototype action", default = 1, type = "integer", min = 0, max = 11 },
       { "force-n", arg = "N", help = "closing force of each finger", default = 40, type = "number", min = 0.1, max = 10000 },
       { "density", arg = "KG_M3", help = "object density", default = 500, type = "number", min = 1, max = 100000 },
     },
@@ -56,13 +60,9 @@ return function(argv)
   local methods = {}
   for k, m in ipairs(chosen) do methods[k] = m.name end
 
-  local model_dir, res_mm = nil, 1.5
-  local ctx = { width_margin = opt.width_margin, threads = opt.threads }
-  if registry.need_model(chosen) then
-    model_dir = models.resolve(opt.model)
-    ctx.model = xg.model.load(model_dir)
-    res_mm = ctx.model:meta().mm_per_px
-  end
+  local ctx = registry.context({ methods = chosen, model = opt.model, grconvnet = opt.grconvnet,
+    width_margin = opt.width_margin, threads = opt.threads })
+  local model_dir, res_mm = ctx.model_dir, ctx.mm_per_px
 
   -- Objects: the test split in seed order until the quotas are met.
   local objects, have_s, have_c = {}, 0, 0
@@ -236,7 +236,7 @@ return function(argv)
 
   xg.fs.mkdir(opt.out)
   xg.json.write(opt.out .. "/results.json", {
-    format = "xgrasp-eval-table2", model = model_dir, methods = methods, objects = #objects, simple = n_simple,
+    format = "xgrasp-eval-table2", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir, methods = methods, objects = #objects, simple = n_simple,
     complex = n_complex, attempts = opt.attempts, seed = opt.seed, force_n = opt.force_n, density_kg_m3 = opt.density,
     width_margin = opt.width_margin, wall_s = wall, threads = xg.time.threads(), errors = errors,
     summary = summary, trials = records,

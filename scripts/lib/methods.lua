@@ -1,7 +1,7 @@
 -- methods: the grasp methods the evaluation scripts compare, behind one interface.
 --
 --   local m = methods.get("centroid_awp")          -- error naming the bad name otherwise
---   local ctx = methods.context{model = Model, width_margin = 1}
+--   local ctx = methods.context{methods = {m}, model = DIR, width_margin = 1}
 --   local grasp = m.predict(ctx, scene, g)         -- g = {name =, atlas =, rule =}
 --   -- grasp = {point_px = {u, v}, angle_index, width_index, ms, ...}
 --
@@ -17,6 +17,18 @@ local M = {}
 M.segmentation = { min_height_mm = 2, walls = true }
 
 local function now() return xg.time.now() end
+
+-- The shipped GR-ConvNet baseline (trained on 2f-v1 labels only, docs/baselines.md).
+M.grconvnet_default = "assets/models/grconvnet"
+
+-- The context's GR-ConvNet, loaded on first use from ctx.grconvnet_dir (or the shipped one) when
+-- methods.context did not load it.
+local function grconvnet_of(ctx)
+  if not ctx.grconvnet then
+    ctx.grconvnet = xg.grconvnet.load(require("models").resolve(ctx.grconvnet_dir or M.grconvnet_default))
+  end
+  return ctx.grconvnet
+end
 
 -- The segmentation of a scene, cached per scene (weak keys) with the time it took.
 local seg_cache = setmetatable({}, { __mode = "k" })
@@ -110,6 +122,37 @@ local registry = {
       return best
     end,
   },
+  grconvnet = {
+    label = "GR-ConvNet",
+    note = "the GR-ConvNet baseline trained on 2f-v1 labels only (xg.grconvnet): the argmax of its smoothed "
+      .. "quality map, its angle (atan2(sin 2θ, cos 2θ) / 2, nearest 5° index) and its width in mm mapped to the "
+      .. "gripper's nearest width index; it never sees the gripper",
+    needs_grconvnet = true,
+    predict = function(ctx, scene, g)
+      local t0 = now()
+      local p = grconvnet_of(ctx):predict(scene, g.atlas)
+      return { point_px = p.point_px, angle_index = p.angle_index, width_index = p.width_index,
+        ms = 1000 * (now() - t0), model_ms = p.timing_ms.total, score = p.score,
+        predicted_width_mm = p.predicted_width_mm }
+    end,
+  },
+  grconvnet_awp = {
+    label = "GR-ConvNet + AWP",
+    note = "GR-ConvNet's grasp point, then the XGrasp AWP there (model:embeddings): the action nearest the "
+      .. "prototype, width margin as XGrasp's",
+    needs_model = true,
+    needs_grconvnet = true,
+    predict = function(ctx, scene, g)
+      local t0 = now()
+      local p = grconvnet_of(ctx):predict(scene, g.atlas)
+      local _, ranking, distances = ctx.model:embeddings(scene, p.point_px, g.atlas)
+      if #ranking == 0 then error("methods grconvnet_awp: the model is untrained (no prototype)") end
+      local a = ranking[1]
+      return { point_px = p.point_px, angle_index = a // 12, width_index = math.min(11, a % 12 + ctx.width_margin),
+        awp_width_index = a % 12, distance = distances:get(a, 0), score = p.score,
+        ms = 1000 * (now() - t0) }
+    end,
+  },
   analytic_pcl = {
     label = "Analytic (PCL masks)",
     note = "exhaustive decision-rule search on the PCL segments: R1-R3 for all 864 actions at every "
@@ -168,7 +211,7 @@ local registry = {
 }
 
 -- The names, in the order tables list them.
-M.names = { "xgrasp", "centroid_awp", "analytic_pcl", "rule" }
+M.names = { "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }
 
 -- methods.get(name) -> method {name, label, note, needs_model, reference, oracle, predict}
 function M.get(name)
@@ -200,6 +243,52 @@ function M.need_model(list)
     if m.needs_model then return true end
   end
   return false
+end
+
+-- Whether any of the methods needs the GR-ConvNet.
+function M.need_grconvnet(list)
+  for _, m in ipairs(list) do
+    if m.needs_grconvnet then return true end
+  end
+  return false
+end
+
+-- methods.context{methods = {method, ...}, model = DIR | Model, grconvnet = DIR | GrConvNet,
+--   width_margin = 1, threads = 0} -> ctx
+-- What the methods' predict functions share: the XGrasp model when a method needs it (a folder
+-- resolved like --model, default models.default), the GR-ConvNet when one needs it (default
+-- methods.grconvnet_default, assets/models/grconvnet), the width margin and the rule threads.
+-- ctx.model_dir, ctx.grconvnet_dir say where they came from; ctx.mm_per_px is the resolution the
+-- scenes must have (1.5 when no network is loaded). Two networks of different resolutions are an
+-- error naming both.
+function M.context(o)
+  o = o or {}
+  local models = require("models")
+  local list = o.methods or {}
+  local ctx = { width_margin = o.width_margin or 1, threads = o.threads or 0, mm_per_px = 1.5 }
+  local res
+  if type(o.model) == "userdata" then
+    ctx.model = o.model
+  elseif M.need_model(list) then
+    ctx.model_dir = models.resolve(o.model or models.default)
+    ctx.model = xg.model.load(ctx.model_dir)
+  end
+  if ctx.model then res = ctx.model:meta().mm_per_px end
+  if type(o.grconvnet) == "userdata" then
+    ctx.grconvnet = o.grconvnet
+  else
+    ctx.grconvnet_dir = models.resolve(o.grconvnet or M.grconvnet_default)
+    if M.need_grconvnet(list) then ctx.grconvnet = xg.grconvnet.load(ctx.grconvnet_dir) end
+  end
+  if ctx.grconvnet then
+    local g = ctx.grconvnet:meta().mm_per_px
+    if res and math.abs(res - g) > 1e-9 then
+      error(("methods.context: the model is at %g mm/px, the GR-ConvNet at %g mm/px"):format(res, g), 2)
+    end
+    res = res or g
+  end
+  ctx.mm_per_px = res or ctx.mm_per_px
+  return ctx
 end
 
 return M

@@ -3,7 +3,7 @@
 local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 
 H.expect_run(0, "--scenes", "eval", "--table", "1", "--help")
-H.expect_run(2, "--methods: unknown method 'centroid' (available: xgrasp, centroid_awp, analytic_pcl, rule)",
+H.expect_run(2, "--methods: unknown method 'centroid' (available: xgrasp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, rule)",
   "eval", "--table", "1", "--scenes", "1", "--methods", "xgrasp,centroid", "--out", H.work .. "/x")
 H.expect_run(2, "--scenes", "eval", "--table", "1", "--scenes", "0", "--out", H.work .. "/x")
 
@@ -26,7 +26,7 @@ H.expect(not ok and tostring(err):find("cluster_tolerance_mm", 1, true), tostrin
 local out = H.work .. "/t1"
 local text = H.expect_run(0, "| Method | wsg50 | delto_dg4f |", "eval", "--table", "1", "--scenes", "2",
   "--grippers", "wsg50,delto_dg4f", "--out", out)
-local methods = { "xgrasp", "centroid_awp", "analytic_pcl", "rule" }
+local methods = { "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }
 local r = xg.json.read(out .. "/results.json")
 for _, m in ipairs(methods) do
   H.expect(type(r[m]) == "table", "results.json lacks method " .. m)
@@ -45,7 +45,8 @@ H.expect(n == #methods, "results.json holds exactly the methods run, got " .. n)
 
 -- Every trial is listed, and its success is the rule at its grasp against the ground truth.
 local t = xg.json.read(out .. "/trials.json")
-H.expect(t.format == "xgrasp-eval-table1" and t.scenes == 2 and #t.trials == 2 * 2 * 4, "trials.json")
+H.expect(t.format == "xgrasp-eval-table1" and t.scenes == 2 and #t.trials == 2 * 2 * #methods, "trials.json")
+H.expect(t.grconvnet and t.grconvnet:find("assets/models/grconvnet", 1, true), "trials.json names the GR-ConvNet")
 local ok_count = {}
 for _, tr in ipairs(t.trials) do
   H.expect(type(tr.success) == "boolean" and tr.error == nil, "trial outcome")
@@ -67,7 +68,22 @@ H.expect(rule:check(scene, first.point_px[1], first.point_px[2], first.angle_ind
 local md = assert(io.open(out .. "/table1.md")):read("a")
 H.expect(md:find("| XGrasp |", 1, true) and md:find("| Centroid + AWP |", 1, true)
   and md:find("| Analytic (PCL masks) |", 1, true) and md:find("| Rule (GT masks) *(reference)* |", 1, true), md)
-H.expect(md:find("GR-ConvNet", 1, true) and md:find("not yet measured", 1, true), md)
+H.expect(md:find("| GR-ConvNet |", 1, true) and md:find("| GR-ConvNet + AWP |", 1, true), md)
+
+-- GR-ConvNet + AWP takes GR-ConvNet's point: the same pixel in every scene and gripper.
+local point = {}
+for _, tr in ipairs(t.trials) do
+  if tr.method == "grconvnet" then point[tr.scene_seed .. "/" .. tr.gripper] = tr.point_px end
+end
+for _, tr in ipairs(t.trials) do
+  if tr.method == "grconvnet_awp" then
+    local p = point[tr.scene_seed .. "/" .. tr.gripper]
+    H.expect(p and p[1] == tr.point_px[1] and p[2] == tr.point_px[2], "grconvnet_awp uses GR-ConvNet's point")
+  end
+end
+-- A GR-ConvNet folder that is not one is an error naming it.
+H.expect_run(1, "model.json", "eval", "--table", "1", "--scenes", "1", "--methods", "grconvnet", "--grconvnet",
+  H.work .. "/nowhere", "--out", H.work .. "/x")
 H.expect(text:find("success_vs_time.png", 1, true), text)
 local png = xg.image.load(out .. "/success_vs_time.png")
 H.expect(png:width() > 100 and png:height() > 100, "scatter plot size")
