@@ -21,14 +21,16 @@ return function(argv)
   local command = "eval --table 1"
   local opt = cli.parse({
     command = command,
-    usage = "--out DIR [--scenes 300] [--methods LIST] [--grippers LIST] [--model DIR] [--seed 0]\n" ..
-      "        [--max-objects 3] [--multi-fraction 0.4] [--width-margin 1] [--threads 0] [--views LIST]",
+    usage = "--out DIR [--scenes 300] [--methods LIST] [--grippers LIST] [--model DIR] [--grconvnet DIR]\n" ..
+      "        [--seed 0] [--max-objects 3] [--multi-fraction 0.4] [--width-margin 1] [--threads 0] [--views LIST]",
     summary = "The paper's Table 1 on synthetic scenes: --scenes held-out test scenes (test objects, seeds\n" ..
       "--seed.., 1..--max-objects objects) x the grippers; each method predicts one grasp per scene\n" ..
       "and gripper from the scene's RGB and height (never the ground-truth masks, except the rule\n" ..
       "reference), and the decision rule R1-R3 against the ground-truth masks at the predicted point\n" ..
-      "decides success. Methods: " .. table.concat(methods.names, ", ") .. " (rule: the decision rule\n" ..
-      "on the ground-truth masks, an oracle reference). Writes DIR/results.json (method -> gripper ->\n" ..
+      "decides success. Methods: " .. table.concat(methods.names, ", ") .. "\n" ..
+      "(grconvnet: the GR-ConvNet baseline trained on 2f-v1 labels, from --grconvnet; grconvnet_awp:\n" ..
+      "its point, the AWP's action there; rule: the decision rule on the ground-truth masks, an\n" ..
+      "oracle reference). Writes DIR/results.json (method -> gripper ->\n" ..
       "{sr, n, ms_mean, ms_median}), DIR/trials.json (every trial), DIR/table1.md and\n" ..
       "DIR/success_vs_time.png, DIR/success_by_gripper.png. The camera view (--views): the same scene\n" ..
       "through its noisy perspective RGB-D frame and the cloud pipeline (as from a real camera),\n" ..
@@ -39,10 +41,11 @@ return function(argv)
       { "methods", arg = "LIST", help = table.concat(methods.names, ", "), default = table.concat(methods.names, ",") },
       { "grippers", arg = "LIST", help = "comma-separated gripper names or paths", default = GRIPPERS },
       { "model", arg = "DIR", help = "model folder", default = models.default },
+      { "grconvnet", arg = "DIR", help = "GR-ConvNet folder (grconvnet, grconvnet_awp)", default = methods.grconvnet_default },
       { "seed", arg = "S", help = "first scene seed", default = 0, type = "integer", min = 0 },
       { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 10 },
       { "multi-fraction", arg = "P", help = "share of scenes with more than one object", default = 0.4, type = "number", min = 0, max = 1 },
-      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP: width steps added to the AWP's action", default = 1, type = "integer", min = 0, max = 11 },
+      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the AWP's action", default = 1, type = "integer", min = 0, max = 11 },
       { "threads", arg = "N", help = "decision-rule threads of the analytic search (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
       { "views", arg = "LIST", help = "canonical (the rendered top-down scene) and/or camera (the noisy perspective view through PCL)", default = "canonical,camera" },
     },
@@ -58,13 +61,9 @@ return function(argv)
   end
   if #views == 0 then cli.fail(command, "--views: no view given") end
 
-  local ctx = { width_margin = opt.width_margin, threads = opt.threads }
-  local model_dir, res_mm = nil, 1.5
-  if methods.need_model(list) then
-    model_dir = models.resolve(opt.model)
-    ctx.model = xg.model.load(model_dir)
-    res_mm = ctx.model:meta().mm_per_px
-  end
+  local ctx = methods.context({ methods = list, model = opt.model, grconvnet = opt.grconvnet,
+    width_margin = opt.width_margin, threads = opt.threads })
+  local model_dir, res_mm = ctx.model_dir, ctx.mm_per_px
 
   local grippers = {}
   for _, name in ipairs(cli.list(opt.grippers)) do
@@ -152,7 +151,7 @@ return function(argv)
     xg.json.write(opt.out .. "/" .. files[view], results[view])
   end
   xg.json.write(opt.out .. "/trials.json", {
-    format = "xgrasp-eval-table1", model = model_dir, methods = cli.list(opt.methods), scenes = opt.scenes,
+    format = "xgrasp-eval-table1", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir, methods = cli.list(opt.methods), scenes = opt.scenes,
     seed = opt.seed, max_objects = opt.max_objects, multi_fraction = opt.multi_fraction, views = views,
     width_margin = opt.width_margin, multi_object_scenes = n_multi, scenes_with_complex = n_complex_scenes,
     wall_s = wall, threads = xg.time.threads(), trials = trials,
