@@ -211,6 +211,9 @@ GraspModel GraspModel::load(const std::string& dir) {
   try {
     if (j.value("format", "") != "xgrasp-model")
       fail("GraspModel::load: '", meta_path, "' is not an xgrasp model");
+    if (j.contains("kind") && j.at("kind") != "xgrasp")
+      fail("GraspModel::load: '", meta_path, "' holds a ", j.at("kind").dump(),
+           " network, not an XGrasp model (GPP + AWP)");
     m.version = j.at("version").get<int>();
     if (m.version != kModelFormatVersion)
       fail("GraspModel::load: '", meta_path, "' has model version ", m.version,

@@ -30,6 +30,29 @@ local function grconvnet_of(ctx)
   return ctx.grconvnet
 end
 
+-- GR-ConvNet never sees the gripper: its point, angle and predicted opening come from one forward
+-- pass per scene (cached, weak keys, with the time it took); only the opening's nearest width
+-- index W(j) depends on the gripper. Each gripper's grasp is charged the whole pass, as if it ran
+-- alone.
+local grconv_cache = setmetatable({}, { __mode = "k" })
+local function grconvnet_grasp(ctx, scene, atlas)
+  local c = grconv_cache[scene]
+  if not c then
+    local t0 = now()
+    local p = grconvnet_of(ctx):predict(scene, atlas)
+    c = { p = p, ms = 1000 * (now() - t0) }
+    grconv_cache[scene] = c
+  end
+  local p = c.p
+  local best_j, best_d = 0, math.huge
+  for j = 0, 11 do
+    local d = math.abs(atlas:width_mm(j) - p.predicted_width_mm)
+    if d < best_d then best_j, best_d = j, d end
+  end
+  return { point_px = p.point_px, angle_index = p.angle_index, width_index = best_j, score = p.score,
+    predicted_width_mm = p.predicted_width_mm, model_ms = p.timing_ms.total }, c.ms
+end
+
 -- The segmentation of a scene, cached per scene (weak keys) with the time it took.
 local seg_cache = setmetatable({}, { __mode = "k" })
 local function segmented(scene)
@@ -130,10 +153,9 @@ local registry = {
     needs_grconvnet = true,
     predict = function(ctx, scene, g)
       local t0 = now()
-      local p = grconvnet_of(ctx):predict(scene, g.atlas)
-      return { point_px = p.point_px, angle_index = p.angle_index, width_index = p.width_index,
-        ms = 1000 * (now() - t0), model_ms = p.timing_ms.total, score = p.score,
-        predicted_width_mm = p.predicted_width_mm }
+      local grasp, net_ms = grconvnet_grasp(ctx, scene, g.atlas)
+      grasp.ms = net_ms + 1000 * (now() - t0)
+      return grasp
     end,
   },
   grconvnet_awp = {
@@ -144,13 +166,13 @@ local registry = {
     needs_grconvnet = true,
     predict = function(ctx, scene, g)
       local t0 = now()
-      local p = grconvnet_of(ctx):predict(scene, g.atlas)
+      local p, net_ms = grconvnet_grasp(ctx, scene, g.atlas)
       local _, ranking, distances = ctx.model:embeddings(scene, p.point_px, g.atlas)
       if #ranking == 0 then error("methods grconvnet_awp: the model is untrained (no prototype)") end
       local a = ranking[1]
       return { point_px = p.point_px, angle_index = a // 12, width_index = math.min(11, a % 12 + ctx.width_margin),
         awp_width_index = a % 12, distance = distances:get(a, 0), score = p.score,
-        ms = 1000 * (now() - t0) }
+        ms = net_ms + 1000 * (now() - t0) }
     end,
   },
   analytic_pcl = {

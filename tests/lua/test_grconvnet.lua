@@ -128,4 +128,6 @@ C.eq(#h2, 2, "resumed history")
 C.eq(h2[1].train, h[1].train, "first epoch kept on resume")
 C.fails_with("'progress' must be a function", xg.grconvnet.train, { data = W .. "/data", out = W .. "/g3",
   progress = 5 })
+-- The XGrasp loader refuses a GR-ConvNet folder, saying what it is.
+C.fails_with("not an XGrasp model", xg.model.load, xg.home .. "/assets/models/grconvnet")
 print("test_grconvnet: ok")
