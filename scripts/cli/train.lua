@@ -31,6 +31,10 @@ local opt = cli.parse({
     { "max-scenes", arg = "N", help = "use at most N scenes (default: all)", type = "integer", min = 1 },
     { "seed", arg = "S", help = "seed for weights, split and sampling", default = 0, type = "integer", min = 0 },
     { "threads", arg = "N", help = "torch threads, 0 = all cores (default: 0 for xgrasp, 1 for grconvnet)", type = "integer", min = 0, max = 256 },
+    { "train-grippers", arg = "LIST", help = "xgrasp: dataset grippers to learn from (default: all; an ablation)" },
+    { "labels", arg = "KIND", help = "xgrasp: relabelled (every feasible action) or base (one annotated grasp per point)", default = "relabelled", choices = { "relabelled", "base" } },
+    { "gripper-channels", arg = "C", help = "xgrasp: both, mask or path (the other zeroed, also in predict)", default = "both", choices = { "both", "mask", "path" } },
+    { "awp-loss", arg = "LOSS", help = "xgrasp: triplet, contrastive or regression", default = "triplet", choices = { "triplet", "contrastive", "regression" } },
     { "resume", help = "continue from MODEL.checkpoint when it exists", flag = true },
     { "notes", arg = "TEXT", help = "free text stored in model.json" },
   },
@@ -40,6 +44,10 @@ if opt.arch ~= "xgrasp" and opt.arch ~= "grconvnet" then
 end
 if opt.arch == "xgrasp" and (opt.gripper or opt.batch) then
   cli.fail("train", "--gripper and --batch are options of --arch grconvnet")
+end
+if opt.arch == "grconvnet" and (opt.train_grippers or opt.labels ~= "relabelled" or
+    opt.gripper_channels ~= "both" or opt.awp_loss ~= "triplet") then
+  cli.fail("train", "--train-grippers, --labels, --gripper-channels and --awp-loss are options of --arch xgrasp")
 end
 
 local function set_notes()
@@ -115,6 +123,8 @@ local history = xg.model.train({
   data = opt.data, out = opt.out, epochs = opt.epochs, lr = opt.lr, margin = opt.margin,
   points_per_scene = opt.points_per_scene, val_fraction = opt.val_fraction,
   max_scenes = opt.max_scenes or -1, seed = opt.seed, threads = opt.threads or 0, resume = opt.resume,
+  grippers = opt.train_grippers and cli.list(opt.train_grippers) or nil, labels = opt.labels,
+  gripper_channels = opt.gripper_channels, awp_loss = opt.awp_loss,
   progress = function(p)
     local key = p.epoch .. (p.validation and "v" or "t")
     if bar_epoch ~= key then

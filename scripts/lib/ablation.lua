@@ -172,12 +172,13 @@ function M.run(argv, spec)
   ensure_dataset(data, opt)
   local results, models = {}, {}
   for _, row in ipairs(rows) do
-    local dir = work .. "/models/" .. M.model_key(row.train)
+    local rel = "models/" .. M.model_key(row.train)
+    local dir = work .. "/" .. rel
     local t0 = xg.time.now()
     train_row(dir, data, row, opt)
     results[row.key] = evaluate_row(dir, row, grippers, opt)
     local meta = xg.model.load(dir):meta()
-    models[row.key] = { dir = dir, notes = meta.notes, training_grippers = meta.training_grippers,
+    models[row.key] = { model = rel, notes = meta.notes, training_grippers = meta.training_grippers,
       seconds = xg.time.now() - t0 }
     models[row.key].train_seconds = 0
     local f = io.open(dir .. "/losses.csv")
@@ -191,6 +192,8 @@ function M.run(argv, spec)
   end
   local wall = xg.time.now() - t_start
   xg.json.write(opt.out .. "/results.json", results)
+  -- runs.json: each row's model folder relative to --work, its notes, training time (from its
+  -- losses.csv) and this run's time for it (0 when it was reused).
   xg.json.write(opt.out .. "/runs.json", { format = "xgrasp-eval-table" .. spec.number, rows = models,
     train_scenes = opt.train_scenes, data_seed = opt.data_seed, epochs = opt.epochs,
     points_per_scene = opt.points_per_scene, seed = opt.seed, threads = opt.threads,

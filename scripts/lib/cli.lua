@@ -7,6 +7,7 @@
 --       { "gripper", arg = "NAME|PATH", help = "...", required = true },
 --       { "res-mm", arg = "MM", help = "...", default = 1.5, type = "number" },
 --       { "no-cache", help = "...", flag = true },
+--       { "loss", arg = "NAME", help = "...", default = "a", choices = { "a", "b" } },
 --     },
 --   }, arg)
 --   opt.res_mm, opt.no_cache, opt.gripper, opt.positional = { ... }
@@ -85,6 +86,13 @@ function M.parse(spec, argv)
           if o.min and n < o.min then M.fail(spec.command, ("--%s must be >= %s, got %s"):format(name, o.min, value)) end
           if o.max and n > o.max then M.fail(spec.command, ("--%s must be <= %s, got %s"):format(name, o.max, value)) end
           value = n
+        end
+        if o.choices then
+          local known = false
+          for _, c in ipairs(o.choices) do known = known or c == value end
+          if not known then
+            M.fail(spec.command, ("--%s must be one of %s, got '%s'"):format(name, table.concat(o.choices, ", "), value))
+          end
         end
       end
       out[key_of(name)] = value

@@ -105,4 +105,16 @@ H.expect(not xg.fs.exists(W .. "/x/grasp.json"), "a failed predict wrote grasp.j
 H.expect_run(1, "unknown gripper", "predict", "--scene", W .. "/scene", "--gripper", "no-such",
   "--model", W .. "/m", "--out", W .. "/x")
 H.expect_run(1, "dataset.json", "train", "--data", W .. "/scene", "--out", W .. "/bad")
+
+-- The ablation options: recorded in the model; a value outside the choices is a usage error.
+H.expect_run(0, "epoch   1", train_args(W .. "/abl", 1, "--labels", "base", "--gripper-channels", "path",
+  "--awp-loss", "contrastive", "--train-grippers", "2f-v1"))
+local abl = xg.model.load(W .. "/abl"):meta()
+C.eq(abl.gripper_channels, "path", "gripper channels recorded")
+C.contains(abl.notes, "labels base", "label kind in the notes")
+C.contains(abl.notes, "AWP loss contrastive", "loss in the notes")
+H.expect_run(2, "--awp-loss must be one of triplet, contrastive, regression, got 'hinge'",
+  train_args(W .. "/bad", 1, "--awp-loss", "hinge"))
+H.expect_run(1, "has no labels for gripper 'wsg50'", train_args(W .. "/bad", 1, "--train-grippers", "wsg50"))
+H.expect_run(2, "options of --arch xgrasp", train_args(W .. "/bad", 1, "--arch", "grconvnet", "--labels", "base"))
 print("ok")

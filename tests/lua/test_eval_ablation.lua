@@ -28,10 +28,10 @@ for _, row in ipairs({ "2f_base", "all" }) do
   end
 end
 local runs = xg.json.read(out4 .. "/runs.json")
-local base = xg.model.load(runs.rows["2f_base"].dir):meta()
+local base = xg.model.load(work .. "/" .. runs.rows["2f_base"].model):meta()
 H.expect(#base.training_grippers == 1 and base.training_grippers[1] == "2f-v1", "2f_base trains on 2f-v1 only")
 H.expect(base.notes:find("labels base", 1, true), base.notes)
-H.expect(#xg.model.load(runs.rows.all.dir):meta().training_grippers == 5, "all trains on five grippers")
+H.expect(#xg.model.load(work .. "/" .. runs.rows.all.model):meta().training_grippers == 5, "all trains on five grippers")
 H.expect(xg.fs.exists(out4 .. "/table4.md") and xg.fs.exists(out4 .. "/success_by_gripper.png"), "outputs")
 
 -- Table 5's "both" and Table 6's "triplet" are the same recipe as Table 4's "all": one model,
@@ -40,11 +40,11 @@ local out6 = H.work .. "/t6"
 run("6", "triplet,regression", out6)
 local r6 = xg.json.read(out6 .. "/results.json")
 local runs6 = xg.json.read(out6 .. "/runs.json")
-H.expect(runs6.rows.triplet.dir == runs.rows.all.dir, "triplet and all share a model folder")
+H.expect(runs6.rows.triplet.model == runs.rows.all.model, "triplet and all share a model folder")
 for _, g in ipairs({ "wsg50", "dh3" }) do
   H.expect(r6.triplet[g].sr == r.all[g].sr, "shared model, same result")
 end
-H.expect(xg.model.load(runs6.rows.regression.dir):meta().notes:find("AWP loss regression", 1, true), "regression")
+H.expect(xg.model.load(work .. "/" .. runs6.rows.regression.model):meta().notes:find("AWP loss regression", 1, true), "regression")
 local again = H.expect_run(0, "wrote", "eval", "--table", "6", "--rows", "triplet,regression", "--out", out6,
   table.unpack(common))
 local r6b = xg.json.read(out6 .. "/results.json")
@@ -55,5 +55,5 @@ H.expect(not again:find("epoch 1", 1, true), "a rerun trains nothing")
 
 local out5 = H.work .. "/t5"
 run("5", "mask", out5)
-H.expect(xg.model.load(xg.json.read(out5 .. "/runs.json").rows.mask.dir):meta().gripper_channels == "mask", "mask")
+H.expect(xg.model.load(work .. "/" .. xg.json.read(out5 .. "/runs.json").rows.mask.model):meta().gripper_channels == "mask", "mask")
 print("ok")
