@@ -429,7 +429,9 @@ std::string build_mjcf(const TrialPlan& p, const Gripper& gripper, const SimOpti
   for (size_t k = 0; k < p.fingers.size(); ++k) {
     const FingerModel& f = p.fingers[k];
     const std::string jn = "f" + std::to_string(k);
-    const double q_open = f.range * (1 - p.opening);
+    // A grasp at the smallest width starts fully closed; MuJoCo needs a non-empty joint range,
+    // so the start stays a hair short of the closed end (the trial then runs, and fails).
+    const double q_open = std::min(f.range * (1 - p.opening), f.range * (1 - 1e-6));
     bodies << "      <body name=\"" << jn << "\" pos=\"" << num(f.body_pos.x()) << " "
            << num(f.body_pos.y()) << " 0\">\n";
     if (f.rotary)

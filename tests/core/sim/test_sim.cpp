@@ -157,6 +157,15 @@ TEST(Sim, FingersClosingBesideTheObjectFail) {
   EXPECT_LT(std::abs(r.lift_m), 0.005);
 }
 
+TEST(Sim, AGraspAtTheSmallestWidthRunsAndFails) {
+  // Width w_min (here 0): the fingers start fully closed, and their joints must still compile.
+  const SimWorld w = world_of(box_object({0.02, 0.015, 0.015}));
+  const GripperPtr g = parallel_gripper();
+  SimResult r;
+  ASSERT_NO_THROW(r = run_trial(w, *g, grasp_at(w, 0, 0, 0, 0.0)));
+  EXPECT_FALSE(r.success) << r.outcome;
+}
+
 TEST(Sim, BoxWiderThanWmaxCannotBeGraspedAcrossItsWidth) {
   // 140 mm wide, 40 mm deep: the 100 mm gripper fails across x (the pads land on the box), but
   // succeeds across its 40 mm depth (the same box, so the failure is about the width).
