@@ -128,7 +128,7 @@ return function(argv)
   local parts_dir = opt.out .. "/parts"
   xg.fs.mkdir(opt.out)
   xg.fs.mkdir(parts_dir)
-  local records, resumed = {}, 0
+  local records, resumed, part_seconds, untimed = {}, 0, 0, 0
   local bar = progress.new(2 * #worlds * #grippers * #methods, "table 2", "steps")
   for _, g in ipairs(grippers) do
     for _, m in ipairs(methods) do
@@ -137,9 +137,11 @@ return function(argv)
       if part and same_params(part.params) and #part.records == #worlds then
         for _, rec in ipairs(part.records) do records[#records + 1] = rec end
         resumed = resumed + 1
+        part_seconds = part_seconds + (part.seconds or 0)
+        if not part.seconds then untimed = untimed + 1 end
         bar:step(2 * #worlds)
       else
-        local recs, jobs = {}, {}
+        local recs, jobs, part_start = {}, {}, xg.time.now()
         for _, w in ipairs(worlds) do
           local rec = { gripper = g.name, method = m, object = w.obj.object:name(), family = w.obj.object:family(),
             complex = w.obj.complex, object_seed = w.obj.seed, attempt = w.attempt, pose_seed = w.pose_seed }
@@ -187,7 +189,9 @@ return function(argv)
           if rec.success == nil then rec.success, rec.outcome = false, "error" end
           records[#records + 1] = rec
         end
-        xg.json.write(path, { params = params, records = recs })
+        local seconds = xg.time.now() - part_start
+        part_seconds = part_seconds + seconds
+        xg.json.write(path, { params = params, records = recs, seconds = seconds })
       end
     end
   end
@@ -258,7 +262,10 @@ return function(argv)
     lines[#lines + 1] = ("- %s: %s.%s"):format(METHODS[m].label, METHODS[m].note, t)
   end
   lines[#lines + 1] = ("- %d of %d trials could not run and count as failures (listed in results.json)."):format(errors, #records)
-  lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)."):format(wall, xg.time.threads())
+  lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)%s%s."):format(wall, xg.time.threads(),
+    resumed > 0 and (", %d of %d (gripper, method) parts resumed from an earlier run"):format(resumed,
+      #grippers * #methods) or "",
+    (resumed > 0 and untimed == 0) and ("; all parts together took %.0f s"):format(part_seconds) or "")
   local md = table.concat(lines, "\n") .. "\n"
 
   xg.json.write(opt.out .. "/results.json", {

@@ -56,6 +56,7 @@ for k, t in ipairs(r.trials) do
   H.expect(u.method == t.method and u.success == t.success and u.ms == t.ms, "resumed trial " .. k)
 end
 H.expect(again:find("| wsg50 |", 1, true), again)
+H.expect(again:find("6 of 6 (gripper, method) parts resumed from an earlier run; all parts together took", 1, true), again)
 os.remove(out .. "/parts/wsg50__rule.json")
 H.expect_run(0, "resumed   5 of 6", "eval", "--table", "2", "--objects", "2", "--simple", "1",
   "--attempts", "1", "--grippers", "wsg50", "--out", out)
