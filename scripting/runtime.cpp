@@ -595,4 +595,14 @@ int docs_binding(lua_State* L) {
   return 1;
 }
 
+int callback_ref(lua_State* L, int idx, const char* key, const char* what) {
+  lua_getfield(L, idx, key);
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return LUA_NOREF;
+  }
+  if (!lua_isfunction(L, -1)) luaL_error(L, "%s: '%s' must be a function", what, key);
+  return luaL_ref(L, LUA_REGISTRYINDEX);
+}
+
 }  // namespace xg::lua

@@ -14,6 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/common/error.h"
+
 namespace xg::lua {
 
 // Userdata payload: the type name (also the metatable name) and the owned object.
@@ -84,6 +86,25 @@ int catch_except(lua_State* L, Body&& body) {
   }
   if (failed) return luaL_error(L, "%s", message.c_str());
   return results;
+}
+
+// Registry reference of the function in field `key` of the option table at idx (LUA_NOREF when
+// absent); a Lua error "`what`: 'key' must be a function" for any other value.
+int callback_ref(lua_State* L, int idx, const char* key, const char* what);
+
+// Calls the function in registry slot `ref` (nothing for LUA_NOREF) with the one value `push`
+// leaves on the stack. A Lua error (or an interrupt) in it becomes an xg::Error "`what`: message",
+// so it unwinds safely through C++ (a trainer's loop) before reaching Lua again.
+template <typename Push>
+void call_back(lua_State* L, int ref, const char* what, Push&& push) {
+  if (ref == LUA_NOREF) return;
+  lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
+  push();
+  if (lua_pcall(L, 1, 0, 0) != LUA_OK) {
+    std::string msg = lua_isstring(L, -1) ? lua_tostring(L, -1) : "error in a callback";
+    lua_pop(L, 1);
+    throw Error(std::string(what) + ": " + msg);
+  }
 }
 
 // Field writers for the table on top of the stack: t[key] = v.

@@ -169,31 +169,6 @@ void push_epoch(lua_State* L, const GrConvEpochStats& e) {
   set_number(L, "seconds", e.seconds);
 }
 
-// Registry reference of the function in field `key` of the table at idx (LUA_NOREF when absent).
-int function_ref(lua_State* L, int idx, const char* key) {
-  lua_getfield(L, idx, key);
-  if (lua_isnil(L, -1)) {
-    lua_pop(L, 1);
-    return LUA_NOREF;
-  }
-  if (!lua_isfunction(L, -1)) luaL_error(L, "xg.grconvnet.train: '%s' must be a function", key);
-  return luaL_ref(L, LUA_REGISTRYINDEX);
-}
-
-// Calls the function in registry slot `ref` with the table `push` leaves; a Lua error (or an
-// interrupt) becomes a C++ exception, so it unwinds through the trainer safely.
-template <typename Push>
-void call_back(lua_State* L, int ref, Push&& push) {
-  if (ref == LUA_NOREF) return;
-  lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
-  push();
-  if (lua_pcall(L, 1, 0, 0) != LUA_OK) {
-    std::string msg = lua_isstring(L, -1) ? lua_tostring(L, -1) : "error in a callback";
-    lua_pop(L, 1);
-    fail("xg.grconvnet.train: ", msg);
-  }
-}
-
 int w_grconvnet_train(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   GrConvTrainOptions o;
@@ -210,13 +185,13 @@ int w_grconvnet_train(lua_State* L) {
   o.threads = opt_field_int(L, 1, "threads", o.threads);
   o.resume = opt_field_bool(L, 1, "resume", false);
   o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
-  const int progress_ref = function_ref(L, 1, "progress");
-  const int epoch_ref = function_ref(L, 1, "epoch");
+  const int progress_ref = callback_ref(L, 1, "progress", "xg.grconvnet.train");
+  const int epoch_ref = callback_ref(L, 1, "epoch", "xg.grconvnet.train");
   std::vector<GrConvEpochStats> history;
   std::string error;
   try {
     o.on_step = [&](const GrConvTrainProgress& pr) {
-      call_back(L, progress_ref, [&] {
+      call_back(L, progress_ref, "xg.grconvnet.train", [&] {
         lua_newtable(L);
         set_int(L, "epoch", pr.epoch);
         set_int(L, "epochs", pr.epochs);
@@ -227,8 +202,9 @@ int w_grconvnet_train(lua_State* L) {
         set_number(L, "loss", pr.loss);
       });
     };
-    history = train_grconvnet(
-        o, [&](const GrConvEpochStats& e) { call_back(L, epoch_ref, [&] { push_epoch(L, e); }); });
+    history = train_grconvnet(o, [&](const GrConvEpochStats& e) {
+      call_back(L, epoch_ref, "xg.grconvnet.train", [&] { push_epoch(L, e); });
+    });
   } catch (const std::exception& e) {
     error = e.what();
   }

@@ -281,30 +281,6 @@ void push_epoch(lua_State* L, const EpochStats& e) {
   set_number(L, "seconds", e.seconds);
 }
 
-// Calls the Lua function in registry slot `ref` with the table pushed by `push`; a Lua error
-// (or an interrupt) becomes a C++ exception, so it unwinds through the trainer safely.
-template <typename Push>
-void call_back(lua_State* L, int ref, Push&& push) {
-  if (ref == LUA_NOREF) return;
-  lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
-  push();
-  if (lua_pcall(L, 1, 0, 0) != LUA_OK) {
-    std::string msg = lua_isstring(L, -1) ? lua_tostring(L, -1) : "error in a callback";
-    lua_pop(L, 1);
-    fail("xg.model.train: ", msg);
-  }
-}
-
-int function_ref(lua_State* L, int idx, const char* key) {
-  lua_getfield(L, idx, key);
-  if (lua_isnil(L, -1)) {
-    lua_pop(L, 1);
-    return LUA_NOREF;
-  }
-  if (!lua_isfunction(L, -1)) luaL_error(L, "xg.model.train: '%s' must be a function", key);
-  return luaL_ref(L, LUA_REGISTRYINDEX);
-}
-
 int w_model_train(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   TrainOptions o;
@@ -341,8 +317,8 @@ int w_model_train(lua_State* L) {
     return luaL_error(L, "xg.model.train: 'grippers' must be a list of gripper names");
   }
   lua_pop(L, 1);
-  const int progress_ref = function_ref(L, 1, "progress");
-  const int epoch_ref = function_ref(L, 1, "epoch");
+  const int progress_ref = callback_ref(L, 1, "progress", "xg.model.train");
+  const int epoch_ref = callback_ref(L, 1, "epoch", "xg.model.train");
   const std::string home = home_dir(L);
   std::vector<EpochStats> history;
   std::vector<std::shared_ptr<Atlas>> atlases;
@@ -361,7 +337,7 @@ int w_model_train(lua_State* L) {
       by_name[dg.name] = atlases.back().get();
     }
     o.on_step = [&](const TrainProgress& pr) {
-      call_back(L, progress_ref, [&] {
+      call_back(L, progress_ref, "xg.model.train", [&] {
         lua_newtable(L);
         set_int(L, "epoch", pr.epoch);
         set_int(L, "epochs", pr.epochs);
@@ -374,7 +350,7 @@ int w_model_train(lua_State* L) {
       });
     };
     history = train_model(o, by_name, [&](const EpochStats& e) {
-      call_back(L, epoch_ref, [&] { push_epoch(L, e); });
+      call_back(L, epoch_ref, "xg.model.train", [&] { push_epoch(L, e); });
     });
   } catch (const std::exception& e) {
     error = e.what();

@@ -59,28 +59,16 @@ local function set_notes()
 end
 
 if opt.arch == "grconvnet" then
-  local bar, bar_epoch
+  local on_step, on_epoch = progress.training(function(p) return ("loss %.4f"):format(p.loss) end,
+    function(e)
+      return ("epoch %3d  loss %.4f / %.4f  (quality %.4f / %.4f, angle %.4f / %.4f, width %.4f / %.4f; "
+        .. "train / val)  %.0f s"):format(e.epoch, e.train, e.val, e.quality_train, e.quality_val,
+        e.angle_train, e.angle_val, e.width_train, e.width_val, e.seconds)
+    end)
   local history = xg.grconvnet.train({
     data = opt.data, out = opt.out, gripper = opt.gripper or "2f-v1", epochs = opt.epochs, lr = opt.lr,
     batch = opt.batch or 4, val_fraction = opt.val_fraction, max_scenes = opt.max_scenes or -1,
-    seed = opt.seed, threads = opt.threads or 1, resume = opt.resume,
-    progress = function(p)
-      local key = p.epoch .. (p.validation and "v" or "t")
-      if bar_epoch ~= key then
-        if bar then bar:finish() end
-        bar = progress.new(p.steps, ("epoch %d/%d %s"):format(p.epoch, p.epochs,
-          p.validation and "val  " or "train"), "steps")
-        bar_epoch = key
-      end
-      bar:set(p.step, ("loss %.4f"):format(p.loss))
-    end,
-    epoch = function(e)
-      if bar then bar:finish() end
-      bar, bar_epoch = nil, nil
-      print(("epoch %3d  loss %.4f / %.4f  (quality %.4f / %.4f, angle %.4f / %.4f, width %.4f / %.4f; "
-        .. "train / val)  %.0f s"):format(e.epoch, e.train, e.val, e.quality_train, e.quality_val,
-        e.angle_train, e.angle_val, e.width_train, e.width_val, e.seconds))
-    end,
+    seed = opt.seed, threads = opt.threads or 1, resume = opt.resume, progress = on_step, epoch = on_epoch,
   })
   set_notes()
   xg.grconvnet.load(opt.out)  -- what was written loads
@@ -118,29 +106,18 @@ local function loss_plot(history)
     y_label = "loss" })
 end
 
-local bar, bar_epoch
+local on_step, on_epoch = progress.training(
+  function(p) return ("gpp %.4f awp %.4f"):format(p.gpp_loss, p.awp_loss) end,
+  function(e)
+    return ("epoch %3d  gpp %.4f / %.4f  awp %.4f / %.4f  (train / val)  %.0f s"):format(
+      e.epoch, e.gpp_train, e.gpp_val, e.awp_train, e.awp_val, e.seconds)
+  end)
 local history = xg.model.train({
   data = opt.data, out = opt.out, epochs = opt.epochs, lr = opt.lr, margin = opt.margin,
   points_per_scene = opt.points_per_scene, val_fraction = opt.val_fraction,
   max_scenes = opt.max_scenes or -1, seed = opt.seed, threads = opt.threads or 0, resume = opt.resume,
   grippers = opt.train_grippers and cli.list(opt.train_grippers) or nil, labels = opt.labels,
-  gripper_channels = opt.gripper_channels, awp_loss = opt.awp_loss,
-  progress = function(p)
-    local key = p.epoch .. (p.validation and "v" or "t")
-    if bar_epoch ~= key then
-      if bar then bar:finish() end
-      bar = progress.new(p.steps, ("epoch %d/%d %s"):format(p.epoch, p.epochs,
-        p.validation and "val  " or "train"), "steps")
-      bar_epoch = key
-    end
-    bar:set(p.step, ("gpp %.4f awp %.4f"):format(p.gpp_loss, p.awp_loss))
-  end,
-  epoch = function(e)
-    if bar then bar:finish() end
-    bar, bar_epoch = nil, nil
-    print(("epoch %3d  gpp %.4f / %.4f  awp %.4f / %.4f  (train / val)  %.0f s"):format(
-      e.epoch, e.gpp_train, e.gpp_val, e.awp_train, e.awp_val, e.seconds))
-  end,
+  gripper_channels = opt.gripper_channels, awp_loss = opt.awp_loss, progress = on_step, epoch = on_epoch,
 })
 
 set_notes()

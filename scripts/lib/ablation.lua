@@ -57,26 +57,15 @@ end
 
 local function train_row(dir, data, row, opt)
   if xg.fs.exists(dir .. "/model.json") then return end
-  local bar, bar_epoch
   local cfg = { data = data, out = dir, epochs = opt.epochs, points_per_scene = opt.points_per_scene,
     seed = opt.seed, threads = opt.threads, resume = true, max_scenes = -1 }
   for k, v in pairs(row.train) do cfg[k] = v end
-  cfg.progress = function(p)
-    local key = p.epoch .. (p.validation and "v" or "t")
-    if bar_epoch ~= key then
-      if bar then bar:finish() end
-      bar = progress.new(p.steps, ("%s %d/%d %s"):format(row.key, p.epoch, p.epochs,
-        p.validation and "val  " or "train"), "steps")
-      bar_epoch = key
-    end
-    bar:set(p.step, ("gpp %.4f awp %.4f"):format(p.gpp_loss, p.awp_loss))
-  end
-  cfg.epoch = function(e)
-    if bar then bar:finish() end
-    bar, bar_epoch = nil, nil
-    print(("%-12s epoch %d  gpp %.4f / %.4f  awp %.4f / %.4f  %.0f s"):format(row.key, e.epoch,
-      e.gpp_train, e.gpp_val, e.awp_train, e.awp_val, e.seconds))
-  end
+  cfg.progress, cfg.epoch = progress.training(
+    function(p) return ("gpp %.4f awp %.4f"):format(p.gpp_loss, p.awp_loss) end,
+    function(e)
+      return ("%-12s epoch %d  gpp %.4f / %.4f  awp %.4f / %.4f  %.0f s"):format(row.key, e.epoch,
+        e.gpp_train, e.gpp_val, e.awp_train, e.awp_val, e.seconds)
+    end, row.key .. " ")
   xg.model.train(cfg)
 end
 

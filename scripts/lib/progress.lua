@@ -55,4 +55,27 @@ function M:finish()
   return clock() - self.start
 end
 
+-- progress.training(status, report [, prefix]) -> on_step, on_epoch: the callbacks of a trainer
+-- (xg.model.train, xg.grconvnet.train): one bar per pass (training, validation) of each epoch,
+-- its text from status(p), and after each epoch the line report(e) prints.
+function M.training(status, report, prefix)
+  local bar, pass
+  local function on_step(p)
+    local key = p.epoch .. (p.validation and "v" or "t")
+    if pass ~= key then
+      if bar then bar:finish() end
+      bar = M.new(p.steps, ("%sepoch %d/%d %s"):format(prefix or "", p.epoch, p.epochs,
+        p.validation and "val  " or "train"), "steps")
+      pass = key
+    end
+    bar:set(p.step, status(p))
+  end
+  local function on_epoch(e)
+    if bar then bar:finish() end
+    bar, pass = nil, nil
+    print(report(e))
+  end
+  return on_step, on_epoch
+end
+
 return M

@@ -12,6 +12,7 @@
 #include "core/dataset/dataset.h"
 #include "core/gripper/spec_gripper.h"
 #include "tests/core/gripper/grippers.h"
+#include "tests/core/model/tiny_dataset.h"
 #include "tests/test_util.h"
 
 namespace xg {
@@ -277,30 +278,11 @@ TEST(GrConvNet, SaveLoadRoundTripAndBadFiles) {
   expect_error(xgrasp.string(), (xgrasp / "model.json").string(), "has kind 'xgrasp'");
 }
 
-namespace {
-
-// A four-scene dataset labelled for one parallel jaw.
-std::string tiny_dataset(const std::filesystem::path& dir, const Atlas& atlas) {
-  DatasetParams p;
-  p.seed = 2;
-  p.scenes = 4;
-  p.camera = false;
-  p.sampling.stride_px = 4;
-  p.grippers = {{atlas.gripper_name(), atlas.gripper_hash(), atlas.finger_count(), 6, 84}};
-  const std::string d = (dir / "data").string();
-  open_dataset(d, p);
-  RuleAtlas rule(atlas);
-  for (int k = 0; k < p.scenes; ++k) write_dataset_scene(d, p, k, {&rule}, 1);
-  return d;
-}
-
-}  // namespace
-
 TEST(GrConvTrainer, LossFallsCheckpointsResumeAndTheModelLoads) {
   auto dir = test::temp_dir();
   Atlas atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
   GrConvTrainOptions o;
-  o.data_dir = tiny_dataset(dir, atlas);
+  o.data_dir = test::tiny_dataset(dir, atlas);
   o.out_dir = (dir / "net").string();
   o.gripper = atlas.gripper_name();
   o.epochs = 1;
@@ -338,7 +320,7 @@ TEST(GrConvTrainer, BadOptionsAreErrorsNamingTheValue) {
   auto dir = test::temp_dir();
   Atlas atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
   GrConvTrainOptions o;
-  o.data_dir = tiny_dataset(dir, atlas);
+  o.data_dir = test::tiny_dataset(dir, atlas);
   o.out_dir = (dir / "net").string();
   o.gripper = "3f-v9";
   try {

@@ -10,34 +10,16 @@
 #include "core/gripper/spec_gripper.h"
 #include "core/label/rule.h"
 #include "tests/core/gripper/grippers.h"
+#include "tests/core/model/tiny_dataset.h"
 #include "tests/test_util.h"
 
 namespace xg {
-
-namespace {
-
-// A four-scene dataset labelled for one parallel jaw.
-std::string tiny_dataset(const std::filesystem::path& dir, const Atlas& atlas) {
-  DatasetParams p;
-  p.seed = 2;
-  p.scenes = 4;
-  p.camera = false;
-  p.sampling.stride_px = 4;
-  p.grippers = {{atlas.gripper_name(), atlas.gripper_hash(), atlas.finger_count(), 6, 84}};
-  const std::string d = (dir / "data").string();
-  open_dataset(d, p);
-  RuleAtlas rule(atlas);
-  for (int k = 0; k < p.scenes; ++k) write_dataset_scene(d, p, k, {&rule}, 1);
-  return d;
-}
-
-}  // namespace
 
 TEST(Trainer, LossesFallCheckpointsResumeAndTheModelLoads) {
   auto dir = test::temp_dir();
   Atlas atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
   TrainOptions o;
-  o.data_dir = tiny_dataset(dir, atlas);
+  o.data_dir = test::tiny_dataset(dir, atlas);
   o.out_dir = (dir / "model").string();
   o.epochs = 2;
   o.val_fraction = 0;
@@ -70,7 +52,7 @@ TEST(Trainer, BadOptionsAndMissingAtlasesAreErrors) {
   auto dir = test::temp_dir();
   Atlas atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
   TrainOptions o;
-  o.data_dir = tiny_dataset(dir, atlas);
+  o.data_dir = test::tiny_dataset(dir, atlas);
   o.out_dir = (dir / "model").string();
   EXPECT_THROW(train_model(o, {}), Error);  // no atlas for the dataset's gripper
   o.epochs = 0;
@@ -120,7 +102,7 @@ TEST(Trainer, AblationOptionsTrainAndBadValuesAreErrors) {
   Atlas atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
   std::map<std::string, const Atlas*> atlases = {{atlas.gripper_name(), &atlas}};
   TrainOptions o;
-  o.data_dir = tiny_dataset(dir, atlas);
+  o.data_dir = test::tiny_dataset(dir, atlas);
   o.epochs = 1;
   o.val_fraction = 0;
   o.points_per_scene = 4;
