@@ -32,6 +32,6 @@ endif()
 # xg_model: GPP + AWP (and the GR-ConvNet baseline) in LibTorch, a library of its own so that only what uses the model loads
 # libtorch (about a second of start-up). model.h is torch-free; torch stays in model/*.cpp.
 add_library(xg_model STATIC model/inputs.cpp model/networks.cpp model/model.cpp model/trainer.cpp
-  model/grconvnet.cpp)
+  model/grconvnet.cpp model/model_files.cpp)
 target_link_libraries(xg_model PUBLIC xg_core PRIVATE ${TORCH_LIBRARIES})
 target_include_directories(xg_model PRIVATE ${TORCH_INCLUDE_DIRS})

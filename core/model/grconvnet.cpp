@@ -1,5 +1,6 @@
 // GrConvNet (core/model/grconvnet.h): the network, its files, inference and training.
 #include "core/model/grconvnet.h"
+#include "core/model/model_files.h"
 
 #include <malloc.h>
 #include <torch/torch.h>
@@ -239,51 +240,21 @@ void GrConvNet::save(const std::string& dir) const {
   impl_->net->save(archive);
   std::ostringstream buf;
   archive.save_to(buf);
-  const std::string weights = buf.str();
-  char hash[17];
-  std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)fnv1a64(weights));
   const GrConvMeta& m = impl_->meta;
-  const json j = {
-      {"format", "xgrasp-model"},
-      {"kind", kGrConvKind},
-      {"version", m.version},
-      {"mm_per_px", m.m_per_px * 1000},
-      {"scene_px", m.scene_px},
-      {"training_gripper", m.training_gripper},
-      {"w_min_mm", m.w_min_mm},
-      {"w_max_mm", m.w_max_mm},
-      {"seed", m.seed},
-      {"notes", m.notes},
-      {"weights", {{"file", "weights.pt"}, {"bytes", weights.size()}, {"fnv1a64", hash}}}};
-  const fs::path target(dir), tmp = target.string() + ".tmp." + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  write_file_atomic((tmp / "weights.pt").string(), weights);
-  write_file_atomic((tmp / "model.json").string(), j.dump(2) + "\n");
-  std::error_code ec;
-  fs::remove_all(target, ec);
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove_all(tmp);
-    fail("GrConvNet::save: cannot move the model into '", dir, "': ", ec.message());
-  }
+  const json j = {{"format", "xgrasp-model"}, {"kind", kGrConvKind},
+                  {"version", m.version},     {"mm_per_px", m.m_per_px * 1000},
+                  {"scene_px", m.scene_px},   {"training_gripper", m.training_gripper},
+                  {"w_min_mm", m.w_min_mm},   {"w_max_mm", m.w_max_mm},
+                  {"seed", m.seed},           {"notes", m.notes}};
+  model_files::write(dir, buf.str(), j, "GrConvNet::save");
 }
 
 GrConvNet GrConvNet::load(const std::string& dir) {
   const std::string meta_path = (fs::path(dir) / "model.json").string();
   const std::string weights_path = (fs::path(dir) / "weights.pt").string();
-  json j;
-  try {
-    j = json::parse(read_file(meta_path, "GrConvNet::load"));
-  } catch (const json::exception& e) {
-    fail("GrConvNet::load: '", meta_path, "' is not valid JSON: ", e.what());
-  }
+  const json j = model_files::read_meta(dir, "GrConvNet::load");
   GrConvMeta m;
-  std::string expected_hash;
-  size_t expected_bytes = 0;
   try {
-    if (!j.is_object() || j.value("format", "") != "xgrasp-model")
-      fail("GrConvNet::load: '", meta_path, "' is not an xgrasp model");
     const std::string kind = j.value("kind", "xgrasp");
     if (kind != kGrConvKind)
       fail("GrConvNet::load: '", meta_path, "' has kind '", kind, "', expected '", kGrConvKind,
@@ -299,18 +270,10 @@ GrConvNet GrConvNet::load(const std::string& dir) {
     m.w_max_mm = j.at("w_max_mm").get<double>();
     m.seed = j.value("seed", uint64_t(0));
     m.notes = j.value("notes", "");
-    expected_hash = j.at("weights").at("fnv1a64").get<std::string>();
-    expected_bytes = j.at("weights").at("bytes").get<size_t>();
   } catch (const json::exception& e) {
     fail("GrConvNet::load: '", meta_path, "': ", e.what());
   }
-  const std::string weights = read_file(weights_path, "GrConvNet::load");
-  char hash[17];
-  std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)fnv1a64(weights));
-  if (weights.size() != expected_bytes || expected_hash != hash)
-    fail("GrConvNet::load: '", weights_path, "' is truncated or corrupt (", weights.size(),
-         " bytes, checksum ", hash, "; model.json says ", expected_bytes, " bytes, ", expected_hash,
-         ")");
+  const std::string weights = model_files::read_weights(dir, j, "GrConvNet::load");
   GrConvNet n;
   try {
     n = create(m);

@@ -17,6 +17,7 @@
 #include "core/common/error.h"
 #include "core/common/hash.h"
 #include "core/io/atomic_file.h"
+#include "core/model/model_files.h"
 #include "core/model/model_impl.h"
 
 namespace fs = std::filesystem;
@@ -150,9 +151,7 @@ std::pair<int64_t, int64_t> GraspModel::parameter_counts() const {
 
 namespace {
 
-json meta_json(const ModelMeta& m, uint64_t weights_hash, size_t weights_bytes) {
-  char hash[17];
-  std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)weights_hash);
+json meta_json(const ModelMeta& m) {
   return {{"format", "xgrasp-model"},
           {"version", m.version},
           {"mm_per_px", m.m_per_px * 1000},
@@ -166,8 +165,7 @@ json meta_json(const ModelMeta& m, uint64_t weights_hash, size_t weights_bytes) 
           {"prototype", m.prototype},
           {"seed", m.seed},
           {"gripper_channels", m.gripper_channels},
-          {"notes", m.notes},
-          {"weights", {{"file", "weights.pt"}, {"bytes", weights_bytes}, {"fnv1a64", hash}}}};
+          {"notes", m.notes}};
 }
 
 }  // namespace
@@ -180,37 +178,15 @@ void GraspModel::save(const std::string& dir) const {
   archive.write("awp", awp_archive);
   std::ostringstream buf;
   archive.save_to(buf);
-  const std::string weights = buf.str();
-  const fs::path target(dir), tmp = target.string() + ".tmp." + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  write_file_atomic((tmp / "weights.pt").string(), weights);
-  write_file_atomic((tmp / "model.json").string(),
-                    meta_json(impl_->meta, fnv1a64(weights), weights.size()).dump(2) + "\n");
-  std::error_code ec;
-  fs::remove_all(target, ec);
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove_all(tmp);
-    fail("GraspModel::save: cannot move the model into '", dir, "': ", ec.message());
-  }
+  model_files::write(dir, buf.str(), meta_json(impl_->meta), "GraspModel::save");
 }
 
 GraspModel GraspModel::load(const std::string& dir) {
   const std::string meta_path = (fs::path(dir) / "model.json").string();
   const std::string weights_path = (fs::path(dir) / "weights.pt").string();
-  json j;
-  try {
-    j = json::parse(read_file(meta_path, "GraspModel::load"));
-  } catch (const json::exception& e) {
-    fail("GraspModel::load: '", meta_path, "' is not valid JSON: ", e.what());
-  }
+  const json j = model_files::read_meta(dir, "GraspModel::load");
   ModelMeta m;
-  std::string expected_hash;
-  size_t expected_bytes = 0;
   try {
-    if (j.value("format", "") != "xgrasp-model")
-      fail("GraspModel::load: '", meta_path, "' is not an xgrasp model");
     if (j.contains("kind") && j.at("kind") != "xgrasp")
       fail("GraspModel::load: '", meta_path, "' holds a ", j.at("kind").dump(),
            " network, not an XGrasp model (GPP + AWP)");
@@ -234,8 +210,6 @@ GraspModel GraspModel::load(const std::string& dir) {
         m.gripper_channels != "path")
       fail("GraspModel::load: '", meta_path, "' has gripper_channels '", m.gripper_channels,
            "', expected both, mask or path");
-    expected_hash = j.at("weights").at("fnv1a64").get<std::string>();
-    expected_bytes = j.at("weights").at("bytes").get<size_t>();
   } catch (const json::exception& e) {
     fail("GraspModel::load: '", meta_path, "': ", e.what());
   }
@@ -249,13 +223,7 @@ GraspModel GraspModel::load(const std::string& dir) {
   if (!m.prototype.empty() && m.prototype.size() != size_t(kEmbeddingDim))
     fail("GraspModel::load: '", meta_path, "' has a prototype of ", m.prototype.size(),
          " values, expected ", kEmbeddingDim);
-  const std::string weights = read_file(weights_path, "GraspModel::load");
-  char hash[17];
-  std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)fnv1a64(weights));
-  if (weights.size() != expected_bytes || expected_hash != hash)
-    fail("GraspModel::load: '", weights_path, "' is truncated or corrupt (", weights.size(),
-         " bytes, checksum ", hash, "; model.json says ", expected_bytes, " bytes, ", expected_hash,
-         ")");
+  const std::string weights = model_files::read_weights(dir, j, "GraspModel::load");
   GraspModel model = create(m);
   try {
     std::istringstream in(weights);

@@ -1,0 +1,76 @@
+#include "core/model/model_files.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "core/common/error.h"
+#include "core/common/hash.h"
+#include "core/io/atomic_file.h"
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace xg::model_files {
+
+namespace {
+
+std::string hex(uint64_t v) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", (unsigned long long)v);
+  return text;
+}
+
+}  // namespace
+
+void write(const std::string& dir, const std::string& weights, json meta, const char* who) {
+  meta["weights"] = {
+      {"file", "weights.pt"}, {"bytes", weights.size()}, {"fnv1a64", hex(fnv1a64(weights))}};
+  const fs::path target(dir), tmp = target.string() + ".tmp." + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  write_file_atomic((tmp / "weights.pt").string(), weights);
+  write_file_atomic((tmp / "model.json").string(), meta.dump(2) + "\n");
+  std::error_code ec;
+  fs::remove_all(target, ec);
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove_all(tmp);
+    fail(who, ": cannot move the model into '", dir, "': ", ec.message());
+  }
+}
+
+json read_meta(const std::string& dir, const char* who) {
+  const std::string path = (fs::path(dir) / "model.json").string();
+  json j;
+  try {
+    j = json::parse(read_file(path, who));
+  } catch (const json::exception& e) {
+    fail(who, ": '", path, "' is not valid JSON: ", e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != "xgrasp-model")
+    fail(who, ": '", path, "' is not an xgrasp model");
+  return j;
+}
+
+std::string read_weights(const std::string& dir, const json& meta, const char* who) {
+  const std::string meta_path = (fs::path(dir) / "model.json").string();
+  const std::string path = (fs::path(dir) / "weights.pt").string();
+  std::string expected_hash;
+  size_t expected_bytes = 0;
+  try {
+    expected_hash = meta.at("weights").at("fnv1a64").get<std::string>();
+    expected_bytes = meta.at("weights").at("bytes").get<size_t>();
+  } catch (const json::exception& e) {
+    fail(who, ": '", meta_path, "': ", e.what());
+  }
+  const std::string weights = read_file(path, who);
+  const std::string hash = hex(fnv1a64(weights));
+  if (weights.size() != expected_bytes || expected_hash != hash)
+    fail(who, ": '", path, "' is truncated or corrupt (", weights.size(), " bytes, checksum ", hash,
+         "; model.json says ", expected_bytes, " bytes, ", expected_hash, ")");
+  return weights;
+}
+
+}  // namespace xg::model_files

@@ -1,0 +1,26 @@
+#pragma once
+// The two files of a model folder, shared by every network kind (GraspModel, GrConvNet):
+//   DIR/model.json  {"format": "xgrasp-model", ..., "weights": {"file", "bytes", "fnv1a64"}}
+//   DIR/weights.pt  the serialised weights
+// Private to core/model: include only from its .cpp files.
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace xg::model_files {
+
+// Writes DIR/weights.pt and DIR/model.json (`meta` plus its "weights" entry: size and checksum)
+// into a temp folder beside DIR, then renames it to DIR: a reader never sees half a model.
+// Throws xg::Error naming `who` and DIR when the folder cannot be moved into place.
+void write(const std::string& dir, const std::string& weights, nlohmann::json meta,
+           const char* who);
+
+// DIR/model.json parsed; throws xg::Error naming `who` and the file when it is missing, not
+// JSON, or not an xgrasp model folder.
+nlohmann::json read_meta(const std::string& dir, const char* who);
+
+// DIR/weights.pt, checked against the size and checksum `meta` records; throws xg::Error
+// naming `who` and the file when it is missing, truncated or corrupt, or `meta` lacks them.
+std::string read_weights(const std::string& dir, const nlohmann::json& meta, const char* who);
+
+}  // namespace xg::model_files
