@@ -1,8 +1,8 @@
 // GrConvNet (core/model/grconvnet.h): the network, its files, inference and training.
 #include "core/model/grconvnet.h"
 #include "core/model/model_files.h"
+#include "core/model/networks.h"
 
-#include <malloc.h>
 #include <torch/torch.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
@@ -39,21 +39,6 @@ torch::Tensor to_tensor(const std::vector<float>& data, int64_t n, int64_t c, in
   if (int64_t(data.size()) != n * c * h * w)
     fail("GrConvNet: ", data.size(), " values for a ", n, "x", c, "x", h, "x", w, " tensor");
   return torch::from_blob(const_cast<float*>(data.data()), {n, c, h, w}, torch::kFloat32).clone();
-}
-
-// Once per process, as GraspModel::create does: torch threads from the hardware (or
-// $XGRASP_THREADS), and freed tensor memory kept in the heap instead of being returned to the
-// kernel and page-faulted again on the next call.
-void tune_process() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    mallopt(M_MMAP_THRESHOLD, 256 << 20);
-    mallopt(M_TRIM_THRESHOLD, 512 << 20);
-    int threads = int(std::max(1u, std::thread::hardware_concurrency()));
-    if (const char* env = std::getenv("XGRASP_THREADS"); env && std::atoi(env) > 0)
-      threads = std::atoi(env);
-    torch::set_num_threads(threads);
-  });
 }
 
 }  // namespace
@@ -208,7 +193,7 @@ GrConvTarget grconv_point_target(const ActionSet& f, double w_min_mm, double w_m
 // ---- Model ----
 
 GrConvNet GrConvNet::create(const GrConvMeta& meta) {
-  tune_process();
+  nets::tune_process();
   if (meta.scene_px < 8 || meta.scene_px % 4 != 0)
     fail("GrConvNet::create: scene_px must be a multiple of 4 and >= 8, got ", meta.scene_px);
   if (!(meta.m_per_px > 0)) fail("GrConvNet::create: m_per_px must be > 0, got ", meta.m_per_px);

@@ -1,6 +1,5 @@
 #include "core/model/model.h"
 
-#include <malloc.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
@@ -12,7 +11,6 @@
 #include <filesystem>
 #include <numeric>
 #include <sstream>
-#include <thread>
 
 #include "core/common/error.h"
 #include "core/common/hash.h"
@@ -84,29 +82,10 @@ torch::Tensor GraspModel::Impl::scene_features(const Scene& scene, int u, int v,
   return const_cast<nets::AwpImpl&>(*awp).scene_features(crops);
 }
 
-namespace {
-
-// Once per process: every core for torch (or $XGRASP_THREADS: on a machine whose cores are busy
-// with other work, spinning torch threads wait for each other, and one thread is faster), and
-// keep freed tensor memory in the heap. glibc gives blocks over its mmap threshold back to the
-// kernel on free, so each AWP call (a few MB of intermediates) page-faults all of it again:
-// measured 14 ms against 4 ms per call here.
-void tune_process() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    mallopt(M_MMAP_THRESHOLD, 256 << 20);
-    mallopt(M_TRIM_THRESHOLD, 512 << 20);
-    int threads = int(std::max(1u, std::thread::hardware_concurrency()));
-    if (const char* env = std::getenv("XGRASP_THREADS"); env && std::atoi(env) > 0)
-      threads = std::atoi(env);
-    torch::set_num_threads(threads);
-  });
-}
-
-}  // namespace
+namespace {}  // namespace
 
 GraspModel GraspModel::create(const ModelMeta& meta) {
-  tune_process();
+  nets::tune_process();
   if (meta.crop_px != kAwpCropPx || meta.downsample != kAwpDownsample ||
       meta.embedding != kEmbeddingDim || meta.angles != kNumAngles || meta.widths != kNumWidths)
     fail("GraspModel::create: this build supports crop ", kAwpCropPx, ", downsample ",

@@ -1,4 +1,9 @@
 #include "core/model/networks.h"
+#include <malloc.h>
+#include <algorithm>
+#include <cstdlib>
+#include <mutex>
+#include <thread>
 
 namespace xg::nets {
 
@@ -124,6 +129,18 @@ torch::Tensor AwpImpl::all_pairs(const torch::Tensor& sf, const torch::Tensor& g
   const int64_t a = sf.size(0), w = gf.size(0);
   auto fused = sf.unsqueeze(1) + gf.unsqueeze(0);  // (A, W, C, h, w)
   return head(fused.reshape({a * w, sf.size(1), sf.size(2), sf.size(3)}));
+}
+
+void tune_process() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    if (const char* env = std::getenv("XGRASP_THREADS"); env && std::atoi(env) > 0)
+      threads = std::atoi(env);
+    torch::set_num_threads(threads);
+  });
 }
 
 }  // namespace xg::nets

@@ -64,4 +64,11 @@ torch::Tensor turn_crops(const torch::Tensor& patches, const torch::Tensor& grid
                          const torch::Tensor& index);
 TORCH_MODULE(Awp);
 
+// Once per process (GraspModel::create, GrConvNet::create): every core for torch (or
+// $XGRASP_THREADS: on a machine whose cores are busy with other work, spinning torch threads wait
+// for each other, and one thread is faster), and freed tensor memory kept in the heap. glibc gives
+// blocks over its mmap threshold back to the kernel on free, so each AWP call (a few MB of
+// intermediates) page-faulted all of it again: measured 14 ms against 4 ms per call here.
+void tune_process();
+
 }  // namespace xg::nets
