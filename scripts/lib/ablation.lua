@@ -13,9 +13,10 @@
 -- decision rule against the ground-truth masks, as Table 1 does for XGrasp.
 --
 -- Resumable: the dataset (WORK/data) is written scene by scene, each row's model
--- (WORK/models/<key>) continues from its checkpoint, and a row whose evaluation is recorded
--- (WORK/models/<key>/eval-<scenes>-<seed>.json) is not evaluated again. Rows with the same
--- `train` options (the default recipe appears in all three tables) share one model folder.
+-- (WORK/models/<key>) continues from its checkpoint, and a row whose evaluation with the same
+-- scenes, seed, width margin and grippers is recorded
+-- (WORK/models/<key>/eval-<scenes>-<seed>-m<margin>-<grippers>.json) is not evaluated again.
+-- Rows with the same `train` options (the default recipe appears in all three tables) share one model folder.
 local cli = require("cli")
 local progress = require("progress")
 
@@ -71,7 +72,11 @@ end
 
 -- Success of one model on the held-out scenes: gripper -> {sr, n, ms_mean, ms_median, point_ok}.
 local function evaluate_row(dir, row, grippers, opt)
-  local cache = ("%s/eval-%d-%d.json"):format(dir, opt.scenes, opt.eval_seed)
+  -- Cached per evaluation setting: scenes, first seed, width margin and the grippers.
+  local names = {}
+  for _, g in ipairs(grippers) do names[#names + 1] = g.name end
+  local cache = ("%s/eval-%d-%d-m%d-%s.json"):format(dir, opt.scenes, opt.eval_seed, opt.width_margin,
+    (table.concat(names, "+"):gsub("[^%w_%+%-]", "_")))
   if xg.fs.exists(cache) then return xg.json.read(cache) end
   local model = xg.model.load(dir)
   local acc = {}

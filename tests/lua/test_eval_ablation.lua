@@ -53,6 +53,15 @@ for _, row in ipairs({ "triplet", "regression" }) do
 end
 H.expect(not again:find("epoch 1", 1, true), "a rerun trains nothing")
 
+-- Another gripper list is another evaluation, not the cached one.
+local other = H.work .. "/t6b"
+local args = { "eval", "--table", "6", "--rows", "triplet", "--out", other }
+for _, a in ipairs(common) do args[#args + 1] = a end
+args[#args] = "wsg50"  -- --grippers wsg50 (the last of `common`)
+H.expect_run(0, "| wsg50 |", table.unpack(args))
+local r6c = xg.json.read(other .. "/results.json")
+H.expect(r6c.triplet.wsg50 and r6c.triplet.dh3 == nil, "evaluated on the grippers asked for")
+
 local out5 = H.work .. "/t5"
 run("5", "mask", out5)
 H.expect(xg.model.load(work .. "/" .. xg.json.read(out5 .. "/runs.json").rows.mask.model):meta().gripper_channels == "mask", "mask")
