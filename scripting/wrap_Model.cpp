@@ -278,6 +278,7 @@ void push_epoch(lua_State* L, const EpochStats& e) {
   set_number(L, "gpp_val", e.gpp_val);
   set_number(L, "awp_train", e.awp_train);
   set_number(L, "awp_val", e.awp_val);
+  set_number(L, "awp_val_hit", e.awp_val_hit);
   set_number(L, "seconds", e.seconds);
 }
 
@@ -300,6 +301,7 @@ int w_model_train(lua_State* L) {
   o.labels = opt_field_string(L, 1, "labels", o.labels);
   o.gripper_channels = opt_field_string(L, 1, "gripper_channels", o.gripper_channels);
   o.awp_loss = opt_field_string(L, 1, "awp_loss", o.awp_loss);
+  o.camera_views = opt_field_number(L, 1, "camera_views", o.camera_views);
   lua_getfield(L, 1, "grippers");
   if (lua_istable(L, -1)) {
     for (lua_Integer k = 1;; ++k) {
@@ -412,7 +414,7 @@ int w_Tensor_dot(lua_State* L) {
 const Function model_methods[] = {
     {"predict", w_Model_predict,
      "model:predict(scene, atlas_or_gripper [, {top_k = 5, points = 1, peak_spacing_px = 8, "
-     "width_margin = 1}]) -> grasp, heatmap\n"
+     "width_margin = 2}]) -> grasp, heatmap\n"
      "The best grasp for the gripper (an Atlas, or a Gripper whose atlas at the model's "
      "resolution comes from the cache): the AWP runs at the `points` best GPP heatmap peaks at "
      "least peak_spacing_px apart, and width_margin widens the action nearest the prototype by "
@@ -460,16 +462,23 @@ const Function functions[] = {
      "xg.model.train{data = DIR, out = DIR, epochs = 10, lr = 1e-3, margin = 0.5, "
      "points_per_scene = 8, val_fraction = 0.1, seed = 0, threads = 0, resume = false, "
      "max_scenes = -1, grippers = {names}, labels = 'relabelled', gripper_channels = 'both', "
-     "awp_loss = 'triplet', progress = function(p), epoch = function(e)} -> {epochs}\n"
+     "awp_loss = 'triplet', camera_views = 0, progress = function(p), epoch = function(e)} -> "
+     "{epochs}\n"
      "Trains GPP and AWP on the dataset in data and writes the model to out (checkpoint each "
      "epoch; resume continues from it). margin is the triplet margin, points_per_scene the AWP "
-     "triplets per scene and gripper, max_scenes < 0 uses all complete scenes, threads 0 the "
+     "training points per scene and gripper (one triplet at each; all 864 actions at each for "
+     "triplet-all), max_scenes < 0 uses all complete scenes, threads 0 the "
      "hardware. The ablation options: grippers, the dataset grippers trained on (default all); "
      "labels 'base' keeps one annotated grasp per point instead of every feasible action; "
      "gripper_channels 'mask' or 'path' zeroes the other channel (recorded in the model); "
-     "awp_loss 'contrastive' (pairwise) or 'regression' (MSE of q) instead of the triplet loss. "
+     "awp_loss 'triplet-all' (the triplet terms over every action at a point), 'contrastive' "
+     "(pairwise) or 'regression' (MSE of q) instead of the sampled triplets. camera_views is "
+     "the share of training steps on the scene rebuilt from its noisy camera frame (the dataset "
+     "needs camera views). "
      "progress gets {epoch, epochs, step, steps, validation, gpp_loss, awp_loss}; "
-     "epoch and the result list get {epoch, gpp_train, gpp_val, awp_train, awp_val, seconds}. "
+     "epoch and the result list get {epoch, gpp_train, gpp_val, awp_train, awp_val, awp_val_hit, "
+     "seconds}; awp_val_hit is the share of validation points whose action nearest the "
+     "prototype is feasible (-1 without validation). "
      "The dataset's grippers are loaded by name; one whose definition changed since labelling "
      "is an error."},
     {nullptr, nullptr, nullptr}};

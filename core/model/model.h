@@ -82,9 +82,10 @@ struct PredictOptions {
   double peak_spacing_px = 8;  // peaks closer than this to a better one are skipped
   // Width steps added to the action nearest the prototype (capped at the widest). The prototype
   // is the best-quality action, the smallest width that passes, so the nearest action sits on
-  // the collision boundary and a near miss collides; one step of clearance doubled the rule
-  // success of the shipped model on novel grippers (docs/model.md). 0 = the nearest action.
-  int width_margin = 1;
+  // the collision boundary and a near miss collides. On held-out scenes with the novel grippers
+  // the shipped model passes 38 % of the time with no margin, 62 % with one step and 67 % with
+  // two (docs/model.md). 0 = the nearest action.
+  int width_margin = 2;
 };
 
 struct Prediction {

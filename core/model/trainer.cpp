@@ -10,9 +10,11 @@
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
+#include "core/cloud/reproject.h"
 #include "core/common/error.h"
 #include "core/dataset/dataset.h"
 #include "core/dataset/label_file.h"
+#include "core/formats/rgbd_files.h"
 #include "core/io/atomic_file.h"
 
 #include "core/model/model_impl.h"
@@ -26,7 +28,26 @@ namespace {
 struct Sample {
   Scene scene;
   std::vector<LabelFile> labels;  // per dataset gripper
+  // The scene rebuilt from the sample's noisy perspective frame (camera view), on the same pixel
+  // grid with the true object masks; empty when not used.
+  Scene camera_view;
 };
+
+// What `xgrasp predict --rgb --depth` sees of dataset scene folder `dir`: the perspective frame
+// through the cloud pipeline onto the canonical grid of `canonical`.
+Scene camera_view_of(const std::string& dir, const Scene& canonical) {
+  const fs::path d(dir);
+  RgbdFrame frame = load_rgbd((d / "camera-rgb.png").string(), (d / "camera-depth.tiff").string(),
+                              (d / "camera.json").string());
+  SceneFromCloudOptions o;
+  o.rows = canonical.rows();
+  o.cols = canonical.cols();
+  o.m_per_px = canonical.m_per_px;
+  Scene view = scene_from_rgbd(frame, o);
+  view.objects = canonical.objects.clone();
+  view.object_info = canonical.object_info;
+  return view;
+}
 
 // GPP target and loss mask at scene size: labelled points, and pixels far from every object.
 void gpp_targets(const Sample& s, size_t g, torch::Tensor& target, torch::Tensor& mask) {
@@ -130,13 +151,54 @@ std::vector<Triplet> sample_triplets(const LabelFile& l, int count, std::mt19937
   return out;
 }
 
+// Up to `count` distinct points with at least 2 feasible and 1 infeasible action (the points a
+// triplet can be formed at), in random order.
+std::vector<int> sample_points(const LabelFile& l, int count, std::mt19937_64& rng) {
+  std::vector<int> candidates;
+  for (size_t k = 0; k < l.points.size(); ++k) {
+    int n = l.feasible[k].count();
+    if (n >= 2 && n < kNumActions) candidates.push_back(int(k));
+  }
+  std::shuffle(candidates.begin(), candidates.end(), rng);
+  if (int(candidates.size()) > count) candidates.resize(size_t(count));
+  return candidates;
+}
+
+// The triplet loss over every action at one point ("batch all" mining), e: (864, 128) in the
+// frame the labels `feasible` (864) are in, `anchor` the quality-aware anchor (a feasible action
+// at the smallest feasible width), `best` (864) every action at that width that is feasible, c
+// the prototype. Terms:
+//   max(0, |a - p|^2 - |a - n|^2 + margin) for every feasible p != a and infeasible n;
+//   max(0, |b - c|^2 - |n - c|^2 + margin) for every best-width b and infeasible n,
+// each averaged over the terms still violated, so the few hard cases near the success boundary
+// (a nearly feasible failure, what inference picks by mistake) carry the gradient rather than
+// being averaged away by the many easy ones.
+torch::Tensor dense_triplet_loss(const torch::Tensor& e, const torch::Tensor& feasible,
+                                 int64_t anchor, const torch::Tensor& best, const torch::Tensor& c,
+                                 double margin) {
+  auto positive = feasible.clone();
+  positive[anchor] = false;
+  auto pos = positive.nonzero().squeeze(1), neg = feasible.logical_not().nonzero().squeeze(1),
+       top = best.nonzero().squeeze(1);
+  auto d_a = (e - e[anchor].unsqueeze(0)).pow(2).sum(1);
+  auto d_c = (e - c.unsqueeze(0)).pow(2).sum(1);
+  auto mean_violated = [](const torch::Tensor& t) {
+    return t.sum() / (t > 0).sum().clamp_min(1).to(torch::kFloat32);
+  };
+  auto d_neg_a = d_a.index_select(0, neg).unsqueeze(0);
+  auto trip = torch::relu(d_a.index_select(0, pos).unsqueeze(1) - d_neg_a + margin);
+  auto d_neg_c = d_c.index_select(0, neg).unsqueeze(0);
+  auto proto = torch::relu(d_c.index_select(0, top).unsqueeze(1) - d_neg_c + margin);
+  return mean_violated(trip) + mean_violated(proto);
+}
+
 std::string csv(const std::vector<EpochStats>& all) {
   std::ostringstream out;
   out.precision(17);  // exact round trip, so a resumed history equals the original
-  out << "epoch,gpp_train,gpp_val,awp_train,awp_val,seconds\n";
+  out << "epoch,gpp_train,gpp_val,awp_train,awp_val,seconds,awp_val_hit\n";
   for (const auto& e : all)
     out << e.epoch << "," << e.gpp_train << "," << e.gpp_val << "," << e.awp_train << ","
-        << e.awp_val << "," << e.seconds << "\n";
+        << e.awp_val << "," << e.seconds << "," << e.awp_val_hit << "\n";
   return out.str();
 }
 
@@ -174,14 +236,20 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     fail("train_model: val_fraction must be in [0, 1)");
   if (o.labels != "relabelled" && o.labels != "base")
     fail("train_model: labels must be relabelled or base, got '", o.labels, "'");
-  if (o.awp_loss != "triplet" && o.awp_loss != "contrastive" && o.awp_loss != "regression")
-    fail("train_model: awp_loss must be triplet, contrastive or regression, got '", o.awp_loss,
-         "'");
+  if (o.awp_loss != "triplet" && o.awp_loss != "triplet-all" && o.awp_loss != "contrastive" &&
+      o.awp_loss != "regression")
+    fail("train_model: awp_loss must be triplet, triplet-all, contrastive or regression, got '",
+         o.awp_loss, "'");
   {
     std::vector<float> probe(2);
     select_gripper_channels(probe, 1, 1, o.gripper_channels);  // throws naming a bad value
   }
+  if (!(o.camera_views >= 0 && o.camera_views <= 1))
+    fail("train_model: camera_views must be in [0, 1], got ", o.camera_views);
   DatasetParams p = read_dataset_params(o.data_dir);
+  if (o.camera_views > 0 && !p.camera)
+    fail("train_model: camera_views = ", o.camera_views, " needs camera views, and '", o.data_dir,
+         "' was made without them (xgrasp dataset --no-camera)");
   for (const auto& want : o.grippers) {
     bool found = false;
     for (const auto& g : p.grippers) found = found || g.name == want;
@@ -205,12 +273,13 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   for (int k = 0, used = 0; k < p.scenes && (o.max_scenes < 0 || used < o.max_scenes); ++k) {
     if (!scene_complete(o.data_dir, k)) continue;
     const fs::path d = fs::path(o.data_dir) / "scenes" / scene_dir_name(k);
-    Sample s{load_scene(d.string()), {}};
+    Sample s{load_scene(d.string()), {}, {}};
     for (const auto& n : names) {
       s.labels.push_back(read_labels((d / ("labels-" + n + ".xgl")).string()));
       if (o.labels == "base") reduce_to_base_annotation(s.labels.back());
     }
     const bool is_val = double(split_rng() >> 11) * 0x1.0p-53 < o.val_fraction;
+    if (!is_val && o.camera_views > 0) s.camera_view = camera_view_of(d.string(), s.scene);
     (is_val ? val : train).push_back(std::move(s));
     ++used;
   }
@@ -226,7 +295,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   {
     std::ostringstream notes;
     notes << "labels " << o.labels << ", gripper channels " << o.gripper_channels << ", AWP loss "
-          << o.awp_loss;
+          << o.awp_loss << ", camera views " << o.camera_views;
     meta.notes = notes.str();
   }
   GraspModel model = GraspModel::create(meta);
@@ -244,7 +313,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
       char c;
       std::istringstream f(line);
       f >> e.epoch >> c >> e.gpp_train >> c >> e.gpp_val >> c >> e.awp_train >> c >> e.awp_val >>
-          c >> e.seconds;
+          c >> e.seconds >> c >> e.awp_val_hit;
       history.push_back(e);
     }
     start_epoch = int(history.size()) + 1;
@@ -296,6 +365,32 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
             .reshape({T, 3, kEmbeddingDim});
     return e;
   };
+  // The axis-aligned AWP patches (N, 4, P, P) around the listed label points.
+  auto point_patches = [&](const Scene& scene, const LabelFile& labels,
+                           const std::vector<int>& points) {
+    const int P = kAwpPatchPx;
+    const int64_t N = int64_t(points.size());
+    std::vector<float> patches;
+    patches.reserve(size_t(N) * 4 * P * P);
+    for (int k : points) {
+      const auto& pt = labels.points[size_t(k)];
+      auto patch = awp_scene_patch(scene, pt.u, pt.v, P, kAwpPatchDownsample);
+      patches.insert(patches.end(), patch.begin(), patch.end());
+    }
+    return to_tensor(patches, N, 4, P, P);
+  };
+  // All 864 embeddings (N, 864, 128) at each patch's point, row i * 12 + j: the point's 72 turned
+  // crops through the scene encoder, each paired with the 12 gripper images, as predict does.
+  auto embed_all = [&](const torch::Tensor& patches, const torch::Tensor& gf) {
+    const int64_t N = patches.size(0);
+    auto index = torch::arange(N, torch::kLong).repeat_interleave(kNumAngles);
+    auto crops = nets::turn_crops(patches, impl.angle_grid.repeat({N, 1, 1, 1}), index);
+    auto sf = impl.awp->scene_features(crops);  // (N * 72, C, h, w)
+    const auto C = sf.size(1), h = sf.size(2), w = sf.size(3);
+    auto fused = sf.reshape({N, kNumAngles, 1, C, h, w}) + gf.reshape({1, 1, kNumWidths, C, h, w});
+    return impl.awp->head(fused.reshape({N * kNumActions, C, h, w}))
+        .reshape({N, kNumActions, kEmbeddingDim});
+  };
   // The AWP gripper images G(0, j) per gripper: fixed inputs, prepared once.
   std::vector<torch::Tensor> gripper_image_tensors;
   for (const Atlas* a : atlas_of) {
@@ -337,7 +432,9 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   // last (from the checkpoint when resuming), then a running mean of the anchors.
   torch::Tensor prototype;
   auto run_epoch = [&](std::vector<Sample>& samples, bool training, std::mt19937_64& rng,
-                       double& gpp_loss, double& awp_loss, int64_t* triplets_seen) {
+                       double& gpp_loss, double& awp_loss, int64_t* triplets_seen,
+                       double* hit_rate) {
+    int64_t hits = 0, judged = 0;
     impl.gpp->train(training);
     impl.awp->train(training);
     torch::AutoGradMode grad(training);
@@ -348,8 +445,17 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
       for (size_t g = 0; g < names.size(); ++g) {
         // Training steps see the scene in a random quarter turn; validation as it is.
         const int turns = training && p.rows == p.cols ? int(rng() % 4) : 0;
-        const Sample turned = turns ? rotate_sample(original, g, turns) : Sample{};
-        const Sample& s = turns ? turned : original;
+        // ... and, a share camera_views of them, as the camera saw it (noise, perspective gaps).
+        const bool camera = training && !original.camera_view.rgb.empty() &&
+                            double(rng() >> 11) * 0x1.0p-53 < o.camera_views;
+        Sample viewed;
+        if (camera) {
+          viewed.scene = original.camera_view;
+          viewed.labels = original.labels;
+        }
+        const Sample& source = camera ? viewed : original;
+        const Sample turned = turns ? rotate_sample(source, g, turns) : Sample{};
+        const Sample& s = turns ? turned : source;
         impl.gripper_cache.clear();  // the gripper encoder changes while training
         auto scene_t = to_tensor(scene_channels(s.scene), 1, 4, s.scene.rows(), s.scene.cols());
         auto grip_t = canvases[g];
@@ -362,7 +468,66 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
         torch::Tensor loss = loss_gpp;
         gl += loss_gpp.item<double>();
         ++gn;
-        auto triplets = sample_triplets(s.labels[g], o.points_per_scene, rng);
+        if (o.awp_loss == "triplet-all") {
+          const LabelFile& l = s.labels[g];
+          auto points = sample_points(l, o.points_per_scene, rng);
+          if (!points.empty()) {
+            auto patches = point_patches(s.scene, l, points);
+            auto e = embed_all(patches, impl.awp->gripper_features(gripper_images(g)));
+            std::vector<torch::Tensor> losses, anchors;
+            for (size_t k = 0; k < points.size(); ++k) {
+              // Labels in the turned frame: turned action a is the label's turn_action(a, -turns).
+              const ActionSet& f = l.feasible[size_t(points[k])];
+              auto feasible = torch::zeros({kNumActions}, torch::kBool);
+              int best_j = kNumWidths;
+              std::vector<int> on;
+              for (int a = 0; a < kNumActions; ++a) {
+                const int u = turn_action(a, (4 - turns) % 4);
+                if (!f.test(u / kNumWidths, u % kNumWidths)) continue;
+                on.push_back(a);
+                best_j = std::min(best_j, a % kNumWidths);
+              }
+              auto best = torch::zeros({kNumActions}, torch::kBool);
+              std::vector<int> best_actions;
+              for (int a : on) {
+                feasible[a] = true;
+                if (a % kNumWidths == best_j) best[a] = true, best_actions.push_back(a);
+              }
+              const int anchor = best_actions[rng() % best_actions.size()];
+              auto ek = e[int64_t(k)];
+              if (!prototype.defined()) prototype = ek[anchor].detach().clone();
+              losses.push_back(dense_triplet_loss(ek, feasible, anchor, best, prototype, o.margin));
+              anchors.push_back(ek[anchor]);
+            }
+            auto loss_awp = torch::stack(losses).mean();
+            auto A = torch::stack(anchors).detach();
+            if (training) prototype = 0.99 * prototype + 0.01 * A.mean(0);
+            loss = loss + loss_awp;
+            al += loss_awp.item<double>();
+            ++an;
+            if (triplets_seen) *triplets_seen += A.size(0);
+          }
+        }
+        if (hit_rate && prototype.defined()) {
+          // Does the action nearest the prototype pass at each validation point?
+          std::mt19937_64 point_rng(o.seed * 104729ULL + uint64_t(gn));
+          const LabelFile& l = s.labels[g];
+          auto points = sample_points(l, o.points_per_scene, point_rng);
+          if (!points.empty()) {
+            auto patches = point_patches(s.scene, l, points);
+            auto e = embed_all(patches, impl.awp->gripper_features(gripper_images(g)));
+            auto nearest = (e - prototype.reshape({1, 1, kEmbeddingDim})).pow(2).sum(2).argmin(1);
+            for (size_t k = 0; k < points.size(); ++k) {
+              const ActionSet& f = l.feasible[size_t(points[k])];
+              const int a = int(nearest[int64_t(k)].item<int64_t>());
+              hits += f.test(a / kNumWidths, a % kNumWidths);
+              ++judged;
+            }
+          }
+        }
+        auto triplets = o.awp_loss == "triplet-all"
+                            ? std::vector<Triplet>{}
+                            : sample_triplets(s.labels[g], o.points_per_scene, rng);
         for (Triplet& t : triplets)
           for (int* a : {&t.anchor, &t.positive, &t.negative}) *a = turn_action(*a, turns);
         if (!triplets.empty()) {
@@ -431,6 +596,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     }
     gpp_loss = gn ? gl / gn : 0;
     awp_loss = an ? al / an : 0;
+    if (hit_rate) *hit_rate = judged ? double(hits) / double(judged) : -1;
   };
 
   for (int epoch = start_epoch; epoch <= o.epochs; ++epoch) {
@@ -443,8 +609,8 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     EpochStats e;
     e.epoch = epoch;
     int64_t triplets_seen = 0;
-    run_epoch(train, true, rng, e.gpp_train, e.awp_train, &triplets_seen);
-    if (!val.empty()) run_epoch(val, false, rng, e.gpp_val, e.awp_val, nullptr);
+    run_epoch(train, true, rng, e.gpp_train, e.awp_train, &triplets_seen, nullptr);
+    if (!val.empty()) run_epoch(val, false, rng, e.gpp_val, e.awp_val, nullptr, &e.awp_val_hit);
     impl.gpp->eval();
     impl.awp->eval();
     impl.gripper_cache.clear();

@@ -37,8 +37,10 @@ struct TrainOptions {
   std::string out_dir;  // model files; checkpoint in out_dir + ".checkpoint"
   int epochs = 10;
   double learning_rate = 1e-3;
-  double margin = 0.5;       // triplet margin
-  int points_per_scene = 8;  // AWP triplets per (scene, gripper) per epoch
+  double margin = 0.5;  // triplet margin
+  // AWP training points per (scene, gripper) step: one triplet at each (all 864 actions at each
+  // for "triplet-all").
+  int points_per_scene = 8;
   double val_fraction = 0.1;
   uint64_t seed = 0;
   int threads = 0;  // 0 = hardware
@@ -53,20 +55,30 @@ struct TrainOptions {
   //     a failure).
   //   gripper_channels: "both", "mask" (fingertip masks only) or "path" (closing paths only);
   //     recorded in the model, which feeds predict the same channels.
-  //   awp_loss: "triplet" (quality-aware anchor, margin), "contrastive" (pairwise: feasible
-  //     pairs pulled together, infeasible pushed beyond the margin in distance) or
+  //   awp_loss: "triplet" (quality-aware anchor, margin), "triplet-all" (the same two terms over
+  //     every action at a point: all 864 embedded, every (positive, negative) pair a triplet,
+  //     each term averaged over its violated triplets; see docs/model.md), "contrastive" (pairwise:
+  //     feasible pairs pulled together, infeasible pushed beyond the margin in distance) or
   //     "regression" (MSE of q against 1 - |e - c|^2 / 4, c the prototype).
   std::vector<std::string> grippers;
   std::string labels = "relabelled";
   std::string gripper_channels = "both";
   std::string awp_loss = "triplet";
+  // Share of training steps that see the scene rebuilt from its noisy perspective camera frame
+  // (what predict gets from RGB-D) instead of the canonical render, in [0, 1]. Needs a dataset
+  // made with camera views; validation always uses the canonical scenes.
+  double camera_views = 0;
   std::function<void(const TrainProgress&)> on_step;  // optional
 };
 
 struct EpochStats {
   int epoch = 0;
   double gpp_train = 0, gpp_val = 0;  // mean BCE
-  double awp_train = 0, awp_val = 0;  // mean triplet loss
+  double awp_train = 0, awp_val = 0;  // mean AWP loss
+  // Validation points (up to points_per_scene per scene and gripper, each with a feasible and an
+  // infeasible action) whose action nearest the prototype is feasible, in [0, 1]: the AWP's own
+  // success rate, without the width margin (-1 without a validation split).
+  double awp_val_hit = -1;
   double seconds = 0;
 };
 

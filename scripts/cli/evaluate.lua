@@ -20,7 +20,7 @@ local opt = cli.parse({
     { "seed", arg = "S", help = "first scene seed (scene k uses seed + k)", default = 1000, type = "integer", min = 0 },
     { "split", arg = "NAME", help = "object set: test or train", default = "test" },
     { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 20 },
-    { "width-margin", arg = "STEPS", help = "width steps added to the action nearest the prototype", default = 1, type = "integer", min = 0, max = 11 },
+    { "width-margin", arg = "STEPS", help = "width steps added to the action nearest the prototype", default = 2, type = "integer", min = 0, max = 11 },
     { "points", arg = "N", help = "GPP peaks the AWP looks at", default = 1, type = "integer", min = 1, max = 64 },
     { "out", arg = "FILE", help = "write the report as JSON" },
     { "min-success", arg = "F", help = "exit with status 1 when the overall success is below F", type = "number", min = 0, max = 1 },

@@ -17,7 +17,7 @@ local opt = cli.parse({
     { "gripper", arg = "NAME|PATH", help = "shipped gripper name, .lua spec or URDF sidecar", required = true },
     { "model", arg = "DIR", help = "model folder", default = models.default },
     { "top-k", arg = "K", help = "candidates listed in grasp.json", default = 5, type = "integer", min = 1, max = 864 },
-    { "width-margin", arg = "STEPS", help = "width steps added to the action nearest the prototype", default = 1, type = "integer", min = 0, max = 11 },
+    { "width-margin", arg = "STEPS", help = "width steps added to the action nearest the prototype", default = 2, type = "integer", min = 0, max = 11 },
     { "points", arg = "N", help = "GPP peaks the AWP looks at (each about 4 ms)", default = 1, type = "integer", min = 1, max = 64 },
     { "out", arg = "DIR", help = "output folder (created)", required = true },
   }),

@@ -24,7 +24,7 @@ local opt = cli.parse({
     { "epochs", arg = "N", help = "passes over the training scenes", default = 10, type = "integer", min = 1, max = 100000 },
     { "lr", arg = "RATE", help = "Adam learning rate", default = 1e-3, type = "number", min = 1e-7, max = 1 },
     { "margin", arg = "M", help = "xgrasp: triplet margin (squared distances of unit vectors)", default = 0.5, type = "number", min = 0, max = 4 },
-    { "points-per-scene", arg = "N", help = "xgrasp: AWP triplets per scene and gripper per epoch", default = 8, type = "integer", min = 1, max = 1000 },
+    { "points-per-scene", arg = "N", help = "xgrasp: AWP training points per scene and gripper per epoch (one triplet at each; all 864 actions at each for --awp-loss triplet-all)", default = 8, type = "integer", min = 1, max = 1000 },
     { "gripper", arg = "NAME", help = "grconvnet: the dataset gripper whose labels it learns (default: 2f-v1)" },
     { "batch", arg = "N", help = "grconvnet: scenes per step (default: 4)", type = "integer", min = 1, max = 1024 },
     { "val-fraction", arg = "F", help = "share of scenes held out for validation", default = 0.1, type = "number", min = 0, max = 0.9 },
@@ -34,7 +34,8 @@ local opt = cli.parse({
     { "train-grippers", arg = "LIST", help = "xgrasp: dataset grippers to learn from (default: all; an ablation)" },
     { "labels", arg = "KIND", help = "xgrasp: relabelled (every feasible action) or base (one annotated grasp per point)", default = "relabelled", choices = { "relabelled", "base" } },
     { "gripper-channels", arg = "C", help = "xgrasp: both, mask or path (the other zeroed, also in predict)", default = "both", choices = { "both", "mask", "path" } },
-    { "awp-loss", arg = "LOSS", help = "xgrasp: triplet, contrastive or regression", default = "triplet", choices = { "triplet", "contrastive", "regression" } },
+    { "awp-loss", arg = "LOSS", help = "xgrasp: triplet, triplet-all (every action at a point), contrastive or regression", default = "triplet", choices = { "triplet", "triplet-all", "contrastive", "regression" } },
+    { "camera-views", arg = "F", help = "xgrasp: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views)", default = 0, type = "number", min = 0, max = 1 },
     { "resume", help = "continue from MODEL.checkpoint when it exists", flag = true },
     { "notes", arg = "TEXT", help = "free text stored in model.json" },
   },
@@ -46,8 +47,8 @@ if opt.arch == "xgrasp" and (opt.gripper or opt.batch) then
   cli.fail("train", "--gripper and --batch are options of --arch grconvnet")
 end
 if opt.arch == "grconvnet" and (opt.train_grippers or opt.labels ~= "relabelled" or
-    opt.gripper_channels ~= "both" or opt.awp_loss ~= "triplet") then
-  cli.fail("train", "--train-grippers, --labels, --gripper-channels and --awp-loss are options of --arch xgrasp")
+    opt.gripper_channels ~= "both" or opt.awp_loss ~= "triplet" or opt.camera_views ~= 0) then
+  cli.fail("train", "--train-grippers, --labels, --gripper-channels, --awp-loss and --camera-views are options of --arch xgrasp")
 end
 
 local function set_notes()
@@ -109,15 +110,17 @@ end
 local on_step, on_epoch = progress.training(
   function(p) return ("gpp %.4f awp %.4f"):format(p.gpp_loss, p.awp_loss) end,
   function(e)
-    return ("epoch %3d  gpp %.4f / %.4f  awp %.4f / %.4f  (train / val)  %.0f s"):format(
-      e.epoch, e.gpp_train, e.gpp_val, e.awp_train, e.awp_val, e.seconds)
+    local hit = e.awp_val_hit >= 0 and ("  awp val hit %.1f %%"):format(100 * e.awp_val_hit) or ""
+    return ("epoch %3d  gpp %.4f / %.4f  awp %.4f / %.4f  (train / val)%s  %.0f s"):format(
+      e.epoch, e.gpp_train, e.gpp_val, e.awp_train, e.awp_val, hit, e.seconds)
   end)
 local history = xg.model.train({
   data = opt.data, out = opt.out, epochs = opt.epochs, lr = opt.lr, margin = opt.margin,
   points_per_scene = opt.points_per_scene, val_fraction = opt.val_fraction,
   max_scenes = opt.max_scenes or -1, seed = opt.seed, threads = opt.threads or 0, resume = opt.resume,
   grippers = opt.train_grippers and cli.list(opt.train_grippers) or nil, labels = opt.labels,
-  gripper_channels = opt.gripper_channels, awp_loss = opt.awp_loss, progress = on_step, epoch = on_epoch,
+  gripper_channels = opt.gripper_channels, awp_loss = opt.awp_loss, camera_views = opt.camera_views,
+  progress = on_step, epoch = on_epoch,
 })
 
 set_notes()

@@ -23,6 +23,7 @@ end
 -- Two epochs: losses.csv (header + 2 rows), losses.png, a prototype and the training gripper.
 local out = H.expect_run(0, "epoch   2", train_args(W .. "/m", 2, "--notes", "tiny"))
 C.contains(out, "losses.png", "train prints where the curves are")
+C.contains(out, "awp val hit", "each epoch reports how often the AWP's nearest action passes on validation")
 C.eq(#csv_rows(W .. "/m/losses.csv"), 3, "losses.csv rows")
 H.expect(xg.image.load(W .. "/m/losses.png"):width() == 640, "losses.png")
 local meta = xg.json.read(W .. "/m/model.json")
@@ -113,8 +114,11 @@ local abl = xg.model.load(W .. "/abl"):meta()
 C.eq(abl.gripper_channels, "path", "gripper channels recorded")
 C.contains(abl.notes, "labels base", "label kind in the notes")
 C.contains(abl.notes, "AWP loss contrastive", "loss in the notes")
-H.expect_run(2, "--awp-loss must be one of triplet, contrastive, regression, got 'hinge'",
+H.expect_run(2, "--awp-loss must be one of triplet, triplet-all, contrastive, regression, got 'hinge'",
   train_args(W .. "/bad", 1, "--awp-loss", "hinge"))
 H.expect_run(1, "has no labels for gripper 'wsg50'", train_args(W .. "/bad", 1, "--train-grippers", "wsg50"))
 H.expect_run(2, "options of --arch xgrasp", train_args(W .. "/bad", 1, "--arch", "grconvnet", "--labels", "base"))
+-- Camera views need a dataset that has them; this one was made with --no-camera.
+H.expect_run(1, "--no-camera", train_args(W .. "/bad", 1, "--camera-views", "0.5"))
+H.expect(not xg.fs.exists(W .. "/bad/model.json"), "a refused training wrote a model")
 print("ok")

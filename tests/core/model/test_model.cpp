@@ -218,7 +218,7 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
     EXPECT_EQ(c.u, hottest.x);
     EXPECT_EQ(c.v, hottest.y);
     EXPECT_EQ(c.angle_index * kNumWidths + c.awp_width_index, there.ranking[k]);
-    EXPECT_EQ(c.width_index, std::min(11, c.awp_width_index + 1));  // the default margin
+    EXPECT_EQ(c.width_index, std::min(11, c.awp_width_index + 2));  // the default margin
     EXPECT_NEAR(c.score, c.heat * (1 - c.distance / 4), 1e-6);
     if (k > 0) {
       EXPECT_LE(c.score, p.candidates[k - 1].score);

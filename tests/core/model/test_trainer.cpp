@@ -40,6 +40,7 @@ TEST(Trainer, LossesFallCheckpointsResumeAndTheModelLoads) {
   ASSERT_EQ(all.size(), 6u);
   EXPECT_DOUBLE_EQ(all[0].gpp_train, first[0].gpp_train);
   EXPECT_DOUBLE_EQ(all[1].awp_train, first[1].awp_train);
+  EXPECT_EQ(all[1].awp_val_hit, -1);  // no validation split, and so read back
   // On four scenes the model fits: the GPP loss of the last epoch is below the first one's.
   EXPECT_LT(all[5].gpp_train, all[0].gpp_train);
   GraspModel m = GraspModel::load(o.out_dir);
@@ -60,6 +61,45 @@ TEST(Trainer, BadOptionsAndMissingAtlasesAreErrors) {
   o.epochs = 1;
   o.data_dir = (dir / "nowhere").string();
   EXPECT_THROW(train_model(o, {{atlas.gripper_name(), &atlas}}), Error);
+}
+
+TEST(Trainer, ValidationJudgesTheAwpAndCameraViewsAreTrainedOn) {
+  auto dir = test::temp_dir();
+  Atlas atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
+  std::map<std::string, const Atlas*> atlases = {{atlas.gripper_name(), &atlas}};
+  TrainOptions o;
+  o.data_dir = test::tiny_dataset(dir, atlas, true);
+  o.epochs = 1;
+  o.val_fraction = 0.5;
+  o.points_per_scene = 3;
+  o.threads = 1;
+  o.out_dir = (dir / "canonical").string();
+  auto canonical = train_model(o, atlases);
+  ASSERT_EQ(canonical.size(), 1u);
+  // The share of validation points whose action nearest the prototype passes the rule.
+  EXPECT_GE(canonical[0].awp_val_hit, 0);
+  EXPECT_LE(canonical[0].awp_val_hit, 1);
+  o.out_dir = (dir / "camera").string();
+  o.camera_views = 1;
+  auto camera = train_model(o, atlases);
+  ASSERT_EQ(camera.size(), 1u);
+  EXPECT_TRUE(std::isfinite(camera[0].gpp_train) && std::isfinite(camera[0].awp_train));
+  // Every training step saw the noisy reprojected view instead of the render; validation did
+  // not change (the canonical scenes), but the weights it judged did.
+  EXPECT_NE(camera[0].gpp_train, canonical[0].gpp_train);
+  EXPECT_NE(GraspModel::load(o.out_dir).meta().notes.find("camera views 1"), std::string::npos);
+  // Out of range, and a dataset made without camera views: errors that say so.
+  o.camera_views = 1.5;
+  EXPECT_THROW(train_model(o, atlases), Error);
+  auto no_camera = test::temp_dir();
+  o.data_dir = test::tiny_dataset(no_camera, atlas);
+  o.camera_views = 0.5;
+  try {
+    train_model(o, atlases);
+    ADD_FAILURE() << "camera views trained from a dataset without them";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--no-camera"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Trainer, BaseAnnotationKeepsOneGraspAndItsWiderOpenings) {
@@ -108,7 +148,7 @@ TEST(Trainer, AblationOptionsTrainAndBadValuesAreErrors) {
   o.points_per_scene = 4;
   o.threads = 1;
   int k = 0;
-  for (const char* loss : {"contrastive", "regression"})
+  for (const char* loss : {"contrastive", "regression", "triplet-all"})
     for (const char* channels : {"mask", "path"}) {
       o.out_dir = (dir / ("m" + std::to_string(k++))).string();
       o.awp_loss = loss;

@@ -9,12 +9,13 @@
 
 namespace xg::test {
 
-// Writes DIR/data (seed 2, grasp points every 4 px, no camera view) and returns its path.
-inline std::string tiny_dataset(const std::filesystem::path& dir, const Atlas& atlas) {
+// Writes DIR/data (seed 2, grasp points every 4 px, camera views if asked) and returns its path.
+inline std::string tiny_dataset(const std::filesystem::path& dir, const Atlas& atlas,
+                                bool camera = false) {
   DatasetParams p;
   p.seed = 2;
   p.scenes = 4;
-  p.camera = false;
+  p.camera = camera;
   p.sampling.stride_px = 4;
   p.grippers = {{atlas.gripper_name(), atlas.gripper_hash(), atlas.finger_count(), 6, 84}};
   const std::string d = (dir / "data").string();
