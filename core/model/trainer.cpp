@@ -102,6 +102,9 @@ int turn_action(int a, int k) {
   return ((a / kNumWidths + 18 * k) % kNumAngles) * kNumWidths + a % kNumWidths;
 }
 
+// Validation points per (scene, gripper) step at which awp_val_hit is measured.
+constexpr int kHitPointsPerStep = 2;
+
 struct Triplet {
   int point;
   int anchor, positive, negative;  // actions i * 12 + j
@@ -509,10 +512,11 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
           }
         }
         if (hit_rate && prototype.defined()) {
-          // Does the action nearest the prototype pass at each validation point?
+          // Does the action nearest the prototype pass at each validation point? Two points per
+          // step (all 864 actions each) keep validation cheap next to the training pass.
           std::mt19937_64 point_rng(o.seed * 104729ULL + uint64_t(gn));
           const LabelFile& l = s.labels[g];
-          auto points = sample_points(l, o.points_per_scene, point_rng);
+          auto points = sample_points(l, kHitPointsPerStep, point_rng);
           if (!points.empty()) {
             auto patches = point_patches(s.scene, l, points);
             auto e = embed_all(patches, impl.awp->gripper_features(gripper_images(g)));

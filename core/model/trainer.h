@@ -75,9 +75,9 @@ struct EpochStats {
   int epoch = 0;
   double gpp_train = 0, gpp_val = 0;  // mean BCE
   double awp_train = 0, awp_val = 0;  // mean AWP loss
-  // Validation points (up to points_per_scene per scene and gripper, each with a feasible and an
-  // infeasible action) whose action nearest the prototype is feasible, in [0, 1]: the AWP's own
-  // success rate, without the width margin (-1 without a validation split).
+  // Validation points (2 per scene and gripper, each with a feasible and an infeasible action)
+  // whose action nearest the prototype is feasible, in [0, 1]: the AWP's own success rate, without
+  // the width margin (-1 without a validation split).
   double awp_val_hit = -1;
   double seconds = 0;
 };
