@@ -83,7 +83,7 @@ struct PredictOptions {
   // Width steps added to the action nearest the prototype (capped at the widest). The prototype
   // is the best-quality action, the smallest width that passes, so the nearest action sits on
   // the collision boundary and a near miss collides. On held-out scenes with the novel grippers
-  // the shipped model passes 38 % of the time with no margin, 62 % with one step and 67 % with
+  // the shipped model passes 34 % of the time with no margin, 54 % with one step and 61 % with
   // two (docs/model.md). 0 = the nearest action.
   int width_margin = 2;
 };
