@@ -110,12 +110,18 @@ struct Triplet {
   int anchor, positive, negative;  // actions i * 12 + j
 };
 
-std::vector<Triplet> sample_triplets(const LabelFile& l, int count, std::mt19937_64& rng) {
+// The points a triplet can be formed at: at least 2 feasible actions and 1 infeasible one.
+std::vector<int> triplet_points(const LabelFile& l) {
   std::vector<int> candidates;
   for (size_t k = 0; k < l.points.size(); ++k) {
     int n = l.feasible[k].count();
     if (n >= 2 && n < kNumActions) candidates.push_back(int(k));
   }
+  return candidates;
+}
+
+std::vector<Triplet> sample_triplets(const LabelFile& l, int count, std::mt19937_64& rng) {
+  const std::vector<int> candidates = triplet_points(l);
   std::vector<Triplet> out;
   if (candidates.empty()) return out;
   for (int t = 0; t < count; ++t) {
@@ -154,14 +160,9 @@ std::vector<Triplet> sample_triplets(const LabelFile& l, int count, std::mt19937
   return out;
 }
 
-// Up to `count` distinct points with at least 2 feasible and 1 infeasible action (the points a
-// triplet can be formed at), in random order.
+// Up to `count` distinct triplet_points, in random order.
 std::vector<int> sample_points(const LabelFile& l, int count, std::mt19937_64& rng) {
-  std::vector<int> candidates;
-  for (size_t k = 0; k < l.points.size(); ++k) {
-    int n = l.feasible[k].count();
-    if (n >= 2 && n < kNumActions) candidates.push_back(int(k));
-  }
+  std::vector<int> candidates = triplet_points(l);
   std::shuffle(candidates.begin(), candidates.end(), rng);
   if (int(candidates.size()) > count) candidates.resize(size_t(count));
   return candidates;
@@ -337,37 +338,6 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     select_gripper_channels(canvas, 1, size_t(p.rows) * p.cols, o.gripper_channels);
     canvases.push_back(to_tensor(canvas, 1, 2, p.rows, p.cols));
   }
-  // Embeddings (T, 3, 128) of each triplet's anchor, positive and negative at its point.
-  auto embed_triplets = [&](const Scene& scene, const LabelFile& labels,
-                            const std::vector<Triplet>& triplets, const torch::Tensor& gf) {
-    // All triplets in one batch: one patch per triplet, turned for the anchor's, the positive's
-    // and the negative's angles, the 3 T crops through the scene encoder together.
-    const int P = kAwpPatchPx;
-    const int64_t T = int64_t(triplets.size());
-    std::vector<float> patches;
-    patches.reserve(size_t(T) * 4 * P * P);
-    std::vector<int64_t> patch_index, angles, widths;
-    for (size_t k = 0; k < triplets.size(); ++k) {
-      const Triplet& t = triplets[k];
-      const auto& pt = labels.points[size_t(t.point)];
-      auto patch = awp_scene_patch(scene, pt.u, pt.v, P, kAwpPatchDownsample);
-      patches.insert(patches.end(), patch.begin(), patch.end());
-      for (int a : {t.anchor, t.positive, t.negative}) {
-        patch_index.push_back(int64_t(k));
-        angles.push_back(a / kNumWidths);
-        widths.push_back(a % kNumWidths);
-      }
-    }
-    auto crops = nets::turn_crops(to_tensor(patches, T, 4, P, P),
-                                  impl.angle_grid.index_select(0, torch::tensor(angles)),
-                                  torch::tensor(patch_index, torch::kLong));
-    auto sf = impl.awp->scene_features(crops);
-    auto e =
-        impl.awp
-            ->pair(sf, gf, torch::arange(3 * T, torch::kLong), torch::tensor(widths, torch::kLong))
-            .reshape({T, 3, kEmbeddingDim});
-    return e;
-  };
   // The axis-aligned AWP patches (N, 4, P, P) around the listed label points.
   auto point_patches = [&](const Scene& scene, const LabelFile& labels,
                            const std::vector<int>& points) {
@@ -381,6 +351,33 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
       patches.insert(patches.end(), patch.begin(), patch.end());
     }
     return to_tensor(patches, N, 4, P, P);
+  };
+  // Embeddings (T, 3, 128) of each triplet's anchor, positive and negative at its point.
+  auto embed_triplets = [&](const Scene& scene, const LabelFile& labels,
+                            const std::vector<Triplet>& triplets, const torch::Tensor& gf) {
+    // All triplets in one batch: one patch per triplet, turned for the anchor's, the positive's
+    // and the negative's angles, the 3 T crops through the scene encoder together.
+    const int64_t T = int64_t(triplets.size());
+    std::vector<int> points;
+    std::vector<int64_t> patch_index, angles, widths;
+    for (size_t k = 0; k < triplets.size(); ++k) {
+      const Triplet& t = triplets[k];
+      points.push_back(t.point);
+      for (int a : {t.anchor, t.positive, t.negative}) {
+        patch_index.push_back(int64_t(k));
+        angles.push_back(a / kNumWidths);
+        widths.push_back(a % kNumWidths);
+      }
+    }
+    auto crops = nets::turn_crops(point_patches(scene, labels, points),
+                                  impl.angle_grid.index_select(0, torch::tensor(angles)),
+                                  torch::tensor(patch_index, torch::kLong));
+    auto sf = impl.awp->scene_features(crops);
+    auto e =
+        impl.awp
+            ->pair(sf, gf, torch::arange(3 * T, torch::kLong), torch::tensor(widths, torch::kLong))
+            .reshape({T, 3, kEmbeddingDim});
+    return e;
   };
   // All 864 embeddings (N, 864, 128) at each patch's point, row i * 12 + j: the point's 72 turned
   // crops through the scene encoder, each paired with the 12 gripper images, as predict does.
