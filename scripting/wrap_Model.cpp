@@ -113,6 +113,8 @@ int w_Model_predict(lua_State* L) {
   o.points = opt_field_int(L, 4, "points", o.points);
   o.peak_spacing_px = opt_field_number(L, 4, "peak_spacing_px", o.peak_spacing_px);
   o.width_margin = opt_field_int(L, 4, "width_margin", o.width_margin);
+  o.pick = opt_field_string(L, 4, "pick", o.pick);
+  o.angle_window = opt_field_int(L, 4, "angle_window", o.angle_window);
   Prediction p;
   catch_except(L, [&] {
     p = m.predict(scene, atlas, o);
@@ -414,11 +416,14 @@ int w_Tensor_dot(lua_State* L) {
 const Function model_methods[] = {
     {"predict", w_Model_predict,
      "model:predict(scene, atlas_or_gripper [, {top_k = 5, points = 1, peak_spacing_px = 8, "
-     "width_margin = 2}]) -> grasp, heatmap\n"
+     "width_margin = 3, pick = 'window', angle_window = 1}]) -> grasp, heatmap\n"
      "The best grasp for the gripper (an Atlas, or a Gripper whose atlas at the model's "
      "resolution comes from the cache): the AWP runs at the `points` best GPP heatmap peaks at "
      "least peak_spacing_px apart, and width_margin widens the action nearest the prototype by "
-     "that many steps. grasp = {point_px = {u, v}, angle_index, angle_deg, width_index, "
+     "that many steps. pick 'window' keeps that width and takes the angle whose neighbourhood "
+     "(angle_window steps either side, the widths up to the widened one) is nearest the "
+     "prototype on average; 'nearest' keeps the nearest action's angle (the paper's rule). grasp = "
+     "{point_px = {u, v}, angle_index, angle_deg, width_index, "
      "awp_width_index, width_mm, score, heat, distance, gripper, timing_ms = {gpp, awp, total}, "
      "candidates = {top_k of the same, best first}, pose_world = {position_m, approach, "
      "closing}, pose_camera (when the scene has a camera)}; heatmap is the float GPP Image. "

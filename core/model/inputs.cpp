@@ -120,4 +120,32 @@ std::vector<float> awp_gripper_images(const Atlas& atlas, int crop, int ds) {
   return out;
 }
 
+std::vector<WindowPick> window_ranking(const std::vector<float>& distance, int width_margin,
+                                       int angle_window, int count) {
+  if (distance.size() != size_t(kNumActions))
+    fail("window_ranking: ", distance.size(), " distances, expected ", kNumActions);
+  if (angle_window < 0 || angle_window > kNumAngles / 2 - 1)
+    fail("window_ranking: angle_window must be in [0, ", kNumAngles / 2 - 1, "], got ",
+         angle_window);
+  if (width_margin < 0 || width_margin >= kNumWidths)
+    fail("window_ranking: width_margin must be in [0, ", kNumWidths - 1, "], got ", width_margin);
+  const int nearest = int(std::min_element(distance.begin(), distance.end()) - distance.begin());
+  const int j0 = nearest % kNumWidths, j1 = std::min(kNumWidths - 1, j0 + width_margin);
+  std::vector<WindowPick> picks(kNumAngles);
+  for (int i = 0; i < kNumAngles; ++i) {
+    double sum = 0;
+    int n = 0;
+    for (int di = -angle_window; di <= angle_window; ++di) {
+      const int a = ((i + di) % kNumAngles + kNumAngles) % kNumAngles;
+      for (int j = j0; j <= j1; ++j, ++n) sum += distance[size_t(a * kNumWidths + j)];
+    }
+    picks[size_t(i)] = {i, j0, float(sum / n)};
+  }
+  std::stable_sort(picks.begin(), picks.end(), [](const WindowPick& a, const WindowPick& b) {
+    return a.distance < b.distance;
+  });
+  picks.resize(size_t(std::clamp(count, 0, kNumAngles)));
+  return picks;
+}
+
 }  // namespace xg

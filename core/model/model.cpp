@@ -278,6 +278,11 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
     fail("GraspModel::predict: points and top_k must be >= 1, got ", o.points, " and ", o.top_k);
   if (o.width_margin < 0 || o.width_margin >= kNumWidths)
     fail("GraspModel::predict: width_margin must be in [0, 11], got ", o.width_margin);
+  if (o.pick != "window" && o.pick != "nearest")
+    fail("GraspModel::predict: pick must be window or nearest, got '", o.pick, "'");
+  if (o.angle_window < 0 || o.angle_window > kNumAngles / 2 - 1)
+    fail("GraspModel::predict: angle_window must be in [0, ", kNumAngles / 2 - 1, "], got ",
+         o.angle_window);
   if (impl_->meta.prototype.empty())
     fail("GraspModel::predict: the model has no prototype (it was never trained)");
   using clock = std::chrono::steady_clock;
@@ -292,7 +297,22 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
     AwpOutput a = awp(scene, p[0], p[1], atlas);
     const float heat = out.heatmap.at<float>(p[1], p[0]);
     const size_t first = all.size();  // this point's best candidate
-    for (int r = 0; r < per_point; ++r) {
+    if (o.pick == "window") {
+      for (const WindowPick& w :
+           window_ranking(a.distance, o.width_margin, o.angle_window, per_point)) {
+        GraspCandidate c;
+        c.u = p[0];
+        c.v = p[1];
+        c.angle_index = w.angle_index;
+        c.awp_width_index = w.awp_width_index;
+        c.width_index = std::min(kNumWidths - 1, w.awp_width_index + o.width_margin);
+        c.heat = heat;
+        c.distance = w.distance;
+        c.score = heat * std::max(0.f, 1 - c.distance / 4);
+        all.push_back(c);
+      }
+    }
+    for (int r = 0; o.pick == "nearest" && r < per_point; ++r) {
       const int action = a.ranking[size_t(r)];
       GraspCandidate c;
       c.u = p[0];

@@ -71,7 +71,7 @@ struct GraspCandidate {
   int angle_index = 0, width_index = 0;  // θ = 5° * angle_index, W_g(width_index)
   int awp_width_index = 0;               // the width of the action nearest the prototype
   float heat = 0;                        // GPP heatmap at the point, [0, 1]
-  float distance = 0;  // squared distance of the nearest action to the prototype, [0, 4]
+  float distance = 0;  // squared distance to the prototype, [0, 4] (pick "window": the window mean)
   float score = 0;     // heat * (1 - distance / 4), [0, 1]
   int action() const { return angle_index * kNumWidths + width_index; }
 };
@@ -82,11 +82,37 @@ struct PredictOptions {
   double peak_spacing_px = 8;  // peaks closer than this to a better one are skipped
   // Width steps added to the action nearest the prototype (capped at the widest). The prototype
   // is the best-quality action, the smallest width that passes, so the nearest action sits on
-  // the collision boundary and a near miss collides. On held-out scenes with the novel grippers
-  // the shipped model passes 34 % of the time with no margin, 54 % with one step and 61 % with
-  // two (docs/model.md). 0 = the nearest action.
-  int width_margin = 2;
+  // the collision boundary and a near miss collides. 0 = the nearest action's width.
+  int width_margin = 3;
+  // How the action is picked from the AWP's distances to the prototype:
+  //   "window": the width j0 of the action nearest the prototype, widened by width_margin, and
+  //     the angle whose neighbourhood is nearest on average: angles i - angle_window .. i +
+  //     angle_window, widths j0 .. j0 + width_margin (window_ranking). A grasp 5° off or a width
+  //     step away from the pick still passes there, where the single nearest action may sit on
+  //     an edge of what passes. Candidates are the best angles at that width (at most 72 per
+  //     point).
+  //   "nearest": the action nearest the prototype (the paper's rule), widened by width_margin;
+  //     candidates are the next nearest actions.
+  // On held-out scenes with the novel grippers (770 grasps) the defaults pass 72.3 % of the
+  // time, "nearest" with margin 2 (the previous defaults) 63.1 % (docs/model.md).
+  std::string pick = "window";
+  int angle_window = 1;  // angle steps (5°) either side, for "window"
 };
+
+// One entry of window_ranking: an angle at the chosen AWP width and its neighbourhood's mean
+// squared distance to the prototype.
+struct WindowPick {
+  int angle_index = 0;
+  int awp_width_index = 0;  // j0, before the width margin
+  float distance = 0;       // mean over the window
+};
+// The "window" pick over the 864 distances (row i * 12 + j): j0 the width of the nearest action,
+// each angle i scored by the mean distance over angles i +- angle_window (wrapping around) and
+// widths j0 .. min(11, j0 + width_margin); the `count` best angles, best first (ties: the lower
+// angle). Throws for a wrong number of distances, an angle_window outside [0, 35] or a
+// width_margin outside [0, 11].
+std::vector<WindowPick> window_ranking(const std::vector<float>& distance, int width_margin,
+                                       int angle_window, int count);
 
 struct Prediction {
   cv::Mat heatmap;                         // CV_32F, scene size, [0, 1]

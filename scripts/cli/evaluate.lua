@@ -20,7 +20,9 @@ local opt = cli.parse({
     { "seed", arg = "S", help = "first scene seed (scene k uses seed + k)", default = 1000, type = "integer", min = 0 },
     { "split", arg = "NAME", help = "object set: test or train", default = "test" },
     { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 20 },
-    { "width-margin", arg = "STEPS", help = "width steps added to the action nearest the prototype", default = 2, type = "integer", min = 0, max = 11 },
+    { "width-margin", arg = "STEPS", help = "width steps added to the action nearest the prototype", default = 3, type = "integer", min = 0, max = 11 },
+    { "pick", arg = "RULE", help = "window (the angle whose neighbourhood is nearest the prototype) or nearest (the nearest action's angle)", default = "window", choices = { "window", "nearest" } },
+    { "angle-window", arg = "STEPS", help = "pick window: angle steps (5°) either side scored with the pick", default = 1, type = "integer", min = 0, max = 35 },
     { "points", arg = "N", help = "GPP peaks the AWP looks at", default = 1, type = "integer", min = 1, max = 64 },
     { "out", arg = "FILE", help = "write the report as JSON" },
     { "min-success", arg = "F", help = "exit with status 1 when the overall success is below F", type = "number", min = 0, max = 1 },
@@ -46,7 +48,7 @@ for k = 0, opt.scenes - 1 do
     max_objects = opt.max_objects, res_mm = res_mm, camera = false })
   for _, g in ipairs(grippers) do
     local grasp = model:predict(scene, g.atlas, { points = opt.points, top_k = 1,
-      width_margin = opt.width_margin })
+      width_margin = opt.width_margin, pick = opt.pick, angle_window = opt.angle_window })
     local ok, feasible = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2],
       grasp.angle_index, grasp.width_index)
     g.n = g.n + 1
@@ -60,7 +62,7 @@ end
 bar:finish()
 
 local report = { model = model_dir, split = opt.split, scenes = opt.scenes, seed = opt.seed,
-  points = opt.points, width_margin = opt.width_margin, grippers = {} }
+  points = opt.points, width_margin = opt.width_margin, pick = opt.pick, angle_window = opt.angle_window, grippers = {} }
 local total_ok, total_n, total_chance = 0, 0, 0
 print(("%-14s %7s %9s %9s %9s %10s"):format("gripper", "fingers", "success", "point ok", "chance", "median ms"))
 for _, g in ipairs(grippers) do

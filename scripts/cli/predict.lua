@@ -17,7 +17,9 @@ local opt = cli.parse({
     { "gripper", arg = "NAME|PATH", help = "shipped gripper name, .lua spec or URDF sidecar", required = true },
     { "model", arg = "DIR", help = "model folder", default = models.default },
     { "top-k", arg = "K", help = "candidates listed in grasp.json", default = 5, type = "integer", min = 1, max = 864 },
-    { "width-margin", arg = "STEPS", help = "width steps added to the action nearest the prototype", default = 2, type = "integer", min = 0, max = 11 },
+    { "width-margin", arg = "STEPS", help = "width steps added to the action nearest the prototype", default = 3, type = "integer", min = 0, max = 11 },
+    { "pick", arg = "RULE", help = "window (the angle whose neighbourhood is nearest the prototype) or nearest (the nearest action's angle)", default = "window", choices = { "window", "nearest" } },
+    { "angle-window", arg = "STEPS", help = "pick window: angle steps (5°) either side scored with the pick", default = 1, type = "integer", min = 0, max = 35 },
     { "points", arg = "N", help = "GPP peaks the AWP looks at (each about 4 ms)", default = 1, type = "integer", min = 1, max = 64 },
     { "out", arg = "DIR", help = "output folder (created)", required = true },
   }),
@@ -33,12 +35,13 @@ local gripper = xg.gripper.load(opt.gripper)
 local atlas = gripper:atlas({ res_mm = meta.mm_per_px })
 model:predict(scene, atlas, { top_k = 1 })  -- warm-up: first-call allocations are not the model's speed
 local grasp, heat = model:predict(scene, atlas, { top_k = opt.top_k, points = opt.points,
-  width_margin = opt.width_margin })
+  width_margin = opt.width_margin, pick = opt.pick, angle_window = opt.angle_window })
 grasp.model = models.resolve(opt.model)
 grasp.mm_per_px = meta.mm_per_px
 grasp.scene = scene:name()
 grasp.fingers = gripper:fingers()
 grasp.width_margin = opt.width_margin
+grasp.pick = opt.pick
 
 xg.fs.mkdir(opt.out)
 scene:save(opt.out .. "/scene")

@@ -86,7 +86,7 @@ local function evaluate_row(dir, row, grippers, opt)
     local scene = xg.scene.synthetic({ split = "test", seed = opt.eval_seed + k, max_objects = 3,
       multi_fraction = 0.4, camera = false })
     for _, g in ipairs(grippers) do
-      local grasp = model:predict(scene, g.atlas, { top_k = 1, width_margin = opt.width_margin })
+      local grasp = model:predict(scene, g.atlas, { top_k = 1, width_margin = opt.width_margin, pick = "nearest" })
       local ok, feasible = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2],
         grasp.angle_index, grasp.width_index)
       local a = acc[g.name]

@@ -108,7 +108,7 @@ local registry = {
     needs_model = true,
     predict = function(ctx, scene, g)
       local t0 = now()
-      local p = ctx.model:predict(scene, g.atlas, { top_k = 1, width_margin = ctx.width_margin })
+      local p = ctx.model:predict(scene, g.atlas, { top_k = 1, width_margin = ctx.width_margin, pick = "nearest" })
       return { point_px = p.point_px, angle_index = p.angle_index, width_index = p.width_index,
         ms = 1000 * (now() - t0), model_ms = p.timing_ms.total }
     end,

@@ -69,6 +69,15 @@ C.eq(g.candidates[1].angle_index, g.angle_index, "the grasp is the first candida
 H.expect(g.timing_ms.total >= g.timing_ms.gpp and g.timing_ms.gpp > 0, "timings")
 H.expect(g.width_mm >= 0 and g.width_mm <= 110 + 1e-9, "width within the WSG 50 stroke")
 H.expect(math.abs(g.angle_deg - 5 * g.angle_index) < 1e-9, "angle_deg = 5 * angle_index")
+-- The default pick is "window": every candidate at the one widened width; "nearest" is the
+-- paper's rule, and anything else is refused.
+C.eq(g.pick, "window", "grasp.pick")
+for _, c in ipairs(g.candidates) do C.eq(c.width_index, g.width_index, "window candidates share the width") end
+H.expect_run(0, "grasp.json", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
+  "--model", W .. "/m", "--pick", "nearest", "--out", W .. "/pn")
+C.eq(xg.json.read(W .. "/pn/grasp.json").pick, "nearest", "grasp.pick nearest")
+H.expect_run(2, "window", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
+  "--model", W .. "/m", "--pick", "best", "--out", W .. "/pb")
 -- The camera looks down at the table from 0.45-0.65 m: the grasp is in front of it, the
 -- approach points away from the camera, and both directions are unit vectors.
 local pc = g.pose_camera

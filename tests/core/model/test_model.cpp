@@ -207,6 +207,7 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
                             any.embeddings.begin() + 6 * kEmbeddingDim);
   PredictOptions o;
   o.top_k = 7;
+  o.pick = "nearest";
   Prediction p = m.predict(s, atlas(), o);
   ASSERT_EQ(p.candidates.size(), 7u);
   // One point: the heatmap's hottest pixel, and the AWP's ranking there.
@@ -218,7 +219,7 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
     EXPECT_EQ(c.u, hottest.x);
     EXPECT_EQ(c.v, hottest.y);
     EXPECT_EQ(c.angle_index * kNumWidths + c.awp_width_index, there.ranking[k]);
-    EXPECT_EQ(c.width_index, std::min(11, c.awp_width_index + 2));  // the default margin
+    EXPECT_EQ(c.width_index, std::min(11, c.awp_width_index + 3));  // the default margin
     EXPECT_NEAR(c.score, c.heat * (1 - c.distance / 4), 1e-6);
     if (k > 0) {
       EXPECT_LE(c.score, p.candidates[k - 1].score);
@@ -247,6 +248,62 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
   o.width_margin = 1;
   o.points = 0;
   EXPECT_THROW(m.predict(s, atlas(), o), Error);
+  // The default pick: the window ranking of the same distances, at one widened width.
+  PredictOptions w;
+  w.top_k = 5;
+  EXPECT_EQ(w.pick, "window");
+  Prediction pw = m.predict(s, atlas(), w);
+  ASSERT_EQ(pw.candidates.size(), 5u);
+  auto ranked = window_ranking(there.distance, w.width_margin, w.angle_window, 5);
+  const int j0 = there.ranking[0] % kNumWidths;
+  for (size_t k = 0; k < pw.candidates.size(); ++k) {
+    const GraspCandidate& c = pw.candidates[k];
+    EXPECT_EQ(c.u, hottest.x);
+    EXPECT_EQ(c.angle_index, ranked[k].angle_index);
+    EXPECT_EQ(c.awp_width_index, j0);
+    EXPECT_EQ(c.width_index, std::min(11, j0 + 3));
+    EXPECT_FLOAT_EQ(c.distance, ranked[k].distance);
+  }
+  w.top_k = 100;  // one candidate per angle at most
+  EXPECT_EQ(m.predict(s, atlas(), w).candidates.size(), size_t(kNumAngles));
+  w.pick = "best";
+  EXPECT_THROW(m.predict(s, atlas(), w), Error);
+  w.pick = "window";
+  w.angle_window = 36;
+  EXPECT_THROW(m.predict(s, atlas(), w), Error);
+}
+
+TEST(ModelInputs, WindowRankingPrefersANeighbourhoodToALoneNearestAction) {
+  std::vector<float> d(kNumActions, 4.f);
+  auto at = [&](int i, int j) -> float& { return d[size_t(i * kNumWidths + j)]; };
+  at(10, 3) = 0.f;  // the nearest action, alone: its neighbours are far
+  for (int i = 40; i <= 42; ++i)
+    for (int j = 3; j <= 5; ++j) at(i, j) = 0.5f;  // a valley, nearest in its middle
+  at(41, 4) = 0.4f;
+  auto r = window_ranking(d, 2, 1, 3);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[0].angle_index, 41);
+  EXPECT_EQ(r[0].awp_width_index, 3);  // the nearest action's width, before the margin
+  EXPECT_NEAR(r[0].distance, (8 * 0.5f + 0.4f) / 9, 1e-6);
+  EXPECT_EQ(r[1].angle_index, 40);  // 40 and 42 tie (6 valley cells each): the lower first
+  EXPECT_EQ(r[2].angle_index, 42);
+  // Without a window the pick is the nearest action itself.
+  auto lone = window_ranking(d, 0, 0, 1);
+  EXPECT_EQ(lone[0].angle_index, 10);
+  EXPECT_EQ(lone[0].distance, 0.f);
+  // The window wraps around 0: angle 0 sees 71 and 1.
+  std::vector<float> e(kNumActions, 4.f);
+  for (int i : {71, 0, 1}) e[size_t(i * kNumWidths + 6)] = 1.f;
+  e[size_t(35 * kNumWidths + 6)] = 0.f;
+  EXPECT_EQ(window_ranking(e, 0, 1, 1)[0].angle_index, 0);
+  EXPECT_EQ(window_ranking(e, 0, 1, 100).size(), size_t(kNumAngles));
+  // The widths stop at the widest.
+  std::vector<float> f(kNumActions, 4.f);
+  f[size_t(20 * kNumWidths + 11)] = 0.f;
+  EXPECT_NEAR(window_ranking(f, 5, 0, 1)[0].distance, 0.f, 1e-9);
+  EXPECT_THROW(window_ranking(std::vector<float>(10, 0.f), 2, 1, 1), Error);
+  EXPECT_THROW(window_ranking(d, 2, 36, 1), Error);
+  EXPECT_THROW(window_ranking(d, 12, 1, 1), Error);
 }
 
 TEST(Model, TheGripperChangesTheHeatmapAndCachingDoesNot) {

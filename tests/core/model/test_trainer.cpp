@@ -122,7 +122,9 @@ TEST(Trainer, BaseAnnotationKeepsOneGraspAndItsWiderOpenings) {
     for (int j = 0; j < kNumWidths; ++j) {
       const bool expected = (i == 15 && j >= 3) || (i == 51 && (j == 5 || j == 6));
       EXPECT_EQ(b.test(i, j), expected) << "action (" << i << ", " << j << ")";
-      if (b.test(i, j)) EXPECT_TRUE(f.test(i, j)) << "base is a subset of the feasible set";
+      if (b.test(i, j)) {
+        EXPECT_TRUE(f.test(i, j)) << "base is a subset of the feasible set";
+      }
     }
   EXPECT_FALSE(l.feasible[1].any());
   // A 3-finger gripper has no opposite-angle twin; a run that wraps around 0 is one run.
