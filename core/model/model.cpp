@@ -297,33 +297,27 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
     AwpOutput a = awp(scene, p[0], p[1], atlas);
     const float heat = out.heatmap.at<float>(p[1], p[0]);
     const size_t first = all.size();  // this point's best candidate
-    if (o.pick == "window") {
-      for (const WindowPick& w :
-           window_ranking(a.distance, o.width_margin, o.angle_window, per_point)) {
-        GraspCandidate c;
-        c.u = p[0];
-        c.v = p[1];
-        c.angle_index = w.angle_index;
-        c.awp_width_index = w.awp_width_index;
-        c.width_index = std::min(kNumWidths - 1, w.awp_width_index + o.width_margin);
-        c.heat = heat;
-        c.distance = w.distance;
-        c.score = heat * std::max(0.f, 1 - c.distance / 4);
-        all.push_back(c);
-      }
-    }
-    for (int r = 0; o.pick == "nearest" && r < per_point; ++r) {
-      const int action = a.ranking[size_t(r)];
+    auto add = [&](int angle, int awp_width, float distance) {
       GraspCandidate c;
       c.u = p[0];
       c.v = p[1];
-      c.angle_index = action / kNumWidths;
-      c.awp_width_index = action % kNumWidths;
-      c.width_index = std::min(kNumWidths - 1, c.awp_width_index + o.width_margin);
+      c.angle_index = angle;
+      c.awp_width_index = awp_width;
+      c.width_index = std::min(kNumWidths - 1, awp_width + o.width_margin);
       c.heat = heat;
-      c.distance = a.distance[size_t(action)];
-      c.score = heat * std::max(0.f, 1 - c.distance / 4);
+      c.distance = distance;
+      c.score = heat * std::max(0.f, 1 - distance / 4);
       all.push_back(c);
+    };
+    if (o.pick == "window") {
+      for (const WindowPick& w :
+           window_ranking(a.distance, o.width_margin, o.angle_window, per_point))
+        add(w.angle_index, w.awp_width_index, w.distance);
+    } else {
+      for (int r = 0; r < per_point; ++r) {
+        const int action = a.ranking[size_t(r)];
+        add(action / kNumWidths, action % kNumWidths, a.distance[size_t(action)]);
+      }
     }
     if (all[first].score > best_score) {
       best_score = all[first].score;
