@@ -385,10 +385,8 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     const int64_t N = patches.size(0);
     auto index = torch::arange(N, torch::kLong).repeat_interleave(kNumAngles);
     auto crops = nets::turn_crops(patches, impl.angle_grid.repeat({N, 1, 1, 1}), index);
-    auto sf = impl.awp->scene_features(crops);  // (N * 72, C, h, w)
-    const auto C = sf.size(1), h = sf.size(2), w = sf.size(3);
-    auto fused = sf.reshape({N, kNumAngles, 1, C, h, w}) + gf.reshape({1, 1, kNumWidths, C, h, w});
-    return impl.awp->head(fused.reshape({N * kNumActions, C, h, w}))
+    // Row (n * 72 + i) * 12 + j of all_pairs is row i * 12 + j of point n.
+    return impl.awp->all_pairs(impl.awp->scene_features(crops), gf)
         .reshape({N, kNumActions, kEmbeddingDim});
   };
   // The AWP gripper images G(0, j) per gripper: fixed inputs, prepared once.
