@@ -222,6 +222,8 @@ int w_Model_meta(lua_State* L) {
   lua_setfield(L, -2, "notes");
   lua_pushstring(L, meta.gripper_channels.c_str());
   lua_setfield(L, -2, "gripper_channels");
+  lua_pushboolean(L, meta.awp_overlap);
+  lua_setfield(L, -2, "awp_overlap");
   lua_pushboolean(L, !meta.prototype.empty());
   lua_setfield(L, -2, "trained");
   auto [gpp, awp] = m.parameter_counts();
@@ -304,6 +306,7 @@ int w_model_train(lua_State* L) {
   o.gripper_channels = opt_field_string(L, 1, "gripper_channels", o.gripper_channels);
   o.awp_loss = opt_field_string(L, 1, "awp_loss", o.awp_loss);
   o.camera_views = opt_field_number(L, 1, "camera_views", o.camera_views);
+  o.awp_overlap = opt_field_bool(L, 1, "awp_overlap", o.awp_overlap);
   lua_getfield(L, 1, "grippers");
   if (lua_istable(L, -1)) {
     for (lua_Integer k = 1;; ++k) {
@@ -440,7 +443,8 @@ const Function model_methods[] = {
     {"meta", w_Model_meta,
      "model:meta() -> table\n"
      "The model's metadata: {version, mm_per_px, scene_px, awp_crop_px, awp_downsample, "
-     "embedding, training_grippers = {names}, seed, notes, gripper_channels, trained (has a "
+     "embedding, training_grippers = {names}, seed, notes, gripper_channels, awp_overlap, trained "
+     "(has a "
      "prototype), "
      "parameters = {gpp, awp}}."},
     {"save", w_Model_save, "model:save(dir)\nWrites dir/model.json and dir/weights.pt atomically."},
@@ -467,7 +471,8 @@ const Function functions[] = {
      "xg.model.train{data = DIR, out = DIR, epochs = 10, lr = 1e-3, margin = 0.5, "
      "points_per_scene = 8, val_fraction = 0.1, seed = 0, threads = 0, resume = false, "
      "max_scenes = -1, grippers = {names}, labels = 'relabelled', gripper_channels = 'both', "
-     "awp_loss = 'triplet', camera_views = 0, progress = function(p), epoch = function(e)} -> "
+     "awp_loss = 'triplet', camera_views = 0, awp_overlap = true, progress = function(p), "
+     "epoch = function(e)} -> "
      "{epochs}\n"
      "Trains GPP and AWP on the dataset in data and writes the model to out (checkpoint each "
      "epoch; resume continues from it). margin is the triplet margin, points_per_scene the AWP "
@@ -479,7 +484,8 @@ const Function functions[] = {
      "awp_loss 'triplet-all' (the triplet terms over every action at a point), 'contrastive' "
      "(pairwise) or 'regression' (MSE of q) instead of the sampled triplets. camera_views is "
      "the share of training steps on the scene rebuilt from its noisy camera frame (the dataset "
-     "needs camera views). "
+     "needs camera views). awp_overlap false leaves out the AWP's overlap term (the scene "
+     "times the mask and the path per 6 mm cell; recorded in the model). "
      "progress gets {epoch, epochs, step, steps, validation, gpp_loss, awp_loss}; "
      "epoch and the result list get {epoch, gpp_train, gpp_val, awp_train, awp_val, awp_val_hit, "
      "seconds}; awp_val_hit is the share of validation points whose action nearest the "

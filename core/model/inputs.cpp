@@ -131,13 +131,17 @@ std::vector<WindowPick> window_ranking(const std::vector<float>& distance, int w
     fail("window_ranking: width_margin must be in [0, ", kNumWidths - 1, "], got ", width_margin);
   const int nearest = int(std::min_element(distance.begin(), distance.end()) - distance.begin());
   const int j0 = nearest % kNumWidths, j1 = std::min(kNumWidths - 1, j0 + width_margin);
+  // Always width_margin + 1 widths ending at the picked one: near the widest opening the window
+  // reaches down rather than shrinking to the one or two widths left, which would judge an angle
+  // by too few actions.
+  const int first_width = j1 - width_margin;
   std::vector<WindowPick> picks(kNumAngles);
   for (int i = 0; i < kNumAngles; ++i) {
     double sum = 0;
     int n = 0;
     for (int di = -angle_window; di <= angle_window; ++di) {
       const int a = ((i + di) % kNumAngles + kNumAngles) % kNumAngles;
-      for (int j = j0; j <= j1; ++j, ++n) sum += distance[size_t(a * kNumWidths + j)];
+      for (int j = first_width; j <= j1; ++j, ++n) sum += distance[size_t(a * kNumWidths + j)];
     }
     picks[size_t(i)] = {i, j0, float(sum / n)};
   }

@@ -72,8 +72,8 @@ torch::Tensor GraspModel::Impl::gpp_logits(const Scene& scene, const Atlas& atla
   return const_cast<nets::GppImpl&>(*gpp).forward(s, gripper_features(atlas).gpp);
 }
 
-torch::Tensor GraspModel::Impl::scene_features(const Scene& scene, int u, int v,
-                                               const std::vector<int64_t>& angles) const {
+nets::AwpFeatures GraspModel::Impl::scene_features(const Scene& scene, int u, int v,
+                                                   const std::vector<int64_t>& angles) const {
   const int p = kAwpPatchPx;
   auto patch = to_tensor(awp_scene_patch(scene, u, v, p, kAwpPatchDownsample), 1, 4, p, p);
   auto index = torch::tensor(angles, torch::kLong);
@@ -95,7 +95,7 @@ GraspModel GraspModel::create(const ModelMeta& meta) {
   m.impl_ = std::make_shared<Impl>();
   m.impl_->meta = meta;
   m.impl_->gpp = nets::Gpp();
-  m.impl_->awp = nets::Awp();
+  m.impl_->awp = nets::Awp(meta.awp_overlap);
   m.impl_->gpp->eval();
   m.impl_->awp->eval();
   // grid_sample coordinates (align_corners = false): patch pixel x -> (2 x + 1) / P - 1.
@@ -144,6 +144,7 @@ json meta_json(const ModelMeta& m) {
           {"prototype", m.prototype},
           {"seed", m.seed},
           {"gripper_channels", m.gripper_channels},
+          {"awp_overlap", m.awp_overlap},
           {"notes", m.notes}};
 }
 
@@ -185,6 +186,7 @@ GraspModel GraspModel::load(const std::string& dir) {
     m.seed = j.value("seed", uint64_t(0));
     m.notes = j.value("notes", "");
     m.gripper_channels = j.value("gripper_channels", "both");
+    m.awp_overlap = j.value("awp_overlap", false);
     if (m.gripper_channels != "both" && m.gripper_channels != "mask" &&
         m.gripper_channels != "path")
       fail("GraspModel::load: '", meta_path, "' has gripper_channels '", m.gripper_channels,
@@ -212,6 +214,17 @@ GraspModel GraspModel::load(const std::string& dir) {
     archive.read("awp", awp_archive);
     model.impl_->gpp->load(gpp_archive);
     model.impl_->awp->load(awp_archive);
+    // Module::load ignores weights it has no place for: an AWP with the overlap term read as
+    // one without would load and silently drop the term.
+    std::vector<std::string> expected;
+    for (const auto& child : model.impl_->awp->named_children()) expected.push_back(child.key());
+    for (const auto& p : model.impl_->awp->named_parameters(false)) expected.push_back(p.key());
+    for (const auto& b : model.impl_->awp->named_buffers(false)) expected.push_back(b.key());
+    for (const std::string& key : awp_archive.keys())
+      if (std::find(expected.begin(), expected.end(), key) == expected.end())
+        fail("GraspModel::load: '", weights_path, "' has AWP weights '", key,
+             "' that this model (awp_overlap ", m.awp_overlap ? "true" : "false",
+             " in model.json) does not have");
   } catch (const c10::Error& e) {
     fail("GraspModel::load: '", weights_path,
          "' does not fit this model: ", std::string(e.what_without_backtrace()).substr(0, 300));

@@ -14,10 +14,13 @@
 //   - The 72 turned crops go through the scene encoder (one batch); the canonical gripper images
 //     G(0, j), j = 0..11 (mask, path; max-pooled to 6 mm), through the gripper encoder once per
 //     gripper (cached). Both give 6 x 6 maps.
-//   - Action (i, j): head(relu(scene_i + gripper_j)) → 128-d, L2-normalised. The sum of the two
-//     projected maps is a 1x1 convolution of their concatenation, so each action's embedding
-//     comes from its own scene-action pair; the scene turned by -θ_i paired with G(0, j) is the
-//     pair of the scene with G(i, j).
+//   - Action (i, j): head(relu(scene_i + gripper_j + overlap_ij)) → 128-d, L2-normalised. The
+//     sum of the two projected maps is a 1x1 convolution of their concatenation; overlap_ij
+//     (ModelMeta::awp_overlap) is, per 6 x 6 cell, the mean of 8 scene stem channels of crop i
+//     times the mask and times the path of G(0, j) at crop resolution, projected by a 1x1
+//     convolution: where the fingers and their paths meet the scene, which is what the decision
+//     rule asks. So each action's embedding comes from its own scene-action pair; the scene
+//     turned by -θ_i paired with G(0, j) is the pair of the scene with G(i, j).
 // The chosen action is the one nearest the success prototype (the mean anchor embedding learnt
 // with the triplet loss, stored with the weights); the full ranking is returned.
 #include <opencv2/core.hpp>
@@ -56,6 +59,9 @@ struct ModelMeta {
   // Which gripper channels the networks see: "both", "mask" or "path" (the other one zeroed,
   // in training and in predict alike).
   std::string gripper_channels = "both";
+  // The AWP's overlap term (docs/model.md): scene features times the mask and the path, per cell
+  // of the crop. Model files without the key are models without it (format 1 before the term).
+  bool awp_overlap = true;
   std::string notes;
 };
 
@@ -87,14 +93,14 @@ struct PredictOptions {
   // How the action is picked from the AWP's distances to the prototype:
   //   "window": the width j0 of the action nearest the prototype, widened by width_margin, and
   //     the angle whose neighbourhood is nearest on average: angles i - angle_window .. i +
-  //     angle_window, widths j0 .. j0 + width_margin (window_ranking). A grasp 5° off or a width
-  //     step away from the pick still passes there, where the single nearest action may sit on
-  //     an edge of what passes. Candidates are the best angles at that width (at most 72 per
-  //     point).
+  //     angle_window, the width_margin + 1 widths up to the widened one (window_ranking). A grasp
+  //     5° off or a width step away from the pick still passes there, where the single nearest
+  //     action may sit on an edge of what passes. Candidates are the best angles at that width (at
+  //     most 72 per point).
   //   "nearest": the action nearest the prototype (the paper's rule), widened by width_margin;
   //     candidates are the next nearest actions.
-  // On held-out scenes with the novel grippers (770 grasps) the defaults pass 72.3 % of the
-  // time, "nearest" with margin 2 (the previous defaults) 63.1 % (docs/model.md).
+  // On held-out scenes with the novel grippers (770 grasps) the shipped model passes 76.5 % of
+  // the time with the defaults, 60.1 % with "nearest" and margin 2 (docs/model.md).
   std::string pick = "window";
   int angle_window = 1;  // angle steps (5°) either side, for "window"
 };
@@ -107,9 +113,10 @@ struct WindowPick {
   float distance = 0;       // mean over the window
 };
 // The "window" pick over the 864 distances (row i * 12 + j): j0 the width of the nearest action,
-// each angle i scored by the mean distance over angles i +- angle_window (wrapping around) and
-// widths j0 .. min(11, j0 + width_margin); the `count` best angles, best first (ties: the lower
-// angle). Throws for a wrong number of distances, an angle_window outside [0, 35] or a
+// j1 = min(11, j0 + width_margin) the picked width, each angle i scored by the mean distance over
+// angles i +- angle_window (wrapping around) and the width_margin + 1 widths j1 - width_margin ..
+// j1 (j0 .. j1 unless the widest width caps j1); the `count` best angles, best first (ties: the
+// lower angle). Throws for a wrong number of distances, an angle_window outside [0, 35] or a
 // width_margin outside [0, 11].
 std::vector<WindowPick> window_ranking(const std::vector<float>& distance, int width_margin,
                                        int angle_window, int count);

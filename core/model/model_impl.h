@@ -14,7 +14,7 @@ struct GraspModel::Impl {
   nets::Awp awp;
   // Gripper features per atlas (content hash + resolution), computed once for both networks.
   struct GripperFeatures {
-    torch::Tensor awp;               // (12, 32, 6, 6)
+    nets::AwpFeatures awp;           // map (12, 32, 6, 6)
     std::vector<torch::Tensor> gpp;  // the GPP gripper branch, per scale
   };
   mutable std::mutex cache_mutex;
@@ -26,8 +26,8 @@ struct GraspModel::Impl {
   // GPP logits (1, 1, rows, cols) with the cached gripper branch.
   torch::Tensor gpp_logits(const Scene& scene, const Atlas& atlas) const;
   // The scene at (u, v) as each listed angle sees it: (angles, 32, 6, 6).
-  torch::Tensor scene_features(const Scene& scene, int u, int v,
-                               const std::vector<int64_t>& angles) const;
+  nets::AwpFeatures scene_features(const Scene& scene, int u, int v,
+                                   const std::vector<int64_t>& angles) const;
   void check(const Scene& scene, const Atlas& atlas, const char* what) const;
 };
 

@@ -87,19 +87,31 @@ torch::Tensor AwpEncoderImpl::forward(const torch::Tensor& x) {
   return c3(c2(c1(x)));
 }
 
-AwpImpl::AwpImpl() {
+AwpImpl::AwpImpl(bool with_overlap) : overlap(with_overlap) {
   scene = register_module("scene", AwpEncoder(4));
   gripper = register_module("gripper", AwpEncoder(2));
   scene_proj =
       register_module("scene_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 32, 1)));
   gripper_proj = register_module(
       "gripper_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 32, 1).bias(false)));
+  if (overlap) {
+    scene_stem = register_module("scene_stem", ConvBlock(4, kOverlapSceneChannels));
+    overlap_proj = register_module(
+        "overlap_proj",
+        torch::nn::Conv2d(torch::nn::Conv2dOptions(2 * kOverlapSceneChannels, 32, 1).bias(false)));
+  }
   fc1 = register_module("fc1", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 64, 6)));
   fc2 = register_module("fc2", torch::nn::Conv2d(torch::nn::Conv2dOptions(64, 128, 1)));
 }
 
-torch::Tensor AwpImpl::scene_features(const torch::Tensor& crops) {
-  return scene_proj(scene(crops));
+AwpFeatures AwpFeatures::select(const torch::Tensor& index) const {
+  return {map.index_select(0, index), fine.defined() ? fine.index_select(0, index) : fine};
+}
+
+AwpFeatures AwpImpl::scene_features(const torch::Tensor& crops) {
+  AwpFeatures f{scene_proj(scene(crops)), {}};
+  if (overlap) f.fine = scene_stem(crops);
+  return f;
 }
 
 torch::Tensor turn_crops(const torch::Tensor& patches, const torch::Tensor& grids,
@@ -111,8 +123,10 @@ torch::Tensor turn_crops(const torch::Tensor& patches, const torch::Tensor& grid
                             .align_corners(false));
 }
 
-torch::Tensor AwpImpl::gripper_features(const torch::Tensor& images) {
-  return gripper_proj(gripper(images));
+AwpFeatures AwpImpl::gripper_features(const torch::Tensor& images) {
+  AwpFeatures f{gripper_proj(gripper(images)), {}};
+  if (overlap) f.fine = images;
+  return f;
 }
 
 torch::Tensor AwpImpl::head(const torch::Tensor& fused) {
@@ -120,15 +134,66 @@ torch::Tensor AwpImpl::head(const torch::Tensor& fused) {
   return F::normalize(fc2(x).flatten(1), F::NormalizeFuncOptions().dim(1));
 }
 
-torch::Tensor AwpImpl::pair(const torch::Tensor& sf, const torch::Tensor& gf,
-                            const torch::Tensor& si, const torch::Tensor& gi) {
-  return head(sf.index_select(0, si) + gf.index_select(0, gi));
+namespace {
+
+// The 6 x 6 cells of a 41 x 41 map: 11 x 11 windows 6 px apart, which cover it exactly and
+// symmetrically. (N, C, 41, 41) -> (N, C, 121, 36).
+torch::Tensor cell_windows(const torch::Tensor& fine) {
+  auto w = F::unfold(fine, F::UnfoldFuncOptions({kOverlapCellPx, kOverlapCellPx})
+                               .stride({kOverlapCellStride, kOverlapCellStride}));
+  return w.reshape({fine.size(0), fine.size(1), kOverlapCellPx * kOverlapCellPx, w.size(2)});
 }
 
-torch::Tensor AwpImpl::all_pairs(const torch::Tensor& sf, const torch::Tensor& gf) {
-  const int64_t a = sf.size(0), w = gf.size(0);
-  auto fused = sf.unsqueeze(1) + gf.unsqueeze(0);  // (A, W, C, h, w)
-  return head(fused.reshape({a * w, sf.size(1), sf.size(2), sf.size(3)}));
+constexpr int64_t kCellSide = 6, kCells = kCellSide * kCellSide;
+
+}  // namespace
+
+torch::Tensor overlap_pairs(const torch::Tensor& scene_fine, const torch::Tensor& gripper_fine) {
+  auto s = cell_windows(scene_fine);                   // (K, cs, 121, 36)
+  auto g = cell_windows(gripper_fine);                 // (K, cg, 121, 36)
+  auto o = (s.unsqueeze(2) * g.unsqueeze(1)).mean(3);  // (K, cs, cg, 36)
+  return o.reshape({o.size(0), -1, kCellSide, kCellSide});
+}
+
+torch::Tensor overlap_all(const torch::Tensor& scene_fine, const torch::Tensor& gripper_fine) {
+  // Per cell r, (A * cs scene rows) x (121 px) times (121 px) x (W * cg gripper columns): a
+  // grouped 1x1 convolution with one group per cell runs it on oneDNN (see AwpImpl::fc1). The
+  // scene windows are the weights, gathered in one copy from a strided view of the 11 x 11
+  // windows whose rows are contiguous in the source (unfold and a permute cost three times
+  // the product here); the gripper windows, 12 x 2 images, are the input.
+  const int64_t a = scene_fine.size(0), w = gripper_fine.size(0);
+  const int64_t cs = scene_fine.size(1), cg = gripper_fine.size(1);
+  const int64_t side = scene_fine.size(2), px = kOverlapCellPx * kOverlapCellPx;
+  auto windows = [&](const torch::Tensor& x) {  // (N, C, 6, 6, 11, 11) view
+    auto c = x.contiguous();
+    const int64_t plane = side * side;
+    return c.as_strided(
+        {c.size(0), c.size(1), kCellSide, kCellSide, kOverlapCellPx, kOverlapCellPx},
+        {c.size(1) * plane, plane, kOverlapCellStride * side, kOverlapCellStride, side, 1});
+  };
+  auto s = windows(scene_fine).permute({2, 3, 0, 1, 4, 5}).reshape({kCells * a * cs, px, 1, 1});
+  auto g = cell_windows(gripper_fine).permute({3, 2, 0, 1}).reshape({1, kCells * px, w * cg, 1});
+  auto o = F::conv2d(g, s, F::Conv2dFuncOptions().groups(kCells)) / double(px);
+  // (1, 36 * A * cs, W * cg, 1) -> (A, W, cs, cg, 36)
+  o = o.reshape({kCells, a, cs, w, cg}).permute({1, 3, 2, 4, 0});
+  return o.reshape({a * w, cs * cg, kCellSide, kCellSide});
+}
+
+torch::Tensor AwpImpl::pair(const AwpFeatures& sf, const AwpFeatures& gf, const torch::Tensor& si,
+                            const torch::Tensor& gi) {
+  auto fused = sf.map.index_select(0, si) + gf.map.index_select(0, gi);
+  if (overlap)
+    fused = fused +
+            overlap_proj(overlap_pairs(sf.fine.index_select(0, si), gf.fine.index_select(0, gi)));
+  return head(fused);
+}
+
+torch::Tensor AwpImpl::all_pairs(const AwpFeatures& sf, const AwpFeatures& gf) {
+  const int64_t a = sf.map.size(0), w = gf.map.size(0);
+  auto fused = (sf.map.unsqueeze(1) + gf.map.unsqueeze(0))
+                   .reshape({a * w, sf.map.size(1), sf.map.size(2), sf.map.size(3)});
+  if (overlap) fused = fused + overlap_proj(overlap_all(sf.fine, gf.fine));
+  return head(fused);
 }
 
 void tune_process() {

@@ -31,6 +31,10 @@ struct GppImpl : torch::nn::Module {
 };
 TORCH_MODULE(Gpp);
 
+// The AWP overlap term (see AwpImpl): scene stem channels, and its cells on the 41 x 41 crop.
+inline constexpr int kOverlapSceneChannels = 8;
+inline constexpr int kOverlapCellPx = 11, kOverlapCellStride = 6;
+
 // Encoder of AWP crops: (N, in, 41, 41) -> (N, 32, 6, 6).
 struct AwpEncoderImpl : torch::nn::Module {
   explicit AwpEncoderImpl(int in);
@@ -39,25 +43,50 @@ struct AwpEncoderImpl : torch::nn::Module {
 };
 TORCH_MODULE(AwpEncoder);
 
+// What the AWP computes once per side of a pair: the projected encoder map (N, 32, 6, 6) and,
+// with the overlap term, the fine map it is multiplied with at crop resolution (scene: stem
+// features (N, 8, 41, 41); gripper: the mask and path images (N, 2, 41, 41)).
+struct AwpFeatures {
+  torch::Tensor map;
+  torch::Tensor fine;  // undefined without the overlap term
+  AwpFeatures select(const torch::Tensor& index) const;
+};
+
 // The AWP: scene and gripper encoders, projections fused by addition (a 1x1 conv of their
 // concatenation) on their 6 x 6 maps, and a light head to a 128-d unit embedding per pair.
+// With `overlap`, the fused map also gets, per 6 x 6 cell, the mean over the cell's 11 x 11
+// crop pixels of each scene stem channel times the mask and times the path (projected by a 1x1
+// conv): where the fingers and their paths meet the scene, at 6 mm instead of the encoders'
+// 41 mm cells. The decision rule is a statement about exactly these overlaps.
 struct AwpImpl : torch::nn::Module {
-  AwpImpl();
-  // Turned crops (A, 4, 41, 41) -> projected scene features (A, 32, 6, 6).
-  torch::Tensor scene_features(const torch::Tensor& crops);
-  torch::Tensor gripper_features(const torch::Tensor& images);  // (W, 2, 41, 41) -> (W, 32, 6, 6)
+  explicit AwpImpl(bool overlap = false);
+  // Turned crops (A, 4, 41, 41) -> scene features (map (A, 32, 6, 6)).
+  AwpFeatures scene_features(const torch::Tensor& crops);
+  AwpFeatures gripper_features(const torch::Tensor& images);  // (W, 2, 41, 41)
   // Embeddings of pairs (scene_index[k], gripper_index[k]) -> (K, 128).
-  torch::Tensor pair(const torch::Tensor& scene_feats, const torch::Tensor& gripper_feats,
+  torch::Tensor pair(const AwpFeatures& scene_feats, const AwpFeatures& gripper_feats,
                      const torch::Tensor& scene_index, const torch::Tensor& gripper_index);
   // All A x W pairs, row a * W + w -> (A * W, 128).
-  torch::Tensor all_pairs(const torch::Tensor& scene_feats, const torch::Tensor& gripper_feats);
+  torch::Tensor all_pairs(const AwpFeatures& scene_feats, const AwpFeatures& gripper_feats);
   torch::Tensor head(const torch::Tensor& fused);
+  bool overlap = false;
   AwpEncoder scene{nullptr}, gripper{nullptr};
   torch::nn::Conv2d scene_proj{nullptr}, gripper_proj{nullptr};
+  ConvBlock scene_stem{nullptr};            // overlap only: 4 -> 8 channels at 41 x 41
+  torch::nn::Conv2d overlap_proj{nullptr};  // overlap only: 16 -> 32, 1x1
   // The head's two dense layers as convolutions (6x6 valid, then 1x1): the same maps as linear
   // layers, but on oneDNN; Debian's libtorch has only the generic BLAS, 4-5x slower here.
   torch::nn::Conv2d fc1{nullptr}, fc2{nullptr};
 };
+// The overlap term's inputs, per 6 x 6 cell (11 x 11 crop pixels, 6 apart: rows and columns
+// 0-10, 6-16, ..., 30-40) and channel pair (c, k) -> channel c * cg + k: the mean over the cell
+// of scene channel c times gripper channel k.
+// Pairs k: scene (K, cs, 41, 41) with gripper (K, cg, 41, 41) -> (K, cs * cg, 6, 6).
+torch::Tensor overlap_pairs(const torch::Tensor& scene_fine, const torch::Tensor& gripper_fine);
+// Every pair: scene (A, cs, 41, 41) x gripper (W, cg, 41, 41) -> (A * W, cs * cg, 6, 6), row a * W
+// + w.
+torch::Tensor overlap_all(const torch::Tensor& scene_fine, const torch::Tensor& gripper_fine);
+
 // Patches (N, C, P, P) sampled (bilinear, zero outside) on grids (M, G, G, 2) in grid_sample
 // coordinates, grid m on patch index[m] -> (M, C, G, G).
 torch::Tensor turn_crops(const torch::Tensor& patches, const torch::Tensor& grids,

@@ -296,10 +296,12 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   meta.seed = o.seed;
   meta.training_grippers = names;
   meta.gripper_channels = o.gripper_channels;
+  meta.awp_overlap = o.awp_overlap;
   {
     std::ostringstream notes;
     notes << "labels " << o.labels << ", gripper channels " << o.gripper_channels << ", AWP loss "
-          << o.awp_loss << ", camera views " << o.camera_views;
+          << o.awp_loss << ", camera views " << o.camera_views << ", AWP fusion "
+          << (o.awp_overlap ? "overlap" : "add");
     meta.notes = notes.str();
   }
   GraspModel model = GraspModel::create(meta);
@@ -309,6 +311,10 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   int start_epoch = 1;
   if (o.resume && fs::exists(fs::path(checkpoint) / "model.json")) {
     model = GraspModel::load(checkpoint);
+    if (model.meta().awp_overlap != o.awp_overlap)
+      fail("train_model: the checkpoint '", checkpoint, "' has AWP fusion ",
+           model.meta().awp_overlap ? "overlap" : "add", ", this run asks for ",
+           o.awp_overlap ? "overlap" : "add", "; resume with the same options or start anew");
     std::istringstream in(read_file((fs::path(checkpoint) / "losses.csv").string(), "train_model"));
     std::string line;
     std::getline(in, line);
@@ -354,7 +360,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   };
   // Embeddings (T, 3, 128) of each triplet's anchor, positive and negative at its point.
   auto embed_triplets = [&](const Scene& scene, const LabelFile& labels,
-                            const std::vector<Triplet>& triplets, const torch::Tensor& gf) {
+                            const std::vector<Triplet>& triplets, const nets::AwpFeatures& gf) {
     // All triplets in one batch: one patch per triplet, turned for the anchor's, the positive's
     // and the negative's angles, the 3 T crops through the scene encoder together.
     const int64_t T = int64_t(triplets.size());
@@ -381,7 +387,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   };
   // All 864 embeddings (N, 864, 128) at each patch's point, row i * 12 + j: the point's 72 turned
   // crops through the scene encoder, each paired with the 12 gripper images, as predict does.
-  auto embed_all = [&](const torch::Tensor& patches, const torch::Tensor& gf) {
+  auto embed_all = [&](const torch::Tensor& patches, const nets::AwpFeatures& gf) {
     const int64_t N = patches.size(0);
     auto index = torch::arange(N, torch::kLong).repeat_interleave(kNumAngles);
     auto crops = nets::turn_crops(patches, impl.angle_grid.repeat({N, 1, 1, 1}), index);
@@ -408,7 +414,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     std::mt19937_64 rng(o.seed * 7919ULL + salt);
     torch::Tensor sum = torch::zeros({kEmbeddingDim});
     int64_t n = 0;
-    std::vector<torch::Tensor> gfs;
+    std::vector<nets::AwpFeatures> gfs;
     for (size_t g = 0; g < names.size(); ++g)
       gfs.push_back(impl.awp->gripper_features(gripper_images(g)));
     const size_t stride = std::max<size_t>(1, train.size() / 200);

@@ -35,6 +35,7 @@ local opt = cli.parse({
     { "labels", arg = "KIND", help = "xgrasp: relabelled (every feasible action) or base (one annotated grasp per point)", default = "relabelled", choices = { "relabelled", "base" } },
     { "gripper-channels", arg = "C", help = "xgrasp: both, mask or path (the other zeroed, also in predict)", default = "both", choices = { "both", "mask", "path" } },
     { "awp-loss", arg = "LOSS", help = "xgrasp: triplet, triplet-all (every action at a point), contrastive or regression", default = "triplet", choices = { "triplet", "triplet-all", "contrastive", "regression" } },
+    { "awp-fusion", arg = "KIND", help = "xgrasp: how the AWP fuses scene and gripper: overlap (adds, per 6 mm cell, the scene times the mask and the path; docs/model.md) or add (the encoders' maps added alone)", default = "overlap", choices = { "overlap", "add" } },
     { "camera-views", arg = "F", help = "xgrasp: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views)", default = 0, type = "number", min = 0, max = 1 },
     { "resume", help = "continue from MODEL.checkpoint when it exists", flag = true },
     { "notes", arg = "TEXT", help = "free text stored in model.json" },
@@ -120,6 +121,7 @@ local history = xg.model.train({
   max_scenes = opt.max_scenes or -1, seed = opt.seed, threads = opt.threads or 0, resume = opt.resume,
   grippers = opt.train_grippers and cli.list(opt.train_grippers) or nil, labels = opt.labels,
   gripper_channels = opt.gripper_channels, awp_loss = opt.awp_loss, camera_views = opt.camera_views,
+  awp_overlap = opt.awp_fusion == "overlap",
   progress = on_step, epoch = on_epoch,
 })
 

@@ -60,6 +60,9 @@ local function train_row(dir, data, row, opt)
   if xg.fs.exists(dir .. "/model.json") then return end
   local cfg = { data = data, out = dir, epochs = opt.epochs, points_per_scene = opt.points_per_scene,
     seed = opt.seed, threads = opt.threads, resume = true, max_scenes = -1 }
+  -- The committed tables were trained with the additive AWP (no overlap term); rows keep it
+  -- unless they say otherwise, so a rerun reproduces them.
+  cfg.awp_overlap = false
   for k, v in pairs(row.train) do cfg[k] = v end
   cfg.progress, cfg.epoch = progress.training(
     function(p) return ("gpp %.4f awp %.4f"):format(p.gpp_loss, p.awp_loss) end,

@@ -297,10 +297,20 @@ TEST(ModelInputs, WindowRankingPrefersANeighbourhoodToALoneNearestAction) {
   e[size_t(35 * kNumWidths + 6)] = 0.f;
   EXPECT_EQ(window_ranking(e, 0, 1, 1)[0].angle_index, 0);
   EXPECT_EQ(window_ranking(e, 0, 1, 100).size(), size_t(kNumAngles));
-  // The widths stop at the widest.
+  // Near the widest the window keeps its width_margin + 1 widths by reaching down: nearest at
+  // width 10, margin 3 -> picked width 11, window widths 8..11. Angle 20 has a valley there,
+  // angle 50 is near only at 10 and 11 (what a window cut to 10..11 would prefer).
   std::vector<float> f(kNumActions, 4.f);
-  f[size_t(20 * kNumWidths + 11)] = 0.f;
-  EXPECT_NEAR(window_ranking(f, 5, 0, 1)[0].distance, 0.f, 1e-9);
+  auto fat = [&](int i, int j) -> float& { return f[size_t(i * kNumWidths + j)]; };
+  for (int j = 8; j <= 11; ++j) fat(20, j) = 1.f;
+  fat(50, 10) = 0.f;
+  fat(50, 11) = 0.5f;
+  auto capped = window_ranking(f, 3, 0, 2);
+  EXPECT_EQ(capped[0].angle_index, 20);
+  EXPECT_EQ(capped[0].awp_width_index, 10);
+  EXPECT_NEAR(capped[0].distance, 1.f, 1e-6);
+  EXPECT_EQ(capped[1].angle_index, 50);
+  EXPECT_NEAR(capped[1].distance, (4.f + 4.f + 0.f + 0.5f) / 4, 1e-6);
   EXPECT_THROW(window_ranking(std::vector<float>(10, 0.f), 2, 1, 1), Error);
   EXPECT_THROW(window_ranking(d, 2, 36, 1), Error);
   EXPECT_THROW(window_ranking(d, 12, 1, 1), Error);
@@ -366,6 +376,45 @@ TEST(Model, GripperChannelsRoundTripAndChangeTheAwp) {
     ADD_FAILURE() << "loaded a model with gripper_channels rgbd";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("rgbd"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Model, AwpOverlapIsRecordedAndFilesWithoutItLoadAsTheAdditiveAwp) {
+  auto dir = test::temp_dir();
+  ModelMeta m = meta();
+  EXPECT_TRUE(m.awp_overlap);  // new models have the overlap term
+  GraspModel overlap = GraspModel::create(m);
+  m.awp_overlap = false;
+  GraspModel additive = GraspModel::create(m);
+  EXPECT_GT(overlap.parameter_counts().second, additive.parameter_counts().second);
+  Scene scene = blank_scene();
+  cv::rectangle(scene.height, cv::Rect(100, 90, 20, 40), cv::Scalar(0.04), cv::FILLED);
+  // A file written before the term existed has no "awp_overlap" key: it is the additive AWP.
+  additive.save((dir / "old").string());
+  const std::string old_json = (dir / "old" / "model.json").string();
+  auto text = read_file(old_json, "test");
+  const std::string key = "\"awp_overlap\": false,";
+  auto at = text.find(key);
+  ASSERT_NE(at, std::string::npos) << text;
+  text.erase(at, key.size());
+  write_file_atomic(old_json, text);
+  GraspModel old = GraspModel::load((dir / "old").string());
+  EXPECT_FALSE(old.meta().awp_overlap);
+  EXPECT_EQ(old.awp(scene, 110, 110, atlas()).embeddings,
+            additive.awp(scene, 110, 110, atlas()).embeddings);
+  // Overlap weights under a file that says additive do not fit: an error naming the weights.
+  overlap.save((dir / "new").string());
+  const std::string new_json = (dir / "new" / "model.json").string();
+  text = read_file(new_json, "test");
+  at = text.find("\"awp_overlap\": true");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 19, "\"awp_overlap\": false");
+  write_file_atomic(new_json, text);
+  try {
+    GraspModel::load((dir / "new").string());
+    ADD_FAILURE() << "loaded overlap weights as an additive AWP";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("weights.pt"), std::string::npos) << e.what();
   }
 }
 

@@ -46,7 +46,27 @@ TEST(Trainer, LossesFallCheckpointsResumeAndTheModelLoads) {
   GraspModel m = GraspModel::load(o.out_dir);
   EXPECT_EQ(m.meta().prototype.size(), size_t(kEmbeddingDim));
   EXPECT_EQ(m.meta().training_grippers, std::vector<std::string>{atlas.gripper_name()});
+  EXPECT_TRUE(m.meta().awp_overlap);  // the default AWP, recorded in the model
   EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/losses.csv"));
+  // Resuming that checkpoint as the additive AWP is refused, naming both.
+  o.awp_overlap = false;
+  o.epochs = 7;
+  try {
+    train_model(o, atlases);
+    ADD_FAILURE() << "resumed an overlap checkpoint as an additive AWP";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("overlap"), std::string::npos) << what;
+    EXPECT_NE(what.find("add"), std::string::npos) << what;
+  }
+  // Without the overlap term the model has fewer AWP weights and says so in its metadata.
+  o.resume = false;
+  o.epochs = 1;
+  o.out_dir = (dir / "additive").string();
+  train_model(o, atlases);
+  GraspModel additive = GraspModel::load(o.out_dir);
+  EXPECT_FALSE(additive.meta().awp_overlap);
+  EXPECT_LT(additive.parameter_counts().second, m.parameter_counts().second);
 }
 
 TEST(Trainer, BadOptionsAndMissingAtlasesAreErrors) {
