@@ -485,7 +485,7 @@ const Function functions[] = {
      "(pairwise) or 'regression' (MSE of q) instead of the sampled triplets. camera_views is "
      "the share of training steps on the scene rebuilt from its noisy camera frame (the dataset "
      "needs camera views). awp_overlap false leaves out the AWP's overlap term (the scene "
-     "times the mask and the path per 6 mm cell; recorded in the model). "
+     "times the mask and the path, averaged per cell of the crop; recorded in the model). "
      "progress gets {epoch, epochs, step, steps, validation, gpp_loss, awp_loss}; "
      "epoch and the result list get {epoch, gpp_train, gpp_val, awp_train, awp_val, awp_val_hit, "
      "seconds}; awp_val_hit is the share of validation points whose action nearest the "

@@ -132,7 +132,7 @@ namespace {
 
 json meta_json(const ModelMeta& m) {
   return {{"format", "xgrasp-model"},
-          {"version", m.version},
+          {"version", m.awp_overlap ? 2 : 1},
           {"mm_per_px", m.m_per_px * 1000},
           {"scene_px", m.scene_px},
           {"awp_crop_px", m.crop_px},
@@ -171,9 +171,9 @@ GraspModel GraspModel::load(const std::string& dir) {
       fail("GraspModel::load: '", meta_path, "' holds a ", j.at("kind").dump(),
            " network, not an XGrasp model (GPP + AWP)");
     m.version = j.at("version").get<int>();
-    if (m.version != kModelFormatVersion)
+    if (m.version != 1 && m.version != kModelFormatVersion)
       fail("GraspModel::load: '", meta_path, "' has model version ", m.version,
-           ", this build reads ", kModelFormatVersion);
+           ", this build reads 1 and ", kModelFormatVersion);
     m.m_per_px = j.at("mm_per_px").get<double>() / 1000;
     m.scene_px = j.at("scene_px").get<int>();
     m.crop_px = j.at("awp_crop_px").get<int>();
@@ -187,6 +187,10 @@ GraspModel GraspModel::load(const std::string& dir) {
     m.notes = j.value("notes", "");
     m.gripper_channels = j.value("gripper_channels", "both");
     m.awp_overlap = j.value("awp_overlap", false);
+    if (m.awp_overlap != (m.version == 2))
+      fail("GraspModel::load: '", meta_path, "' has model version ", m.version,
+           " with awp_overlap ", m.awp_overlap ? "true" : "false",
+           "; version 2 is the AWP with the overlap term, version 1 without");
     if (m.gripper_channels != "both" && m.gripper_channels != "mask" &&
         m.gripper_channels != "path")
       fail("GraspModel::load: '", meta_path, "' has gripper_channels '", m.gripper_channels,

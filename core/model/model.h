@@ -36,7 +36,9 @@
 
 namespace xg {
 
-inline constexpr int kModelFormatVersion = 1;
+// Format 2: the AWP has the overlap term (awp_overlap); format 1 files are the additive AWP, so a
+// build from before the term refuses a file it would misread.
+inline constexpr int kModelFormatVersion = 2;
 inline constexpr int kEmbeddingDim = 128;
 inline constexpr int kAwpCropPx = 41;  // side of a turned scene crop and of a gripper image (odd)
 inline constexpr int kAwpDownsample = 4;       // crop pixel = 4 scene px (6 mm at 1.5 mm/px)
@@ -47,7 +49,7 @@ inline constexpr double kAwpCellPx = double(kAwpDownsample) / kAwpPatchDownsampl
 
 // Everything a model file must agree with (DESIGN.md "Model files").
 struct ModelMeta {
-  int version = kModelFormatVersion;
+  int version = kModelFormatVersion;  // as read; save writes 2 with awp_overlap, else 1
   double m_per_px = kDefaultMetresPerPixel;
   int scene_px = kDefaultSceneSize;
   int crop_px = kAwpCropPx;
@@ -59,8 +61,8 @@ struct ModelMeta {
   // Which gripper channels the networks see: "both", "mask" or "path" (the other one zeroed,
   // in training and in predict alike).
   std::string gripper_channels = "both";
-  // The AWP's overlap term (docs/model.md): scene features times the mask and the path, per cell
-  // of the crop. Model files without the key are models without it (format 1 before the term).
+  // The AWP's overlap term (docs/model.md): scene features times the mask and the path, averaged
+  // over each cell of the crop (11 x 11 pixels of 6 mm). Format 1 files are models without it.
   bool awp_overlap = true;
   std::string notes;
 };

@@ -11,7 +11,7 @@ namespace xg {
 struct GraspModel::Impl {
   ModelMeta meta;
   nets::Gpp gpp;
-  nets::Awp awp;
+  nets::Awp awp{nullptr};
   // Gripper features per atlas (content hash + resolution), computed once for both networks.
   struct GripperFeatures {
     nets::AwpFeatures awp;           // map (12, 32, 6, 6)
@@ -25,7 +25,8 @@ struct GraspModel::Impl {
   GripperFeatures gripper_features(const Atlas& atlas) const;
   // GPP logits (1, 1, rows, cols) with the cached gripper branch.
   torch::Tensor gpp_logits(const Scene& scene, const Atlas& atlas) const;
-  // The scene at (u, v) as each listed angle sees it: (angles, 32, 6, 6).
+  // The scene at (u, v) as each listed angle sees it: map (angles, 32, 6, 6), and with the
+  // overlap term the stem features (angles, 8, 41, 41).
   nets::AwpFeatures scene_features(const Scene& scene, int u, int v,
                                    const std::vector<int64_t>& angles) const;
   void check(const Scene& scene, const Atlas& atlas, const char* what) const;

@@ -104,10 +104,6 @@ AwpImpl::AwpImpl(bool with_overlap) : overlap(with_overlap) {
   fc2 = register_module("fc2", torch::nn::Conv2d(torch::nn::Conv2dOptions(64, 128, 1)));
 }
 
-AwpFeatures AwpFeatures::select(const torch::Tensor& index) const {
-  return {map.index_select(0, index), fine.defined() ? fine.index_select(0, index) : fine};
-}
-
 AwpFeatures AwpImpl::scene_features(const torch::Tensor& crops) {
   AwpFeatures f{scene_proj(scene(crops)), {}};
   if (overlap) f.fine = scene_stem(crops);
@@ -145,10 +141,19 @@ torch::Tensor cell_windows(const torch::Tensor& fine) {
 }
 
 constexpr int64_t kCellSide = 6, kCells = kCellSide * kCellSide;
+// The windows cover the crop exactly: the last one ends on its last pixel.
+constexpr int64_t kOverlapSide = (kCellSide - 1) * kOverlapCellStride + kOverlapCellPx;
+static_assert(kOverlapSide == 41, "the overlap cells must tile the 41 x 41 AWP crop");
 
 }  // namespace
 
 torch::Tensor overlap_pairs(const torch::Tensor& scene_fine, const torch::Tensor& gripper_fine) {
+  TORCH_CHECK(scene_fine.dim() == 4 && gripper_fine.dim() == 4 &&
+                  scene_fine.size(0) == gripper_fine.size(0) &&
+                  scene_fine.size(2) == kOverlapSide && scene_fine.size(3) == kOverlapSide &&
+                  gripper_fine.size(2) == kOverlapSide && gripper_fine.size(3) == kOverlapSide,
+              "overlap_pairs: needs K pairs of (C, ", kOverlapSide, ", ", kOverlapSide,
+              ") maps, got ", scene_fine.sizes(), " and ", gripper_fine.sizes());
   auto s = cell_windows(scene_fine);                   // (K, cs, 121, 36)
   auto g = cell_windows(gripper_fine);                 // (K, cg, 121, 36)
   auto o = (s.unsqueeze(2) * g.unsqueeze(1)).mean(3);  // (K, cs, cg, 36)
@@ -161,9 +166,14 @@ torch::Tensor overlap_all(const torch::Tensor& scene_fine, const torch::Tensor& 
   // scene windows are the weights, gathered in one copy from a strided view of the 11 x 11
   // windows whose rows are contiguous in the source (unfold and a permute cost three times
   // the product here); the gripper windows, 12 x 2 images, are the input.
+  TORCH_CHECK(scene_fine.dim() == 4 && gripper_fine.dim() == 4 &&
+                  scene_fine.size(2) == kOverlapSide && scene_fine.size(3) == kOverlapSide &&
+                  gripper_fine.size(2) == kOverlapSide && gripper_fine.size(3) == kOverlapSide,
+              "overlap_all: needs (N, C, ", kOverlapSide, ", ", kOverlapSide, ") maps, got ",
+              scene_fine.sizes(), " and ", gripper_fine.sizes());
   const int64_t a = scene_fine.size(0), w = gripper_fine.size(0);
   const int64_t cs = scene_fine.size(1), cg = gripper_fine.size(1);
-  const int64_t side = scene_fine.size(2), px = kOverlapCellPx * kOverlapCellPx;
+  const int64_t side = kOverlapSide, px = kOverlapCellPx * kOverlapCellPx;
   auto windows = [&](const torch::Tensor& x) {  // (N, C, 6, 6, 11, 11) view
     auto c = x.contiguous();
     const int64_t plane = side * side;

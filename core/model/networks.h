@@ -1,5 +1,6 @@
 #pragma once
-// The GPP and AWP networks (LibTorch). Private to core/model: include only from its .cpp files.
+// The GPP and AWP networks (LibTorch). Private to core/model: include only from its .cpp files
+// (and its tests).
 #include <torch/torch.h>
 
 namespace xg::nets {
@@ -49,17 +50,17 @@ TORCH_MODULE(AwpEncoder);
 struct AwpFeatures {
   torch::Tensor map;
   torch::Tensor fine;  // undefined without the overlap term
-  AwpFeatures select(const torch::Tensor& index) const;
 };
 
 // The AWP: scene and gripper encoders, projections fused by addition (a 1x1 conv of their
 // concatenation) on their 6 x 6 maps, and a light head to a 128-d unit embedding per pair.
 // With `overlap`, the fused map also gets, per 6 x 6 cell, the mean over the cell's 11 x 11
 // crop pixels of each scene stem channel times the mask and times the path (projected by a 1x1
-// conv): where the fingers and their paths meet the scene, at 6 mm instead of the encoders'
-// 41 mm cells. The decision rule is a statement about exactly these overlaps.
+// conv): where the fingers and their paths meet the scene, multiplied pixel by pixel at 6 mm
+// before any pooling, where the encoders meet only after three stride-2 blocks. The decision
+// rule is a statement about exactly these overlaps.
 struct AwpImpl : torch::nn::Module {
-  explicit AwpImpl(bool overlap = false);
+  explicit AwpImpl(bool overlap);
   // Turned crops (A, 4, 41, 41) -> scene features (map (A, 32, 6, 6)).
   AwpFeatures scene_features(const torch::Tensor& crops);
   AwpFeatures gripper_features(const torch::Tensor& images);  // (W, 2, 41, 41)

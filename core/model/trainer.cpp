@@ -314,7 +314,8 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     if (model.meta().awp_overlap != o.awp_overlap)
       fail("train_model: the checkpoint '", checkpoint, "' has AWP fusion ",
            model.meta().awp_overlap ? "overlap" : "add", ", this run asks for ",
-           o.awp_overlap ? "overlap" : "add", "; resume with the same options or start anew");
+           o.awp_overlap ? "overlap" : "add", "; resume with the same --awp-fusion (awp_overlap = ",
+           model.meta().awp_overlap ? "true" : "false", ") or start anew");
     std::istringstream in(read_file((fs::path(checkpoint) / "losses.csv").string(), "train_model"));
     std::string line;
     std::getline(in, line);

@@ -68,9 +68,9 @@ struct TrainOptions {
   // (what predict gets from RGB-D) instead of the canonical render, in [0, 1]. Needs a dataset
   // made with camera views; validation always uses the canonical scenes.
   double camera_views = 0;
-  // The AWP's overlap term (AwpImpl, docs/model.md): the scene times the mask and the path per
-  // 6 mm cell, added to the fused map. false trains the additive fusion alone (the models of
-  // the committed ablation tables).
+  // The AWP's overlap term (AwpImpl, docs/model.md): the scene times the mask and the path, pixel
+  // by pixel at 6 mm and averaged over 6 x 6 cells of the crop, added to the fused map. false
+  // trains the additive fusion alone (the models of the committed ablation tables).
   bool awp_overlap = true;
   std::function<void(const TrainProgress&)> on_step;  // optional
 };

@@ -63,8 +63,8 @@ os.execute("cp -r " .. H.quote(W .. "/m") .. " " .. H.quote(W .. "/cut") ..
   " && truncate -s 1000 " .. H.quote(W .. "/cut/weights.pt"))
 C.fails_with("truncated or corrupt", xg.model.load, W .. "/cut")
 os.execute("cp -r " .. H.quote(W .. "/m") .. " " .. H.quote(W .. "/v2") ..
-  " && sed -i 's/\"version\": 1/\"version\": 2/' " .. H.quote(W .. "/v2/model.json"))
-C.fails_with("model version 2", xg.model.load, W .. "/v2")
+  " && sed -i 's/\"version\": 2/\"version\": 3/' " .. H.quote(W .. "/v2/model.json"))
+C.fails_with("model version 3", xg.model.load, W .. "/v2")
 os.execute("cp -r " .. H.quote(W .. "/m") .. " " .. H.quote(W .. "/shape") ..
   " && sed -i 's/\"embedding\": 128/\"embedding\": 64/' " .. H.quote(W .. "/shape/model.json"))
 C.fails_with("embedding 64", xg.model.load, W .. "/shape")

@@ -169,9 +169,16 @@ TEST(Model, BadFilesAndMismatchesAreClearErrors) {
     std::ifstream in(dir / "v9/model.json");
     json.assign(std::istreambuf_iterator<char>(in), {});
   }
-  json.replace(json.find("\"version\": 1"), 12, "\"version\": 9");
-  test::write_text(dir / "v9/model.json", json);
+  const auto version_at = json.find("\"version\": 2");  // the overlap AWP's format
+  ASSERT_NE(version_at, std::string::npos) << json;
+  std::string v9 = json, v1 = json;
+  v9.replace(version_at, 12, "\"version\": 9");
+  test::write_text(dir / "v9/model.json", v9);
   expect_error([&] { GraspModel::load((dir / "v9").string()); }, "model version 9");
+  // Version 1 is the additive AWP: a version 1 file that claims the overlap term is refused.
+  v1.replace(version_at, 12, "\"version\": 1");
+  test::write_text(dir / "v9/model.json", v1);
+  expect_error([&] { GraspModel::load((dir / "v9").string()); }, "version 1 without");
   expect_error([&] { GraspModel::load((dir / "none").string()); }, "cannot read");
   // Resolution and size mismatches name both values.
   Scene coarse = blank_scene(0.002);
@@ -402,19 +409,25 @@ TEST(Model, AwpOverlapIsRecordedAndFilesWithoutItLoadAsTheAdditiveAwp) {
   EXPECT_FALSE(old.meta().awp_overlap);
   EXPECT_EQ(old.awp(scene, 110, 110, atlas()).embeddings,
             additive.awp(scene, 110, 110, atlas()).embeddings);
-  // Overlap weights under a file that says additive do not fit: an error naming the weights.
+  // Overlap weights under a file that says additive (and format 1) do not fit: an error naming
+  // the weights file and the weights it has no place for.
   overlap.save((dir / "new").string());
   const std::string new_json = (dir / "new" / "model.json").string();
   text = read_file(new_json, "test");
   at = text.find("\"awp_overlap\": true");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 19, "\"awp_overlap\": false");
+  at = text.find("\"version\": 2");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 12, "\"version\": 1");
   write_file_atomic(new_json, text);
   try {
     GraspModel::load((dir / "new").string());
     ADD_FAILURE() << "loaded overlap weights as an additive AWP";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("weights.pt"), std::string::npos) << e.what();
+    const std::string what = e.what();
+    EXPECT_NE(what.find("weights.pt"), std::string::npos) << what;
+    EXPECT_NE(what.find("that this model (awp_overlap false"), std::string::npos) << what;
   }
 }
 

@@ -35,8 +35,21 @@ TEST(AwpOverlap, CellsAreElevenPixelWindowsSixApartCoveringTheCrop) {
               << c << ")";
         }
   }
-  // Every pixel is in some cell: the window grid covers the crop.
-  for (int px = 0; px < kAwpCropPx; ++px) EXPECT_FALSE(cells_holding(px).empty()) << px;
+  // Every pixel is in some cell: the window grid covers the crop. One lit pixel per pair.
+  const int64_t n = int64_t(kAwpCropPx) * kAwpCropPx;
+  auto one_hot = torch::eye(n).reshape({n, 1, kAwpCropPx, kAwpCropPx});
+  auto seen =
+      overlap_pairs(one_hot, torch::ones({n, 1, kAwpCropPx, kAwpCropPx})).reshape({n, -1}).sum(1);
+  EXPECT_GT(seen.min().item<float>(), 0.f);
+  // Maps of another size are an error naming the function, not a silent crop.
+  auto small = torch::zeros({1, 2, 40, 40});
+  try {
+    overlap_all(small, small);
+    ADD_FAILURE() << "overlap_all took 40 x 40 maps";
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("overlap_all"), std::string::npos);
+  }
+  EXPECT_THROW(overlap_pairs(small, small), c10::Error);
 }
 
 TEST(AwpOverlap, EveryPairAtOnceMatchesPairByPair) {

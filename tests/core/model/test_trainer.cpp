@@ -56,8 +56,8 @@ TEST(Trainer, LossesFallCheckpointsResumeAndTheModelLoads) {
     ADD_FAILURE() << "resumed an overlap checkpoint as an additive AWP";
   } catch (const Error& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("overlap"), std::string::npos) << what;
-    EXPECT_NE(what.find("add"), std::string::npos) << what;
+    EXPECT_NE(what.find("has AWP fusion overlap"), std::string::npos) << what;
+    EXPECT_NE(what.find("asks for add"), std::string::npos) << what;
   }
   // Without the overlap term the model has fewer AWP weights and says so in its metadata.
   o.resume = false;
