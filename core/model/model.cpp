@@ -91,6 +91,11 @@ GraspModel GraspModel::create(const ModelMeta& meta) {
     fail("GraspModel::create: this build supports crop ", kAwpCropPx, ", downsample ",
          kAwpDownsample, ", embedding ", kEmbeddingDim, ", 72 x 12 actions");
   torch::manual_seed(meta.seed);
+  // Every model so far, the shipped one included, drew its weights after two discarded draws
+  // (a GPP and an additive AWP, once default members of Impl). Keep them: without them the same
+  // seed gives other weights, and TRAINING.md's command would no longer rebuild the model.
+  nets::Gpp();
+  nets::Awp(false);
   GraspModel m;
   m.impl_ = std::make_shared<Impl>();
   m.impl_->meta = meta;

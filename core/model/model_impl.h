@@ -10,7 +10,7 @@ namespace xg {
 
 struct GraspModel::Impl {
   ModelMeta meta;
-  nets::Gpp gpp;
+  nets::Gpp gpp{nullptr};
   nets::Awp awp{nullptr};
   // Gripper features per atlas (content hash + resolution), computed once for both networks.
   struct GripperFeatures {

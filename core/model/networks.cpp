@@ -132,28 +132,45 @@ torch::Tensor AwpImpl::head(const torch::Tensor& fused) {
 
 namespace {
 
-// The 6 x 6 cells of a 41 x 41 map: 11 x 11 windows 6 px apart, which cover it exactly and
-// symmetrically. (N, C, 41, 41) -> (N, C, 121, 36).
-torch::Tensor cell_windows(const torch::Tensor& fine) {
-  auto w = F::unfold(fine, F::UnfoldFuncOptions({kOverlapCellPx, kOverlapCellPx})
-                               .stride({kOverlapCellStride, kOverlapCellStride}));
-  return w.reshape({fine.size(0), fine.size(1), kOverlapCellPx * kOverlapCellPx, w.size(2)});
-}
-
 constexpr int64_t kCellSide = 6, kCells = kCellSide * kCellSide;
 // The windows cover the crop exactly: the last one ends on its last pixel.
 constexpr int64_t kOverlapSide = (kCellSide - 1) * kOverlapCellStride + kOverlapCellPx;
 static_assert(kOverlapSide == 41, "the overlap cells must tile the 41 x 41 AWP crop");
+constexpr int64_t kCellPixels = kOverlapCellPx * kOverlapCellPx;
+
+// The 6 x 6 cells of a 41 x 41 map, 11 x 11 windows 6 px apart (they cover it exactly and
+// symmetrically), as a strided view (N, C, 6, 6, 11, 11) without a copy.
+torch::Tensor cell_view(const torch::Tensor& fine) {
+  auto c = fine.contiguous();
+  const int64_t plane = kOverlapSide * kOverlapSide;
+  return c.as_strided({c.size(0), c.size(1), kCellSide, kCellSide, kOverlapCellPx, kOverlapCellPx},
+                      {c.size(1) * plane, plane, kOverlapCellStride * kOverlapSide,
+                       kOverlapCellStride, kOverlapSide, 1});
+}
+
+// The same windows as (N, C, 121, 36): pixel dy * 11 + dx of cell ry * 6 + rx. Through unfold,
+// which trains the pairs (its backward sums gradients in the order the shipped model was
+// trained with; the strided view's backward agrees only to float rounding).
+torch::Tensor cell_windows(const torch::Tensor& fine) {
+  auto w = F::unfold(fine, F::UnfoldFuncOptions({kOverlapCellPx, kOverlapCellPx})
+                               .stride({kOverlapCellStride, kOverlapCellStride}));
+  return w.reshape({fine.size(0), fine.size(1), kCellPixels, w.size(2)});
+}
+
+void check_maps(const char* what, const torch::Tensor& scene, const torch::Tensor& gripper,
+                bool paired) {
+  auto fits = [](const torch::Tensor& t) {
+    return t.dim() == 4 && t.size(2) == kOverlapSide && t.size(3) == kOverlapSide;
+  };
+  TORCH_CHECK(fits(scene) && fits(gripper) && (!paired || scene.size(0) == gripper.size(0)), what,
+              ": needs ", paired ? "K pairs of " : "", "(N, C, ", kOverlapSide, ", ", kOverlapSide,
+              ") maps, got ", scene.sizes(), " and ", gripper.sizes());
+}
 
 }  // namespace
 
 torch::Tensor overlap_pairs(const torch::Tensor& scene_fine, const torch::Tensor& gripper_fine) {
-  TORCH_CHECK(scene_fine.dim() == 4 && gripper_fine.dim() == 4 &&
-                  scene_fine.size(0) == gripper_fine.size(0) &&
-                  scene_fine.size(2) == kOverlapSide && scene_fine.size(3) == kOverlapSide &&
-                  gripper_fine.size(2) == kOverlapSide && gripper_fine.size(3) == kOverlapSide,
-              "overlap_pairs: needs K pairs of (C, ", kOverlapSide, ", ", kOverlapSide,
-              ") maps, got ", scene_fine.sizes(), " and ", gripper_fine.sizes());
+  check_maps("overlap_pairs", scene_fine, gripper_fine, true);
   auto s = cell_windows(scene_fine);                   // (K, cs, 121, 36)
   auto g = cell_windows(gripper_fine);                 // (K, cg, 121, 36)
   auto o = (s.unsqueeze(2) * g.unsqueeze(1)).mean(3);  // (K, cs, cg, 36)
@@ -163,27 +180,19 @@ torch::Tensor overlap_pairs(const torch::Tensor& scene_fine, const torch::Tensor
 torch::Tensor overlap_all(const torch::Tensor& scene_fine, const torch::Tensor& gripper_fine) {
   // Per cell r, (A * cs scene rows) x (121 px) times (121 px) x (W * cg gripper columns): a
   // grouped 1x1 convolution with one group per cell runs it on oneDNN (see AwpImpl::fc1). The
-  // scene windows are the weights, gathered in one copy from a strided view of the 11 x 11
-  // windows whose rows are contiguous in the source (unfold and a permute cost three times
-  // the product here); the gripper windows, 12 x 2 images, are the input.
-  TORCH_CHECK(scene_fine.dim() == 4 && gripper_fine.dim() == 4 &&
-                  scene_fine.size(2) == kOverlapSide && scene_fine.size(3) == kOverlapSide &&
-                  gripper_fine.size(2) == kOverlapSide && gripper_fine.size(3) == kOverlapSide,
-              "overlap_all: needs (N, C, ", kOverlapSide, ", ", kOverlapSide, ") maps, got ",
-              scene_fine.sizes(), " and ", gripper_fine.sizes());
+  // scene windows are the weights, gathered in one copy in an order whose rows are contiguous
+  // in the source (unfold and a permute cost three times the product here); the gripper
+  // windows, 12 x 2 images, are the input.
+  check_maps("overlap_all", scene_fine, gripper_fine, false);
   const int64_t a = scene_fine.size(0), w = gripper_fine.size(0);
   const int64_t cs = scene_fine.size(1), cg = gripper_fine.size(1);
-  const int64_t side = kOverlapSide, px = kOverlapCellPx * kOverlapCellPx;
-  auto windows = [&](const torch::Tensor& x) {  // (N, C, 6, 6, 11, 11) view
-    auto c = x.contiguous();
-    const int64_t plane = side * side;
-    return c.as_strided(
-        {c.size(0), c.size(1), kCellSide, kCellSide, kOverlapCellPx, kOverlapCellPx},
-        {c.size(1) * plane, plane, kOverlapCellStride * side, kOverlapCellStride, side, 1});
-  };
-  auto s = windows(scene_fine).permute({2, 3, 0, 1, 4, 5}).reshape({kCells * a * cs, px, 1, 1});
-  auto g = cell_windows(gripper_fine).permute({3, 2, 0, 1}).reshape({1, kCells * px, w * cg, 1});
-  auto o = F::conv2d(g, s, F::Conv2dFuncOptions().groups(kCells)) / double(px);
+  auto s = cell_view(scene_fine)
+               .permute({2, 3, 0, 1, 4, 5})
+               .reshape({kCells * a * cs, kCellPixels, 1, 1});
+  auto g = cell_windows(gripper_fine)
+               .permute({3, 2, 0, 1})
+               .reshape({1, kCells * kCellPixels, w * cg, 1});
+  auto o = F::conv2d(g, s, F::Conv2dFuncOptions().groups(kCells)) / double(kCellPixels);
   // (1, 36 * A * cs, W * cg, 1) -> (A, W, cs, cg, 36)
   o = o.reshape({kCells, a, cs, w, cg}).permute({1, 3, 2, 4, 0});
   return o.reshape({a * w, cs * cg, kCellSide, kCellSide});
