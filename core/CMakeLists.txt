@@ -14,7 +14,7 @@ set(XG_CORE_SOURCES
   render/slab_renderer.cpp
   scene/scene.cpp
 )
-foreach(area cloud objects formats label render_scene dataset sim)
+foreach(area cloud objects formats label search render_scene dataset sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
   endif()
@@ -32,6 +32,6 @@ endif()
 # xg_model: GPP + AWP (and the GR-ConvNet baseline) in LibTorch, a library of its own so that only what uses the model loads
 # libtorch (about a second of start-up). model.h is torch-free; torch stays in model/*.cpp.
 add_library(xg_model STATIC model/inputs.cpp model/networks.cpp model/model.cpp model/trainer.cpp
-  model/grconvnet.cpp model/model_files.cpp)
+  model/grconvnet.cpp model/model_files.cpp model/scene_net.cpp model/predictor.cpp)
 target_link_libraries(xg_model PUBLIC xg_core PRIVATE ${TORCH_LIBRARIES})
 target_include_directories(xg_model PRIVATE ${TORCH_INCLUDE_DIRS})

@@ -16,6 +16,7 @@ add_library(xg_scripting STATIC
   wrap_Object.cpp
   wrap_Model.cpp
   wrap_GrConvNet.cpp
+  wrap_Predictor.cpp
   wrap_json.cpp
   wrap_window.cpp
   wrap_Sim.cpp

@@ -1,6 +1,10 @@
 #include "scripting/modules.h"
 
 #include <omp.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -41,6 +45,37 @@ int time_threads(lua_State* L) {
   return 1;
 }
 
+// A child process that keeps one core busy (benchmarks of a robot computer doing other work);
+// it dies with this process (PR_SET_PDEATHSIG) or on time_stop_busy.
+int live_busy_children = 0;
+int time_busy_core(lua_State* L) {
+  if (live_busy_children >= 4) return luaL_error(L, "xg.time.busy_core: at most 4 at once");
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) return luaL_error(L, "xg.time.busy_core: fork failed");
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(0);
+    volatile uint64_t x = 0;
+    for (;;) x = x + 1;
+  }
+  ++live_busy_children;
+  lua_pushinteger(L, pid);
+  return 1;
+}
+
+int time_stop_busy(lua_State* L) {
+  const lua_Integer pid = luaL_checkinteger(L, 1);
+  if (pid <= 1) return luaL_error(L, "xg.time.stop_busy: bad pid %d", int(pid));
+  // Only children this process started (waitpid refuses any other pid).
+  if (waitpid(pid_t(pid), nullptr, WNOHANG) < 0)
+    return luaL_error(L, "xg.time.stop_busy: %d is not a busy_core child", int(pid));
+  kill(pid_t(pid), SIGKILL);
+  waitpid(pid_t(pid), nullptr, 0);
+  --live_busy_children;
+  return 0;
+}
+
 int xg_cache_dir(lua_State* L) {
   lua_pushstring(L, cache_dir().c_str());
   return 1;
@@ -53,6 +88,11 @@ const Function time_functions[] = {
     {"threads", time_threads,
      "xg.time.threads() -> integer\n"
      "The number of OpenMP threads the C++ side uses (from the hardware or OMP_NUM_THREADS)."},
+    {"busy_core", time_busy_core,
+     "xg.time.busy_core() -> pid\n"
+     "Starts a child process that keeps one core busy (for latency under load); it ends with "
+     "xg.time.stop_busy(pid) or when this process exits."},
+    {"stop_busy", time_stop_busy, "xg.time.stop_busy(pid)\nEnds a xg.time.busy_core child."},
     {nullptr, nullptr, nullptr}};
 
 const Function xg_functions[] = {
@@ -90,6 +130,7 @@ void open_xg(lua_State* L) {
   open_viz(L);
   open_model(L);
   open_grconvnet(L);
+  open_predictor(L);
   open_json(L);
   open_window(L);
   open_sim(L);

@@ -22,6 +22,7 @@ void open_object(lua_State* L);     // xg.object, type Object
 void open_cloud(lua_State* L);      // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
 void open_model(lua_State* L);      // xg.model, types Model and Tensor
 void open_grconvnet(lua_State* L);  // xg.grconvnet, type GrConvNet (wrap_GrConvNet.cpp)
+void open_predictor(lua_State* L);  // xg.predictor, types Predictor and SceneAnalysis
 void open_window(lua_State* L);     // xg.window (module only)
 void open_json(lua_State* L);       // xg.json (module only)
 void open_sim(lua_State* L);        // xg.sim, type SimWorld (physics trials, wrap_Sim.cpp)

@@ -1,5 +1,6 @@
 // Lua type Atlas (the 864 masks and paths of one gripper) and module xg.atlas.
 #include "scripting/wrap_Atlas.h"
+#include "core/gripper/gripper.h"
 #include "core/io/image_io.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
@@ -163,6 +164,23 @@ void open_atlas(lua_State* L) {
                 "A gripper's images G(a) for all 864 actions: 72 angles x 12 widths, each a mask "
                 "and a path, at one resolution.");
   register_module(L, "atlas", functions, "Atlas files (gripper:atlas{...} makes atlases).");
+}
+
+const Atlas& atlas_or_gripper_arg(lua_State* L, int idx, double m_per_px,
+                                  std::shared_ptr<Atlas>& holder, const char* who) {
+  if (auto* a = test_type<const Atlas>(L, idx, kAtlasType)) return *a;
+  if (auto* g = test_type<const Gripper>(L, idx, "Gripper")) {
+    catch_except(L, [&] {
+      AtlasOptions o;
+      o.m_per_px = m_per_px;
+      holder = std::make_shared<Atlas>(Atlas::cached(*g, o, cache_dir() + "/atlas"));
+      return 0;
+    });
+    return *holder;
+  }
+  luaL_error(L, "%s: argument %d must be an Atlas or a Gripper, got %s", who, idx,
+             luaL_typename(L, idx));
+  return *holder;  // not reached
 }
 
 }  // namespace xg::lua

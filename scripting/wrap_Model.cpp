@@ -23,7 +23,6 @@ namespace {
 
 constexpr const char* kModelType = "Model";
 constexpr const char* kTensorType = "Tensor";
-constexpr const char* kGripperType = "Gripper";
 
 // A row-major float matrix.
 struct Tensor {
@@ -39,41 +38,11 @@ Tensor& check_tensor(lua_State* L, int idx) {
   return check_type<Tensor>(L, idx, kTensorType);
 }
 
-void push_vec3(lua_State* L, const Eigen::Vector3d& v) {
-  lua_createtable(L, 3, 0);
-  for (int k = 0; k < 3; ++k) {
-    lua_pushnumber(L, v[k]);
-    lua_rawseti(L, -2, k + 1);
-  }
-}
-
-void push_pose(lua_State* L, const GraspPose& p) {
-  lua_newtable(L);
-  push_vec3(L, p.position);
-  lua_setfield(L, -2, "position_m");
-  push_vec3(L, p.approach);
-  lua_setfield(L, -2, "approach");
-  push_vec3(L, p.closing);
-  lua_setfield(L, -2, "closing");
-}
-
-// The atlas for argument idx: an Atlas as it is, or a Gripper's atlas at the model's resolution
-// (from the cache). Keeps the atlas alive in `holder`.
+// The atlas for argument idx: an Atlas, or a Gripper's atlas at the model's resolution.
 const Atlas& atlas_arg(lua_State* L, int idx, const GraspModel& model,
                        std::shared_ptr<Atlas>& holder, const char* fn) {
-  if (auto* a = test_type<const Atlas>(L, idx, kAtlasType)) return *a;
-  if (auto* g = test_type<const Gripper>(L, idx, kGripperType)) {
-    catch_except(L, [&] {
-      AtlasOptions o;
-      o.m_per_px = model.meta().m_per_px;
-      holder = std::make_shared<Atlas>(Atlas::cached(*g, o, cache_dir() + "/atlas"));
-      return 0;
-    });
-    return *holder;
-  }
-  luaL_error(L, "Model:%s: argument %d must be an Atlas or a Gripper, got %s", fn, idx,
-             luaL_typename(L, idx));
-  return *holder;  // not reached
+  return atlas_or_gripper_arg(L, idx, model.meta().m_per_px, holder,
+                              (std::string("Model:") + fn).c_str());
 }
 
 // The grasp point arguments (u, v) at idx, idx + 1, checked against the scene.

@@ -219,4 +219,24 @@ void open_scene(lua_State* L) {
                   "Scenes: synthetic, from folders, RGB-D files, Jacquard and Cornell.");
 }
 
+namespace {
+void push_vec3(lua_State* L, const Eigen::Vector3d& v) {
+  lua_createtable(L, 3, 0);
+  for (int k = 0; k < 3; ++k) {
+    lua_pushnumber(L, v[k]);
+    lua_rawseti(L, -2, k + 1);
+  }
+}
+}  // namespace
+
+void push_pose(lua_State* L, const GraspPose& p) {
+  lua_newtable(L);
+  push_vec3(L, p.position);
+  lua_setfield(L, -2, "position_m");
+  push_vec3(L, p.approach);
+  lua_setfield(L, -2, "approach");
+  push_vec3(L, p.closing);
+  lua_setfield(L, -2, "closing");
+}
+
 }  // namespace xg::lua

@@ -13,5 +13,7 @@ void push_scene(lua_State* L, std::shared_ptr<Scene> scene);
 Scene& check_scene(lua_State* L, int idx);
 // The Object at idx, or null (wrap_Object.cpp).
 const Object* test_object(lua_State* L, int idx);
+// A grasp pose as {position_m = {x, y, z}, approach = {...}, closing = {...}}.
+void push_pose(lua_State* L, const GraspPose& pose);
 
 }  // namespace xg::lua

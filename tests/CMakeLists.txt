@@ -8,7 +8,7 @@ add_executable(xg_core_tests
   core/gripper/test_urdf_gripper.cpp
 )
 # Areas that grow list their test files in tests/core/<area>.cmake (appending to XG_CORE_TESTS).
-foreach(area cloud objects formats label render_scene dataset sim)
+foreach(area cloud objects formats label search render_scene dataset sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/${area}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/core/${area}.cmake)
   endif()
@@ -18,7 +18,7 @@ target_link_libraries(xg_core_tests PRIVATE xg_core GTest::gtest_main)
 target_include_directories(xg_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
-add_executable(xg_model_tests core/model/test_model.cpp core/model/test_trainer.cpp
+add_executable(xg_model_tests core/model/test_model.cpp core/model/test_trainer.cpp core/model/test_scene_net.cpp
   core/model/test_grconvnet.cpp core/model/test_networks.cpp)
 # test_networks.cpp reaches the networks themselves, so this target also sees torch.
 target_link_libraries(xg_model_tests PRIVATE xg_model ${TORCH_LIBRARIES} GTest::gtest_main)

@@ -8,7 +8,9 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/cloud/reproject.h"
 #include "core/common/error.h"
+#include "core/formats/rgbd_files.h"
 #include "core/common/hash.h"
 #include "core/dataset/label_file.h"
 #include "core/io/atomic_file.h"
@@ -279,6 +281,20 @@ DatasetReport inspect_dataset(const std::string& dir, int max_scenes) {
     }
   }
   return r;
+}
+
+Scene dataset_camera_view(const std::string& scene_dir, const Scene& canonical) {
+  const fs::path d(scene_dir);
+  RgbdFrame frame = load_rgbd((d / "camera-rgb.png").string(), (d / "camera-depth.tiff").string(),
+                              (d / "camera.json").string());
+  SceneFromCloudOptions o;
+  o.rows = canonical.rows();
+  o.cols = canonical.cols();
+  o.m_per_px = canonical.m_per_px;
+  Scene view = scene_from_rgbd(frame, o);
+  view.objects = canonical.objects.clone();
+  view.object_info = canonical.object_info;
+  return view;
 }
 
 }  // namespace xg

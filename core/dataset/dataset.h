@@ -66,6 +66,12 @@ bool scene_complete(const std::string& dir, int scene);
 void write_dataset_scene(const std::string& dir, const DatasetParams& params, int scene,
                          const std::vector<const RuleAtlas*>& rules, int threads = 0);
 
+// What `xgrasp predict --rgb --depth` sees of a dataset scene folder `scene_dir`: its noisy
+// perspective frame (camera-rgb.png, camera-depth.tiff, camera.json) through the cloud pipeline
+// onto the canonical grid of `canonical`, with the canonical scene's true object masks. Throws
+// xg::Error naming the file when the frame is missing or bad.
+Scene dataset_camera_view(const std::string& scene_dir, const Scene& canonical);
+
 // Checks every file of a completed scene against its manifest; returns "" or the problem,
 // naming the file.
 std::string verify_scene(const std::string& dir, int scene);

@@ -10,11 +10,9 @@
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
-#include "core/cloud/reproject.h"
 #include "core/common/error.h"
 #include "core/dataset/dataset.h"
 #include "core/dataset/label_file.h"
-#include "core/formats/rgbd_files.h"
 #include "core/io/atomic_file.h"
 
 #include "core/model/model_impl.h"
@@ -32,22 +30,6 @@ struct Sample {
   // grid with the true object masks; empty when not used.
   Scene camera_view;
 };
-
-// What `xgrasp predict --rgb --depth` sees of dataset scene folder `dir`: the perspective frame
-// through the cloud pipeline onto the canonical grid of `canonical`.
-Scene camera_view_of(const std::string& dir, const Scene& canonical) {
-  const fs::path d(dir);
-  RgbdFrame frame = load_rgbd((d / "camera-rgb.png").string(), (d / "camera-depth.tiff").string(),
-                              (d / "camera.json").string());
-  SceneFromCloudOptions o;
-  o.rows = canonical.rows();
-  o.cols = canonical.cols();
-  o.m_per_px = canonical.m_per_px;
-  Scene view = scene_from_rgbd(frame, o);
-  view.objects = canonical.objects.clone();
-  view.object_info = canonical.object_info;
-  return view;
-}
 
 // GPP target and loss mask at scene size: labelled points, and pixels far from every object.
 void gpp_targets(const Sample& s, size_t g, torch::Tensor& target, torch::Tensor& mask) {
@@ -283,7 +265,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
       if (o.labels == "base") reduce_to_base_annotation(s.labels.back());
     }
     const bool is_val = double(split_rng() >> 11) * 0x1.0p-53 < o.val_fraction;
-    if (!is_val && o.camera_views > 0) s.camera_view = camera_view_of(d.string(), s.scene);
+    if (!is_val && o.camera_views > 0) s.camera_view = dataset_camera_view(d.string(), s.scene);
     (is_val ? val : train).push_back(std::move(s));
     ++used;
   }

@@ -1,48 +1,86 @@
--- Predictor latency: scene in memory -> grasp, GPP and AWP apart, warm and cold atlas
+-- Predictor latency: scene in memory -> grasp, per gripper, warm, optionally with one core busy
 local cli = require("cli")
-local models = require("models")
+local predictors = require("predictors")
 return function(argv)
   local opt = cli.parse({
     command = "bench predict",
-    usage = "[--model DIR] [--grippers LIST] [--scenes N] [--runs N] [--points N]",
-    summary = "Times GraspModel::predict from a synthetic scene in memory to a grasp (GPP heatmap, peak,\n" ..
-      "AWP over all 864 actions, ranking), one gripper at a time, at the model's resolution. Warm:\n" ..
-      "the atlas and the gripper features are cached (what a robot loop sees); cold: the atlas is\n" ..
-      "computed and the gripper encoded first. Target: median warm total <= 25 ms.",
-    options = {
-      { "model", arg = "DIR", help = "model folder", default = models.default },
+    usage = "[--method search|awp] [--model DIR] [--grippers LIST] [--scenes N] [--runs N] [--busy-core]",
+    summary = "Times the predictor end to end from a synthetic scene in memory to a grasp, one gripper at\n" ..
+      "a time, after a warm-up per gripper (atlas cached and compiled, first-call allocations done).\n" ..
+      "search: 'scene' is the scene network's pass (once per scene), 'gripper' the rule search, 'total'\n" ..
+      "their sum (what one gripper costs); 'reuse' is the total for another gripper on a scene whose\n" ..
+      "pass is already done (the gripper part alone). awp: the whole GPP + AWP per gripper. Medians and\n" ..
+      "p90 over scenes x runs. --busy-core repeats the measurement with a child process keeping one\n" ..
+      "core busy (a robot computer doing other work) and prints the ratio to the idle medians.\n" ..
+      "Targets: search median total <= 15 ms, busy <= 2x idle.",
+    options = predictors.with({
       { "grippers", arg = "LIST", help = "comma-separated names or paths", default = "wsg50,robotiq_3f,delto_dg4f" },
       { "scenes", arg = "N", help = "synthetic test scenes", default = 4, type = "integer", min = 1, max = 1000 },
-      { "runs", arg = "N", help = "timed predictions per scene and gripper", default = 25, type = "integer", min = 1, max = 10000 },
-      { "points", arg = "N", help = "GPP peaks the AWP looks at", default = 1, type = "integer", min = 1, max = 64 },
-    },
+      { "runs", arg = "N", help = "timed predictions per scene and gripper", default = 10, type = "integer", min = 1, max = 10000 },
+      { "busy-core", help = "also measure with one core kept busy by another process", flag = true },
+    }),
   }, argv)
-  local model = xg.model.load(models.resolve(opt.model))
-  local res_mm = model:meta().mm_per_px
+  local predictor = predictors.load(opt)
+  local res_mm = predictor:mm_per_px()
   local scenes = {}
   for k = 1, opt.scenes do
     scenes[k] = xg.scene.synthetic({ split = "test", seed = 2000 + k, camera = false, res_mm = res_mm })
   end
-  print(("bench predict: %d scenes x %d runs, %d thread(s), %.2f mm/px, points %d"):format(opt.scenes,
-    opt.runs, xg.time.threads(), res_mm, opt.points))
-  print(("%-14s %9s %9s %10s %10s %12s"):format("gripper", "gpp ms", "awp ms", "total ms", "p90 ms", "cold ms"))
+  local options = predictors.options(opt, { top_k = 1 })
+  local function p90(list)
+    local s = {}
+    for k, v in ipairs(list) do s[k] = v end
+    table.sort(s)
+    return s[math.max(1, math.ceil(0.9 * #s))]
+  end
+  local grippers = {}
   for _, name in ipairs(cli.list(opt.grippers)) do
-    local gripper = xg.gripper.load(name)
-    -- Cold: atlas computed (no cache) and the gripper features encoded by the first prediction.
+    local g = xg.gripper.load(name)
     local t0 = xg.time.now()
-    local atlas = gripper:atlas({ res_mm = res_mm, cache = false })
-    model:predict(scenes[1], atlas, { points = opt.points })
-    local cold = (xg.time.now() - t0) * 1000
-    local gpp, awp, total = {}, {}, {}
-    for _, s in ipairs(scenes) do
-      model:predict(s, atlas, { points = opt.points })
-      for _ = 1, opt.runs do
-        local g = model:predict(s, atlas, { points = opt.points })
-        gpp[#gpp + 1], awp[#awp + 1], total[#total + 1] = g.timing_ms.gpp, g.timing_ms.awp, g.timing_ms.total
+    local atlas = g:atlas({ res_mm = res_mm, cache = false })
+    predictor:predict(scenes[1], atlas, options)
+    grippers[#grippers + 1] = { name = g:name(), atlas = atlas, cold = (xg.time.now() - t0) * 1000 }
+  end
+  local function measure(label)
+    print(("%s: %s, %d scenes x %d runs, %d thread(s), %.2f mm/px"):format(label, predictor:method(), opt.scenes,
+      opt.runs, xg.time.threads(), res_mm))
+    print(("%-14s %9s %10s %10s %9s %10s %10s"):format("gripper", "scene ms", "gripper ms", "total ms", "p90 ms",
+      "reuse ms", "cold ms"))
+    local medians = {}
+    for _, g in ipairs(grippers) do
+      for _ = 1, 3 do predictor:predict(scenes[1], g.atlas, options) end  -- warm-up
+      local scene_ms, gripper_ms, total, reuse = {}, {}, {}, {}
+      for _, s in ipairs(scenes) do
+        for _ = 1, opt.runs do
+          local t0 = xg.time.now()
+          local a = predictor:analyse(s)
+          local t1 = xg.time.now()
+          options.analysis = a
+          predictor:predict(s, g.atlas, options)
+          local t2 = xg.time.now()
+          predictor:predict(s, g.atlas, options)  -- the scene pass reused: another gripper's cost
+          local t3 = xg.time.now()
+          options.analysis = nil
+          scene_ms[#scene_ms + 1] = 1000 * (t1 - t0)
+          gripper_ms[#gripper_ms + 1] = 1000 * (t2 - t1)
+          total[#total + 1] = 1000 * (t2 - t0)
+          reuse[#reuse + 1] = 1000 * (t3 - t2)
+        end
       end
+      medians[g.name] = cli.median(total)
+      print(("%-14s %9.1f %10.1f %10.1f %9.1f %10.1f %10.0f"):format(g.name, cli.median(scene_ms),
+        cli.median(gripper_ms), cli.median(total), p90(total), cli.median(reuse), g.cold))
     end
-    table.sort(total)
-    print(("%-14s %9.1f %9.1f %10.1f %10.1f %12.0f"):format(gripper:name(), cli.median(gpp), cli.median(awp),
-      cli.median(total), total[math.max(1, math.ceil(0.9 * #total))], cold))
+    return medians
+  end
+  local idle = measure("bench predict (idle)")
+  if opt.busy_core then
+    local pid = xg.time.busy_core()
+    local ok, busy = pcall(measure, "bench predict (one core busy)")
+    xg.time.stop_busy(pid)
+    if not ok then error(busy, 0) end
+    for _, g in ipairs(grippers) do
+      print(("%-14s busy / idle median: %.2f x"):format(g.name, busy[g.name] / idle[g.name]))
+    end
   end
 end

@@ -5,7 +5,7 @@ local progress = require("progress")
 
 local opt = cli.parse({
   command = "train",
-  usage = "--data DIR --out MODEL [--arch xgrasp|grconvnet] [--epochs 10] [--resume] [--seed S]\n" ..
+  usage = "--data DIR --out MODEL [--arch scene|xgrasp|grconvnet] [--epochs 10] [--resume] [--seed S]\n" ..
     "        [--threads N] [--gripper NAME] [--batch N]",
   summary = "Trains the Grasp Point Predictor (masked BCE on the labelled points) and the Angle-Width\n" ..
     "Predictor (triplet loss around the best-quality action) on a dataset from `xgrasp dataset`,\n" ..
@@ -16,11 +16,15 @@ local opt = cli.parse({
     "With --arch grconvnet it trains the GR-ConvNet baseline instead (docs/baselines.md): quality,\n" ..
     "cos 2θ, sin 2θ and width maps from the scene, on the labels of ONE dataset gripper (--gripper,\n" ..
     "a 2-finger one), smooth-L1 losses, --batch scenes per step; --margin and --points-per-scene\n" ..
-    "do not apply. Load the result with xg.grconvnet.load.",
+    "do not apply. Load the result with xg.grconvnet.load.\n" ..
+    "With --arch scene it trains the scene network of the default `search` predictor (docs/model.md):\n" ..
+    "object occupancy, where two objects meet, and a grasp-point prior, on canonical and camera views\n" ..
+    "(--camera-views, default 0.5 for it), --batch scenes per step (default 4), one thread by default;\n" ..
+    "load it with xg.predictor.load{model = MODEL}.",
   options = {
     { "data", arg = "DIR", help = "dataset folder", required = true },
     { "out", arg = "MODEL", help = "model folder to write", required = true },
-    { "arch", arg = "NAME", help = "xgrasp (GPP + AWP) or grconvnet (the 2-finger baseline)", default = "xgrasp" },
+    { "arch", arg = "NAME", help = "scene (the search predictor's scene network), xgrasp (GPP + AWP) or grconvnet (the 2-finger baseline)", default = "xgrasp" },
     { "epochs", arg = "N", help = "passes over the training scenes", default = 10, type = "integer", min = 1, max = 100000 },
     { "lr", arg = "RATE", help = "Adam learning rate", default = 1e-3, type = "number", min = 1e-7, max = 1 },
     { "margin", arg = "M", help = "xgrasp: triplet margin (squared distances of unit vectors)", default = 0.5, type = "number", min = 0, max = 4 },
@@ -36,19 +40,57 @@ local opt = cli.parse({
     { "gripper-channels", arg = "C", help = "xgrasp: both, mask or path (the other zeroed, also in predict)", default = "both", choices = { "both", "mask", "path" } },
     { "awp-loss", arg = "LOSS", help = "xgrasp: triplet, triplet-all (every action at a point), contrastive or regression", default = "triplet", choices = { "triplet", "triplet-all", "contrastive", "regression" } },
     { "awp-fusion", arg = "KIND", help = "xgrasp: how the AWP fuses scene and gripper: overlap (adds the scene times the mask and the path, pixel by pixel at 6 mm and averaged per cell of the crop; docs/model.md) or add (the encoders' maps added alone)", default = "overlap", choices = { "overlap", "add" } },
-    { "camera-views", arg = "F", help = "xgrasp: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views)", default = 0, type = "number", min = 0, max = 1 },
+    { "camera-views", arg = "F", help = "xgrasp, scene: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views; default 0, 0.5 for scene)", type = "number", min = 0, max = 1 },
     { "resume", help = "continue from MODEL.checkpoint when it exists", flag = true },
     { "notes", arg = "TEXT", help = "free text stored in model.json" },
   },
 }, arg)
-if opt.arch ~= "xgrasp" and opt.arch ~= "grconvnet" then
-  cli.fail("train", ("--arch must be xgrasp or grconvnet, got '%s'"):format(opt.arch))
+if opt.arch ~= "xgrasp" and opt.arch ~= "grconvnet" and opt.arch ~= "scene" then
+  cli.fail("train", ("--arch must be scene, xgrasp or grconvnet, got '%s'"):format(opt.arch))
+end
+if opt.arch == "scene" then
+  if opt.train_grippers or opt.labels ~= "relabelled" or opt.gripper_channels ~= "both" or opt.awp_loss ~= "triplet"
+      or opt.gripper then
+    cli.fail("train", "--train-grippers, --labels, --gripper-channels, --awp-loss and --gripper are not options of --arch scene")
+  end
+  local on_step, on_epoch = progress.training(function(p) return ("loss %.4f"):format(p.loss) end,
+    function(e)
+      return ("epoch %3d  loss %.4f / %.4f (train / val)  occupancy IoU %.3f canonical, %.3f camera  %.0f s"):format(
+        e.epoch, e.train, e.val, e.iou_canonical, e.iou_camera, e.seconds)
+    end)
+  local history = xg.predictor.train({
+    data = opt.data, out = opt.out, epochs = opt.epochs, lr = opt.lr, batch = opt.batch or 4,
+    val_fraction = opt.val_fraction, camera_views = opt.camera_views or 0.5, max_scenes = opt.max_scenes or -1,
+    seed = opt.seed, threads = opt.threads or 1, resume = opt.resume, progress = on_step, epoch = on_epoch,
+  })
+  if opt.notes then
+    local meta = xg.json.read(opt.out .. "/model.json")
+    meta.notes = opt.notes
+    xg.json.write(opt.out .. "/model.json", meta)
+  end
+  xg.predictor.load({ model = opt.out })  -- what was written loads
+  local x, tr, va, ic, im = {}, {}, {}, {}, {}
+  for k, e in ipairs(history) do x[k], tr[k], va[k], ic[k], im[k] = e.epoch, e.train, e.val, e.iou_canonical, e.iou_camera end
+  local series = { { name = "train loss", x = x, y = tr } }
+  if opt.val_fraction > 0 then
+    series[2] = { name = "val loss", x = x, y = va }
+    series[3] = { name = "IoU canonical", x = x, y = ic }
+    series[4] = { name = "IoU camera", x = x, y = im }
+  end
+  local png = opt.out .. "/losses.png"
+  xg.viz.plot({ series = series, title = "xgrasp train --arch scene: " .. opt.data, x_label = "epoch",
+    y_label = "loss / IoU" }):save(png)
+  local last = history[#history]
+  print(("model     %s (scene network, %d epochs; last: loss %.4f / %.4f, IoU %.3f / %.3f)"):format(opt.out,
+    #history, last.train, last.val, last.iou_canonical, last.iou_camera))
+  print("curves    " .. opt.out .. "/losses.csv, " .. png)
+  return
 end
 if opt.arch == "xgrasp" and (opt.gripper or opt.batch) then
   cli.fail("train", "--gripper and --batch are options of --arch grconvnet")
 end
 if opt.arch == "grconvnet" and (opt.train_grippers or opt.labels ~= "relabelled" or
-    opt.gripper_channels ~= "both" or opt.awp_loss ~= "triplet" or opt.camera_views ~= 0) then
+    opt.gripper_channels ~= "both" or opt.awp_loss ~= "triplet" or opt.camera_views) then
   cli.fail("train", "--train-grippers, --labels, --gripper-channels, --awp-loss and --camera-views are options of --arch xgrasp")
 end
 
@@ -120,7 +162,7 @@ local history = xg.model.train({
   points_per_scene = opt.points_per_scene, val_fraction = opt.val_fraction,
   max_scenes = opt.max_scenes or -1, seed = opt.seed, threads = opt.threads or 0, resume = opt.resume,
   grippers = opt.train_grippers and cli.list(opt.train_grippers) or nil, labels = opt.labels,
-  gripper_channels = opt.gripper_channels, awp_loss = opt.awp_loss, camera_views = opt.camera_views,
+  gripper_channels = opt.gripper_channels, awp_loss = opt.awp_loss, camera_views = opt.camera_views or 0,
   awp_overlap = opt.awp_fusion == "overlap",
   progress = on_step, epoch = on_epoch,
 })

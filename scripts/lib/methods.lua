@@ -70,45 +70,59 @@ local function segmented(scene)
   return s
 end
 
--- The grid points (every stride px) on the segments, computed once per scene.
-local function segment_points(s, stride)
-  if s.points then return s.points, s.points_ms end
-  local t0 = now()
-  local pts = {}
-  local w, h = s.labels:width(), s.labels:height()
-  for v = 0, h - 1, stride do
-    for u = 0, w - 1, stride do
-      if s.labels:get(u, v) > 0 then pts[#pts + 1] = { u, v } end
-    end
+-- The per-scene analysis of a predictor, cached per scene (weak keys) with the time it took.
+local analysis_cache = setmetatable({}, { __mode = "k" })
+local function analysis_of(ctx, predictor, scene)
+  local per = analysis_cache[scene]
+  if not per then
+    per = {}
+    analysis_cache[scene] = per
   end
-  s.points, s.points_ms = pts, 1000 * (now() - t0)
-  return s.points, s.points_ms
+  local key = predictor:method()
+  if not per[key] then per[key] = { analysis = predictor:analyse(scene) } end
+  return per[key]
 end
 
--- Middle of the longest circular run of true entries in feasible[0..71]; nil when none.
-local function middle_of_longest_run(feasible)
-  local all = true
-  for i = 0, 71 do all = all and feasible[i] end
-  if all then return 0 end
-  local best_len, best_mid = 0, nil
-  for start = 0, 71 do
-    if feasible[start] and not feasible[(start + 71) % 72] then
-      local len = 0
-      while len < 72 and feasible[(start + len) % 72] do len = len + 1 end
-      if len > best_len then best_len, best_mid = len, (start + (len - 1) // 2) % 72 end
-    end
+-- The truth predictor (the search on a scene's masks), made on first use.
+local function truth_of(ctx)
+  if not ctx.truth then ctx.truth = xg.predictor.load({ method = "truth", res_mm = ctx.mm_per_px }) end
+  return ctx.truth
+end
+
+-- A predictor's answer as a method's grasp; "no feasible action" becomes none = true (a failure in
+-- every table), at the scene centre.
+local function grasp_or_none(scene, p)
+  if p.feasible then
+    return { point_px = p.point_px, angle_index = p.angle_index, width_index = p.width_index, score = p.score,
+      ms = p.timing_ms.total }
   end
-  return best_mid
+  return { point_px = { scene:width() // 2, scene:height() // 2 }, angle_index = 0, width_index = 11, none = true,
+    ms = p.timing_ms.total }
 end
 
 local registry = {
+  search = {
+    label = "XGrasp search",
+    note = "the default predictor: the scene network (objects, instances, prior) once per scene, then the exact "
+      .. "decision rule with the gripper's atlas at points on the predicted objects, with clearance, the most "
+      .. "robust feasible action (xg.predictor, settings as predictors.search_defaults)",
+    needs_search = true,
+    predict = function(ctx, scene, g)
+      local a = analysis_of(ctx, ctx.search, scene)
+      local p = ctx.search:predict(scene, g.atlas, require("predictors").options({ method = "search" },
+        { top_k = 1, analysis = a.analysis }))
+      return grasp_or_none(scene, p)
+    end,
+  },
   xgrasp = {
-    label = "XGrasp",
-    note = "the model (GPP + AWP) on the scene, top-1 action, width margin as --width-margin",
+    label = "XGrasp (GPP + AWP)",
+    note = "the paper's predictor: the model (GPP + AWP) on the scene, top-1 action, pick and width margin as "
+      .. "`xgrasp predict --method awp` (predictors.awp_defaults; --width-margin overrides the margin)",
     needs_model = true,
     predict = function(ctx, scene, g)
       local t0 = now()
-      local p = ctx.model:predict(scene, g.atlas, { top_k = 1, width_margin = ctx.width_margin, pick = "nearest" })
+      local o = require("predictors").options({ method = "awp", width_margin = ctx.width_margin }, { top_k = 1 })
+      local p = ctx.model:predict(scene, g.atlas, o)
       return { point_px = p.point_px, angle_index = p.angle_index, width_index = p.width_index,
         ms = 1000 * (now() - t0), model_ms = p.timing_ms.total }
     end,
@@ -177,63 +191,39 @@ local registry = {
   },
   analytic_pcl = {
     label = "Analytic (PCL masks)",
-    note = "exhaustive decision-rule search on the PCL segments: R1-R3 for all 864 actions at every "
-      .. "3rd pixel of every segment, the point with most feasible actions, its smallest feasible "
-      .. "width, the middle of the longest run of feasible angles",
+    note = "the exact decision-rule search (xg.predictor truth) on the PCL segments instead of learnt masks: "
+      .. "R1-R3 for all 864 actions at every 3rd pixel of every segment, no clearance, the most robust feasible "
+      .. "action",
     predict = function(ctx, scene, g)
       local s = segmented(scene)
-      local pts, pts_ms = segment_points(s, ctx.analytic_stride_px or 3)
-      local t0 = now()
-      local best
-      if #pts > 0 then
-        local r = g.rule:label(s.scene, { points = pts, threads = ctx.threads or 0 })
-        local n_best, k_best = 0, nil
-        for k, n in ipairs(r.feasible) do
-          if n > n_best then n_best, k_best = n, k end
-        end
-        if k_best then
-          local u, v = pts[k_best][1], pts[k_best][2]
-          for j = 0, 11 do
-            local feasible, any = {}, false
-            for i = 0, 71 do
-              feasible[i] = g.rule:check(s.scene, u, v, i, j)
-              any = any or feasible[i]
-            end
-            if any then
-              best = { point_px = { u, v }, angle_index = middle_of_longest_run(feasible), width_index = j,
-                feasible_actions = n_best, points = #pts }
-              break
-            end
-          end
-        end
-      end
-      if not best then  -- nothing feasible anywhere: the largest segment's centroid (or the centre)
-        local c = s.segments[1] and s.segments[1].centroid_px or { scene:width() / 2, scene:height() / 2 }
-        best = { point_px = { math.floor(c[1] + 0.5), math.floor(c[2] + 0.5) }, angle_index = 0, width_index = 11,
-          feasible_actions = 0, points = #pts }
-      end
-      -- The segmentation and the point grid ran once for all grippers; count them in full for each.
-      best.ms = 1000 * (now() - t0) + s.ms + pts_ms
-      return best
+      local a = analysis_of(ctx, truth_of(ctx), s.scene)
+      local p = truth_of(ctx):predict(s.scene, g.atlas, { top_k = 1, analysis = a.analysis, grow_px = 0,
+        shrink_px = 0, stride_px = ctx.analytic_stride_px or 3 })
+      local grasp = grasp_or_none(scene, p)
+      -- The segmentation ran once for all grippers; count it in full for each.
+      grasp.ms = grasp.ms + s.ms
+      return grasp
     end,
   },
   rule = {
     label = "Rule (GT masks)",
-    note = "reference, not a method: the decision rule searched near the first object's centroid on the "
-      .. "ground-truth masks (xg.sim.rule_grasp), an oracle",
+    note = "reference, not a method: the exhaustive decision-rule search on the ground-truth masks (every pixel "
+      .. "of every object, no clearance, the most robust feasible action), an oracle and an upper bound",
     reference = true,
     oracle = true,
     predict = function(ctx, scene, g)
-      local t0 = now()
-      local r = xg.sim.rule_grasp(g.rule, ctx.world or scene)
-      return { point_px = r.point_px, angle_index = r.angle_index, width_index = r.width_index,
-        ms = 1000 * (now() - t0), feasible_actions = r.feasible_actions }
+      local a = analysis_of(ctx, truth_of(ctx), scene)
+      local p = truth_of(ctx):predict(scene, g.atlas, { top_k = 1, analysis = a.analysis, grow_px = 0,
+        shrink_px = 0, stride_px = 1 })
+      local grasp = grasp_or_none(scene, p)
+      grasp.feasible_actions = p.point_feasible
+      return grasp
     end,
   },
 }
 
 -- The names, in the order tables list them.
-M.names = { "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }
+M.names = { "search", "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }
 
 -- methods.get(name) -> method {name, label, note, needs_model, reference, oracle, predict}
 function M.get(name)
@@ -287,15 +277,32 @@ function M.context(o)
   o = o or {}
   local models = require("models")
   local list = o.methods or {}
-  local ctx = { width_margin = o.width_margin or 1, threads = o.threads or 0, mm_per_px = 1.5 }
+  local predictors = require("predictors")
+  local ctx = { width_margin = o.width_margin or predictors.awp_defaults.width_margin, threads = o.threads or 0,
+    mm_per_px = 1.5 }
   local res
+  if type(o.search) == "userdata" then
+    ctx.search = o.search
+  else
+    ctx.search_dir = predictors.model_dir("search", o.search)
+    for _, m in ipairs(list) do
+      if m.needs_search and not ctx.search then ctx.search = xg.predictor.load({ method = "search", model = ctx.search_dir }) end
+    end
+  end
+  if ctx.search then res = ctx.search:mm_per_px() end
   if type(o.model) == "userdata" then
     ctx.model = o.model
   elseif M.need_model(list) then
     ctx.model_dir = models.resolve(o.model or models.default)
     ctx.model = xg.model.load(ctx.model_dir)
   end
-  if ctx.model then res = ctx.model:meta().mm_per_px end
+  if ctx.model then
+    local m = ctx.model:meta().mm_per_px
+    if res and math.abs(res - m) > 1e-9 then
+      error(("methods.context: the scene network is at %g mm/px, the model at %g mm/px"):format(res, m), 2)
+    end
+    res = m
+  end
   if type(o.grconvnet) == "userdata" then
     ctx.grconvnet = o.grconvnet
   else

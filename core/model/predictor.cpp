@@ -1,0 +1,185 @@
+// The predictors behind one interface (core/model/predictor.h).
+#include "core/model/predictor.h"
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <tuple>
+
+#include "core/common/error.h"
+
+namespace xg {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+void check_atlas(const Scene& scene, const Atlas& atlas, const char* fn) {
+  if (std::abs(scene.m_per_px - atlas.m_per_px()) > 1e-12)
+    fail(fn, ": atlas at ", atlas.m_per_px() * 1000, " mm/px does not match the scene's ",
+         scene.m_per_px * 1000, " mm/px");
+}
+
+// The search on `analysis.instances`, shared by "search" and "truth".
+PredictorResult run_search(const std::string& method, const Scene& scene,
+                           const SceneAnalysis& analysis, const Atlas& atlas,
+                           const PredictorOptions& o) {
+  const char* fn = "Predictor::predict";
+  check_atlas(scene, atlas, fn);
+  if (analysis.instances.size() != cv::Size(scene.cols(), scene.rows()))
+    fail(fn, ": the analysis is of a ", analysis.instances.cols, " x ", analysis.instances.rows,
+         " scene, this one is ", scene.cols(), " x ", scene.rows());
+  const auto t0 = Clock::now();
+  auto rule = cached_rule_atlas(atlas);
+  SearchOptions so = o.search;
+  so.top_k = o.top_k;
+  const SearchResult s = search_grasps(*rule, analysis.instances, analysis.maps.prior, so);
+  PredictorResult r;
+  r.method = method;
+  r.feasible = s.feasible;
+  for (const auto& g : s.grasps) {
+    PredictedGrasp p;
+    p.u = g.u;
+    p.v = g.v;
+    p.angle_index = g.angle_index;
+    p.width_index = g.width_index;
+    p.score = g.score;
+    p.target = g.target;
+    p.robustness = g.robustness;
+    p.quality = g.quality;
+    p.prior = g.prior;
+    p.point_feasible = g.point_feasible;
+    r.grasps.push_back(p);
+  }
+  r.heatmap = analysis.maps.prior;
+  r.instances = s.instances;
+  r.points_checked = s.points_checked;
+  r.feasible_points = s.feasible_points;
+  r.scene_ms = analysis.ms;
+  r.gripper_ms = ms_since(t0);
+  r.total_ms = r.scene_ms + r.gripper_ms;
+  return r;
+}
+
+class SearchPredictor : public Predictor {
+ public:
+  explicit SearchPredictor(SceneNet net) : net_(std::move(net)) {}
+  const std::string& method() const override { return name_; }
+  double m_per_px() const override { return net_.meta().m_per_px; }
+  std::shared_ptr<const SceneAnalysis> analyse(const Scene& scene) const override {
+    const auto t0 = Clock::now();
+    auto a = std::make_shared<SceneAnalysis>();
+    a->maps = net_.maps(scene);
+    a->instances = instances_from_maps(a->maps.occupancy, a->maps.separation, instance_options_);
+    a->ms = ms_since(t0);
+    return a;
+  }
+  PredictorResult predict(const Scene& scene, const SceneAnalysis& analysis, const Atlas& atlas,
+                          const PredictorOptions& o) const override {
+    return run_search(name_, scene, analysis, atlas, o);
+  }
+  InstanceOptions instance_options_;
+
+ private:
+  SceneNet net_;
+  std::string name_ = "search";
+};
+
+class TruthPredictor : public Predictor {
+ public:
+  explicit TruthPredictor(double m_per_px) : m_per_px_(m_per_px) {}
+  const std::string& method() const override { return name_; }
+  double m_per_px() const override { return m_per_px_; }
+  std::shared_ptr<const SceneAnalysis> analyse(const Scene& scene) const override {
+    if (!scene.has_ground_truth())
+      fail("Predictor::analyse: method truth needs object masks, scene '", scene.name,
+           "' has none");
+    auto a = std::make_shared<SceneAnalysis>();
+    a->instances = scene.objects.clone();
+    return a;
+  }
+  PredictorResult predict(const Scene& scene, const SceneAnalysis& analysis, const Atlas& atlas,
+                          const PredictorOptions& o) const override {
+    return run_search(name_, scene, analysis, atlas, o);
+  }
+
+ private:
+  double m_per_px_;
+  std::string name_ = "truth";
+};
+
+class AwpPredictor : public Predictor {
+ public:
+  explicit AwpPredictor(GraspModel model) : model_(std::move(model)) {}
+  const std::string& method() const override { return name_; }
+  double m_per_px() const override { return model_.meta().m_per_px; }
+  std::shared_ptr<const SceneAnalysis> analyse(const Scene&) const override {
+    return std::make_shared<SceneAnalysis>();  // the GPP depends on the gripper
+  }
+  PredictorResult predict(const Scene& scene, const SceneAnalysis&, const Atlas& atlas,
+                          const PredictorOptions& o) const override {
+    PredictOptions po = o.awp;
+    po.top_k = o.top_k;
+    const Prediction p = model_.predict(scene, atlas, po);
+    PredictorResult r;
+    r.method = name_;
+    r.feasible = !p.candidates.empty();
+    for (const auto& c : p.candidates) {
+      PredictedGrasp g;
+      g.u = c.u;
+      g.v = c.v;
+      g.angle_index = c.angle_index;
+      g.width_index = c.width_index;
+      g.score = c.score;
+      r.grasps.push_back(g);
+    }
+    r.heatmap = p.heatmap;
+    r.gripper_ms = p.total_ms;
+    r.total_ms = p.total_ms;
+    return r;
+  }
+
+ private:
+  GraspModel model_;
+  std::string name_ = "awp";
+};
+
+}  // namespace
+
+PredictorResult Predictor::predict(const Scene& scene, const Atlas& atlas,
+                                   const PredictorOptions& options) const {
+  auto a = analyse(scene);
+  return predict(scene, *a, atlas, options);
+}
+
+std::shared_ptr<Predictor> make_search_predictor(SceneNet net) {
+  return std::make_shared<SearchPredictor>(std::move(net));
+}
+std::shared_ptr<Predictor> make_truth_predictor(double m_per_px) {
+  return std::make_shared<TruthPredictor>(m_per_px);
+}
+std::shared_ptr<Predictor> make_awp_predictor(GraspModel model) {
+  return std::make_shared<AwpPredictor>(std::move(model));
+}
+
+std::shared_ptr<const RuleAtlas> cached_rule_atlas(const Atlas& atlas) {
+  static std::mutex mutex;
+  static std::map<std::tuple<uint64_t, long long, int, std::string>,
+                  std::shared_ptr<const RuleAtlas>>
+      cache;
+  const auto key = std::make_tuple(atlas.gripper_hash(), std::llround(atlas.m_per_px() * 1e9),
+                                   atlas.finger_count(), atlas.gripper_name());
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  auto rule = std::make_shared<const RuleAtlas>(atlas);
+  if (cache.size() > 64) cache.clear();  // a long script with many grippers stays bounded
+  cache[key] = rule;
+  return rule;
+}
+
+}  // namespace xg

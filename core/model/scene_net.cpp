@@ -1,0 +1,511 @@
+// SceneNet (core/model/scene_net.h): the network, its files, inference and training.
+#include "core/model/scene_net.h"
+#include "core/model/model_files.h"
+#include "core/model/networks.h"
+
+#include <torch/torch.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "core/common/error.h"
+#include "core/dataset/dataset.h"
+#include "core/dataset/label_file.h"
+#include "core/io/atomic_file.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace xg {
+
+namespace nets {
+
+// The U-Net at half scene size with a full-resolution refinement (see the header).
+struct SceneUNetImpl : torch::nn::Module {
+  SceneUNetImpl() {
+    namespace nn = torch::nn;
+    e0 = register_module("e0", ConvBlock(kSceneNetInputChannels, 16));
+    e1 = register_module("e1", ConvBlock(16, 32, 2));
+    e2 = register_module("e2", ConvBlock(32, 48, 2));
+    e3 = register_module("e3", ConvBlock(48, 64, 2));
+    e4 = register_module("e4", ConvBlock(64, 64, 2));
+    d3 = register_module("d3", ConvBlock(64 + 64, 64));
+    d2 = register_module("d2", ConvBlock(64 + 48, 48));
+    d1 = register_module("d1", ConvBlock(48 + 32, 24));
+    d0 = register_module("d0", ConvBlock(24 + 16, 16));
+    reduce = register_module("reduce", nn::Conv2d(nn::Conv2dOptions(16, 8, 1)));
+    refine = register_module(
+        "refine", nn::Conv2d(nn::Conv2dOptions(8 + kSceneNetInputChannels, 8, 3).padding(1)));
+    out = register_module("out", nn::Conv2d(nn::Conv2dOptions(8, 3, 1)));
+  }
+  static torch::Tensor up_to(const torch::Tensor& x, const torch::Tensor& like) {
+    namespace F = torch::nn::functional;
+    return F::interpolate(x, F::InterpolateFuncOptions()
+                                 .size(std::vector<int64_t>{like.size(2), like.size(3)})
+                                 .mode(torch::kBilinear)
+                                 .align_corners(false));
+  }
+  // (N, 5, H, W) -> logits (N, 3, H, W): occupancy, separation, prior. H, W multiples of 32.
+  torch::Tensor forward(const torch::Tensor& in) {
+    auto half = torch::avg_pool2d(in, 2);
+    auto x0 = e0(half);
+    auto x1 = e1(x0);
+    auto x2 = e2(x1);
+    auto x3 = e3(x2);
+    auto x4 = e4(x3);
+    auto y = d3(torch::cat({up_to(x4, x3), x3}, 1));
+    y = d2(torch::cat({up_to(y, x2), x2}, 1));
+    y = d1(torch::cat({up_to(y, x1), x1}, 1));
+    y = d0(torch::cat({up_to(y, x0), x0}, 1));
+    y = up_to(reduce(y), in);
+    y = torch::relu(refine(torch::cat({y, in}, 1)));
+    return out(y);
+  }
+  ConvBlock e0{nullptr}, e1{nullptr}, e2{nullptr}, e3{nullptr}, e4{nullptr};
+  ConvBlock d3{nullptr}, d2{nullptr}, d1{nullptr}, d0{nullptr};
+  torch::nn::Conv2d reduce{nullptr}, refine{nullptr}, out{nullptr};
+};
+TORCH_MODULE(SceneUNet);
+
+}  // namespace nets
+
+struct SceneNet::Impl {
+  SceneNetMeta meta;
+  nets::SceneUNet net{nullptr};
+};
+
+namespace {
+
+torch::Tensor scene_tensor(const Scene& scene) {
+  std::vector<float> ch = scene_net_channels(scene);
+  return torch::from_blob(ch.data(), {1, kSceneNetInputChannels, scene.rows(), scene.cols()},
+                          torch::kFloat32)
+      .clone();
+}
+
+cv::Mat plane_of(const torch::Tensor& t, int k) {  // t: (1, 3, H, W) contiguous
+  const int rows = int(t.size(2)), cols = int(t.size(3));
+  cv::Mat m(rows, cols, CV_32F);
+  std::memcpy(m.data, t.data_ptr<float>() + size_t(k) * rows * cols, sizeof(float) * rows * cols);
+  return m;
+}
+
+}  // namespace
+
+std::vector<float> scene_net_channels(const Scene& scene) {
+  scene.validate("scene_net_channels");
+  const int rows = scene.rows(), cols = scene.cols();
+  const size_t plane = size_t(rows) * cols;
+  std::vector<float> out(kSceneNetInputChannels * plane);
+  for (int v = 0; v < rows; ++v) {
+    const cv::Vec3b* rgb = scene.rgb.ptr<cv::Vec3b>(v);
+    const float* h = scene.height.ptr<float>(v);
+    const uint8_t* ok = scene.valid.ptr<uint8_t>(v);
+    for (int u = 0; u < cols; ++u) {
+      const size_t k = size_t(v) * cols + u;
+      for (int c = 0; c < 3; ++c) out[c * plane + k] = rgb[u][c] / 255.f;
+      const bool valid = ok[u] && std::isfinite(h[u]);
+      out[3 * plane + k] = valid ? h[u] / 0.1f : 0.f;
+      out[4 * plane + k] = valid ? 1.f : 0.f;
+    }
+  }
+  return out;
+}
+
+void scene_net_targets(const cv::Mat& labels, cv::Mat& occupancy, cv::Mat& separation) {
+  if (labels.empty() || labels.type() != CV_16U)
+    fail("scene_net_targets: labels must be a non-empty CV_16U image");
+  occupancy = cv::Mat(labels.size(), CV_8U);
+  separation = cv::Mat::zeros(labels.size(), CV_8U);
+  const int r = kSeparationRadiusPx;
+  for (int v = 0; v < labels.rows; ++v)
+    for (int u = 0; u < labels.cols; ++u) {
+      const uint16_t l = labels.at<uint16_t>(v, u);
+      occupancy.at<uint8_t>(v, u) = l ? 1 : 0;
+      if (!l) continue;
+      bool other = false;
+      for (int dv = -r; dv <= r && !other; ++dv)
+        for (int du = -r; du <= r && !other; ++du) {
+          const int y = v + dv, x = u + du;
+          if (y < 0 || x < 0 || y >= labels.rows || x >= labels.cols) continue;
+          const uint16_t m = labels.at<uint16_t>(y, x);
+          other = m && m != l;
+        }
+      separation.at<uint8_t>(v, u) = other ? 1 : 0;
+    }
+}
+
+// ---- Model ----
+
+SceneNet SceneNet::create(const SceneNetMeta& meta) {
+  nets::tune_process();
+  if (meta.scene_px < 32 || meta.scene_px % 32 != 0)
+    fail("SceneNet::create: scene_px must be a multiple of 32, got ", meta.scene_px);
+  if (!(meta.m_per_px > 0)) fail("SceneNet::create: m_per_px must be > 0, got ", meta.m_per_px);
+  torch::manual_seed(meta.seed);
+  SceneNet n;
+  n.impl_ = std::make_shared<Impl>();
+  n.impl_->meta = meta;
+  n.impl_->net = nets::SceneUNet();
+  n.impl_->net->eval();
+  return n;
+}
+
+const SceneNetMeta& SceneNet::meta() const {
+  return impl_->meta;
+}
+SceneNetMeta& SceneNet::meta() {
+  return impl_->meta;
+}
+
+int64_t SceneNet::parameter_count() const {
+  int64_t n = 0;
+  for (const auto& p : impl_->net->parameters()) n += p.numel();
+  return n;
+}
+
+void SceneNet::save(const std::string& dir) const {
+  torch::serialize::OutputArchive archive;
+  impl_->net->save(archive);
+  std::ostringstream buf;
+  archive.save_to(buf);
+  const SceneNetMeta& m = impl_->meta;
+  const json j = {{"format", "xgrasp-model"},
+                  {"kind", kSceneNetKind},
+                  {"version", m.version},
+                  {"mm_per_px", m.m_per_px * 1000},
+                  {"scene_px", m.scene_px},
+                  {"training_grippers", m.training_grippers},
+                  {"camera_views", m.camera_views},
+                  {"seed", m.seed},
+                  {"notes", m.notes}};
+  model_files::write(dir, buf.str(), j, "SceneNet::save");
+}
+
+SceneNet SceneNet::load(const std::string& dir) {
+  const std::string meta_path = (fs::path(dir) / "model.json").string();
+  const std::string weights_path = (fs::path(dir) / "weights.pt").string();
+  const json j = model_files::read_meta(dir, "SceneNet::load");
+  SceneNetMeta m;
+  try {
+    const std::string kind = j.value("kind", "xgrasp");
+    if (kind != kSceneNetKind)
+      fail("SceneNet::load: '", meta_path, "' has kind '", kind, "', expected '", kSceneNetKind,
+           "'");
+    m.version = j.at("version").get<int>();
+    if (m.version != kSceneNetFormatVersion)
+      fail("SceneNet::load: '", meta_path, "' has version ", m.version, ", this build reads ",
+           kSceneNetFormatVersion);
+    m.m_per_px = j.at("mm_per_px").get<double>() / 1000;
+    m.scene_px = j.at("scene_px").get<int>();
+    m.training_grippers = j.at("training_grippers").get<std::vector<std::string>>();
+    m.camera_views = j.value("camera_views", 0.0);
+    m.seed = j.value("seed", uint64_t(0));
+    m.notes = j.value("notes", "");
+  } catch (const json::exception& e) {
+    fail("SceneNet::load: '", meta_path, "': ", e.what());
+  }
+  const std::string weights = model_files::read_weights(dir, j, "SceneNet::load");
+  SceneNet n;
+  try {
+    n = create(m);
+  } catch (const Error& e) {
+    fail("SceneNet::load: '", meta_path, "': ", e.what());
+  }
+  try {
+    std::istringstream in(weights);
+    torch::serialize::InputArchive archive;
+    archive.load_from(in);
+    n.impl_->net->load(archive);
+  } catch (const c10::Error& e) {
+    fail("SceneNet::load: '", weights_path,
+         "' does not fit this network: ", std::string(e.what_without_backtrace()).substr(0, 300));
+  }
+  n.impl_->net->eval();
+  return n;
+}
+
+SceneMaps SceneNet::maps(const Scene& scene) const {
+  const SceneNetMeta& m = impl_->meta;
+  if (std::abs(scene.m_per_px - m.m_per_px) > 1e-12)
+    fail("SceneNet::maps: scene resolution ", scene.m_per_px * 1000,
+         " mm/px does not match the model's ", m.m_per_px * 1000, " mm/px");
+  if (scene.rows() != m.scene_px || scene.cols() != m.scene_px)
+    fail("SceneNet::maps: scene is ", scene.cols(), " x ", scene.rows(), " px, the model takes ",
+         m.scene_px, " x ", m.scene_px);
+  const auto t0 = std::chrono::steady_clock::now();
+  torch::NoGradGuard no_grad;
+  auto out = torch::sigmoid(impl_->net->forward(scene_tensor(scene))).contiguous();
+  SceneMaps maps;
+  maps.occupancy = plane_of(out, 0);
+  maps.separation = plane_of(out, 1);
+  maps.prior = plane_of(out, 2);
+  maps.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return maps;
+}
+
+// ---- Training ----
+
+namespace {
+
+// One view of a training scene with its targets, as tensors of one sample (C, H, W).
+struct ViewSample {
+  torch::Tensor input;  // (5, H, W)
+};
+
+struct TrainScene {
+  ViewSample canonical, camera;  // camera undefined when not used
+  torch::Tensor target;          // (3, H, W): occupancy, separation, prior
+  torch::Tensor prior_mask;      // (1, H, W): where the prior counts
+};
+
+TrainScene make_train_scene(const std::string& dir, const DatasetParams& p, bool camera) {
+  TrainScene s;
+  Scene scene = load_scene(dir);
+  if (scene.objects.empty()) fail("train_scene_net: scene '", dir, "' has no object masks");
+  s.canonical.input = scene_tensor(scene)[0];
+  if (camera) s.camera.input = scene_tensor(dataset_camera_view(dir, scene))[0];
+  cv::Mat occ, sep;
+  scene_net_targets(scene.objects, occ, sep);
+  const int rows = scene.rows(), cols = scene.cols();
+  const size_t plane = size_t(rows) * cols;
+  std::vector<float> t(3 * plane, 0.f), m(plane, 0.f), sum(plane, 0.f), count(plane, 0.f);
+  for (int v = 0; v < rows; ++v)
+    for (int u = 0; u < cols; ++u) {
+      const size_t k = size_t(v) * cols + u;
+      t[k] = occ.at<uint8_t>(v, u);
+      t[plane + k] = sep.at<uint8_t>(v, u);
+    }
+  for (const auto& g : p.grippers) {
+    const LabelFile l = read_labels((fs::path(dir) / ("labels-" + g.name + ".xgl")).string());
+    for (size_t k = 0; k < l.points.size(); ++k) {
+      const int u = l.points[k].u, v = l.points[k].v;
+      if (u < 0 || v < 0 || u >= cols || v >= rows) continue;
+      const size_t i = size_t(v) * cols + u;
+      sum[i] += l.feasible[k].any() ? 1.f : 0.f;
+      count[i] += 1;
+    }
+  }
+  // Far from every object (beyond 30 px), every 4th pixel: nothing to grasp.
+  cv::Mat free = scene.objects == 0, dist;
+  cv::distanceTransform(free, dist, cv::DIST_L2, 3);
+  for (int v = 0; v < rows; v += 4)
+    for (int u = 0; u < cols; u += 4)
+      if (dist.at<float>(v, u) > 30) m[size_t(v) * cols + u] = 1;
+  for (size_t i = 0; i < plane; ++i)
+    if (count[i] > 0) {
+      t[2 * plane + i] = sum[i] / count[i];
+      m[i] = 1;
+    }
+  s.target = torch::from_blob(t.data(), {3, rows, cols}, torch::kFloat32).clone();
+  s.prior_mask = torch::from_blob(m.data(), {1, rows, cols}, torch::kFloat32).clone();
+  return s;
+}
+
+torch::Tensor batch_loss(const torch::Tensor& logits, const torch::Tensor& target,
+                         const torch::Tensor& prior_mask) {
+  namespace F = torch::nn::functional;
+  auto occ = F::binary_cross_entropy_with_logits(logits.narrow(1, 0, 1), target.narrow(1, 0, 1));
+  auto sep = F::binary_cross_entropy_with_logits(
+      logits.narrow(1, 1, 1), target.narrow(1, 1, 1),
+      F::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(torch::full({1}, 4.f)));
+  auto prior_all = F::binary_cross_entropy_with_logits(
+      logits.narrow(1, 2, 1), target.narrow(1, 2, 1),
+      F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone));
+  auto prior = (prior_all * prior_mask).sum() / prior_mask.sum().clamp_min(1);
+  return occ + sep + prior;
+}
+
+std::string losses_csv(const std::vector<SceneNetEpochStats>& all) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "epoch,train,val,iou_canonical,iou_camera,seconds\n";
+  for (const auto& e : all)
+    out << e.epoch << "," << e.train << "," << e.val << "," << e.iou_canonical << ","
+        << e.iou_camera << "," << e.seconds << "\n";
+  return out.str();
+}
+
+std::vector<SceneNetEpochStats> read_losses_csv(const std::string& path) {
+  std::istringstream in(read_file(path, "train_scene_net"));
+  std::string line;
+  std::getline(in, line);
+  std::vector<SceneNetEpochStats> out;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    SceneNetEpochStats e;
+    char c;
+    std::istringstream f(line);
+    f >> e.epoch >> c >> e.train >> c >> e.val >> c >> e.iou_canonical >> c >> e.iou_camera >> c >>
+        e.seconds;
+    if (!f) fail("train_scene_net: '", path, "' has a bad line: ", line);
+    out.push_back(e);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<SceneNetEpochStats> train_scene_net(
+    const SceneNetTrainOptions& o, const std::function<void(const SceneNetEpochStats&)>& log) {
+  if (o.epochs < 1) fail("train_scene_net: epochs must be >= 1, got ", o.epochs);
+  if (o.batch < 1) fail("train_scene_net: batch must be >= 1, got ", o.batch);
+  if (!(o.val_fraction >= 0 && o.val_fraction < 1))
+    fail("train_scene_net: val_fraction must be in [0, 1), got ", o.val_fraction);
+  if (!(o.learning_rate > 0))
+    fail("train_scene_net: learning_rate must be > 0, got ", o.learning_rate);
+  if (!(o.camera_views >= 0 && o.camera_views <= 1))
+    fail("train_scene_net: camera_views must be in [0, 1], got ", o.camera_views);
+  if (o.out_dir.empty()) fail("train_scene_net: no output folder given");
+  const DatasetParams p = read_dataset_params(o.data_dir);
+  if (o.camera_views > 0 && !p.camera)
+    fail("train_scene_net: camera_views = ", o.camera_views, " needs camera views, and '",
+         o.data_dir, "' was made without them (xgrasp dataset --no-camera)");
+  if (p.rows != p.cols || p.rows % 32 != 0)
+    fail("train_scene_net: scenes must be square with a side that is a multiple of 32, '",
+         o.data_dir, "' has ", p.cols, " x ", p.rows);
+  torch::set_num_threads(o.threads > 0 ? o.threads
+                                       : int(std::max(1u, std::thread::hardware_concurrency())));
+
+  std::vector<TrainScene> train, val;
+  std::mt19937_64 split_rng(o.seed ^ 0x5851f42d4c957f2dULL);  // the other trainers' split
+  for (int k = 0, used = 0; k < p.scenes && (o.max_scenes < 0 || used < o.max_scenes); ++k) {
+    if (!scene_complete(o.data_dir, k)) continue;
+    const std::string d = (fs::path(o.data_dir) / "scenes" / scene_dir_name(k)).string();
+    const bool is_val = double(split_rng() >> 11) * 0x1.0p-53 < o.val_fraction;
+    (is_val ? val : train).push_back(make_train_scene(d, p, p.camera && (o.camera_views > 0)));
+    ++used;
+  }
+  if (train.empty()) fail("train_scene_net: '", o.data_dir, "' has no complete training scene");
+
+  SceneNetMeta meta;
+  meta.m_per_px = p.m_per_px;
+  meta.scene_px = p.rows;
+  for (const auto& g : p.grippers) meta.training_grippers.push_back(g.name);
+  meta.camera_views = o.camera_views;
+  meta.seed = o.seed;
+  SceneNet model = SceneNet::create(meta);
+  const std::string checkpoint = o.out_dir + ".checkpoint";
+  std::vector<SceneNetEpochStats> history;
+  int start_epoch = 1;
+  if (o.resume && fs::exists(fs::path(checkpoint) / "model.json")) {
+    model = SceneNet::load(checkpoint);
+    history = read_losses_csv((fs::path(checkpoint) / "losses.csv").string());
+    start_epoch = int(history.size()) + 1;
+  }
+  auto& net = model.impl()->net;
+  torch::optim::Adam optimiser(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  if (start_epoch > 1 && fs::exists(fs::path(checkpoint) / "optimiser.pt")) {
+    torch::serialize::InputArchive a;
+    a.load_from((fs::path(checkpoint) / "optimiser.pt").string());
+    optimiser.load(a);
+  }
+  auto set_lr = [&](int epoch) {
+    const double lr = epoch > (2 * o.epochs) / 3 ? o.learning_rate / 2 : o.learning_rate;
+    for (auto& g : optimiser.param_groups())
+      static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+  };
+
+  int current_epoch = 0;
+  // One pass; `camera` selects the view (training: drawn per scene from rng).
+  auto run = [&](std::vector<TrainScene>& scenes, bool training, int view, std::mt19937_64& rng,
+                 double& loss_out, double* iou) {
+    net->train(training);
+    torch::AutoGradMode grad(training);
+    std::vector<size_t> order(scenes.size());
+    std::iota(order.begin(), order.end(), 0);
+    if (training) std::shuffle(order.begin(), order.end(), rng);
+    const int steps = int((scenes.size() + size_t(o.batch) - 1) / size_t(o.batch));
+    double total = 0, inter = 0, uni = 0;
+    int n = 0;
+    std::uniform_real_distribution<double> unit(0, 1);
+    for (int step = 0; step < steps; ++step) {
+      std::vector<torch::Tensor> in, tg, pm;
+      for (size_t k = size_t(step) * o.batch;
+           k < std::min(order.size(), size_t(step + 1) * o.batch); ++k) {
+        const TrainScene& s = scenes[order[k]];
+        bool camera = view == 1;
+        if (training) camera = s.camera.input.defined() && unit(rng) < o.camera_views;
+        const torch::Tensor& x = camera ? s.camera.input : s.canonical.input;
+        const int turns = training ? int(rng() % 4) : 0;
+        in.push_back(torch::rot90(x, turns, {1, 2}));
+        tg.push_back(torch::rot90(s.target, turns, {1, 2}));
+        pm.push_back(torch::rot90(s.prior_mask, turns, {1, 2}));
+      }
+      auto input = torch::stack(in), target = torch::stack(tg), mask = torch::stack(pm);
+      auto logits = net->forward(input);
+      auto loss = batch_loss(logits, target, mask);
+      if (training) {
+        optimiser.zero_grad();
+        loss.backward();
+        optimiser.step();
+      } else if (iou) {
+        auto pred = logits.narrow(1, 0, 1) > 0, truth = target.narrow(1, 0, 1) > 0.5;
+        inter += (pred & truth).sum().item<double>();
+        uni += (pred | truth).sum().item<double>();
+      }
+      total += loss.item<double>();
+      ++n;
+      if (o.on_step) {
+        SceneNetTrainProgress pr;
+        pr.epoch = current_epoch;
+        pr.epochs = o.epochs;
+        pr.step = step + 1;
+        pr.steps = steps;
+        pr.validation = !training;
+        pr.loss = total / n;
+        o.on_step(pr);
+      }
+    }
+    loss_out = total / std::max(n, 1);
+    if (iou) *iou = uni > 0 ? inter / uni : 1;
+  };
+
+  for (int epoch = start_epoch; epoch <= o.epochs; ++epoch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    current_epoch = epoch;
+    set_lr(epoch);
+    std::mt19937_64 rng(o.seed * 1000003ULL + uint64_t(epoch));
+    SceneNetEpochStats e;
+    e.epoch = epoch;
+    run(train, true, 0, rng, e.train, nullptr);
+    if (!val.empty()) {
+      run(val, false, 0, rng, e.val, &e.iou_canonical);
+      if (val.front().camera.input.defined()) {
+        double camera_loss = 0;
+        run(val, false, 1, rng, camera_loss, &e.iou_camera);
+        e.val = (e.val + camera_loss) / 2;
+      }
+    }
+    net->eval();
+    e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    history.push_back(e);
+    const std::string part = checkpoint + ".part";
+    model.save(part);
+    torch::serialize::OutputArchive a;
+    optimiser.save(a);
+    std::ostringstream buf;
+    a.save_to(buf);
+    write_file_atomic((fs::path(part) / "optimiser.pt").string(), buf.str());
+    write_file_atomic((fs::path(part) / "losses.csv").string(), losses_csv(history));
+    std::error_code ec;
+    fs::remove_all(checkpoint, ec);
+    fs::rename(part, checkpoint, ec);
+    if (ec) fail("train_scene_net: cannot write the checkpoint '", checkpoint, "': ", ec.message());
+    if (log) log(e);
+  }
+  model.save(o.out_dir);
+  write_file_atomic((fs::path(o.out_dir) / "losses.csv").string(), losses_csv(history));
+  return history;
+}
+
+}  // namespace xg

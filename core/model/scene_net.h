@@ -1,0 +1,125 @@
+#pragma once
+// SceneNet: the scene network of the `search` predictor (DESIGN.md "Predictors"). It learns only
+// what cannot be computed: which pixels are object, where two objects meet, and where grasps are
+// likely. The gripper never enters it, so it runs once per scene, whatever the grippers.
+// Torch-free header (pimpl); torch stays in scene_net.cpp.
+//
+// Input (5 channels at scene size): B, G, R / 255, height / 0.1 m (0 where unknown) and the
+// validity mask (1 where the height is measured). A camera view rebuilt through the cloud pipeline
+// has holes (valid 0) and noisy heights; the canonical render has neither.
+// Network: the input average-pooled to half size (3 mm/px), a U-Net there (16-32-48-64-64
+// channels, four stride-2 levels, skip connections), its 16-channel output upsampled to scene size
+// and refined with the full-resolution input by two convolutions. Output maps at scene size:
+//   occupancy   sigmoid: the pixel is on an object (trained on the true instance masks);
+//   separation  sigmoid: an object pixel within 2 px of another object's pixel (where touching
+//               objects must be split; instances_from_maps in core/search/search.h);
+//   prior       sigmoid: the share of the training grippers with a feasible action at the point
+//               (trained on the dataset's labelled points, 0 far from every object).
+#include <opencv2/core.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/scene/scene.h"
+
+namespace xg {
+
+inline constexpr int kSceneNetFormatVersion = 1;
+inline constexpr const char* kSceneNetKind = "scene_net";  // model.json "kind"
+inline constexpr int kSceneNetInputChannels = 5;
+inline constexpr int kSeparationRadiusPx = 2;  // the separation target's reach
+
+struct SceneNetMeta {
+  int version = kSceneNetFormatVersion;
+  double m_per_px = kDefaultMetresPerPixel;
+  int scene_px = kDefaultSceneSize;
+  std::vector<std::string> training_grippers;  // whose labels the prior learnt
+  double camera_views = 0;  // share of training steps on camera views
+  uint64_t seed = 0;
+  std::string notes;
+};
+
+// The network's output at scene size (CV_32F, [0, 1]).
+struct SceneMaps {
+  cv::Mat occupancy, separation, prior;
+  double ms = 0;  // forward pass, input preparation included
+};
+
+class SceneNet {
+ public:
+  // A network with random weights (deterministic for meta.seed).
+  static SceneNet create(const SceneNetMeta& meta);
+  // Reads DIR/model.json (kind "scene_net") and DIR/weights.pt; throws xg::Error naming the file
+  // for a missing, truncated or corrupt file, another kind or version.
+  static SceneNet load(const std::string& dir);
+  // Writes DIR/model.json and DIR/weights.pt atomically.
+  void save(const std::string& dir) const;
+
+  const SceneNetMeta& meta() const;
+  SceneNetMeta& meta();
+  int64_t parameter_count() const;
+
+  // The three maps. Throws when the scene's resolution or size differ from the model's (the
+  // message names both values). Thread-safe for concurrent calls.
+  SceneMaps maps(const Scene& scene) const;
+
+  struct Impl;
+  std::shared_ptr<Impl> impl() const { return impl_; }
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+// The input channels of a scene (CHW, 5 x rows x cols), torch-free and tested on its own.
+std::vector<float> scene_net_channels(const Scene& scene);
+
+// Training targets from true instance labels (CV_16U): occupancy (labels > 0) and separation (an
+// object pixel with a pixel of another object within kSeparationRadiusPx), both CV_8U 0/1.
+void scene_net_targets(const cv::Mat& labels, cv::Mat& occupancy, cv::Mat& separation);
+
+// ---- Training on an XG-Dataset ----
+
+struct SceneNetTrainProgress {
+  int epoch = 0, epochs = 0;
+  int step = 0, steps = 0;
+  bool validation = false;
+  double loss = 0;  // running mean of this pass
+};
+
+struct SceneNetTrainOptions {
+  std::string data_dir;
+  std::string out_dir;  // the checkpoint goes to out_dir + ".checkpoint"
+  int epochs = 8;
+  int batch = 4;                // scenes per step
+  double learning_rate = 2e-3;  // Adam, halved for the last third of the epochs
+  double val_fraction = 0.1;    // scenes held out, split by scene
+  // Share of training scenes seen as their camera view (the perspective frame through the cloud
+  // pipeline) in each epoch, drawn per step; validation measures both views. Needs camera views.
+  double camera_views = 0.5;
+  uint64_t seed = 0;
+  int threads = 1;      // torch threads (0 = hardware)
+  bool resume = false;  // continue from the checkpoint when it exists
+  int max_scenes = -1;  // < 0: all complete scenes
+  std::function<void(const SceneNetTrainProgress&)> on_step;  // optional
+};
+
+struct SceneNetEpochStats {
+  int epoch = 0;
+  double train = 0, val = 0;  // total loss (the three terms' sum)
+  // Validation intersection over union of the occupancy (threshold 0.5), per view.
+  double iou_canonical = -1, iou_camera = -1;
+  double seconds = 0;
+};
+
+// Trains a SceneNet: binary cross-entropy on occupancy (every pixel), separation (every pixel,
+// positives weighted 4x: they are rare) and prior (labelled points and pixels 30 px from every
+// object). Each step turns its scenes by random quarter turns (exact for all three maps). A
+// checkpoint is written atomically after every epoch; the final model and losses.csv go to
+// out_dir. Deterministic for the seed with one thread.
+std::vector<SceneNetEpochStats> train_scene_net(
+    const SceneNetTrainOptions& options,
+    const std::function<void(const SceneNetEpochStats&)>& log = {});
+
+}  // namespace xg

@@ -1,0 +1,1 @@
+list(APPEND XG_CORE_SOURCES search/search.cpp)

@@ -1,0 +1,95 @@
+#pragma once
+// The `search` predictor's exact half (DESIGN.md "Predictors"): given where the objects are (an
+// instance label image, predicted by the scene network or the ground truth), the decision rule
+// R1-R3 is run with the gripper's own compiled atlas for all 864 actions at candidate points,
+// exactly as the labeller runs it, and the most robust feasible action is picked. A gripper the
+// scene network never saw is handled exactly like one it did: it enters only through its atlas.
+//
+// Safety clearance. Predicted masks are off by a pixel or two at their edges (more on a noisy
+// camera view), and the rule flips on single pixels. So an action counts as feasible only when
+//   R1 holds against the instances grown by grow_px (the fingertips keep that clearance), and
+//   R2 and R3 hold against the target shrunk by shrink_px (contact on what is surely object),
+// (R3 is also required on the grown target: both planes are evaluated in full). An instance
+// that shrinking would erase keeps its own pixels.
+//
+// Robustness. Among the feasible actions of all candidate points, the pick maximises the share of
+// feasible actions in its neighbourhood (angles i ± angle_window, widths j ± width_window, the
+// window clamped at the widest and narrowest width): a grasp in the middle of a run of feasible
+// angles and widths survives what the clearance does not cover. Ties: more feasible actions at
+// the point, then the higher prior, then the smaller width (the quality rule's preference).
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+#include "core/label/rule.h"
+
+namespace xg {
+
+struct InstanceOptions {
+  double occupancy_threshold = 0.5;   // a pixel is object when occupancy > this
+  double separation_threshold = 0.5;  // ...and a core pixel when separation < this as well
+  int min_pixels = 8;                 // components smaller than this are dropped (noise)
+};
+
+// Instance labels (CV_16U, 1..n in row order of first pixel) from the scene network's maps:
+// connected components (8-neighbours) of the core pixels (object, not separation), every other
+// object pixel given to the nearest core within 4 px; object pixels no core reaches form
+// components of their own. `separation` may be empty (no separation: components of occupancy).
+// Both maps CV_32F, same size; throws xg::Error otherwise.
+cv::Mat instances_from_maps(const cv::Mat& occupancy, const cv::Mat& separation,
+                            const InstanceOptions& options = {});
+
+struct SearchOptions {
+  int grow_px = 1;       // R1 clearance: instances dilated by this many pixels (0: none)
+  int shrink_px = 1;     // R2/R3: target eroded by this many pixels (0: none)
+  int stride_px = 2;     // candidate grid: every stride_px-th pixel of every instance
+  // Candidates checked, highest prior first (ties and no prior: deepest inside the object first);
+  // 0: all of them.
+  int max_points = 0;
+  int angle_window = 2;  // robustness window half-widths (angle steps of 5°, width steps)
+  int width_window = 1;
+  int top_k = 5;                // grasps returned, best first
+  double min_distance_px = 6;   // distinct grasps: points farther apart than this...
+  double min_angle_deg = 30;    // ...or angles differing by at least this much
+  int threads = 1;              // rule evaluation threads (1: this thread; 0: OpenMP default)
+};
+
+struct SearchGrasp {
+  int u = 0, v = 0;                      // scene pixel
+  int angle_index = 0, width_index = 0;  // θ = 5° · i, W(j)
+  uint16_t target = 0;                   // the instance label R2/R3 used
+  float robustness = 0;   // share of feasible actions in the window around the action, (0, 1]
+  float quality = 0;      // q of the action among the point's feasible set (core/label/rule.h)
+  float prior = 0;        // the scene network's grasp-point prior at the point, [0, 1]
+  int point_feasible = 0; // feasible actions at the point, with clearance
+  float score = 0;        // what grasps are ranked by: robustness (ties as the header says)
+};
+
+struct SearchResult {
+  bool feasible = false;            // false: no candidate point has a feasible action
+  std::vector<SearchGrasp> grasps;  // best first, at most top_k, distinct; empty when !feasible
+  int instances = 0;                // instances in the label image
+  int points_checked = 0;
+  int feasible_points = 0;  // candidate points with at least one feasible action
+};
+
+// The search over `instances` (CV_16U labels, 0 = free) at the atlas's resolution. `prior`
+// (CV_32F, same size, may be empty) orders the candidates when max_points caps them, and breaks
+// ties. Throws xg::Error for bad options or image types, naming the value.
+SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
+                           const SearchOptions& options = {});
+
+// The robustness of every feasible action of one point's set: out[i * 12 + j] = share of
+// feasible actions among angles i ± angle_window (wrapping) and widths j ± width_window (clamped
+// to [0, 11]); 0 for infeasible actions.
+std::vector<float> action_robustness(const ActionSet& feasible, int angle_window,
+                                     int width_window);
+
+// Labels grown by r pixels (a free pixel within the (2r+1)² square of an object takes the
+// largest label there) and shrunk by r (a pixel stays only when the whole square holds its
+// label; a label that would vanish keeps its pixels). r = 0 returns a copy.
+cv::Mat grow_labels(const cv::Mat& labels, int r);
+cv::Mat shrink_labels(const cv::Mat& labels, int r);
+
+}  // namespace xg

@@ -1,0 +1,390 @@
+// Lua types Predictor (one interface for every grasp method: search, truth, awp) and
+// SceneAnalysis (a predictor's per-scene work), and module xg.predictor (load, truth, train).
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "core/common/error.h"
+#include "core/model/predictor.h"
+#include "core/model/scene_net.h"
+#include "scripting/modules.h"
+#include "scripting/runtime.h"
+#include "scripting/wrap_Atlas.h"
+#include "scripting/wrap_Image.h"
+#include "scripting/wrap_Scene.h"
+
+namespace xg::lua {
+
+namespace {
+
+constexpr const char* kPredictorType = "Predictor";
+constexpr const char* kAnalysisType = "SceneAnalysis";
+
+struct LuaPredictor {
+  std::shared_ptr<Predictor> predictor;
+  std::string model_dir;  // "" for truth
+};
+
+LuaPredictor& check_predictor(lua_State* L, int idx) {
+  return check_type<LuaPredictor>(L, idx, kPredictorType);
+}
+
+const SceneAnalysis& check_analysis(lua_State* L, int idx) {
+  return check_type<const SceneAnalysis>(L, idx, kAnalysisType);
+}
+
+int w_Predictor_method(lua_State* L) {
+  lua_pushstring(L, check_predictor(L, 1).predictor->method().c_str());
+  return 1;
+}
+
+int w_Predictor_mm_per_px(lua_State* L) {
+  lua_pushnumber(L, check_predictor(L, 1).predictor->m_per_px() * 1000);
+  return 1;
+}
+
+int w_Predictor_analyse(lua_State* L) {
+  LuaPredictor& p = check_predictor(L, 1);
+  const Scene& scene = check_scene(L, 2);
+  std::shared_ptr<const SceneAnalysis> a;
+  catch_except(L, [&] {
+    a = p.predictor->analyse(scene);
+    return 0;
+  });
+  push_type(L, kAnalysisType, std::const_pointer_cast<SceneAnalysis>(a));
+  return 1;
+}
+
+void push_grasp_fields(lua_State* L, const PredictedGrasp& g, const Atlas& atlas) {
+  lua_createtable(L, 2, 0);
+  lua_pushinteger(L, g.u);
+  lua_rawseti(L, -2, 1);
+  lua_pushinteger(L, g.v);
+  lua_rawseti(L, -2, 2);
+  lua_setfield(L, -2, "point_px");
+  set_int(L, "angle_index", g.angle_index);
+  set_number(L, "angle_deg", Atlas::angle_deg(g.angle_index));
+  set_int(L, "width_index", g.width_index);
+  set_number(L, "width_mm", atlas.width_m(g.width_index) * 1000);
+  set_number(L, "score", g.score);
+  set_number(L, "robustness", g.robustness);
+  set_number(L, "quality", g.quality);
+  set_number(L, "prior", g.prior);
+  set_int(L, "point_feasible", g.point_feasible);
+  set_int(L, "target", g.target);
+}
+
+PredictorOptions predictor_options(lua_State* L, int idx, const std::string& method) {
+  PredictorOptions o;
+  o.top_k = opt_field_int(L, idx, "top_k", o.top_k);
+  if (method == "awp") {
+    o.awp.points = opt_field_int(L, idx, "points", o.awp.points);
+    o.awp.width_margin = opt_field_int(L, idx, "width_margin", o.awp.width_margin);
+    o.awp.pick = opt_field_string(L, idx, "pick", o.awp.pick);
+    o.awp.angle_window = opt_field_int(L, idx, "angle_window", o.awp.angle_window);
+  } else {
+    SearchOptions& s = o.search;
+    s.grow_px = opt_field_int(L, idx, "grow_px", s.grow_px);
+    s.shrink_px = opt_field_int(L, idx, "shrink_px", s.shrink_px);
+    s.stride_px = opt_field_int(L, idx, "stride_px", s.stride_px);
+    s.max_points = opt_field_int(L, idx, "max_points", s.max_points);
+    s.angle_window = opt_field_int(L, idx, "angle_window", s.angle_window);
+    s.width_window = opt_field_int(L, idx, "width_window", s.width_window);
+    s.min_distance_px = opt_field_number(L, idx, "min_distance_px", s.min_distance_px);
+    s.min_angle_deg = opt_field_number(L, idx, "min_angle_deg", s.min_angle_deg);
+    s.threads = opt_field_int(L, idx, "threads", s.threads);
+  }
+  if (o.top_k < 1) luaL_error(L, "Predictor:predict: top_k must be >= 1, got %d", o.top_k);
+  return o;
+}
+
+int w_Predictor_predict(lua_State* L) {
+  LuaPredictor& p = check_predictor(L, 1);
+  const Scene& scene = check_scene(L, 2);
+  std::shared_ptr<Atlas> holder;
+  const Atlas& atlas =
+      atlas_or_gripper_arg(L, 3, p.predictor->m_per_px(), holder, "Predictor:predict");
+  const PredictorOptions o = predictor_options(L, 4, p.predictor->method());
+  std::shared_ptr<const SceneAnalysis> given;
+  if (lua_istable(L, 4) && lua_getfield(L, 4, "analysis") != LUA_TNIL) {
+    given = check_shared<SceneAnalysis>(L, -1, kAnalysisType);
+    lua_pop(L, 1);
+  }
+  PredictorResult r;
+  catch_except(L, [&] {
+    if (given) {
+      r = p.predictor->predict(scene, *given, atlas, o);
+      r.scene_ms = given->ms;  // counted in full for each gripper, as if it ran alone
+      r.total_ms = r.scene_ms + r.gripper_ms;
+    } else {
+      auto a = p.predictor->analyse(scene);
+      r = p.predictor->predict(scene, *a, atlas, o);
+    }
+    return 0;
+  });
+  lua_newtable(L);
+  lua_pushstring(L, r.method.c_str());
+  lua_setfield(L, -2, "method");
+  lua_pushboolean(L, r.feasible);
+  lua_setfield(L, -2, "feasible");
+  lua_pushstring(L, atlas.gripper_name().c_str());
+  lua_setfield(L, -2, "gripper");
+  if (r.feasible) {
+    const PredictedGrasp& best = r.grasps.front();
+    push_grasp_fields(L, best, atlas);
+    const GraspPose world =
+        grasp_pose_world(scene, best.u, best.v, Atlas::angle_deg(best.angle_index) * M_PI / 180);
+    push_pose(L, world);
+    lua_setfield(L, -2, "pose_world");
+    if (scene.camera) {
+      push_pose(L, transform_pose(scene.world_from_camera.inverse(), world));
+      lua_setfield(L, -2, "pose_camera");
+    }
+  }
+  lua_createtable(L, int(r.grasps.size()), 0);
+  for (size_t k = 0; k < r.grasps.size(); ++k) {
+    lua_newtable(L);
+    push_grasp_fields(L, r.grasps[k], atlas);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "candidates");
+  set_int(L, "instances", r.instances);
+  set_int(L, "points_checked", r.points_checked);
+  set_int(L, "feasible_points", r.feasible_points);
+  lua_newtable(L);
+  set_number(L, "scene", r.scene_ms);
+  set_number(L, "gripper", r.gripper_ms);
+  set_number(L, "total", r.total_ms);
+  lua_setfield(L, -2, "timing_ms");
+  if (r.heatmap.empty())
+    lua_pushnil(L);
+  else
+    push_image(L, r.heatmap);
+  return 2;
+}
+
+int w_SceneAnalysis_occupancy(lua_State* L) {
+  const SceneAnalysis& a = check_analysis(L, 1);
+  if (a.maps.occupancy.empty()) return 0;
+  push_image(L, a.maps.occupancy);
+  return 1;
+}
+int w_SceneAnalysis_separation(lua_State* L) {
+  const SceneAnalysis& a = check_analysis(L, 1);
+  if (a.maps.separation.empty()) return 0;
+  push_image(L, a.maps.separation);
+  return 1;
+}
+int w_SceneAnalysis_prior(lua_State* L) {
+  const SceneAnalysis& a = check_analysis(L, 1);
+  if (a.maps.prior.empty()) return 0;
+  push_image(L, a.maps.prior);
+  return 1;
+}
+int w_SceneAnalysis_instances(lua_State* L) {
+  const SceneAnalysis& a = check_analysis(L, 1);
+  if (a.instances.empty()) return 0;
+  push_image(L, a.instances.clone());
+  double n = 0;
+  cv::minMaxLoc(a.instances, nullptr, &n);
+  lua_pushinteger(L, lua_Integer(n));
+  return 2;
+}
+int w_SceneAnalysis_ms(lua_State* L) {
+  const SceneAnalysis& a = check_analysis(L, 1);
+  lua_pushnumber(L, a.ms);
+  lua_pushnumber(L, a.maps.ms);
+  return 2;
+}
+
+int w_predictor_load(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  const std::string method = opt_field_string(L, 1, "method", "search");
+  auto p = std::make_shared<LuaPredictor>();
+  if (method == "truth") {
+    const double res_mm = opt_field_number(L, 1, "res_mm", kDefaultMetresPerPixel * 1000);
+    if (!(res_mm > 0)) return luaL_error(L, "xg.predictor.load: res_mm must be > 0");
+    p->predictor = make_truth_predictor(res_mm / 1000);
+  } else if (method == "search" || method == "awp") {
+    p->model_dir = opt_path_field(L, 1, "model", false);
+    if (p->model_dir.empty())
+      return luaL_error(L, "xg.predictor.load: method '%s' needs model = DIR", method.c_str());
+    catch_except(L, [&] {
+      p->predictor = method == "search" ? make_search_predictor(SceneNet::load(p->model_dir))
+                                        : make_awp_predictor(GraspModel::load(p->model_dir));
+      return 0;
+    });
+  } else {
+    return luaL_error(L, "xg.predictor.load: unknown method '%s' (search, awp or truth)",
+                      method.c_str());
+  }
+  push_type(L, kPredictorType, std::move(p));
+  return 1;
+}
+
+int w_predictor_meta(lua_State* L) {
+  const std::string dir = check_path_arg(L, 1, false);
+  SceneNetMeta m;
+  int64_t params = 0;
+  catch_except(L, [&] {
+    SceneNet n = SceneNet::load(dir);
+    m = n.meta();
+    params = n.parameter_count();
+    return 0;
+  });
+  lua_newtable(L);
+  lua_pushstring(L, kSceneNetKind);
+  lua_setfield(L, -2, "kind");
+  set_int(L, "version", m.version);
+  set_number(L, "mm_per_px", m.m_per_px * 1000);
+  set_int(L, "scene_px", m.scene_px);
+  set_number(L, "camera_views", m.camera_views);
+  set_int(L, "seed", int64_t(m.seed));
+  set_int(L, "parameters", params);
+  lua_pushstring(L, m.notes.c_str());
+  lua_setfield(L, -2, "notes");
+  lua_createtable(L, int(m.training_grippers.size()), 0);
+  for (size_t k = 0; k < m.training_grippers.size(); ++k) {
+    lua_pushstring(L, m.training_grippers[k].c_str());
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "training_grippers");
+  return 1;
+}
+
+void push_epoch(lua_State* L, const SceneNetEpochStats& e) {
+  lua_newtable(L);
+  set_int(L, "epoch", e.epoch);
+  set_number(L, "train", e.train);
+  set_number(L, "val", e.val);
+  set_number(L, "iou_canonical", e.iou_canonical);
+  set_number(L, "iou_camera", e.iou_camera);
+  set_number(L, "seconds", e.seconds);
+}
+
+int w_predictor_train(lua_State* L) {
+  const char* who = "xg.predictor.train";
+  luaL_checktype(L, 1, LUA_TTABLE);
+  SceneNetTrainOptions o;
+  o.data_dir = opt_path_field(L, 1, "data", false);
+  o.out_dir = opt_path_field(L, 1, "out", true);
+  if (o.data_dir.empty() || o.out_dir.empty())
+    return luaL_error(L, "%s: 'data' and 'out' are required", who);
+  // The checkpoint folders beside out go through the same gate.
+  check_path_allowed(L, o.out_dir + ".checkpoint", true);
+  check_path_allowed(L, o.out_dir + ".checkpoint.part", true);
+  o.epochs = opt_field_int(L, 1, "epochs", o.epochs);
+  o.batch = opt_field_int(L, 1, "batch", o.batch);
+  o.learning_rate = opt_field_number(L, 1, "lr", o.learning_rate);
+  o.val_fraction = opt_field_number(L, 1, "val_fraction", o.val_fraction);
+  o.camera_views = opt_field_number(L, 1, "camera_views", o.camera_views);
+  o.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  o.threads = opt_field_int(L, 1, "threads", o.threads);
+  o.resume = opt_field_bool(L, 1, "resume", false);
+  o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
+  const int progress_ref = callback_ref(L, 1, "progress", who);
+  const int epoch_ref = callback_ref(L, 1, "epoch", who);
+  std::vector<SceneNetEpochStats> history;
+  std::string error;
+  try {
+    o.on_step = [&](const SceneNetTrainProgress& pr) {
+      call_back(L, progress_ref, who, [&] {
+        lua_newtable(L);
+        set_int(L, "epoch", pr.epoch);
+        set_int(L, "epochs", pr.epochs);
+        set_int(L, "step", pr.step);
+        set_int(L, "steps", pr.steps);
+        lua_pushboolean(L, pr.validation);
+        lua_setfield(L, -2, "validation");
+        set_number(L, "loss", pr.loss);
+      });
+    };
+    history = train_scene_net(o, [&](const SceneNetEpochStats& e) {
+      call_back(L, epoch_ref, who, [&] { push_epoch(L, e); });
+    });
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  luaL_unref(L, LUA_REGISTRYINDEX, progress_ref);
+  luaL_unref(L, LUA_REGISTRYINDEX, epoch_ref);
+  if (!error.empty()) return luaL_error(L, "%s", error.c_str());
+  lua_createtable(L, int(history.size()), 0);
+  for (size_t k = 0; k < history.size(); ++k) {
+    push_epoch(L, history[k]);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  return 1;
+}
+
+const Function predictor_methods[] = {
+    {"method", w_Predictor_method, "p:method() -> string\nsearch, truth or awp."},
+    {"mm_per_px", w_Predictor_mm_per_px,
+     "p:mm_per_px() -> number\nThe resolution the predictor's scenes and atlases must have."},
+    {"analyse", w_Predictor_analyse,
+     "p:analyse(scene) -> SceneAnalysis\n"
+     "The per-scene work (the scene network and its instances for search, the true masks for "
+     "truth, nothing for awp), to pass as predict's `analysis` for every gripper of the scene."},
+    {"predict", w_Predictor_predict,
+     "p:predict(scene, atlas_or_gripper [, {top_k = 5, analysis = SceneAnalysis, grow_px = 1, "
+     "shrink_px = 1, stride_px = 2, max_points = 0, angle_window = 2, width_window = 1, "
+     "min_distance_px = 6, min_angle_deg = 30, threads = 1}]) -> grasp, heatmap\n"
+     "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "
+     "resolution comes from the cache). search and truth run the decision rule with the "
+     "gripper's atlas at every stride_px-th pixel of every object (max_points > 0 keeps the "
+     "highest prior), R1 against the objects grown by grow_px, R2/R3 against them shrunk by "
+     "shrink_px, and rank feasible actions by robustness (the share of feasible actions within "
+     "angle_window angle steps and width_window width steps). For awp the options are those of "
+     "model:predict (points, width_margin, pick, angle_window). grasp = {method, feasible, gripper, "
+     "point_px = {u, v}, angle_index, angle_deg, width_index, width_mm, score, robustness, "
+     "quality, prior, point_feasible, target, pose_world, pose_camera (with a camera), "
+     "candidates = {top_k distinct grasps, best first}, instances, points_checked, "
+     "feasible_points, timing_ms = {scene, gripper, total}}; with feasible = false there is no "
+     "point_px and candidates is empty. heatmap: the prior (search) or GPP heatmap (awp), nil "
+     "for truth."},
+    {nullptr, nullptr, nullptr}};
+
+const Function analysis_methods[] = {
+    {"occupancy", w_SceneAnalysis_occupancy,
+     "a:occupancy() -> Image | nil\nThe scene network's object probability (float, [0, 1])."},
+    {"separation", w_SceneAnalysis_separation,
+     "a:separation() -> Image | nil\nThe probability that a pixel lies where two objects meet."},
+    {"prior", w_SceneAnalysis_prior,
+     "a:prior() -> Image | nil\nThe grasp-point prior (float, [0, 1])."},
+    {"instances", w_SceneAnalysis_instances,
+     "a:instances() -> Image, n | nil\nThe instance labels the search runs on (16-bit, 0 = free) "
+     "and their count."},
+    {"ms", w_SceneAnalysis_ms,
+     "a:ms() -> total_ms, network_ms\nWhat the analysis took, and its network pass."},
+    {nullptr, nullptr, nullptr}};
+
+const Function functions[] = {
+    {"load", w_predictor_load,
+     "xg.predictor.load{method = 'search', model = DIR, res_mm = 1.5} -> Predictor\n"
+     "search: the scene network in DIR (kind scene_net) + the exact rule search; awp: the GPP + "
+     "AWP model in DIR; truth: the search on the scene's true masks at res_mm (a reference, needs "
+     "no model). Error naming the file for a bad model folder."},
+    {"meta", w_predictor_meta,
+     "xg.predictor.meta(dir) -> table\nA scene network folder's metadata: {kind, version, "
+     "mm_per_px, scene_px, camera_views, seed, parameters, notes, training_grippers}."},
+    {"train", w_predictor_train,
+     "xg.predictor.train{data = DIR, out = DIR, epochs = 8, batch = 4, lr = 2e-3, "
+     "val_fraction = 0.1, camera_views = 0.5, seed = 0, threads = 1, resume = false, "
+     "max_scenes = -1, progress = function(p), epoch = function(e)} -> {epochs}\n"
+     "Trains the search predictor's scene network (occupancy, separation, prior) on a dataset; "
+     "camera_views is the share of training scenes seen as their camera view. A checkpoint is "
+     "written every epoch to out.checkpoint (resume continues from it). epoch and the result get "
+     "{epoch, train, val, iou_canonical, iou_camera, seconds}."},
+    {nullptr, nullptr, nullptr}};
+
+}  // namespace
+
+void open_predictor(lua_State* L) {
+  register_type(L, kPredictorType, predictor_methods,
+                "A grasp predictor (search, truth or awp) behind one interface.");
+  register_type(L, kAnalysisType, analysis_methods,
+                "A predictor's per-scene work, reused for every gripper of the scene.");
+  register_module(L, "predictor", functions,
+                  "Grasp predictors behind one interface: load, meta, train (the scene network).");
+}
+
+}  // namespace xg::lua

@@ -1,0 +1,86 @@
+-- predictors: the grasp methods of `predict`, `evaluate`, `bench predict` and the tables, with one
+-- set of settings everywhere (xg.predictor underneath).
+--
+--   local predictors = require("predictors")
+--   local opt = cli.parse({ options = predictors.with({ ... }) }, arg)   -- --method, --model, ...
+--   local p = predictors.load(opt)                 -- Predictor for opt.method with opt.model
+--   local grasp, heat = p:predict(scene, atlas, predictors.options(opt, { top_k = 5 }))
+local M = {}
+
+M.methods = { "search", "awp", "truth" }
+M.default_method = "search"
+-- The shipped models per method (relative to the xgrasp home when not found here).
+M.default_model = { search = "assets/models/scene", awp = "assets/models/default" }
+
+-- The settings of the search predictor (chosen on validation seeds 9000+, docs/results/search.md).
+M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 0, angle_window = 2,
+  width_window = 1 }
+-- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
+M.awp_defaults = { width_margin = 3, pick = "window", angle_window = 1, points = 1 }
+
+-- The CLI flags every predicting command shares, appended to `options`.
+function M.with(options)
+  local out = {}
+  for _, o in ipairs(options or {}) do out[#out + 1] = o end
+  local s, a = M.search_defaults, M.awp_defaults
+  local more = {
+    { "method", arg = "NAME", help = "search (scene network + exact rule search), awp (the paper's GPP + AWP) or truth (the search on the true masks: a reference)", default = M.default_method, choices = M.methods },
+    { "model", arg = "DIR", help = "model folder (default: the shipped one of the method: " .. M.default_model.search .. " for search, " .. M.default_model.awp .. " for awp)" },
+    { "grow-px", arg = "PX", help = "search: R1 clearance, objects grown by this", default = s.grow_px, type = "integer", min = 0, max = 10 },
+    { "shrink-px", arg = "PX", help = "search: R2/R3 on objects shrunk by this", default = s.shrink_px, type = "integer", min = 0, max = 10 },
+    { "stride-px", arg = "PX", help = "search: candidate points every PX pixels of every object", default = s.stride_px, type = "integer", min = 1, max = 64 },
+    { "max-points", arg = "N", help = "search: candidates checked, highest prior first (0: all)", default = s.max_points, type = "integer", min = 0, max = 100000 },
+    { "width-window", arg = "STEPS", help = "search: robustness window, width steps either side", default = s.width_window, type = "integer", min = 0, max = 11 },
+    { "angle-window", arg = "STEPS", help = "angle steps (5°) either side: search robustness window (default " .. s.angle_window .. "), awp pick window (default " .. a.angle_window .. ")", type = "integer", min = 0, max = 35 },
+    { "width-margin", arg = "STEPS", help = "awp: width steps added to the action nearest the prototype", default = a.width_margin, type = "integer", min = 0, max = 11 },
+    { "pick", arg = "RULE", help = "awp: window (the angle whose neighbourhood is nearest the prototype) or nearest (the paper's rule)", default = a.pick, choices = { "window", "nearest" } },
+    { "points", arg = "N", help = "awp: GPP peaks the AWP looks at", default = a.points, type = "integer", min = 1, max = 64 },
+  }
+  for _, o in ipairs(more) do out[#out + 1] = o end
+  return out
+end
+
+-- The model folder of a method (nil for truth).
+function M.model_dir(method, dir)
+  if method == "truth" then return nil end
+  return require("models").resolve(dir or M.default_model[method])
+end
+
+-- predictors.load(opt) -> Predictor for opt.method (default search) and opt.model.
+function M.load(opt)
+  local method = opt.method or M.default_method
+  if method == "truth" then return xg.predictor.load({ method = "truth", res_mm = opt.res_mm }) end
+  return xg.predictor.load({ method = method, model = M.model_dir(method, opt.model) })
+end
+
+-- The predict options for parsed flags `opt` (missing ones take the defaults), plus `extra`.
+function M.options(opt, extra)
+  local o = {}
+  local method = opt.method or M.default_method
+  if method == "awp" then
+    for k, v in pairs(M.awp_defaults) do o[k] = v end
+    o.width_margin = opt.width_margin or o.width_margin
+    o.pick = opt.pick or o.pick
+    o.points = opt.points or o.points
+  else
+    for k, v in pairs(M.search_defaults) do o[k] = v end
+    o.grow_px = opt.grow_px or o.grow_px
+    o.shrink_px = opt.shrink_px or o.shrink_px
+    o.stride_px = opt.stride_px or o.stride_px
+    o.max_points = opt.max_points or o.max_points
+    o.width_window = opt.width_window or o.width_window
+  end
+  o.angle_window = opt.angle_window or o.angle_window
+  for k, v in pairs(extra or {}) do o[k] = v end
+  return o
+end
+
+-- What a report records of the settings.
+function M.settings(opt)
+  local o = M.options(opt)
+  o.method = opt.method or M.default_method
+  o.model = M.model_dir(o.method, opt.model)
+  return o
+end
+
+return M

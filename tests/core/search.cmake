@@ -1,0 +1,1 @@
+list(APPEND XG_CORE_TESTS core/search/test_search.cpp)
