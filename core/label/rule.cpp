@@ -296,8 +296,20 @@ void RuleAtlas::evaluate_angle(int i, int u, int v, const ObjectPlanes::View& ta
 
 void RuleAtlas::evaluate_batch(const ObjectPlanes& objects, const GraspPoint* points, size_t n,
                                ActionSet* out) const {
-  if (objects.pad() < radius_ + 1)
-    fail("RuleAtlas::evaluate: object planes padded by ", objects.pad(), " px, need ", radius_ + 1);
+  evaluate_batch(objects, objects, points, n, out);
+}
+
+void RuleAtlas::evaluate_batch(const ObjectPlanes& collision, const ObjectPlanes& contact,
+                               const GraspPoint* points, size_t n, ActionSet* out) const {
+  for (const ObjectPlanes* objects : {&collision, &contact})
+    if (objects->pad() < radius_ + 1)
+      fail("RuleAtlas::evaluate: object planes padded by ", objects->pad(), " px, need ",
+           radius_ + 1);
+  if (collision.rows() != contact.rows() || collision.cols() != contact.cols() ||
+      collision.pad() != contact.pad())
+    fail("RuleAtlas::evaluate: collision planes ", collision.cols(), " x ", collision.rows(),
+         " (pad ", collision.pad(), ") and contact planes ", contact.cols(), " x ", contact.rows(),
+         " (pad ", contact.pad(), ") differ");
   struct State {
     int plane;
     std::array<int, 4> box;
@@ -308,21 +320,21 @@ void RuleAtlas::evaluate_batch(const ObjectPlanes& objects, const GraspPoint* po
     const int u = points[p].u, v = points[p].v;
     // Chunks reach `radius_` pixels around the point; their 8-byte fetches stay inside the
     // padded rows (ObjectPlanes keeps spare bytes at each row's end).
-    if (u < radius_ - objects.pad() || v < radius_ - objects.pad() ||
-        u >= objects.cols() + objects.pad() - radius_ ||
-        v >= objects.rows() + objects.pad() - radius_)
+    if (u < radius_ - contact.pad() || v < radius_ - contact.pad() ||
+        u >= contact.cols() + contact.pad() - radius_ ||
+        v >= contact.rows() + contact.pad() - radius_)
       fail("RuleAtlas::evaluate: grasp point (", u, ", ", v, ") is outside the padded scene");
-    const int plane = objects.plane_index(points[p].target);
-    state[p] = {plane, plane > 0 ? objects.bbox(points[p].target) : std::array<int, 4>{}, 0};
+    const int plane = contact.plane_index(points[p].target);
+    state[p] = {plane, plane > 0 ? contact.bbox(points[p].target) : std::array<int, 4>{}, 0};
     out[p] = ActionSet();
   }
-  const ObjectPlanes::View all_objects = objects.view(0);
-  const auto ab = objects.bbox(0);
+  const ObjectPlanes::View all_objects = collision.view(0);
+  const auto ab = collision.bbox(0);
   // Angle-major: one angle's chunks stay in cache while every point uses them.
   for (int i = 0; i < kNumAngles; ++i)
     for (size_t p = 0; p < n; ++p) {
       if (state[p].plane <= 0) continue;
-      evaluate_angle(i, points[p].u, points[p].v, objects.view(state[p].plane), all_objects,
+      evaluate_angle(i, points[p].u, points[p].v, contact.view(state[p].plane), all_objects,
                      state[p].box, ab, state[p].last_failed, out[p]);
     }
 }

@@ -108,6 +108,11 @@ class RuleAtlas {
   // for all points): out[k] belongs to points[k]; a point whose target is absent gets none.
   void evaluate_batch(const ObjectPlanes& objects, const GraspPoint* points, size_t n,
                       ActionSet* out) const;
+  // The same with R1 judged against the objects of `collision` and R2/R3 against the targets in
+  // `contact` (e.g. the objects grown for a clearance, and shrunk to what is surely object); both
+  // of the same size and padding. A point whose target `contact` lacks gets none.
+  void evaluate_batch(const ObjectPlanes& collision, const ObjectPlanes& contact,
+                      const GraspPoint* points, size_t n, ActionSet* out) const;
 
   struct Chunk {
     int16_t dy, dx;

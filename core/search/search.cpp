@@ -157,13 +157,13 @@ bool distinct(const SearchGrasp& a, const SearchGrasp& b, const SearchOptions& o
   return d * kAngleStepDeg >= o.min_angle_deg;
 }
 
-void evaluate_points(const RuleAtlas& rule, const ObjectPlanes& planes,
-                     const std::vector<GraspPoint>& points, int threads,
-                     std::vector<ActionSet>& out) {
+void evaluate_points(const RuleAtlas& rule, const ObjectPlanes& collision,
+                     const ObjectPlanes& contact, const std::vector<GraspPoint>& points,
+                     int threads, std::vector<ActionSet>& out) {
   out.assign(points.size(), ActionSet());
   if (points.empty()) return;
   if (threads == 1 || points.size() < 16) {
-    rule.evaluate_batch(planes, points.data(), points.size(), out.data());
+    rule.evaluate_batch(collision, contact, points.data(), points.size(), out.data());
     return;
   }
   const int n = threads > 0 ? threads : omp_get_max_threads();
@@ -172,7 +172,7 @@ void evaluate_points(const RuleAtlas& rule, const ObjectPlanes& planes,
 #pragma omp parallel for num_threads(n) schedule(dynamic)
   for (long b = 0; b < blocks; ++b) {
     const size_t first = size_t(b) * block, count = std::min(block, points.size() - first);
-    rule.evaluate_batch(planes, points.data() + first, count, out.data() + first);
+    rule.evaluate_batch(collision, contact, points.data() + first, count, out.data() + first);
   }
 }
 
@@ -240,30 +240,17 @@ SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, cons
   const int pad = rule.radius() + 2;
   const cv::Mat grown = grow_labels(labels, o.grow_px);
   const cv::Mat shrunk = shrink_labels(labels, o.shrink_px);
-  std::vector<ActionSet> on_grown, on_shrunk;
+  std::vector<ActionSet> sets;
   {
-    ObjectPlanes planes(grown.ptr<uint16_t>(), grown.rows, grown.cols, pad);
-    evaluate_points(rule, planes, points, o.threads, on_grown);
-  }
-  // The shrunk planes only for points that have a chance (R1 passed somewhere on the grown ones).
-  std::vector<GraspPoint> second;
-  std::vector<size_t> second_index;
-  for (size_t k = 0; k < points.size(); ++k)
-    if (on_grown[k].any()) {
-      second.push_back(points[k]);
-      second_index.push_back(k);
-    }
-  {
-    ObjectPlanes planes(shrunk.ptr<uint16_t>(), shrunk.rows, shrunk.cols, pad);
-    evaluate_points(rule, planes, second, o.threads, on_shrunk);
+    ObjectPlanes collision(grown.ptr<uint16_t>(), grown.rows, grown.cols, pad);
+    ObjectPlanes contact(shrunk.ptr<uint16_t>(), shrunk.rows, shrunk.cols, pad);
+    evaluate_points(rule, collision, contact, points, o.threads, sets);
   }
 
   // Each point's best actions, then the distinct best of all.
   std::vector<SearchGrasp> pool;
-  for (size_t s = 0; s < second.size(); ++s) {
-    const size_t k = second_index[s];
-    ActionSet f;
-    for (size_t w = 0; w < f.bits.size(); ++w) f.bits[w] = on_grown[k].bits[w] & on_shrunk[s].bits[w];
+  for (size_t k = 0; k < points.size(); ++k) {
+    const ActionSet& f = sets[k];
     if (!f.any()) continue;
     ++result.feasible_points;
     const std::vector<float> r = action_robustness(f, o.angle_window, o.width_window);

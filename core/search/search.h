@@ -9,8 +9,8 @@
 // camera view), and the rule flips on single pixels. So an action counts as feasible only when
 //   R1 holds against the instances grown by grow_px (the fingertips keep that clearance), and
 //   R2 and R3 hold against the target shrunk by shrink_px (contact on what is surely object),
-// (R3 is also required on the grown target: both planes are evaluated in full). An instance
-// that shrinking would erase keeps its own pixels.
+// in one pass (RuleAtlas::evaluate_batch with collision and contact planes). An instance that
+// shrinking would erase keeps its own pixels.
 //
 // Robustness. Among the feasible actions of all candidate points, the pick maximises the share of
 // feasible actions in its neighbourhood (angles i ± angle_window, widths j ± width_window, the

@@ -67,8 +67,13 @@ for k = 0, opt.scenes - 1 do
   local bound_analysis = bound and bound:analyse(canonical)
   for _, g in ipairs(grippers) do
     if bound then
+      -- Every 2nd pixel first; only where that finds nothing, every pixel (the same answer, faster).
       local b = bound:predict(canonical, g.atlas, { top_k = 1, analysis = bound_analysis, grow_px = 0, shrink_px = 0,
-        stride_px = 1, max_points = 0 })
+        stride_px = 2, max_points = 0 })
+      if not b.feasible then
+        b = bound:predict(canonical, g.atlas, { top_k = 1, analysis = bound_analysis, grow_px = 0, shrink_px = 0,
+          stride_px = 1, max_points = 0 })
+      end
       if b.feasible then g.bound = g.bound + 1 end
     end
   end

@@ -45,7 +45,7 @@ return function(argv)
       { "seed", arg = "S", help = "first scene seed", default = 0, type = "integer", min = 0 },
       { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 10 },
       { "multi-fraction", arg = "P", help = "share of scenes with more than one object", default = 0.4, type = "number", min = 0, max = 1 },
-      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the AWP's action", default = 1, type = "integer", min = 0, max = 11 },
+      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the AWP's action (the `predict --method awp` default)", default = require("predictors").awp_defaults.width_margin, type = "integer", min = 0, max = 11 },
       { "threads", arg = "N", help = "decision-rule threads of the analytic search (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
       { "views", arg = "LIST", help = "canonical (the rendered top-down scene) and/or camera (the noisy perspective view through PCL)", default = "canonical,camera" },
     },
@@ -114,7 +114,9 @@ return function(argv)
           local ok, grasp = pcall(m.predict, ctx, scene, g)
           if ok then
             local u, v = grasp.point_px[1], grasp.point_px[2]
-            local passes = g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index)
+            -- A method that finds no feasible grasp fails the trial.
+            local passes = (not grasp.none) and g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index)
+            rec.none = grasp.none
             rec.point_px, rec.angle_index, rec.width_index = { u, v }, grasp.angle_index, grasp.width_index
             rec.ms, rec.success = grasp.ms, passes
             a.ms[#a.ms + 1] = grasp.ms

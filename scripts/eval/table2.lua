@@ -48,7 +48,7 @@ return function(argv)
       { "grconvnet", arg = "DIR", help = "GR-ConvNet folder (grconvnet, grconvnet_awp)", default = registry.grconvnet_default },
       { "seed", arg = "S", help = "first object seed; poses use seed * 100000 + k", default = 0, type = "integer", min = 0 },
       { "threads", arg = "N", help = "trial threads and the analytic search's rule threads (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
-      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the nearest-prototype action", default = 1, type = "integer", min = 0, max = 11 },
+      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the nearest-prototype action (the `predict --method awp` default)", default = require("predictors").awp_defaults.width_margin, type = "integer", min = 0, max = 11 },
       { "force-n", arg = "N", help = "closing force of each finger", default = 40, type = "number", min = 0.1, max = 10000 },
       { "density", arg = "KG_M3", help = "object density", default = 500, type = "number", min = 1, max = 100000 },
     },
@@ -151,7 +151,10 @@ return function(argv)
             local ok, res = pcall(METHODS[m].predict, ctx, w.world:scene(), g)
             if ok then grasp = res else err = tostring(res) end
           end
-          if grasp then
+          if grasp and grasp.none then  -- the method found no feasible grasp: a failure, no trial to run
+            rec.grasp = { point_px = grasp.point_px, angle_index = grasp.angle_index, width_index = grasp.width_index }
+            rec.ms, rec.success, rec.outcome, rec.none = grasp.ms, false, "no feasible grasp", true
+          elseif grasp then
             rec.grasp = { point_px = grasp.point_px, angle_index = grasp.angle_index, width_index = grasp.width_index }
             rec.grasp.feasible_actions = grasp.feasible_actions
             rec.ms = grasp.ms

@@ -57,7 +57,7 @@ for k = 2, #before do C.eq(after[k], before[k], "epoch kept across the kill") en
 -- Predict on a scene with a camera: grasp.json fields, the overlay, the camera-frame pose.
 H.expect_run(0, "scene", "scene", "--synthetic", "--seed", "5", "--out", W .. "/scene")
 out = H.expect_run(0, "grasp.json", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
-  "--model", W .. "/m", "--top-k", "4", "--out", W .. "/p")
+  "--method", "awp", "--model", W .. "/m", "--top-k", "4", "--out", W .. "/p")
 local g = xg.json.read(W .. "/p/grasp.json")
 C.eq(g.gripper, "wsg50", "grasp.gripper")
 for _, k in ipairs({ "angle_deg", "width_index", "width_mm", "score" }) do
@@ -66,18 +66,20 @@ end
 C.eq(#g.point_px, 2, "point_px")
 C.eq(#g.candidates, 4, "top-k candidates")
 C.eq(g.candidates[1].angle_index, g.angle_index, "the grasp is the first candidate")
-H.expect(g.timing_ms.total >= g.timing_ms.gpp and g.timing_ms.gpp > 0, "timings")
+H.expect(g.timing_ms.total >= g.timing_ms.gripper and g.timing_ms.gripper > 0, "timings")
+C.eq(g.method, "awp", "grasp.method")
+H.expect(g.feasible == true, "an awp grasp is always proposed")
 H.expect(g.width_mm >= 0 and g.width_mm <= 110 + 1e-9, "width within the WSG 50 stroke")
 H.expect(math.abs(g.angle_deg - 5 * g.angle_index) < 1e-9, "angle_deg = 5 * angle_index")
 -- The default pick is "window": every candidate at the one widened width; "nearest" is the
 -- paper's rule, and anything else is refused.
-C.eq(g.pick, "window", "grasp.pick")
+C.eq(g.settings.pick, "window", "grasp.settings.pick")
 for _, c in ipairs(g.candidates) do C.eq(c.width_index, g.width_index, "window candidates share the width") end
 H.expect_run(0, "grasp.json", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
-  "--model", W .. "/m", "--pick", "nearest", "--out", W .. "/pn")
+  "--method", "awp", "--model", W .. "/m", "--pick", "nearest", "--out", W .. "/pn")
 C.eq(xg.json.read(W .. "/pn/grasp.json").pick, "nearest", "grasp.pick nearest")
 H.expect_run(2, "window", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
-  "--model", W .. "/m", "--pick", "best", "--out", W .. "/pb")
+  "--method", "awp", "--model", W .. "/m", "--pick", "best", "--out", W .. "/pb")
 -- The camera looks down at the table from 0.45-0.65 m: the grasp is in front of it, the
 -- approach points away from the camera, and both directions are unit vectors.
 local pc = g.pose_camera
@@ -94,12 +96,12 @@ H.expect_run(0, "to make", "dataset", "--out", W .. "/cam", "--scenes", "1", "--
 local d = W .. "/cam/scenes/scene-000000"
 H.expect_run(0, "camera    position", "predict", "--rgb", d .. "/camera-rgb.png", "--depth",
   d .. "/camera-depth.tiff", "--intrinsics", d .. "/camera.json", "--gripper", "robotiq_3f",
-  "--model", W .. "/m", "--out", W .. "/prgbd")
+  "--method", "awp", "--model", W .. "/m", "--out", W .. "/prgbd")
 H.expect(xg.json.read(W .. "/prgbd/grasp.json").pose_camera, "RGB-D input gives pose_camera")
 xg.cloud.from_rgbd({ rgb = d .. "/camera-rgb.png", depth = d .. "/camera-depth.tiff",
   camera = d .. "/camera.json" }):save(W .. "/frame.pcd")
 H.expect_run(0, "grasp.json", "predict", "--cloud", W .. "/frame.pcd", "--gripper", "delto_dg4f",
-  "--model", W .. "/m", "--out", W .. "/pcloud")
+  "--method", "awp", "--model", W .. "/m", "--out", W .. "/pcloud")
 C.eq(xg.json.read(W .. "/pcloud/grasp.json").fingers, 4, "cloud input, 4 fingers")
 H.expect_run(2, "--depth and --intrinsics go together", "predict", "--depth", d .. "/camera-depth.tiff",
   "--gripper", "wsg50", "--out", W .. "/x")
@@ -107,13 +109,13 @@ H.expect_run(2, "--depth and --intrinsics go together", "predict", "--depth", d 
 -- Bad input: exit codes and messages that name the problem; nothing half-written.
 H.expect_run(2, "give exactly one input", "predict", "--gripper", "wsg50", "--out", W .. "/x")
 H.expect_run(1, "cannot read", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
-  "--model", W .. "/nope", "--out", W .. "/x")
+  "--method", "awp", "--model", W .. "/nope", "--out", W .. "/x")
 os.execute("cp -r " .. H.quote(W .. "/m") .. " " .. H.quote(W .. "/cut") .. " && truncate -s 2000 " .. H.quote(W .. "/cut/weights.pt"))
 H.expect_run(1, "truncated or corrupt", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
-  "--model", W .. "/cut", "--out", W .. "/x")
+  "--method", "awp", "--model", W .. "/cut", "--out", W .. "/x")
 H.expect(not xg.fs.exists(W .. "/x/grasp.json"), "a failed predict wrote grasp.json")
 H.expect_run(1, "unknown gripper", "predict", "--scene", W .. "/scene", "--gripper", "no-such",
-  "--model", W .. "/m", "--out", W .. "/x")
+  "--method", "awp", "--model", W .. "/m", "--out", W .. "/x")
 H.expect_run(1, "dataset.json", "train", "--data", W .. "/scene", "--out", W .. "/bad")
 
 -- The ablation options: recorded in the model; a value outside the choices is a usage error.

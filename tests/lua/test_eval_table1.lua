@@ -3,7 +3,7 @@
 local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 
 H.expect_run(0, "--scenes", "eval", "--table", "1", "--help")
-H.expect_run(2, "--methods: unknown method 'centroid' (available: xgrasp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, rule)",
+H.expect_run(2, "--methods: unknown method 'centroid' (available: search, xgrasp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, rule)",
   "eval", "--table", "1", "--scenes", "1", "--methods", "xgrasp,centroid", "--out", H.work .. "/x")
 H.expect_run(2, "--scenes", "eval", "--table", "1", "--scenes", "0", "--out", H.work .. "/x")
 
@@ -26,7 +26,7 @@ H.expect(not ok and tostring(err):find("cluster_tolerance_mm", 1, true), tostrin
 local out = H.work .. "/t1"
 local text = H.expect_run(0, "| Method | wsg50 | delto_dg4f |", "eval", "--table", "1", "--scenes", "2",
   "--grippers", "wsg50,delto_dg4f", "--views", "canonical", "--out", out)
-local methods = { "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }
+local methods = { "search", "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }
 local r = xg.json.read(out .. "/results.json")
 for _, m in ipairs(methods) do
   H.expect(type(r[m]) == "table", "results.json lacks method " .. m)
@@ -62,11 +62,12 @@ end
 local first = t.trials[1]
 local scene = xg.scene.synthetic({ split = "test", seed = first.scene_seed, camera = false })
 local rule = xg.label.rule(xg.gripper.load(first.gripper):atlas({ res_mm = 1.5 }))
-H.expect(rule:check(scene, first.point_px[1], first.point_px[2], first.angle_index, first.width_index) == first.success,
+H.expect((not first.none and rule:check(scene, first.point_px[1], first.point_px[2], first.angle_index,
+  first.width_index)) == first.success,
   "trial success is RuleAtlas:check on the ground truth")
 
 local md = assert(io.open(out .. "/table1.md")):read("a")
-H.expect(md:find("| XGrasp |", 1, true) and md:find("| Centroid + AWP |", 1, true)
+H.expect(md:find("| XGrasp (GPP + AWP) |", 1, true) and md:find("| XGrasp search |", 1, true) and md:find("| Centroid + AWP |", 1, true)
   and md:find("| Analytic (PCL masks) |", 1, true) and md:find("| Rule (GT masks) *(reference)* |", 1, true), md)
 H.expect(md:find("| GR-ConvNet |", 1, true) and md:find("| GR-ConvNet + AWP |", 1, true), md)
 

@@ -5,7 +5,7 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 H.expect_run(2, "tables: 1, 2", "eval")
 H.expect_run(0, "usage: xgrasp eval --table N", "eval", "--help")
 H.expect_run(2, "no table '9'", "eval", "--table", "9", "--out", H.work .. "/x")
-H.expect_run(2, "--methods: unknown method 'nope' (available: xgrasp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, rule)", "eval",
+H.expect_run(2, "--methods: unknown method 'nope' (available: search, xgrasp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, rule)", "eval",
   "--table", "2", "--methods", "xgrasp,nope", "--out", H.work .. "/x")
 H.expect_run(0, "--attempts", "eval", "--table", "2", "--help")
 
@@ -13,7 +13,7 @@ H.expect_run(0, "--attempts", "eval", "--table", "2", "--help")
 local out = H.work .. "/t2"
 local text = H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "2", "--simple", "1",
   "--attempts", "1", "--grippers", "wsg50", "--out", out)
-H.expect(text:find("XGrasp Simple", 1, true) and text:find("Rule (GT masks) Total", 1, true), text)
+H.expect(text:find("XGrasp (GPP + AWP) Simple", 1, true) and text:find("XGrasp search Total", 1, true) and text:find("Rule (GT masks) Total", 1, true), text)
 H.expect(text:find("Centroid + AWP Total", 1, true) and text:find("Analytic (PCL masks) Total", 1, true), text)
 H.expect(text:find("GR-ConvNet Total", 1, true) and text:find("GR-ConvNet + AWP Total", 1, true), text)
 local md = assert(io.open(out .. "/table2.md")):read("a")
@@ -21,7 +21,7 @@ H.expect(md:find("| **all** |", 1, true), md)
 H.expect(md:find("Analytic %(PCL masks%): .- Median [%d.]+ ms per grasp"), md)
 local r = xg.json.read(out .. "/results.json")
 H.expect(r.format == "xgrasp-eval-table2" and r.objects == 2 and r.simple == 1 and r.complex == 1, "header")
-H.expect(#r.trials == 12, "2 objects x 1 pose x 1 gripper x 6 methods = 12 trials, got " .. #r.trials)
+H.expect(#r.trials == 14, "2 objects x 1 pose x 1 gripper x 7 methods = 14 trials, got " .. #r.trials)
 local kinds, per_method = {}, {}
 for _, t in ipairs(r.trials) do
   H.expect(t.gripper == "wsg50", "trial gripper")
@@ -35,7 +35,7 @@ for _, t in ipairs(r.trials) do
   H.expect(type(t.ms) == "number" and t.ms > 0, "grasp time recorded")
   kinds[t.complex and "complex" or "simple"] = true
 end
-for _, m in ipairs({ "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }) do
+for _, m in ipairs({ "search", "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }) do
   H.expect(per_method[m] == 2, ("method %s: %s trials, expected 2"):format(m, tostring(per_method[m])))
 end
 H.expect(kinds.simple and kinds.complex, "both kinds of object")
