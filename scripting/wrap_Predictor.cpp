@@ -326,7 +326,7 @@ const Function predictor_methods[] = {
      "truth, nothing for awp), to pass as predict's `analysis` for every gripper of the scene."},
     {"predict", w_Predictor_predict,
      "p:predict(scene, atlas_or_gripper [, {top_k = 5, analysis = SceneAnalysis, grow_px = 1, "
-     "shrink_px = 1, stride_px = 2, max_points = 0, angle_window = 2, width_window = 1, "
+     "shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2, width_window = 1, "
      "min_distance_px = 6, min_angle_deg = 30, threads = 1}]) -> grasp, heatmap\n"
      "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "
      "resolution comes from the cache). search and truth run the decision rule with the "

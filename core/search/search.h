@@ -46,7 +46,7 @@ struct SearchOptions {
   int stride_px = 2;     // candidate grid: every stride_px-th pixel of every instance
   // Candidates checked, highest prior first (ties and no prior: deepest inside the object first);
   // 0: all of them.
-  int max_points = 0;
+  int max_points = 48;
   int angle_window = 2;  // robustness window half-widths (angle steps of 5°, width steps)
   int width_window = 1;
   int top_k = 5;                // grasps returned, best first

@@ -198,7 +198,7 @@ local registry = {
       local s = segmented(scene)
       local a = analysis_of(ctx, truth_of(ctx), s.scene)
       local p = truth_of(ctx):predict(s.scene, g.atlas, { top_k = 1, analysis = a.analysis, grow_px = 0,
-        shrink_px = 0, stride_px = ctx.analytic_stride_px or 3 })
+        shrink_px = 0, stride_px = ctx.analytic_stride_px or 3, max_points = 0 })
       local grasp = grasp_or_none(scene, p)
       -- The segmentation ran once for all grippers; count it in full for each.
       grasp.ms = grasp.ms + s.ms
@@ -214,7 +214,7 @@ local registry = {
     predict = function(ctx, scene, g)
       local a = analysis_of(ctx, truth_of(ctx), scene)
       local p = truth_of(ctx):predict(scene, g.atlas, { top_k = 1, analysis = a.analysis, grow_px = 0,
-        shrink_px = 0, stride_px = 1 })
+        shrink_px = 0, stride_px = 1, max_points = 0 })
       local grasp = grasp_or_none(scene, p)
       grasp.feasible_actions = p.point_feasible
       return grasp

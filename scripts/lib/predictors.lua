@@ -13,7 +13,7 @@ M.default_method = "search"
 M.default_model = { search = "assets/models/scene", awp = "assets/models/default" }
 
 -- The settings of the search predictor (chosen on validation seeds 9000+, docs/results/search.md).
-M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 0, angle_window = 2,
+M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
   width_window = 1 }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
 M.awp_defaults = { width_margin = 3, pick = "window", angle_window = 1, points = 1 }

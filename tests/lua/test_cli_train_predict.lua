@@ -77,7 +77,7 @@ C.eq(g.settings.pick, "window", "grasp.settings.pick")
 for _, c in ipairs(g.candidates) do C.eq(c.width_index, g.width_index, "window candidates share the width") end
 H.expect_run(0, "grasp.json", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
   "--method", "awp", "--model", W .. "/m", "--pick", "nearest", "--out", W .. "/pn")
-C.eq(xg.json.read(W .. "/pn/grasp.json").pick, "nearest", "grasp.pick nearest")
+C.eq(xg.json.read(W .. "/pn/grasp.json").settings.pick, "nearest", "grasp.settings.pick nearest")
 H.expect_run(2, "window", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
   "--method", "awp", "--model", W .. "/m", "--pick", "best", "--out", W .. "/pb")
 -- The camera looks down at the table from 0.45-0.65 m: the grasp is in front of it, the

@@ -47,7 +47,7 @@ end
 
 -- Resume: a rerun with the same options reads every finished (gripper, method) part back; a lost
 -- part (an interrupted run) is redone alone; other options redo everything.
-local again = H.expect_run(0, "resumed   6 of 6", "eval", "--table", "2", "--objects", "2", "--simple", "1",
+local again = H.expect_run(0, "resumed   7 of 7", "eval", "--table", "2", "--objects", "2", "--simple", "1",
   "--attempts", "1", "--grippers", "wsg50", "--out", out)
 local r_again = xg.json.read(out .. "/results.json")
 H.expect(#r_again.trials == #r.trials, "resumed trial count")
@@ -56,9 +56,9 @@ for k, t in ipairs(r.trials) do
   H.expect(u.method == t.method and u.success == t.success and u.ms == t.ms, "resumed trial " .. k)
 end
 H.expect(again:find("| wsg50 |", 1, true), again)
-H.expect(again:find("6 of 6 (gripper, method) parts resumed from an earlier run; all parts together took", 1, true), again)
+H.expect(again:find("7 of 7 (gripper, method) parts resumed from an earlier run; all parts together took", 1, true), again)
 os.remove(out .. "/parts/wsg50__rule.json")
-H.expect_run(0, "resumed   5 of 6", "eval", "--table", "2", "--objects", "2", "--simple", "1",
+H.expect_run(0, "resumed   6 of 7", "eval", "--table", "2", "--objects", "2", "--simple", "1",
   "--attempts", "1", "--grippers", "wsg50", "--out", out)
 H.expect(xg.fs.exists(out .. "/parts/wsg50__rule.json"), "the lost part is written again")
 local code, fresh = H.run("eval", "--table", "2", "--objects", "2", "--simple", "1", "--attempts", "1",
