@@ -117,6 +117,19 @@ inline void set_int(lua_State* L, const char* key, int64_t v) {
   lua_setfield(L, -2, key);
 }
 
+// A trainer's progress as a new table with the fields every trainer reports: {epoch, epochs,
+// step, steps, validation}; the caller adds its losses.
+template <typename Progress>
+void push_progress(lua_State* L, const Progress& pr) {
+  lua_newtable(L);
+  set_int(L, "epoch", pr.epoch);
+  set_int(L, "epochs", pr.epochs);
+  set_int(L, "step", pr.step);
+  set_int(L, "steps", pr.steps);
+  lua_pushboolean(L, pr.validation);
+  lua_setfield(L, -2, "validation");
+}
+
 // Optional field readers for option tables at stack index `idx` (absent or nil gives `fallback`).
 double opt_field_number(lua_State* L, int idx, const char* key, double fallback);
 int opt_field_int(lua_State* L, int idx, const char* key, int fallback);

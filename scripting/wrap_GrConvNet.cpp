@@ -192,13 +192,7 @@ int w_grconvnet_train(lua_State* L) {
   try {
     o.on_step = [&](const GrConvTrainProgress& pr) {
       call_back(L, progress_ref, "xg.grconvnet.train", [&] {
-        lua_newtable(L);
-        set_int(L, "epoch", pr.epoch);
-        set_int(L, "epochs", pr.epochs);
-        set_int(L, "step", pr.step);
-        set_int(L, "steps", pr.steps);
-        lua_pushboolean(L, pr.validation);
-        lua_setfield(L, -2, "validation");
+        push_progress(L, pr);
         set_number(L, "loss", pr.loss);
       });
     };

@@ -314,13 +314,7 @@ int w_model_train(lua_State* L) {
     }
     o.on_step = [&](const TrainProgress& pr) {
       call_back(L, progress_ref, "xg.model.train", [&] {
-        lua_newtable(L);
-        set_int(L, "epoch", pr.epoch);
-        set_int(L, "epochs", pr.epochs);
-        set_int(L, "step", pr.step);
-        set_int(L, "steps", pr.steps);
-        lua_pushboolean(L, pr.validation);
-        lua_setfield(L, -2, "validation");
+        push_progress(L, pr);
         set_number(L, "gpp_loss", pr.gpp_loss);
         set_number(L, "awp_loss", pr.awp_loss);
       });

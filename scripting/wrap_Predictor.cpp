@@ -112,14 +112,8 @@ int w_Predictor_predict(lua_State* L) {
   }
   PredictorResult r;
   catch_except(L, [&] {
-    if (given) {
-      r = p.predictor->predict(scene, *given, atlas, o);
-      r.scene_ms = given->ms;  // counted in full for each gripper, as if it ran alone
-      r.total_ms = r.scene_ms + r.gripper_ms;
-    } else {
-      auto a = p.predictor->analyse(scene);
-      r = p.predictor->predict(scene, *a, atlas, o);
-    }
+    // A given analysis' time is counted in full for each gripper, as if it ran alone.
+    r = given ? p.predictor->predict(scene, *given, atlas, o) : p.predictor->predict(scene, atlas, o);
     return 0;
   });
   lua_newtable(L);
@@ -289,13 +283,7 @@ int w_predictor_train(lua_State* L) {
   try {
     o.on_step = [&](const SceneNetTrainProgress& pr) {
       call_back(L, progress_ref, who, [&] {
-        lua_newtable(L);
-        set_int(L, "epoch", pr.epoch);
-        set_int(L, "epochs", pr.epochs);
-        set_int(L, "step", pr.step);
-        set_int(L, "steps", pr.steps);
-        lua_pushboolean(L, pr.validation);
-        lua_setfield(L, -2, "validation");
+        push_progress(L, pr);
         set_number(L, "loss", pr.loss);
       });
     };

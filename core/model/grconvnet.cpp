@@ -577,11 +577,7 @@ std::vector<GrConvEpochStats> train_grconvnet(
   }
   auto& net = model.impl()->net;
   torch::optim::Adam optimiser(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
-  if (start_epoch > 1 && fs::exists(fs::path(checkpoint) / "optimiser.pt")) {
-    torch::serialize::InputArchive a;
-    a.load_from((fs::path(checkpoint) / "optimiser.pt").string());
-    optimiser.load(a);
-  }
+  if (start_epoch > 1) model_files::resume_optimiser(checkpoint, optimiser);
 
   int current_epoch = 0;
   auto run = [&](std::vector<GrSample>& samples, bool training, std::mt19937_64& rng,
@@ -647,18 +643,8 @@ std::vector<GrConvEpochStats> train_grconvnet(
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     history.push_back(e);
     // Checkpoint: model, optimiser and losses together (folder written, then renamed).
-    const std::string part = checkpoint + ".part";
-    model.save(part);
-    torch::serialize::OutputArchive a;
-    optimiser.save(a);
-    std::ostringstream buf;
-    a.save_to(buf);
-    write_file_atomic((fs::path(part) / "optimiser.pt").string(), buf.str());
-    write_file_atomic((fs::path(part) / "losses.csv").string(), losses_csv(history));
-    std::error_code ec;
-    fs::remove_all(checkpoint, ec);
-    fs::rename(part, checkpoint, ec);
-    if (ec) fail("train_grconvnet: cannot write the checkpoint '", checkpoint, "': ", ec.message());
+    model.save(checkpoint + ".part");
+    model_files::finish_checkpoint(checkpoint, optimiser, losses_csv(history), "train_grconvnet");
     if (log) log(e);
   }
   model.save(o.out_dir);

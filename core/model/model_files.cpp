@@ -1,9 +1,11 @@
 #include "core/model/model_files.h"
 
+#include <torch/torch.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "core/common/error.h"
 #include "core/common/hash.h"
@@ -71,6 +73,29 @@ std::string read_weights(const std::string& dir, const json& meta, const char* w
     fail(who, ": '", path, "' is truncated or corrupt (", weights.size(), " bytes, checksum ", hash,
          "; model.json says ", expected_bytes, " bytes, ", expected_hash, ")");
   return weights;
+}
+
+void finish_checkpoint(const std::string& checkpoint, torch::optim::Optimizer& optimiser,
+                       const std::string& losses_csv, const char* who) {
+  const std::string part = checkpoint + ".part";
+  torch::serialize::OutputArchive a;
+  optimiser.save(a);
+  std::ostringstream buf;
+  a.save_to(buf);
+  write_file_atomic((fs::path(part) / "optimiser.pt").string(), buf.str());
+  write_file_atomic((fs::path(part) / "losses.csv").string(), losses_csv);
+  std::error_code ec;
+  fs::remove_all(checkpoint, ec);
+  fs::rename(part, checkpoint, ec);
+  if (ec) fail(who, ": cannot write the checkpoint '", checkpoint, "': ", ec.message());
+}
+
+void resume_optimiser(const std::string& checkpoint, torch::optim::Optimizer& optimiser) {
+  const fs::path file = fs::path(checkpoint) / "optimiser.pt";
+  if (!fs::exists(file)) return;
+  torch::serialize::InputArchive a;
+  a.load_from(file.string());
+  optimiser.load(a);
 }
 
 }  // namespace xg::model_files

@@ -7,6 +7,10 @@
 
 #include <string>
 
+namespace torch::optim {
+class Optimizer;
+}
+
 namespace xg::model_files {
 
 // Writes DIR/weights.pt and DIR/model.json (`meta` plus its "weights" entry: size and checksum)
@@ -22,5 +26,13 @@ nlohmann::json read_meta(const std::string& dir, const char* who);
 // DIR/weights.pt, checked against the size and checksum `meta` records; throws xg::Error
 // naming `who` and the file when it is missing, truncated or corrupt, or `meta` lacks them.
 std::string read_weights(const std::string& dir, const nlohmann::json& meta, const char* who);
+
+// Training checkpoints, shared by every trainer: the caller saves the model into
+// `checkpoint + ".part"`; finish_checkpoint adds optimiser.pt and losses.csv there and replaces
+// `checkpoint` with it (a reader never sees half a checkpoint). Throws xg::Error naming `who`.
+void finish_checkpoint(const std::string& checkpoint, torch::optim::Optimizer& optimiser,
+                       const std::string& losses_csv, const char* who);
+// Loads checkpoint/optimiser.pt into `optimiser` when the file exists.
+void resume_optimiser(const std::string& checkpoint, torch::optim::Optimizer& optimiser);
 
 }  // namespace xg::model_files

@@ -74,7 +74,7 @@ class SearchPredictor : public Predictor {
     const auto t0 = Clock::now();
     auto a = std::make_shared<SceneAnalysis>();
     a->maps = net_.maps(scene);
-    a->instances = instances_from_maps(a->maps.occupancy, a->maps.separation, instance_options_);
+    a->instances = instances_from_maps(a->maps.occupancy, a->maps.separation);
     a->ms = ms_since(t0);
     return a;
   }
@@ -82,7 +82,6 @@ class SearchPredictor : public Predictor {
                           const PredictorOptions& o) const override {
     return run_search(name_, scene, analysis, atlas, o);
   }
-  InstanceOptions instance_options_;
 
  private:
   SceneNet net_;

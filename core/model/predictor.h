@@ -36,7 +36,6 @@ struct SceneAnalysis {
 struct PredictorOptions {
   int top_k = 5;            // grasps returned, best first, distinct
   SearchOptions search;     // "search" and "truth" (search.top_k is set from top_k)
-  InstanceOptions instances;
   PredictOptions awp;       // "awp" (awp.top_k is set from top_k)
 };
 

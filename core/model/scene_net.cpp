@@ -257,23 +257,19 @@ SceneMaps SceneNet::maps(const Scene& scene) const {
 
 namespace {
 
-// One view of a training scene with its targets, as tensors of one sample (C, H, W).
-struct ViewSample {
-  torch::Tensor input;  // (5, H, W)
-};
-
+// A training scene as tensors of one sample (C, H, W).
 struct TrainScene {
-  ViewSample canonical, camera;  // camera undefined when not used
-  torch::Tensor target;          // (3, H, W): occupancy, separation, prior
-  torch::Tensor prior_mask;      // (1, H, W): where the prior counts
+  torch::Tensor canonical, camera;  // inputs (5, H, W); camera undefined when not used
+  torch::Tensor target;             // (3, H, W): occupancy, separation, prior
+  torch::Tensor prior_mask;         // (1, H, W): where the prior counts
 };
 
 TrainScene make_train_scene(const std::string& dir, const DatasetParams& p, bool camera) {
   TrainScene s;
   Scene scene = load_scene(dir);
   if (scene.objects.empty()) fail("train_scene_net: scene '", dir, "' has no object masks");
-  s.canonical.input = scene_tensor(scene)[0];
-  if (camera) s.camera.input = scene_tensor(dataset_camera_view(dir, scene))[0];
+  s.canonical = scene_tensor(scene)[0];
+  if (camera) s.camera = scene_tensor(dataset_camera_view(dir, scene))[0];
   cv::Mat occ, sep;
   scene_net_targets(scene.objects, occ, sep);
   const int rows = scene.rows(), cols = scene.cols();
@@ -404,11 +400,7 @@ std::vector<SceneNetEpochStats> train_scene_net(
   }
   auto& net = model.impl()->net;
   torch::optim::Adam optimiser(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
-  if (start_epoch > 1 && fs::exists(fs::path(checkpoint) / "optimiser.pt")) {
-    torch::serialize::InputArchive a;
-    a.load_from((fs::path(checkpoint) / "optimiser.pt").string());
-    optimiser.load(a);
-  }
+  if (start_epoch > 1) model_files::resume_optimiser(checkpoint, optimiser);
   auto set_lr = [&](int epoch) {
     const double lr = epoch > (2 * o.epochs) / 3 ? o.learning_rate / 2 : o.learning_rate;
     for (auto& g : optimiser.param_groups())
@@ -416,7 +408,7 @@ std::vector<SceneNetEpochStats> train_scene_net(
   };
 
   int current_epoch = 0;
-  // One pass; `camera` selects the view (training: drawn per scene from rng).
+  // One pass; `view` 1 is the camera view (training: drawn per scene from rng).
   auto run = [&](std::vector<TrainScene>& scenes, bool training, int view, std::mt19937_64& rng,
                  double& loss_out, double* iou) {
     net->train(training);
@@ -434,8 +426,8 @@ std::vector<SceneNetEpochStats> train_scene_net(
            k < std::min(order.size(), size_t(step + 1) * o.batch); ++k) {
         const TrainScene& s = scenes[order[k]];
         bool camera = view == 1;
-        if (training) camera = s.camera.input.defined() && unit(rng) < o.camera_views;
-        const torch::Tensor& x = camera ? s.camera.input : s.canonical.input;
+        if (training) camera = s.camera.defined() && unit(rng) < o.camera_views;
+        const torch::Tensor& x = camera ? s.camera : s.canonical;
         const int turns = training ? int(rng() % 4) : 0;
         in.push_back(torch::rot90(x, turns, {1, 2}));
         tg.push_back(torch::rot90(s.target, turns, {1, 2}));
@@ -480,7 +472,7 @@ std::vector<SceneNetEpochStats> train_scene_net(
     run(train, true, 0, rng, e.train, nullptr);
     if (!val.empty()) {
       run(val, false, 0, rng, e.val, &e.iou_canonical);
-      if (val.front().camera.input.defined()) {
+      if (val.front().camera.defined()) {
         double camera_loss = 0;
         run(val, false, 1, rng, camera_loss, &e.iou_camera);
         e.val = (e.val + camera_loss) / 2;
@@ -489,18 +481,8 @@ std::vector<SceneNetEpochStats> train_scene_net(
     net->eval();
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     history.push_back(e);
-    const std::string part = checkpoint + ".part";
-    model.save(part);
-    torch::serialize::OutputArchive a;
-    optimiser.save(a);
-    std::ostringstream buf;
-    a.save_to(buf);
-    write_file_atomic((fs::path(part) / "optimiser.pt").string(), buf.str());
-    write_file_atomic((fs::path(part) / "losses.csv").string(), losses_csv(history));
-    std::error_code ec;
-    fs::remove_all(checkpoint, ec);
-    fs::rename(part, checkpoint, ec);
-    if (ec) fail("train_scene_net: cannot write the checkpoint '", checkpoint, "': ", ec.message());
+    model.save(checkpoint + ".part");
+    model_files::finish_checkpoint(checkpoint, optimiser, losses_csv(history), "train_scene_net");
     if (log) log(e);
   }
   model.save(o.out_dir);

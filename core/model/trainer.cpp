@@ -15,6 +15,7 @@
 #include "core/dataset/label_file.h"
 #include "core/io/atomic_file.h"
 
+#include "core/model/model_files.h"
 #include "core/model/model_impl.h"
 
 namespace fs = std::filesystem;
@@ -315,11 +316,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   std::vector<torch::Tensor> params = impl.gpp->parameters();
   for (const auto& t : impl.awp->parameters()) params.push_back(t);
   torch::optim::Adam optimiser(params, torch::optim::AdamOptions(o.learning_rate));
-  if (start_epoch > 1 && fs::exists(fs::path(checkpoint) / "optimiser.pt")) {
-    torch::serialize::InputArchive a;
-    a.load_from((fs::path(checkpoint) / "optimiser.pt").string());
-    optimiser.load(a);
-  }
+  if (start_epoch > 1) model_files::resume_optimiser(checkpoint, optimiser);
 
   std::vector<torch::Tensor> canvases;
   for (const Atlas* a : atlas_of) {
@@ -607,16 +604,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     history.push_back(e);
     // Checkpoint: model, optimiser and losses together (folder written, then renamed).
     model.save(checkpoint + ".part");
-    torch::serialize::OutputArchive a;
-    optimiser.save(a);
-    std::ostringstream buf;
-    a.save_to(buf);
-    write_file_atomic((fs::path(checkpoint + ".part") / "optimiser.pt").string(), buf.str());
-    write_file_atomic((fs::path(checkpoint + ".part") / "losses.csv").string(), csv(history));
-    std::error_code ec;
-    fs::remove_all(checkpoint, ec);
-    fs::rename(checkpoint + ".part", checkpoint, ec);
-    if (ec) fail("train_model: cannot write the checkpoint '", checkpoint, "': ", ec.message());
+    model_files::finish_checkpoint(checkpoint, optimiser, csv(history), "train_model");
     if (log) log(e);
   }
   model.save(o.out_dir);

@@ -72,7 +72,7 @@ end
 
 -- The per-scene analysis of a predictor, cached per scene (weak keys) with the time it took.
 local analysis_cache = setmetatable({}, { __mode = "k" })
-local function analysis_of(ctx, predictor, scene)
+local function analysis_of(predictor, scene)
   local per = analysis_cache[scene]
   if not per then
     per = {}
@@ -108,7 +108,7 @@ local registry = {
       .. "robust feasible action (xg.predictor, settings as predictors.search_defaults)",
     needs_search = true,
     predict = function(ctx, scene, g)
-      local a = analysis_of(ctx, ctx.search, scene)
+      local a = analysis_of(ctx.search, scene)
       local p = ctx.search:predict(scene, g.atlas, require("predictors").options({ method = "search" },
         { top_k = 1, analysis = a.analysis }))
       return grasp_or_none(scene, p)
@@ -196,7 +196,7 @@ local registry = {
       .. "action",
     predict = function(ctx, scene, g)
       local s = segmented(scene)
-      local a = analysis_of(ctx, truth_of(ctx), s.scene)
+      local a = analysis_of(truth_of(ctx), s.scene)
       local p = truth_of(ctx):predict(s.scene, g.atlas, { top_k = 1, analysis = a.analysis, grow_px = 0,
         shrink_px = 0, stride_px = ctx.analytic_stride_px or 3, max_points = 0 })
       local grasp = grasp_or_none(scene, p)
@@ -212,7 +212,7 @@ local registry = {
     reference = true,
     oracle = true,
     predict = function(ctx, scene, g)
-      local a = analysis_of(ctx, truth_of(ctx), scene)
+      local a = analysis_of(truth_of(ctx), scene)
       local p = truth_of(ctx):predict(scene, g.atlas, { top_k = 1, analysis = a.analysis, grow_px = 0,
         shrink_px = 0, stride_px = 1, max_points = 0 })
       local grasp = grasp_or_none(scene, p)

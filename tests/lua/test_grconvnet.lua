@@ -100,7 +100,7 @@ H.expect(on_object >= 3, ("shipped: %d of 4 points have a feasible action"):form
 -- xgrasp train --arch grconvnet on a tiny dataset; bad options are usage errors.
 H.expect_run(0, "done", "dataset", "--out", W .. "/data", "--scenes", "3", "--grippers", "2f-v1",
   "--seed", "5", "--no-camera", "--stride-px", "6")
-H.expect_run(2, "--arch must be xgrasp or grconvnet, got 'resnet'", "train", "--arch", "resnet",
+H.expect_run(2, "--arch must be scene, xgrasp or grconvnet, got 'resnet'", "train", "--arch", "resnet",
   "--data", W .. "/data", "--out", W .. "/x")
 H.expect_run(2, "--gripper and --batch are options of --arch grconvnet", "train", "--gripper", "2f-v1",
   "--data", W .. "/data", "--out", W .. "/x")
