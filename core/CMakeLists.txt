@@ -2,6 +2,7 @@
 # their sources in <area>/sources.cmake (appending to XG_CORE_SOURCES, paths relative to core/).
 set(XG_CORE_SOURCES
   common/bitmap.cpp
+  common/cpu_load.cpp
   io/atomic_file.cpp
   io/image_io.cpp
   gripper/spec.cpp

@@ -93,6 +93,10 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     s.min_distance_px = opt_field_number(L, idx, "min_distance_px", s.min_distance_px);
     s.min_angle_deg = opt_field_number(L, idx, "min_angle_deg", s.min_angle_deg);
     s.threads = opt_field_int(L, idx, "threads", s.threads);
+    s.collision_threshold = opt_field_number(L, idx, "collision_threshold", s.collision_threshold);
+    s.fallback_all_points = opt_field_bool(L, idx, "fallback_all_points", s.fallback_all_points);
+    s.fallback_no_clearance = opt_field_bool(L, idx, "fallback_no_clearance", s.fallback_no_clearance);
+    o.unseen_is_object = opt_field_bool(L, idx, "unseen_is_object", o.unseen_is_object);
   }
   if (o.top_k < 1) luaL_error(L, "Predictor:predict: top_k must be >= 1, got %d", o.top_k);
   return o;
@@ -145,6 +149,8 @@ int w_Predictor_predict(lua_State* L) {
   set_int(L, "instances", r.instances);
   set_int(L, "points_checked", r.points_checked);
   set_int(L, "feasible_points", r.feasible_points);
+  lua_pushboolean(L, r.clearance_dropped);
+  lua_setfield(L, -2, "clearance_dropped");
   lua_newtable(L);
   set_number(L, "scene", r.scene_ms);
   set_number(L, "gripper", r.gripper_ms);
@@ -314,8 +320,10 @@ const Function predictor_methods[] = {
      "truth, nothing for awp), to pass as predict's `analysis` for every gripper of the scene."},
     {"predict", w_Predictor_predict,
      "p:predict(scene, atlas_or_gripper [, {top_k = 5, analysis = SceneAnalysis, grow_px = 1, "
-     "shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2, width_window = 1, "
-     "min_distance_px = 6, min_angle_deg = 30, threads = 1}]) -> grasp, heatmap\n"
+     "shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2, width_window = 2, "
+     "min_distance_px = 6, min_angle_deg = 30, collision_threshold = 0.1, fallback_all_points = true, "
+     "fallback_no_clearance = true, unseen_is_object = true, threads = 0}]) -> grasp, "
+     "heatmap\n"
      "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "
      "resolution comes from the cache). search and truth run the decision rule with the "
      "gripper's atlas at every stride_px-th pixel of every object (max_points > 0 keeps the "
@@ -326,7 +334,7 @@ const Function predictor_methods[] = {
      "point_px = {u, v}, angle_index, angle_deg, width_index, width_mm, score, robustness, "
      "quality, prior, point_feasible, target, pose_world, pose_camera (with a camera), "
      "candidates = {top_k distinct grasps, best first}, instances, points_checked, "
-     "feasible_points, timing_ms = {scene, gripper, total}}; with feasible = false there is no "
+     "feasible_points, clearance_dropped, timing_ms = {scene, gripper, total}}; with feasible = false there is no "
      "point_px and candidates is empty. heatmap: the prior (search) or GPP heatmap (awp), nil "
      "for truth."},
     {nullptr, nullptr, nullptr}};

@@ -308,6 +308,7 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
   if (impl_->meta.prototype.empty())
     fail("GraspModel::predict: the model has no prototype (it was never trained)");
   using clock = std::chrono::steady_clock;
+  nets::adapt_threads();
   const auto t0 = clock::now();
   Prediction out;
   out.heatmap = heatmap(scene, atlas);

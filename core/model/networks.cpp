@@ -1,4 +1,6 @@
 #include "core/model/networks.h"
+
+#include "core/common/cpu_load.h"
 #include <malloc.h>
 #include <algorithm>
 #include <cstdlib>
@@ -213,6 +215,12 @@ torch::Tensor AwpImpl::all_pairs(const AwpFeatures& sf, const AwpFeatures& gf) {
                    .reshape({a * w, sf.map.size(1), sf.map.size(2), sf.map.size(3)});
   if (overlap) fused = fused + overlap_proj(overlap_all(sf.fine, gf.fine));
   return head(fused);
+}
+
+void adapt_threads() {
+  if (const char* env = std::getenv("XGRASP_THREADS"); env && std::atoi(env) > 0) return;
+  const int want = CoreMonitor::shared().threads();
+  if (want != torch::get_num_threads()) torch::set_num_threads(want);
 }
 
 void tune_process() {

@@ -100,5 +100,8 @@ TORCH_MODULE(Awp);
 // blocks over its mmap threshold back to the kernel on free, so each AWP call (a few MB of
 // intermediates) page-faulted all of it again: measured 14 ms against 4 ms per call here.
 void tune_process();
+// Before an inference pass: torch threads = the cores other processes leave free now
+// (core/common/cpu_load.h), unless $XGRASP_THREADS fixes the count.
+void adapt_threads();
 
 }  // namespace xg::nets

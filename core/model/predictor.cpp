@@ -37,7 +37,16 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
   auto rule = cached_rule_atlas(atlas);
   SearchOptions so = o.search;
   so.top_k = o.top_k;
-  const SearchResult s = search_grasps(*rule, analysis.instances, analysis.maps.prior, so);
+  // What R1 keeps clear of beyond the instances: the occupancy map (above the collision
+  // threshold) and, unless told otherwise, every pixel the camera did not measure.
+  cv::Mat maybe_object = analysis.maps.occupancy;
+  if (o.unseen_is_object && !maybe_object.empty() && !scene.valid.empty() &&
+      cv::countNonZero(scene.valid) < scene.valid.rows * scene.valid.cols) {
+    maybe_object = maybe_object.clone();
+    maybe_object.setTo(1.0, scene.valid == 0);
+  }
+  const SearchResult s =
+      search_grasps(*rule, analysis.instances, analysis.maps.prior, so, maybe_object);
   PredictorResult r;
   r.method = method;
   r.feasible = s.feasible;
@@ -59,6 +68,7 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
   r.instances = s.instances;
   r.points_checked = s.points_checked;
   r.feasible_points = s.feasible_points;
+  r.clearance_dropped = s.clearance_dropped;
   r.scene_ms = analysis.ms;
   r.gripper_ms = ms_since(t0);
   r.total_ms = r.scene_ms + r.gripper_ms;

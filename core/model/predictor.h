@@ -28,15 +28,19 @@ namespace xg {
 
 // What analyse() found in a scene, for every gripper after it.
 struct SceneAnalysis {
-  SceneMaps maps;       // the scene network's maps (empty for "truth" and "awp")
-  cv::Mat instances;    // CV_16U instance labels the search runs on (empty for "awp")
-  double ms = 0;        // the whole analysis: network, instances
+  SceneMaps maps;     // the scene network's maps (empty for "truth" and "awp")
+  cv::Mat instances;  // CV_16U instance labels the search runs on (empty for "awp")
+  double ms = 0;      // the whole analysis: network, instances
 };
 
 struct PredictorOptions {
-  int top_k = 5;            // grasps returned, best first, distinct
-  SearchOptions search;     // "search" and "truth" (search.top_k is set from top_k)
-  PredictOptions awp;       // "awp" (awp.top_k is set from top_k)
+  int top_k = 5;         // grasps returned, best first, distinct
+  SearchOptions search;  // "search" and "truth" (search.top_k is set from top_k)
+  // search: R1 also keeps clear of every pixel without a height measurement (a camera's
+  // shadows behind objects and its dropouts): unseen space is not free space. Acts through
+  // search.collision_threshold (< 1); the canonical view has no such pixels.
+  bool unseen_is_object = true;
+  PredictOptions awp;  // "awp" (awp.top_k is set from top_k)
 };
 
 struct PredictedGrasp {
@@ -53,8 +57,9 @@ struct PredictorResult {
   std::string method;
   bool feasible = false;  // search: some action passes on the predicted objects; awp: always
   std::vector<PredictedGrasp> grasps;  // best first; empty when !feasible
-  cv::Mat heatmap;  // CV_32F [0, 1]: search the prior, awp the GPP heatmap
+  cv::Mat heatmap;                     // CV_32F [0, 1]: search the prior, awp the GPP heatmap
   int instances = 0, points_checked = 0, feasible_points = 0;
+  bool clearance_dropped = false;  // search: feasible only without the safety clearance
   double scene_ms = 0;    // analyse() (counted in full for each gripper, as if it ran alone)
   double gripper_ms = 0;  // the per-gripper part
   double total_ms = 0;    // scene_ms + gripper_ms

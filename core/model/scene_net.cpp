@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -78,9 +79,70 @@ TORCH_MODULE(SceneUNet);
 
 }  // namespace nets
 
+namespace {
+
+// The network as inference runs it: each convolution with its batch norm folded in (eval mode:
+// w' = w * g / sqrt(var + eps), b' = beta - mean * g / sqrt(var + eps)), run through oneDNN even
+// where LibTorch's heuristic would take its slow native path for a small or 1 x 1 convolution
+// on one thread, and the last 1 x 1 convolution and the sigmoid done in plain C++. Same
+// arithmetic as the module up to float rounding (SceneNet.FusedMatchesModule).
+struct FoldedConv {
+  torch::Tensor weight, bias;
+  int64_t stride = 1, pad = 0;
+  torch::Tensor operator()(const torch::Tensor& x) const {
+    if (at::hasMKLDNN())
+      return torch::mkldnn_convolution(x, weight, bias, {pad, pad}, {stride, stride}, {1, 1}, 1);
+    return torch::conv2d(x, weight, bias, stride, pad);
+  }
+};
+
+FoldedConv fold(const nets::ConvBlock& block) {
+  const auto& bn = block->bn;
+  const auto scale = bn->weight / torch::sqrt(bn->running_var + bn->options.eps());
+  FoldedConv f;
+  f.weight = (block->conv->weight * scale.view({-1, 1, 1, 1})).contiguous();
+  f.bias = (bn->bias - bn->running_mean * scale).contiguous();
+  f.stride = block->conv->options.stride()->at(0);
+  f.pad = 1;
+  return f;
+}
+
+FoldedConv plain(const torch::nn::Conv2d& conv) {
+  FoldedConv f;
+  f.weight = conv->weight.contiguous();
+  f.bias = conv->bias.contiguous();
+  f.stride = conv->options.stride()->at(0);
+  f.pad = conv->options.kernel_size()->at(0) / 2;
+  return f;
+}
+
+}  // namespace
+
+struct SceneNetFused {
+  FoldedConv e0, e1, e2, e3, e4, d3, d2, d1, d0, reduce, refine;
+  std::vector<float> out_weight, out_bias;  // (3, 8) and (3)
+};
+
 struct SceneNet::Impl {
   SceneNetMeta meta;
   nets::SceneUNet net{nullptr};
+  std::mutex fused_mutex;
+  std::shared_ptr<const SceneNetFused> fused;  // built on the first maps() call
+  std::shared_ptr<const SceneNetFused> fused_net() {
+    std::lock_guard<std::mutex> lock(fused_mutex);
+    if (fused) return fused;
+    torch::NoGradGuard no_grad;
+    auto f = std::make_shared<SceneNetFused>();
+    const auto& n = *net;
+    f->e0 = fold(n.e0), f->e1 = fold(n.e1), f->e2 = fold(n.e2), f->e3 = fold(n.e3);
+    f->e4 = fold(n.e4), f->d3 = fold(n.d3), f->d2 = fold(n.d2), f->d1 = fold(n.d1);
+    f->d0 = fold(n.d0), f->reduce = plain(n.reduce), f->refine = plain(n.refine);
+    const auto w = n.out->weight.reshape({3, -1}).contiguous(), b = n.out->bias.contiguous();
+    f->out_weight.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+    f->out_bias.assign(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
+    fused = f;
+    return fused;
+  }
 };
 
 namespace {
@@ -234,14 +296,73 @@ SceneNet SceneNet::load(const std::string& dir) {
   return n;
 }
 
-SceneMaps SceneNet::maps(const Scene& scene) const {
+void SceneNet::check_scene(const Scene& scene, const char* fn) const {
   const SceneNetMeta& m = impl_->meta;
   if (std::abs(scene.m_per_px - m.m_per_px) > 1e-12)
-    fail("SceneNet::maps: scene resolution ", scene.m_per_px * 1000,
-         " mm/px does not match the model's ", m.m_per_px * 1000, " mm/px");
+    fail(fn, ": scene resolution ", scene.m_per_px * 1000, " mm/px does not match the model's ",
+         m.m_per_px * 1000, " mm/px");
   if (scene.rows() != m.scene_px || scene.cols() != m.scene_px)
-    fail("SceneNet::maps: scene is ", scene.cols(), " x ", scene.rows(), " px, the model takes ",
-         m.scene_px, " x ", m.scene_px);
+    fail(fn, ": scene is ", scene.cols(), " x ", scene.rows(), " px, the model takes ", m.scene_px,
+         " x ", m.scene_px);
+}
+
+SceneMaps SceneNet::maps(const Scene& scene) const {
+  check_scene(scene, "SceneNet::maps");
+  nets::adapt_threads();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto f = impl_->fused_net();
+  torch::InferenceMode inference;
+  const int rows = scene.rows(), cols = scene.cols(), hr = rows / 2, hc = cols / 2;
+  std::vector<float> ch = scene_net_channels(scene);
+  // The 2 x 2 mean of the input (the network's avg_pool2d), computed here in one pass.
+  std::vector<float> half_ch(size_t(kSceneNetInputChannels) * hr * hc);
+  for (int c = 0; c < kSceneNetInputChannels; ++c)
+    for (int y = 0; y < hr; ++y) {
+      const float* a = ch.data() + (size_t(c) * rows + 2 * y) * cols;
+      const float* b = a + cols;
+      float* o = half_ch.data() + (size_t(c) * hr + y) * hc;
+      for (int x = 0; x < hc; ++x)
+        o[x] = 0.25f * ((a[2 * x] + a[2 * x + 1]) + (b[2 * x] + b[2 * x + 1]));
+    }
+  const auto in = torch::from_blob(ch.data(), {1, kSceneNetInputChannels, rows, cols});
+  const auto half = torch::from_blob(half_ch.data(), {1, kSceneNetInputChannels, hr, hc});
+  using nets::SceneUNetImpl;
+  auto x0 = f->e0(half).relu_();
+  auto x1 = f->e1(x0).relu_();
+  auto x2 = f->e2(x1).relu_();
+  auto x3 = f->e3(x2).relu_();
+  auto x4 = f->e4(x3).relu_();
+  auto y = f->d3(torch::cat({SceneUNetImpl::up_to(x4, x3), x3}, 1)).relu_();
+  y = f->d2(torch::cat({SceneUNetImpl::up_to(y, x2), x2}, 1)).relu_();
+  y = f->d1(torch::cat({SceneUNetImpl::up_to(y, x1), x1}, 1)).relu_();
+  y = f->d0(torch::cat({SceneUNetImpl::up_to(y, x0), x0}, 1)).relu_();
+  y = SceneUNetImpl::up_to(f->reduce(y), in);
+  y = f->refine(torch::cat({y, in}, 1)).relu_().contiguous();
+  // The last 1 x 1 convolution and the sigmoid, per pixel, straight into the three maps.
+  const int k_in = int(y.size(1));
+  const size_t plane = size_t(rows) * cols;
+  const float* feat = y.data_ptr<float>();
+  SceneMaps maps;
+  cv::Mat* outs[3] = {&maps.occupancy, &maps.separation, &maps.prior};
+  for (int c = 0; c < 3; ++c) {
+    *outs[c] = cv::Mat(rows, cols, CV_32F);
+    float* o = outs[c]->ptr<float>();
+    const float* w = f->out_weight.data() + size_t(c) * k_in;
+    for (size_t p = 0; p < plane; ++p) o[p] = f->out_bias[size_t(c)];
+    for (int k = 0; k < k_in; ++k) {
+      const float* fk = feat + size_t(k) * plane;
+      const float wk = w[k];
+      for (size_t p = 0; p < plane; ++p) o[p] += wk * fk[p];
+    }
+    for (size_t p = 0; p < plane; ++p) o[p] = 1.f / (1.f + std::exp(-o[p]));
+  }
+  maps.ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return maps;
+}
+
+SceneMaps SceneNet::maps_unfused(const Scene& scene) const {
+  check_scene(scene, "SceneNet::maps_unfused");
   const auto t0 = std::chrono::steady_clock::now();
   torch::NoGradGuard no_grad;
   auto out = torch::sigmoid(impl_->net->forward(scene_tensor(scene))).contiguous();
@@ -249,7 +370,8 @@ SceneMaps SceneNet::maps(const Scene& scene) const {
   maps.occupancy = plane_of(out, 0);
   maps.separation = plane_of(out, 1);
   maps.prior = plane_of(out, 2);
-  maps.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  maps.ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return maps;
 }
 

@@ -63,12 +63,17 @@ class SceneNet {
 
   // The three maps. Throws when the scene's resolution or size differ from the model's (the
   // message names both values). Thread-safe for concurrent calls.
+  // Runs the network with its batch norms folded into the convolutions (built on the first call).
   SceneMaps maps(const Scene& scene) const;
+  // The same through the training graph (the module's forward): what maps() must match, up to
+  // float rounding.
+  SceneMaps maps_unfused(const Scene& scene) const;
 
   struct Impl;
   std::shared_ptr<Impl> impl() const { return impl_; }
 
  private:
+  void check_scene(const Scene& scene, const char* fn) const;
   std::shared_ptr<Impl> impl_;
 };
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 #include "core/common/error.h"
@@ -30,7 +31,8 @@ cv::Mat instances_from_maps(const cv::Mat& occupancy, const cv::Mat& separation,
                             const InstanceOptions& o) {
   if (occupancy.empty()) fail("instances_from_maps: empty occupancy map");
   check_map(occupancy, "instances_from_maps", "occupancy", occupancy.size());
-  if (!separation.empty()) check_map(separation, "instances_from_maps", "separation", occupancy.size());
+  if (!separation.empty())
+    check_map(separation, "instances_from_maps", "separation", occupancy.size());
   if (o.min_pixels < 1) fail("instances_from_maps: min_pixels must be >= 1, got ", o.min_pixels);
   cv::Mat object = occupancy > o.occupancy_threshold;
   cv::Mat core = object.clone();
@@ -162,32 +164,40 @@ void evaluate_points(const RuleAtlas& rule, const ObjectPlanes& collision,
                      int threads, std::vector<ActionSet>& out) {
   out.assign(points.size(), ActionSet());
   if (points.empty()) return;
-  if (threads == 1 || points.size() < 16) {
+  const long block = 4;
+  const long blocks = long((points.size() + size_t(block) - 1) / size_t(block));
+  // OpenMP's team, not threads of our own: after the scene network's pass its workers are still
+  // spinning, so they take the blocks at once instead of competing with new threads for a core.
+  const int n = int(std::min<long>(blocks, threads > 0 ? threads : omp_get_max_threads()));
+  if (n <= 1) {
     rule.evaluate_batch(collision, contact, points.data(), points.size(), out.data());
     return;
   }
-  const int n = threads > 0 ? threads : omp_get_max_threads();
-  const size_t block = 16;
-  const long blocks = long((points.size() + block - 1) / block);
 #pragma omp parallel for num_threads(n) schedule(dynamic)
   for (long b = 0; b < blocks; ++b) {
-    const size_t first = size_t(b) * block, count = std::min(block, points.size() - first);
+    const size_t first = size_t(b * block), count = std::min(size_t(block), points.size() - first);
     rule.evaluate_batch(collision, contact, points.data() + first, count, out.data() + first);
   }
 }
 
 }  // namespace
 
-SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
-                           const SearchOptions& o) {
+namespace {
+
+SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
+                         const SearchOptions& o, const cv::Mat& occupancy) {
   const char* fn = "search_grasps";
   if (instances.empty() || instances.type() != CV_16U)
     fail(fn, ": instances must be a non-empty CV_16U image");
   if (!prior.empty()) check_map(prior, fn, "prior", instances.size());
+  if (!occupancy.empty()) check_map(occupancy, fn, "occupancy", instances.size());
+  if (!(o.collision_threshold >= 0))
+    fail(fn, ": collision_threshold must be >= 0, got ", o.collision_threshold);
   if (o.grow_px < 0 || o.grow_px > 10) fail(fn, ": grow_px must be in [0, 10], got ", o.grow_px);
   if (o.shrink_px < 0 || o.shrink_px > 10)
     fail(fn, ": shrink_px must be in [0, 10], got ", o.shrink_px);
-  if (o.stride_px < 1 || o.stride_px > 64) fail(fn, ": stride_px must be in [1, 64], got ", o.stride_px);
+  if (o.stride_px < 1 || o.stride_px > 64)
+    fail(fn, ": stride_px must be in [1, 64], got ", o.stride_px);
   if (o.max_points < 0) fail(fn, ": max_points must be >= 0, got ", o.max_points);
   if (o.top_k < 1) fail(fn, ": top_k must be >= 1, got ", o.top_k);
   if (o.threads < 0) fail(fn, ": threads must be >= 0, got ", o.threads);
@@ -227,59 +237,88 @@ SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, cons
   if (o.max_points > 0 && int(candidates.size()) > o.max_points) {
     std::vector<size_t> order(candidates.size());
     std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return keys[a] > keys[b]; });
-    std::vector<Candidate> kept;
-    for (size_t k = 0; k < size_t(o.max_points); ++k) kept.push_back(candidates[order[k]]);
-    candidates = std::move(kept);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return keys[a] > keys[b]; });
+    std::vector<Candidate> sorted;
+    sorted.reserve(candidates.size());
+    for (const size_t k : order) sorted.push_back(candidates[k]);
+    candidates = std::move(sorted);
   }
   std::vector<GraspPoint> points;
   points.reserve(candidates.size());
   for (const auto& c : candidates) points.push_back(c.point);
-  result.points_checked = int(points.size());
 
   const int pad = rule.radius() + 2;
-  const cv::Mat grown = grow_labels(labels, o.grow_px);
+  cv::Mat grown = grow_labels(labels, o.grow_px);
+  if (!occupancy.empty() && o.collision_threshold < 1) {
+    // R1 reads only the plane of all objects, so the extra pixels' label does not matter.
+    cv::Mat maybe = occupancy > o.collision_threshold;
+    if (o.grow_px > 0) cv::dilate(maybe, maybe, square(o.grow_px));
+    grown.setTo(cv::Scalar(65535), maybe & (grown == 0));
+  }
   const cv::Mat shrunk = shrink_labels(labels, o.shrink_px);
   std::vector<ActionSet> sets;
   {
     ObjectPlanes collision(grown.ptr<uint16_t>(), grown.rows, grown.cols, pad);
     ObjectPlanes contact(shrunk.ptr<uint16_t>(), shrunk.rows, shrunk.cols, pad);
-    evaluate_points(rule, collision, contact, points, o.threads, sets);
+    // The max_points of highest prior first; only when none of them has a feasible action, the
+    // rest (a small gripper's only fit can lie where the prior is low).
+    const size_t first =
+        o.max_points > 0 ? std::min(points.size(), size_t(o.max_points)) : points.size();
+    std::vector<GraspPoint> head(points.begin(), points.begin() + long(first));
+    evaluate_points(rule, collision, contact, head, o.threads, sets);
+    const bool any =
+        std::any_of(sets.begin(), sets.end(), [](const ActionSet& f) { return f.any(); });
+    if (!any && o.fallback_all_points && first < points.size()) {
+      std::vector<GraspPoint> rest(points.begin() + long(first), points.end());
+      std::vector<ActionSet> more;
+      evaluate_points(rule, collision, contact, rest, o.threads, more);
+      sets.insert(sets.end(), more.begin(), more.end());
+    }
+    points.resize(sets.size());
   }
+  result.points_checked = int(points.size());
 
-  // Each point's best actions, then the distinct best of all.
+  // Each point's best actions, then the distinct best of all. Within a point the order is
+  // robustness, then the smaller width, then the smaller angle (better()), packed in one key.
   std::vector<SearchGrasp> pool;
+  std::vector<uint64_t> order;
+  const int per_point = std::min(o.top_k, 4);
   for (size_t k = 0; k < points.size(); ++k) {
     const ActionSet& f = sets[k];
     if (!f.any()) continue;
     ++result.feasible_points;
     const std::vector<float> r = action_robustness(f, o.angle_window, o.width_window);
+    const std::vector<float> q = action_qualities(f);
     const int n = f.count();
-    std::vector<SearchGrasp> here;
+    order.clear();
     for (int i = 0; i < kNumAngles; ++i)
       for (int j = 0; j < kNumWidths; ++j) {
         if (!f.test(i, j)) continue;
-        SearchGrasp g;
-        g.u = points[k].u;
-        g.v = points[k].v;
-        g.angle_index = i;
-        g.width_index = j;
-        g.target = points[k].target;
-        g.robustness = r[size_t(i * kNumWidths + j)];
-        g.quality = float(action_quality(f, i, j));
-        g.prior = candidates[k].prior;
-        g.point_feasible = n;
-        g.score = g.robustness;
-        here.push_back(g);
+        uint32_t rbits;  // robustness > 0: its float bits order like the values
+        const float rv = r[size_t(i * kNumWidths + j)];
+        std::memcpy(&rbits, &rv, sizeof rbits);
+        order.push_back((uint64_t(~rbits) << 32) | (uint64_t(j) << 8) | uint64_t(i));
       }
-    std::sort(here.begin(), here.end(), better);
-    // A point contributes its best action and a few distinct others (for top_k).
+    std::sort(order.begin(), order.end());
     std::vector<SearchGrasp> kept;
-    for (const auto& g : here) {
+    for (const uint64_t key : order) {
+      SearchGrasp g;
+      g.u = points[k].u;
+      g.v = points[k].v;
+      g.angle_index = int(key & 0xff);
+      g.width_index = int((key >> 8) & 0xff);
+      const size_t a = size_t(g.angle_index * kNumWidths + g.width_index);
+      g.target = points[k].target;
+      g.robustness = r[a];
+      g.quality = q[a];
+      g.prior = candidates[k].prior;
+      g.point_feasible = n;
+      g.score = g.robustness;
       bool ok = true;
       for (const auto& h : kept) ok = ok && distinct(g, h, o);
       if (ok) kept.push_back(g);
-      if (int(kept.size()) >= std::min(o.top_k, 4)) break;
+      if (int(kept.size()) >= per_point) break;
     }
     pool.insert(pool.end(), kept.begin(), kept.end());
   }
@@ -292,6 +331,23 @@ SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, cons
   }
   result.feasible = !result.grasps.empty();
   return result;
+}
+
+}  // namespace
+
+SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
+                           const SearchOptions& o, const cv::Mat& occupancy) {
+  SearchResult r = search_once(rule, instances, prior, o, occupancy);
+  const bool clearance =
+      o.grow_px > 0 || o.shrink_px > 0 || (!occupancy.empty() && o.collision_threshold < 1);
+  if (r.feasible || r.instances == 0 || !o.fallback_no_clearance || !clearance) return r;
+  SearchOptions bare = o;
+  bare.grow_px = bare.shrink_px = 0;
+  bare.collision_threshold = 1;
+  SearchResult again = search_once(rule, instances, prior, bare, occupancy);
+  again.points_checked += r.points_checked;
+  again.clearance_dropped = true;
+  return again;
 }
 
 }  // namespace xg

@@ -41,29 +41,42 @@ cv::Mat instances_from_maps(const cv::Mat& occupancy, const cv::Mat& separation,
                             const InstanceOptions& options = {});
 
 struct SearchOptions {
-  int grow_px = 1;       // R1 clearance: instances dilated by this many pixels (0: none)
-  int shrink_px = 1;     // R2/R3: target eroded by this many pixels (0: none)
-  int stride_px = 2;     // candidate grid: every stride_px-th pixel of every instance
+  int grow_px = 1;    // R1 clearance: instances dilated by this many pixels (0: none)
+  int shrink_px = 1;  // R2/R3: target eroded by this many pixels (0: none)
+  int stride_px = 2;  // candidate grid: every stride_px-th pixel of every instance
   // Candidates checked, highest prior first (ties and no prior: deepest inside the object first);
   // 0: all of them.
   int max_points = 48;
+  // When none of the max_points has a feasible action, check every other candidate too (in
+  // prior order) before saying that no grasp is feasible.
+  bool fallback_all_points = true;
+  // When no candidate has a feasible action with the clearance, search once more on the
+  // instances as predicted (no grow, shrink or collision threshold): a grasp with less margin
+  // rather than none (SearchResult::clearance_dropped says so).
+  bool fallback_no_clearance = true;
   int angle_window = 2;  // robustness window half-widths (angle steps of 5°, width steps)
-  int width_window = 1;
-  int top_k = 5;                // grasps returned, best first
-  double min_distance_px = 6;   // distinct grasps: points farther apart than this...
-  double min_angle_deg = 30;    // ...or angles differing by at least this much
-  int threads = 1;              // rule evaluation threads (1: this thread; 0: OpenMP default)
+  int width_window = 2;
+  int top_k = 5;               // grasps returned, best first
+  double min_distance_px = 6;  // distinct grasps: points farther apart than this...
+  double min_angle_deg = 30;   // ...or angles differing by at least this much
+  // Rule evaluation threads: 0 = OpenMP's current count (the predictor sets it to the cores
+  // other processes leave free, core/common/cpu_load.h), 1 = this thread only.
+  int threads = 0;
+  // R1 also against every pixel whose occupancy (the scene network's map, when search_grasps
+  // gets one) exceeds this, grown by grow_px too: what might be object is kept clear of, while
+  // R2/R3 still need what surely is. >= 1, or no map: R1 against the instances alone.
+  double collision_threshold = 0.1;
 };
 
 struct SearchGrasp {
   int u = 0, v = 0;                      // scene pixel
   int angle_index = 0, width_index = 0;  // θ = 5° · i, W(j)
   uint16_t target = 0;                   // the instance label R2/R3 used
-  float robustness = 0;   // share of feasible actions in the window around the action, (0, 1]
-  float quality = 0;      // q of the action among the point's feasible set (core/label/rule.h)
-  float prior = 0;        // the scene network's grasp-point prior at the point, [0, 1]
-  int point_feasible = 0; // feasible actions at the point, with clearance
-  float score = 0;        // what grasps are ranked by: robustness (ties as the header says)
+  float robustness = 0;    // share of feasible actions in the window around the action, (0, 1]
+  float quality = 0;       // q of the action among the point's feasible set (core/label/rule.h)
+  float prior = 0;         // the scene network's grasp-point prior at the point, [0, 1]
+  int point_feasible = 0;  // feasible actions at the point, with clearance
+  float score = 0;         // what grasps are ranked by: robustness (ties as the header says)
 };
 
 struct SearchResult {
@@ -71,20 +84,21 @@ struct SearchResult {
   std::vector<SearchGrasp> grasps;  // best first, at most top_k, distinct; empty when !feasible
   int instances = 0;                // instances in the label image
   int points_checked = 0;
-  int feasible_points = 0;  // candidate points with at least one feasible action
+  int feasible_points = 0;         // candidate points with at least one feasible action
+  bool clearance_dropped = false;  // found only without the clearance (fallback_no_clearance)
 };
 
 // The search over `instances` (CV_16U labels, 0 = free) at the atlas's resolution. `prior`
 // (CV_32F, same size, may be empty) orders the candidates when max_points caps them, and breaks
-// ties. Throws xg::Error for bad options or image types, naming the value.
+// ties. `occupancy` (CV_32F, same size, may be empty) is what collision_threshold reads. Throws
+// xg::Error for bad options or image types, naming the value.
 SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
-                           const SearchOptions& options = {});
+                           const SearchOptions& options = {}, const cv::Mat& occupancy = {});
 
 // The robustness of every feasible action of one point's set: out[i * 12 + j] = share of
 // feasible actions among angles i ± angle_window (wrapping) and widths j ± width_window (clamped
 // to [0, 11]); 0 for infeasible actions.
-std::vector<float> action_robustness(const ActionSet& feasible, int angle_window,
-                                     int width_window);
+std::vector<float> action_robustness(const ActionSet& feasible, int angle_window, int width_window);
 
 // Labels grown by r pixels (a free pixel within the (2r+1)² square of an object takes the
 // largest label there) and shrunk by r (a pixel stays only when the whole square holds its

@@ -42,10 +42,12 @@ return function(argv)
     grippers[#grippers + 1] = { name = g:name(), atlas = atlas, cold = (xg.time.now() - t0) * 1000 }
   end
   local function measure(label)
-    print(("%s: %s, %d scenes x %d runs, %d thread(s), %.2f mm/px"):format(label, predictor:method(), opt.scenes,
-      opt.runs, xg.time.threads(), res_mm))
-    print(("%-14s %9s %10s %10s %9s %10s %10s"):format("gripper", "scene ms", "gripper ms", "total ms", "p90 ms",
-      "reuse ms", "cold ms"))
+    local fixed = tonumber(os.getenv("XGRASP_THREADS") or "")
+    print(("%s: %s, %d scenes x %d runs, threads %s, %.2f mm/px"):format(label, predictor:method(), opt.scenes,
+      opt.runs, fixed and ("%d ($XGRASP_THREADS)"):format(fixed) or "auto (the cores other processes leave free)",
+      res_mm))
+    print(("%-14s %9s %10s %10s %9s %10s %10s %8s"):format("gripper", "scene ms", "gripper ms", "total ms", "p90 ms",
+      "reuse ms", "cold ms", "threads"))
     local medians = {}
     for _, g in ipairs(grippers) do
       for _ = 1, 3 do predictor:predict(scenes[1], g.atlas, options) end  -- warm-up
@@ -68,8 +70,8 @@ return function(argv)
         end
       end
       medians[g.name] = cli.median(total)
-      print(("%-14s %9.1f %10.1f %10.1f %9.1f %10.1f %10.0f"):format(g.name, cli.median(scene_ms),
-        cli.median(gripper_ms), cli.median(total), p90(total), cli.median(reuse), g.cold))
+      print(("%-14s %9.1f %10.1f %10.1f %9.1f %10.1f %10.0f %8d"):format(g.name, cli.median(scene_ms),
+        cli.median(gripper_ms), cli.median(total), p90(total), cli.median(reuse), g.cold, xg.time.threads()))
     end
     return medians
   end

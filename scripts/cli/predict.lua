@@ -64,6 +64,10 @@ xg.json.write(opt.out .. "/grasp.json", grasp)
 print(("grasp     %s (%s): point (%d, %d) px, angle %.0f deg, width %.1f mm (index %d), score %.3f"):format(
   grasp.gripper, grasp.method, grasp.point_px[1], grasp.point_px[2], grasp.angle_deg, grasp.width_mm,
   grasp.width_index, grasp.score))
+if grasp.clearance_dropped then
+  print(("note      no action passes with the safety clearance (--grow-px %d, --shrink-px %d); this one passes on the objects as predicted, with less margin"):format(
+    grasp.settings.grow_px, grasp.settings.shrink_px))
+end
 print(("timing    scene %.1f ms + gripper %.1f ms = %.1f ms"):format(grasp.timing_ms.scene, grasp.timing_ms.gripper,
   grasp.timing_ms.total))
 if grasp.pose_camera then

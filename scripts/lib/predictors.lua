@@ -14,7 +14,7 @@ M.default_model = { search = "assets/models/scene", awp = "assets/models/default
 
 -- The settings of the search predictor (chosen on validation seeds 9000+, docs/results/search.md).
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
-  width_window = 1 }
+  width_window = 2, collision_threshold = 0.1 }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
 M.awp_defaults = { width_margin = 3, pick = "window", angle_window = 1, points = 1 }
 
@@ -30,6 +30,9 @@ function M.with(options)
     { "shrink-px", arg = "PX", help = "search: R2/R3 on objects shrunk by this", default = s.shrink_px, type = "integer", min = 0, max = 10 },
     { "stride-px", arg = "PX", help = "search: candidate points every PX pixels of every object", default = s.stride_px, type = "integer", min = 1, max = 64 },
     { "max-points", arg = "N", help = "search: candidates checked, highest prior first (0: all)", default = s.max_points, type = "integer", min = 0, max = 100000 },
+    { "collision-threshold", arg = "P", help = "search: R1 also against pixels whose predicted occupancy exceeds P (1: off; the instances are occupancy > 0.5)", default = s.collision_threshold, type = "number", min = 0, max = 1 },
+    { "unseen-free", help = "search: treat pixels without a height measurement as free (by default R1 keeps clear of them, as of the occupancy above --collision-threshold)", flag = true },
+    { "no-fallback", help = "search: when none of the --max-points has a feasible action with the clearance, say so (by default every other candidate is checked, then the instances without clearance)", flag = true },
     { "width-window", arg = "STEPS", help = "search: robustness window, width steps either side", default = s.width_window, type = "integer", min = 0, max = 11 },
     { "angle-window", arg = "STEPS", help = "angle steps (5°) either side: search robustness window (default " .. s.angle_window .. "), awp pick window (default " .. a.angle_window .. ")", type = "integer", min = 0, max = 35 },
     { "width-margin", arg = "STEPS", help = "awp: width steps added to the action nearest the prototype", default = a.width_margin, type = "integer", min = 0, max = 11 },
@@ -69,6 +72,10 @@ function M.options(opt, extra)
     o.stride_px = opt.stride_px or o.stride_px
     o.max_points = opt.max_points or o.max_points
     o.width_window = opt.width_window or o.width_window
+    o.collision_threshold = opt.collision_threshold or o.collision_threshold
+    o.fallback_all_points = not opt.no_fallback
+    o.fallback_no_clearance = not opt.no_fallback
+    o.unseen_is_object = not opt.unseen_free
   end
   o.angle_window = opt.angle_window or o.angle_window
   for k, v in pairs(extra or {}) do o[k] = v end

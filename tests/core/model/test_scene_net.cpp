@@ -79,6 +79,7 @@ TEST(SceneNet, MapsAreProbabilitiesAtSceneSizeAndFilesRoundTrip) {
   EXPECT_EQ(back.meta().training_grippers, meta.training_grippers);
   const SceneMaps m2 = back.maps(s);
   EXPECT_EQ(cv::norm(m.occupancy, m2.occupancy, cv::NORM_INF), 0);
+  EXPECT_LT(cv::norm(m.prior, net.maps_unfused(s).prior, cv::NORM_INF), 1e-4);
   // Another resolution is refused with both values.
   Scene other = s;
   other.m_per_px = 0.002;
@@ -121,6 +122,12 @@ TEST(SceneNet, TrainingLearnsOccupancyResumesAndFeedsTheSearch) {
   cv::Mat truth = s.objects > 0, pred = m.occupancy > 0.5;
   const double iou = double(cv::countNonZero(truth & pred)) / cv::countNonZero(truth | pred);
   EXPECT_GT(iou, 0.5);
+  // The fused inference (batch norms folded, oneDNN, the last layer in C++) is the training
+  // graph up to float rounding, with trained (non-trivial) batch-norm statistics.
+  const SceneMaps ref = net.maps_unfused(s);
+  EXPECT_LT(cv::norm(m.occupancy, ref.occupancy, cv::NORM_INF), 1e-4);
+  EXPECT_LT(cv::norm(m.separation, ref.separation, cv::NORM_INF), 1e-4);
+  EXPECT_LT(cv::norm(m.prior, ref.prior, cv::NORM_INF), 1e-4);
   auto p = make_search_predictor(net);
   PredictorResult r = p->predict(s, atlas, PredictorOptions());
   EXPECT_EQ(r.method, "search");

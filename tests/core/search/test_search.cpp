@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <set>
 
 #include "core/common/error.h"
 #include "core/gripper/spec_gripper.h"
@@ -55,8 +56,7 @@ TEST(Search, EveryReturnedGraspPassesTheRuleOnTheLabels) {
     EXPECT_LE(g.robustness, 1.f);
   }
   // Best first.
-  for (size_t k = 1; k < r.grasps.size(); ++k)
-    EXPECT_GE(r.grasps[k - 1].score, r.grasps[k].score);
+  for (size_t k = 1; k < r.grasps.size(); ++k) EXPECT_GE(r.grasps[k - 1].score, r.grasps[k].score);
 }
 
 TEST(Search, TopKGraspsAreDistinct) {
@@ -124,6 +124,97 @@ TEST(Search, PriorOrdersTheCappedCandidates) {
   EXPECT_FLOAT_EQ(r.grasps[0].prior, 1.f);
 }
 
+TEST(Search, WhenTheCappedPointsHaveNoneTheOtherCandidatesAreChecked) {
+  // The prior points at a 1.5 mm speck no width of the jaw can hold; the box is graspable.
+  cv::Mat l = scene_labels();
+  l.at<uint16_t>(140, 140) = 3;
+  cv::Mat prior(l.size(), CV_32F, cv::Scalar(0));
+  prior.at<float>(140, 140) = 1.f;
+  SearchOptions o;
+  o.max_points = 1;
+  o.fallback_all_points = false;
+  o.fallback_no_clearance = false;
+  SearchResult r = search_grasps(jaw_rule(), l, prior, o);
+  EXPECT_EQ(r.points_checked, 1);
+  EXPECT_FALSE(r.feasible);
+  o.fallback_all_points = true;
+  r = search_grasps(jaw_rule(), l, prior, o);
+  EXPECT_GT(r.points_checked, 1);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_NE(r.grasps[0].target, 3);
+  EXPECT_TRUE(passes(l, r.grasps[0]));
+}
+
+namespace {
+
+// Occupancy 0.3 out to 30 px around the 36 mm disc of scene_labels(), 1 on the objects: not an
+// instance (occupancy <= 0.5), but with collision_threshold 0.2 no fingertip may end in it, and
+// 90 mm is more than the jaw opens, so the disc can no longer be held; the box still can.
+cv::Mat ringed_occupancy(const cv::Mat& labels) {
+  cv::Mat occupancy(labels.size(), CV_32F, cv::Scalar(0));
+  cv::circle(occupancy, cv::Point(115, 110), 30, cv::Scalar(0.3), cv::FILLED);
+  occupancy.setTo(1.0, labels > 0);
+  return occupancy;
+}
+
+}  // namespace
+
+TEST(Search, CollisionThresholdKeepsClearOfWhatMightBeObject) {
+  const cv::Mat l = scene_labels();
+  const cv::Mat occupancy = ringed_occupancy(l);
+  cv::Mat with_ring = l.clone();
+  with_ring.setTo(cv::Scalar(9), (occupancy > 0.2) & (l == 0));
+  SearchOptions o;
+  o.top_k = 100000;  // every point's best grasps
+  o.min_distance_px = 0;
+  o.max_points = 0;
+  o.grow_px = o.shrink_px = 0;  // the threshold alone, so the check below is exact
+  o.fallback_no_clearance = false;
+  auto targets = [](const SearchResult& r) {
+    std::set<int> t;
+    for (const auto& g : r.grasps) t.insert(g.target);
+    return t;
+  };
+  o.collision_threshold = 1;  // off
+  SearchResult r = search_grasps(jaw_rule(), l, cv::Mat(), o, occupancy);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_EQ(targets(r), (std::set<int>{1, 2}));
+  o.collision_threshold = 0.2;
+  r = search_grasps(jaw_rule(), l, cv::Mat(), o, occupancy);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_EQ(targets(r), std::set<int>{1});
+  for (const auto& g : r.grasps) {
+    auto pts = assign_targets(l, {{g.u, g.v}});
+    EXPECT_TRUE(
+        label_points(jaw_rule(), with_ring, pts, 1).front().test(g.angle_index, g.width_index));
+  }
+  o.collision_threshold = -1;
+  EXPECT_THROW(search_grasps(jaw_rule(), l, cv::Mat(), o, occupancy), Error);
+  o.collision_threshold = 0.2;
+  EXPECT_THROW(search_grasps(jaw_rule(), l, cv::Mat(), o, cv::Mat(10, 10, CV_32F)), Error);
+}
+
+TEST(Search, WithoutAnyFitUnderTheClearanceTheBareInstancesAreSearched) {
+  // The disc alone, ringed: nothing passes with the threshold; the fallback drops it.
+  cv::Mat l = scene_labels();
+  l.setTo(0, l == 1);
+  const cv::Mat occupancy = ringed_occupancy(l);
+  SearchOptions o;
+  o.collision_threshold = 0.2;
+  o.fallback_no_clearance = false;
+  SearchResult r = search_grasps(jaw_rule(), l, cv::Mat(), o, occupancy);
+  EXPECT_FALSE(r.feasible);
+  o.fallback_no_clearance = true;
+  r = search_grasps(jaw_rule(), l, cv::Mat(), o, occupancy);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_TRUE(r.clearance_dropped);
+  EXPECT_EQ(r.grasps[0].target, 2);
+  EXPECT_TRUE(passes(l, r.grasps[0]));  // the bare search is the rule on the instances itself
+  r = search_grasps(jaw_rule(), scene_labels(), cv::Mat(), o);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_FALSE(r.clearance_dropped);  // where the clearance leaves a fit, it is kept
+}
+
 TEST(Search, RobustnessIsTheWindowShare) {
   ActionSet f;
   for (int i = 10; i <= 14; ++i) f.set(i, 5);  // five angles at one width
@@ -136,7 +227,7 @@ TEST(Search, RobustnessIsTheWindowShare) {
   ActionSet edge;
   edge.set(0, 11);
   edge.set(0, 10);
-  EXPECT_FLOAT_EQ(action_robustness(edge, 0, 1)[0 * 12 + 11], 1.f);  // clamped: widths 10, 11
+  EXPECT_FLOAT_EQ(action_robustness(edge, 0, 1)[0 * 12 + 11], 1.f);        // clamped: widths 10, 11
   EXPECT_FLOAT_EQ(action_robustness(edge, 1, 0)[0 * 12 + 11], 1.f / 3.f);  // wraps: 71, 0, 1
 }
 
