@@ -90,12 +90,14 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     s.max_points = opt_field_int(L, idx, "max_points", s.max_points);
     s.angle_window = opt_field_int(L, idx, "angle_window", s.angle_window);
     s.width_window = opt_field_int(L, idx, "width_window", s.width_window);
+    s.point_window = opt_field_int(L, idx, "point_window", s.point_window);
     s.min_distance_px = opt_field_number(L, idx, "min_distance_px", s.min_distance_px);
     s.min_angle_deg = opt_field_number(L, idx, "min_angle_deg", s.min_angle_deg);
     s.threads = opt_field_int(L, idx, "threads", s.threads);
     s.collision_threshold = opt_field_number(L, idx, "collision_threshold", s.collision_threshold);
     s.fallback_all_points = opt_field_bool(L, idx, "fallback_all_points", s.fallback_all_points);
-    s.fallback_no_clearance = opt_field_bool(L, idx, "fallback_no_clearance", s.fallback_no_clearance);
+    s.fallback_no_clearance =
+        opt_field_bool(L, idx, "fallback_no_clearance", s.fallback_no_clearance);
     o.unseen_is_object = opt_field_bool(L, idx, "unseen_is_object", o.unseen_is_object);
   }
   if (o.top_k < 1) luaL_error(L, "Predictor:predict: top_k must be >= 1, got %d", o.top_k);
@@ -117,7 +119,8 @@ int w_Predictor_predict(lua_State* L) {
   PredictorResult r;
   catch_except(L, [&] {
     // A given analysis' time is counted in full for each gripper, as if it ran alone.
-    r = given ? p.predictor->predict(scene, *given, atlas, o) : p.predictor->predict(scene, atlas, o);
+    r = given ? p.predictor->predict(scene, *given, atlas, o)
+              : p.predictor->predict(scene, atlas, o);
     return 0;
   });
   lua_newtable(L);
@@ -321,7 +324,9 @@ const Function predictor_methods[] = {
     {"predict", w_Predictor_predict,
      "p:predict(scene, atlas_or_gripper [, {top_k = 5, analysis = SceneAnalysis, grow_px = 1, "
      "shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2, width_window = 2, "
-     "min_distance_px = 6, min_angle_deg = 30, collision_threshold = 0.1, fallback_all_points = true, "
+     "point_window = 1, "
+     "min_distance_px = 6, min_angle_deg = 30, collision_threshold = 0.1, fallback_all_points = "
+     "true, "
      "fallback_no_clearance = true, unseen_is_object = true, threads = 0}]) -> grasp, "
      "heatmap\n"
      "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "
@@ -330,11 +335,13 @@ const Function predictor_methods[] = {
      "highest prior), R1 against the objects grown by grow_px, R2/R3 against them shrunk by "
      "shrink_px, and rank feasible actions by robustness (the share of feasible actions within "
      "angle_window angle steps and width_window width steps). For awp the options are those of "
-     "model:predict (points, width_margin, pick, angle_window). grasp = {method, feasible, gripper, "
+     "model:predict (points, width_margin, pick, angle_window). grasp = {method, feasible, "
+     "gripper, "
      "point_px = {u, v}, angle_index, angle_deg, width_index, width_mm, score, robustness, "
      "quality, prior, point_feasible, target, pose_world, pose_camera (with a camera), "
      "candidates = {top_k distinct grasps, best first}, instances, points_checked, "
-     "feasible_points, clearance_dropped, timing_ms = {scene, gripper, total}}; with feasible = false there is no "
+     "feasible_points, clearance_dropped, timing_ms = {scene, gripper, total}}; with feasible = "
+     "false there is no "
      "point_px and candidates is empty. heatmap: the prior (search) or GPP heatmap (awp), nil "
      "for truth."},
     {nullptr, nullptr, nullptr}};

@@ -200,6 +200,8 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
     fail(fn, ": stride_px must be in [1, 64], got ", o.stride_px);
   if (o.max_points < 0) fail(fn, ": max_points must be >= 0, got ", o.max_points);
   if (o.top_k < 1) fail(fn, ": top_k must be >= 1, got ", o.top_k);
+  if (o.point_window < 0 || o.point_window > 4)
+    fail(fn, ": point_window must be in [0, 4], got ", o.point_window);
   if (o.threads < 0) fail(fn, ": threads must be >= 0, got ", o.threads);
   if (!(o.min_distance_px >= 0) || !(o.min_angle_deg >= 0))
     fail(fn, ": min_distance_px and min_angle_deg must be >= 0");
@@ -279,26 +281,66 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
   }
   result.points_checked = int(points.size());
 
-  // Each point's best actions, then the distinct best of all. Within a point the order is
-  // robustness, then the smaller width, then the smaller angle (better()), packed in one key.
+  // Every evaluated point's action-window shares (none for a point without feasible actions),
+  // and where each grid point's entry is, for the point window.
+  std::vector<std::vector<float>> shares(points.size());
+  for (size_t k = 0; k < points.size(); ++k)
+    if (sets[k].any()) shares[k] = action_robustness(sets[k], o.angle_window, o.width_window);
+  const int grid_cols = (labels.cols + o.stride_px - 1) / o.stride_px;
+  const int grid_rows = (labels.rows + o.stride_px - 1) / o.stride_px;
+  std::vector<int> at_grid;
+  if (o.point_window > 0) {
+    at_grid.assign(size_t(grid_cols) * size_t(grid_rows), -1);
+    for (size_t k = 0; k < points.size(); ++k)
+      at_grid[size_t(points[k].v / o.stride_px) * size_t(grid_cols) +
+              size_t(points[k].u / o.stride_px)] = int(k);
+  }
+
+  // Each point's best actions, then the distinct best of all. Within a point the order is the
+  // score, then the smaller width, then the smaller angle (better()), packed in one key.
   std::vector<SearchGrasp> pool;
   std::vector<uint64_t> order;
+  std::vector<int> neighbours;
+  std::vector<float> score;
   const int per_point = std::min(o.top_k, 4);
   for (size_t k = 0; k < points.size(); ++k) {
     const ActionSet& f = sets[k];
     if (!f.any()) continue;
     ++result.feasible_points;
-    const std::vector<float> r = action_robustness(f, o.angle_window, o.width_window);
+    const std::vector<float>& r = shares[k];
     const std::vector<float> q = action_qualities(f);
     const int n = f.count();
+    // The score: the action-window share averaged over the point and the evaluated grid points
+    // around it (the same action there; 0 where it is infeasible).
+    score = r;
+    if (o.point_window > 0) {
+      neighbours.clear();
+      const int gu = points[k].u / o.stride_px, gv = points[k].v / o.stride_px;
+      for (int dv = -o.point_window; dv <= o.point_window; ++dv)
+        for (int du = -o.point_window; du <= o.point_window; ++du) {
+          const int x = gu + du, y = gv + dv;
+          if ((du == 0 && dv == 0) || x < 0 || y < 0 || x >= grid_cols || y >= grid_rows) continue;
+          const int m = at_grid[size_t(y) * size_t(grid_cols) + size_t(x)];
+          if (m >= 0) neighbours.push_back(m);
+        }
+      if (!neighbours.empty()) {
+        for (size_t a = 0; a < score.size(); ++a) {
+          if (r[a] == 0) continue;
+          float sum = r[a];
+          for (const int m : neighbours)
+            if (!shares[size_t(m)].empty()) sum += shares[size_t(m)][a];
+          score[a] = sum / float(1 + neighbours.size());
+        }
+      }
+    }
     order.clear();
     for (int i = 0; i < kNumAngles; ++i)
       for (int j = 0; j < kNumWidths; ++j) {
         if (!f.test(i, j)) continue;
-        uint32_t rbits;  // robustness > 0: its float bits order like the values
-        const float rv = r[size_t(i * kNumWidths + j)];
-        std::memcpy(&rbits, &rv, sizeof rbits);
-        order.push_back((uint64_t(~rbits) << 32) | (uint64_t(j) << 8) | uint64_t(i));
+        uint32_t bits;  // score > 0: its float bits order like the values
+        const float sv = score[size_t(i * kNumWidths + j)];
+        std::memcpy(&bits, &sv, sizeof bits);
+        order.push_back((uint64_t(~bits) << 32) | (uint64_t(j) << 8) | uint64_t(i));
       }
     std::sort(order.begin(), order.end());
     std::vector<SearchGrasp> kept;
@@ -314,7 +356,7 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
       g.quality = q[a];
       g.prior = candidates[k].prior;
       g.point_feasible = n;
-      g.score = g.robustness;
+      g.score = score[a];
       bool ok = true;
       for (const auto& h : kept) ok = ok && distinct(g, h, o);
       if (ok) kept.push_back(g);

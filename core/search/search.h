@@ -56,6 +56,10 @@ struct SearchOptions {
   bool fallback_no_clearance = true;
   int angle_window = 2;  // robustness window half-widths (angle steps of 5°, width steps)
   int width_window = 2;
+  // Grid steps either side over which the score averages the window share of the same action
+  // at the neighbouring candidate points that were evaluated (0: the point alone): a grasp that
+  // still passes a few pixels away survives a mask that is off by as much.
+  int point_window = 1;
   int top_k = 5;               // grasps returned, best first
   double min_distance_px = 6;  // distinct grasps: points farther apart than this...
   double min_angle_deg = 30;   // ...or angles differing by at least this much

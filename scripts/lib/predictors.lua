@@ -12,9 +12,9 @@ M.default_method = "search"
 -- The shipped models per method (relative to the xgrasp home when not found here).
 M.default_model = { search = "assets/models/scene", awp = "assets/models/default" }
 
--- The settings of the search predictor (chosen on validation seeds 9000+, docs/results/search.md).
+-- The settings of the search predictor (chosen on validation seeds 9000+, docs/search.md).
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
-  width_window = 2, collision_threshold = 0.1 }
+  width_window = 2, point_window = 1, collision_threshold = 0.1 }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
 M.awp_defaults = { width_margin = 3, pick = "window", angle_window = 1, points = 1 }
 
@@ -30,6 +30,7 @@ function M.with(options)
     { "shrink-px", arg = "PX", help = "search: R2/R3 on objects shrunk by this", default = s.shrink_px, type = "integer", min = 0, max = 10 },
     { "stride-px", arg = "PX", help = "search: candidate points every PX pixels of every object", default = s.stride_px, type = "integer", min = 1, max = 64 },
     { "max-points", arg = "N", help = "search: candidates checked, highest prior first (0: all)", default = s.max_points, type = "integer", min = 0, max = 100000 },
+    { "point-window", arg = "STEPS", help = "search: score averaged over the candidate grid points this many steps around (0: the point alone)", default = s.point_window, type = "integer", min = 0, max = 4 },
     { "collision-threshold", arg = "P", help = "search: R1 also against pixels whose predicted occupancy exceeds P (1: off; the instances are occupancy > 0.5)", default = s.collision_threshold, type = "number", min = 0, max = 1 },
     { "unseen-free", help = "search: treat pixels without a height measurement as free (by default R1 keeps clear of them, as of the occupancy above --collision-threshold)", flag = true },
     { "no-fallback", help = "search: when none of the --max-points has a feasible action with the clearance, say so (by default every other candidate is checked, then the instances without clearance)", flag = true },
@@ -73,6 +74,7 @@ function M.options(opt, extra)
     o.max_points = opt.max_points or o.max_points
     o.width_window = opt.width_window or o.width_window
     o.collision_threshold = opt.collision_threshold or o.collision_threshold
+    o.point_window = opt.point_window or o.point_window
     o.fallback_all_points = not opt.no_fallback
     o.fallback_no_clearance = not opt.no_fallback
     o.unseen_is_object = not opt.unseen_free

@@ -215,6 +215,42 @@ TEST(Search, WithoutAnyFitUnderTheClearanceTheBareInstancesAreSearched) {
   EXPECT_FALSE(r.clearance_dropped);  // where the clearance leaves a fit, it is kept
 }
 
+TEST(Search, PointWindowAveragesTheShareOverTheNeighbouringPoints) {
+  const cv::Mat l = scene_labels();
+  SearchOptions o;
+  o.grow_px = o.shrink_px = 0;  // the search's rule is then the rule on the labels
+  o.max_points = 0;             // every grid point evaluated
+  o.top_k = 3;
+  o.point_window = 0;
+  SearchResult alone = search_grasps(jaw_rule(), l, cv::Mat(), o);
+  ASSERT_TRUE(alone.feasible);
+  for (const auto& g : alone.grasps) EXPECT_FLOAT_EQ(g.score, g.robustness);
+  o.point_window = 1;
+  SearchResult r = search_grasps(jaw_rule(), l, cv::Mat(), o);
+  ASSERT_TRUE(r.feasible);
+  for (const auto& g : r.grasps) {
+    // The same action's window share at the grid points around (u, v) that lie on an object.
+    double sum = 0;
+    int n = 0;
+    for (int dv = -2; dv <= 2; dv += 2)
+      for (int du = -2; du <= 2; du += 2) {
+        const int u = g.u + du, v = g.v + dv;
+        if (u < 0 || v < 0 || u >= l.cols || v >= l.rows || !l.at<uint16_t>(v, u)) continue;
+        GraspPoint p;
+        p.u = int16_t(u);
+        p.v = int16_t(v);
+        p.target = l.at<uint16_t>(v, u);
+        const ActionSet f = label_points(jaw_rule(), l, {p}, 1).front();
+        sum += action_robustness(
+            f, o.angle_window, o.width_window)[size_t(g.angle_index * kNumWidths + g.width_index)];
+        ++n;
+      }
+    EXPECT_NEAR(g.score, sum / n, 1e-5) << g.u << "," << g.v;
+  }
+  o.point_window = 5;
+  EXPECT_THROW(search_grasps(jaw_rule(), l, cv::Mat(), o), Error);
+}
+
 TEST(Search, RobustnessIsTheWindowShare) {
   ActionSet f;
   for (int i = 10; i <= 14; ++i) f.set(i, 5);  // five angles at one width
