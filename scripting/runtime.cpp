@@ -7,29 +7,44 @@
 
 namespace xg::lua {
 
-static int proxy_gc(lua_State* L) {
+// The common methods and metamethods can be reached through any xg type's metatable
+// (getmetatable(img).__index.type), so they check that argument 1 is an xg object (a userdata
+// whose metatable carries the __xg mark) before they read it.
+static Proxy* proxy_arg(lua_State* L, const char* fn) {
   auto* p = static_cast<Proxy*>(lua_touserdata(L, 1));
-  if (p) p->~Proxy();
+  if (p && lua_type(L, 1) == LUA_TUSERDATA && lua_getmetatable(L, 1)) {
+    lua_getfield(L, -1, "__xg");
+    const bool ours = lua_toboolean(L, -1);
+    lua_pop(L, 2);
+    if (ours) return p;
+  }
+  luaL_error(L, "%s: expected an xg object, got %s", fn, luaL_typename(L, 1));
+  return nullptr;
+}
+
+// Releases the object rather than running ~Proxy: a __gc called by hand before the collector's
+// must not free the same shared_ptr twice (a reset one owns nothing, so nothing leaks).
+static int proxy_gc(lua_State* L) {
+  proxy_arg(L, "__gc")->object.reset();
   return 0;
 }
 
 static int proxy_release(lua_State* L) {
-  auto* p = static_cast<Proxy*>(lua_touserdata(L, 1));
-  bool had = p && p->object;
-  if (p) p->object.reset();
+  auto* p = proxy_arg(L, "release");
+  bool had = bool(p->object);
+  p->object.reset();
   lua_pushboolean(L, had);
   return 1;
 }
 
 static int proxy_tostring(lua_State* L) {
-  auto* p = static_cast<Proxy*>(lua_touserdata(L, 1));
+  auto* p = proxy_arg(L, "__tostring");
   lua_pushfstring(L, "%s: %p%s", p->type_name, p->object.get(), p->object ? "" : " (released)");
   return 1;
 }
 
 static int proxy_type(lua_State* L) {
-  auto* p = static_cast<Proxy*>(lua_touserdata(L, 1));
-  lua_pushstring(L, p->type_name);
+  lua_pushstring(L, proxy_arg(L, "type")->type_name);
   return 1;
 }
 
@@ -187,6 +202,8 @@ void register_type_impl(lua_State* L, const char* type_name, const Reg* methods,
   luaL_newmetatable(L, type_name);
   lua_pushstring(L, type_name);
   lua_setfield(L, -2, "__name");
+  lua_pushboolean(L, 1);
+  lua_setfield(L, -2, "__xg");  // what proxy_arg checks
   lua_pushcfunction(L, proxy_gc);
   lua_setfield(L, -2, "__gc");
   lua_pushcfunction(L, proxy_release);

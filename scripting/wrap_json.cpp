@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "core/common/error.h"
 #include "core/io/atomic_file.h"
@@ -17,8 +19,20 @@ namespace {
 
 using nlohmann::json;
 
+// Deepest nesting read or written: deeper input is refused before it is built, and a table that
+// contains itself is caught here. Errors inside are C++ exceptions (xg::Error), turned into Lua
+// errors by catch_except once the C++ frames are unwound (a Lua error raised here would jump over
+// their destructors), and every level makes room on the Lua stack first.
+constexpr int kMaxDepth = 64;
+
+void need_stack(lua_State* L, const char* fn) {
+  if (!lua_checkstack(L, 4)) fail(fn, ": out of Lua stack space");
+}
+
 json to_json(lua_State* L, int idx, int depth) {
-  if (depth > 64) luaL_error(L, "xg.json: tables nested more than 64 deep (a cycle?)");
+  if (depth > kMaxDepth)
+    fail("xg.json: tables nested more than ", kMaxDepth, " deep (a table that contains itself?)");
+  need_stack(L, "xg.json");
   idx = lua_absindex(L, idx);
   switch (lua_type(L, idx)) {
     case LUA_TNIL:
@@ -60,8 +74,7 @@ json to_json(lua_State* L, int idx, int depth) {
         } else if (lua_isinteger(L, -2)) {
           key = std::to_string(lua_tointeger(L, -2));
         } else {
-          luaL_error(L, "xg.json: object keys must be strings or integers, got %s",
-                     luaL_typename(L, -2));
+          fail("xg.json: object keys must be strings or integers, got ", luaL_typename(L, -2));
         }
         out[key] = to_json(L, -1, depth + 1);
         lua_pop(L, 1);
@@ -69,12 +82,12 @@ json to_json(lua_State* L, int idx, int depth) {
       return out;
     }
     default:
-      luaL_error(L, "xg.json: cannot encode a %s", luaL_typename(L, idx));
-      return nullptr;
+      fail("xg.json: cannot encode a ", luaL_typename(L, idx));
   }
 }
 
 void push_json(lua_State* L, const json& j) {
+  need_stack(L, "xg.json");
   switch (j.type()) {
     case json::value_t::null:
       lua_pushnil(L);
@@ -111,32 +124,47 @@ void push_json(lua_State* L, const json& j) {
   }
 }
 
+// JSON text parsed with its nesting bounded (nlohmann's parser calls back with the depth).
+json parse_bounded(const std::string& text, const std::string& what) {
+  try {
+    return json::parse(text, [](int depth, json::parse_event_t, json&) {
+      if (depth > kMaxDepth) throw std::length_error("nesting");
+      return true;
+    });
+  } catch (const std::length_error&) {
+    fail(what, " is nested more than ", kMaxDepth, " deep");
+  } catch (const json::exception& e) {
+    fail(what, " is not valid JSON: ", e.what());
+  }
+}
+
 int w_json_encode(lua_State* L) {
   const int indent = int(luaL_optinteger(L, 2, 2));
-  json j = to_json(L, 1, 0);
-  lua_pushstring(L, j.dump(indent).c_str());
+  std::string text;
+  catch_except(L, [&] {
+    text = to_json(L, 1, 0).dump(indent);
+    return 0;
+  });
+  lua_pushlstring(L, text.data(), text.size());
   return 1;
 }
 
 int w_json_decode(lua_State* L) {
-  const char* text = luaL_checkstring(L, 1);
+  size_t n = 0;
+  const char* text = luaL_checklstring(L, 1, &n);
   json j;
   catch_except(L, [&] {
-    try {
-      j = json::parse(text);
-    } catch (const json::exception& e) {
-      fail("xg.json.decode: ", e.what());
-    }
+    j = parse_bounded(std::string(text, n), "xg.json.decode: the text");
+    push_json(L, j);
     return 0;
   });
-  push_json(L, j);
   return 1;
 }
 
 int w_json_write(lua_State* L) {
   std::string path = check_path_arg(L, 1, true);
-  json j = to_json(L, 2, 0);
   return catch_except(L, [&] {
+    const json j = to_json(L, 2, 0);
     write_file_atomic(path, j.dump(2) + "\n");
     return 0;
   });
@@ -144,17 +172,11 @@ int w_json_write(lua_State* L) {
 
 int w_json_read(lua_State* L) {
   std::string path = check_path_arg(L, 1, false);
-  json j;
   catch_except(L, [&] {
-    const std::string text = read_file(path, "xg.json.read");
-    try {
-      j = json::parse(text);
-    } catch (const json::exception& e) {
-      fail("xg.json.read: '", path, "' is not valid JSON: ", e.what());
-    }
+    const json j = parse_bounded(read_file(path, "xg.json.read"), "xg.json.read: '" + path + "'");
+    push_json(L, j);
     return 0;
   });
-  push_json(L, j);
   return 1;
 }
 
@@ -163,16 +185,18 @@ const Function functions[] = {
      "xg.json.encode(value [, indent]) -> string\n"
      "JSON text of a Lua value, indented by `indent` spaces (default 2; -1: one line). Tables "
      "with keys 1..n are arrays, others objects with sorted keys; NaN and inf become null. Error "
-     "for functions, userdata or tables nested over 64 deep."},
+     "for functions, userdata or tables nested over 64 deep (a table that contains itself)."},
     {"decode", w_json_decode,
      "xg.json.decode(text) -> value\n"
-     "The Lua value of JSON text (null becomes nil); error naming the position for bad JSON."},
+     "The Lua value of JSON text (null becomes nil); error naming the position for bad JSON, and "
+     "for JSON nested over 64 deep."},
     {"write", w_json_write,
      "xg.json.write(path, value)\n"
      "Writes value as pretty JSON (2 spaces, newline at the end) atomically."},
     {"read", w_json_read,
      "xg.json.read(path) -> value\n"
-     "Reads a JSON file; error naming the file when it is missing or not valid JSON."},
+     "Reads a JSON file; error naming the file when it is missing, not valid JSON or nested over "
+     "64 deep."},
     {nullptr, nullptr, nullptr}};
 
 }  // namespace

@@ -56,6 +56,73 @@ TEST(Bindings, GripperAndAtlasFromLua) {
             0);
 }
 
+TEST(Bindings, JsonRefusesDeepAndSelfContainingValues) {
+  auto dir = test::temp_dir();
+  const std::string deep_file = (dir / "deep.json").string();
+  test::write_text(dir / "deep.json", std::string(100000, '[') + std::string(100000, ']'));
+  EXPECT_EQ(run(R"lua(
+    local function nested(n) return string.rep("[", n) .. "1" .. string.rep("]", n) end
+    -- 60 levels: within the bound, both ways (each level makes room on the Lua stack).
+    local v = xg.json.decode(nested(60))
+    for _ = 1, 60 do v = v[1] end
+    assert(v == 1)
+    local t = {}
+    local inner = t
+    for _ = 1, 60 do inner[1] = {}; inner = inner[1] end
+    assert(#xg.json.encode(t, -1) == 122)  -- 61 nested arrays
+    -- Deeper: refused with a message, not a crash.
+    for _, n in ipairs({ 65, 100000 }) do
+      local ok, err = pcall(xg.json.decode, nested(n))
+      assert(not ok and err:find("nested more than 64 deep"), err)
+    end
+    local ok, err = pcall(xg.json.read, ")lua" +
+                deep_file + R"lua(")
+    assert(not ok and err:find("deep.json") and err:find("nested more than 64 deep"), err)
+    -- A table that contains itself, and a value JSON cannot hold.
+    local loop = { name = "loop" }
+    loop.self = loop
+    ok, err = pcall(xg.json.encode, loop)
+    assert(not ok and err:find("contains itself"), err)
+    ok, err = pcall(xg.json.write, ")lua" +
+                (dir / "out.json").string() + R"lua(", { f = print })
+    assert(not ok and err:find("cannot encode a function"), err)
+    ok, err = pcall(xg.json.encode, { [{}] = 1 })
+    assert(not ok and err:find("keys must be strings or integers"), err)
+    -- The state is usable afterwards.
+    assert(xg.json.decode(xg.json.encode({ a = { 1, 2 } })).a[2] == 2)
+  )lua"),
+            0);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.json"));
+}
+
+TEST(Bindings, CommonMethodsCheckTheirObject) {
+  // The common methods and metamethods reached through a type's metatable refuse what is not an
+  // xg object, and calling __gc by hand does not free the object twice.
+  auto dir = test::temp_dir();
+  setenv("XGRASP_CACHE", (dir / "cache").c_str(), 1);
+  EXPECT_EQ(run(R"lua(
+    local img = xg.gripper.load("2f-v1"):atlas():mask(0, 0)
+    local mt = getmetatable(img)
+    for _, call in ipairs({
+      function() return mt.__index.type(1) end,
+      function() return mt.__index.release("x") end,
+      function() return mt.__tostring(io.stdout) end,
+      function() return mt.__gc({}) end,
+    }) do
+      local ok, err = pcall(call)
+      assert(not ok and err:find("expected an xg object"), err)
+    end
+    assert(img:type() == "Image" and tostring(img):find("^Image: "))
+    mt.__gc(img)
+    assert(tostring(img):find("released"))
+    assert(not pcall(img.width, img))
+    img = nil
+    collectgarbage()
+    collectgarbage()
+  )lua"),
+            0);
+}
+
 TEST(Bindings, ImagesSaveAndLoadPng) {
   auto dir = test::temp_dir();
   std::string png = (dir / "mask.png").string();
