@@ -103,4 +103,13 @@ LabelFile read_labels(const std::string& path) {
   return l;
 }
 
+void check_label_points(const LabelFile& labels, int cols, int rows, const std::string& path) {
+  for (size_t k = 0; k < labels.points.size(); ++k) {
+    const GraspPoint& p = labels.points[k];
+    if (p.u < 0 || p.v < 0 || p.u >= cols || p.v >= rows)
+      fail("read_labels: '", path, "' point ", k, " at (", p.u, ", ", p.v, ") lies outside the ",
+           cols, " x ", rows, " scene");
+  }
+}
+
 }  // namespace xg

@@ -29,5 +29,8 @@ std::string encode_labels(const LabelFile& labels);
 void write_labels(const std::string& path, const LabelFile& labels);
 // Reads and checks magic, version, sizes and checksum; throws xg::Error naming the file.
 LabelFile read_labels(const std::string& path);
+// Throws xg::Error naming `path` when a point lies outside a cols x rows scene: a file can be
+// intact (its checksum matches) and still not belong to the scene it sits beside.
+void check_label_points(const LabelFile& labels, int cols, int rows, const std::string& path);
 
 }  // namespace xg

@@ -546,8 +546,11 @@ std::vector<GrConvEpochStats> train_grconvnet(
   for (int k = 0, used = 0; k < p.scenes && (o.max_scenes < 0 || used < o.max_scenes); ++k) {
     if (!scene_complete(o.data_dir, k)) continue;
     const fs::path d = fs::path(o.data_dir) / "scenes" / scene_dir_name(k);
-    LabelFile l = read_labels((d / ("labels-" + g->name + ".xgl")).string());
-    GrSample s = make_sample(load_scene(d.string()), l, *g, o);
+    const std::string path = (d / ("labels-" + g->name + ".xgl")).string();
+    LabelFile l = read_labels(path);
+    Scene scene = load_scene(d.string());
+    check_label_points(l, scene.cols(), scene.rows(), path);
+    GrSample s = make_sample(std::move(scene), l, *g, o);
     const bool is_val = double(split_rng() >> 11) * 0x1.0p-53 < o.val_fraction;
     (is_val ? val : train).push_back(std::move(s));
     ++used;

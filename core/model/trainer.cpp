@@ -262,7 +262,9 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     const fs::path d = fs::path(o.data_dir) / "scenes" / scene_dir_name(k);
     Sample s{load_scene(d.string()), {}, {}};
     for (const auto& n : names) {
-      s.labels.push_back(read_labels((d / ("labels-" + n + ".xgl")).string()));
+      const std::string path = (d / ("labels-" + n + ".xgl")).string();
+      s.labels.push_back(read_labels(path));
+      check_label_points(s.labels.back(), s.scene.cols(), s.scene.rows(), path);
       if (o.labels == "base") reduce_to_base_annotation(s.labels.back());
     }
     const bool is_val = double(split_rng() >> 11) * 0x1.0p-53 < o.val_fraction;

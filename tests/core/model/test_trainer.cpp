@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/dataset/label_file.h"
+
 #include <cmath>
 #include <filesystem>
 
@@ -81,6 +83,20 @@ TEST(Trainer, BadOptionsAndMissingAtlasesAreErrors) {
   o.epochs = 1;
   o.data_dir = (dir / "nowhere").string();
   EXPECT_THROW(train_model(o, {{atlas.gripper_name(), &atlas}}), Error);
+  // A label file with a valid checksum whose point lies off the scene: refused, naming it.
+  o.data_dir = test::tiny_dataset(dir / "off", atlas);
+  const std::string victim =
+      o.data_dir + "/scenes/scene-000001/labels-" + atlas.gripper_name() + ".xgl";
+  LabelFile l = read_labels(victim);
+  l.points[0].u = 5000;
+  write_labels(victim, l);
+  try {
+    train_model(o, {{atlas.gripper_name(), &atlas}});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_TRUE(test::contains(e.what(), "scene-000001/labels-")) << e.what();
+    EXPECT_TRUE(test::contains(e.what(), "lies outside")) << e.what();
+  }
 }
 
 TEST(Trainer, ValidationJudgesTheAwpAndCameraViewsAreTrainedOn) {

@@ -1,0 +1,1 @@
+list(APPEND XG_CORE_TESTS core/dataset/test_label_file.cpp)
