@@ -10,9 +10,9 @@
 
 #include "core/cloud/reproject.h"
 #include "core/common/error.h"
-#include "core/formats/rgbd_files.h"
 #include "core/common/hash.h"
 #include "core/dataset/label_file.h"
+#include "core/formats/rgbd_files.h"
 #include "core/io/atomic_file.h"
 
 namespace fs = std::filesystem;
@@ -87,7 +87,7 @@ std::string scene_dir_name(int scene) {
 }
 
 void open_dataset(const std::string& dir, const DatasetParams& params) {
-  if (params.scenes < 1 || params.scenes > 999999)
+  if (params.scenes < 1 || params.scenes > kMaxDatasetScenes)
     fail("open_dataset: scene count must be in [1, 999999], got ", params.scenes);
   if (params.grippers.empty()) fail("open_dataset: no grippers given");
   fs::create_directories(fs::path(dir) / "scenes");
@@ -106,6 +106,37 @@ void open_dataset(const std::string& dir, const DatasetParams& params) {
   // Leftovers of interrupted runs: temp folders and files are never part of a sample.
   for (const auto& e : fs::directory_iterator(fs::path(dir) / "scenes"))
     if (e.path().filename().string().find(".tmp.") != std::string::npos) fs::remove_all(e.path());
+}
+
+void check_dataset_params(const DatasetParams& p, const std::string& path) {
+  auto bad = [&](const char* what, const auto& value, const char* range) {
+    fail("read_dataset: '", path, "': ", what, " is ", value, ", expected ", range);
+  };
+  if (p.scenes < 0 || p.scenes > kMaxDatasetScenes) bad("scenes", p.scenes, "0 to 999999");
+  if (p.rows < 8 || p.rows > 8192) bad("rows", p.rows, "8 to 8192");
+  if (p.cols < 8 || p.cols > 8192) bad("cols", p.cols, "8 to 8192");
+  if (!(p.m_per_px >= 1e-5 && p.m_per_px <= 0.1))
+    bad("mm_per_px", p.m_per_px * 1000, "0.01 to 100");
+  if (p.sampling.stride_px < 1 || p.sampling.stride_px > 1024)
+    bad("point_stride_px", p.sampling.stride_px, "1 to 1024");
+  if (p.sampling.margin_px < 0 || p.sampling.margin_px > 8192)
+    bad("point_margin_px", p.sampling.margin_px, "0 to 8192");
+  if (p.max_objects < 1 || p.max_objects > 1000) bad("max_objects", p.max_objects, "1 to 1000");
+  if (!(p.multi_fraction >= 0 && p.multi_fraction <= 1))
+    bad("multi_fraction", p.multi_fraction, "0 to 1");
+  if (p.grippers.empty()) fail("read_dataset: '", path, "' lists no gripper");
+  for (const auto& g : p.grippers) {
+    // The name becomes part of a file name (labels-NAME.xgl): nothing that leaves the folder.
+    if (g.name.empty() || g.name.size() > 128 || g.name == "." || g.name == ".." ||
+        g.name.find_first_of("/\\") != std::string::npos || g.name.find('\0') != std::string::npos)
+      fail("read_dataset: '", path, "': gripper name '", g.name.substr(0, 128),
+           "' is not a plain file-name part");
+    if (g.fingers < 2 || g.fingers > 16) bad("a gripper's finger count", g.fingers, "2 to 16");
+    if (!(std::isfinite(g.w_min_mm) && std::isfinite(g.w_max_mm) && g.w_min_mm >= 0 &&
+          g.w_min_mm < g.w_max_mm && g.w_max_mm < 10000))
+      fail("read_dataset: '", path, "': gripper '", g.name, "' has widths ", g.w_min_mm, " to ",
+           g.w_max_mm, " mm, expected 0 <= w_min < w_max");
+  }
 }
 
 DatasetParams read_dataset_params(const std::string& dir) {
@@ -136,7 +167,10 @@ DatasetParams read_dataset_params(const std::string& dir) {
     p.camera = j.at("camera").get<bool>();
   } catch (const json::exception& e) {
     fail("read_dataset: '", path, "': ", e.what());
+  } catch (const std::logic_error& e) {  // std::stoull on a hash that is not hexadecimal
+    fail("read_dataset: '", path, "': a gripper hash is not a hexadecimal number");
   }
+  check_dataset_params(p, path);
   return p;
 }
 

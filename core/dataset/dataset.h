@@ -56,7 +56,13 @@ std::string scene_dir_name(int scene);  // "scene-000042"
 // Creates DIR/dataset.json, or checks that an existing one has the same parameters (throws
 // naming the first difference). Removes leftover temp folders of interrupted runs.
 void open_dataset(const std::string& dir, const DatasetParams& params);
+// Reads DIR/dataset.json and checks every value's range (check_dataset_params); throws xg::Error
+// naming the file and the value.
 DatasetParams read_dataset_params(const std::string& dir);
+inline constexpr int kMaxDatasetScenes = 999999;  // scene-NNNNNN folders; the paper has 54 k
+// Scene count, sizes, resolution, sampling and grippers (names that stay file-name parts,
+// finger counts, widths) within range; throws xg::Error naming `path` and the value.
+void check_dataset_params(const DatasetParams& params, const std::string& path);
 
 // True when the scene's folder exists with a manifest (it was completed).
 bool scene_complete(const std::string& dir, int scene);

@@ -1,1 +1,1 @@
-list(APPEND XG_CORE_TESTS core/dataset/test_label_file.cpp)
+list(APPEND XG_CORE_TESTS core/dataset/test_label_file.cpp core/dataset/test_dataset.cpp)
