@@ -21,6 +21,7 @@ namespace {
 
 constexpr size_t kMaxBytes = 16 << 20;      // memory budget of a gripper file
 constexpr int kMaxInstructions = 10000000;  // instruction budget (count hook)
+constexpr int kMaxRepeat = 1000000;         // string.rep's count
 
 struct Budget {
   size_t used = 0;
@@ -53,6 +54,39 @@ struct FileTable {
   }
 };
 
+// string.rep with the count bounded: rep('', 2^50, '') loops 2^50 times in C, where the
+// instruction budget never looks.
+int bounded_rep(lua_State* L) {
+  const lua_Integer n = luaL_checkinteger(L, 2);
+  if (n > kMaxRepeat) return luaL_error(L, "string.rep: count %I is over %d", n, kMaxRepeat);
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 1);
+  lua_call(L, lua_gettop(L) - 1, 1);
+  return 1;
+}
+
+// The string functions a spec file gets, as string.* and as methods of strings: no patterns
+// (find, match, gmatch, gsub backtrack in C, out of the budget's reach), rep bounded.
+void restrict_strings(lua_State* L) {
+  lua_getglobal(L, "string");
+  const int full = lua_gettop(L);
+  lua_newtable(L);
+  for (const char* fn : {"byte", "char", "format", "len", "lower", "reverse", "sub", "upper"}) {
+    lua_getfield(L, full, fn);
+    lua_setfield(L, -2, fn);
+  }
+  lua_getfield(L, full, "rep");
+  lua_pushcclosure(L, bounded_rep, 1);
+  lua_setfield(L, -2, "rep");
+  lua_pushliteral(L, "");
+  lua_getmetatable(L, -1);
+  lua_pushvalue(L, -3);
+  lua_setfield(L, -2, "__index");
+  lua_pop(L, 2);  // the metatable and ""
+  lua_setglobal(L, "string");
+  lua_pop(L, 1);  // the full library
+}
+
 std::unique_ptr<FileTable> evaluate(const std::string& path, const std::string& what) {
   std::string code = read_file(path, what);
   auto ft = std::make_unique<FileTable>();
@@ -64,6 +98,7 @@ std::unique_ptr<FileTable> evaluate(const std::string& path, const std::string& 
   luaL_requiref(L, "string", luaopen_string, 1);
   luaL_requiref(L, "table", luaopen_table, 1);
   lua_settop(L, 0);
+  restrict_strings(L);
   // An empty environment: only the pure libraries and a few safe base functions.
   lua_newtable(L);
   for (const char* lib : {"math", "string", "table"}) {

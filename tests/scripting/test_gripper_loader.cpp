@@ -173,6 +173,17 @@ TEST(GripperLoader, BadSpecsNameTheFieldAndTheFile) {
       write(dir, "memory.lua", "local t = {} for i = 1, 1e8 do t[i] = i end return t"),
       "not enough memory");
   expect_spec_error(write(dir, "io.lua", "return io.open('/etc/passwd')"), "io");
+  // Work in C, where the instruction budget does not look: refused at once.
+  expect_spec_error(write(dir, "rep.lua", "return string.rep('', 2^50, '')"), "is over 1000000");
+  expect_spec_error(write(dir, "rep_method.lua", "return ('x'):rep(2^40)"), "is over 1000000");
+  expect_spec_error(write(dir, "pattern.lua", "return string.find(string.rep('a', 9), '.-.-b')"),
+                    "find");
+  expect_spec_error(write(dir, "pattern_method.lua", "return ('a'):match('.-b')"), "match");
+  // What a spec may use still works.
+  EXPECT_NO_THROW(read_gripper_spec(
+      write(dir, "strings.lua",
+            replace(kGood,
+                    "name = ", "note = nil, name = string.rep('x', 0) .. ('%s'):format('') .. "))));
   expect_spec_error((dir / "absent.lua").string(), "cannot read");
 }
 
