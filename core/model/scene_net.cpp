@@ -100,7 +100,8 @@ FoldedConv fold(const nets::ConvBlock& block) {
   const auto& bn = block->bn;
   const auto scale = bn->weight / torch::sqrt(bn->running_var + bn->options.eps());
   FoldedConv f;
-  f.weight = (block->conv->weight * scale.view({-1, 1, 1, 1})).contiguous();
+  f.weight = (block->conv->weight * scale.view({-1, 1, 1, 1}))
+                 .contiguous(torch::MemoryFormat::ChannelsLast);
   f.bias = (bn->bias - bn->running_mean * scale).contiguous();
   f.stride = block->conv->options.stride()->at(0);
   f.pad = 1;
@@ -109,7 +110,7 @@ FoldedConv fold(const nets::ConvBlock& block) {
 
 FoldedConv plain(const torch::nn::Conv2d& conv) {
   FoldedConv f;
-  f.weight = conv->weight.contiguous();
+  f.weight = conv->weight.contiguous(torch::MemoryFormat::ChannelsLast);
   f.bias = conv->bias.contiguous();
   f.stride = conv->options.stride()->at(0);
   f.pad = conv->options.kernel_size()->at(0) / 2;
@@ -324,8 +325,13 @@ SceneMaps SceneNet::maps(const Scene& scene) const {
       for (int x = 0; x < hc; ++x)
         o[x] = 0.25f * ((a[2 * x] + a[2 * x + 1]) + (b[2 * x] + b[2 * x + 1]));
     }
-  const auto in = torch::from_blob(ch.data(), {1, kSceneNetInputChannels, rows, cols});
-  const auto half = torch::from_blob(half_ch.data(), {1, kSceneNetInputChannels, hr, hc});
+  // Channels-last throughout: oneDNN's convolutions then skip their layout reorders (5.3 against
+  // 7.7 ms for the network on two threads here).
+  const auto cl = torch::MemoryFormat::ChannelsLast;
+  const auto in =
+      torch::from_blob(ch.data(), {1, kSceneNetInputChannels, rows, cols}).contiguous(cl);
+  const auto half =
+      torch::from_blob(half_ch.data(), {1, kSceneNetInputChannels, hr, hc}).contiguous(cl);
   using nets::SceneUNetImpl;
   auto x0 = f->e0(half).relu_();
   auto x1 = f->e1(x0).relu_();
@@ -337,25 +343,30 @@ SceneMaps SceneNet::maps(const Scene& scene) const {
   y = f->d1(torch::cat({SceneUNetImpl::up_to(y, x1), x1}, 1)).relu_();
   y = f->d0(torch::cat({SceneUNetImpl::up_to(y, x0), x0}, 1)).relu_();
   y = SceneUNetImpl::up_to(f->reduce(y), in);
-  y = f->refine(torch::cat({y, in}, 1)).relu_().contiguous();
-  // The last 1 x 1 convolution and the sigmoid, per pixel, straight into the three maps.
+  y = f->refine(torch::cat({y, in}, 1)).relu_().contiguous(cl);
+  // The last 1 x 1 convolution and the sigmoid, per pixel (its features are contiguous in the
+  // channels-last layout), straight into the three maps.
   const int k_in = int(y.size(1));
   const size_t plane = size_t(rows) * cols;
   const float* feat = y.data_ptr<float>();
   SceneMaps maps;
   cv::Mat* outs[3] = {&maps.occupancy, &maps.separation, &maps.prior};
+  float* o[3];
   for (int c = 0; c < 3; ++c) {
     *outs[c] = cv::Mat(rows, cols, CV_32F);
-    float* o = outs[c]->ptr<float>();
-    const float* w = f->out_weight.data() + size_t(c) * k_in;
-    for (size_t p = 0; p < plane; ++p) o[p] = f->out_bias[size_t(c)];
-    for (int k = 0; k < k_in; ++k) {
-      const float* fk = feat + size_t(k) * plane;
-      const float wk = w[k];
-      for (size_t p = 0; p < plane; ++p) o[p] += wk * fk[p];
-    }
-    for (size_t p = 0; p < plane; ++p) o[p] = 1.f / (1.f + std::exp(-o[p]));
+    o[c] = outs[c]->ptr<float>();
   }
+  const float* w = f->out_weight.data();
+  for (size_t p = 0; p < plane; ++p) {
+    const float* fp = feat + p * size_t(k_in);
+    for (int c = 0; c < 3; ++c) {
+      float z = f->out_bias[size_t(c)];
+      for (int k = 0; k < k_in; ++k) z += w[size_t(c) * k_in + k] * fp[k];
+      o[c][p] = z;
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+    for (size_t p = 0; p < plane; ++p) o[c][p] = 1.f / (1.f + std::exp(-o[c][p]));
   maps.ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return maps;
