@@ -231,8 +231,24 @@ void on_sigint(int) {
     lua_sethook(g_sigint_L, watchdog_hook, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
 }
 
-// Message handler of every run: "file:line: message" plus a traceback. The exit request passes
-// through untouched. Non-string error objects use __tostring or their type name.
+// The base library's error and assert, taken when a state is set up (before any script could
+// replace the globals): errors they raise are a script's own and get a traceback.
+lua_CFunction g_base_error = nullptr, g_base_assert = nullptr;
+
+// Whether the error being handled was raised by a C function other than error and assert: a
+// binding or a library refusing its input ("xg.gripper.load: unknown gripper 'x'", a sandbox
+// denial). Its message names the caller's file:line and says what is wrong.
+bool raised_by_a_binding(lua_State* L) {
+  lua_Debug ar;
+  if (!lua_getstack(L, 1, &ar) || !lua_getinfo(L, "Sf", &ar)) return false;
+  const lua_CFunction f = lua_tocfunction(L, -1);
+  lua_pop(L, 1);
+  return std::strcmp(ar.what, "C") == 0 && f && f != g_base_error && f != g_base_assert;
+}
+
+// Message handler of every run: "file:line: message", plus a traceback unless a binding raised
+// it (an input error, not a script bug: the message is what the user needs). The exit request
+// passes through untouched. Non-string error objects use __tostring or their type name.
 int message_handler(lua_State* L) {
   if (lua_touserdata(L, 1) == &kExitSentinel) return 1;
   if (Impl* s = impl_of(L)) s->mem_headroom = true;
@@ -242,6 +258,22 @@ int message_handler(lua_State* L) {
       msg = lua_tostring(L, -1);
     else
       msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
+  }
+  if (raised_by_a_binding(L)) {
+    // Raised for one of xgrasp's own commands (a script under HOME/scripts): where in that
+    // script means nothing to its user, so the message starts with what went wrong.
+    lua_Debug caller;
+    const Impl* s = impl_of(L);
+    if (s && lua_getstack(L, 2, &caller) && lua_getinfo(L, "Sl", &caller) &&
+        caller.source[0] == '@' &&
+        std::string(caller.source + 1).rfind(s->home + "/scripts/", 0) == 0) {
+      luaL_where(L, 2);
+      const std::string where = lua_tostring(L, -1);
+      lua_pop(L, 1);
+      if (!where.empty() && std::string(msg).rfind(where, 0) == 0) msg += where.size();
+    }
+    lua_pushstring(L, msg);
+    return 1;
   }
   luaL_traceback(L, L, msg, 1);
   return 1;
@@ -968,6 +1000,11 @@ int setup(lua_State* L) {
   lua_pushlightuserdata(L, s);
   lua_rawsetp(L, LUA_REGISTRYINDEX, &kStateKey);
   luaL_openlibs(L);
+  lua_getglobal(L, "error");
+  g_base_error = lua_tocfunction(L, -1);
+  lua_getglobal(L, "assert");
+  g_base_assert = lua_tocfunction(L, -1);
+  lua_pop(L, 2);
   setup_stdlib(L, s);
   setup_xg(L, s);
 

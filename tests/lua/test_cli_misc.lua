@@ -20,6 +20,13 @@ local bench = H.expect_run(0, "median ms", "bench", "atlas", "--grippers", "2f-v
 H.expect(bench:find("2f%-v1%s+spec") and bench:find("franka%-urdf%s+urdf"), bench)
 H.expect_run(2, "unknown benchmark 'nope'", "bench", "nope")
 
+-- A command refusing its input: the message alone, not the position in xgrasp's own script or
+-- a traceback.
+do
+  local _, err = H.expect_run(1, "load_gripper: unknown gripper 'no-such'", "atlas", "--gripper", "no-such",
+    "--out", H.work .. "/atlas-none")
+  H.expect(not err:find("traceback", 1, true) and not err:find("atlas.lua:", 1, true), err)
+end
 -- A failing script: file:line, the message and a traceback, exit 1.
 local script = H.write(H.work .. "/fails.lua", "local function f()\n  error('it broke')\nend\nf()\n")
 local _, err = H.expect_run(1, "fails.lua:2: it broke", "run", script)
