@@ -130,6 +130,34 @@ void push_progress(lua_State* L, const Progress& pr) {
   lua_setfield(L, -2, "validation");
 }
 
+// The common frame of the trainer bindings (xg.model.train, xg.grconvnet.train,
+// xg.predictor.train): takes the option table's `progress` and `epoch` callbacks (stack index
+// 1), runs `train(progress_ref, on_epoch)` (on_epoch(stats) calls `epoch` with
+// push_epoch(L, stats)), releases the callbacks, turns an exception into a Lua error once the
+// C++ frames are gone, and returns the history as a list of push_epoch tables.
+template <typename Train, typename PushEpoch>
+int run_trainer(lua_State* L, const char* who, Train&& train, PushEpoch&& push_epoch) {
+  const int progress_ref = callback_ref(L, 1, "progress", who);
+  const int epoch_ref = callback_ref(L, 1, "epoch", who);
+  auto on_epoch = [&](const auto& e) { call_back(L, epoch_ref, who, [&] { push_epoch(L, e); }); };
+  decltype(train(progress_ref, on_epoch)) history;
+  std::string error;
+  try {
+    history = train(progress_ref, on_epoch);
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  luaL_unref(L, LUA_REGISTRYINDEX, progress_ref);
+  luaL_unref(L, LUA_REGISTRYINDEX, epoch_ref);
+  if (!error.empty()) return luaL_error(L, "%s", error.c_str());
+  lua_createtable(L, int(history.size()), 0);
+  for (size_t k = 0; k < history.size(); ++k) {
+    push_epoch(L, history[k]);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  return 1;
+}
+
 // Optional field readers for option tables at stack index `idx` (absent or nil gives `fallback`).
 double opt_field_number(lua_State* L, int idx, const char* key, double fallback);
 int opt_field_int(lua_State* L, int idx, const char* key, int fallback);

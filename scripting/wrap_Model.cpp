@@ -293,47 +293,34 @@ int w_model_train(lua_State* L) {
     return luaL_error(L, "xg.model.train: 'grippers' must be a list of gripper names");
   }
   lua_pop(L, 1);
-  const int progress_ref = callback_ref(L, 1, "progress", "xg.model.train");
-  const int epoch_ref = callback_ref(L, 1, "epoch", "xg.model.train");
+  const char* who = "xg.model.train";
   const std::string home = home_dir(L);
-  std::vector<EpochStats> history;
   std::vector<std::shared_ptr<Atlas>> atlases;
-  std::string error;
-  try {
-    DatasetParams p = read_dataset_params(o.data_dir);
-    std::map<std::string, const Atlas*> by_name;
-    for (const auto& dg : p.grippers) {
-      GripperPtr g = load_gripper(resolve_gripper_file(dg.name, home), home);
-      if (g->content_hash() != dg.hash)
-        fail("xg.model.train: gripper '", dg.name, "' has changed since '", o.data_dir,
-             "' was labelled; relabel the dataset");
-      AtlasOptions ao;
-      ao.m_per_px = p.m_per_px;
-      atlases.push_back(std::make_shared<Atlas>(Atlas::cached(*g, ao, cache_dir() + "/atlas")));
-      by_name[dg.name] = atlases.back().get();
-    }
-    o.on_step = [&](const TrainProgress& pr) {
-      call_back(L, progress_ref, "xg.model.train", [&] {
-        push_progress(L, pr);
-        set_number(L, "gpp_loss", pr.gpp_loss);
-        set_number(L, "awp_loss", pr.awp_loss);
-      });
-    };
-    history = train_model(o, by_name, [&](const EpochStats& e) {
-      call_back(L, epoch_ref, "xg.model.train", [&] { push_epoch(L, e); });
-    });
-  } catch (const std::exception& e) {
-    error = e.what();
-  }
-  luaL_unref(L, LUA_REGISTRYINDEX, progress_ref);
-  luaL_unref(L, LUA_REGISTRYINDEX, epoch_ref);
-  if (!error.empty()) return luaL_error(L, "%s", error.c_str());
-  lua_createtable(L, int(history.size()), 0);
-  for (size_t k = 0; k < history.size(); ++k) {
-    push_epoch(L, history[k]);
-    lua_rawseti(L, -2, lua_Integer(k + 1));
-  }
-  return 1;
+  return run_trainer(
+      L, who,
+      [&](int progress_ref, const auto& on_epoch) {
+        DatasetParams p = read_dataset_params(o.data_dir);
+        std::map<std::string, const Atlas*> by_name;
+        for (const auto& dg : p.grippers) {
+          GripperPtr g = load_gripper(resolve_gripper_file(dg.name, home), home);
+          if (g->content_hash() != dg.hash)
+            fail("xg.model.train: gripper '", dg.name, "' has changed since '", o.data_dir,
+                 "' was labelled; relabel the dataset");
+          AtlasOptions ao;
+          ao.m_per_px = p.m_per_px;
+          atlases.push_back(std::make_shared<Atlas>(Atlas::cached(*g, ao, cache_dir() + "/atlas")));
+          by_name[dg.name] = atlases.back().get();
+        }
+        o.on_step = [&, progress_ref](const TrainProgress& pr) {
+          call_back(L, progress_ref, who, [&] {
+            push_progress(L, pr);
+            set_number(L, "gpp_loss", pr.gpp_loss);
+            set_number(L, "awp_loss", pr.awp_loss);
+          });
+        };
+        return train_model(o, by_name, on_epoch);
+      },
+      [](lua_State* L, const EpochStats& e) { push_epoch(L, e); });
 }
 
 // ---- Tensor ----

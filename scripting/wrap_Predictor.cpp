@@ -285,32 +285,18 @@ int w_predictor_train(lua_State* L) {
   o.threads = opt_field_int(L, 1, "threads", o.threads);
   o.resume = opt_field_bool(L, 1, "resume", false);
   o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
-  const int progress_ref = callback_ref(L, 1, "progress", who);
-  const int epoch_ref = callback_ref(L, 1, "epoch", who);
-  std::vector<SceneNetEpochStats> history;
-  std::string error;
-  try {
-    o.on_step = [&](const SceneNetTrainProgress& pr) {
-      call_back(L, progress_ref, who, [&] {
-        push_progress(L, pr);
-        set_number(L, "loss", pr.loss);
-      });
-    };
-    history = train_scene_net(o, [&](const SceneNetEpochStats& e) {
-      call_back(L, epoch_ref, who, [&] { push_epoch(L, e); });
-    });
-  } catch (const std::exception& e) {
-    error = e.what();
-  }
-  luaL_unref(L, LUA_REGISTRYINDEX, progress_ref);
-  luaL_unref(L, LUA_REGISTRYINDEX, epoch_ref);
-  if (!error.empty()) return luaL_error(L, "%s", error.c_str());
-  lua_createtable(L, int(history.size()), 0);
-  for (size_t k = 0; k < history.size(); ++k) {
-    push_epoch(L, history[k]);
-    lua_rawseti(L, -2, lua_Integer(k + 1));
-  }
-  return 1;
+  return run_trainer(
+      L, who,
+      [&](int progress_ref, const auto& on_epoch) {
+        o.on_step = [&, progress_ref](const SceneNetTrainProgress& pr) {
+          call_back(L, progress_ref, who, [&] {
+            push_progress(L, pr);
+            set_number(L, "loss", pr.loss);
+          });
+        };
+        return train_scene_net(o, on_epoch);
+      },
+      [](lua_State* L, const SceneNetEpochStats& e) { push_epoch(L, e); });
 }
 
 const Function predictor_methods[] = {
