@@ -59,6 +59,10 @@ std::optional<CoreMonitor::Sample> CoreMonitor::sample() const {
 
 double CoreMonitor::other_cores() {
   std::lock_guard<std::mutex> lock(mutex_);
+  // Inside the window the last reading stands: /proc/stat is read once per window, not per pass.
+  if (start_ && std::chrono::duration<double>(std::chrono::steady_clock::now() - start_->wall)
+                        .count() < window_s_)
+    return last_;
   const auto now = sample();
   if (!now) return 0;
   if (!start_) {
@@ -66,7 +70,6 @@ double CoreMonitor::other_cores() {
     return last_;
   }
   const double wall = std::chrono::duration<double>(now->wall - start_->wall).count();
-  if (wall < window_s_) return last_;
   last_ = other_cores_between(start_->cpu, now->cpu, now->own_s - start_->own_s, wall, ticks_per_s_,
                               cores_);
   start_ = now;

@@ -14,9 +14,13 @@
 //
 // Robustness. Among the feasible actions of all candidate points, the pick maximises the share of
 // feasible actions in its neighbourhood (angles i ± angle_window, widths j ± width_window, the
-// window clamped at the widest and narrowest width): a grasp in the middle of a run of feasible
-// angles and widths survives what the clearance does not cover. Ties: more feasible actions at
-// the point, then the higher prior, then the smaller width (the quality rule's preference).
+// window clamped at the widest and narrowest width), averaged over the point and the evaluated
+// candidate points point_window grid steps around it: a grasp in the middle of a run of feasible
+// angles, widths and points survives what the clearance does not cover. Ties: more feasible
+// actions at the point, then the higher prior, then the smaller width (the quality rule's
+// preference). R1 can also keep clear of what only might be object (collision_threshold on the
+// occupancy map), and before "none" the search falls back to every candidate, then to no
+// clearance (fallback_all_points, fallback_no_clearance).
 #include <opencv2/core.hpp>
 
 #include <cstdint>

@@ -43,6 +43,7 @@ return function(argv)
   end
   local function measure(label)
     local fixed = tonumber(os.getenv("XGRASP_THREADS") or "")
+    if fixed and fixed < 1 then fixed = nil end  -- as the product reads it: only N >= 1 fixes the count
     print(("%s: %s, %d scenes x %d runs, threads %s, %.2f mm/px"):format(label, predictor:method(), opt.scenes,
       opt.runs, fixed and ("%d ($XGRASP_THREADS)"):format(fixed) or "auto (the cores other processes leave free)",
       res_mm))
