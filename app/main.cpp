@@ -44,6 +44,7 @@ struct GlobalFlags {
   size_t max_mem_mb = 0;
   bool help = false;
   bool version = false;
+  bool verbose = false;
 };
 
 double parse_seconds(const std::string& flag, const std::string& text) {
@@ -107,6 +108,9 @@ size_t parse_flags(const std::vector<std::string>& a, size_t i, GlobalFlags& f) 
     } else if (name == "--version") {
       no_value();
       f.version = true;
+    } else if (name == "--verbose") {
+      no_value();
+      f.verbose = true;
     } else {
       throw UsageError("unknown option '" + arg + "'");
     }
@@ -200,6 +204,7 @@ void print_help(const fs::path& scripts_root) {
       "                      also takes it from the script's own --out)\n"
       "  --timeout SECONDS   stop the script after SECONDS of wall time (exit code 124)\n"
       "  --max-mem-mb N      cap the Lua heap at N MiB\n"
+      "  --verbose           print every error with its Lua traceback (input errors too)\n"
       "  --scripts DIR       scripts folder (default: %s)\n"
       "  -h, --help          this help\n"
       "  --version           print the version\n"
@@ -382,6 +387,7 @@ int run_main(int argc, char** argv) {
   xg::lua::StateOptions options;
   options.allow_exec = f.allow_exec;
   options.sandbox_out = f.sandbox ? out_dir : std::string();
+  options.verbose = f.verbose;
   options.timeout_s = f.timeout_s;
   options.max_mem_mb = f.max_mem_mb;
   options.script_roots = roots;

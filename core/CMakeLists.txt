@@ -11,6 +11,7 @@ set(XG_CORE_SOURCES
   gripper/atlas.cpp
   gripper/urdf_gripper.cpp
   gripper/mesh.cpp
+  gripper/check.cpp
   render/gl_context.cpp
   render/slab_renderer.cpp
   scene/scene.cpp

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "core/common/error.h"
+#include "core/gripper/check.h"
 #include "core/gripper/spec_gripper.h"
 #include "core/io/atomic_file.h"
 
@@ -381,6 +382,14 @@ UrdfSidecar read_urdf_sidecar(const std::string& path) {
   sc.closing_axis = v3(top.vec("closing_axis", 3, true, {}));
   sc.centre_mm = v3(top.vec("centre_mm", 3, false, {0, 0, 0}));
   sc.use_visual = top.boolean("use_visual", false);
+  const double fingers = top.number("fingers", false, 0);
+  if (top.has("fingers") && !(fingers >= 2 && fingers <= 8 && fingers == std::floor(fingers)))
+    top.bad("fingers", "must be a whole number from 2 to 8, got " + std::to_string(fingers));
+  sc.declared_fingers = int(fingers);
+  const std::string widths = top.string("widths", false, "measured");
+  if (widths != "measured" && widths != "joints")
+    top.bad("widths", "must be \"measured\" or \"joints\", got \"" + widths + "\"");
+  sc.measured_widths = widths == "measured";
   top.push_table("joints", true);
   lua_pushnil(L);
   while (lua_next(L, -2) != 0) {
@@ -452,15 +461,39 @@ std::string resolve_gripper_file(const std::string& name_or_path, const std::str
        "; or pass a path to a .lua spec)");
 }
 
-GripperPtr load_gripper(const std::string& name_or_path, const std::string& home) {
+GripperPtr load_gripper(const std::string& name_or_path, const std::string& home,
+                        const GripperLoadOptions& options, std::vector<std::string>* warnings) {
   std::string file = resolve_gripper_file(name_or_path, home);
   // Peek: a sidecar has a `urdf` field. Evaluating twice is cheap for these small files.
   auto ft = evaluate(file, "gripper file");
   lua_getfield(ft->L, 1, "urdf");
   bool is_urdf = !lua_isnil(ft->L, -1);
   ft.reset();
-  if (is_urdf) return UrdfGripper::load(read_urdf_sidecar(file));
-  return std::make_shared<SpecGripper>(read_gripper_spec(file));
+  GripperPtr gripper;
+  GripperCheckOptions check;
+  std::string where;
+  if (is_urdf) {
+    UrdfSidecar sc = read_urdf_sidecar(file);
+    check.declared_fingers = sc.declared_fingers;
+    gripper = UrdfGripper::load(sc);
+    where = "urdf gripper '" + file + "': ";
+  } else {
+    gripper = std::make_shared<SpecGripper>(read_gripper_spec(file));
+    where = "gripper spec '" + file + "': ";
+  }
+  if (options.check) {
+    auto found = enforce_check(check_gripper(*gripper, check), where, options.strict);
+    if (warnings) warnings->insert(warnings->end(), found.begin(), found.end());
+  }
+  return gripper;
+}
+
+int declared_fingers(const std::string& file) {
+  auto ft = evaluate(file, "gripper file");
+  lua_getfield(ft->L, 1, "urdf");
+  bool is_urdf = !lua_isnil(ft->L, -1);
+  ft.reset();
+  return is_urdf ? read_urdf_sidecar(file).declared_fingers : 0;
 }
 
 }  // namespace xg::lua

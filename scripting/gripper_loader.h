@@ -20,8 +20,18 @@ UrdfSidecar read_urdf_sidecar(const std::string& path);
 // NAME (a shipped gripper: <home>/assets/grippers/NAME.lua, then .../urdf/NAME.lua) or PATH to a
 // .lua file -> the file's path. Throws listing the shipped names when NAME is unknown.
 std::string resolve_gripper_file(const std::string& name_or_path, const std::string& home);
-// Loads a spec or URDF gripper from NAME or PATH.
-GripperPtr load_gripper(const std::string& name_or_path, const std::string& home);
+struct GripperLoadOptions {
+  bool check = true;    // run check_gripper (core/gripper/check.h): errors refuse the gripper
+  bool strict = false;  // warnings refuse it too
+};
+// Loads a spec or URDF gripper from NAME or PATH and checks it; the check's warnings (each
+// "WHERE: FIELD: MESSAGE") are appended to `warnings` when given.
+GripperPtr load_gripper(const std::string& name_or_path, const std::string& home,
+                        const GripperLoadOptions& options = {},
+                        std::vector<std::string>* warnings = nullptr);
+// The finger count a file declares (a sidecar's `fingers`; 0 when none, and for specs, whose
+// fingers are listed).
+int declared_fingers(const std::string& file);
 // Names of the shipped grippers: specs, then URDF sidecars.
 std::vector<std::string> shipped_grippers(const std::string& home, bool include_urdf = true);
 

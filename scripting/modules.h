@@ -3,7 +3,12 @@
 // (xg.gripper, xg.atlas, xg.image, xg.time) and registers every userdata type.
 #include <lua.hpp>
 
+#include <memory>
 #include <string>
+
+namespace xg {
+class Gripper;
+}
 
 namespace xg::lua {
 
@@ -29,6 +34,9 @@ void open_sim(lua_State* L);        // xg.sim, type SimWorld (physics trials, wr
 
 // The xgrasp home (folder with scripts/ and assets/): xg.home when set, else the source tree.
 std::string home_dir(lua_State* L);
+// Loads a gripper (NAME or PATH) for a binding: checked as xg.gripper.load checks it, strict when
+// xg.gripper.set_strict(true) was called (`--strict`), each warning printed once to stderr.
+std::shared_ptr<const Gripper> load_gripper_checked(lua_State* L, const std::string& name_or_path);
 // The atlas cache folder: $XGRASP_CACHE, else $XDG_CACHE_HOME/xgrasp, else ~/.cache/xgrasp.
 std::string cache_dir();
 

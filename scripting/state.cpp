@@ -259,7 +259,8 @@ int message_handler(lua_State* L) {
     else
       msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
   }
-  if (raised_by_a_binding(L)) {
+  const Impl* self = impl_of(L);
+  if (!(self && self->opt.verbose) && raised_by_a_binding(L)) {
     // Raised for one of xgrasp's own commands (a script under HOME/scripts): where in that
     // script means nothing to its user, so the message starts with what went wrong.
     lua_Debug caller;

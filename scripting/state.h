@@ -63,6 +63,7 @@ struct StateOptions {
   std::string sandbox_out;  // non-empty: sandbox mode, file access only under this folder
   double timeout_s = 0;     // seconds per run (wall clock); 0 = none
   size_t max_mem_mb = 0;    // Lua heap cap in MiB; 0 = none
+  bool verbose = false;     // every error with its traceback (input errors too)
   // Where `require` finds modules: <root>/?.lua and <root>/lib/?.lua, in order. Outside the
   // sandbox these come before the default package.path.
   std::vector<std::string> script_roots;

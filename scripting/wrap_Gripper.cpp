@@ -1,10 +1,16 @@
 // Lua type Gripper and module xg.gripper: load(name|path), list(), plus gripper:atlas(opts).
+#include <cstdio>
+#include <set>
+
 #include "core/gripper/atlas.h"
+#include "core/gripper/check.h"
 #include "core/gripper/spec_gripper.h"
 #include "scripting/gripper_loader.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/wrap_Atlas.h"
+#include "scripting/wrap_Image.h"
+#include "viz/gripper_check.h"
 
 namespace xg::lua {
 
@@ -77,16 +83,163 @@ int w_Gripper_atlas(lua_State* L) {
   return 2;
 }
 
-int w_gripper_load(lua_State* L) {
-  std::string what = luaL_checkstring(L, 1);
+constexpr const char* kStrictKey = "xg.gripper.strict";
+constexpr const char* kWarnedKey = "xg.gripper.warned";
+
+bool strict_loading(lua_State* L) {
+  lua_getfield(L, LUA_REGISTRYINDEX, kStrictKey);
+  bool strict = lua_toboolean(L, -1);
+  lua_pop(L, 1);
+  return strict;
+}
+
+// Prints each warning once per state (commands load the same gripper several times).
+void print_warnings(lua_State* L, const std::vector<std::string>& warnings) {
+  lua_getfield(L, LUA_REGISTRYINDEX, kWarnedKey);
+  if (!lua_istable(L, -1)) {
+    lua_pop(L, 1);
+    lua_newtable(L);
+    lua_pushvalue(L, -1);
+    lua_setfield(L, LUA_REGISTRYINDEX, kWarnedKey);
+  }
+  for (const auto& w : warnings) {
+    lua_getfield(L, -1, w.c_str());
+    bool seen = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    if (seen) continue;
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
+    lua_pushboolean(L, 1);
+    lua_setfield(L, -2, w.c_str());
+  }
+  lua_pop(L, 1);
+}
+
+GripperPtr load_with(lua_State* L, const std::string& what, GripperLoadOptions options) {
   std::string home = home_dir(L);
   GripperPtr g;
+  std::vector<std::string> warnings;
   catch_except(L, [&] {
     std::string file = resolve_gripper_file(what, home);
-    g = load_gripper(file, home);
+    g = load_gripper(file, home, options, &warnings);
     return 0;
   });
-  push_type(L, kType, std::const_pointer_cast<Gripper>(g));
+  print_warnings(L, warnings);
+  return g;
+}
+
+int w_gripper_load(lua_State* L) {
+  std::string what = luaL_checkstring(L, 1);
+  GripperLoadOptions options;
+  options.strict = opt_field_bool(L, 2, "strict", strict_loading(L));
+  options.check = opt_field_bool(L, 2, "check", true);
+  push_type(L, kType, std::const_pointer_cast<Gripper>(load_with(L, what, options)));
+  return 1;
+}
+
+int w_gripper_set_strict(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TBOOLEAN);
+  lua_pushboolean(L, lua_toboolean(L, 1));
+  lua_setfield(L, LUA_REGISTRYINDEX, kStrictKey);
+  return 0;
+}
+
+GripperCheckOptions check_options(lua_State* L, const Gripper& g, int idx) {
+  GripperCheckOptions o;
+  if (auto* u = dynamic_cast<const UrdfGripper*>(&g))
+    o.declared_fingers = u->sidecar().declared_fingers;
+  o.declared_fingers = opt_field_int(L, idx, "fingers", o.declared_fingers);
+  o.width_tolerance = opt_field_number(L, idx, "width_tolerance", o.width_tolerance);
+  o.centre_tolerance_mm = opt_field_number(L, idx, "centre_tolerance_mm", o.centre_tolerance_mm);
+  return o;
+}
+
+void push_vec2(lua_State* L, const Eigen::Vector2d& v) {
+  lua_createtable(L, 2, 0);
+  lua_pushnumber(L, v.x());
+  lua_rawseti(L, -2, 1);
+  lua_pushnumber(L, v.y());
+  lua_rawseti(L, -2, 2);
+}
+
+int w_Gripper_check(lua_State* L) {
+  auto g = check_shared<const Gripper>(L, 1, kType);
+  GripperCheckOptions o = check_options(L, *g, 2);
+  GripperCheck r;
+  catch_except(L, [&] {
+    r = check_gripper(*g, o);
+    return 0;
+  });
+  lua_newtable(L);
+  set_int(L, "fingers", r.finger_count);
+  set_int(L, "separate_pieces", r.separate_pieces);
+  set_int(L, "declared_fingers", r.declared_fingers);
+  lua_pushstring(L, r.gap_mode.c_str());
+  lua_setfield(L, -2, "gap_mode");
+  lua_createtable(L, kNumWidths, 0);
+  for (int j = 0; j < kNumWidths; ++j) {
+    lua_pushnumber(L, r.width_mm[size_t(j)]);
+    lua_rawseti(L, -2, j + 1);
+  }
+  lua_setfield(L, -2, "width_mm");
+  lua_createtable(L, kNumWidths, 0);
+  for (int j = 0; j < kNumWidths; ++j) {
+    lua_pushnumber(L, r.gap_mm[size_t(j)]);
+    lua_rawseti(L, -2, j + 1);
+  }
+  lua_setfield(L, -2, "gap_mm");
+  set_number(L, "stroke_mm", r.stroke_mm);
+  set_number(L, "max_width_error_mm", r.max_width_error_mm());
+  push_vec2(L, r.centre_offset_mm);
+  lua_setfield(L, -2, "centre_offset_mm");
+  set_number(L, "mirror_iou_x", r.mirror_iou_x);
+  set_number(L, "mirror_iou_y", r.mirror_iou_y);
+  lua_createtable(L, int(r.fingers.size()), 0);
+  for (size_t k = 0; k < r.fingers.size(); ++k) {
+    const auto& f = r.fingers[k];
+    lua_newtable(L);
+    push_vec2(L, f.centroid_open_mm);
+    lua_setfield(L, -2, "open_mm");
+    push_vec2(L, f.centroid_closed_mm);
+    lua_setfield(L, -2, "closed_mm");
+    push_vec2(L, f.extent_open_mm);
+    lua_setfield(L, -2, "pad_mm");
+    set_number(L, "area_mm2", f.area_open_mm2);
+    set_number(L, "inner_open_mm", f.inner_open_mm);
+    set_number(L, "inner_closed_mm", f.inner_closed_mm);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "finger_measures");
+  lua_createtable(L, int(r.findings.size()), 0);
+  for (size_t k = 0; k < r.findings.size(); ++k) {
+    const auto& f = r.findings[k];
+    lua_newtable(L);
+    lua_pushstring(L, f.severity == CheckSeverity::kError ? "error" : "warning");
+    lua_setfield(L, -2, "severity");
+    lua_pushstring(L, f.field.c_str());
+    lua_setfield(L, -2, "field");
+    lua_pushstring(L, f.message.c_str());
+    lua_setfield(L, -2, "message");
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "findings");
+  set_int(L, "errors", r.errors());
+  set_int(L, "warnings", r.warnings());
+  lua_pushstring(L, format_check(r).c_str());
+  lua_setfield(L, -2, "report");
+  return 1;
+}
+
+int w_Gripper_check_picture(lua_State* L) {
+  auto g = check_shared<const Gripper>(L, 1, kType);
+  GripperCheckOptions o = check_options(L, *g, 2);
+  viz::GripperCheckPictureOptions po;
+  po.size_px = opt_field_int(L, 2, "size_px", po.size_px);
+  cv::Mat image;
+  catch_except(L, [&] {
+    image = viz::gripper_check_picture(*g, check_gripper(*g, o), po);
+    return 0;
+  });
+  push_image(L, std::move(image));
   return 1;
 }
 
@@ -139,13 +292,32 @@ const Function methods[] = {
      "The gripper's 864 masks and paths at res_mm mm/px; supersample (odd) is the footprint "
      "grid's refinement. With cache, read from or stored in cache_dir (default "
      "xg.cache_dir() .. \"/atlas\"); hit tells whether it came from the cache."},
+    {"check", w_Gripper_check,
+     "gripper:check{fingers = declared, width_tolerance = 0.05, centre_tolerance_mm = 3} -> "
+     "table\n"
+     "Measures the fingertips at angle 0 and compares them with the declaration: fields "
+     "fingers, separate_pieces, gap_mode (\"opposed\" or \"radial\"), width_mm and gap_mm (12 "
+     "each, W(j) and the measured inner gap), stroke_mm, max_width_error_mm, centre_offset_mm "
+     "{x, y}, mirror_iou_x, mirror_iou_y, finger_measures (open_mm, closed_mm, pad_mm, area_mm2, "
+     "inner_open_mm, inner_closed_mm per finger), findings ({severity, field, message}), errors, "
+     "warnings and report (the text `xgrasp gripper check` prints). fingers defaults to a "
+     "sidecar's `fingers`."},
+    {"check_picture", w_Gripper_check_picture,
+     "gripper:check_picture{size_px = 600, fingers = declared} -> Image\n"
+     "The check drawn: fingertips at open, half and closed, an arrow per finger, the grasp "
+     "centre, and the findings under it."},
     {nullptr, nullptr, nullptr}};
 const Function functions[] = {
     {"load", w_gripper_load,
-     "xg.gripper.load(name_or_path) -> Gripper\n"
+     "xg.gripper.load(name_or_path, {strict = false, check = true}) -> Gripper\n"
      "A shipped gripper by name (assets/grippers/NAME.lua, then assets/grippers/urdf/NAME.lua) "
      "or a spec or URDF sidecar file by path; error listing the shipped names for an unknown "
-     "name."},
+     "name. The gripper is checked (gripper:check()): an error refuses it with the field named, "
+     "a warning is printed to stderr once, and strict (default: xg.gripper.set_strict) refuses "
+     "warnings too."},
+    {"set_strict", w_gripper_set_strict,
+     "xg.gripper.set_strict(on)\n"
+     "Makes every later gripper load refuse check warnings as errors (what --strict does)."},
     {"list", w_gripper_list,
      "xg.gripper.list{urdf = true} -> {names}\n"
      "The shipped grippers' names: the specs, then (with urdf) the URDF sidecars."},
@@ -155,6 +327,12 @@ const Function functions[] = {
     {nullptr, nullptr, nullptr}};
 
 }  // namespace
+
+GripperPtr load_gripper_checked(lua_State* L, const std::string& name_or_path) {
+  GripperLoadOptions options;
+  options.strict = strict_loading(L);
+  return load_with(L, name_or_path, options);
+}
 
 void open_gripper(lua_State* L) {
   register_type(L, kType, methods,

@@ -114,30 +114,47 @@ int w_scene_load(lua_State* L) {
   return 1;
 }
 
-int w_scene_synthetic(lua_State* L) {
+}  // namespace
+
+SyntheticSceneOptions synthetic_options(lua_State* L, int idx, const char* who) {
   SyntheticSceneOptions o;
-  std::string split = opt_field_string(L, 1, "split", "train");
-  o.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
-  o.max_objects = opt_field_int(L, 1, "max_objects", o.max_objects);
-  o.multi_fraction = opt_field_number(L, 1, "multi_fraction", o.multi_fraction);
-  o.view.rows = o.view.cols = opt_field_int(L, 1, "size_px", o.view.rows);
-  o.view.m_per_px = opt_field_number(L, 1, "res_mm", o.view.m_per_px * 1000) / 1000;
-  o.render_camera = opt_field_bool(L, 1, "camera", true);
-  const bool reprojected = opt_field_bool(L, 1, "reprojected", false);
-  if (reprojected && !o.render_camera)
-    return luaL_error(L, "xg.scene.synthetic: reprojected = true needs camera = true");
-  if (lua_istable(L, 1) && lua_getfield(L, 1, "objects") == LUA_TTABLE) {
+  const std::string split = opt_field_string(L, idx, "split", "train");
+  if (split != "train" && split != "test")
+    luaL_error(L, "%s: split must be \"train\" or \"test\", got \"%s\"", who, split.c_str());
+  o.split = split == "test" ? Split::Test : Split::Train;
+  o.seed = uint64_t(opt_field_number(L, idx, "seed", 0));
+  o.max_objects = opt_field_int(L, idx, "max_objects", o.max_objects);
+  o.multi_fraction = opt_field_number(L, idx, "multi_fraction", o.multi_fraction);
+  o.view.rows = o.view.cols = opt_field_int(L, idx, "size_px", o.view.rows);
+  o.view.m_per_px = opt_field_number(L, idx, "res_mm", o.view.m_per_px * 1000) / 1000;
+  o.render_camera = opt_field_bool(L, idx, "camera", true);
+  o.each_user_object_once = opt_field_bool(L, idx, "each_object_once", false);
+  o.rest_pose_rank = opt_field_int(L, idx, "rest_pose", -1);
+  if (lua_istable(L, idx) && lua_getfield(L, idx, "objects") == LUA_TTABLE) {
     for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
       lua_rawgeti(L, -1, k);
-      const Object* obj = test_object(L, -1);
-      if (!obj) return luaL_error(L, "xg.scene.synthetic: objects[%d] is not an Object", int(k));
-      o.user_objects.push_back(*obj);
+      if (!test_object(L, -1)) luaL_error(L, "%s: objects[%d] is not an Object", who, int(k));
+      lua_pop(L, 1);
+    }
+    for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
+      lua_rawgeti(L, -1, k);
+      o.user_objects.push_back(*test_object(L, -1));
       lua_pop(L, 1);
     }
   }
+  if (lua_istable(L, idx)) lua_pop(L, 1);
+  return o;
+}
+
+namespace {
+
+int w_scene_synthetic(lua_State* L) {
+  const bool reprojected = opt_field_bool(L, 1, "reprojected", false);
+  if (reprojected && !opt_field_bool(L, 1, "camera", true))
+    return luaL_error(L, "xg.scene.synthetic: reprojected = true needs camera = true");
+  SyntheticSceneOptions o = synthetic_options(L, 1, "xg.scene.synthetic");
   std::shared_ptr<Scene> s, view;
   catch_except(L, [&] {
-    o.split = parse_split(split);
     SyntheticScene made = generate_scene(o);
     if (reprojected) {
       // What a robot's camera gives, on the canonical pixel grid: the noisy perspective frame
@@ -199,15 +216,18 @@ const Function functions[] = {
      "the problem."},
     {"synthetic", w_scene_synthetic,
      "xg.scene.synthetic{split = \"train\", seed = 0, max_objects = 3, multi_fraction = 0.4, "
-     "size_px = 224, res_mm = 1.5, camera = true, reprojected = false, objects = {Object, ...}} "
-     "-> Scene [, Scene]\n"
+     "size_px = 224, res_mm = 1.5, camera = true, reprojected = false, objects = {Object, ...}, "
+     "each_object_once = false, rest_pose = -1} -> Scene [, Scene]\n"
      "A rendered table-top scene with 1..max_objects objects (more than one with probability "
      "multi_fraction) from the split's families (\"train\" or \"test\"), deterministic for "
      "the seed; size_px square at res_mm mm/px. camera also renders the perspective RGB-D view "
      "(the scene gets its camera pose); objects draws from these Objects instead of the "
      "families. reprojected = true (needs camera) also returns, second, the scene rebuilt from "
      "that noisy perspective RGB-D frame through the cloud pipeline (as xg.scene.from_rgbd) on "
-     "the same pixel grid, carrying the first scene's ground-truth object masks."},
+     "the same pixel grid, carrying the first scene's ground-truth object masks. "
+     "each_object_once places every one of `objects` once, in order (error when one does not "
+     "fit); rest_pose >= 0 rests each object on its stable face of that rank (0 = the most "
+     "probable) instead of a random one."},
     {nullptr, nullptr, nullptr}};
 
 }  // namespace

@@ -213,6 +213,8 @@ int w_sim_synthetic(lua_State* L) {
   o.view.rows = o.view.cols = opt_field_int(L, 1, "size_px", o.view.rows);
   o.view.m_per_px = opt_field_number(L, 1, "res_mm", o.view.m_per_px * 1000) / 1000;
   o.render_camera = false;
+  o.each_user_object_once = opt_field_bool(L, 1, "each_object_once", false);
+  o.rest_pose_rank = opt_field_int(L, 1, "rest_pose", -1);
   if (lua_istable(L, 1) && lua_getfield(L, 1, "objects") == LUA_TTABLE) {
     for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
       lua_rawgeti(L, -1, k);
@@ -392,7 +394,8 @@ const Function functions[] = {
      "size_px = 224, res_mm = 1.5, objects = {Object, ...}} -> SimWorld\n"
      "The synthetic scene xg.scene.synthetic makes for the same options (no camera view), with "
      "its objects' geometry and poses for physics; objects draws from these Objects instead of "
-     "the families."},
+     "the families (each_object_once and rest_pose as there): the way to trials on user meshes, "
+     "whose scene folders xg.sim.world cannot rebuild."},
     {"world", w_sim_world,
      "xg.sim.world(scene) -> SimWorld\n"
      "Rebuilds the objects of a saved synthetic scene (a folder keeps families and seeds, not "

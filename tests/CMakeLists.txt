@@ -7,6 +7,7 @@ add_executable(xg_core_tests
   core/gripper/test_spec_gripper.cpp
   core/gripper/test_atlas.cpp
   core/gripper/test_urdf_gripper.cpp
+  core/gripper/test_check.cpp
 )
 # Areas that grow list their test files in tests/core/<area>.cmake (appending to XG_CORE_TESTS).
 foreach(area cloud objects formats label search render_scene dataset sim)

@@ -3,6 +3,7 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
@@ -15,6 +16,7 @@
 
 #include "core/common/error.h"
 #include "core/common/hash.h"
+#include "core/gripper/check.h"
 #include "core/gripper/mesh.h"
 #include "core/io/atomic_file.h"
 #include "core/render/slab_renderer.h"
@@ -147,10 +149,26 @@ std::map<std::string, Eigen::Isometry3d> UrdfGripper::Impl::link_poses(
 
 UrdfGripper::~UrdfGripper() = default;
 
+double UrdfGripper::drive(double s) const {
+  if (gap_at_drive_mm_.size() < 2) return s;
+  const std::vector<double>& g = gap_at_drive_mm_;
+  const double target =
+      sidecar_.w_min_mm + std::clamp(s, 0.0, 1.0) * (sidecar_.w_max_mm - sidecar_.w_min_mm);
+  if (target <= g.front()) return 0.0;
+  if (target >= g.back()) return 1.0;
+  // First sample at or above the target; linear between it and the one before.
+  const size_t k = size_t(std::lower_bound(g.begin(), g.end(), target) - g.begin());
+  const double step = 1.0 / double(g.size() - 1);
+  const double span = g[k] - g[k - 1];
+  const double f = span > 0 ? (target - g[k - 1]) / span : 1.0;
+  return (double(k - 1) + f) * step;
+}
+
 std::map<std::string, double> UrdfGripper::joint_values(double s) const {
   std::map<std::string, double> q = sidecar_.held_joints;
+  const double d = drive(s);
   for (const auto& [name, range] : sidecar_.closing_joints)
-    q[name] = range.closed + s * (range.open - range.closed);
+    q[name] = range.closed + d * (range.open - range.closed);
   // Mimic joints follow their masters (chains of mimics resolved by repeating).
   for (int pass = 0; pass < 4; ++pass)
     for (const auto& [name, joint] : impl_->model->joints_)
@@ -231,8 +249,14 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
   // Closing joints must exist; finger links are the subtrees they (and their mimics) move.
   std::set<std::string> moving;
   for (const auto& [name, range] : sc.closing_joints) {
-    if (!model->getJoint(name))
-      fail(where(sc), "joint '", name, "' is not in '", sc.urdf_path, "'");
+    auto joint = model->getJoint(name);
+    if (!joint) fail(where(sc), "joint '", name, "' is not in '", sc.urdf_path, "'");
+    if (joint->mimic)
+      fail(where(sc), "joints.", name, " is a mimic joint (it follows '", joint->mimic->joint_name,
+           "'): name the joint it follows instead");
+    if (joint->type == urdf::Joint::FIXED || joint->type == urdf::Joint::FLOATING ||
+        joint->type == urdf::Joint::PLANAR)
+      fail(where(sc), "joints.", name, " is not a revolute, continuous or prismatic joint");
     moving.insert(name);
   }
   for (const auto& [name, value] : sc.held_joints)
@@ -250,7 +274,7 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
     for (const auto& name : moving) add(model->getJoint(name)->child_link_name);
   }
 
-  uint64_t h = fnv1a64("urdf-gripper-v1");
+  uint64_t h = fnv1a64(sc.measured_widths ? "urdf-gripper-v2-measured" : "urdf-gripper-v1");
   h = fnv1a64(xml, h);
   for (const auto& [n, r] : sc.closing_joints) {
     h = fnv1a64(n, h);
@@ -382,6 +406,50 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
     finger_of_link[l] = uint8_t(std::max_element(votes.begin(), votes.end()) - votes.begin());
   }
   for (uint8_t l : link_of_triangle) g->triangle_finger_.push_back(finger_of_link[l]);
+
+  if (sc.measured_widths && g->finger_count_ >= 2) {
+    // The gap along the joints' way, made monotone (a running maximum) for the search in drive().
+    constexpr int kDriveSamples = 49;
+    std::vector<double> drives;
+    for (int k = 0; k < kDriveSamples; ++k) drives.push_back(double(k) / (kDriveSamples - 1));
+    const std::string mode = gap_mode(*g);
+    std::vector<double> gaps = measure_gaps_mm(*g, drives, mode);
+    bool finite = true;
+    for (double v : gaps) finite = finite && std::isfinite(v);
+    if (finite) {
+      // Each edge is read on a 0.5 mm grid, so the raw gaps carry a quarter-millimetre
+      // staircase; a smooth fit removes it where the gap is smooth (prismatic and revolute
+      // fingers alike) and the raw values stay where it is not (fingers that meet and stop).
+      constexpr int kDegree = 5;
+      Eigen::MatrixXd basis(kDriveSamples, kDegree + 1);
+      Eigen::VectorXd values(kDriveSamples);
+      for (int k = 0; k < kDriveSamples; ++k) {
+        for (int d = 0; d <= kDegree; ++d) basis(k, d) = std::pow(2 * drives[size_t(k)] - 1, d);
+        values(k) = gaps[size_t(k)];
+      }
+      Eigen::VectorXd fitted = basis * basis.colPivHouseholderQr().solve(values);
+      if ((fitted - values).cwiseAbs().maxCoeff() <= 1.0)
+        for (int k = 0; k < kDriveSamples; ++k) gaps[size_t(k)] = fitted(k);
+      for (size_t k = 1; k < gaps.size(); ++k) gaps[k] = std::max(gaps[k], gaps[k - 1]);
+      // A gap that does not grow from closed to open leaves the joints linear; the check
+      // reports the fingers that do not move or move outward.
+      if (gaps.back() - gaps.front() > 1.0) {
+        g->gap_at_drive_mm_ = std::move(gaps);
+        // Speed per unit s changes with the mapping: sample it finely.
+        const int samples = 96;
+        std::vector<Eigen::Vector3f> prev;
+        double speed = 0;
+        for (int k = 0; k <= samples; ++k) {
+          auto tris = g->finger_triangles(double(k) / samples);
+          if (!prev.empty())
+            for (size_t v = 0; v < tris.size(); ++v)
+              speed = std::max(speed, double((tris[v] - prev[v]).head<2>().norm()) * samples);
+          prev = std::move(tris);
+        }
+        g->max_speed_m_ = std::max(g->max_speed_m_, speed * 1.25);
+      }
+    }
+  }
   return g;
 }
 

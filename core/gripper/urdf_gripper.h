@@ -34,6 +34,11 @@ struct UrdfSidecar {
   double band_mm = 10;
   std::vector<std::string> finger_links;  // optional override of the links that form the mask
   bool use_visual = false;                // meshes from <visual> instead of <collision>
+  int declared_fingers = 0;               // `fingers` in the sidecar (0 = not given)
+  // W(j) true to the geometry: the closing joints are solved for the measured gap (a monotone
+  // search over the joints' range, core/gripper/check.h). False: the joints are interpolated
+  // linearly between closed and open (`widths = "joints"`).
+  bool measured_widths = true;
 };
 
 class UrdfGripper : public Gripper {
@@ -57,8 +62,14 @@ class UrdfGripper : public Gripper {
   // Finger index of each triangle of finger_triangles() (fingers are the separate pieces of the
   // fingertip band at full open; every finger link belongs to the piece it overlaps most).
   const std::vector<uint8_t>& triangle_fingers() const { return triangle_finger_; }
-  // Joint values at opening s (closing joints interpolated, mimic joints followed).
+  // Joint values at opening s: the closing joints at drive(s) of their way from closed to open,
+  // mimic joints followed.
   std::map<std::string, double> joint_values(double s) const;
+  // Fraction of the joints' way from closed to open that gives the width W at opening s: the
+  // measured gap is W when measured_widths, else drive(s) = s.
+  double drive(double s) const;
+  // The measured inner gap (mm) at drive values 0, 1/(n-1), ..., 1 (empty with "joints").
+  const std::vector<double>& measured_gaps_mm() const { return gap_at_drive_mm_; }
   std::vector<std::string> finger_link_names() const;
 
   struct Impl;
@@ -73,6 +84,7 @@ class UrdfGripper : public Gripper {
   double reach_m_ = 0;
   double max_speed_m_ = 0;
   uint64_t hash_ = 0;
+  std::vector<double> gap_at_drive_mm_;  // monotone non-decreasing, evenly spaced in drive
 };
 
 }  // namespace xg

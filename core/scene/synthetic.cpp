@@ -24,6 +24,8 @@ SyntheticScene generate_scene(const SyntheticSceneOptions& o) {
   int wanted = 1;
   if (o.max_objects > 1 && uniform(rng, 0, 1) < o.multi_fraction)
     wanted = int(uniform_int(rng, 2, o.max_objects));
+  const bool each_once = o.each_user_object_once && !o.user_objects.empty();
+  if (each_once) wanted = int(o.user_objects.size());
   const double half_x = o.view.cols * o.view.m_per_px / 2,
                half_y = o.view.rows * o.view.m_per_px / 2;
   const double edge = 0.012;  // keep objects this far inside the view
@@ -32,16 +34,31 @@ SyntheticScene generate_scene(const SyntheticSceneOptions& o) {
   std::vector<std::pair<Eigen::Vector2d, double>> placed;  // centre, footprint radius
   std::vector<uint64_t> seeds;
   uint64_t object_seed = o.seed * 64;
-  for (int attempt = 0; attempt < 40 && int(out.objects.size()) < wanted; ++attempt) {
+  const int attempts = each_once ? 40 * wanted : 40;
+  for (int attempt = 0; attempt < attempts && int(out.objects.size()) < wanted; ++attempt) {
     ObjectSpec spec;
     Object obj;
     if (o.user_objects.empty()) {
       spec = sample_object(o.split, object_seed++);
       obj = make_object(spec);
+    } else if (each_once) {
+      obj = o.user_objects[out.objects.size()];
     } else {
       obj = o.user_objects[size_t(uniform_int(rng, 0, int64_t(o.user_objects.size()) - 1))];
     }
-    Eigen::Isometry3d pose = random_rest_pose(obj, rng);
+    Eigen::Isometry3d pose;
+    if (o.rest_pose_rank >= 0) {
+      RestPoses rest = compute_rest_poses(obj);
+      std::vector<const RestFace*> ranked;
+      for (const auto& f : rest.stable) ranked.push_back(&f);
+      std::stable_sort(ranked.begin(), ranked.end(), [](const RestFace* a, const RestFace* b) {
+        return a->probability > b->probability;
+      });
+      const RestFace* face = ranked[std::min<size_t>(size_t(o.rest_pose_rank), ranked.size() - 1)];
+      pose = rest_pose_on_face(rest, face->hull_face, uniform(rng, 0, 2 * M_PI));
+    } else {
+      pose = random_rest_pose(obj, rng);
+    }
     double radius = 0;
     for (const auto& v : obj.mesh().vertices)
       radius = std::max(radius, (pose * v).head<2>().norm());
@@ -70,6 +87,10 @@ SyntheticScene generate_scene(const SyntheticSceneOptions& o) {
   }
   if (out.objects.empty())
     fail("generate_scene: no object fits a ", o.view.cols, " x ", o.view.rows, " px view");
+  if (each_once && int(out.objects.size()) < wanted)
+    fail("generate_scene: placed ", out.objects.size(), " of the ", wanted, " objects ('",
+         o.user_objects[out.objects.size()].name, "' did not fit a ", o.view.cols, " x ",
+         o.view.rows, " px view at ", o.view.m_per_px * 1000, " mm/px beside the others)");
 
   out.scene = render_top_down(out.items, o.view);
   for (size_t k = 0; k < out.objects.size(); ++k) {

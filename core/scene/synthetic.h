@@ -26,6 +26,14 @@ struct SyntheticSceneOptions {
   // User objects (e.g. from load_object_mesh): when non-empty, each scene's objects are drawn
   // from this list (uniformly, deterministic for the seed) instead of the procedural families.
   std::vector<Object> user_objects;
+  // With user objects: place every one of them exactly once, in order (a cluttered scene from a
+  // list of files), instead of drawing 1..max_objects from the list. Throws when one cannot be
+  // placed.
+  bool each_user_object_once = false;
+  // >= 0: rest every object on its stable face of this rank (0 = the most probable, see
+  // core/objects/rest_pose.h; clamped to the faces it has), turned by a random yaw; < 0: a random
+  // stable face drawn by probability.
+  int rest_pose_rank = -1;
 };
 
 struct SyntheticScene {

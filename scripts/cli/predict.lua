@@ -6,14 +6,16 @@ local predictors = require("predictors")
 
 local opt = cli.parse({
   command = "predict",
-  usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --cloud F.pcd) --gripper NAME|PATH\n" ..
+  usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --cloud F.pcd | --mesh F --units U)\n" ..
+    "        --gripper NAME|PATH\n" ..
     "        [--method search|awp] [--model DIR] [--top-k 5] --out DIR",
   summary = "Predicts grasps for one gripper. The default method, search, runs the scene network once\n" ..
     "(which pixels are object, which object they belong to, where grasps are likely) and then the\n" ..
     "exact decision rule with the gripper's own atlas for all 864 actions at points on the predicted\n" ..
     "objects, with a safety clearance, and picks the most robust feasible action. --method awp runs\n" ..
     "the paper's Grasp Point Predictor + Angle-Width Predictor instead. Camera inputs are\n" ..
-    "reprojected into the canonical top-down scene first. Writes grasp.json (feasible, point, angle,\n" ..
+    "reprojected into the canonical top-down scene first; --mesh FILE (repeatable) puts your own\n" ..
+    "objects on a rendered table (--units mm|cm|m, --pose N, --mesh-seed S). Writes grasp.json (feasible, point, angle,\n" ..
     "width, score, timings, top-k distinct candidates, the pose in the scene frame and, for RGB-D\n" ..
     "input, in the camera frame), overlay.png (the action's mask red and path blue | the prior or\n" ..
     "heatmap) and scene/ (the scene the predictor saw). When no action of the gripper passes on the\n" ..
@@ -36,6 +38,29 @@ if opt.method == "truth" and #scene:objects() == 0 then
 end
 
 local gripper = xg.gripper.load(opt.gripper)
+
+-- A scene with nothing on the table is an error of the input, not a grasp at a corner.
+local function object_pixels(s, min_mm)
+  local n = 0
+  for v = 0, s:height() - 1 do
+    for u = 0, s:width() - 1 do
+      local h = s:height_mm(u, v)
+      if h and h > min_mm then n = n + 1 end
+    end
+  end
+  return n
+end
+if object_pixels(scene, 2) == 0 then
+  xg.fs.mkdir(opt.out)
+  scene:save(opt.out .. "/scene")
+  local message = "the scene has no object pixels (nothing stands more than 2 mm above the table)" ..
+    (opt.mesh and ": check --units and --mesh-scale" or "")
+  xg.json.write(opt.out .. "/grasp.json", { feasible = false, gripper = gripper:name(), message = message,
+    scene = scene:name() })
+  io.stderr:write("xgrasp predict: " .. message .. "\n")
+  xg.exit(3)
+end
+
 local atlas = gripper:atlas({ res_mm = res_mm })
 predictor:predict(scene, atlas, predictors.options(opt, { top_k = 1 }))  -- warm-up: first-call allocations
 local grasp, heat = predictor:predict(scene, atlas, predictors.options(opt, { top_k = opt.top_k }))

@@ -1,9 +1,10 @@
 -- Try a grasp in MuJoCo physics: does it lift the object? Prints the outcome, writes a JSON result
 local cli = require("cli")
+local inputs = require("inputs")
 
 local opt = cli.parse({
   command = "sim",
-  usage = "--scene DIR --grasp grasp.json [--gripper NAME|PATH] [--out RESULT.json] [--frames DIR]\n" ..
+  usage = "(--scene DIR | --mesh FILE --units U) --grasp grasp.json [--gripper NAME|PATH] [--out RESULT.json] [--frames DIR]\n" ..
     "        [--force-n 40] [--density 500] [--friction 1] [--mjcf FILE.xml]",
   summary = "Runs one physics trial (MuJoCo) of a planar grasp as `xgrasp predict` writes it (point_px,\n" ..
     "angle, width): the objects of the synthetic scene are rebuilt from the scene folder, the\n" ..
@@ -12,8 +13,8 @@ local opt = cli.parse({
     "at least 5 cm and still held at the end. Writes the result as JSON (default: sim.json next\n" ..
     "to the grasp file) and, with --frames, a PNG per phase. Exit 0 whatever the outcome; 1 when\n" ..
     "the trial cannot run (e.g. a scene that is not synthetic, a grasp outside the scene).",
-  options = {
-    { "scene", arg = "DIR", help = "scene folder (a synthetic scene: xgrasp scene --synthetic, or predict's --out DIR/scene)", required = true },
+  options = inputs.with_meshes({
+    { "scene", arg = "DIR", help = "scene folder (a synthetic scene: xgrasp scene --synthetic, or predict's --out DIR/scene)" },
     { "grasp", arg = "FILE", help = "grasp JSON (xgrasp predict's grasp.json)", required = true },
     { "gripper", arg = "NAME|PATH", help = "gripper (default: the one named in the grasp file)" },
     { "out", arg = "FILE", help = "result JSON (default: sim.json beside the grasp file)" },
@@ -23,7 +24,7 @@ local opt = cli.parse({
     { "density", arg = "KG_M3", help = "object density", default = 500, type = "number", min = 1, max = 100000 },
     { "friction", arg = "MU", help = "pad friction coefficient", default = 1, type = "number", min = 0.01, max = 10 },
     { "mjcf", arg = "FILE", help = "also write the MuJoCo model (MJCF XML) of the trial" },
-  },
+  }),
 }, arg)
 
 local function fail(message)
@@ -39,12 +40,22 @@ if not gripper_name then fail("--gripper is needed: " .. opt.grasp .. " names no
 local gripper
 ok, gripper = pcall(xg.gripper.load, gripper_name)
 if not ok then fail(gripper) end
-local scene
-ok, scene = pcall(xg.scene.load, opt.scene)
-if not ok then fail(scene) end
-local world
-ok, world = pcall(xg.sim.world, scene)
-if not ok then fail(world) end
+if (opt.scene and 1 or 0) + (opt.mesh and 1 or 0) ~= 1 then
+  cli.fail("sim", "give exactly one of --scene DIR and --mesh FILE")
+end
+local scene, world
+if opt.mesh then
+  local objects = inputs.mesh_objects(opt, "sim")
+  ok, world = pcall(xg.sim.synthetic, inputs.mesh_scene_options(opt, objects, {
+    size_px = 224, res_mm = grasp.mm_per_px or 1.5 }))
+  if not ok then fail(world) end
+  scene = world:scene()
+else
+  ok, scene = pcall(xg.scene.load, opt.scene)
+  if not ok then fail(scene) end
+  ok, world = pcall(xg.sim.world, scene)
+  if not ok then fail(world) end
+end
 
 local opts = { finger_force_n = opt.force_n, density_kg_m3 = opt.density, friction = opt.friction,
   frames = opt.frames ~= nil, frame_interval_s = opt.frame_interval_s }

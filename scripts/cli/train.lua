@@ -19,7 +19,7 @@ local opt = cli.parse({
     "do not apply. Load the result with xg.grconvnet.load.\n" ..
     "With --arch scene it trains the scene network of the default `search` predictor (docs/model.md):\n" ..
     "object occupancy, where two objects meet, and a grasp-point prior, on canonical and camera views\n" ..
-    "(--camera-views, default 0.5 for it), --batch scenes per step (default 4), one thread by default;\n" ..
+    "(--camera-views, default 0.75 for it, as the shipped network), --batch scenes per step (default 4), one thread by default;\n" ..
     "load it with xg.predictor.load{model = MODEL}.",
   options = {
     { "data", arg = "DIR", help = "dataset folder", required = true },
@@ -40,7 +40,7 @@ local opt = cli.parse({
     { "gripper-channels", arg = "C", help = "xgrasp: both, mask or path (the other zeroed, also in predict)", default = "both", choices = { "both", "mask", "path" } },
     { "awp-loss", arg = "LOSS", help = "xgrasp: triplet, triplet-all (every action at a point), contrastive or regression", default = "triplet", choices = { "triplet", "triplet-all", "contrastive", "regression" } },
     { "awp-fusion", arg = "KIND", help = "xgrasp: how the AWP fuses scene and gripper: overlap (adds the scene times the mask and the path, pixel by pixel at 6 mm and averaged per cell of the crop; docs/model.md) or add (the encoders' maps added alone)", default = "overlap", choices = { "overlap", "add" } },
-    { "camera-views", arg = "F", help = "xgrasp, scene: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views; default 0, 0.5 for scene)", type = "number", min = 0, max = 1 },
+    { "camera-views", arg = "F", help = "xgrasp, scene: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views; default 0, 0.75 for scene)", type = "number", min = 0, max = 1 },
     { "resume", help = "continue from MODEL.checkpoint when it exists", flag = true },
     { "notes", arg = "TEXT", help = "free text stored in model.json" },
   },
@@ -60,7 +60,7 @@ if opt.arch == "scene" then
     end)
   local history = xg.predictor.train({
     data = opt.data, out = opt.out, epochs = opt.epochs, lr = opt.lr, batch = opt.batch or 4,
-    val_fraction = opt.val_fraction, camera_views = opt.camera_views or 0.5, max_scenes = opt.max_scenes or -1,
+    val_fraction = opt.val_fraction, camera_views = opt.camera_views or 0.75, max_scenes = opt.max_scenes or -1,
     seed = opt.seed, threads = opt.threads or 1, resume = opt.resume, progress = on_step, epoch = on_epoch,
   })
   if opt.notes then

@@ -8,6 +8,7 @@
 --       { "res-mm", arg = "MM", help = "...", default = 1.5, type = "number" },
 --       { "no-cache", help = "...", flag = true },
 --       { "loss", arg = "NAME", help = "...", default = "a", choices = { "a", "b" } },
+--       { "mesh", arg = "FILE", help = "...", multi = true },  -- repeatable: a list
 --     },
 --   }, arg)
 --   opt.res_mm, opt.no_cache, opt.gripper, opt.positional = { ... }
@@ -32,6 +33,9 @@ function M.help_text(spec)
     if o.default ~= nil then right = right .. (" (default: %s)"):format(tostring(o.default)) end
     if o.required then right = right .. " (required)" end
     lines[#lines + 1] = ("%-28s %s"):format(left, right)
+  end
+  if not spec.no_strict then
+    lines[#lines + 1] = ("%-28s %s"):format("  --strict", "refuse a gripper whose check warns (widths, centre)")
   end
   lines[#lines + 1] = ("%-28s %s"):format("  --help", "show this help")
   if spec.epilog then
@@ -59,6 +63,13 @@ function M.parse(spec, argv)
     if a == "--help" or a == "-h" then
       print(M.help_text(spec))
       xg.exit(0)
+    end
+    if a == "--strict" and not by_name.strict and not spec.no_strict then
+      -- Every command that loads grippers: check warnings refuse them (xg.gripper.set_strict).
+      xg.gripper.set_strict(true)
+      out.strict = true
+      i = i + 1
+      goto continue
     end
     local name, inline = a:match("^%-%-([%w%-]+)=(.*)$")
     name = name or a:match("^%-%-([%w%-]+)$")
@@ -95,11 +106,19 @@ function M.parse(spec, argv)
           end
         end
       end
+      if o.multi then
+        -- Repeatable: every occurrence is kept, in order.
+        local list = out[key_of(name)]
+        if type(list) ~= "table" then list = {} end
+        list[#list + 1] = value
+        value = list
+      end
       out[key_of(name)] = value
     else
       out.positional[#out.positional + 1] = a
     end
     i = i + 1
+    ::continue::
   end
   for _, o in ipairs(spec.options) do
     if o.required and out[key_of(o[1])] == nil then

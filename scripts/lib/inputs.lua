@@ -16,12 +16,82 @@ M.options = {
   { "cloud", arg = "FILE", help = "point cloud (PCD or PLY) in a camera frame" },
 }
 
-M.usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --cloud F.pcd)"
+-- Objects from mesh files, placed on the table and rendered as a synthetic scene.
+M.mesh_options = {
+  { "mesh", arg = "FILE", help = "object mesh (OBJ, STL, PLY, OFF, glTF/GLB, DAE, 3DS ...); repeat for a cluttered scene", multi = true },
+  { "units", arg = "mm|cm|m", help = "the mesh files' length unit (required unless the format says it: glTF/GLB and DAE)", choices = { "mm", "cm", "m" } },
+  { "mesh-scale", arg = "S", help = "extra scale of the meshes on top of --units", default = 1, type = "number", min = 1e-6, max = 1e6 },
+  { "pose", arg = "N", help = "rest each mesh on its N-th most likely stable face (0 = the most likely; default: a random one)", type = "integer", min = 0, max = 1000 },
+  { "mesh-seed", arg = "S", help = "placement and yaw of the meshes", default = 0, type = "integer", min = 0 },
+  { "force", help = "accept a mesh smaller than 5 mm or larger than 0.5 m across", flag = true },
+}
+
+M.usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --cloud F.pcd | --mesh F --units U)"
+
+local unit_m = { mm = 0.001, cm = 0.01, m = 1.0 }
+local declared = { gltf = "m", glb = "m", dae = "m" }  -- glTF is metres; assimp applies DAE's <unit>
+
+-- The meshes of opt.mesh as Objects, in metres: units from --units (or the format), sizes
+-- checked. Fails naming `command`.
+function M.mesh_objects(opt, command)
+  local objects = {}
+  for _, file in ipairs(opt.mesh) do
+    local ext = (file:match("%.([%w]+)$") or ""):lower()
+    local units = opt.units or declared[ext]
+    if not units then
+      cli.fail(command, ("--units mm|cm|m is required for '%s' (a .%s file does not say its unit)"):format(file, ext))
+    end
+    local scale = unit_m[units] * opt.mesh_scale
+    local obj = xg.object.load(file, { scale = scale })
+    local x, y, z = obj:size_mm()
+    local across = math.max(x, y, z)
+    if not opt.force and (across < 5 or across > 500) then
+      local function mm_text(v) return v >= 1 and ("%.0f"):format(v) or ("%.2g"):format(v) end
+      -- Name the unit that would make it table-top sized.
+      local hint = ""
+      for _, u in ipairs({ "mm", "cm", "m" }) do
+        local mm = across * unit_m[u] / unit_m[units]
+        if u ~= units and mm >= 5 and mm <= 500 then
+          hint = (" In %s it would be %s mm: is the file in %s?"):format(u, mm_text(mm), u)
+          break
+        end
+      end
+      cli.fail(command, ("'%s' is %s mm across at --units %s%s: too %s (objects must be 5 mm to 0.5 m across).%s Pass --force to accept it."):format(
+        file, mm_text(across), units, opt.mesh_scale ~= 1 and (" x " .. opt.mesh_scale) or "",
+        across < 5 and "small" or "large", hint))
+    end
+    objects[#objects + 1] = obj
+  end
+  return objects
+end
+
+-- A synthetic scene holding each of opt.mesh once (ground-truth masks included).
+function M.mesh_scene(opt, command, view)
+  local objects = M.mesh_objects(opt, command)
+  local ok, scene = pcall(xg.scene.synthetic, M.mesh_scene_options(opt, objects, view))
+  if not ok then cli.fail(command, tostring(scene)) end
+  return scene
+end
+
+-- The xg.scene.synthetic / xg.sim.synthetic options for the meshes' scene.
+function M.mesh_scene_options(opt, objects, view)
+  return { objects = objects, each_object_once = true, rest_pose = opt.pose or -1, split = "test",
+    seed = opt.mesh_seed or 0, size_px = view.size_px, res_mm = view.res_mm, camera = false }
+end
+
+-- `own` followed by the mesh options alone (commands whose scene comes from --scene or --mesh).
+function M.with_meshes(own)
+  local all = {}
+  for _, o in ipairs(own) do all[#all + 1] = o end
+  for _, o in ipairs(M.mesh_options) do all[#all + 1] = o end
+  return all
+end
 
 -- The input options followed by `own`.
 function M.with(own)
   local all = {}
   for _, o in ipairs(M.options) do all[#all + 1] = o end
+  for _, o in ipairs(M.mesh_options) do all[#all + 1] = o end
   for _, o in ipairs(own) do all[#all + 1] = o end
   return all
 end
@@ -30,10 +100,11 @@ end
 -- ({size_px, res_mm}) for camera inputs. Fails with a usage error naming `command`.
 function M.scene(opt, command, view)
   local camera_file = opt.intrinsics or opt.camera
-  local sources = (opt.scene and 1 or 0) + (opt.depth and 1 or 0) + (opt.cloud and 1 or 0)
+  local sources = (opt.scene and 1 or 0) + (opt.depth and 1 or 0) + (opt.cloud and 1 or 0) + (opt.mesh and 1 or 0)
   if sources ~= 1 then
-    cli.fail(command, "give exactly one input: --scene, --depth (with --intrinsics) or --cloud")
+    cli.fail(command, "give exactly one input: --scene, --depth (with --intrinsics), --cloud or --mesh")
   end
+  if opt.mesh then return M.mesh_scene(opt, command, view) end
   if (opt.depth and not camera_file) or (camera_file and not opt.depth) then
     cli.fail(command, "--depth and --intrinsics go together")
   end

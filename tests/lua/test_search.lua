@@ -58,7 +58,7 @@ end
 f:write("VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " .. #pts .. "\nHEIGHT 1\n" ..
   "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS " .. #pts .. "\nDATA ascii\n" .. table.concat(pts, "\n") .. "\n")
 f:close()
-H.expect_run(3, "no action of", "predict", "--cloud", W .. "/table.pcd", "--gripper", "wsg50", "--out", W .. "/e")
+H.expect_run(3, "no object pixels", "predict", "--cloud", W .. "/table.pcd", "--gripper", "wsg50", "--out", W .. "/e")
 local e = xg.json.read(W .. "/e/grasp.json")
 C.eq(e.feasible, false, "empty scene: feasible false")
 H.expect(e.point_px == nil, "empty scene: no point")

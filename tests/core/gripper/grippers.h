@@ -3,8 +3,36 @@
 #include <Eigen/Geometry>
 
 #include "core/gripper/spec.h"
+#include "core/gripper/urdf_gripper.h"
+#include "tests/test_util.h"
 
 namespace xg::test {
+
+// Sidecars of the URDF grippers in ../shared/grippers-urdf, built in code. Franka: prismatic
+// fingers, 2.5-80 mm between the collision meshes; Robotiq 2F-85: a four-bar linkage.
+inline UrdfSidecar franka_sidecar(const std::string& name = "franka-test") {
+  UrdfSidecar s;
+  s.name = name;
+  s.source = "test";
+  s.urdf_path = shared_dir() + "/grippers-urdf/franka/model.urdf";
+  s.closing_joints["panda_finger_joint1"] = {0.04, 0.0};
+  s.approach = {0, 0, 1};
+  s.closing_axis = {0, 1, 0};
+  s.w_min_mm = 2.5;
+  s.w_max_mm = 80;
+  s.band_mm = 10;
+  return s;
+}
+
+inline UrdfSidecar robotiq_2f_85_sidecar() {
+  UrdfSidecar s = franka_sidecar("robotiq-2f-test");
+  s.urdf_path = shared_dir() + "/grippers-urdf/robotiq_2f_85/model.urdf";
+  s.closing_joints.clear();
+  s.closing_joints["finger_joint"] = {0.0, 0.8};
+  s.w_min_mm = 1.5;
+  s.w_max_mm = 85;
+  return s;
+}
 
 // Parallel jaw: contact faces at +-w/2 on the x axis.
 inline GripperSpec parallel_jaw(double w_min = 0, double w_max = 80, double across = 20,

@@ -7,6 +7,7 @@
 
 #include "core/common/error.h"
 #include "core/gripper/atlas.h"
+#include "tests/core/gripper/grippers.h"
 #include "tests/test_util.h"
 
 namespace xg {
@@ -14,16 +15,9 @@ namespace xg {
 namespace {
 
 UrdfSidecar franka_sidecar() {
-  UrdfSidecar s;
-  s.name = "franka-test";
-  s.source = "test";
-  s.urdf_path = test::shared_dir() + "/grippers-urdf/franka/model.urdf";
-  s.closing_joints["panda_finger_joint1"] = {0.04, 0.0};
-  s.approach = {0, 0, 1};
-  s.closing_axis = {0, 1, 0};
+  UrdfSidecar s = test::franka_sidecar();
   s.w_min_mm = 0;
-  s.w_max_mm = 80;
-  s.band_mm = 10;
+  s.measured_widths = false;  // joint values interpolated linearly (tested below)
   return s;
 }
 
@@ -146,7 +140,8 @@ TEST(UrdfGripper, BoxPrimitiveFingersFromAnInlineUrdf) {
   Atlas a = Atlas::compute(*g);
   for (int j = 0; j < kNumWidths; ++j) {
     double w_mm = 10 + 50.0 * j / 11;
-    EXPECT_NEAR(min_inner_gap(a.mask(0, j)) * 1.5, w_mm, 1.5) << j;
+    // One atlas pixel of quantisation, plus the width-true search's own 0.5 mm measuring cell.
+    EXPECT_NEAR(min_inner_gap(a.mask(0, j)) * 1.5, w_mm, 2.0) << j;
   }
   // Pads are 10 mm thick and 20 mm across: about 7 x 13 pixels each.
   EXPECT_NEAR(double(a.mask(0, 5).count()), 2 * (10.0 / 1.5) * (20.0 / 1.5), 30);
