@@ -488,6 +488,61 @@ GripperPtr load_gripper(const std::string& name_or_path, const std::string& home
   return gripper;
 }
 
+namespace {
+
+// Copies the value at the top of `from` onto `to`: numbers, strings, booleans and tables of them
+// (depth-bounded); anything else (a function) is refused naming its place.
+void copy_value(lua_State* from, lua_State* to, const std::string& path, const std::string& at,
+                int depth) {
+  switch (lua_type(from, -1)) {
+    case LUA_TNUMBER:
+      if (lua_isinteger(from, -1))
+        lua_pushinteger(to, lua_tointeger(from, -1));
+      else
+        lua_pushnumber(to, lua_tonumber(from, -1));
+      return;
+    case LUA_TSTRING: {
+      size_t n = 0;
+      const char* text = lua_tolstring(from, -1, &n);
+      lua_pushlstring(to, text, n);
+      return;
+    }
+    case LUA_TBOOLEAN:
+      lua_pushboolean(to, lua_toboolean(from, -1));
+      return;
+    case LUA_TTABLE:
+      break;
+    default:
+      fail("gripper file '", path, "': ", at.empty() ? "the table" : at, " is a ",
+           luaL_typename(from, -1), "; only numbers, strings, booleans and tables can be copied");
+  }
+  if (depth > 16) fail("gripper file '", path, "': tables nested deeper than 16 at ", at);
+  luaL_checkstack(to, 4, "copying a gripper file");
+  lua_newtable(to);
+  lua_pushnil(from);
+  while (lua_next(from, -2) != 0) {
+    std::string key;
+    lua_pushvalue(from, -2);
+    copy_value(from, to, path, at, depth + 1);  // the key
+    if (lua_type(from, -1) == LUA_TSTRING)
+      key = lua_tostring(from, -1);
+    else
+      key = "[" + std::to_string(lua_tointeger(from, -1)) + "]";
+    lua_pop(from, 1);
+    copy_value(from, to, path, at.empty() ? key : at + "." + key, depth + 1);  // the value
+    lua_settable(to, -3);
+    lua_pop(from, 1);
+  }
+}
+
+}  // namespace
+
+void push_gripper_file_table(const std::string& file, lua_State* to) {
+  auto ft = evaluate(file, "gripper file");
+  lua_settop(ft->L, 1);
+  copy_value(ft->L, to, file, "", 0);
+}
+
 int declared_fingers(const std::string& file) {
   auto ft = evaluate(file, "gripper file");
   lua_getfield(ft->L, 1, "urdf");

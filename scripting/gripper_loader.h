@@ -3,6 +3,8 @@
 // when it has a `urdf` field, a URDF sidecar (docs/gripper-urdf.md). Files are evaluated in a
 // fresh, empty Lua state (math, string and table only; no I/O), with an instruction and memory
 // budget, so a gripper file can neither touch the system nor hang.
+#include <lua.hpp>
+
 #include <string>
 #include <vector>
 
@@ -29,6 +31,10 @@ struct GripperLoadOptions {
 GripperPtr load_gripper(const std::string& name_or_path, const std::string& home,
                         const GripperLoadOptions& options = {},
                         std::vector<std::string>* warnings = nullptr);
+// Evaluates a gripper file (sandboxed, as loading does) and pushes a copy of the table it returns
+// onto `to` (numbers, strings, booleans and tables only): a spec to edit and write back, e.g. for
+// a design sweep. Throws naming the file.
+void push_gripper_file_table(const std::string& file, lua_State* to);
 // The finger count a file declares (a sidecar's `fingers`; 0 when none, and for specs, whose
 // fingers are listed).
 int declared_fingers(const std::string& file);

@@ -76,6 +76,18 @@ int time_stop_busy(lua_State* L) {
   return 0;
 }
 
+// xg.choose is written in Lua (scripts/lib/choose.lua, over xg.predictor): this forwards to it.
+int xg_choose(lua_State* L) {
+  lua_getglobal(L, "require");
+  lua_pushliteral(L, "choose");
+  lua_call(L, 1, 1);
+  lua_getfield(L, -1, "choose");
+  lua_insert(L, 1);
+  lua_pop(L, 1);  // the module
+  lua_call(L, lua_gettop(L) - 1, 1);
+  return 1;
+}
+
 int xg_cache_dir(lua_State* L) {
   lua_pushstring(L, cache_dir().c_str());
   return 1;
@@ -100,6 +112,14 @@ const Function xg_functions[] = {
      "xg.cache_dir() -> path\n"
      "The cache folder (atlases under <cache>/atlas): $XGRASP_CACHE, else "
      "$XDG_CACHE_HOME/xgrasp, else ~/.cache/xgrasp."},
+    {"choose", xg_choose,
+     "xg.choose(scene, grippers [, {model = DIR}]) -> {ranking, chosen, why, calibrated, "
+     "scene_ms}\n"
+     "Which gripper should pick up this scene's object: every gripper (names, paths or Grippers) "
+     "gets the default predictor's grasp (the scene network once, the rule search per gripper), "
+     "ranked by confidence, the score through the model's calibration.json. ranking[k] = "
+     "{gripper, fingers, grasp, confidence, score}; chosen is nil when no grasp is feasible "
+     "(scripts/lib/choose.lua)."},
     {"docs", docs_binding,
      "xg.docs([x]) -> table\n"
      "The binding documentation as data (what help() prints and `xgrasp api-docs` writes). "

@@ -136,6 +136,15 @@ int w_gripper_load(lua_State* L) {
   return 1;
 }
 
+int w_gripper_file_table(lua_State* L) {
+  std::string what = luaL_checkstring(L, 1);
+  std::string home = home_dir(L);
+  return catch_except(L, [&] {
+    push_gripper_file_table(resolve_gripper_file(what, home), L);
+    return 1;
+  });
+}
+
 int w_gripper_set_strict(lua_State* L) {
   luaL_checktype(L, 1, LUA_TBOOLEAN);
   lua_pushboolean(L, lua_toboolean(L, 1));
@@ -315,6 +324,10 @@ const Function functions[] = {
      "name. The gripper is checked (gripper:check()): an error refuses it with the field named, "
      "a warning is printed to stderr once, and strict (default: xg.gripper.set_strict) refuses "
      "warnings too."},
+    {"file_table", w_gripper_file_table,
+     "xg.gripper.file_table(name_or_path) -> table\n"
+     "The table a gripper file returns (evaluated sandboxed, as xg.gripper.load does), copied as "
+     "plain data: to edit a spec and write it back (xgrasp sweep does)."},
     {"set_strict", w_gripper_set_strict,
      "xg.gripper.set_strict(on)\n"
      "Makes every later gripper load refuse check warnings as errors (what --strict does)."},

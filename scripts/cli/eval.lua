@@ -10,6 +10,32 @@ end
 table.sort(tables)
 local listed = table.concat(tables, ", ")
 
+-- Studies beside the tables: scripts/eval/<name>.lua, chosen by --<name>.
+local studies = {
+  calibrate = "fit the default predictor's score to its success on validation seeds (calibration.json)",
+  choose = "fleet choice: xgrasp choose against the fleet's average and best single gripper",
+  reliability = "redraw the reliability diagrams of a Table 1 folder: --reliability DIR",
+}
+for name in pairs(studies) do
+  if arg[1] == "--" .. name then
+    local rest = {}
+    for k = 2, #arg do rest[#rest + 1] = arg[k] end
+    if name == "reliability" then
+      local dir = rest[1]
+      if dir == nil or dir:sub(1, 2) == "--" then cli.fail("eval", "--reliability needs a Table 1 folder (with trials.json)") end
+      local ok, text = pcall(require("reliability").write, dir)
+      if not ok then
+        io.stderr:write("xgrasp eval: " .. tostring(text) .. "\n")
+        xg.exit(1)
+      end
+      io.write(text)
+      xg.exit(0)
+    end
+    dofile(xg.home .. "/scripts/eval/" .. name .. ".lua")(rest)
+    xg.exit(0)
+  end
+end
+
 local number, rest = nil, {}
 local k = 1
 while k <= #arg do
@@ -28,6 +54,8 @@ if number == nil then
   print("usage: xgrasp eval --table N [options]   (xgrasp eval --table N --help for its options)")
   print("Reproduces a table of the paper and writes results.json and a markdown table under --out.")
   print("tables: " .. listed)
+  print("also:   --calibrate, --choose, --reliability DIR (xgrasp eval --choose --help)")
+  for _, name in ipairs({ "calibrate", "choose", "reliability" }) do print(("  --%-12s %s"):format(name, studies[name])) end
   local asked = rest[1] == "--help" or rest[1] == "-h"
   xg.exit(asked and 0 or 2)
 end

@@ -65,6 +65,11 @@ local atlas = gripper:atlas({ res_mm = res_mm })
 predictor:predict(scene, atlas, predictors.options(opt, { top_k = 1 }))  -- warm-up: first-call allocations
 local grasp, heat = predictor:predict(scene, atlas, predictors.options(opt, { top_k = opt.top_k }))
 grasp.settings = predictors.settings(opt)
+-- The estimated chance of success: the score through the model's calibration (search only).
+if grasp.feasible and (opt.method or "search") == "search" then
+  local fit = require("calibration").load(predictors.model_dir("search", opt.model))
+  if fit then grasp.confidence = require("calibration").apply(fit, grasp.score) end
+end
 grasp.mm_per_px = res_mm
 grasp.scene = scene:name()
 grasp.fingers = gripper:fingers()
@@ -86,9 +91,9 @@ for k = 2, #grasp.candidates do others[#others + 1] = grasp.candidates[k] end
 xg.viz.grasp_overlay(scene, atlas, grasp, heat, { caption = caption, others = others }):save(opt.out .. "/overlay.png")
 xg.json.write(opt.out .. "/grasp.json", grasp)
 
-print(("grasp     %s (%s): point (%d, %d) px, angle %.0f deg, width %.1f mm (index %d), score %.3f"):format(
+print(("grasp     %s (%s): point (%d, %d) px, angle %.0f deg, width %.1f mm (index %d), score %.3f%s"):format(
   grasp.gripper, grasp.method, grasp.point_px[1], grasp.point_px[2], grasp.angle_deg, grasp.width_mm,
-  grasp.width_index, grasp.score))
+  grasp.width_index, grasp.score, grasp.confidence and (", confidence %.2f"):format(grasp.confidence) or ""))
 if grasp.clearance_dropped then
   print(("note      no action passes with the safety clearance (--grow-px %d, --shrink-px %d); this one passes on the objects as predicted, with less margin"):format(
     grasp.settings.grow_px, grasp.settings.shrink_px))

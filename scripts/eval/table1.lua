@@ -119,6 +119,8 @@ return function(argv)
             rec.none = grasp.none
             rec.point_px, rec.angle_index, rec.width_index = { u, v }, grasp.angle_index, grasp.width_index
             rec.ms, rec.success = grasp.ms, passes
+            -- The method's own confidence, for the reliability diagrams (none: no confidence).
+            rec.score = (not grasp.none) and grasp.score or nil
             a.ms[#a.ms + 1] = grasp.ms
             if passes then a.ok = a.ok + 1 end
           else
@@ -228,6 +230,10 @@ return function(argv)
   -- The figures, from results.json, as xgrasp viz results draws them.
   dofile(xg.home .. "/scripts/viz/results.lua")({ "--results", opt.out .. "/results.json", "--out", opt.out })
   io.write(md)
+  -- Reliability diagrams of every method's score, from the trials (a failure here must not lose
+  -- the table: xgrasp eval --reliability DIR redraws them).
+  local ok_rel, rel = pcall(require("reliability").write, opt.out, model_dir)
+  if ok_rel then io.write(rel) else io.stderr:write("xgrasp eval: reliability diagrams: " .. tostring(rel) .. "\n") end
   local written = {}
   for _, view in ipairs(views) do written[#written + 1] = files[view] end
   print("wrote     " .. opt.out .. "/" .. table.concat(written, ", ") .. ", trials.json, table1.md")

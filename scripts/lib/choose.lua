@@ -1,0 +1,93 @@
+-- choose: which of several grippers should pick up this scene's object. The default predictor
+-- runs its scene network once, then its rule search once per gripper; the grippers are ranked by
+-- the calibrated score (the predictor's score mapped through the model's calibration.json to an
+-- estimated chance that the grasp succeeds).
+--
+--   local choose = require("choose")
+--   local fleet = choose.fleet({ "wsg50", "robotiq_3f" })          -- names, paths or Grippers
+--   local c = choose.choose(scene, fleet)    -- c.ranking[k] = {gripper, grasp, confidence}, c.chosen
+--
+-- xg.choose(scene, grippers, opts) is the same call.
+local cal = require("calibration")
+local predictors = require("predictors")
+local M = {}
+
+-- The seven novel grippers of the evaluations (none is a training gripper): the default fleet.
+M.novel = "wsg50,franka,robotiq_3f,barrett,kinova_kg3,delto_dg3f,dh3"
+
+-- The fleet: {name, gripper, atlas, rule} per gripper, atlases at res_mm (default 1.5).
+function M.fleet(grippers, res_mm)
+  if type(grippers) ~= "table" or #grippers == 0 then error("choose.fleet: give a list of grippers", 2) end
+  local out, seen = {}, {}
+  for k, g in ipairs(grippers) do
+    local gripper = g
+    if type(g) == "string" then gripper = xg.gripper.load(g)
+    elseif type(g) ~= "userdata" or g:type() ~= "Gripper" then
+      error(("choose.fleet: grippers[%d] is not a gripper name or Gripper"):format(k), 2)
+    end
+    if seen[gripper:name()] then error(("choose.fleet: gripper '%s' is listed twice"):format(gripper:name()), 2) end
+    seen[gripper:name()] = true
+    local atlas = gripper:atlas({ res_mm = res_mm or 1.5 })
+    out[#out + 1] = { name = gripper:name(), gripper = gripper, atlas = atlas, rule = xg.label.rule(atlas) }
+  end
+  return out
+end
+
+-- The predictor and its calibration for opts.model (default: the shipped scene network).
+function M.predictor(opts)
+  opts = opts or {}
+  local dir = predictors.model_dir("search", opts.model)
+  local p = opts.predictor or xg.predictor.load({ method = "search", model = dir })
+  return p, cal.load(dir)
+end
+
+-- The estimated chance of success of a grasp: the calibrated score, 0 for "no feasible action".
+function M.confidence(grasp, fit)
+  if not grasp.feasible then return 0 end
+  return fit and cal.apply(fit, grasp.score) or grasp.score
+end
+
+-- Every gripper's grasp on `scene`, ranked by confidence (then score, the share of candidate
+-- points with a feasible action, and fleet order).
+-- opts: predictor, calibration (or model), search = predictors option overrides, analysis.
+function M.choose(scene, fleet, opts)
+  opts = opts or {}
+  if type(fleet) ~= "table" or #fleet == 0 then error("choose: give a list of grippers", 2) end
+  if fleet[1].atlas == nil then fleet = M.fleet(fleet, scene:mm_per_px()) end
+  local predictor, fit = opts.predictor, opts.calibration
+  if not predictor then predictor, fit = M.predictor(opts) end
+  local t0 = xg.time.now()
+  local analysis = opts.analysis or predictor:analyse(scene)
+  local scene_ms = 1000 * (xg.time.now() - t0)
+  local ranking = {}
+  for k, g in ipairs(fleet) do
+    local o = predictors.options(opts.search or { method = "search" }, { top_k = 1, analysis = analysis })
+    local grasp = predictor:predict(scene, g.atlas, o)
+    -- Tie-break among equal scores: the share of candidate points with a feasible action (a
+    -- gripper that can take the object almost anywhere forgives a misplaced mask).
+    local share = (grasp.feasible and (grasp.points_checked or 0) > 0) and (grasp.feasible_points or 0) / grasp.points_checked or 0
+    ranking[#ranking + 1] = { order = k, gripper = g.name, fingers = g.gripper:fingers(), grasp = grasp,
+      confidence = M.confidence(grasp, fit), score = grasp.feasible and grasp.score or 0, feasible_share = share,
+      entry = g }
+  end
+  table.sort(ranking, function(a, b)
+    if a.confidence ~= b.confidence then return a.confidence > b.confidence end
+    if a.score ~= b.score then return a.score > b.score end
+    if a.feasible_share ~= b.feasible_share then return a.feasible_share > b.feasible_share end
+    return a.order < b.order
+  end)
+  local best = ranking[1]
+  local why
+  if best.confidence <= 0 then
+    why = "no gripper has a feasible action on the objects found"
+  elseif #ranking > 1 then
+    why = ("%s has the highest estimated chance of success (%.2f%s), next %s (%.2f)"):format(best.gripper,
+      best.confidence, fit and ", calibrated" or ", uncalibrated score", ranking[2].gripper, ranking[2].confidence)
+  else
+    why = ("the only gripper (%.2f)"):format(best.confidence)
+  end
+  return { ranking = ranking, chosen = best.confidence > 0 and best.gripper or nil, why = why,
+    calibrated = fit ~= nil, scene_ms = scene_ms }
+end
+
+return M
