@@ -152,6 +152,19 @@ void check_pcd(const std::string& path, const std::string& text) {
       counts.size() != fields.size())
     fail(what, " is corrupt: FIELDS, SIZE, TYPE and COUNT disagree (", fields.size(), ", ",
          sizes.size(), ", ", types.size(), ", ", counts.size(), " entries)");
+  // Every declared number is bounded by the file's size (a point, a value, takes at least one
+  // byte), so the products below cannot wrap around.
+  const long long limit = static_cast<long long>(text.size());
+  for (size_t k = 0; k < counts.size(); ++k)
+    if (counts[k] < 1 || counts[k] > limit)
+      fail(what, " is corrupt: field '", fields[k], "' has COUNT ", counts[k], " (the file has ",
+           limit, " bytes)");
+  for (const auto& [name, v] : {std::pair<const char*, long long>{"WIDTH", width},
+                                {"HEIGHT", height},
+                                {"POINTS", points}})
+    if (v > limit)
+      fail(what, " is corrupt: ", name, " ", v, " is more than the file's ", limit,
+           " bytes can hold");
   long long step = 0;
   for (size_t k = 0; k < fields.size(); ++k) {
     const std::string ty = lower(types[k]);
@@ -236,6 +249,11 @@ void check_ply(const std::string& path, const std::string& text) {
       long long count = 0;
       if (t.size() != 3 || !whole(t[2], count))
         fail(what, " is corrupt: line ", n, ": bad element line '", line, "'");
+      // An entry takes at least one byte: a larger count cannot be in the file, and bounding it
+      // keeps count x stride from wrapping around.
+      if (count > static_cast<long long>(text.size()))
+        fail(what, " is corrupt: line ", n, ": element '", t[1], "' declares ", count,
+             " entries, more than the file's ", text.size(), " bytes can hold");
       elements.push_back({t[1], count, 0, false, {}});
     } else if (t[0] == "property") {
       if (elements.empty()) fail(what, " is corrupt: line ", n, ": property before any element");

@@ -9,8 +9,9 @@ local opt = cli.parse({
     "        --grippers LIST [--physics [--top 3]] --out DIR",
   summary = "Predicts a grasp for every gripper of the fleet on the same scene (the scene network runs once,\n" ..
     "the exact rule search once per gripper) and ranks the grippers by the estimated chance that\n" ..
-    "their grasp succeeds: the predictor's score through the model's calibration (calibration.json,\n" ..
-    "fitted by `xgrasp eval --calibrate` on validation scenes; docs/results/choose/ measures it).\n" ..
+    "their grasp lifts the object: the predictor's score through the model's calibration (the rule's\n" ..
+    "confidence) times the gripper's lift rate in MuJoCo (both in calibration.json, fitted by `xgrasp\n" ..
+    "eval --calibrate` on validation scenes; docs/results/choose/ measures it).\n" ..
     "Writes choice.json (the ranking with each grasp and confidence, the chosen gripper and why) and\n" ..
     "choice.png (every gripper's grasp side by side, best first). With --physics the top candidates\n" ..
     "are tried in MuJoCo (synthetic scenes and --mesh scenes) and the first that lifts the object is\n" ..
@@ -78,7 +79,8 @@ local doc = { scene = scene:name(), chosen = c.chosen, why = c.why, calibrated =
 local panels = {}
 for k, r in ipairs(c.ranking) do
   local g = r.grasp
-  doc.ranking[k] = { rank = k, gripper = r.gripper, fingers = r.fingers, confidence = r.confidence, score = r.score,
+  doc.ranking[k] = { rank = k, gripper = r.gripper, fingers = r.fingers, confidence = r.confidence,
+    lift_confidence = r.lift_confidence, score = r.score,
     feasible = g.feasible, point_px = g.point_px, angle_deg = g.angle_deg, angle_index = g.angle_index,
     width_mm = g.width_mm, width_index = g.width_index, pose = g.pose, search_ms = g.timing_ms and g.timing_ms.gripper,
     physics = r.physics }
@@ -91,14 +93,15 @@ end
 xg.json.write(opt.out .. "/choice.json", doc)
 if #panels > 0 then xg.image.hconcat(panels):save(opt.out .. "/choice.png") end
 
-print(("%-4s %-20s %10s %8s %9s %8s"):format("rank", "gripper", "confidence", "score", "angle", "width"))
+print(("%-4s %-20s %10s %6s %8s %9s %8s"):format("rank", "gripper", "confidence", "lift", "score", "angle", "width"))
 for k, r in ipairs(c.ranking) do
   local g = r.grasp
   if g.feasible then
-    print(("%-4d %-20s %10.2f %8.3f %7.0f d %5.1f mm%s"):format(k, r.gripper, r.confidence, r.score, g.angle_deg, g.width_mm,
+    print(("%-4d %-20s %10.2f %6s %8.3f %7.0f d %5.1f mm%s"):format(k, r.gripper, r.confidence,
+      r.lift_confidence and ("%.2f"):format(r.lift_confidence) or "-", r.score, g.angle_deg, g.width_mm,
       r.physics and ("  physics: %s"):format(r.physics.success and "lifted" or r.physics.outcome) or ""))
   else
-    print(("%-4d %-20s %10.2f %8s %9s %8s"):format(k, r.gripper, 0, "-", "-", "none"))
+    print(("%-4d %-20s %10.2f %6s %8s %9s %8s"):format(k, r.gripper, 0, "-", "-", "-", "none"))
   end
 end
 print("chosen    " .. (c.chosen or "none") .. ": " .. c.why)

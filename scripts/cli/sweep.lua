@@ -27,6 +27,7 @@ local opt = cli.parse({
     { "method", arg = "NAME", help = "search or truth", default = "search", choices = { "search", "truth" } },
     { "families", arg = "LIST", help = "only scenes whose object is of these families (xg.object.families)" },
     { "physics", help = "also try every grasp in MuJoCo", flag = true },
+    { "plot-families", arg = "N", help = "families drawn in sweep.png, the most frequent first (all are in the csv)", default = 6, type = "integer", min = 1, max = 100 },
     { "out", arg = "DIR", help = "output folder", required = true },
   },
   epilog = "Parameters:\n" .. table.concat(param_help, "\n"),
@@ -215,9 +216,19 @@ local function line(name, filter, fam, field)
   series[#series + 1] = { name = name, x = x, y = y }
 end
 if #params == 1 then
-  for _, fam in ipairs(families) do line(fam, function() return true end, fam) end
-  line("all: 95 % interval low", function() return true end, "all", "lo")
-  line("all: 95 % interval high", function() return true end, "all", "hi")
+  local by_count = {}
+  for _, fam in ipairs(families) do
+    if fam ~= "all" then by_count[#by_count + 1] = fam end
+  end
+  local n_of = {}
+  for _, s in ipairs(scenes) do n_of[s.family] = (n_of[s.family] or 0) + 1 end
+  table.sort(by_count, function(a, b) if n_of[a] ~= n_of[b] then return n_of[a] > n_of[b] end return a < b end)
+  line(("all (%d)"):format(#scenes), function() return true end, "all")
+  line("all, 95 % low", function() return true end, "all", "lo")
+  line("all, 95 % high", function() return true end, "all", "hi")
+  for k = 1, math.min(opt.plot_families, #by_count) do
+    line(("%s (%d)"):format(by_count[k], n_of[by_count[k]]), function() return true end, by_count[k])
+  end
 else
   local seen = {}
   for _, r in ipairs(rows) do

@@ -15,14 +15,17 @@ return function(argv)
     summary = "Runs the default predictor (search) on validation scenes (test objects, seeds S..S+N-1;\n" ..
       "no reported table uses them) for every gripper and view, judges every grasp by the decision\n" ..
       "rule on the true masks, and fits the isotonic map from the predictor's score to the observed\n" ..
-      "success. Writes it as calibration.json in the model folder (or --out), which predict, choose\n" ..
-      "and the tables then use for the calibrated score, and reliability-fit.png beside it.",
+      "success. On the first --physics-scenes scenes every gripper's feasible canonical grasp is also\n" ..
+      "tried in MuJoCo: its lift rate per gripper, which choose multiplies in to rank by the chance of a\n" ..
+      "physical lift. Writes calibration.json in the model folder (or --out), which predict, choose and\n" ..
+      "the tables then use, and reliability-fit.png beside it.",
     options = {
       { "model", arg = "DIR", help = "scene network folder (default: the shipped one)" },
       { "scenes", arg = "N", help = "validation scenes", default = 300, type = "integer", min = 10, max = 100000 },
       { "seed", arg = "S", help = "first scene seed", default = 9150, type = "integer", min = 0 },
       { "grippers", arg = "LIST", help = "grippers", default = NOVEL },
       { "views", arg = "LIST", help = "canonical and/or camera", default = "canonical,camera" },
+      { "physics-scenes", arg = "N", help = "the first N scenes' canonical grasps also in MuJoCo: each gripper's lift rate (0: none)", default = 100, type = "integer", min = 0, max = 100000 },
       { "out", arg = "FILE", help = "where to write the calibration (default: MODEL/calibration.json)" },
     },
   }, argv)
@@ -32,6 +35,9 @@ return function(argv)
   local fleet = choose.fleet(cli.list(opt.grippers), predictor:mm_per_px())
   local views = cli.list(opt.views)
   local list = {}
+  local lifts = {}
+  for _, g in ipairs(fleet) do lifts[g.name] = { trials = 0, lifted = 0 } end
+  local n_phys = math.min(opt.physics_scenes, opt.scenes)
   local bar = progress.new(opt.scenes * #views, "calibrate", "views")
   for k = 0, opt.scenes - 1 do
     local canonical, camera = xg.scene.synthetic({ split = "test", seed = opt.seed + k, res_mm = predictor:mm_per_px(),
@@ -46,6 +52,23 @@ return function(argv)
         local ok = g.feasible and r.entry.rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index)
         list[#list + 1] = { score = r.score, success = ok == true }
       end
+      if view == "canonical" and k < n_phys then
+        -- The same grasps in MuJoCo (the scene is synthetic: its world is rebuilt from it).
+        local world = xg.sim.world(scene)
+        local batch, order = {}, {}
+        for _, r in ipairs(c.ranking) do
+          if r.grasp.feasible then
+            batch[#batch + 1] = { world = world, gripper = r.entry.gripper, grasp = { point_px = r.grasp.point_px,
+              angle_index = r.grasp.angle_index, width_index = r.grasp.width_index } }
+            order[#order + 1] = r.gripper
+          end
+        end
+        for i, res in ipairs(#batch > 0 and xg.sim.trials(batch, { threads = 1 }) or {}) do
+          local l = lifts[order[i]]
+          l.trials = l.trials + 1
+          if res.success then l.lifted = l.lifted + 1 end
+        end
+      end
       bar:step()
     end
   end
@@ -58,6 +81,17 @@ return function(argv)
   fit.fitted_on = { scenes = opt.scenes, seed = opt.seed, views = views, grippers = cli.list(opt.grippers),
     grasps = #list, split = "test", command = "xgrasp eval --calibrate --scenes " .. opt.scenes .. " --seed " .. opt.seed }
   fit.ece_fit_raw, fit.ece_fit_calibrated = raw.ece, after.ece
+  if n_phys > 0 then
+    -- Lift rate per gripper of its feasible grasps, with one success and one failure added
+    -- (Laplace) so that a few trials do not give 0 or 1.
+    fit.physics = { scenes = n_phys, grippers = {} }
+    local all_t, all_l = 0, 0
+    for name, l in pairs(lifts) do
+      fit.physics.grippers[name] = { trials = l.trials, lifted = l.lifted, rate = (l.lifted + 1) / (l.trials + 2) }
+      all_t, all_l = all_t + l.trials, all_l + l.lifted
+    end
+    fit.physics.rate = (all_l + 1) / (all_t + 2)
+  end
   xg.json.write(out, fit)
   local png = out:gsub("[^/]*$", "") .. "reliability-fit.png"
   if png == "" then png = "reliability-fit.png" end
@@ -71,5 +105,14 @@ return function(argv)
     #views, #fleet, 100 * successes / #list))
   print(("ECE       %.3f as scored, %.3f calibrated (on the fit scenes: held-out figures come from eval --table 1)"):format(raw.ece, after.ece))
   print(("map       %d steps from %.2f to %.2f"):format(#fit.x, fit.y[1], fit.y[#fit.y]))
+  if fit.physics then
+    local names = {}
+    for name in pairs(fit.physics.grippers) do names[#names + 1] = name end
+    table.sort(names)
+    for _, name in ipairs(names) do
+      local l = fit.physics.grippers[name]
+      print(("lift      %-12s %d of %d feasible grasps lifted in MuJoCo (rate %.3f)"):format(name, l.lifted, l.trials, l.rate))
+    end
+  end
   print("wrote     " .. out .. ", " .. png)
 end

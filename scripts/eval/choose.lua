@@ -85,7 +85,8 @@ return function(argv)
       local g = r.grasp
       local ok = g.feasible and r.entry.rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index) or false
       rec.rule.by_gripper[r.gripper] = ok
-      rec.ranking[#rec.ranking + 1] = { gripper = r.gripper, confidence = r.confidence, score = r.score,
+      rec.ranking[#rec.ranking + 1] = { gripper = r.gripper, confidence = r.confidence,
+        lift_confidence = r.lift_confidence, score = r.score,
         feasible = g.feasible, point_px = g.point_px, angle_index = g.angle_index, width_index = g.width_index, rule = ok }
       conf_rule[#conf_rule + 1] = { score = r.confidence, success = ok }
       if not rec.any_bound then
@@ -112,7 +113,7 @@ return function(argv)
         rec.physics.by_gripper[order[i].gripper] = res.success == true
       end
       for _, r in ipairs(c.ranking) do
-        conf_phys[#conf_phys + 1] = { score = r.confidence, success = rec.physics.by_gripper[r.gripper] }
+        conf_phys[#conf_phys + 1] = { score = r.lift_confidence or r.confidence, success = rec.physics.by_gripper[r.gripper] }
         for _, e in ipairs(rec.ranking) do
           if e.gripper == r.gripper then e.physics = rec.physics.by_gripper[r.gripper] end
         end
@@ -155,15 +156,17 @@ return function(argv)
   xg.fs.mkdir(opt.out)
   xg.json.write(opt.out .. "/choose.json", report)
   cal.diagram({ { name = "confidence vs rule", bins = cal.reliability(conf_rule, 10).bins },
-    n_phys > 0 and { name = "confidence vs physics", bins = cal.reliability(conf_phys, 10).bins } or nil },
+    n_phys > 0 and { name = "lift confidence vs physics", bins = cal.reliability(conf_phys, 10).bins } or nil },
     "xgrasp choose: confidence"):save(opt.out .. "/reliability.png")
 
   local cmd = ("xgrasp eval --choose --scenes %d --seed %d --physics-scenes %d --top %d --out %s"):format(opt.scenes,
     opt.seed, n_phys, opt.top, opt.out)
   local lines = { "# Fleet choice: `xgrasp choose` against single grippers", "",
     ("%d held-out scenes (test objects, seeds %d-%d), the fleet %s; the scene network runs once per scene, the rule "
-      .. "search once per gripper, and the gripper with the highest %s confidence is chosen."):format(opt.scenes, opt.seed,
-      opt.seed + opt.scenes - 1, table.concat(names, ", "), fit and "calibrated" or "(uncalibrated)"), "",
+      .. "search once per gripper, and the gripper with the highest %s is chosen."):format(opt.scenes, opt.seed,
+      opt.seed + opt.scenes - 1, table.concat(names, ", "),
+      (fit and fit.physics) and "lift confidence (the calibrated confidence times the gripper's lift rate in MuJoCo on "
+        .. "validation scenes, `xgrasp eval --calibrate`)" or (fit and "calibrated confidence" or "score")), "",
     "```sh", cmd, "```", "",
     "| judged by | over the scenes where | scenes | chosen gripper | fleet average | best single gripper |",
     "|---|---|---:|---:|---:|---:|" }
@@ -178,8 +181,8 @@ return function(argv)
     row(("MuJoCo, `choose --physics --top %d`"):format(opt.top), "any gripper's grasp lifts the object", report.physics_confirmed)
   end
   lines[#lines + 1] = ""
-  lines[#lines + 1] = ("Calibration of the confidence (10 bins, every gripper's grasp): ECE %.3f against the rule%s."):format(
-    report.ece_rule, n_phys > 0 and (", %.3f against MuJoCo (%d scenes)"):format(report.ece_physics, n_phys) or "")
+  lines[#lines + 1] = ("Calibration (10 bins, every gripper's grasp): the confidence's ECE against the rule %.3f%s."):format(
+    report.ece_rule, n_phys > 0 and ("; the lift confidence's against MuJoCo %.3f (%d scenes)"):format(report.ece_physics, n_phys) or "")
   lines[#lines + 1] = ""
   lines[#lines + 1] = "Single grippers over the scenes where any gripper's grasp passes the rule:"
   lines[#lines + 1] = ""

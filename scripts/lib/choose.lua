@@ -47,8 +47,18 @@ function M.confidence(grasp, fit)
   return fit and cal.apply(fit, grasp.score) or grasp.score
 end
 
--- Every gripper's grasp on `scene`, ranked by confidence (then score, the share of candidate
--- points with a feasible action, and fleet order).
+-- The estimated chance that the grasp lifts the object in MuJoCo: the confidence times the
+-- gripper's lift rate measured on validation scenes (calibration.json's physics; a gripper it
+-- has not measured gets the fleet's rate). nil without a physics calibration.
+function M.lift_confidence(confidence, gripper, fit)
+  if not (fit and fit.physics) then return nil end
+  local g = fit.physics.grippers and fit.physics.grippers[gripper]
+  return confidence * (g and g.rate or fit.physics.rate or 1)
+end
+
+-- Every gripper's grasp on `scene`, ranked by the lift confidence when the calibration has a
+-- physics part, else by the confidence (then score, the share of candidate points with a
+-- feasible action, and fleet order).
 -- opts: predictor, calibration (or model), search = predictors option overrides, analysis.
 function M.choose(scene, fleet, opts)
   opts = opts or {}
@@ -66,25 +76,29 @@ function M.choose(scene, fleet, opts)
     -- Tie-break among equal scores: the share of candidate points with a feasible action (a
     -- gripper that can take the object almost anywhere forgives a misplaced mask).
     local share = (grasp.feasible and (grasp.points_checked or 0) > 0) and (grasp.feasible_points or 0) / grasp.points_checked or 0
+    local confidence = M.confidence(grasp, fit)
+    local lift = M.lift_confidence(confidence, g.name, fit)
     ranking[#ranking + 1] = { order = k, gripper = g.name, fingers = g.gripper:fingers(), grasp = grasp,
-      confidence = M.confidence(grasp, fit), score = grasp.feasible and grasp.score or 0, feasible_share = share,
-      entry = g }
+      confidence = confidence, lift_confidence = lift, rank_by = lift or confidence,
+      score = grasp.feasible and grasp.score or 0, feasible_share = share, entry = g }
   end
   table.sort(ranking, function(a, b)
-    if a.confidence ~= b.confidence then return a.confidence > b.confidence end
+    if a.rank_by ~= b.rank_by then return a.rank_by > b.rank_by end
     if a.score ~= b.score then return a.score > b.score end
     if a.feasible_share ~= b.feasible_share then return a.feasible_share > b.feasible_share end
     return a.order < b.order
   end)
   local best = ranking[1]
+  local what = best.lift_confidence and "chance of a physical lift (calibrated, times its measured lift rate)"
+    or (fit and "chance of success (calibrated)" or "score (uncalibrated)")
   local why
   if best.confidence <= 0 then
     why = "no gripper has a feasible action on the objects found"
   elseif #ranking > 1 then
-    why = ("%s has the highest estimated chance of success (%.2f%s), next %s (%.2f)"):format(best.gripper,
-      best.confidence, fit and ", calibrated" or ", uncalibrated score", ranking[2].gripper, ranking[2].confidence)
+    why = ("%s has the highest estimated %s: %.2f, next %s %.2f"):format(best.gripper, what, best.rank_by,
+      ranking[2].gripper, ranking[2].rank_by)
   else
-    why = ("the only gripper (%.2f)"):format(best.confidence)
+    why = ("the only gripper (%.2f)"):format(best.rank_by)
   end
   return { ranking = ranking, chosen = best.confidence > 0 and best.gripper or nil, why = why,
     calibrated = fit ~= nil, scene_ms = scene_ms }

@@ -200,6 +200,29 @@ TEST(CloudIo, BadFilesGiveClearErrors) {
   EXPECT_TRUE(contains(e, "cut_ascii.pcd") && (contains(e, "truncated") || contains(e, "corrupt")))
       << e;
 
+  // Counts whose product with the entry size wraps around 64 bits (PCL's PLY reader asserted
+  // on these; a 300-byte file claiming 200 M vertices ran for minutes).
+  write_text(dir / "wrap.ply",
+             "ply\nformat binary_little_endian 1.0\nelement vertex 4611686018427387904\n"
+             "property float x\nproperty float y\nproperty float z\nend_header\n0123456789ab");
+  e = error_of([&] { load_cloud((dir / "wrap.ply").string()); });
+  EXPECT_TRUE(contains(e, "wrap.ply") && contains(e, "more than the file's")) << e;
+  write_text(dir / "huge.ply",
+             "ply\nformat ascii 1.0\nelement vertex 200000000\nproperty float x\n"
+             "property float y\nproperty float z\nend_header\n0 0 0\n");
+  e = error_of([&] { load_cloud((dir / "huge.ply").string()); });
+  EXPECT_TRUE(contains(e, "huge.ply") && contains(e, "200000000")) << e;
+  write_text(dir / "wrap.pcd",
+             "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 4611686018427387904\n"
+             "WIDTH 4\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA binary\n0123456789");
+  e = error_of([&] { load_cloud((dir / "wrap.pcd").string()); });
+  EXPECT_TRUE(contains(e, "wrap.pcd") && contains(e, "COUNT")) << e;
+  write_text(dir / "wide.pcd",
+             "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+             "WIDTH 3037000500\nHEIGHT 3037000500\nVIEWPOINT 0 0 0 1 0 0 0\nDATA binary\n0123");
+  e = error_of([&] { load_cloud((dir / "wide.pcd").string()); });
+  EXPECT_TRUE(contains(e, "wide.pcd") && contains(e, "WIDTH")) << e;
+
   e = error_of([&] { load_cloud((dir / "cloud.xyz").string()); });
   EXPECT_TRUE(contains(e, "cloud.xyz") && contains(e, ".pcd or .ply")) << e;
   e = error_of([&] { save_cloud(small_cloud(false, false), (dir / "c.obj").string()); });
