@@ -3,6 +3,7 @@
 set(XG_CORE_SOURCES
   common/bitmap.cpp
   common/cpu_load.cpp
+  common/jail.cpp
   io/atomic_file.cpp
   io/image_io.cpp
   gripper/spec.cpp

@@ -14,6 +14,7 @@
 
 #include "core/cloud/pcl_io_headers.h"
 #include "core/common/error.h"
+#include "core/common/jail.h"
 #include "core/io/atomic_file.h"
 
 namespace fs = std::filesystem;
@@ -159,9 +160,8 @@ void check_pcd(const std::string& path, const std::string& text) {
     if (counts[k] < 1 || counts[k] > limit)
       fail(what, " is corrupt: field '", fields[k], "' has COUNT ", counts[k], " (the file has ",
            limit, " bytes)");
-  for (const auto& [name, v] : {std::pair<const char*, long long>{"WIDTH", width},
-                                {"HEIGHT", height},
-                                {"POINTS", points}})
+  for (const auto& [name, v] :
+       {std::pair<const char*, long long>{"WIDTH", width}, {"HEIGHT", height}, {"POINTS", points}})
     if (v > limit)
       fail(what, " is corrupt: ", name, " ", v, " is more than the file's ", limit,
            " bytes can hold");
@@ -347,21 +347,9 @@ void save_cloud(const PointCloud& cloud, const std::string& path, const CloudFil
   }
 }
 
-PointCloud load_cloud(const std::string& path) {
+// The PCL parse itself, in whatever process runs it.
+static PointCloud parse_cloud(const std::string& path, Kind kind) {
   const std::string what = "load_cloud";
-  const Kind kind = kind_of(path, what);
-  std::error_code ec;
-  if (!fs::exists(path, ec)) fail(what, ": '", path, "' is missing");
-  if (fs::is_directory(path, ec)) fail(what, ": '", path, "' is a folder, not a cloud file");
-  if (fs::file_size(path, ec) == 0) fail(what, ": '", path, "' is empty (0 bytes)");
-
-  {
-    const std::string text = read_file(path, what);
-    if (kind == Kind::kPcd)
-      check_pcd(path, text);
-    else
-      check_ply(path, text);
-  }
   pcl::PCLPointCloud2 blob;
   int rc = -1;
   try {
@@ -411,6 +399,56 @@ PointCloud load_cloud(const std::string& path) {
   } catch (const std::exception& e) {
     fail(what, ": '", path, "' is corrupt: ", e.what());
   }
+  return cloud;
+}
+
+PointCloud load_cloud(const std::string& path) {
+  const std::string what = "load_cloud";
+  const Kind kind = kind_of(path, what);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) fail(what, ": '", path, "' is missing");
+  if (fs::is_directory(path, ec)) fail(what, ": '", path, "' is a folder, not a cloud file");
+  if (fs::file_size(path, ec) == 0) fail(what, ": '", path, "' is empty (0 bytes)");
+
+  {
+    const std::string text = read_file(path, what);
+    if (kind == Kind::kPcd)
+      check_pcd(path, text);
+    else
+      check_ply(path, text);
+  }
+  // PCL's readers are not hardened against hostile files either (an assertion aborts the
+  // process): the parse runs in a child (core/common/jail.h) and the points come back packed.
+  const std::string packed = run_jailed(what + ": '" + path + "'", [&] {
+    PointCloud parsed = parse_cloud(path, kind);
+    std::string out(sizeof(int32_t) * 3, '\0');
+    const int32_t head[3] = {parsed.width, parsed.height, parsed.has_color() ? 1 : 0};
+    std::memcpy(out.data(), head, sizeof head);
+    out.append(reinterpret_cast<const char*>(parsed.points.data()),
+               parsed.points.size() * sizeof(Eigen::Vector3f));
+    out.append(reinterpret_cast<const char*>(parsed.colors.data()),
+               parsed.colors.size() * sizeof(cv::Vec3b));
+    return out;
+  });
+  PointCloud cloud;
+  int32_t head[3] = {0, 0, 0};
+  if (packed.size() < sizeof head)
+    fail(what, ": '", path, "': the parser returned a partial answer");
+  std::memcpy(head, packed.data(), sizeof head);
+  const size_t per_point = sizeof(Eigen::Vector3f) + (head[2] ? sizeof(cv::Vec3b) : 0);
+  const size_t n_points = (packed.size() - sizeof head) / per_point;
+  if (sizeof head + n_points * per_point != packed.size())
+    fail(what, ": '", path, "': the parser returned a partial answer");
+  cloud.points.resize(n_points);
+  std::memcpy(cloud.points.data(), packed.data() + sizeof head, n_points * sizeof(Eigen::Vector3f));
+  if (head[2]) {
+    cloud.colors.resize(n_points);
+    std::memcpy(cloud.colors.data(),
+                packed.data() + sizeof head + n_points * sizeof(Eigen::Vector3f),
+                n_points * sizeof(cv::Vec3b));
+  }
+  cloud.width = head[0];
+  cloud.height = head[1];
   if (size_t(cloud.width) * size_t(cloud.height) != cloud.size()) {
     cloud.width = int(cloud.size());
     cloud.height = 1;

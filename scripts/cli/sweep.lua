@@ -210,7 +210,11 @@ local function line(name, filter, fam, field)
   for _, r in ipairs(rows) do
     if r.family == fam and filter(r) then
       x[#x + 1] = r.values[first]
-      y[#y + 1] = 100 * (field == "lo" and r.ci95[1] or field == "hi" and r.ci95[2] or r.success)
+      local v = r.success
+      if field == "lo" then v = r.ci95[1] elseif field == "hi" then v = r.ci95[2]
+      elseif field == "lifted" then v = r.lifted elseif field == "lifted_lo" then v = r.lifted_ci95[1]
+      elseif field == "lifted_hi" then v = r.lifted_ci95[2] end
+      y[#y + 1] = 100 * v
     end
   end
   series[#series + 1] = { name = name, x = x, y = y }
@@ -226,6 +230,11 @@ if #params == 1 then
   line(("all (%d)"):format(#scenes), function() return true end, "all")
   line("all, 95 % low", function() return true end, "all", "lo")
   line("all, 95 % high", function() return true end, "all", "hi")
+  if opt.physics then
+    line("all, lifted in MuJoCo", function() return true end, "all", "lifted")
+    line("lifted, 95 % low", function() return true end, "all", "lifted_lo")
+    line("lifted, 95 % high", function() return true end, "all", "lifted_hi")
+  end
   for k = 1, math.min(opt.plot_families, #by_count) do
     line(("%s (%d)"):format(by_count[k], n_of[by_count[k]]), function() return true end, by_count[k])
   end
@@ -247,7 +256,8 @@ else
     end
   end
 end
-xg.viz.plot({ series = series, title = ("%s: %s success (%s, %d scenes)"):format(base.name, opt.method, first, #scenes),
+xg.viz.plot({ series = series, title = ("%s, %d scenes: rule (%s)%s"):format(base.name, #scenes, opt.method,
+  opt.physics and " and MuJoCo lift" or ""),
   x_label = first, y_label = "success %", width = 720, height = 460 }):save(opt.out .. "/sweep.png")
 
 print(("%-32s %8s %8s %17s"):format("variant", "scenes", "success", "95 % interval"))

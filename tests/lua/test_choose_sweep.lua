@@ -43,8 +43,12 @@ local fleet = "wsg50,robotiq_3f,delto_dg4f"
 local out = H.expect_run(0, "chosen    ", "choose", "--scene", W .. "/scene", "--grippers", fleet, "--out", W .. "/c")
 local doc = xg.json.read(W .. "/c/choice.json")
 H.expect(#doc.ranking == 3, "one entry per gripper")
-for k = 2, #doc.ranking do
-  H.expect(doc.ranking[k].confidence <= doc.ranking[k - 1].confidence, "ranked by confidence")
+-- The shipped calibration measures lift rates: the ranking is by the lift confidence, which is
+-- the confidence times the gripper's rate (so never above it).
+for k = 1, #doc.ranking do
+  local r = doc.ranking[k]
+  H.expect(r.lift_confidence ~= nil and r.lift_confidence <= r.confidence + 1e-12, "lift confidence")
+  if k > 1 then H.expect(r.lift_confidence <= doc.ranking[k - 1].lift_confidence, "ranked by lift confidence") end
 end
 H.expect(doc.chosen == doc.ranking[1].gripper and doc.calibrated == true, "chosen is the first, calibrated")
 H.expect(doc.ranking[1].confidence > 0 and doc.ranking[1].confidence <= 1, "a probability")
