@@ -66,7 +66,7 @@ TriangleSoup load_mesh(const std::string& path, const Eigen::Vector3d& scale) {
   std::memcpy(soup.vertices.data(), bytes.data(), bytes.size());
   if (soup.vertices.empty()) fail("load_mesh: '", path, "' has no triangles");
   for (const auto& v : soup.vertices)
-    if (!v.allFinite()) fail("load_mesh: '", path, "' has a vertex that is not finite");
+    if (!v.allFinite()) fail("load_mesh: '", path, "' has a non-finite vertex");
   return soup;
 }
 

@@ -121,6 +121,45 @@ void add_sphere(double r, std::vector<Eigen::Vector3d>& out) {
                              pt(i, j + 1)});
 }
 
+// urdfdom (TinyXML underneath) and the forward kinematics recurse: bound the XML's nesting and
+// the number of links and joints before either sees the file, so a hostile URDF is an error, not
+// a stack overflow.
+constexpr int kMaxXmlDepth = 256;
+constexpr size_t kMaxUrdfElements = 10000;
+
+void check_urdf_text(const std::string& xml, const UrdfSidecar& sc) {
+  int depth = 0, deepest = 0;
+  size_t links = 0, joints = 0;
+  for (size_t i = xml.find('<'); i != std::string::npos; i = xml.find('<', i + 1)) {
+    if (i + 1 >= xml.size()) break;
+    const char next = xml[i + 1];
+    if (next == '!' || next == '?') {
+      // A comment, CDATA or declaration: skip to its end.
+      const char* end = xml.compare(i, 4, "<!--") == 0 ? "-->" : ">";
+      const size_t e = xml.find(end, i);
+      if (e == std::string::npos) break;
+      i = e;
+      continue;
+    }
+    const size_t close = xml.find('>', i);
+    if (close == std::string::npos) break;
+    if (next == '/') {
+      --depth;
+    } else {
+      if (xml.compare(i + 1, 4, "link") == 0) ++links;
+      if (xml.compare(i + 1, 5, "joint") == 0) ++joints;
+      if (xml[close - 1] != '/') deepest = std::max(deepest, ++depth);
+    }
+    i = close;
+  }
+  if (deepest > kMaxXmlDepth)
+    fail(where(sc), "'", sc.urdf_path, "' nests its XML ", deepest, " levels deep (at most ",
+         kMaxXmlDepth, ")");
+  if (links > kMaxUrdfElements || joints > kMaxUrdfElements)
+    fail(where(sc), "'", sc.urdf_path, "' has ", links, " links and ", joints, " joints (at most ",
+         kMaxUrdfElements, " each)");
+}
+
 }  // namespace
 
 std::map<std::string, Eigen::Isometry3d> UrdfGripper::Impl::link_poses(
@@ -221,6 +260,7 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
   if (sc.closing_joints.empty()) fail(where(sc), "joints is empty: name the closing joints");
 
   std::string xml = read_file(sc.urdf_path, where(sc) + "urdf");
+  check_urdf_text(xml, sc);
   urdf::ModelInterfaceSharedPtr model;
   std::string parse_errors;
   {

@@ -11,15 +11,18 @@ return function(argv)
   local command = "eval --calibrate"
   local opt = cli.parse({
     command = command,
-    usage = "[--model DIR] [--scenes 300] [--seed 9150] [--grippers LIST] [--views canonical,camera] [--out FILE]",
+    usage = "[--method search] [--model DIR] [--scenes 300] [--seed 9150] [--grippers LIST] [--views canonical,camera]\n" ..
+      "        [--physics-scenes 100] [--out FILE]",
     summary = "Runs the default predictor (search) on validation scenes (test objects, seeds S..S+N-1;\n" ..
       "no reported table uses them) for every gripper and view, judges every grasp by the decision\n" ..
       "rule on the true masks, and fits the isotonic map from the predictor's score to the observed\n" ..
       "success. On the first --physics-scenes scenes every gripper's feasible canonical grasp is also\n" ..
       "tried in MuJoCo: its lift rate per gripper, which choose multiplies in to rank by the chance of a\n" ..
       "physical lift. Writes calibration.json in the model folder (or --out), which predict, choose and\n" ..
-      "the tables then use, and reliability-fit.png beside it.",
+      "the tables then use, and <name>-fit.png beside it.",
     options = {
+      { "method", arg = "NAME", help = "whose score: search (default) or any other method of eval --table 1 ("
+        .. table.concat(require("methods").names, ", ") .. "); theirs go beside their model (calibration-<method>.json) or to assets/calibration/", default = "search" },
       { "model", arg = "DIR", help = "scene network folder (default: the shipped one)" },
       { "scenes", arg = "N", help = "validation scenes", default = 300, type = "integer", min = 10, max = 100000 },
       { "seed", arg = "S", help = "first scene seed", default = 9150, type = "integer", min = 0 },
@@ -29,10 +32,16 @@ return function(argv)
       { "out", arg = "FILE", help = "where to write the calibration (default: MODEL/calibration.json)" },
     },
   }, argv)
+  local methods = require("methods")
   local dir = require("predictors").model_dir("search", opt.model)
-  local out = opt.out or (dir .. "/calibration.json")
   local predictor = xg.predictor.load({ method = "search", model = dir })
   local fleet = choose.fleet(cli.list(opt.grippers), predictor:mm_per_px())
+  local method, ctx
+  if opt.method ~= "search" then
+    method = methods.parse(opt.method, command)[1]
+    ctx = methods.context({ methods = { method }, search = predictor, threads = 1 })
+  end
+  local out = opt.out or (opt.method == "search" and (dir .. "/calibration.json") or cal.path_for(opt.method, ctx))
   local views = cli.list(opt.views)
   local list = {}
   local lifts = {}
@@ -46,13 +55,24 @@ return function(argv)
     for _, view in ipairs(views) do
       local scene = by_view[view]
       if not scene then cli.fail(command, "--views: unknown view '" .. view .. "' (canonical, camera)") end
-      local c = choose.choose(scene, fleet, { predictor = predictor })
+      if method then
+        -- Another method's own score; a "none" answer has no score (its confidence is 0).
+        for _, g in ipairs(fleet) do
+          local grasp = method.predict(ctx, scene, g)
+          if not grasp.none then
+            if type(grasp.score) ~= "number" then cli.fail(command, opt.method .. " gives its grasps no score") end
+            local ok = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2], grasp.angle_index, grasp.width_index)
+            list[#list + 1] = { score = grasp.score, success = ok == true }
+          end
+        end
+      end
+      local c = (not method) and choose.choose(scene, fleet, { predictor = predictor }) or { ranking = {} }
       for _, r in ipairs(c.ranking) do
         local g = r.grasp
         local ok = g.feasible and r.entry.rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index)
         list[#list + 1] = { score = r.score, success = ok == true }
       end
-      if view == "canonical" and k < n_phys then
+      if not method and view == "canonical" and k < n_phys then
         -- The same grasps in MuJoCo (the scene is synthetic: its world is rebuilt from it).
         local world = xg.sim.world(scene)
         local batch, order = {}, {}
@@ -74,14 +94,16 @@ return function(argv)
   end
   bar:finish()
   local fit = cal.fit_isotonic(list)
-  local raw = cal.reliability(list, 10)
+  local raw = cal.reliability(cal.in_unit_range(list) and list or cal.normalise(list), 10)
   local calibrated = {}
   for k, p in ipairs(list) do calibrated[k] = { score = cal.apply(fit, p.score), success = p.success } end
   local after = cal.reliability(calibrated, 10)
   fit.fitted_on = { scenes = opt.scenes, seed = opt.seed, views = views, grippers = cli.list(opt.grippers),
-    grasps = #list, split = "test", command = "xgrasp eval --calibrate --scenes " .. opt.scenes .. " --seed " .. opt.seed }
+    grasps = #list, split = "test", method = opt.method,
+    command = ("xgrasp eval --calibrate --method %s --scenes %d --seed %d --views %s"):format(opt.method, opt.scenes,
+      opt.seed, table.concat(views, ",")) }
   fit.ece_fit_raw, fit.ece_fit_calibrated = raw.ece, after.ece
-  if n_phys > 0 then
+  if n_phys > 0 and not method then
     -- Lift rate per gripper of its feasible grasps, with one success and one failure added
     -- (Laplace) so that a few trials do not give 0 or 1.
     fit.physics = { scenes = n_phys, grippers = {} }
@@ -92,11 +114,12 @@ return function(argv)
     end
     fit.physics.rate = (all_l + 1) / (all_t + 2)
   end
+  local folder = out:match("^(.*)/[^/]*$")
+  if folder and folder ~= "" then xg.fs.mkdir(folder) end
   xg.json.write(out, fit)
-  local png = out:gsub("[^/]*$", "") .. "reliability-fit.png"
-  if png == "" then png = "reliability-fit.png" end
+  local png = out:gsub("%.json$", "") .. "-fit.png"
   cal.diagram({ { name = "score", bins = raw.bins }, { name = "calibrated", bins = after.bins } },
-    "search score on the fit scenes"):save(png)
+    opt.method .. " score on the fit scenes"):save(png)
   local successes = 0
   for _, p in ipairs(list) do
     if p.success then successes = successes + 1 end

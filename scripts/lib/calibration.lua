@@ -97,11 +97,37 @@ function M.apply(fit, score)
   return fit.y[#fit.y]
 end
 
+-- Where a method's calibration lives: with its model (the search predictor's
+-- MODEL/calibration.json; MODEL/calibration-<method>.json for the GPP + AWP and GR-ConvNet
+-- methods), or assets/calibration/<method>.json for the methods without a learnt model.
+function M.path_for(method, ctx)
+  if method == "search" then return require("predictors").model_dir("search", ctx and ctx.search_dir) .. "/calibration.json" end
+  local models = require("models")
+  if method == "xgrasp" or method == "centroid_awp" then
+    return models.resolve((ctx and ctx.model_dir) or models.default) .. "/calibration-" .. method .. ".json"
+  elseif method == "grconvnet" or method == "grconvnet_awp" then
+    return models.resolve((ctx and ctx.grconvnet_dir) or require("methods").grconvnet_default) .. "/calibration-" .. method .. ".json"
+  end
+  return xg.home .. "/assets/calibration/" .. method .. ".json"
+end
+
+-- A method's stored calibration, or nil.
+function M.load_method(method, ctx)
+  local path = M.path_for(method, ctx)
+  if not xg.fs.exists(path) then return nil end
+  return M.load_file(path)
+end
+
 -- The calibration stored with a model (MODEL/calibration.json), or nil.
 function M.load(model_dir)
   if not model_dir then return nil end
   local path = model_dir .. "/calibration.json"
   if not xg.fs.exists(path) then return nil end
+  return M.load_file(path)
+end
+
+-- A calibration file, checked: x and y lists of one length, y a monotone map into [0, 1].
+function M.load_file(path)
   local ok, fit = pcall(xg.json.read, path)
   if not ok or type(fit) ~= "table" or type(fit.x) ~= "table" or type(fit.y) ~= "table" or #fit.x ~= #fit.y or #fit.x == 0 then
     error(("calibration: '%s' is not a calibration (need x and y lists of the same length)"):format(path), 2)

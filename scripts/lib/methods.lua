@@ -124,7 +124,7 @@ local registry = {
       local o = require("predictors").options({ method = "awp", width_margin = ctx.width_margin }, { top_k = 1 })
       local p = ctx.model:predict(scene, g.atlas, o)
       return { point_px = p.point_px, angle_index = p.angle_index, width_index = p.width_index,
-        ms = 1000 * (now() - t0), model_ms = p.timing_ms.total }
+        score = p.score, ms = 1000 * (now() - t0), model_ms = p.timing_ms.total }
     end,
   },
   centroid_awp = {
@@ -145,8 +145,9 @@ local registry = {
         local a = ranking[1]
         local d = distances:get(a, 0)
         if not best or d < best.distance then
+          -- Its confidence: the nearer the prototype, the better (a negative distance).
           best = { point_px = { u, v }, angle_index = a // 12, width_index = math.min(11, a % 12 + ctx.width_margin),
-            awp_width_index = a % 12, distance = d }
+            awp_width_index = a % 12, distance = d, score = -d }
         end
       end
       if not best then  -- nothing above the table: the scene centre, as a method without objects would

@@ -1,17 +1,20 @@
 -- reliability: the reliability diagrams of a Table 1 run, from its trials.json: per view, every
 -- method's score binned against how often its grasp passed the rule, the expected calibration
--- error (ECE), and for the default method its calibrated score (the model's calibration.json).
+-- error (ECE), and each method's calibrated score where it has a calibration (calibration.lua's
+-- path_for: beside its model, or assets/calibration/).
 --
 --   local text = require("reliability").write(DIR)   -- reliability-<view>.png, reliability.json
 local cal = require("calibration")
 local M = {}
 
--- The (score, success) pairs of one method in one view; a "none" answer is score 0, a failure.
+-- The (score, success, none) triples of one method in one view. A "none" answer (no feasible
+-- grasp, a failure) has no score: it is the lowest score, and its calibrated confidence is 0.
 local function pairs_of(trials, view, method)
   local out = {}
   for _, t in ipairs(trials) do
     if t.view == view and t.method == method then
-      out[#out + 1] = { score = (not t.none and type(t.score) == "number") and t.score or 0, success = t.success == true }
+      local none = t.none == true or type(t.score) ~= "number"
+      out[#out + 1] = { score = none and 0 or t.score, none = none, success = t.success == true }
     end
   end
   return out
@@ -22,30 +25,48 @@ function M.write(dir)
   if type(run) ~= "table" or type(run.trials) ~= "table" then
     error(("reliability: '%s/trials.json' holds no trials"):format(dir), 2)
   end
-  local fit = cal.load(require("predictors").model_dir("search"))
   local doc, text = {}, { "", "Reliability of each method's score (10 bins; ECE = expected calibration error):", "" }
-  text[#text + 1] = "| view | method | ECE | score |"
-  text[#text + 1] = "|---|---|---:|---|"
+  text[#text + 1] = "| view | method | ECE, score as returned | ECE, calibrated | calibration |"
+  text[#text + 1] = "|---|---|---:|---:|---|"
   for _, view in ipairs(run.views or { "canonical" }) do
     local series = {}
     doc[view] = {}
     for _, method in ipairs(run.methods or {}) do
       local list = pairs_of(run.trials, view, method)
       if #list > 0 then
-        local kind = "raw"
-        if not cal.in_unit_range(list) then list, kind = cal.normalise(list), "rank" end
-        local r = cal.reliability(list, 10)
-        doc[view][method] = { ece = r.ece, n = r.n, bins = r.bins, score = kind }
-        series[#series + 1] = { name = method .. (kind == "rank" and " (rank)" or ""), bins = r.bins }
-        text[#text + 1] = ("| %s | %s | %.3f | %s |"):format(view, method, r.ece, kind == "rank" and "rank of the score (not in [0, 1])" or "as returned")
-        if method == "search" and fit then
-          local calibrated = {}
-          for k, p in ipairs(list) do calibrated[k] = { score = cal.apply(fit, p.score), success = p.success } end
-          local rc = cal.reliability(calibrated, 10)
-          doc[view]["search_calibrated"] = { ece = rc.ece, n = rc.n, bins = rc.bins, score = "calibrated" }
-          series[#series + 1] = { name = "search calibrated", bins = rc.bins }
-          text[#text + 1] = ("| %s | search, calibrated | %.3f | calibration.json of the model |"):format(view, rc.ece)
+        local scored = {}
+        local unit = true
+        for _, p in ipairs(list) do
+          if not p.none then
+            scored[#scored + 1] = p
+            unit = unit and p.score >= 0 and p.score <= 1
+          end
         end
+        -- Scores outside [0, 1] (a distance, a quality) are drawn by rank; "none" ranks lowest.
+        local raw = list
+        if not unit then
+          local ranked = {}
+          for k, p in ipairs(list) do ranked[k] = { score = p.none and -math.huge or p.score, success = p.success } end
+          raw = cal.normalise(ranked)
+        end
+        local r = cal.reliability(raw, 10)
+        local entry = { ece = r.ece, n = r.n, bins = r.bins, score = unit and "raw" or "rank" }
+        series[#series + 1] = { name = method .. (unit and "" or " (rank)"), bins = r.bins }
+        local fit = cal.load_method(method)
+        local calibrated_ece = "-"
+        if fit then
+          local calibrated = {}
+          for k, p in ipairs(list) do
+            calibrated[k] = { score = p.none and 0 or cal.apply(fit, p.score), success = p.success }
+          end
+          local rc = cal.reliability(calibrated, 10)
+          entry.calibrated = { ece = rc.ece, bins = rc.bins, file = cal.path_for(method):gsub("^" .. xg.home:gsub("%p", "%%%0") .. "/", "") }
+          series[#series + 1] = { name = method .. " calibrated", bins = rc.bins }
+          calibrated_ece = ("%.3f"):format(rc.ece)
+        end
+        doc[view][method] = entry
+        text[#text + 1] = ("| %s | %s | %.3f%s | %s | %s |"):format(view, method, r.ece, unit and "" or " (rank)",
+          calibrated_ece, entry.calibrated and entry.calibrated.file or "none")
       end
     end
     cal.diagram(series, "reliability, " .. view .. " view"):save(dir .. "/reliability-" .. view .. ".png")

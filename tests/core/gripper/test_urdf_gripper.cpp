@@ -112,6 +112,28 @@ TEST(UrdfGripper, BadSidecarsAndFilesAreClearErrors) {
   std::filesystem::create_directories(dir / "meshes");
   std::ofstream(dir / "meshes/gone.stl") << "solid nothing here\n";
   expect_error(s, "gone.stl");
+  // XML nested 100 000 deep and a chain of 20 000 links: refused before the recursive parser
+  // and the forward kinematics see them (both overflowed the stack).
+  {
+    std::ofstream deep(dir / "deep.urdf");
+    deep << "<robot name='r'>";
+    for (int k = 0; k < 100000; ++k) deep << "<a>";
+    for (int k = 0; k < 100000; ++k) deep << "</a>";
+    deep << "</robot>";
+  }
+  s = franka_sidecar();
+  s.urdf_path = (dir / "deep.urdf").string();
+  expect_error(s, "levels deep");
+  {
+    std::ofstream chain(dir / "chain.urdf");
+    chain << "<robot name='r'><link name='l0'/>";
+    for (int k = 1; k <= 20000; ++k)
+      chain << "<link name='l" << k << "'/><joint name='j" << k << "' type='fixed'><parent link='l"
+            << k - 1 << "'/><child link='l" << k << "'/></joint>";
+    chain << "</robot>";
+  }
+  s.urdf_path = (dir / "chain.urdf").string();
+  expect_error(s, "at most 10000");
 }
 
 TEST(UrdfGripper, BoxPrimitiveFingersFromAnInlineUrdf) {
