@@ -60,8 +60,9 @@ std::optional<CoreMonitor::Sample> CoreMonitor::sample() const {
 double CoreMonitor::other_cores() {
   std::lock_guard<std::mutex> lock(mutex_);
   // Inside the window the last reading stands: /proc/stat is read once per window, not per pass.
-  if (start_ && std::chrono::duration<double>(std::chrono::steady_clock::now() - start_->wall)
-                        .count() < window_s_)
+  if (start_ &&
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_->wall).count() <
+          window_s_)
     return last_;
   const auto now = sample();
   if (!now) return 0;
