@@ -272,6 +272,17 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
     fail(where(sc), "'", sc.urdf_path, "' is not a valid URDF: ",
          parse_errors.empty() ? "urdfdom could not parse it" : parse_errors);
   g->impl_->model = model;
+  // urdfdom keeps the last parent of a link that two joints name as their child; the tree is
+  // then not the file's. Refuse it.
+  {
+    std::map<std::string, std::string> parent_joint;
+    for (const auto& [name, joint] : model->joints_) {
+      auto [it, fresh] = parent_joint.emplace(joint->child_link_name, name);
+      if (!fresh)
+        fail(where(sc), "link '", joint->child_link_name, "' has two parents (joints '", it->second,
+             "' and '", name, "'); a URDF is a tree");
+    }
+  }
 
   // Frame: rows x, y = x × approach... so that the view looks along the approach axis.
   Eigen::Vector3d a = sc.approach, x = sc.closing_axis;

@@ -134,6 +134,15 @@ TEST(UrdfGripper, BadSidecarsAndFilesAreClearErrors) {
   }
   s.urdf_path = (dir / "chain.urdf").string();
   expect_error(s, "at most 10000");
+  // A link that two joints name as their child.
+  std::ofstream(dir / "two.urdf")
+      << "<robot name='r'><link name='palm'/><link name='b'/><link name='f'/>"
+         "<joint name='j1' type='prismatic'><parent link='palm'/><child link='f'/><axis xyz='1 0 "
+         "0'/><limit lower='0' upper='0.05' effort='1' velocity='1'/></joint>"
+         "<joint name='j2' type='fixed'><parent link='b'/><child link='f'/></joint>"
+         "<joint name='j0' type='fixed'><parent link='palm'/><child link='b'/></joint></robot>";
+  s.urdf_path = (dir / "two.urdf").string();
+  expect_error(s, "has two parents");
 }
 
 TEST(UrdfGripper, BoxPrimitiveFingersFromAnInlineUrdf) {
