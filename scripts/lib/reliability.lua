@@ -42,6 +42,13 @@ function M.write(dir)
             unit = unit and p.score >= 0 and p.score <= 1
           end
         end
+        local successes = 0
+        for _, p in ipairs(list) do successes = successes + (p.success and 1 or 0) end
+        if #scored == 0 and successes > 0 then
+          -- Grasps that succeed without a score: this run did not record the method's scores.
+          text[#text + 1] = ("| %s | %s | - | - | no scores recorded in this run |"):format(view, method)
+          goto continue
+        end
         -- Scores outside [0, 1] (a distance, a quality) are drawn by rank; "none" ranks lowest.
         local raw = list
         if not unit then
@@ -68,6 +75,7 @@ function M.write(dir)
         text[#text + 1] = ("| %s | %s | %.3f%s | %s | %s |"):format(view, method, r.ece, unit and "" or " (rank)",
           calibrated_ece, entry.calibrated and entry.calibrated.file or "none")
       end
+      ::continue::
     end
     cal.diagram(series, "reliability, " .. view .. " view"):save(dir .. "/reliability-" .. view .. ".png")
   end
