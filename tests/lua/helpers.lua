@@ -38,6 +38,13 @@ function H.expect_run(code, needle, ...)
   if needle and not all:find(needle, 1, true) then
     error(("xgrasp %s: output lacks %q\n%s"):format(table.concat({ ... }, " "), needle, all), 2)
   end
+  -- A user mistake (bad flag, file or value) is one message: never a Lua traceback. Only a bug
+  -- in a script the user wrote (`xgrasp run FILE`) or --verbose shows one.
+  local args = { ... }
+  local own_script = args[1] == "run" or args[1] == "--verbose"
+  if got ~= 0 and not own_script and all:find("stack traceback", 1, true) then
+    error(("xgrasp %s: exit %s with a traceback\n%s"):format(table.concat({ ... }, " "), tostring(got), all), 2)
+  end
   return out, err
 end
 
