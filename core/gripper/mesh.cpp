@@ -4,8 +4,11 @@
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
 
+#include <cctype>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "core/common/error.h"
 #include "core/common/jail.h"
@@ -50,8 +53,47 @@ TriangleSoup parse_mesh(const std::string& path, const Eigen::Vector3d& scale) {
 
 }  // namespace
 
+// An ASCII PLY whose data stops before its header's counts do: assimp fills the missing entries
+// in and loads a different mesh, so it is refused here, before the parse.
+void check_ascii_ply(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;
+  long long need = 0;
+  bool ascii = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "format") {
+      std::string kind;
+      words >> kind;
+      ascii = kind == "ascii";
+    } else if (key == "element") {
+      std::string name;
+      long long count = -1;
+      words >> name >> count;
+      if (count < 0) fail("load_mesh: '", path, "' is corrupt: bad element line '", line, "'");
+      need += count;
+    } else if (key == "end_header") {
+      break;
+    }
+  }
+  if (!ascii) return;
+  long long lines = 0;
+  while (lines < need && std::getline(in, line))
+    if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
+  if (lines < need)
+    fail("load_mesh: '", path, "' is truncated: its header declares ", need, " data lines, it has ",
+         lines);
+}
+
 TriangleSoup load_mesh(const std::string& path, const Eigen::Vector3d& scale) {
   if (!std::filesystem::exists(path)) fail("load_mesh: mesh file '", path, "' does not exist");
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".ply") check_ascii_ply(path);
   // assimp is not hardened against hostile files: it parses in a child process (core/common/
   // jail.h) and the vertices come back as raw doubles.
   const std::string bytes = run_jailed("load_mesh: '" + path + "'", [&] {

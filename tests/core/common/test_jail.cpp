@@ -103,6 +103,14 @@ TEST(Jail, HostileMeshFilesAreErrorsNotCrashes) {
     const std::string e = error_of([&] { load_mesh((dir / name).string()); });
     EXPECT_TRUE(contains(e, "load_mesh") && contains(e, name)) << name << ": " << e;
   }
+  // A truncated ASCII PLY (assimp filled the missing faces in and loaded a different mesh).
+  write_bytes(dir / "cut_ascii.ply",
+              "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+              "property float z\nelement face 12\nproperty list uchar int vertex_indices\n"
+              "end_header\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n3 0 2 1\n");
+  const std::string cut = error_of([&] { load_mesh((dir / "cut_ascii.ply").string()); });
+  EXPECT_TRUE(contains(cut, "cut_ascii.ply") && contains(cut, "truncated") && contains(cut, "20"))
+      << cut;
   // A good file still loads, through the child.
   write_bytes(dir / "ok.ply", ply_with_index(2));
   TriangleSoup soup = load_mesh((dir / "ok.ply").string());
