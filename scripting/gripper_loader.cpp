@@ -543,12 +543,4 @@ void push_gripper_file_table(const std::string& file, lua_State* to) {
   copy_value(ft->L, to, file, "", 0);
 }
 
-int declared_fingers(const std::string& file) {
-  auto ft = evaluate(file, "gripper file");
-  lua_getfield(ft->L, 1, "urdf");
-  bool is_urdf = !lua_isnil(ft->L, -1);
-  ft.reset();
-  return is_urdf ? read_urdf_sidecar(file).declared_fingers : 0;
-}
-
 }  // namespace xg::lua

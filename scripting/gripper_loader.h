@@ -35,9 +35,6 @@ GripperPtr load_gripper(const std::string& name_or_path, const std::string& home
 // onto `to` (numbers, strings, booleans and tables only): a spec to edit and write back, e.g. for
 // a design sweep. Throws naming the file.
 void push_gripper_file_table(const std::string& file, lua_State* to);
-// The finger count a file declares (a sidecar's `fingers`; 0 when none, and for specs, whose
-// fingers are listed).
-int declared_fingers(const std::string& file);
 // Names of the shipped grippers: specs, then URDF sidecars.
 std::vector<std::string> shipped_grippers(const std::string& home, bool include_urdf = true);
 

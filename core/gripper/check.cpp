@@ -185,24 +185,17 @@ double GripperCheck::max_width_error_mm() const {
   return e;
 }
 
-std::string gap_mode(const Gripper& gripper, double cell_mm) {
-  FootprintGrid grid = measuring_grid(gripper, cell_mm);
-  return mode_from(finger_points(gripper, 1.0, grid));
-}
-
-double measure_gap_mm(const Gripper& gripper, double s, const std::string& mode, double cell_mm) {
-  return measure_gaps_mm(gripper, {s}, mode, cell_mm).front();
-}
-
 std::vector<double> measure_gaps_mm(const Gripper& gripper, const std::vector<double>& openings,
-                                    const std::string& mode, double cell_mm) {
+                                    std::string* mode, double cell_mm) {
   FootprintGrid grid = measuring_grid(gripper, cell_mm);
   auto open = finger_points(gripper, 1.0, grid);
   const auto sides = sides_at_open(open);
+  const std::string m = mode_from(open);
+  if (mode) *mode = m;
   std::vector<double> gaps;
   for (double s : openings) {
     auto pts = s == 1.0 ? open : finger_points(gripper, s, grid);
-    gaps.push_back(measure(pts, sides, mode, cell_mm).gap);
+    gaps.push_back(measure(pts, sides, m, cell_mm).gap);
   }
   return gaps;
 }

@@ -72,15 +72,11 @@ struct GripperCheck {
 // Measures `gripper` (throws xg::Error only on an unusable grid; problems are findings).
 GripperCheck check_gripper(const Gripper& gripper, const GripperCheckOptions& options = {});
 
-// The measured inner gap (mm) at opening s, in `mode` ("opposed" or "radial"); used to make
-// widths true to the geometry. Returns NaN when a finger is empty at s.
-double measure_gap_mm(const Gripper& gripper, double s, const std::string& mode,
-                      double cell_mm = 0.5);
-// The same at several openings (one measurement of the open layout serves them all).
+// The measured inner gap (mm) at each opening, in the mode the layout at full open gives (see
+// the top of this file; written to `mode` when given); NaN where a finger is empty. Used to make
+// widths true to the geometry.
 std::vector<double> measure_gaps_mm(const Gripper& gripper, const std::vector<double>& openings,
-                                    const std::string& mode, double cell_mm = 0.5);
-// "opposed" or "radial" from the layout at full open (see the top of this file).
-std::string gap_mode(const Gripper& gripper, double cell_mm = 0.5);
+                                    std::string* mode = nullptr, double cell_mm = 0.5);
 
 // A report for people: the width table, pads, centre, symmetry and the findings.
 std::string format_check(const GripperCheck& check);

@@ -463,8 +463,7 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
     constexpr int kDriveSamples = 49;
     std::vector<double> drives;
     for (int k = 0; k < kDriveSamples; ++k) drives.push_back(double(k) / (kDriveSamples - 1));
-    const std::string mode = gap_mode(*g);
-    std::vector<double> gaps = measure_gaps_mm(*g, drives, mode);
+    std::vector<double> gaps = measure_gaps_mm(*g, drives);
     bool finite = true;
     for (double v : gaps) finite = finite && std::isfinite(v);
     if (finite) {

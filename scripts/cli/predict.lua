@@ -40,17 +40,16 @@ end
 local gripper = xg.gripper.load(opt.gripper)
 
 -- A scene with nothing on the table is an error of the input, not a grasp at a corner.
-local function object_pixels(s, min_mm)
-  local n = 0
+local function has_object_pixel(s, min_mm)
   for v = 0, s:height() - 1 do
     for u = 0, s:width() - 1 do
       local h = s:height_mm(u, v)
-      if h and h > min_mm then n = n + 1 end
+      if h and h > min_mm then return true end
     end
   end
-  return n
+  return false
 end
-if object_pixels(scene, 2) == 0 then
+if not has_object_pixel(scene, 2) then
   xg.fs.mkdir(opt.out)
   scene:save(opt.out .. "/scene")
   local message = "the scene has no object pixels (nothing stands more than 2 mm above the table)" ..

@@ -74,19 +74,10 @@ return function(argv)
       end
       if not method and view == "canonical" and k < n_phys then
         -- The same grasps in MuJoCo (the scene is synthetic: its world is rebuilt from it).
-        local world = xg.sim.world(scene)
-        local batch, order = {}, {}
-        for _, r in ipairs(c.ranking) do
-          if r.grasp.feasible then
-            batch[#batch + 1] = { world = world, gripper = r.entry.gripper, grasp = { point_px = r.grasp.point_px,
-              angle_index = r.grasp.angle_index, width_index = r.grasp.width_index } }
-            order[#order + 1] = r.gripper
-          end
-        end
-        for i, res in ipairs(#batch > 0 and xg.sim.trials(batch, { threads = 1 }) or {}) do
-          local l = lifts[order[i]]
+        for name, ok in pairs(choose.lift_trials(xg.sim.world(scene), c.ranking, 1)) do
+          local l = lifts[name]
           l.trials = l.trials + 1
-          if res.success then l.lifted = l.lifted + 1 end
+          if ok then l.lifted = l.lifted + 1 end
         end
       end
       bar:step()

@@ -98,20 +98,9 @@ return function(argv)
     rec.rule.chosen = c.chosen ~= nil and rec.rule.by_gripper[c.chosen] or false
     for _, n in ipairs(names) do rec.any_rule = rec.any_rule or rec.rule.by_gripper[n] end
     if world then
-      local batch, order = {}, {}
-      for _, r in ipairs(c.ranking) do
-        if r.grasp.feasible then
-          batch[#batch + 1] = { world = world, gripper = r.entry.gripper, grasp = { point_px = r.grasp.point_px,
-            angle_index = r.grasp.angle_index, width_index = r.grasp.width_index } }
-          order[#order + 1] = r
-        end
-      end
       rec.physics = { by_gripper = {} }
-      for _, n in ipairs(names) do rec.physics.by_gripper[n] = false end
-      local results = #batch > 0 and xg.sim.trials(batch, { threads = opt.threads }) or {}
-      for i, res in ipairs(results) do
-        rec.physics.by_gripper[order[i].gripper] = res.success == true
-      end
+      local lifted = choose.lift_trials(world, c.ranking, opt.threads)
+      for _, n in ipairs(names) do rec.physics.by_gripper[n] = lifted[n] == true end
       for _, r in ipairs(c.ranking) do
         conf_phys[#conf_phys + 1] = { score = r.lift_confidence or r.confidence, success = rec.physics.by_gripper[r.gripper] }
         for _, e in ipairs(rec.ranking) do

@@ -104,4 +104,22 @@ function M.choose(scene, fleet, opts)
     calibrated = fit ~= nil, scene_ms = scene_ms }
 end
 
+-- Every feasible grasp of a ranking tried in MuJoCo on `world`, in parallel:
+-- {gripper name = lifted (true/false)} for the grippers with a feasible grasp.
+function M.lift_trials(world, ranking, threads)
+  local batch, order = {}, {}
+  for _, r in ipairs(ranking) do
+    if r.grasp.feasible then
+      batch[#batch + 1] = { world = world, gripper = r.entry.gripper, grasp = { point_px = r.grasp.point_px,
+        angle_index = r.grasp.angle_index, width_index = r.grasp.width_index } }
+      order[#order + 1] = r.gripper
+    end
+  end
+  local lifted = {}
+  for i, res in ipairs(#batch > 0 and xg.sim.trials(batch, { threads = threads or 0 }) or {}) do
+    lifted[order[i]] = res.success == true
+  end
+  return lifted
+end
+
 return M

@@ -72,11 +72,22 @@ local md = H.expect_run(0, "fleet average", "eval", "--choose", "--scenes", "4",
   "--grippers", "wsg50,robotiq_3f", "--out", W .. "/ec")
 local rep = xg.json.read(W .. "/ec/choose.json")
 H.expect(rep.scenes == 4 and rep.physics_scenes == 2 and #rep.per_scene == 4, "choose report")
+-- The printed rates, recomputed from the per-scene records.
+local den, chosen_ok, single = 0, 0, { wsg50 = 0, robotiq_3f = 0 }
 for _, s in ipairs(rep.per_scene) do
-  -- The chosen gripper's success is one of the fleet's.
-  H.expect(s.rule.chosen == (s.chosen ~= nil and s.rule.by_gripper[s.chosen] or false), "chosen success recorded")
+  if s.any_rule then
+    den = den + 1
+    if s.chosen and s.rule.by_gripper[s.chosen] then chosen_ok = chosen_ok + 1 end
+    for n in pairs(single) do single[n] = single[n] + (s.rule.by_gripper[n] and 1 or 0) end
+  end
 end
-H.expect(rep.rule_any_success.chosen <= 100 and rep.rule_any_success.best >= rep.rule_any_success.average, "rates")
+local r = rep.rule_any_success
+H.expect(r.scenes == den, "denominator")
+if den > 0 then
+  H.expect(math.abs(r.chosen - 100 * chosen_ok / den) < 1e-9, "chosen rate")
+  H.expect(math.abs(r.average - 100 * (single.wsg50 + single.robotiq_3f) / 2 / den) < 1e-9, "fleet average")
+  H.expect(math.abs(r.best - 100 * math.max(single.wsg50, single.robotiq_3f) / den) < 1e-9, "best single")
+end
 
 -- eval --reliability redraws diagrams from a Table 1 folder.
 H.expect_run(0, "wsg50", "eval", "--table", "1", "--scenes", "2", "--grippers", "wsg50", "--methods", "search,rule",
