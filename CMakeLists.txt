@@ -16,6 +16,26 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+# Hostile-input checks (docs/hostile-input.md, "Fuzzing and sanitisers").
+# XGRASP_SANITIZE: the whole suite with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/,
+# `scripts/test --sanitize`). XGRASP_FUZZ: clang only; the libraries get libFuzzer's coverage
+# instrumentation plus ASan + UBSan and fuzz/ builds one libFuzzer binary per parser (build-fuzz/,
+# `scripts/fuzz`).
+option(XGRASP_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(XGRASP_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang)" OFF)
+if(XGRASP_SANITIZE OR XGRASP_FUZZ)
+  set(XGRASP_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  if(XGRASP_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+      message(FATAL_ERROR "XGRASP_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+    endif()
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
+  add_compile_options(${XGRASP_SANITIZER_FLAGS})
+  add_link_options(${XGRASP_SANITIZER_FLAGS})
+endif()
 # The decision rule counts bits all the time: use the POPCNT instruction (x86-64-v2: every x86-64
 # CPU since about 2009) rather than libgcc's software fallback.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
@@ -51,3 +71,6 @@ add_subdirectory(bench)
 
 enable_testing()
 add_subdirectory(tests)
+# fuzz/: with XGRASP_FUZZ the libFuzzer binaries; in every other build a replay executable per
+# harness that runs its seeds and kept regressions as ctest tests (label `fuzz`).
+add_subdirectory(fuzz)

@@ -402,6 +402,13 @@ static PointCloud parse_cloud(const std::string& path, Kind kind) {
   return cloud;
 }
 
+void check_cloud_text(const std::string& path, const std::string& text) {
+  if (kind_of(path, "load_cloud") == Kind::kPcd)
+    check_pcd(path, text);
+  else
+    check_ply(path, text);
+}
+
 PointCloud load_cloud(const std::string& path) {
   const std::string what = "load_cloud";
   const Kind kind = kind_of(path, what);
@@ -410,13 +417,7 @@ PointCloud load_cloud(const std::string& path) {
   if (fs::is_directory(path, ec)) fail(what, ": '", path, "' is a folder, not a cloud file");
   if (fs::file_size(path, ec) == 0) fail(what, ": '", path, "' is empty (0 bytes)");
 
-  {
-    const std::string text = read_file(path, what);
-    if (kind == Kind::kPcd)
-      check_pcd(path, text);
-    else
-      check_ply(path, text);
-  }
+  check_cloud_text(path, read_file(path, what));
   // PCL's readers are not hardened against hostile files either (an assertion aborts the
   // process): the parse runs in a child (core/common/jail.h) and the points come back packed.
   const std::string packed = run_jailed(what + ": '" + path + "'", [&] {

@@ -21,5 +21,9 @@ void save_cloud(const PointCloud& cloud, const std::string& path,
 // when the file has an rgb or rgba field. Throws xg::Error naming the file when it is missing,
 // unreadable or corrupt, lacks x/y/z fields, has no points, or has no finite point.
 PointCloud load_cloud(const std::string& path);
+// The header check load_cloud runs on the file's bytes before PCL sees them (the kind from the
+// extension of `path`): every declared count fits in `text`, and the data is as long as the
+// header says. Throws xg::Error naming `path`.
+void check_cloud_text(const std::string& path, const std::string& text);
 
 }  // namespace xg

@@ -15,5 +15,8 @@ struct TriangleSoup {
 
 // Throws xg::Error naming the file when it is missing, unreadable or has no triangles.
 TriangleSoup load_mesh(const std::string& path, const Eigen::Vector3d& scale = {1, 1, 1});
+// The check load_mesh runs on a .ply before assimp: an ASCII PLY whose data stops before its
+// header's counts is refused (assimp would fill the missing entries in). Other files pass.
+void check_ascii_ply(const std::string& path);
 
 }  // namespace xg

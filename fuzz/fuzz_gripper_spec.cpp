@@ -1,0 +1,17 @@
+// Gripper spec files (Lua returning a table, docs/gripper-spec.md): the sandboxed evaluation with
+// its instruction and memory budget (scripting/gripper_loader.cpp), the field reader and the
+// spec's validation (core/gripper/spec.cpp, SpecGripper).
+#include "core/gripper/spec_gripper.h"
+#include "fuzz/fuzz_util.h"
+#include "scripting/gripper_loader.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const auto& dir = xg::fuzz::clean();
+  const auto file = dir / "gripper.lua";
+  xg::fuzz::write(file, {reinterpret_cast<const char*>(data), size});
+  xg::fuzz::expect_error_or_value([&] {
+    xg::SpecGripper gripper(xg::lua::read_gripper_spec(file.string()));
+    (void)gripper.finger_count();
+  });
+  return 0;
+}
