@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "core/common/build_info.h"
+#include "core/common/path_gate.h"
 #include "scripting/state.h"
 
 namespace fs = std::filesystem;
@@ -201,7 +202,8 @@ void print_help(const fs::path& scripts_root) {
       "  --sandbox           file access only under --out DIR (plus read-only scripts/ and\n"
       "                      assets/); requires --out\n"
       "  --out DIR           output folder, passed on to the script as --out DIR (the sandbox\n"
-      "                      also takes it from the script's own --out)\n"
+      "                      also takes it from the script's own --out; with --sandbox the\n"
+      "                      command's own --out may be a folder inside DIR)\n"
       "  --timeout SECONDS   stop the script after SECONDS of wall time (exit code 124)\n"
       "  --max-mem-mb N      cap the Lua heap at N MiB\n"
       "  --verbose           print every error with its Lua traceback (input errors too)\n"
@@ -373,7 +375,13 @@ int run_main(int argc, char** argv) {
   // --out: passed on to the script; the sandbox folder
   std::optional<std::string> script_out = out_in_args(args);
   if (f.out) {
-    if (script_out && *script_out != *f.out)
+    // With --sandbox the first is the sandbox and the command's own --out may lie inside it
+    // (commands that replace their --out folder atomically write a sibling beside it).
+    fs::path sandbox_root, product;
+    const bool nested = f.sandbox && script_out && xg::real_path(*f.out, &sandbox_root) &&
+                        xg::real_path(*script_out, &product) && product != sandbox_root &&
+                        xg::path_is_under(product, sandbox_root);
+    if (script_out && *script_out != *f.out && !nested)
       throw UsageError("--out given twice: '" + *f.out + "' before the command and '" +
                        *script_out + "' after it");
     if (!script_out && mode != kRepl) {

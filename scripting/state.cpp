@@ -15,6 +15,7 @@
 
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/path_gate.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 
@@ -73,6 +74,15 @@ struct State::Impl {
   std::vector<fs::path> read_roots;     // resolved <home>/scripts, <home>/assets
   std::vector<fs::path> require_roots;  // resolved script roots
   std::string sandbox_path;             // the only package.path `require` uses in the sandbox
+  // The process-wide gate (core/common/path_gate.h) while this state is sandboxed: the files
+  // the bindings and the core open themselves, derived ones included, pass the same test.
+  struct Policy : xg::PathPolicy {
+    const Impl* owner = nullptr;
+    std::string denial(std::string_view path, xg::FileAccess access) const override;
+    std::string cache_dir() const override;
+  } policy;
+  const xg::PathPolicy* previous_policy = nullptr;
+  bool policy_installed = false;
 
   // original C functions that the wrappers call after their checks
   lua_CFunction io_open = nullptr, io_lines = nullptr, io_input = nullptr, io_output = nullptr;
@@ -82,6 +92,7 @@ struct State::Impl {
   lua_CFunction co_resume = nullptr, co_wrap = nullptr;
 
   ~Impl() {
+    if (policy_installed) xg::set_path_policy(previous_policy);
     if (L) {
       lua_sethook(L, nullptr, 0, 0);
       lua_close(L);
@@ -399,21 +410,11 @@ void push_disabled(lua_State* L, const char* message) {
 // Sandbox path checks.
 
 bool resolve_path(std::string_view p, fs::path* out) {
-  std::error_code ec;
-  fs::path abs = fs::absolute(fs::path(p), ec);
-  if (ec) return false;
-  *out = fs::weakly_canonical(abs, ec);
-  return !ec;
+  return xg::real_path(p, out);
 }
 
 bool is_under(const fs::path& p, const fs::path& root) {
-  auto pi = p.begin();
-  for (const auto& part : root) {
-    if (part.empty()) continue;  // trailing separator
-    if (pi == p.end() || *pi != part) return false;
-    ++pi;
-  }
-  return true;
+  return xg::path_is_under(p, root);
 }
 
 std::string denial_message(const Impl& s, std::string_view path) {
@@ -440,6 +441,19 @@ std::string denial(const Impl& s, std::string_view path, Access access) {
   }
   return denial_message(s, path);
 }
+
+}  // namespace
+
+std::string State::Impl::Policy::denial(std::string_view path, xg::FileAccess access) const {
+  return ::xg::lua::denial(*owner, path,
+                           access == xg::FileAccess::kWrite ? Access::kWrite : Access::kRead);
+}
+
+std::string State::Impl::Policy::cache_dir() const {
+  return (owner->out_root / ".xgrasp-cache").string();
+}
+
+namespace {
 
 // Pushes "where: fname: sandbox: ..." and returns true when the string at `idx` is a denied
 // path. Leaves the stack unchanged otherwise.
@@ -1243,6 +1257,36 @@ State::Impl::Result State::Impl::finish(int status, int vidx, const char* name) 
   return r;
 }
 
+namespace {
+
+// Refuses a sandbox folder that would give the script too much: a filesystem root or a folder
+// right below one (/, /tmp, /home), the user's home folder, or a folder holding or inside the
+// read-only trees (the script could then rewrite xgrasp's own scripts).
+void check_sandbox_root(const Impl& s, const std::string& given) {
+  const fs::path& out = s.out_root;
+  size_t depth = 0;
+  for (const auto& part : out)
+    if (!part.empty() && part != "/") ++depth;
+  if (depth < 2)
+    fail("State: --out '", given,
+         "' with --sandbox is a filesystem root or a folder right below "
+         "one (",
+         out.string(), "); give the script a folder of its own");
+  if (const char* home = std::getenv("HOME"); home && *home) {
+    fs::path h;
+    if (resolve_path(home, &h) && h == out)
+      fail("State: --out '", given,
+           "' with --sandbox is your home folder; give the script a "
+           "folder of its own");
+  }
+  for (const auto& root : s.read_roots)
+    if (is_under(root, out) || is_under(out, root))
+      fail("State: --out '", given, "' with --sandbox overlaps xgrasp's read-only folder '",
+           root.string(), "'; give the script a folder of its own");
+}
+
+}  // namespace
+
 State::State(const StateOptions& options) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.opt = options;
@@ -1255,14 +1299,20 @@ State::State(const StateOptions& options) : impl_(std::make_unique<Impl>()) {
       fail("State: cannot create --out directory '", options.sandbox_out, "': ", ec.message());
     if (!resolve_path(options.sandbox_out, &s.out_root))
       fail("State: cannot resolve --out directory '", options.sandbox_out, "'");
-    for (const auto& r : {s.home + "/scripts", s.home + "/assets"}) {
+    // The URDF models that the shipped sidecars name lie beside the tree, in shared/.
+    for (const auto& r :
+         {s.home + "/scripts", s.home + "/assets", s.home + "/../shared/grippers-urdf"}) {
       fs::path p;
-      if (resolve_path(r, &p)) s.read_roots.push_back(p);
+      if (fs::is_directory(r, ec) && resolve_path(r, &p)) s.read_roots.push_back(p);
     }
+    check_sandbox_root(s, options.sandbox_out);
     for (const auto& r : options.script_roots) {
       fs::path p;
       if (resolve_path(r, &p)) s.require_roots.push_back(p);
     }
+    s.policy.owner = &s;
+    s.previous_policy = xg::set_path_policy(&s.policy);
+    s.policy_installed = true;
   }
   s.L = lua_newstate(capped_alloc, &s);
   if (!s.L) fail("State: cannot create a Lua state (out of memory)");

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "core/common/path_gate.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 
@@ -52,6 +53,13 @@ int w_fs_list(lua_State* L) {
   return 1;
 }
 
+int w_fs_safe_name(lua_State* L) {
+  size_t len = 0;
+  const char* name = luaL_checklstring(L, 1, &len);
+  lua_pushstring(L, xg::safe_file_name(std::string_view(name, len)).c_str());
+  return 1;
+}
+
 const Function functions[] = {
     {"mkdir", w_fs_mkdir,
      "xg.fs.mkdir(path)\n"
@@ -62,6 +70,11 @@ const Function functions[] = {
      "xg.fs.list(dir [, ext]) -> {names}\n"
      "The sorted entry names of dir; with ext (e.g. \".lua\") only those files, without the "
      "extension. Error naming dir when it cannot be listed."},
+    {"safe_name", w_fs_safe_name,
+     "xg.fs.safe_name(name) -> string\n"
+     "name as one safe file name: characters outside A-Z a-z 0-9 . _ + - become _, a leading . "
+     "becomes _, at most 128 characters. Use it wherever a name read from a file (a gripper's, "
+     "an object's) becomes part of a path."},
     {nullptr, nullptr, nullptr}};
 
 }  // namespace

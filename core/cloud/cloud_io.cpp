@@ -15,6 +15,7 @@
 #include "core/cloud/pcl_io_headers.h"
 #include "core/common/error.h"
 #include "core/common/jail.h"
+#include "core/common/path_gate.h"
 #include "core/io/atomic_file.h"
 
 namespace fs = std::filesystem;
@@ -307,6 +308,7 @@ void check_ply(const std::string& path, const std::string& text) {
 
 void save_cloud(const PointCloud& cloud, const std::string& path, const CloudFileOptions& options) {
   const std::string what = "save_cloud";
+  gate_write(path, what.c_str());
   const Kind kind = kind_of(path, what);
   cloud.validate(what + " '" + path + "'");
   if (cloud.empty()) fail(what, ": cloud for '", path, "' has no points");
@@ -411,6 +413,7 @@ void check_cloud_text(const std::string& path, const std::string& text) {
 
 PointCloud load_cloud(const std::string& path) {
   const std::string what = "load_cloud";
+  gate_read(path, what.c_str());
   const Kind kind = kind_of(path, what);
   std::error_code ec;
   if (!fs::exists(path, ec)) fail(what, ": '", path, "' is missing");

@@ -11,6 +11,7 @@
 #include "core/cloud/reproject.h"
 #include "core/common/error.h"
 #include "core/common/hash.h"
+#include "core/common/path_gate.h"
 #include "core/dataset/label_file.h"
 #include "core/formats/rgbd_files.h"
 #include "core/io/atomic_file.h"
@@ -90,6 +91,7 @@ void open_dataset(const std::string& dir, const DatasetParams& params) {
   if (params.scenes < 1 || params.scenes > kMaxDatasetScenes)
     fail("open_dataset: scene count must be in [1, 999999], got ", params.scenes);
   if (params.grippers.empty()) fail("open_dataset: no grippers given");
+  gate_write(dir, "open_dataset");
   fs::create_directories(fs::path(dir) / "scenes");
   const fs::path meta = fs::path(dir) / "dataset.json";
   json want = params_json(params);
@@ -229,6 +231,7 @@ void write_dataset_scene(const std::string& dir, const DatasetParams& p, int sce
     files.push_back({"camera.json", cam.dump(2) + "\n"});
   }
   const fs::path final_dir = fs::path(dir) / "scenes" / scene_dir_name(scene);
+  gate_write(final_dir.string(), "write_dataset_scene");
   const fs::path tmp = final_dir.string() + ".tmp." + std::to_string(::getpid());
   fs::remove_all(tmp);
   save_scene(s.scene, tmp.string());  // creates tmp (itself atomically)

@@ -12,6 +12,7 @@
 
 #include "core/common/error.h"
 #include "core/common/hash.h"
+#include "core/common/path_gate.h"
 #include "core/io/atomic_file.h"
 
 namespace xg {
@@ -242,7 +243,8 @@ Atlas Atlas::load(const std::string& path) {
 std::string Atlas::cache_file_name(const Gripper& gripper, double m_per_px) {
   char hash[17];
   std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)gripper.content_hash());
-  return gripper.name() + "-" + hash + "-" + std::to_string(std::lround(m_per_px * 1e6)) + "um.xga";
+  return safe_file_name(gripper.name()) + "-" + hash + "-" +
+         std::to_string(std::lround(m_per_px * 1e6)) + "um.xga";
 }
 
 Atlas Atlas::cached(const Gripper& gripper, const AtlasOptions& options,
@@ -263,6 +265,7 @@ Atlas Atlas::cached(const Gripper& gripper, const AtlasOptions& options,
   }
   if (hit) *hit = false;
   Atlas a = compute(gripper, options);
+  gate_write(cache_dir, "Atlas::cached");
   std::filesystem::create_directories(cache_dir);
   a.save(file.string());
   return a;

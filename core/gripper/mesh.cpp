@@ -1,5 +1,6 @@
 #include "core/gripper/mesh.h"
 
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
@@ -12,6 +13,7 @@
 
 #include "core/common/error.h"
 #include "core/common/jail.h"
+#include "core/common/path_gate.h"
 
 namespace xg {
 
@@ -35,15 +37,37 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
     collect(scene, node->mChildren[c], transform, scale, out);
 }
 
+// assimp opens the files a mesh names itself (OBJ materials, glTF buffers, COLLADA images):
+// each one passes the path gate, and the first refusal is kept to be reported.
+class GatedIOSystem : public Assimp::DefaultIOSystem {
+ public:
+  Assimp::IOStream* Open(const char* file, const char* mode) override {
+    const PathPolicy* policy = path_policy();
+    const bool write = mode && std::strpbrk(mode, "wa+");
+    std::string why =
+        policy ? policy->denial(file ? file : "", write ? FileAccess::kWrite : FileAccess::kRead)
+               : std::string();
+    if (!why.empty()) {
+      if (denial.empty()) denial = why;
+      return nullptr;
+    }
+    return DefaultIOSystem::Open(file, mode);
+  }
+  std::string denial;
+};
+
 // The parse itself, in whatever process runs it.
 TriangleSoup parse_mesh(const std::string& path, const Eigen::Vector3d& scale) {
   Assimp::Importer importer;
+  auto* io = new GatedIOSystem;  // the importer owns it
+  importer.SetIOHandler(io);
   // URDF meshes are in their own frame: keep COLLADA's axes as written.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   // ValidateDataStructure rejects face indices outside the vertex list and similar damage.
   const aiScene* scene =
       importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
                                   aiProcess_SortByPType | aiProcess_ValidateDataStructure);
+  if (!io->denial.empty()) fail("load_mesh: '", path, "': ", io->denial);
   if (!scene || !scene->mRootNode)
     fail("load_mesh: cannot read '", path, "': ", importer.GetErrorString());
   TriangleSoup soup;
@@ -90,6 +114,7 @@ void check_ascii_ply(const std::string& path) {
 }
 
 TriangleSoup load_mesh(const std::string& path, const Eigen::Vector3d& scale) {
+  gate_read(path, "load_mesh");
   if (!std::filesystem::exists(path)) fail("load_mesh: mesh file '", path, "' does not exist");
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));

@@ -22,6 +22,7 @@
 
 #include "core/common/error.h"
 #include "core/common/hash.h"
+#include "core/common/path_gate.h"
 #include "core/dataset/dataset.h"
 #include "core/dataset/label_file.h"
 #include "core/io/atomic_file.h"
@@ -568,6 +569,9 @@ std::vector<GrConvEpochStats> train_grconvnet(
   torch::set_num_threads(o.threads > 0 ? o.threads
                                        : int(std::max(1u, std::thread::hardware_concurrency())));
   const std::string checkpoint = o.out_dir + ".checkpoint";
+  // Refused before the first epoch rather than after it (a sandbox allows only its --out).
+  gate_write(o.out_dir, "train");
+  gate_write(checkpoint, "train");
   std::vector<GrConvEpochStats> history;
   int start_epoch = 1;
   if (o.resume && fs::exists(fs::path(checkpoint) / "model.json")) {

@@ -9,6 +9,7 @@
 
 #include "core/common/error.h"
 #include "core/common/hash.h"
+#include "core/common/path_gate.h"
 #include "core/io/atomic_file.h"
 
 namespace fs = std::filesystem;
@@ -27,9 +28,11 @@ std::string hex(uint64_t v) {
 }  // namespace
 
 void write(const std::string& dir, const std::string& weights, json meta, const char* who) {
+  gate_write(dir, who);
   meta["weights"] = {
       {"file", "weights.pt"}, {"bytes", weights.size()}, {"fnv1a64", hex(fnv1a64(weights))}};
   const fs::path target(dir), tmp = target.string() + ".tmp." + std::to_string(::getpid());
+  gate_write(tmp.string(), who);
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   write_file_atomic((tmp / "weights.pt").string(), weights);
@@ -77,6 +80,7 @@ std::string read_weights(const std::string& dir, const json& meta, const char* w
 
 void finish_checkpoint(const std::string& checkpoint, torch::optim::Optimizer& optimiser,
                        const std::string& losses_csv, const char* who) {
+  gate_write(checkpoint, who);
   const std::string part = checkpoint + ".part";
   torch::serialize::OutputArchive a;
   optimiser.save(a);

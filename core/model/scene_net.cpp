@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "core/common/error.h"
+#include "core/common/path_gate.h"
 #include "core/dataset/dataset.h"
 #include "core/dataset/label_file.h"
 #include "core/io/atomic_file.h"
@@ -524,6 +525,9 @@ std::vector<SceneNetEpochStats> train_scene_net(
   meta.seed = o.seed;
   SceneNet model = SceneNet::create(meta);
   const std::string checkpoint = o.out_dir + ".checkpoint";
+  // Refused before the first epoch rather than after it (a sandbox allows only its --out).
+  gate_write(o.out_dir, "train");
+  gate_write(checkpoint, "train");
   std::vector<SceneNetEpochStats> history;
   int start_epoch = 1;
   if (o.resume && fs::exists(fs::path(checkpoint) / "model.json")) {

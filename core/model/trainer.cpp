@@ -11,6 +11,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include "core/common/error.h"
+#include "core/common/path_gate.h"
 #include "core/dataset/dataset.h"
 #include "core/dataset/label_file.h"
 #include "core/io/atomic_file.h"
@@ -275,6 +276,9 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   if (train.empty()) fail("train_model: '", o.data_dir, "' has no complete training scene");
 
   const std::string checkpoint = o.out_dir + ".checkpoint";
+  // Refused before the first epoch rather than after it (a sandbox allows only its --out).
+  gate_write(o.out_dir, "train");
+  gate_write(checkpoint, "train");
   ModelMeta meta;
   meta.m_per_px = p.m_per_px;
   meta.scene_px = p.rows;

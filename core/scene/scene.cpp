@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "core/common/error.h"
+#include "core/common/path_gate.h"
 #include "core/io/atomic_file.h"
 #include "core/io/image_io.h"
 
@@ -107,9 +108,11 @@ cv::Mat read_image(const fs::path& p, int flags, const std::string& what) {
 }  // namespace
 
 void save_scene(const Scene& scene, const std::string& dir) {
+  gate_write(dir, "save_scene");
   scene.validate("save_scene '" + dir + "'");
   fs::path target(dir);
   fs::path tmp = target.string() + ".tmp." + std::to_string(::getpid());
+  gate_write(tmp.string(), "save_scene");
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   write_image(scene.rgb, tmp / "rgb.png");

@@ -23,7 +23,7 @@ local atlas, hit = gripper:atlas({ res_mm = opt.res_mm, cache = not opt.no_cache
 local ms = (xg.time.now() - t0) * 1000
 
 xg.fs.mkdir(opt.out)
-local name = gripper:name()
+local name = xg.fs.safe_name(gripper:name())
 local sheet_path = opt.out .. "/" .. name .. "-atlas.png"
 local cache_path = opt.out .. "/" .. name .. ".xga"
 atlas:sheet({ tile_px = opt.tile_px, angle_stride = opt.angle_stride }):save(sheet_path)

@@ -39,7 +39,7 @@ local r = gripper:check(check_opts)
 io.write(r.report)
 if opt.out then
   xg.fs.mkdir(opt.out)
-  local base = opt.out .. "/" .. gripper:name() .. "-check"
+  local base = opt.out .. "/" .. xg.fs.safe_name(gripper:name()) .. "-check"
   gripper:check_picture(check_opts):save(base .. ".png")
   local doc = {
     gripper = gripper:name(), kind = gripper:kind(), fingers = r.fingers, gap_mode = r.gap_mode,
