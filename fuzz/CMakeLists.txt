@@ -18,6 +18,12 @@ foreach(line ${XG_FUZZ_FIXTURE_LINES})
   list(APPEND XG_FUZZ_FIXTURES_${CMAKE_MATCH_1} ${files})
 endforeach()
 
+# LibTorch's headers do not compile with clang 14 and libstdc++ 12 in C++20 mode (std::vector of
+# the then incomplete c10::IValue); the model library's sources need only C++17.
+if(XGRASP_FUZZ)
+  set_target_properties(xg_model PROPERTIES CXX_STANDARD 17)
+endif()
+
 foreach(target ${XG_FUZZ_TARGETS})
   set(lib xg_core)
   if(DEFINED XG_FUZZ_LIB_${target})

@@ -11,7 +11,7 @@
 namespace {
 
 constexpr const char* kSidecar = R"(return {
-  name = "fuzz", urdf = "gripper.urdf",
+  name = "fuzz", source = "fuzz harness", urdf = "gripper.urdf",
   joints = { left = { open = 0.04, closed = 0 }, right = { open = 0.04, closed = 0 } },
   approach = { 0, 0, 1 }, closing_axis = { 1, 0, 0 },
   w_min_mm = 10, w_max_mm = 90, band_mm = 10,

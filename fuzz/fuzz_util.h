@@ -8,6 +8,8 @@
 // report, a hang (> 10 s) or more than 2 GB is a finding.
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -75,11 +77,18 @@ inline std::string with_magic_and_checksum(std::string bytes, const char (&magic
 }
 
 // Runs `parse`; an xg::Error is the expected answer to a bad file, anything else propagates.
+// XGRASP_FUZZ_VERBOSE=1 prints each answer (to see how far a seed gets).
 template <typename F>
 void expect_error_or_value(F&& parse) {
+  static const bool verbose = [] {
+    const char* v = std::getenv("XGRASP_FUZZ_VERBOSE");
+    return v && std::string(v) == "1";
+  }();
   try {
     parse();
-  } catch (const xg::Error&) {
+    if (verbose) std::fprintf(stderr, "fuzz: accepted\n");
+  } catch (const xg::Error& e) {
+    if (verbose) std::fprintf(stderr, "fuzz: xg::Error: %s\n", e.what());
   }
 }
 

@@ -15,6 +15,17 @@
 
 #include "core/common/error.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+#define XG_JAIL_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define XG_JAIL_ASAN 1
+#endif
+#endif
+#ifdef XG_JAIL_ASAN
+#include <sanitizer/asan_interface.h>
+#endif
+
 namespace xg {
 
 namespace {
@@ -38,6 +49,22 @@ bool write_all(int fd, const char* data, size_t n) {
   return true;
 }
 
+#ifdef XG_JAIL_ASAN
+// Under AddressSanitizer (scripts/test --sanitize, scripts/fuzz) an allocation past the cap is
+// not std::bad_alloc: ASan reports "out of memory" and ends the process, which would read as a
+// crash. The cap itself still holds (it is relative to the address space the child starts with,
+// terabytes of shadow memory included); this report callback turns that one report into the
+// 'M' answer. Any other report still ends the child as a crash.
+int asan_answer_fd = -1;
+void asan_report(const char* text) {
+  if (asan_answer_fd >= 0 && std::strstr(text, "out of memory")) {
+    const char tag = 'M';
+    (void)!::write(asan_answer_fd, &tag, 1);
+    _exit(0);
+  }
+}
+#endif
+
 // Child side: 'O' + result or 'E' + message, then _exit (no atexit handlers, no destructors of
 // the parent's objects).
 [[noreturn]] void child(int fd, const std::function<std::string()>& work, size_t limit) {
@@ -45,6 +72,10 @@ bool write_all(int fd, const char* data, size_t n) {
     rlimit rl{limit, limit};
     setrlimit(RLIMIT_AS, &rl);
   }
+#ifdef XG_JAIL_ASAN
+  asan_answer_fd = fd;
+  __asan_set_error_report_callback(asan_report);
+#endif
   std::string out;
   char tag = 'O';
   try {

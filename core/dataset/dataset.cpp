@@ -15,6 +15,7 @@
 #include "core/dataset/label_file.h"
 #include "core/formats/rgbd_files.h"
 #include "core/io/atomic_file.h"
+#include "core/io/json_int.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -148,23 +149,23 @@ DatasetParams read_dataset_params(const std::string& dir) {
   try {
     if (j.value("format", "") != "xgrasp-dataset")
       fail("read_dataset: '", path, "' is not an xgrasp dataset");
-    if (j.at("version").get<int>() != kDatasetFormatVersion)
+    if (json_int<int>(j.at("version")) != kDatasetFormatVersion)
       fail("read_dataset: '", path, "' has version ", j.at("version").dump(), ", expected ",
            kDatasetFormatVersion);
     p.split = parse_split(j.at("split").get<std::string>());
-    p.seed = j.at("seed").get<uint64_t>();
-    p.scenes = j.at("scenes").get<int>();
+    p.seed = json_int<uint64_t>(j.at("seed"));
+    p.scenes = json_int<int>(j.at("scenes"));
     for (const auto& g : j.at("grippers"))
       p.grippers.push_back({g.at("name").get<std::string>(),
                             std::stoull(g.at("hash").get<std::string>(), nullptr, 16),
-                            g.at("fingers").get<int>(), g.at("w_min_mm").get<double>(),
+                            json_int<int>(g.at("fingers")), g.at("w_min_mm").get<double>(),
                             g.at("w_max_mm").get<double>()});
-    p.sampling.stride_px = j.at("point_stride_px").get<int>();
-    p.sampling.margin_px = j.at("point_margin_px").get<int>();
-    p.rows = j.at("rows").get<int>();
-    p.cols = j.at("cols").get<int>();
+    p.sampling.stride_px = json_int<int>(j.at("point_stride_px"));
+    p.sampling.margin_px = json_int<int>(j.at("point_margin_px"));
+    p.rows = json_int<int>(j.at("rows"));
+    p.cols = json_int<int>(j.at("cols"));
     p.m_per_px = j.at("mm_per_px").get<double>() / 1000;
-    p.max_objects = j.at("max_objects").get<int>();
+    p.max_objects = json_int<int>(j.at("max_objects"));
     p.multi_fraction = j.at("multi_fraction").get<double>();
     p.camera = j.at("camera").get<bool>();
   } catch (const json::exception& e) {
@@ -263,9 +264,10 @@ std::string verify_scene(const std::string& dir, int scene) {
     manifest = json::parse(read_file((d / "manifest.json").string(), "verify_scene"));
     for (const auto& f : manifest.at("files")) {
       const fs::path file = d / f.at("name").get<std::string>();
-      if (!fs::exists(file)) return file.string() + ": missing";
+      std::error_code ec;  // a name too long for the file system reads as missing, not a throw
+      if (!fs::exists(file, ec)) return file.string() + ": missing";
       std::string bytes = read_file(file.string(), "verify_scene");
-      if (bytes.size() != f.at("bytes").get<size_t>())
+      if (bytes.size() != json_int<size_t>(f.at("bytes")))
         return file.string() + ": " + std::to_string(bytes.size()) + " bytes, manifest says " +
                f.at("bytes").dump();
       if (hex64(fnv1a64(bytes)) != f.at("fnv1a64").get<std::string>())

@@ -26,6 +26,7 @@
 #include "core/dataset/dataset.h"
 #include "core/dataset/label_file.h"
 #include "core/io/atomic_file.h"
+#include "core/io/json_int.h"
 #include "core/model/model.h"
 
 namespace fs = std::filesystem;
@@ -245,16 +246,16 @@ GrConvNet GrConvNet::load(const std::string& dir) {
     if (kind != kGrConvKind)
       fail("GrConvNet::load: '", meta_path, "' has kind '", kind, "', expected '", kGrConvKind,
            "'");
-    m.version = j.at("version").get<int>();
+    m.version = json_int<int>(j.at("version"));
     if (m.version != kGrConvFormatVersion)
       fail("GrConvNet::load: '", meta_path, "' has version ", m.version, ", this build reads ",
            kGrConvFormatVersion);
     m.m_per_px = j.at("mm_per_px").get<double>() / 1000;
-    m.scene_px = j.at("scene_px").get<int>();
+    m.scene_px = json_int<int>(j.at("scene_px"));
     m.training_gripper = j.at("training_gripper").get<std::string>();
     m.w_min_mm = j.at("w_min_mm").get<double>();
     m.w_max_mm = j.at("w_max_mm").get<double>();
-    m.seed = j.value("seed", uint64_t(0));
+    m.seed = json_int_or(j, "seed", uint64_t(0));
     m.notes = j.value("notes", "");
   } catch (const json::exception& e) {
     fail("GrConvNet::load: '", meta_path, "': ", e.what());

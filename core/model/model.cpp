@@ -15,6 +15,7 @@
 #include "core/common/error.h"
 #include "core/common/hash.h"
 #include "core/io/atomic_file.h"
+#include "core/io/json_int.h"
 #include "core/model/model_files.h"
 #include "core/model/model_impl.h"
 
@@ -175,20 +176,20 @@ GraspModel GraspModel::load(const std::string& dir) {
     if (j.contains("kind") && j.at("kind") != "xgrasp")
       fail("GraspModel::load: '", meta_path, "' holds a ", j.at("kind").dump(),
            " network, not an XGrasp model (GPP + AWP)");
-    m.version = j.at("version").get<int>();
+    m.version = json_int<int>(j.at("version"));
     if (m.version != 1 && m.version != kModelFormatVersion)
       fail("GraspModel::load: '", meta_path, "' has model version ", m.version,
            ", this build reads 1 and ", kModelFormatVersion);
     m.m_per_px = j.at("mm_per_px").get<double>() / 1000;
-    m.scene_px = j.at("scene_px").get<int>();
-    m.crop_px = j.at("awp_crop_px").get<int>();
-    m.downsample = j.at("awp_downsample").get<int>();
-    m.angles = j.at("angles").get<int>();
-    m.widths = j.at("widths").get<int>();
-    m.embedding = j.at("embedding").get<int>();
+    m.scene_px = json_int<int>(j.at("scene_px"));
+    m.crop_px = json_int<int>(j.at("awp_crop_px"));
+    m.downsample = json_int<int>(j.at("awp_downsample"));
+    m.angles = json_int<int>(j.at("angles"));
+    m.widths = json_int<int>(j.at("widths"));
+    m.embedding = json_int<int>(j.at("embedding"));
     m.training_grippers = j.at("training_grippers").get<std::vector<std::string>>();
     m.prototype = j.at("prototype").get<std::vector<float>>();
-    m.seed = j.value("seed", uint64_t(0));
+    m.seed = json_int_or(j, "seed", uint64_t(0));
     m.notes = j.value("notes", "");
     m.gripper_channels = j.value("gripper_channels", "both");
     m.awp_overlap = j.value("awp_overlap", false);

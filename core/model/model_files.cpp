@@ -11,6 +11,7 @@
 #include "core/common/hash.h"
 #include "core/common/path_gate.h"
 #include "core/io/atomic_file.h"
+#include "core/io/json_int.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -66,7 +67,7 @@ std::string read_weights(const std::string& dir, const json& meta, const char* w
   size_t expected_bytes = 0;
   try {
     expected_hash = meta.at("weights").at("fnv1a64").get<std::string>();
-    expected_bytes = meta.at("weights").at("bytes").get<size_t>();
+    expected_bytes = json_int<size_t>(meta.at("weights").at("bytes"));
   } catch (const json::exception& e) {
     fail(who, ": '", meta_path, "': ", e.what());
   }

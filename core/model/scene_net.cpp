@@ -23,6 +23,7 @@
 #include "core/dataset/dataset.h"
 #include "core/dataset/label_file.h"
 #include "core/io/atomic_file.h"
+#include "core/io/json_int.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -265,15 +266,15 @@ SceneNet SceneNet::load(const std::string& dir) {
     if (kind != kSceneNetKind)
       fail("SceneNet::load: '", meta_path, "' has kind '", kind, "', expected '", kSceneNetKind,
            "'");
-    m.version = j.at("version").get<int>();
+    m.version = json_int<int>(j.at("version"));
     if (m.version != kSceneNetFormatVersion)
       fail("SceneNet::load: '", meta_path, "' has version ", m.version, ", this build reads ",
            kSceneNetFormatVersion);
     m.m_per_px = j.at("mm_per_px").get<double>() / 1000;
-    m.scene_px = j.at("scene_px").get<int>();
+    m.scene_px = json_int<int>(j.at("scene_px"));
     m.training_grippers = j.at("training_grippers").get<std::vector<std::string>>();
     m.camera_views = j.value("camera_views", 0.0);
-    m.seed = j.value("seed", uint64_t(0));
+    m.seed = json_int_or(j, "seed", uint64_t(0));
     m.notes = j.value("notes", "");
   } catch (const json::exception& e) {
     fail("SceneNet::load: '", meta_path, "': ", e.what());

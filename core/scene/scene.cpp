@@ -11,6 +11,7 @@
 #include "core/common/path_gate.h"
 #include "core/io/atomic_file.h"
 #include "core/io/image_io.h"
+#include "core/io/json_int.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -168,19 +169,23 @@ Scene load_scene(const std::string& dir) {
   Scene s;
   try {
     if (j.value("format", "") != "xgrasp-scene") fail(what, ": scene.json is not an xgrasp scene");
-    int version = j.at("version").get<int>();
+    int version = json_int<int>(j.at("version"));
     if (version != kSceneFormatVersion)
       fail(what, ": scene format version ", version, ", expected ", kSceneFormatVersion);
     s.m_per_px = j.at("mm_per_px").get<double>() / 1000;
     s.name = j.value("name", "");
     s.source = j.value("source", "");
     for (const auto& o : j.value("objects", json::array()))
-      s.object_info.push_back({o.at("label").get<int>(), o.at("family").get<std::string>(),
-                               o.value("complex", false), o.value("seed", uint64_t(0))});
+      s.object_info.push_back({json_int<int>(o.at("label")), o.at("family").get<std::string>(),
+                               o.value("complex", false), json_int_or(o, "seed", uint64_t(0))});
     if (j.contains("camera")) {
       const auto& c = j["camera"];
-      CameraIntrinsics k{c.at("fx"), c.at("fy"),    c.at("cx"),
-                         c.at("cy"), c.at("width"), c.at("height")};
+      CameraIntrinsics k{c.at("fx"),
+                         c.at("fy"),
+                         c.at("cx"),
+                         c.at("cy"),
+                         json_int<int>(c.at("width")),
+                         json_int<int>(c.at("height"))};
       k.validate(what + " camera");
       s.camera = k;
       const auto& pose = c.at("world_from_camera");
@@ -199,9 +204,16 @@ Scene load_scene(const std::string& dir) {
   if (fs::exists(d / "objects.png"))
     s.objects = read_image(d / "objects.png", cv::IMREAD_UNCHANGED, what);
   if (s.height.type() != CV_32F) fail(what, ": height.tiff must be float32 metres");
-  if (s.cols() != j.value("width_px", -1) || s.rows() != j.value("height_px", -1))
-    fail(what, ": rgb.png is ", s.cols(), " x ", s.rows(), " but scene.json says ",
-         j.value("width_px", -1), " x ", j.value("height_px", -1));
+  int width_px = -1, height_px = -1;
+  try {
+    width_px = json_int_or(j, "width_px", -1);
+    height_px = json_int_or(j, "height_px", -1);
+  } catch (const json::exception& e) {
+    fail(what, ": scene.json: ", e.what());
+  }
+  if (s.cols() != width_px || s.rows() != height_px)
+    fail(what, ": rgb.png is ", s.cols(), " x ", s.rows(), " but scene.json says ", width_px, " x ",
+         height_px);
   s.validate(what);
   return s;
 }
