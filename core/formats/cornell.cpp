@@ -138,7 +138,13 @@ PointCloud read_cornell_pcd(const std::string& path, int image_width, int image_
   for (const char* need : {"x", "y", "z", "index"})
     if (!column.count(need))
       fail(kWhat, ": '", path, "': FIELDS lacks \"", need, "\" (expected x y z rgb index)");
-  if (points_declared < 0 && width >= 0 && height >= 0) points_declared = width * height;
+  if (points_declared < 0 && width >= 0 && height >= 0) {
+    // Each is at most 1e12: their product could overflow.
+    if (double(width) * double(height) > 1e12)
+      fail(kWhat, ": '", path, "': WIDTH x HEIGHT = ", width, " x ", height,
+           " is more points than a file can hold");
+    points_declared = width * height;
+  }
 
   PointCloud cloud;
   if (pixel_index) pixel_index->clear();

@@ -197,6 +197,10 @@ TEST(CornellLoad, BadInputsGiveClearErrors) {
   EXPECT_TRUE(contains(e, "lacks \"index\"")) << e;
   e = pcd_error(head3 + "nan nan nan 0 0\nnan nan nan 0 1\nnan nan nan 0 2\n");
   EXPECT_TRUE(contains(e, "no finite point")) << e;
+  // WIDTH x HEIGHT without POINTS overflowed (found by fuzz/fuzz_cornell.cpp).
+  e = pcd_error(std::string(kHeader) +
+                "WIDTH 1000000000000\nHEIGHT 1000000000000\nDATA ascii\n1 2 600 4.2e+06 0\n");
+  EXPECT_TRUE(contains(e, "is more points than a file can hold")) << e;
   e = pcd_error("hello world\n");
   EXPECT_TRUE(contains(e, "line 1: unexpected header line")) << e;
 
