@@ -7,6 +7,7 @@ add_executable(xg_core_tests
   core/common/test_jail.cpp
   core/common/test_path_gate.cpp
   core/io/test_json_int.cpp
+  core/io/test_atomic_file.cpp
   core/gripper/test_spec_gripper.cpp
   core/gripper/test_atlas.cpp
   core/gripper/test_urdf_gripper.cpp

@@ -15,15 +15,40 @@
 
 namespace xg {
 
-std::string read_file(const std::string& path, const std::string& what) {
+void check_input_file(const std::string& path, const std::string& what) {
   gate_read(path, what.c_str());
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) fail(what, ": cannot read '", path, "': a folder");
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status))
+    fail(what, ": cannot read '", path, "': ", std::strerror(ENOENT));
+  if (std::filesystem::is_directory(status)) fail(what, ": cannot read '", path, "': a folder");
+  // A device or a pipe (a link to /dev/zero, say) would be read until memory runs out.
+  if (!std::filesystem::is_regular_file(status))
+    fail(what, ": cannot read '", path, "': not a regular file");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxReadBytes)
+    fail(what, ": cannot read '", path, "': ", size, " bytes, more than the ", kMaxReadBytes >> 20,
+         " MiB any xgrasp input may have");
+}
+
+std::string read_file(const std::string& path, const std::string& what) {
+  check_input_file(path, what);
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(what, ": cannot read '", path, "': ", std::strerror(errno));
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return buf.str();
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  std::string data(ec ? 0 : size, '\0');
+  in.read(data.data(), std::streamsize(data.size()));
+  data.resize(size_t(in.gcount()));
+  // A file that grew since: read on, up to the cap.
+  char chunk[65536];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    data.append(chunk, size_t(in.gcount()));
+    if (data.size() > kMaxReadBytes)
+      fail(what, ": cannot read '", path, "': more than the ", kMaxReadBytes >> 20,
+           " MiB any xgrasp input may have");
+  }
+  return data;
 }
 
 void write_file_atomic(const std::string& path, const std::string& data) {
