@@ -3,6 +3,7 @@
 #include <lua.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -22,10 +23,14 @@ namespace {
 
 constexpr size_t kMaxBytes = 16 << 20;      // memory budget of a gripper file
 constexpr int kMaxInstructions = 10000000;  // instruction budget (count hook)
+constexpr int kHookEvery = 10000;           // instructions between two looks at the budget
+constexpr double kMaxSeconds = 2.0;         // time budget, C functions' time included
 constexpr int kMaxRepeat = 1000000;         // string.rep's count
 
 struct Budget {
   size_t used = 0;
+  long long instructions = 0;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
 
 void* budget_alloc(void* ud, void* ptr, size_t osize, size_t nsize) {
@@ -42,8 +47,17 @@ void* budget_alloc(void* ud, void* ptr, size_t osize, size_t nsize) {
   return out;
 }
 
+// Every kHookEvery instructions: the instruction and the time budget. Time catches what the
+// count misses, such as slow C calls (sort with a comparator, long concatenations) in a loop.
 void budget_hook(lua_State* L, lua_Debug*) {
-  luaL_error(L, "instruction budget exceeded");
+  void* ud = nullptr;
+  lua_getallocf(L, &ud);
+  auto* b = static_cast<Budget*>(ud);
+  b->instructions += kHookEvery;
+  if (b->instructions >= kMaxInstructions) luaL_error(L, "instruction budget exceeded");
+  const std::chrono::duration<double> spent = std::chrono::steady_clock::now() - b->start;
+  if (spent.count() > kMaxSeconds)
+    luaL_error(L, "time budget exceeded (%d s for evaluating a gripper file)", int(kMaxSeconds));
 }
 
 // Owns a sandboxed state holding the file's table at index 1.
@@ -117,7 +131,8 @@ std::unique_ptr<FileTable> evaluate(const std::string& path, const std::string& 
     fail(what, " '", path, "': ", lua_tostring(L, -1));
   lua_pushvalue(L, env);
   lua_setupvalue(L, -2, 1);
-  lua_sethook(L, budget_hook, LUA_MASKCOUNT, kMaxInstructions);
+  ft->budget.start = std::chrono::steady_clock::now();
+  lua_sethook(L, budget_hook, LUA_MASKCOUNT, kHookEvery);
   if (lua_pcall(L, 0, 1, 0) != LUA_OK) {
     const char* msg = lua_tostring(L, -1);
     fail(what, " '", path, "': ", msg ? msg : "error object is not a string");

@@ -140,7 +140,9 @@ int w_Model_embeddings(lua_State* L) {
     lua_replace(L, 3);
     lua_insert(L, 3);
   }
-  auto [u, v] = point_arg(L, 3, scene, "embeddings");
+  // Not a structured binding: the lambda below captures u and v, which clang before 16 refuses.
+  const std::pair<int, int> point = point_arg(L, 3, scene, "embeddings");
+  const int u = point.first, v = point.second;
   std::shared_ptr<Atlas> holder;
   const Atlas& atlas = atlas_arg(L, 5, m, holder, "embeddings");
   AwpOutput out;

@@ -257,6 +257,14 @@ void push_pose(lua_State* L, const GraspPose& p) {
   lua_setfield(L, -2, "approach");
   push_vec3(L, p.closing);
   lua_setfield(L, -2, "closing");
+  const Eigen::Quaterniond q = p.orientation();
+  lua_createtable(L, 4, 0);
+  const double xyzw[4] = {q.x(), q.y(), q.z(), q.w()};
+  for (int k = 0; k < 4; ++k) {
+    lua_pushnumber(L, xyzw[k]);
+    lua_rawseti(L, -2, k + 1);
+  }
+  lua_setfield(L, -2, "orientation_xyzw");
 }
 
 }  // namespace xg::lua

@@ -59,6 +59,16 @@ GraspPose grasp_pose_world(const Scene& scene, double u, double v, double theta)
   return p;
 }
 
+Eigen::Quaterniond GraspPose::orientation() const {
+  Eigen::Matrix3d r;
+  const Eigen::Vector3d z = approach.normalized();
+  const Eigen::Vector3d x = (closing - closing.dot(z) * z).normalized();  // exactly orthogonal
+  r.col(0) = x;
+  r.col(1) = z.cross(x);
+  r.col(2) = z;
+  return Eigen::Quaterniond(r).normalized();
+}
+
 GraspPose transform_pose(const Eigen::Isometry3d& to_from_world, const GraspPose& pose) {
   GraspPose out;
   out.position = to_from_world * pose.position;

@@ -54,10 +54,17 @@ struct Scene {
 
 // A top-down grasp as a pose: where the gripper centre goes and how it is turned. Directions are
 // unit vectors; the position is in metres.
+//
+// The gripper frame (right-handed, as a motion planner takes it): origin at `position`, +z along
+// `approach` (from the palm towards the object), +x along `closing` (the gripper's +x in its spec,
+// the direction the atlas's angle θ turns), +y = z × x. orientation() is that frame's rotation
+// in the frame the pose is expressed in (table: ROS REP 103 axes, z up; camera: the optical frame,
+// z forward, x right, y down).
 struct GraspPose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach = -Eigen::Vector3d::UnitZ();  // the fingers move along this
   Eigen::Vector3d closing = Eigen::Vector3d::UnitX();    // the gripper's +x (the atlas's θ)
+  Eigen::Quaterniond orientation() const;
 };
 // The grasp at scene pixel (u, v) and angle θ (radians, from image right towards image up), in
 // the scene's world frame (Scene::pixel_to_world, z up from the support plane): the position is

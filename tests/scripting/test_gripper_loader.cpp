@@ -179,6 +179,12 @@ TEST(GripperLoader, BadSpecsNameTheFieldAndTheFile) {
   expect_spec_error(write(dir, "pattern.lua", "return string.find(string.rep('a', 9), '.-.-b')"),
                     "find");
   expect_spec_error(write(dir, "pattern_method.lua", "return ('a'):match('.-b')"), "match");
+  // Few instructions, much C work each: the time budget ends it (the count alone would allow
+  // minutes of this).
+  expect_spec_error(write(dir, "slow_c.lua",
+                          "local t = {} for i = 1, 200000 do t[i] = 'x' end\n"
+                          "while true do local s = table.concat(t) end"),
+                    "time budget exceeded");
   // What a spec may use still works.
   EXPECT_NO_THROW(read_gripper_spec(
       write(dir, "strings.lua",

@@ -50,4 +50,49 @@ TEST(GraspPose, TransformMovesPositionsAndTurnsDirections) {
   EXPECT_NEAR(cam.approach.norm(), 1, 1e-12);
 }
 
+// Back from a pose to the scene: the pixel under its position and the angle of its +x axis,
+// read from the quaternion (what a planner gets), in the world frame.
+static void pose_to_pixel(const Scene& s, const Eigen::Isometry3d& world_from_frame,
+                          const GraspPose& p, double* u, double* v, double* theta) {
+  const Eigen::Vector3d position = world_from_frame * p.position;
+  const Eigen::Matrix3d r = world_from_frame.linear() * p.orientation().toRotationMatrix();
+  const Eigen::Vector2d px = s.world_to_pixel(position.x(), position.y());
+  *u = px.x();
+  *v = px.y();
+  *theta = std::atan2(r(1, 0), r(0, 0));
+  EXPECT_TRUE(r.col(2).isApprox(Eigen::Vector3d(0, 0, -1), 1e-9)) << "approach not straight down";
+}
+
+TEST(GraspPose, TheQuaternionRoundTripsToThePixelAndAngleForATiltedCamera) {
+  Scene s = flat_scene();
+  s.height.at<float>(20, 75) = 0.03f;
+  // A camera 0.6 m up and 0.3 m to the side, tilted 35° about an oblique axis and rolled.
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  world_from_camera.linear() =
+      (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(M_PI - 35 * M_PI / 180, Eigen::Vector3d(1, 0.3, 0).normalized()))
+          .toRotationMatrix();
+  world_from_camera.translation() = Eigen::Vector3d(0.3, -0.1, 0.6);
+  for (double theta_deg : {0.0, 35.0, 90.0, 137.5, 180.0, 275.0}) {
+    const double theta = theta_deg * M_PI / 180;
+    const GraspPose world = grasp_pose_world(s, 75, 20, theta);
+    const GraspPose camera = transform_pose(world_from_camera.inverse(), world);
+    // A right-handed rotation, x = closing, z = approach, in both frames.
+    for (const GraspPose* p : {&world, &camera}) {
+      const Eigen::Matrix3d r = p->orientation().toRotationMatrix();
+      EXPECT_NEAR(r.determinant(), 1, 1e-9);
+      EXPECT_TRUE(r.col(0).isApprox(p->closing, 1e-9));
+      EXPECT_TRUE(r.col(2).isApprox(p->approach, 1e-9));
+    }
+    double u, v, back;
+    pose_to_pixel(s, world_from_camera, camera, &u, &v, &back);
+    EXPECT_NEAR(u, 75, 1e-9);
+    EXPECT_NEAR(v, 20, 1e-9);
+    EXPECT_NEAR(std::remainder(back - theta, 2 * M_PI), 0, 1e-9) << theta_deg;
+    EXPECT_NEAR((world_from_camera * camera.position).z(), 0.03, 1e-6);
+    pose_to_pixel(s, Eigen::Isometry3d::Identity(), world, &u, &v, &back);
+    EXPECT_NEAR(std::remainder(back - theta, 2 * M_PI), 0, 1e-9);
+  }
+}
+
 }  // namespace xg
