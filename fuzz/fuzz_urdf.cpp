@@ -30,7 +30,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   xg::fuzz::expect_error_or_value([&] {
     const auto sidecar = xg::lua::read_urdf_sidecar((dir / "sidecar.lua").string());
     const auto gripper = xg::UrdfGripper::load(sidecar);
-    (void)gripper->finger_count();
+    std::vector<xg::Bitmap> out;
+    for (double s : {0.0, 1.0}) gripper->rasterize_fingers(s, {65, 0.002}, out);
   });
   return 0;
 }
