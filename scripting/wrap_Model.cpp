@@ -381,7 +381,8 @@ const Function model_methods[] = {
      "{point_px = {u, v}, angle_index, angle_deg, width_index, "
      "awp_width_index, width_mm, score, heat, distance, gripper, timing_ms = {gpp, awp, total}, "
      "candidates = {top_k of the same, best first}, pose_world = {position_m, approach, "
-     "closing}, pose_camera (when the scene has a camera)}; heatmap is the float GPP Image. "
+     "closing, orientation_xyzw}, pose_camera (when the scene has a camera)}; heatmap is the "
+     "float GPP Image. "
      "Needs a trained model (docs/model.md)."},
     {"heatmap", w_Model_heatmap,
      "model:heatmap(scene, atlas_or_gripper) -> Image\n"

@@ -88,6 +88,17 @@ H.expect(pc.position_m[3] > 0.3 and pc.position_m[3] < 0.8, "camera depth " .. p
 H.expect(pc.approach[3] > 0.8, "approach should point into the image")
 local n = math.sqrt(pc.closing[1] ^ 2 + pc.closing[2] ^ 2 + pc.closing[3] ^ 2)
 H.expect(math.abs(n - 1) < 1e-9, "closing is a unit vector")
+-- The quaternion (x, y, z, w) turns the gripper's +z onto the approach and +x onto closing.
+local q = pc.orientation_xyzw
+C.eq(#q, 4, "orientation_xyzw has 4 entries")
+local x, y, z, w = q[1], q[2], q[3], q[4]
+H.expect(math.abs(x * x + y * y + z * z + w * w - 1) < 1e-6, "orientation is a unit quaternion")
+local zaxis = { 2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y) }
+local xaxis = { 1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y) }
+for k = 1, 3 do
+  H.expect(math.abs(zaxis[k] - pc.approach[k]) < 1e-6, "quaternion z is the approach")
+  H.expect(math.abs(xaxis[k] - pc.closing[k]) < 1e-6, "quaternion x is the closing direction")
+end
 local overlay = xg.image.load(W .. "/p/overlay.png")
 C.eq(overlay:width(), 2 * 2 * 224, "overlay shows scene and heatmap at 2x")
 
