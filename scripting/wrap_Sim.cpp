@@ -64,7 +64,8 @@ double field_or_nan(lua_State* L, int idx, const char* key) {
   lua_getfield(L, idx, key);
   double v = NAN;
   if (!lua_isnil(L, -1)) {
-    if (!lua_isnumber(L, -1)) luaL_error(L, "xg.sim: grasp field '%s' must be a number", key);
+    if (lua_type(L, -1) != LUA_TNUMBER)
+      luaL_error(L, "xg.sim: grasp field '%s' must be a number", key);
     v = lua_tonumber(L, -1);
   }
   lua_pop(L, 1);
@@ -78,9 +79,11 @@ SimGrasp check_grasp(lua_State* L, int idx, const Gripper& g) {
   SimGrasp s;
   if (lua_getfield(L, idx, "point_px") != LUA_TTABLE)
     luaL_error(L, "xg.sim: the grasp needs point_px = {u, v}");
+  const bool pair = lua_rawlen(L, -1) == 2;
   lua_rawgeti(L, -1, 1);
   lua_rawgeti(L, -2, 2);
-  if (!lua_isnumber(L, -2) || !lua_isnumber(L, -1))
+  // Numbers only: Lua would turn the strings "108" and "90" into numbers.
+  if (!pair || lua_type(L, -2) != LUA_TNUMBER || lua_type(L, -1) != LUA_TNUMBER)
     luaL_error(L, "xg.sim: grasp point_px must hold two numbers");
   s.u_px = lua_tonumber(L, -2);
   s.v_px = lua_tonumber(L, -1);

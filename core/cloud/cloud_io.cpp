@@ -88,6 +88,13 @@ bool whole(const std::string& t, long long& v, long long lo = 0) {
   return errno == 0 && end == t.c_str() + t.size() && !t.empty() && v >= lo;
 }
 
+// A whole token that reads as a number (PCL reads anything else as 0 or NaN).
+bool number(const std::string& t) {
+  char* end = nullptr;
+  std::strtod(t.c_str(), &end);
+  return !t.empty() && end == t.c_str() + t.size();
+}
+
 // Next line of `text` from `pos` (without '\n'), advancing pos; false at the end.
 bool next_line(const std::string& text, size_t& pos, std::string& line) {
   if (pos >= text.size()) return false;
@@ -208,6 +215,8 @@ void check_pcd(const std::string& path, const std::string& text) {
       if (t.empty()) continue;
       if (static_cast<long long>(t.size()) != columns)
         fail(what, " is corrupt: line ", n, ": expected ", columns, " values, got ", t.size());
+      for (const auto& v : t)
+        if (!number(v)) fail(what, " is corrupt: line ", n, ": '", v, "' is not a number");
       ++rows;
     }
     if (rows < points)
@@ -295,8 +304,13 @@ void check_ply(const std::string& path, const std::string& text) {
   const size_t rest = text.size() - std::min(pos, text.size());
   if (format == "ascii") {
     long long lines = 0;
-    while (lines < need_lines && next_line(text, pos, line))
-      if (!tokens(line).empty()) ++lines;
+    while (lines < need_lines && next_line(text, pos, line)) {
+      const auto t = tokens(line);
+      for (const auto& v : t)
+        if (!number(v))
+          fail(what, " is corrupt: data line ", lines + 1, ": '", v, "' is not a number");
+      if (!t.empty()) ++lines;
+    }
     if (lines < need_lines)
       fail(what, " is truncated: ", need_lines, " data lines expected, ", lines, " found");
   } else if (double(rest) < double(need_bytes)) {

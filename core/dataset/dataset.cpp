@@ -115,7 +115,7 @@ void check_dataset_params(const DatasetParams& p, const std::string& path) {
   auto bad = [&](const char* what, const auto& value, const char* range) {
     fail("read_dataset: '", path, "': ", what, " is ", value, ", expected ", range);
   };
-  if (p.scenes < 0 || p.scenes > kMaxDatasetScenes) bad("scenes", p.scenes, "0 to 999999");
+  if (p.scenes < 1 || p.scenes > kMaxDatasetScenes) bad("scenes", p.scenes, "1 to 999999");
   if (p.rows < 8 || p.rows > 8192) bad("rows", p.rows, "8 to 8192");
   if (p.cols < 8 || p.cols > 8192) bad("cols", p.cols, "8 to 8192");
   if (!(p.m_per_px >= 1e-5 && p.m_per_px <= 0.1))
@@ -263,7 +263,12 @@ std::string verify_scene(const std::string& dir, int scene) {
   try {
     manifest = json::parse(read_file((d / "manifest.json").string(), "verify_scene"));
     for (const auto& f : manifest.at("files")) {
-      const fs::path file = d / f.at("name").get<std::string>();
+      const std::string name = f.at("name").get<std::string>();
+      // A scene's files sit in its folder: a name with a path in it points elsewhere.
+      if (name.empty() || name == "." || name == ".." || name.find_first_of("/\\") != name.npos)
+        return (d / "manifest.json").string() + ": file name '" + name.substr(0, 128) +
+               "' is not a plain file name";
+      const fs::path file = d / name;
       std::error_code ec;  // a name too long for the file system reads as missing, not a throw
       if (!fs::exists(file, ec)) return file.string() + ": missing";
       std::string bytes = read_file(file.string(), "verify_scene");
@@ -279,6 +284,24 @@ std::string verify_scene(const std::string& dir, int scene) {
     return e.what();
   }
   return "";
+}
+
+void check_scene_labels(const DatasetParams& p, const DatasetGripper& g, const Scene& s,
+                        const LabelFile& l, const std::string& path) {
+  if (s.rows() != p.rows || s.cols() != p.cols || std::abs(s.m_per_px - p.m_per_px) > 1e-9)
+    fail("read_dataset: the scene beside '", path, "' is ", s.cols(), " x ", s.rows(), " at ",
+         s.m_per_px * 1000, " mm/px, dataset.json says ", p.cols, " x ", p.rows, " at ",
+         p.m_per_px * 1000);
+  if (l.gripper != g.name || l.gripper_hash != g.hash || l.finger_count != g.fingers ||
+      std::abs(l.mm_per_px - p.m_per_px * 1000) > 1e-9)
+    fail("read_labels: '", path, "' was made for gripper '", l.gripper, "' (", l.finger_count,
+         " fingers, ", l.mm_per_px, " mm/px), dataset.json says '", g.name, "' (", g.fingers,
+         " fingers, ", p.m_per_px * 1000, " mm/px) or another gripper hash");
+  check_label_points(l, s.cols(), s.rows(), path);
+  for (size_t k = 0; k < l.points.size(); ++k)
+    if (l.points[k].target > s.object_info.size())
+      fail("read_labels: '", path, "' point ", k, " targets object ", l.points[k].target,
+           ", the scene has ", s.object_info.size());
 }
 
 DatasetReport inspect_dataset(const std::string& dir, int max_scenes) {
@@ -303,7 +326,14 @@ DatasetReport inspect_dataset(const std::string& dir, int max_scenes) {
       ++(o.complex ? r.complex_objects : r.simple_objects);
     }
     for (const auto& g : p.grippers) {
-      LabelFile l = read_labels((d / ("labels-" + g.name + ".xgl")).string());
+      const std::string path = (d / ("labels-" + g.name + ".xgl")).string();
+      LabelFile l = read_labels(path);
+      try {
+        check_scene_labels(p, g, s, l, path);
+      } catch (const Error& e) {
+        r.problems.push_back(e.what());
+        continue;
+      }
       auto& pg = r.per_gripper[g.name];
       for (const ActionSet& a : l.feasible) {
         ++pg.points;

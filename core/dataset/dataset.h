@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/dataset/label_file.h"
 #include "core/gripper/atlas.h"
 #include "core/label/labeler.h"
 #include "core/objects/families.h"
@@ -81,6 +82,13 @@ Scene dataset_camera_view(const std::string& scene_dir, const Scene& canonical);
 // Checks every file of a completed scene against its manifest; returns "" or the problem,
 // naming the file.
 std::string verify_scene(const std::string& dir, int scene);
+
+// Throws xg::Error naming `path` when a scene or its label file (intact, checksums matching) does
+// not belong to the dataset: the scene's size or resolution differs from dataset.json, or the
+// labels were made for another gripper, finger count or resolution, or hold a point off the
+// scene or a target label the scene lacks.
+void check_scene_labels(const DatasetParams& params, const DatasetGripper& gripper,
+                        const Scene& scene, const LabelFile& labels, const std::string& path);
 
 struct DatasetReport {
   int scenes_complete = 0;

@@ -346,6 +346,9 @@ CornellScene load_cornell(const std::string& pcd_path, const CornellOptions& opt
     if (!map_rect(r, out.positives)) ++out.skipped_rectangles;
   for (const auto& r : neg_rects)
     if (!map_rect(r, out.negatives)) ++out.skipped_rectangles;
+  if (out.positives.empty())
+    fail(kWhat, ": '", cpos_path, "' has no usable rectangle (", pos_rects.size() + skipped_pos,
+         " given; NaN or outside the image are skipped)");
   out.scene.validate(std::string(kWhat) + " '" + pcd_path + "'");
   return out;
 }

@@ -116,6 +116,10 @@ JacquardScene load_jacquard(const std::string& arg, const JacquardOptions& o) {
   JacquardScene out;
   // Valid depth, and the table depth from the background.
   const int W = rgb.cols, H = rgb.rows;
+  for (const JacquardGraspLine& l : lines)
+    if (!(l.x >= 0 && l.x < W && l.y >= 0 && l.y < H))
+      fail(kWhat, ": '", grasps_path, "' line ", l.line, ": grasp centre (", l.x, ", ", l.y,
+           ") is outside the ", W, " x ", H, " image");
   cv::Mat valid(H, W, CV_32F, cv::Scalar(0));
   double mask_max = 0;
   cv::minMaxLoc(mask, nullptr, &mask_max);

@@ -5,7 +5,9 @@
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
 
+#include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +16,7 @@
 #include "core/common/error.h"
 #include "core/common/jail.h"
 #include "core/common/path_gate.h"
+#include "core/io/atomic_file.h"
 
 namespace xg {
 
@@ -77,12 +80,16 @@ TriangleSoup parse_mesh(const std::string& path, const Eigen::Vector3d& scale) {
 
 }  // namespace
 
-// An ASCII PLY whose data stops before its header's counts do: assimp fills the missing entries
-// in and loads a different mesh, so it is refused here, before the parse.
+// A PLY header with an unknown format or a count its file cannot hold (an entry takes at least
+// one byte), and an ASCII PLY whose data stops before its header's counts do: assimp wraps the
+// count around or fills the missing entries in and loads a different mesh, so each is refused
+// here, before the parse.
 void check_ascii_ply(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;
+  std::error_code ec;
+  const auto size = static_cast<long long>(std::filesystem::file_size(path, ec));
   long long need = 0;
   bool ascii = false;
   while (std::getline(in, line)) {
@@ -93,12 +100,17 @@ void check_ascii_ply(const std::string& path) {
     if (key == "format") {
       std::string kind;
       words >> kind;
+      if (kind != "ascii" && kind != "binary_little_endian" && kind != "binary_big_endian")
+        fail("load_mesh: '", path, "' is corrupt: unknown format '", kind, "'");
       ascii = kind == "ascii";
     } else if (key == "element") {
       std::string name;
       long long count = -1;
       words >> name >> count;
       if (count < 0) fail("load_mesh: '", path, "' is corrupt: bad element line '", line, "'");
+      if (!ec && count > size)
+        fail("load_mesh: '", path, "' is corrupt: it declares ", count, " ", name,
+             " entries, more than its ", size, " bytes can hold");
       need += count;
     } else if (key == "end_header") {
       break;
@@ -113,12 +125,105 @@ void check_ascii_ply(const std::string& path) {
          lines);
 }
 
+namespace {
+
+// A GLB whose header length is not the file's, and an STL whose size disagrees with its
+// triangle count or whose ASCII text ends before 'endsolid': assimp reads what is there and
+// loads part of a mesh.
+void check_glb_stl(const std::string& path, const std::string& ext, long long size) {
+  std::ifstream in(path, std::ios::binary);
+  char head[84] = {};
+  in.read(head, sizeof head);
+  const long long got = in.gcount();
+  if (ext == ".glb") {
+    if (got < 12 || std::memcmp(head, "glTF", 4) != 0) return;
+    uint32_t length = 0;
+    std::memcpy(&length, head + 8, 4);
+    if (length != size)
+      fail("load_mesh: '", path, "' is corrupt: its GLB header says ", length,
+           " bytes, the file has ", size);
+    return;
+  }
+  uint32_t count = 0;
+  if (got == 84) std::memcpy(&count, head + 80, 4);
+  const bool binary_size = got == 84 && 84 + 50 * static_cast<long long>(count) <= size;
+  if (got == 84 && 84 + 50 * static_cast<long long>(count) == size) return;
+  const std::string start(head, static_cast<size_t>(got));
+  const size_t first = start.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || start.compare(first, 5, "solid") != 0) {
+    if (!binary_size)
+      fail("load_mesh: '", path, "' is truncated: a binary STL of ", count, " triangles needs ",
+           84 + 50 * static_cast<long long>(count), " bytes, the file has ", size);
+    return;
+  }
+  const long long tail = std::min<long long>(size, 1024);
+  std::string end(static_cast<size_t>(tail), '\0');
+  in.clear();
+  in.seekg(size - tail);
+  in.read(end.data(), tail);
+  if (end.find("endsolid") == std::string::npos)
+    fail("load_mesh: '", path, "' is truncated: its ASCII STL text ends without 'endsolid'");
+}
+
+// An OFF file: counts that fit the file, and face indices within the vertex list (assimp's OFF
+// reader replaces a bad index instead of refusing the file).
+void check_off(const std::string& path, long long size) {
+  std::ifstream in(path, std::ios::binary);
+  std::string word;
+  auto next = [&](std::string& w) {
+    while (in >> w) {
+      if (w[0] != '#') return true;
+      std::string rest;
+      std::getline(in, rest);
+    }
+    return false;
+  };
+  if (!next(word) || word != "OFF") return;  // COFF, NOFF, ...: assimp alone
+  long long nv = -1, nf = -1, ne = -1;
+  std::string a, b, c;
+  if (!next(a) || !next(b) || !next(c)) fail("load_mesh: '", path, "' is truncated: no counts");
+  try {
+    nv = std::stoll(a), nf = std::stoll(b), ne = std::stoll(c);
+  } catch (const std::exception&) {
+    fail("load_mesh: '", path, "' is corrupt: bad counts '", a, " ", b, " ", c, "'");
+  }
+  if (nv < 0 || nf < 0 || ne < 0 || nv > size || nf > size)
+    fail("load_mesh: '", path, "' is corrupt: it declares ", nv, " vertices and ", nf,
+         " faces, more than its ", size, " bytes can hold");
+  for (long long k = 0; k < 3 * nv; ++k)
+    if (!next(word)) fail("load_mesh: '", path, "' is truncated: ", nv, " vertices declared");
+  for (long long f = 0; f < nf; ++f) {
+    long long n = -1;
+    if (!(in >> n) || n < 0 || n > size)
+      fail("load_mesh: '", path, "' is truncated or corrupt at face ", f + 1, " of ", nf);
+    for (long long k = 0; k < n; ++k) {
+      long long idx = -1;
+      if (!(in >> idx)) fail("load_mesh: '", path, "' is truncated at face ", f + 1, " of ", nf);
+      if (idx < 0 || idx >= nv)
+        fail("load_mesh: '", path, "' is corrupt: face ", f + 1, " uses vertex ", idx, " of ", nv);
+    }
+    std::string rest;
+    std::getline(in, rest);  // optional colour
+  }
+}
+
+}  // namespace
+
+void check_mesh_file(const std::string& path, const std::string& ext) {
+  if (ext == ".ply") return check_ascii_ply(path);
+  std::error_code ec;
+  const auto size = static_cast<long long>(std::filesystem::file_size(path, ec));
+  if (ec) return;
+  if (ext == ".glb" || ext == ".stl") check_glb_stl(path, ext, size);
+  if (ext == ".off") check_off(path, size);
+}
+
 TriangleSoup load_mesh(const std::string& path, const Eigen::Vector3d& scale) {
-  gate_read(path, "load_mesh");
   if (!std::filesystem::exists(path)) fail("load_mesh: mesh file '", path, "' does not exist");
+  check_input_file(path, "load_mesh");
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".ply") check_ascii_ply(path);
+  check_mesh_file(path, ext);
   // assimp is not hardened against hostile files: it parses in a child process (core/common/
   // jail.h) and the vertices come back as raw doubles.
   const std::string bytes = run_jailed("load_mesh: '" + path + "'", [&] {

@@ -15,8 +15,13 @@ struct TriangleSoup {
 
 // Throws xg::Error naming the file when it is missing, unreadable or has no triangles.
 TriangleSoup load_mesh(const std::string& path, const Eigen::Vector3d& scale = {1, 1, 1});
-// The check load_mesh runs on a .ply before assimp: an ASCII PLY whose data stops before its
-// header's counts is refused (assimp would fill the missing entries in). Other files pass.
+// The check load_mesh runs on a .ply before assimp: an unknown format, a count the file cannot
+// hold, or ASCII data that stops before its header's counts is refused (assimp would wrap the
+// count or fill the missing entries in). Other files pass.
 void check_ascii_ply(const std::string& path);
+// All the checks load_mesh runs before assimp, by lower-case extension (".ply", ".glb", ".stl",
+// ".off"): the one above, a GLB length that is not the file's, an STL whose size or text is cut
+// short, an OFF face index outside its vertices.
+void check_mesh_file(const std::string& path, const std::string& ext);
 
 }  // namespace xg

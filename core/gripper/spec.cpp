@@ -1,7 +1,7 @@
 #include "core/gripper/spec.h"
 
+#include <cctype>
 #include <cmath>
-#include <regex>
 
 #include "core/common/error.h"
 
@@ -39,11 +39,22 @@ void check_finite(const GripperSpec& spec, const std::string& field, const Eigen
 
 }  // namespace
 
+std::string gripper_name_problem(const std::string& name) {
+  constexpr size_t kMaxName = 100;
+  if (name.empty()) return "name is missing";
+  if (name.size() > kMaxName)
+    return "name is " + std::to_string(name.size()) + " characters long, at most " +
+           std::to_string(kMaxName);
+  for (char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-'))
+      return "name '" + name + "' may only use letters, digits, '_', '.', '-'";
+  if (name == "." || name == "..") return "name '" + name + "' is not a file name";
+  return "";
+}
+
 void validate(const GripperSpec& spec) {
-  static const std::regex kName("[A-Za-z0-9_.-]+");
-  if (spec.name.empty()) fail(where(spec), "name is missing");
-  if (!std::regex_match(spec.name, kName))
-    fail(where(spec), "name '", spec.name, "' may only use letters, digits, '_', '.', '-'");
+  const std::string bad_name = gripper_name_problem(spec.name);
+  if (!bad_name.empty()) fail(where(spec), bad_name);
   if (spec.source.empty()) fail(where(spec), "source is missing (say where the numbers came from)");
   check_finite(spec, "w_min_mm", spec.w_min_mm);
   check_finite(spec, "w_max_mm", spec.w_max_mm);
@@ -86,6 +97,10 @@ void validate(const GripperSpec& spec) {
     for (const auto& p : f.pad_polygon_mm)
       if (p.norm() > 500)
         fail(where(spec), at, "pad polygon vertex is > 500 mm from the contact point");
+    // Two fingers in one place draw as one: the gripper would pass the check with a finger less.
+    for (size_t e = 0; e < k; ++e)
+      if ((spec.fingers[e].root_mm - f.root_mm).norm() < 1e-6)
+        fail(where(spec), at, "root_mm is the same as fingers[", e + 1, "].root_mm");
   }
 }
 

@@ -39,6 +39,10 @@ struct GripperSpec {
 // Throws xg::Error naming `spec.origin` and the field when the spec is invalid.
 void validate(const GripperSpec& spec);
 
+// Why `name` cannot name a gripper ("" when it can): 1 to 100 of [A-Za-z0-9_.-], not "." or
+// "..". Gripper names become file names (atlas cache, sheets, label files).
+std::string gripper_name_problem(const std::string& name);
+
 // Signed area of a polygon (CCW positive), in the polygon's units squared.
 double polygon_area(const std::vector<Eigen::Vector2d>& polygon);
 

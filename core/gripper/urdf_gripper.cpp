@@ -18,6 +18,7 @@
 #include "core/common/hash.h"
 #include "core/gripper/check.h"
 #include "core/gripper/mesh.h"
+#include "core/gripper/spec.h"
 #include "core/io/atomic_file.h"
 #include "core/render/slab_renderer.h"
 
@@ -252,7 +253,7 @@ std::shared_ptr<UrdfGripper> UrdfGripper::load(const UrdfSidecar& sc) {
   g->source_ = sc.source;
   g->w_min_m_ = sc.w_min_mm / 1000.0;
   g->w_max_m_ = sc.w_max_mm / 1000.0;
-  if (sc.name.empty()) fail(where(sc), "name is missing");
+  if (const std::string bad = gripper_name_problem(sc.name); !bad.empty()) fail(where(sc), bad);
   if (!(sc.w_min_mm >= 0) || !(sc.w_max_mm > sc.w_min_mm))
     fail(where(sc), "w_min_mm/w_max_mm must satisfy 0 <= w_min < w_max, got ", sc.w_min_mm, ", ",
          sc.w_max_mm);

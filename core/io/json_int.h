@@ -12,8 +12,9 @@
 
 namespace xg {
 
-// `v` as the integer type T; a float is truncated as get<T>() does. Throws json::out_of_range
-// when the value is not finite or outside T's range, json::type_error when it is not a number.
+// `v` as the integer type T (a float only when it is whole: 2.0, not 2.5). Throws
+// json::out_of_range when the value is not finite, not whole or outside T's range,
+// json::type_error when it is not a number.
 template <typename T>
 T json_int(const nlohmann::json& v) {
   static_assert(std::is_integral_v<T> && !std::is_same_v<T, bool>);
@@ -22,7 +23,8 @@ T json_int(const nlohmann::json& v) {
   if (v.is_number_float()) {
     const double d = v.get<double>();
     const double top = std::ldexp(1.0, Limits::digits);  // 2^31 for int: the first too large
-    fits = std::isfinite(d) && d > (std::is_signed_v<T> ? -top - 1 : -1.0) && d < top;
+    fits = std::isfinite(d) && d > (std::is_signed_v<T> ? -top - 1 : -1.0) && d < top &&
+           d == std::floor(d);
   } else if (v.is_number_unsigned()) {
     fits = v.get<uint64_t>() <= uint64_t(Limits::max());
   } else if (v.is_number_integer()) {
@@ -32,7 +34,7 @@ T json_int(const nlohmann::json& v) {
   }
   if (!fits)
     throw nlohmann::json::out_of_range::create(
-        406, "number " + v.dump() + " does not fit the whole number expected here", &v);
+        406, "number " + v.dump() + " is not a whole number that fits here", &v);
   return v.get<T>();
 }
 

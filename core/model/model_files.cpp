@@ -65,6 +65,11 @@ std::string read_weights(const std::string& dir, const json& meta, const char* w
   const std::string path = (fs::path(dir) / "weights.pt").string();
   std::string expected_hash;
   size_t expected_bytes = 0;
+  // The weights are always DIR/weights.pt: a model.json that points elsewhere is not ours.
+  if (meta.contains("weights") && meta["weights"].is_object() && meta["weights"].contains("file") &&
+      meta["weights"]["file"] != "weights.pt")
+    fail(who, ": '", meta_path, "': weights.file must be \"weights.pt\", got ",
+         meta["weights"]["file"].dump());
   try {
     expected_hash = meta.at("weights").at("fnv1a64").get<std::string>();
     expected_bytes = json_int<size_t>(meta.at("weights").at("bytes"));

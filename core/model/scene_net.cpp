@@ -271,9 +271,15 @@ SceneNet SceneNet::load(const std::string& dir) {
       fail("SceneNet::load: '", meta_path, "' has version ", m.version, ", this build reads ",
            kSceneNetFormatVersion);
     m.m_per_px = j.at("mm_per_px").get<double>() / 1000;
+    if (!j.at("scene_px").is_number_integer())
+      fail("SceneNet::load: '", meta_path, "': scene_px must be a whole number, got ",
+           j.at("scene_px").dump());
     m.scene_px = json_int<int>(j.at("scene_px"));
     m.training_grippers = j.at("training_grippers").get<std::vector<std::string>>();
     m.camera_views = j.value("camera_views", 0.0);
+    if (!(m.camera_views >= 0 && m.camera_views <= 1))
+      fail("SceneNet::load: '", meta_path, "': camera_views must be in [0, 1], got ",
+           m.camera_views);
     m.seed = json_int_or(j, "seed", uint64_t(0));
     m.notes = j.value("notes", "");
   } catch (const json::exception& e) {

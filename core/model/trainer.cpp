@@ -265,7 +265,8 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     for (const auto& n : names) {
       const std::string path = (d / ("labels-" + n + ".xgl")).string();
       s.labels.push_back(read_labels(path));
-      check_label_points(s.labels.back(), s.scene.cols(), s.scene.rows(), path);
+      for (const auto& g : p.grippers)
+        if (g.name == n) check_scene_labels(p, g, s.scene, s.labels.back(), path);
       if (o.labels == "base") reduce_to_base_annotation(s.labels.back());
     }
     const bool is_val = double(split_rng() >> 11) * 0x1.0p-53 < o.val_fraction;

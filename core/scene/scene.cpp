@@ -19,12 +19,16 @@ using nlohmann::json;
 namespace xg {
 
 void CameraIntrinsics::validate(const std::string& what) const {
-  if (!(std::isfinite(fx) && fx > 0) || !(std::isfinite(fy) && fy > 0))
-    fail(what, ": focal lengths must be finite and > 0, got fx=", fx, " fy=", fy);
-  if (!std::isfinite(cx) || !std::isfinite(cy))
-    fail(what, ": principal point must be finite, got cx=", cx, " cy=", cy);
+  // A focal length above 1e6 px (a 0.06 degree field of view) or a principal point more than an
+  // image away from the image is no camera: the reprojection degenerates.
+  if (!(std::isfinite(fx) && fx > 0 && fx <= 1e6) || !(std::isfinite(fy) && fy > 0 && fy <= 1e6))
+    fail(what, ": focal lengths must be in (0, 1e6] px, got fx=", fx, " fy=", fy);
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     fail(what, ": image size must be positive, got ", width, " x ", height);
+  if (!(std::isfinite(cx) && cx >= -width && cx <= 2.0 * width) ||
+      !(std::isfinite(cy) && cy >= -height && cy <= 2.0 * height))
+    fail(what, ": principal point must lie within one image size of the ", width, " x ", height,
+         " image, got cx=", cx, " cy=", cy);
 }
 
 Bitmap Scene::object_mask(int label) const {

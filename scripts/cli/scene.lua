@@ -90,9 +90,10 @@ if opt.synthetic then
     size_px = opt.size_px, res_mm = opt.res_mm })
 elseif opt.depth then
   view.rgb, view.depth, view.camera = opt.rgb, opt.depth, opt.camera
-  scene, labels = xg.scene.from_rgbd(view)
+  scene, labels = require("inputs").naming(opt.depth, xg.scene.from_rgbd, view)
 elseif opt.cloud then
-  scene, labels = xg.cloud.load(opt.cloud):to_scene(view)
+  local cloud = xg.cloud.load(opt.cloud)
+  scene, labels = require("inputs").naming(opt.cloud, cloud.to_scene, cloud, view)
 elseif opt.jacquard then
   scene, grasps = xg.scene.jacquard(opt.jacquard, view)
 else

@@ -35,6 +35,9 @@ end
 local ok, grasp = pcall(xg.json.read, opt.grasp)
 if not ok then fail(grasp) end
 if type(grasp) ~= "table" then fail(opt.grasp .. " does not hold a grasp object") end
+if grasp.mm_per_px ~= nil and not (type(grasp.mm_per_px) == "number" and grasp.mm_per_px > 0) then
+  fail(opt.grasp .. ": mm_per_px must be a number > 0, got " .. tostring(grasp.mm_per_px))
+end
 local gripper_name = opt.gripper or grasp.gripper
 if not gripper_name then fail("--gripper is needed: " .. opt.grasp .. " names no gripper") end
 local gripper
@@ -55,6 +58,9 @@ else
   if not ok then fail(scene) end
   ok, world = pcall(xg.sim.world, scene)
   if not ok then fail(world) end
+end
+if grasp.mm_per_px and math.abs(grasp.mm_per_px - scene:mm_per_px()) > 1e-6 then
+  fail(("%s: mm_per_px %g does not match the scene's %g"):format(opt.grasp, grasp.mm_per_px, scene:mm_per_px()))
 end
 
 local opts = { finger_force_n = opt.force_n, density_kg_m3 = opt.density, friction = opt.friction,

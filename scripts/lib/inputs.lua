@@ -112,9 +112,21 @@ function M.scene(opt, command, view)
   local v = { size_px = view.size_px, res_mm = view.res_mm }
   if opt.depth then
     v.rgb, v.depth, v.camera = opt.rgb, opt.depth, camera_file
-    return xg.scene.from_rgbd(v)
+    return M.naming(opt.depth, xg.scene.from_rgbd, v)
   end
-  return xg.cloud.load(opt.cloud):to_scene(v)
+  local cloud = xg.cloud.load(opt.cloud)
+  return M.naming(opt.cloud, cloud.to_scene, cloud, v)
+end
+
+-- fn(...); on an error, its message (prefixed by `file` when it does not name it: the plane fit
+-- and the reprojection do not know which file their points came from) and exit 1.
+function M.naming(file, fn, ...)
+  local r = table.pack(pcall(fn, ...))
+  if r[1] then return table.unpack(r, 2, r.n) end
+  local message = tostring(r[2])
+  if not message:find(file, 1, true) then message = ("'%s': %s"):format(file, message) end
+  io.stderr:write(message .. "\n")
+  xg.exit(1)
 end
 
 -- "U,V" as two integers, or fails naming `command`.

@@ -174,6 +174,13 @@ TEST(CloudIo, BadFilesGiveClearErrors) {
   e = error_of([&] { load_cloud((dir / "nan.pcd").string()); });
   EXPECT_TRUE(contains(e, "nan.pcd") && contains(e, "none is finite")) << e;
 
+  // Words in ASCII data: PCL read them as numbers and loaded the cloud.
+  write_text(dir / "words.pcd",
+             "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+             "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 1\none two three\n");
+  e = error_of([&] { load_cloud((dir / "words.pcd").string()); });
+  EXPECT_TRUE(contains(e, "words.pcd") && contains(e, "'one' is not a number")) << e;
+
   write_text(dir / "nopoints.pcd",
              "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\n"
              "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n");

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "core/common/error.h"
@@ -111,6 +112,22 @@ TEST(Jail, HostileMeshFilesAreErrorsNotCrashes) {
   const std::string cut = error_of([&] { load_mesh((dir / "cut_ascii.ply").string()); });
   EXPECT_TRUE(contains(cut, "cut_ascii.ply") && contains(cut, "truncated") && contains(cut, "20"))
       << cut;
+  // Damage assimp loaded as a different mesh: a PLY count past 2^32 (it wrapped to 8) or an unknown
+  // format, a GLB whose header length is not the file's, an ASCII STL without 'endsolid', an OFF
+  // face index past its vertices (assimp replaced it).
+  const std::string wrapped_ply =
+      "ply\nformat ascii 1.0\nelement vertex 4294967304\nproperty float x\n";
+  for (auto [name, bytes, needle] :
+       {std::tuple<const char*, std::string, const char*>{"wrap.ply", wrapped_ply, "more than its"},
+        {"format.ply", "ply\nformat binary_middle_endian 1.0\n", "unknown format"},
+        {"long.glb", std::string("glTF\2\0\0\0\xff\xff\0\0", 12) + std::string(20, ' '),
+         "GLB header"},
+        {"cut.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n", "endsolid"},
+        {"index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 50\n", "uses vertex 50"}}) {
+    write_bytes(dir / name, bytes);
+    const std::string e = error_of([&] { load_mesh((dir / name).string()); });
+    EXPECT_TRUE(contains(e, name) && contains(e, needle)) << name << ": " << e;
+  }
   // A good file still loads, through the child.
   write_bytes(dir / "ok.ply", ply_with_index(2));
   TriangleSoup soup = load_mesh((dir / "ok.ply").string());

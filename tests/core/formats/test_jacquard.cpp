@@ -198,6 +198,9 @@ TEST(JacquardLoad, BadInputsGiveClearErrors) {
   EXPECT_TRUE(contains(e, "line 1") && contains(e, "not a finite number")) << e;
   e = grasp_error("\n\n");
   EXPECT_TRUE(contains(e, "no grasp lines")) << e;
+  // A centre off the image was kept as a grasp outside the scene.
+  e = grasp_error("512;512;0;80;20\n5000;-7000;0;80;20\n");
+  EXPECT_TRUE(contains(e, "line 2") && contains(e, "outside the 1024 x 1024 image")) << e;
   write_text(prefix + "_grasps.txt", kGrasps);
 
   fs::remove(prefix + "_mask.png");

@@ -81,6 +81,17 @@ TEST(SpecGripper, ValidationNamesTheField) {
   s = test::parallel_jaw();
   s.name = "bad name!";
   expect_error(s, "name");
+  // A 100 000-character name overflowed the stack of the regular expression that checked it.
+  s = test::parallel_jaw();
+  s.name = std::string(100000, 'n');
+  expect_error(s, "at most 100");
+  s = test::parallel_jaw();
+  s.name = "..";
+  expect_error(s, "not a file name");
+  // Two fingers in one place drew as one finger and passed the check.
+  s = test::parallel_jaw();
+  s.fingers[1].root_mm = s.fingers[0].root_mm;
+  expect_error(s, "fingers[2].root_mm is the same as fingers[1]");
 }
 
 }  // namespace xg

@@ -25,6 +25,8 @@ TEST(JsonInt, WholeNumbersInRangePassOthersAreRefused) {
     EXPECT_THROW(json_int<int>(json::parse(bad)), json::out_of_range) << bad;
   for (const char* bad : {"-1", "-1e30", "1e30"})
     EXPECT_THROW(json_int<uint64_t>(json::parse(bad)), json::out_of_range) << bad;
+  // A fraction is no whole number ("scenes": 2.5 read as 2 scenes).
+  EXPECT_THROW(json_int<int>(json::parse("2.5")), json::out_of_range);
   EXPECT_THROW(json_int<int>(json::parse("\"7\"")), json::type_error);
   const json obj = json::parse(R"({"a": 5, "big": 1e300})");
   EXPECT_EQ(json_int_or(obj, "a", -1), 5);
