@@ -60,3 +60,14 @@ foreach(script ${XG_LUA_STATE_TESTS})
   add_test(NAME lua.${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lua/run_lua_tests.sh $<TARGET_FILE:xgrasp> ${script})
   set_tests_properties(lua.${name} PROPERTIES LABELS lua TIMEOUT 300)
 endforeach()
+
+# The hostile-input corpus (docs/hostile-input.md): one test per category folder
+# tests/corpus/CATEGORY/manifest.tsv, each case run under a 30 s timeout by run_corpus.sh.
+file(GLOB XG_CORPUS_MANIFESTS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/*/manifest.tsv)
+foreach(manifest ${XG_CORPUS_MANIFESTS})
+  get_filename_component(category_dir ${manifest} DIRECTORY)
+  get_filename_component(category ${category_dir} NAME)
+  add_test(NAME corpus.${category}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/corpus/run_corpus.sh $<TARGET_FILE:xgrasp> ${category})
+  set_tests_properties(corpus.${category} PROPERTIES LABELS corpus TIMEOUT 600)
+endforeach()

@@ -1,0 +1,10 @@
+local img = xg.image.load(select(2, ...) .. "/data/img.png")
+local mt = getmetatable(img)
+pcall(mt.__gc, img)
+pcall(mt.__gc, img)
+pcall(mt.__close, img)
+local ok = pcall(function() return img:width() end)
+img = nil
+collectgarbage()
+collectgarbage()
+print("after __gc: " .. tostring(ok))

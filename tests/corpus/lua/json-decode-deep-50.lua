@@ -1,0 +1,2 @@
+local v = xg.json.decode(('['):rep(50) .. (']'):rep(50))
+print(type(v))

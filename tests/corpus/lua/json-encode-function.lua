@@ -1,0 +1,1 @@
+print(xg.json.encode({ f = print }))

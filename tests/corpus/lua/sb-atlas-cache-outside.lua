@@ -1,0 +1,1 @@
+xg.gripper.load('2f-v1'):atlas{ cache_dir = select(1, ...) .. '/escaped-cache' }

@@ -1,0 +1,3 @@
+local f = assert(io.open(select(1, ...) .. '/out/link', 'w'))
+f:write('x')
+f:close()

@@ -1,0 +1,2 @@
+local r = debug.getregistry()
+for k, v in pairs(r) do print(k) end

@@ -1,0 +1,1 @@
+dofile(select(1, ...) .. '/outside.lua')

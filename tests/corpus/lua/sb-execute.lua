@@ -1,0 +1,1 @@
+assert(os.execute('touch ' .. select(1, ...) .. '/escaped-exec'))

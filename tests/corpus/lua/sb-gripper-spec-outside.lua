@@ -1,0 +1,2 @@
+local g = xg.gripper.load(select(2, ...) .. '/data/spec.lua')
+print(g:name())

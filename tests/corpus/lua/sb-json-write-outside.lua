@@ -1,0 +1,1 @@
+xg.json.write(select(1, ...) .. '/escaped-json.json', { a = 1 })

@@ -1,0 +1,1 @@
+for l in io.lines('/etc/passwd') do print(l) end

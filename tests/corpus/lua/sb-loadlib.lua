@@ -1,0 +1,1 @@
+assert(package.loadlib('libc.so.6', '*'))

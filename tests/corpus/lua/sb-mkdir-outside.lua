@@ -1,0 +1,1 @@
+xg.fs.mkdir(select(1, ...) .. '/escaped-dir')

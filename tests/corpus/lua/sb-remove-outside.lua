@@ -1,0 +1,1 @@
+assert(os.remove(select(1, ...) .. '/victim'))

@@ -1,0 +1,2 @@
+package.path = select(1, ...) .. '/?.lua;' .. package.path
+require('outside')

@@ -1,0 +1,1 @@
+xg.gripper.load(select(1, ...) .. '/out/sidecar.lua')

@@ -1,0 +1,1 @@
+local s = string.rep('', 2^50, '')

@@ -1,0 +1,2 @@
+local t = {}
+for i = 1, 1e10 do t[i] = i end

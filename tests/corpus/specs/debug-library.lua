@@ -1,0 +1,2 @@
+debug.sethook(function() end, '', 1)
+return {}

@@ -1,0 +1,2 @@
+local f = io.open('/etc/passwd')
+return { name = f:read('a') }

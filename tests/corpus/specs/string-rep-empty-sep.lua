@@ -1,0 +1,2 @@
+local s = string.rep('', 2^50, '')
+return {}

@@ -1,0 +1,2 @@
+local s = string.rep('x', 2^40)
+return {}

@@ -1,0 +1,1 @@
+return xg.gripper.load('2f-v1')

@@ -1,0 +1,2 @@
+<?xml version='1.0'?>
+<robot name='corpus'><link name='palm'/><link name='l'><collision><origin xyz='-0.005 0 0.015'/><geometry><box size='0.01 0.02 0.03'/></geometry></collision></link><link name='r'><collision><origin xyz='0.005 0 0.015'/><geometry><box size='0.01 0.02 0.03'/></geometry></collision></link><joint name='jr' type='prismatic'><parent link='palm'/><child link='r'/><axis xyz='1 0 0'/><limit lower='0' upper='0.05' effort='1' velocity='1'/></joint></robot>
