@@ -23,7 +23,13 @@
 #endif
 #endif
 #ifdef XG_JAIL_ASAN
-#include <sanitizer/asan_interface.h>
+#include <atomic>
+// From the sanitizers' allocator interface (gcc ships no header for it).
+extern "C" {
+int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
+                                              void (*free_hook)(const volatile void*));
+size_t __sanitizer_get_allocated_size(const volatile void* p);
+}
 #endif
 
 namespace xg {
@@ -50,31 +56,46 @@ bool write_all(int fd, const char* data, size_t n) {
 }
 
 #ifdef XG_JAIL_ASAN
-// Under AddressSanitizer (scripts/test --sanitize, scripts/fuzz) an allocation past the cap is
-// not std::bad_alloc: ASan reports "out of memory" and ends the process, which would read as a
-// crash. The cap itself still holds (it is relative to the address space the child starts with,
-// terabytes of shadow memory included); this report callback turns that one report into the
-// 'M' answer. Any other report still ends the child as a crash.
+// Under AddressSanitizer (scripts/test --sanitize, scripts/fuzz) the address-space cap cannot
+// work: past it, ASan cannot even map the memory to report the failed allocation, and the child
+// aborts as if it had crashed. So under ASan the cap is skipped and the allowance is counted on
+// the heap instead, by ASan's allocation hooks: the bytes the child allocates (less those it
+// frees) past extra_memory_mb end it with the 'M' answer.
 int asan_answer_fd = -1;
-void asan_report(const char* text) {
-  if (asan_answer_fd >= 0 && std::strstr(text, "out of memory")) {
+int64_t asan_allowance = 0;
+std::atomic<int64_t> asan_heap{0};
+void asan_malloc_hook(const volatile void*, size_t size) {
+  if (asan_answer_fd >= 0 && (asan_heap += int64_t(size)) > asan_allowance) {
     const char tag = 'M';
     (void)!::write(asan_answer_fd, &tag, 1);
     _exit(0);
   }
 }
+void asan_free_hook(const volatile void* p) {
+  if (asan_answer_fd >= 0) asan_heap -= int64_t(__sanitizer_get_allocated_size(p));
+}
 #endif
 
 // Child side: 'O' + result or 'E' + message, then _exit (no atexit handlers, no destructors of
 // the parent's objects).
-[[noreturn]] void child(int fd, const std::function<std::string()>& work, size_t limit) {
+[[noreturn]] void child(int fd, const std::function<std::string()>& work, size_t limit,
+                        size_t allowance) {
+  // A crash is the parser's own signal, not a handler the parent installed (a sanitiser's or
+  // libFuzzer's would report the third-party crash as xgrasp's and abort).
+  for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) signal(sig, SIG_DFL);
+#ifdef XG_JAIL_ASAN
+  (void)limit;
+  if (allowance > 0) {
+    asan_allowance = int64_t(allowance);
+    asan_answer_fd = fd;
+    __sanitizer_install_malloc_and_free_hooks(asan_malloc_hook, asan_free_hook);
+  }
+#else
+  (void)allowance;
   if (limit > 0) {
     rlimit rl{limit, limit};
     setrlimit(RLIMIT_AS, &rl);
   }
-#ifdef XG_JAIL_ASAN
-  asan_answer_fd = fd;
-  __asan_set_error_report_callback(asan_report);
 #endif
   std::string out;
   char tag = 'O';
@@ -112,7 +133,7 @@ std::string run_jailed(const std::string& what, const std::function<std::string(
   }
   if (pid == 0) {
     ::close(fds[0]);
-    child(fds[1], work, limit);
+    child(fds[1], work, limit, o.extra_memory_mb * (size_t(1) << 20));
   }
   ::close(fds[1]);
   std::string bytes;
