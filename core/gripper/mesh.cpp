@@ -235,8 +235,9 @@ TriangleSoup load_mesh(const std::string& path, const Eigen::Vector3d& scale) {
     fail("load_mesh: '", path, "': the parser returned a partial answer");
   TriangleSoup soup;
   soup.vertices.resize(bytes.size() / sizeof(Eigen::Vector3d));
-  std::memcpy(soup.vertices.data(), bytes.data(), bytes.size());
+  // Empty first: memcpy from or to a null pointer is undefined even for 0 bytes (UBSan).
   if (soup.vertices.empty()) fail("load_mesh: '", path, "' has no triangles");
+  std::memcpy(soup.vertices.data(), bytes.data(), bytes.size());
   for (const auto& v : soup.vertices)
     if (!v.allFinite()) fail("load_mesh: '", path, "' has a non-finite vertex");
   return soup;
