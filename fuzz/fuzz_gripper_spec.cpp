@@ -12,7 +12,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   xg::fuzz::expect_error_or_value([&] {
     xg::SpecGripper gripper(xg::lua::read_gripper_spec(file.string()));
     // The footprints an atlas is made of, closed and open, on a small grid.
-    std::vector<xg::Bitmap> out;
+    std::vector<xg::Bitmap> out(size_t(gripper.finger_count()), xg::Bitmap(65, 65));
     for (double s : {0.0, 1.0}) gripper.rasterize_fingers(s, {65, 0.002}, out);
   });
   return 0;
