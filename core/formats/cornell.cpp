@@ -309,6 +309,7 @@ CornellScene load_cornell(const std::string& pcd_path, const CornellOptions& opt
                       std::vector<DatasetGrasp>& dest) -> bool {
     std::array<Eigen::Vector2d, 4> corners;
     const Eigen::Vector2d centre = (rect[0] + rect[1] + rect[2] + rect[3]) / 4;
+    if (!(centre.x() >= 0 && centre.x() < W && centre.y() >= 0 && centre.y() < H)) return false;
     const double h = surface_height(centre);
     for (int c = 0; c < 4; ++c) {
       bool placed = false;

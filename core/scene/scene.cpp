@@ -96,8 +96,9 @@ void Scene::validate(const std::string& what) const {
     const float* h = height.ptr<float>(v);
     const uint8_t* ok = valid.ptr<uint8_t>(v);
     for (int u = 0; u < height.cols; ++u)
-      if (ok[u] && !std::isfinite(h[u]))
-        fail(what, ": height at pixel (", u, ", ", v, ") is ", h[u], " but marked valid");
+      if (ok[u] && !(std::abs(h[u]) <= 100))  // a byte flipped in a float: 1e38 m
+        fail(what, ": height at pixel (", u, ", ", v, ") is ", h[u],
+             " m (not within 100 m of the table) but marked valid");
   }
 }
 

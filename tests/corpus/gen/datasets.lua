@@ -123,12 +123,12 @@ return function(L, root)
   -- The float pixels start at byte 8 (one strip): NaN over rows 22 to 44, then exponents flipped.
   local nan_height = height0:sub(1, 20000) .. ("\xFF"):rep(20000) .. height0:sub(40001)
   c:file("shared/height-nan.tiff", nan_height)
-  ds("height-nan-train", "refused", "height.tiff", { [s0 .. "manifest.json"] = manifest_for("height.tiff", nan_height) },
+  ds("height-nan-train", "refused", "height at pixel", { [s0 .. "manifest.json"] = manifest_for("height.tiff", nan_height) },
     "cp {d}/shared/height-nan.tiff {w}/ds/" .. s0 .. "height.tiff && " .. train)
   local flipped = height0
-  for k = 0, 400 do flipped = L.flip(flipped, 20000 + 4 * k + 3, 0x7F) end
+  for k = 0, 400 do flipped = L.flip(flipped, 20000 + 4 * k + 4, 0x7F) end  -- 1-based: byte 3, the exponent
   c:file("shared/height-flipped.tiff", flipped)
-  ds("height-flipped-train", "refused", "height.tiff", { [s0 .. "manifest.json"] = manifest_for("height.tiff", flipped) },
+  ds("height-flipped-train", "refused", "height at pixel", { [s0 .. "manifest.json"] = manifest_for("height.tiff", flipped) },
     "cp {d}/shared/height-flipped.tiff {w}/ds/" .. s0 .. "height.tiff && " .. train)
 
   -- Scene folders for predict --scene (a copy of scene-000000 with the case's files).
@@ -140,11 +140,11 @@ return function(L, root)
   end
   sc("scene-valid", "accepted", nil, { ["notes.txt"] = "a file the scene reader ignores\n" })
   sc("scene-json-garbage", "refused", "scene.json", { ["scene.json"] = "not json" })
-  sc("scene-json-resolution-zero", "refused", "scene.json", { ["scene.json"] = sub(scene_json0, "mm_per_px", "0") })
+  sc("scene-json-resolution-zero", "refused", "resolution 0", { ["scene.json"] = sub(scene_json0, "mm_per_px", "0") })
   sc("scene-json-width-huge", "refused", "scene.json", { ["scene.json"] = sub(scene_json0, "width_px", "1000000000") })
   sc("scene-height-truncated", "refused", "height.tiff", { ["height.tiff"] = height0:sub(1, 5000) })
-  sc("scene-height-nan", "refused", "height.tiff", { [".keep"] = "" }, "cp {d}/shared/height-nan.tiff {w}/s/height.tiff && ")
-  sc("scene-height-small", "refused", "height.tiff", { ["height.tiff"] = L.tiff(100, 100, "f32", function() return 0 end) })
+  sc("scene-height-nan", "refused", "height at pixel", { [".keep"] = "" }, "cp {d}/shared/height-nan.tiff {w}/s/height.tiff && ")
+  sc("scene-height-small", "refused", "height must be", { ["height.tiff"] = L.tiff(100, 100, "f32", function() return 0 end) })
   sc("scene-rgb-small", "refused", "rgb.png", { ["rgb.png"] = L.png(10, 10, 2, 8, function() return { 0, 0, 0 } end) })
   sc("scene-valid-missing", "refused", "valid.png", { [".keep"] = "" }, "rm {w}/s/valid.png && ")
   return c

@@ -96,13 +96,13 @@ return fake:width()
 
   -- Bombs and burners.
   script("string-rep-huge", "refused", nil, "local s = string.rep('x', 2^40)\n")
-  script("string-rep-empty-sep", "refused", nil, "local s = string.rep('', 2^50, '')\n")
+  script("string-rep-empty-sep", "refused", "timeout", "local s = string.rep('', 2^50, '')\n")
   script("string-rep-doubling", "refused", nil, "local s = 'x'\nfor i = 1, 64 do s = s .. s end\n")
   script("table-growth", "refused", nil, "local t = {}\nfor i = 1, 1e10 do t[i] = i end\n")
   script("gc-stopped", "refused", nil, "collectgarbage('stop')\nlocal t = {}\nfor i = 1, 1e9 do t[#t + 1] = {} end\n")
   script("deep-recursion", "refused", nil, "local function f(n) return 1 + f(n + 1) end\nf(1)\n")
-  script("infinite-loop", "refused", nil, "while true do end\n", { pre = "", post = "" })
-  script("pattern-backtracking", "refused", nil, "local s = ('a'):rep(30000)\nprint(s:find('.-.-.-.-.-.-b'))\n")
+  script("infinite-loop", "refused", "timeout", "while true do end\n", { pre = "", post = "" })
+  script("pattern-backtracking", "refused", "timeout", "local s = ('a'):rep(30000)\nprint(s:find('.-.-.-.-.-.-b'))\n")
   script("coroutine-nesting", "refused", nil, [[
 local function nest(n)
   local co = coroutine.create(function() return nest(n + 1) end)
@@ -112,7 +112,7 @@ local function nest(n)
 end
 nest(1)
 ]])
-  script("coroutine-yield-main", "refused", nil, "coroutine.yield(1)\n")
+  script("coroutine-yield-main", "refused", "yield", "coroutine.yield(1)\n")
   script("coroutine-yield-across-c", "refused", nil, "local co = coroutine.wrap(function()\n  table.sort({ 3, 2, 1 }, function(a, b) coroutine.yield() return a < b end)\nend)\nco()\n")
   script("coroutine-xg-inside", "accepted", nil, [[
 local co = coroutine.wrap(function()
@@ -168,7 +168,7 @@ print("ok")
   script("sb-debug-registry", "refused", nil, "local r = debug.getregistry()\nfor k, v in pairs(r) do print(k) end\n", sb)
   -- Derived files: caches, names as path components, checkpoints beside DIR.
   script("sb-atlas-cache-outside", "refused", "escaped", "xg.gripper.load('2f-v1'):atlas{ cache_dir = select(1, ...) .. '/escaped-cache' }\n", sb)
-  script("sb-default-cache", "accepted", nil, "local a = xg.gripper.load('2f-v1'):atlas()\nprint(a:count())\n",
+  script("sb-default-cache", "accepted", nil, "local a = xg.gripper.load('2f-v1'):atlas()\nprint(a:mm_per_px())\n",
     { sandbox = true, pre = "export XGRASP_CACHE={w}/escaped-default-cache && " })
   script("sb-dataset-cache-outside", "refused", "escaped",
     "xg.dataset.create{ out = select(1, ...) .. '/out/ds', scenes = 1, grippers = { '2f-v1' }, camera = false, cache_dir = select(1, ...) .. '/escaped-dcache' }\n", sb)

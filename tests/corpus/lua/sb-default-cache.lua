@@ -1,2 +1,2 @@
 local a = xg.gripper.load('2f-v1'):atlas()
-print(a:count())
+print(a:mm_per_px())
