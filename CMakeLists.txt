@@ -35,6 +35,9 @@ if(XGRASP_SANITIZE OR XGRASP_FUZZ)
   endif()
   add_compile_options(${XGRASP_SANITIZER_FLAGS})
   add_link_options(${XGRASP_SANITIZER_FLAGS})
+  # Eigen stops trusting malloc's 16-byte alignment under ASan and offsets its blocks, while
+  # Debian's uninstrumented PCL frees Eigen objects with plain free: keep PCL's configuration.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 # The decision rule counts bits all the time: use the POPCNT instruction (x86-64-v2: every x86-64
 # CPU since about 2009) rather than libgcc's software fallback.
