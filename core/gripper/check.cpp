@@ -20,6 +20,11 @@ FootprintGrid measuring_grid(const Gripper& g, double cell_mm) {
   if (!(cell_mm > 0) || !(g.reach_m() > 0) || !std::isfinite(g.reach_m()))
     fail("check_gripper: '", g.name(), "': bad measuring grid (cell ", cell_mm, " mm, reach ",
          g.reach_m() * 1000, " mm)");
+  // xgrasp's scenes are 336 mm across: a gripper reaching further is a unit or file mistake (a
+  // finger a metre out), and measuring it would take minutes.
+  if (g.reach_m() > kMaxReachM)
+    fail("check_gripper: '", g.name(), "': its fingers reach ", g.reach_m() * 1000,
+         " mm from the centre, more than ", kMaxReachM * 1000, " mm (check the units)");
   const double cells = g.reach_m() * 1000 / cell_mm;
   if (cells > 4000)
     fail("check_gripper: '", g.name(), "': reach ", g.reach_m() * 1000,

@@ -23,6 +23,10 @@
 
 namespace xg {
 
+// The farthest a fingertip may lie from the grasp centre (metres): twice the largest real
+// gripper's and more than xgrasp's 336 mm scenes hold; beyond it a gripper is refused.
+inline constexpr double kMaxReachM = 0.3;
+
 struct GripperCheckOptions {
   double cell_mm = 0.5;              // measuring grid (the atlas's 1.5 mm pixel over 3)
   double width_tolerance = 0.05;     // warn when |gap - W(j)| > this x w_max at some j

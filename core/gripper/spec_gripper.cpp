@@ -114,13 +114,17 @@ void SpecGripper::rasterize_fingers(double s, const FootprintGrid& grid,
 
 void fill_polygon(const std::vector<Eigen::Vector2d>& polygon, Bitmap& out) {
   if (polygon.size() < 3) return;
+  for (const auto& p : polygon)
+    if (!p.allFinite()) return;
   double ymin = polygon[0].y(), ymax = ymin;
   for (const auto& p : polygon) {
     ymin = std::min(ymin, p.y());
     ymax = std::max(ymax, p.y());
   }
-  int y0 = std::max(0, int(std::ceil(ymin)));
-  int y1 = std::min(out.height() - 1, int(std::floor(ymax)));
+  // Clamped before the conversion to int: a coordinate far off the grid is no int.
+  int y0 = int(std::ceil(std::clamp(ymin, 0.0, double(out.height()))));
+  int y1 = int(std::floor(std::clamp(ymax, -1.0, double(out.height() - 1))));
+  const double x_lo = -1.0, x_hi = double(out.width()) + 1;
   std::vector<double> xs;
   for (int y = y0; y <= y1; ++y) {
     xs.clear();
@@ -133,7 +137,8 @@ void fill_polygon(const std::vector<Eigen::Vector2d>& polygon, Bitmap& out) {
     }
     std::sort(xs.begin(), xs.end());
     for (size_t i = 0; i + 1 < xs.size(); i += 2)
-      out.set_span(y, int(std::ceil(xs[i])), int(std::floor(xs[i + 1])) + 1);
+      out.set_span(y, int(std::ceil(std::clamp(xs[i], x_lo, x_hi))),
+                   int(std::floor(std::clamp(xs[i + 1], x_lo, x_hi))) + 1);
   }
 }
 

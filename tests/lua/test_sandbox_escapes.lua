@@ -68,23 +68,21 @@ do
   outside_untouched("default cache")
 end
 
--- 3. A gripper *name* from a sidecar never becomes a path component as written.
+-- 3. A gripper *name* from a sidecar never becomes a path component as written: a name that is
+-- not a plain file name is refused when the gripper loads (and names that load pass through
+-- xg.fs.safe_name before they reach a path: tests/core/common/test_path_gate.cpp).
 local urdf_home = xg.home .. "/../shared/grippers-urdf/robotiq_2f_85/model.urdf"
 local sidecar = io.open(xg.home .. "/assets/grippers/urdf/robotiq_2f_85-urdf.lua"):read("a")
 local evil = sidecar:gsub('name%s*=%s*"[^"]*"', 'name = "../outside/pwned"', 1)
   :gsub('urdf%s*=%s*"[^"]*"', "urdf = " .. q(urdf_home), 1)
 write(box .. "/evil-urdf.lua", evil)
 do
-  local rc, all = sandboxed("local g = xg.gripper.load(" .. q(box .. "/evil-urdf.lua") .. ")\n" ..
-    "assert(g:name() == '../outside/pwned', g:name())\n" ..
-    "g:atlas{}\nprint(xg.fs.safe_name(g:name()))")
-  H.expect(rc == 0, "evil name: " .. all)
-  H.expect(all:find("_._outside_pwned", 1, true), "safe name: " .. all)
-  local out, err = H.expect_run(0, nil, "--sandbox", "--out", box, "atlas", "--gripper",
+  local rc, all = sandboxed("xg.gripper.load(" .. q(box .. "/evil-urdf.lua") .. "):atlas{}")
+  H.expect(rc ~= 0 and all:find("name '../outside/pwned'", 1, true), "evil name: " .. all)
+  H.expect_run(1, "name '../outside/pwned'", "--sandbox", "--out", box, "atlas", "--gripper",
     box .. "/evil-urdf.lua", "--out", box)
-  H.expect(sh("ls " .. H.quote(box)):find("_._outside_pwned-atlas.png", 1, true),
-    "atlas sheet not under a safe name:\n" .. sh("ls " .. H.quote(box)) .. out .. err)
   outside_untouched("evil name")
+  H.expect(not sh("ls -a " .. H.quote(box)):find("pwned", 1, true), "a file named after the gripper")
 end
 
 -- 4. A sidecar inside DIR may not point its URDF (or anything) outside.

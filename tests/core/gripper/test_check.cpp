@@ -144,6 +144,18 @@ TEST(GripperCheck, AFingerThatOpensWhileClosingIsAnError) {
   EXPECT_THROW(enforce_check(c, "", false), Error);
 }
 
+TEST(GripperCheck, AGripperReachingFarOutIsRefusedBeforeItIsMeasured) {
+  // A finger 350 mm out (a unit mistake, or a fuzzed URDF): measuring it took minutes.
+  SpecGripper g(test::parallel_jaw(0, 700));
+  try {
+    check_gripper(g);
+    FAIL() << "a 700 mm gripper was measured";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 300 mm (check the units)"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(GripperCheck, DeclaredFingerCountMustMatch) {
   SpecGripper g(test::parallel_jaw());
   GripperCheckOptions o;
