@@ -40,7 +40,7 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
     collect(scene, node->mChildren[c], transform, scale, out);
 }
 
-// assimp opens the files a mesh names itself (OBJ materials, glTF buffers, COLLADA images):
+// assimp opens the files a mesh names itself (OBJ materials, glTF buffers and the like):
 // each one passes the path gate, and the first refusal is kept to be reported.
 class GatedIOSystem : public Assimp::DefaultIOSystem {
  public:
