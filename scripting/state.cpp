@@ -409,14 +409,6 @@ void push_disabled(lua_State* L, const char* message) {
 // ---------------------------------------------------------------------------------------------
 // Sandbox path checks.
 
-bool resolve_path(std::string_view p, fs::path* out) {
-  return xg::real_path(p, out);
-}
-
-bool is_under(const fs::path& p, const fs::path& root) {
-  return xg::path_is_under(p, root);
-}
-
 std::string denial_message(const Impl& s, std::string_view path) {
   std::string shown;
   for (char c : path) shown += c == '\0' ? std::string("\\0") : std::string(1, c);
@@ -430,14 +422,14 @@ std::string denial(const Impl& s, std::string_view path, Access access) {
   // a NUL byte would make the checked path differ from the opened one
   if (path.find('\0') != std::string_view::npos) return denial_message(s, path);
   fs::path resolved;
-  if (resolve_path(path, &resolved)) {
-    if (is_under(resolved, s.out_root)) return {};
+  if (xg::real_path(path, &resolved)) {
+    if (xg::path_is_under(resolved, s.out_root)) return {};
     if (access != Access::kWrite)
       for (const auto& root : s.read_roots)
-        if (is_under(resolved, root)) return {};
+        if (xg::path_is_under(resolved, root)) return {};
     if (access == Access::kRequire)
       for (const auto& root : s.require_roots)
-        if (is_under(resolved, root)) return {};
+        if (xg::path_is_under(resolved, root)) return {};
   }
   return denial_message(s, path);
 }
@@ -1274,13 +1266,13 @@ void check_sandbox_root(const Impl& s, const std::string& given) {
          out.string(), "); give the script a folder of its own");
   if (const char* home = std::getenv("HOME"); home && *home) {
     fs::path h;
-    if (resolve_path(home, &h) && h == out)
+    if (xg::real_path(home, &h) && h == out)
       fail("State: --out '", given,
            "' with --sandbox is your home folder; give the script a "
            "folder of its own");
   }
   for (const auto& root : s.read_roots)
-    if (is_under(root, out) || is_under(out, root))
+    if (xg::path_is_under(root, out) || xg::path_is_under(out, root))
       fail("State: --out '", given, "' with --sandbox overlaps xgrasp's read-only folder '",
            root.string(), "'; give the script a folder of its own");
 }
@@ -1297,18 +1289,18 @@ State::State(const StateOptions& options) : impl_(std::make_unique<Impl>()) {
     fs::create_directories(options.sandbox_out, ec);
     if (ec)
       fail("State: cannot create --out directory '", options.sandbox_out, "': ", ec.message());
-    if (!resolve_path(options.sandbox_out, &s.out_root))
+    if (!xg::real_path(options.sandbox_out, &s.out_root))
       fail("State: cannot resolve --out directory '", options.sandbox_out, "'");
     // The URDF models that the shipped sidecars name lie beside the tree, in shared/.
     for (const auto& r :
          {s.home + "/scripts", s.home + "/assets", s.home + "/../shared/grippers-urdf"}) {
       fs::path p;
-      if (fs::is_directory(r, ec) && resolve_path(r, &p)) s.read_roots.push_back(p);
+      if (fs::is_directory(r, ec) && xg::real_path(r, &p)) s.read_roots.push_back(p);
     }
     check_sandbox_root(s, options.sandbox_out);
     for (const auto& r : options.script_roots) {
       fs::path p;
-      if (resolve_path(r, &p)) s.require_roots.push_back(p);
+      if (xg::real_path(r, &p)) s.require_roots.push_back(p);
     }
     s.policy.owner = &s;
     s.previous_policy = xg::set_path_policy(&s.policy);
