@@ -4,6 +4,7 @@ set(XG_CORE_SOURCES
   common/bitmap.cpp
   common/cpu_load.cpp
   common/jail.cpp
+  common/launch_env.cpp
   common/path_gate.cpp
   io/atomic_file.cpp
   io/image_io.cpp

@@ -1,1 +1,1 @@
-list(APPEND XG_CORE_SOURCES dataset/label_file.cpp dataset/dataset.cpp)
+list(APPEND XG_CORE_SOURCES dataset/label_file.cpp dataset/dataset.cpp dataset/shard_runs.cpp)

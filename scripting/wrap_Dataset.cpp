@@ -1,12 +1,17 @@
 // Lua type Dataset (a dataset being generated: parameters, grippers, compiled rule atlases) and
 // module xg.dataset; type RuleAtlas and module xg.label for the decision rule itself.
+#include <unistd.h>
+
 #include <array>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "core/common/error.h"
+#include "core/common/launch_env.h"
 #include "core/dataset/dataset.h"
 #include "core/dataset/label_file.h"
+#include "core/dataset/shard_runs.h"
 #include "core/label/labeler.h"
 #include "scripting/gripper_loader.h"
 #include "scripting/modules.h"
@@ -26,6 +31,7 @@ struct DatasetJob {
   DatasetParams params;
   std::vector<std::shared_ptr<Atlas>> atlases;
   std::vector<std::unique_ptr<RuleAtlas>> rules;
+  std::optional<ShardRun> shard_run;  // this launch's record (a sharded run only)
   std::vector<const RuleAtlas*> rule_ptrs() const {
     std::vector<const RuleAtlas*> out;
     for (const auto& r : rules) out.push_back(r.get());
@@ -114,6 +120,69 @@ int w_Dataset_write(lua_State* L) {
   });
 }
 
+// ds:begin_shard{shard = K, count = N, engine =, source =, launch =, owned =}
+int w_Dataset_begin_shard(lua_State* L) {
+  DatasetJob& j = check_job(L, 1);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  ShardRun r;
+  r.shard = opt_field_int(L, 2, "shard", 1);
+  r.count = opt_field_int(L, 2, "count", 1);
+  r.engine = opt_field_string(L, 2, "engine", "--shard");
+  r.source = opt_field_string(L, 2, "source", "");
+  r.launch = opt_field_string(L, 2, "launch", "pid " + std::to_string(getpid()));
+  r.owned = opt_field_int(L, 2, "owned", 0);
+  if (r.count < 1 || r.shard < 1 || r.shard > r.count)
+    return luaL_error(L, "ds:begin_shard: shard %d of %d is not a shard", r.shard, r.count);
+  char host[256] = {0};
+  if (gethostname(host, sizeof host - 1) != 0 || !*host) std::snprintf(host, sizeof host, "host");
+  r.host = host;
+  r.pid = getpid();
+  r.started_ms = r.updated_ms = unix_ms();
+  return catch_except(L, [&] {
+    write_shard_run(j.dir, r);
+    j.shard_run = r;
+    return 0;
+  });
+}
+
+// ds:shard_progress(made [, finished])
+int w_Dataset_shard_progress(lua_State* L) {
+  DatasetJob& j = check_job(L, 1);
+  const int made = int(luaL_checkinteger(L, 2));
+  const bool finished = lua_toboolean(L, 3);
+  if (!j.shard_run) return luaL_error(L, "ds:shard_progress: no ds:begin_shard before it");
+  return catch_except(L, [&] {
+    j.shard_run->made = made;
+    j.shard_run->finished = finished;
+    j.shard_run->updated_ms = std::max(unix_ms(), j.shard_run->started_ms);
+    write_shard_run(j.dir, *j.shard_run);
+    return 0;
+  });
+}
+
+// xg.dataset.shard_from_env() -> nil | {shard, count, engine, source, launch}
+int w_dataset_shard_from_env(lua_State* L) {
+  std::optional<LaunchShard> s;
+  catch_except(L, [&] {
+    s = shard_from_environment();
+    return 0;
+  });
+  if (!s) {
+    lua_pushnil(L);
+    return 1;
+  }
+  lua_newtable(L);
+  set_int(L, "shard", s->index + 1);
+  set_int(L, "count", s->count);
+  lua_pushstring(L, s->engine.c_str());
+  lua_setfield(L, -2, "engine");
+  lua_pushstring(L, s->source.c_str());
+  lua_setfield(L, -2, "source");
+  lua_pushstring(L, s->launch.c_str());
+  lua_setfield(L, -2, "launch");
+  return 1;
+}
+
 int w_dataset_shard(lua_State* L) {
   std::string text = luaL_checkstring(L, 1);
   Shard s;
@@ -131,9 +200,15 @@ int w_dataset_inspect(lua_State* L) {
   int max_scenes = int(luaL_optinteger(L, 2, -1));
   DatasetReport r;
   DatasetParams p;
+  std::vector<ShardRun> runs;
+  std::vector<ShardProblem> shard_problems;
   catch_except(L, [&] {
     p = read_dataset_params(dir);
     r = inspect_dataset(dir, max_scenes);
+    runs = read_shard_runs(dir);
+    std::vector<bool> complete(size_t(p.scenes));
+    for (int s = 0; s < p.scenes; ++s) complete[size_t(s)] = scene_complete(dir, s);
+    shard_problems = check_shard_runs(runs, complete);
     return 0;
   });
   lua_newtable(L);
@@ -169,6 +244,23 @@ int w_dataset_inspect(lua_State* L) {
     lua_setfield(L, -2, name.c_str());
   }
   lua_setfield(L, -2, "grippers");
+  set_int(L, "shard_runs", int64_t(runs.size()));
+  lua_newtable(L);
+  for (size_t k = 0; k < shard_problems.size(); ++k) {
+    const ShardProblem& sp = shard_problems[k];
+    lua_newtable(L);
+    lua_pushstring(L, sp.kind.c_str());
+    lua_setfield(L, -2, "kind");
+    set_int(L, "shard", sp.shard);
+    set_int(L, "count", sp.count);
+    set_int(L, "first", sp.first);
+    set_int(L, "last", sp.last);
+    set_int(L, "scenes", sp.scenes);
+    lua_pushstring(L, sp.detail.c_str());
+    lua_setfield(L, -2, "detail");
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "shards");
   return 1;
 }
 
@@ -300,6 +392,15 @@ const Function dataset_methods[] = {
      "ds:write(k [, threads = 0])\n"
      "Generates, labels and writes scene k in [0, scenes) atomically (threads 0: the OpenMP "
      "default); rerunning after an interruption resumes cleanly."},
+    {"begin_shard", w_Dataset_begin_shard,
+     "ds:begin_shard{shard = K, count = N, engine = \"--shard\", source = \"\", launch = "
+     "\"pid P\", owned = 0}\n"
+     "Starts this launch's record DIR/shards/shard-K-of-N.<host>.<pid>.json (host, pid, start "
+     "time; docs/cluster.md), which --inspect reads to name missing and duplicate shards."},
+    {"shard_progress", w_Dataset_shard_progress,
+     "ds:shard_progress(made [, finished = false])\n"
+     "Rewrites this launch's record atomically: scenes made so far, the time, and whether it "
+     "finished."},
     {nullptr, nullptr, nullptr}};
 const Function dataset_functions[] = {
     {"create", w_dataset_create,
@@ -314,12 +415,20 @@ const Function dataset_functions[] = {
      "xg.dataset.shard(\"K/N\") -> k, n\n"
      "Parses a shard spec: shard K of N (1-based) owns the scenes s with s % N == K - 1. Error "
      "naming the value for \"0/2\", \"5/3\" or \"a/b\"."},
+    {"shard_from_env", w_dataset_shard_from_env,
+     "xg.dataset.shard_from_env() -> nil | {shard, count, engine, source, launch}\n"
+     "The shard (1-based) that the launching engine gives this process: a Slurm array "
+     "(SLURM_ARRAY_TASK_ID/COUNT, with _MIN and _STEP), Open MPI (OMPI_COMM_WORLD_RANK/SIZE), "
+     "PMI (PMI_RANK/PMI_SIZE) or torchrun (RANK/WORLD_SIZE), the first that is set; nil when "
+     "none is. Error naming the variable for a value that is set but wrong."},
     {"inspect", w_dataset_inspect,
      "xg.dataset.inspect(dir [, max_scenes = -1]) -> report\n"
      "Reads every scene (verifying checksums; max_scenes < 0: all) and reports {scenes, "
      "complete, missing, split, simple_objects, complex_objects, problems = {messages}, families "
      "= {name = count}, grippers = {name = {points, points_feasible, actions, actions_feasible, "
-     "q_histogram = {10 bins}}}}."},
+     "q_histogram = {10 bins}}}, shard_runs = number of launch records, shards = {{kind = "
+     "\"missing\"|\"incomplete\"|\"duplicate\", shard, count, first, last, scenes, detail}, "
+     "...}}."},
     {"labels", w_dataset_labels,
      "xg.dataset.labels(path) -> {gripper =, points = {{u, v, target, feasible}, ...}}\n"
      "Reads one labels file: per grasp point its pixel, target object label and number of "

@@ -1,11 +1,15 @@
 #include "core/dataset/dataset.h"
 
+#include <signal.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "core/cloud/reproject.h"
@@ -50,6 +54,13 @@ json params_json(const DatasetParams& p) {
           {"multi_fraction", p.multi_fraction},
           {"camera", p.camera},
           {"scene_seed_rule", "scene k uses seed * 1000000 + k"}};
+}
+
+// This host's name as a file-name part (temp folders of launches on several hosts share a folder).
+std::string this_host() {
+  char host[256] = {0};
+  if (gethostname(host, sizeof host - 1) != 0 || !*host) return "host";
+  return safe_file_name(host);
 }
 
 std::string hex64(uint64_t v) {
@@ -106,9 +117,26 @@ void open_dataset(const std::string& dir, const DatasetParams& params) {
   } else {
     write_file_atomic(meta.string(), want.dump(2) + "\n");
   }
-  // Leftovers of interrupted runs: temp folders and files are never part of a sample.
-  for (const auto& e : fs::directory_iterator(fs::path(dir) / "scenes"))
-    if (e.path().filename().string().find(".tmp.") != std::string::npos) fs::remove_all(e.path());
+  // Leftovers of interrupted runs: temp folders are never part of a sample. Other launches may be
+  // writing into the same folder right now (shards on a shared filesystem): only this host's
+  // temp folders of processes that are gone, and other hosts' older than a day, are removed.
+  const std::string mine = ".tmp." + this_host() + ".";
+  const auto day_ago = fs::file_time_type::clock::now() - std::chrono::hours(24);
+  for (const auto& e : fs::directory_iterator(fs::path(dir) / "scenes")) {
+    const std::string name = e.path().filename().string();
+    const size_t at = name.find(".tmp.");
+    if (at == std::string::npos) continue;
+    std::error_code ec;
+    bool stale = false;
+    if (name.compare(at, mine.size(), mine) == 0) {
+      const long pid = std::strtol(name.c_str() + at + mine.size(), nullptr, 10);
+      stale = pid <= 0 || (::kill(pid_t(pid), 0) != 0 && errno == ESRCH);
+    } else {
+      const auto t = fs::last_write_time(e.path(), ec);
+      stale = ec || t < day_ago;
+    }
+    if (stale) fs::remove_all(e.path(), ec);
+  }
 }
 
 void check_dataset_params(const DatasetParams& p, const std::string& path) {
@@ -233,7 +261,8 @@ void write_dataset_scene(const std::string& dir, const DatasetParams& p, int sce
   }
   const fs::path final_dir = fs::path(dir) / "scenes" / scene_dir_name(scene);
   gate_write(final_dir.string(), "write_dataset_scene");
-  const fs::path tmp = final_dir.string() + ".tmp." + std::to_string(::getpid());
+  const fs::path tmp =
+      final_dir.string() + ".tmp." + this_host() + "." + std::to_string(::getpid());
   fs::remove_all(tmp);
   save_scene(s.scene, tmp.string());  // creates tmp (itself atomically)
   json manifest = {{"scene", scene}, {"files", json::array()}};
@@ -248,11 +277,18 @@ void write_dataset_scene(const std::string& dir, const DatasetParams& p, int sce
         {{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
   }
   write_file_atomic((tmp / "manifest.json").string(), manifest.dump(2) + "\n");
+  // Another launch given the same scene (a duplicate shard) makes the same bytes: whichever
+  // finishes first stands, and the other's copy is dropped. A damaged copy is replaced.
   std::error_code ec;
+  if (scene_complete(dir, scene) && verify_scene(dir, scene).empty()) {
+    fs::remove_all(tmp, ec);
+    return;
+  }
   fs::remove_all(final_dir, ec);
   fs::rename(tmp, final_dir, ec);
   if (ec) {
     fs::remove_all(tmp);
+    if (scene_complete(dir, scene) && verify_scene(dir, scene).empty()) return;
     fail("write_dataset_scene: cannot move scene ", scene, " into place: ", ec.message());
   }
 }

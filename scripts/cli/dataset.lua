@@ -17,7 +17,9 @@ local opt = cli.parse({
       default = "2f-v1,3f-v1,3f-v2,4f-v1,4f-v2" },
     { "seed", arg = "S", help = "dataset seed", default = 0, type = "integer", min = 0 },
     { "split", arg = "NAME", help = "object set: train or test", default = "train" },
-    { "shard", arg = "K/N", help = "generate only scenes k with k % N == K - 1", default = "1/1" },
+    { "shard", arg = "K/N", help = "generate only scenes k with k % N == K - 1 (default: the launching engine's\n" ..
+      "shard from SLURM_ARRAY_TASK_ID/COUNT, OMPI_COMM_WORLD_RANK/SIZE, PMI_RANK/SIZE or RANK/WORLD_SIZE,\n" ..
+      "else 1/1; docs/cluster.md)" },
     { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 20 },
     { "stride-px", arg = "PX", help = "grasp point grid spacing", default = 3, type = "integer", min = 1, max = 64 },
     { "margin-px", arg = "PX", help = "grasp points this far around objects", default = 12, type = "integer", min = 0, max = 200 },
@@ -51,8 +53,22 @@ local function inspect(dir)
     xg.viz.dataset_sheet(dir, { scenes = 4 }):save(opt.sheet)
     print("sheet     " .. opt.sheet)
   end
+  local whole = true
+  if r.shard_runs > 0 then
+    local bad = 0
+    for _, s in ipairs(r.shards) do
+      print(("shards    %-10s %s"):format(s.kind, s.detail))
+      if s.kind ~= "duplicate" then bad = bad + 1 end
+    end
+    if #r.shards == 0 then print(("shards    %d launch records, every shard ran once and is complete"):format(r.shard_runs)) end
+    whole = bad == 0
+  end
   if #r.problems > 0 then
     for _, p in ipairs(r.problems) do io.stderr:write("corrupt   " .. p .. "\n") end
+    xg.exit(1)
+  end
+  if not whole then
+    io.stderr:write("dataset: " .. dir .. ": some shards are missing or incomplete (see 'shards' above)\n")
     xg.exit(1)
   end
 end
@@ -64,8 +80,23 @@ end
 if not opt.out then cli.fail("dataset", "--out is required (or --inspect DIR)") end
 if not opt.scenes then cli.fail("dataset", "--scenes is required") end
 if opt.split ~= "train" and opt.split ~= "test" then cli.fail("dataset", ("--split must be train or test, got '%s'"):format(opt.split)) end
-local ok, k, n = pcall(xg.dataset.shard, opt.shard)
-if not ok then cli.fail("dataset", tostring(k)) end
+-- The shard: --shard, else the launching engine's (Slurm array, MPI, torchrun), else all scenes.
+local k, n, launch
+if opt.shard then
+  local ok
+  ok, k, n = pcall(xg.dataset.shard, opt.shard)
+  if not ok then cli.fail("dataset", tostring(k)) end
+  launch = { engine = "--shard", source = "--shard " .. opt.shard }
+else
+  local ok, env = pcall(xg.dataset.shard_from_env)
+  if not ok then cli.fail("dataset", tostring(env)) end
+  if env then
+    k, n, launch = env.shard, env.count, env
+    print(("shard     %d/%d from the %s environment (%s)"):format(k, n, env.engine, env.source))
+  else
+    k, n = 1, 1
+  end
+end
 
 local ds = xg.dataset.create({ out = opt.out, split = opt.split, seed = opt.seed, scenes = opt.scenes,
   grippers = cli.list(opt.grippers), max_objects = opt.max_objects, stride_px = opt.stride_px,
@@ -80,10 +111,19 @@ for s = 0, opt.scenes - 1 do
 end
 print(("dataset   %s: shard %d/%d owns %d of %d scenes, %d already done, %d to make"):format(
   opt.out, k, n, mine, opt.scenes, mine - #todo, #todo))
+-- A sharded launch keeps a record in DIR/shards/ (what --inspect needs to name missing and
+-- duplicate shards); an unsharded run has nothing to tell apart.
+local recorded = n > 1 or (launch and launch.engine ~= "--shard")
+if recorded then
+  ds:begin_shard({ shard = k, count = n, engine = launch.engine, source = launch.source,
+    launch = launch.launch, owned = mine })
+end
 local bar = progress.new(#todo, "scenes", "scenes")
-for _, s in ipairs(todo) do
+for made, s in ipairs(todo) do
   ds:write(s)
+  if recorded then ds:shard_progress(made) end
   bar:step()
 end
+if recorded then ds:shard_progress(#todo, true) end
 local seconds = bar:finish()
 print(("done      %d scenes in %.1f s; inspect with: xgrasp dataset --inspect %s"):format(#todo, seconds, opt.out))

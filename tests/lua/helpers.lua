@@ -9,9 +9,17 @@ H.work = assert(arg[2], "usage: test.lua XGRASP WORKDIR")
 local quote = function(s) return checks.shquote(tostring(s)) end
 H.quote = quote
 
--- Runs xgrasp with the given arguments; returns exit code, stdout, stderr.
+-- Runs xgrasp with the given arguments; returns exit code, stdout, stderr. While H.env is a table
+-- {NAME = value}, those variables are set for the command (H.with_env).
 function H.run(...)
   local parts = { quote(H.xgrasp) }
+  if H.env then
+    local names = {}
+    for name in pairs(H.env) do names[#names + 1] = name end
+    table.sort(names)
+    for k = #names, 1, -1 do table.insert(parts, 1, quote(names[k] .. "=" .. H.env[names[k]])) end
+    table.insert(parts, 1, "env")
+  end
   for _, a in ipairs({ ... }) do parts[#parts + 1] = quote(a) end
   local err_file = H.work .. "/stderr.txt"
   local cmd = table.concat(parts, " ") .. " 2>" .. quote(err_file)
@@ -46,6 +54,14 @@ function H.expect_run(code, needle, ...)
     error(("xgrasp %s: exit %s with a traceback\n%s"):format(table.concat({ ... }, " "), tostring(got), all), 2)
   end
   return out, err
+end
+
+-- Calls fn() with the variables `vars` set for every xgrasp it runs.
+function H.with_env(vars, fn)
+  H.env = vars
+  local ok, err = pcall(fn)
+  H.env = nil
+  if not ok then error(err, 0) end
 end
 
 H.write = checks.write

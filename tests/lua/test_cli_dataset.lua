@@ -10,8 +10,10 @@ local function args(out, ...)
   return table.unpack(a)
 end
 
+-- A sharded tree also holds its launch records (DIR/shards/: hosts, pids, times), which no two
+-- runs share; everything else must be byte for byte the same.
 local function same_tree(a, b)
-  return os.execute("diff -r -q " .. H.quote(a) .. " " .. H.quote(b) .. " > /dev/null")
+  return os.execute("diff -r -q -x shards " .. H.quote(a) .. " " .. H.quote(b) .. " > /dev/null")
 end
 
 -- Two full runs are byte-identical.
@@ -24,6 +26,55 @@ H.expect_run(0, "12 already done, 0 to make", args(W .. "/a"))
 -- Three shards into one folder equal the single run.
 for k = 1, 3 do H.expect_run(0, "owns 4 of 12", args(W .. "/sharded", "--shard", k .. "/3")) end
 H.expect(same_tree(W .. "/a", W .. "/sharded"), "merged shards differ from one run")
+H.expect_run(0, "every shard ran once and is complete", "dataset", "--inspect", W .. "/sharded")
+
+-- The shard from the launching engine: a Slurm array job's two tasks, then Open MPI's two ranks.
+for task = 0, 1 do
+  H.with_env({ SLURM_ARRAY_TASK_ID = task, SLURM_ARRAY_TASK_COUNT = 2, SLURM_ARRAY_JOB_ID = 77 }, function()
+    H.expect_run(0, ("shard     %d/2 from the Slurm array environment (SLURM_ARRAY_TASK_ID=%d, SLURM_ARRAY_TASK_COUNT=2)"):format(task + 1, task),
+      args(W .. "/slurm"))
+  end)
+end
+H.expect(same_tree(W .. "/a", W .. "/slurm"), "Slurm array shards differ from one run")
+H.expect(os.execute("test $(ls " .. H.quote(W .. "/slurm/shards") .. " | wc -l) -eq 2"), "expected two launch records")
+for rank = 0, 1 do
+  H.with_env({ OMPI_COMM_WORLD_RANK = rank, OMPI_COMM_WORLD_SIZE = 2 }, function()
+    H.expect_run(0, "from the Open MPI environment", args(W .. "/mpi"))
+  end)
+end
+H.expect(same_tree(W .. "/a", W .. "/mpi"), "MPI shards differ from one run")
+-- Slurm arrays numbered from 1 (--array=1-3) map to shards 1..3.
+H.with_env({ SLURM_ARRAY_TASK_ID = 3, SLURM_ARRAY_TASK_COUNT = 3, SLURM_ARRAY_TASK_MIN = 1 }, function()
+  H.expect_run(0, "shard     3/3 from the Slurm array", args(W .. "/partial"))
+end)
+-- --inspect names the shards that never ran, with their scene ranges, and fails.
+local _, err = H.expect_run(1, "shard 1/3 never ran: 4 scenes 0, 3, ..., 9", "dataset", "--inspect", W .. "/partial")
+H.expect(err:find("some shards are missing", 1, true), err)
+local out = H.expect_run(1, "shard 2/3 never ran: 4 scenes 1, 4, ..., 10", "dataset", "--inspect", W .. "/partial")
+H.expect(not out:find("shard 3/3 never ran", 1, true), out)
+-- Duplicates: the same folder filled with 3 and with 2 shards claims scenes twice (a warning:
+-- the scenes are the same, so once every shard has run the dataset is whole).
+H.expect_run(0, "shard 1/2 owns 6 of 12", args(W .. "/sharded", "--shard", "1/2"))
+out = H.expect_run(0, "shard 1/3 claims scenes that shard 1/2 also claims", "dataset", "--inspect", W .. "/sharded")
+H.expect(out:find("duplicate", 1, true), out)
+-- Two processes given the same shard at the same time.
+local quoted = {}
+for _, a in ipairs({ args(W .. "/twice", "--shard", "1/2") }) do quoted[#quoted + 1] = H.quote(a) end
+local line = H.quote(H.xgrasp) .. " " .. table.concat(quoted, " ") .. " > /dev/null 2>&1"
+H.expect(os.execute("(" .. line .. " & " .. line .. " & wait)"), "two concurrent runs of one shard failed")
+H.expect_run(0, "owns 6 of 12", args(W .. "/twice", "--shard", "2/2"))
+H.expect_run(0, "shard 1/2 ran twice at the same time", "dataset", "--inspect", W .. "/twice")
+H.expect(same_tree(W .. "/a", W .. "/twice"), "concurrent runs of one shard gave another tree")
+-- Engine variables that are set but wrong are errors naming them, never another shard.
+H.with_env({ SLURM_ARRAY_TASK_ID = 2, SLURM_ARRAY_TASK_COUNT = 2 }, function()
+  H.expect_run(2, "SLURM_ARRAY_TASK_ID=2 is not one of the 2 tasks", args(W .. "/c"))
+end)
+H.with_env({ OMPI_COMM_WORLD_RANK = "x", OMPI_COMM_WORLD_SIZE = 2 }, function()
+  H.expect_run(2, "OMPI_COMM_WORLD_RANK='x' is not a whole number", args(W .. "/c"))
+end)
+H.with_env({ WORLD_SIZE = 2 }, function()
+  H.expect_run(2, "WORLD_SIZE is set but RANK is not", args(W .. "/c"))
+end)
 
 -- kill -9 in the middle, then resume: the same files as the uninterrupted run.
 local parts = { H.quote(H.xgrasp) }
