@@ -57,6 +57,10 @@ find_package(benchmark REQUIRED)
 # Found now so a machine that lacks them fails at configure time; the model (LibTorch) and the
 # physics trials (MuJoCo) link them in their own libraries.
 find_package(Torch REQUIRED)
+# Data-parallel training (core/model/distributed.cpp) uses LibTorch's c10d process groups, whose
+# Gloo headers come from Debian's libgloo-dev.
+find_path(GLOO_INCLUDE_DIR gloo/algorithm.h REQUIRED)
+find_library(GLOO_LIBRARY gloo REQUIRED)
 find_package(mujoco REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)

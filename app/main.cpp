@@ -23,6 +23,7 @@
 
 #include "core/common/build_info.h"
 #include "core/common/path_gate.h"
+#include "scripting/modules.h"
 #include "scripting/state.h"
 
 namespace fs = std::filesystem;
@@ -319,6 +320,7 @@ int run_main(int argc, char** argv) {
   }
   if (i >= a.size()) throw UsageError("missing COMMAND");
 
+  xg::lua::set_global_flags(std::vector<std::string>(a.begin(), a.begin() + static_cast<long>(i)));
   const std::string command = a[i++];
   enum { kRun, kRepl, kScript } mode = kScript;
   std::string file;

@@ -5,6 +5,7 @@ set(XG_CORE_SOURCES
   common/cpu_load.cpp
   common/jail.cpp
   common/launch_env.cpp
+  common/local_ranks.cpp
   common/path_gate.cpp
   io/atomic_file.cpp
   io/image_io.cpp
@@ -37,6 +38,7 @@ endif()
 # xg_model: GPP + AWP (and the GR-ConvNet baseline) in LibTorch, a library of its own so that only what uses the model loads
 # libtorch (about a second of start-up). model.h is torch-free; torch stays in model/*.cpp.
 add_library(xg_model STATIC model/inputs.cpp model/networks.cpp model/model.cpp model/trainer.cpp
-  model/grconvnet.cpp model/model_files.cpp model/scene_net.cpp model/predictor.cpp)
-target_link_libraries(xg_model PUBLIC xg_core PRIVATE ${TORCH_LIBRARIES})
-target_include_directories(xg_model PRIVATE ${TORCH_INCLUDE_DIRS})
+  model/grconvnet.cpp model/model_files.cpp model/scene_net.cpp model/predictor.cpp
+  model/distributed.cpp)
+target_link_libraries(xg_model PUBLIC xg_core PRIVATE ${TORCH_LIBRARIES} ${GLOO_LIBRARY})
+target_include_directories(xg_model PRIVATE ${TORCH_INCLUDE_DIRS} ${GLOO_INCLUDE_DIR})

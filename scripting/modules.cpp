@@ -15,6 +15,20 @@
 
 namespace xg::lua {
 
+namespace {
+std::vector<std::string>& global_flag_store() {
+  static std::vector<std::string> flags;
+  return flags;
+}
+}  // namespace
+
+void set_global_flags(std::vector<std::string> flags) {
+  global_flag_store() = std::move(flags);
+}
+const std::vector<std::string>& global_flags() {
+  return global_flag_store();
+}
+
 std::string home_dir(lua_State* L) {
   std::string home = xg::build::kSourceRoot;
   if (lua_getglobal(L, "xg") == LUA_TTABLE) {

@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace xg {
 class Gripper;
@@ -31,6 +32,11 @@ void open_predictor(lua_State* L);  // xg.predictor, types Predictor and SceneAn
 void open_window(lua_State* L);     // xg.window (module only)
 void open_json(lua_State* L);       // xg.json (module only)
 void open_sim(lua_State* L);        // xg.sim, type SimWorld (physics trials, wrap_Sim.cpp)
+
+// The flags given before the command (--sandbox, --out, --timeout, ...): a command that starts
+// copies of itself (`xgrasp train --ranks N`) starts them with the same restrictions. Set by main.
+void set_global_flags(std::vector<std::string> flags);
+const std::vector<std::string>& global_flags();
 
 // The xgrasp home (folder with scripts/ and assets/): xg.home when set, else the source tree.
 std::string home_dir(lua_State* L);

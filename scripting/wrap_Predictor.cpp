@@ -4,7 +4,10 @@
 #include <memory>
 #include <string>
 
+#include <unistd.h>
+
 #include "core/common/error.h"
+#include "core/common/local_ranks.h"
 #include "core/model/predictor.h"
 #include "core/model/scene_net.h"
 #include "scripting/modules.h"
@@ -263,6 +266,10 @@ void push_epoch(lua_State* L, const SceneNetEpochStats& e) {
   set_number(L, "iou_canonical", e.iou_canonical);
   set_number(L, "iou_camera", e.iou_camera);
   set_number(L, "seconds", e.seconds);
+  set_int(L, "steps", e.steps);
+  set_number(L, "all_reduce_seconds", e.all_reduce_seconds);
+  set_int(L, "rank", e.rank);
+  set_int(L, "world_size", e.world_size);
 }
 
 int w_predictor_train(lua_State* L) {
@@ -285,6 +292,15 @@ int w_predictor_train(lua_State* L) {
   o.threads = opt_field_int(L, 1, "threads", o.threads);
   o.resume = opt_field_bool(L, 1, "resume", false);
   o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
+  o.micro_batch = opt_field_int(L, 1, "micro_batch", 0);
+  o.rank_timeout_s = opt_field_number(L, 1, "rank_timeout", o.rank_timeout_s);
+  // Data-parallel when the launcher set torchrun's variables (WORLD_SIZE, RANK, MASTER_ADDR, ...).
+  if (opt_field_bool(L, 1, "distributed", true)) {
+    catch_except(L, [&] {
+      o.ranks = ranks_from_environment();
+      return 0;
+    });
+  }
   return run_trainer(
       L, who,
       [&](int progress_ref, const auto& on_epoch) {
@@ -347,6 +363,38 @@ const Function analysis_methods[] = {
      "a:ms() -> total_ms, network_ms\nWhat the analysis took, and its network pass."},
     {nullptr, nullptr, nullptr}};
 
+// xg.predictor.train_ranks(n, args) -> exit code, summary, port
+int w_predictor_train_ranks(lua_State* L) {
+  const lua_Integer n = luaL_checkinteger(L, 1);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  if (n < 2 || n > 256)
+    return luaL_error(L, "xg.predictor.train_ranks: ranks must be in [2, 256], got %d", int(n));
+  // Always `xgrasp <the same global flags> train ARGS`: the children get this process's
+  // restrictions (--sandbox, --timeout) and nothing else; train's own options follow the command.
+  std::vector<std::string> args = global_flags();
+  args.push_back("train");
+  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 2)); ++k) {
+    lua_rawgeti(L, 2, k);
+    if (!lua_isstring(L, -1))
+      return luaL_error(L, "xg.predictor.train_ranks: args[%d] must be a string", int(k));
+    args.emplace_back(lua_tostring(L, -1));
+    lua_pop(L, 1);
+  }
+  char exe[4096];
+  const ssize_t len = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (len <= 0) return luaL_error(L, "xg.predictor.train_ranks: cannot find this executable");
+  exe[len] = 0;
+  LocalRanksReport r;
+  catch_except(L, [&] {
+    r = run_local_ranks(exe, args, int(n));
+    return 0;
+  });
+  lua_pushinteger(L, r.exit_code);
+  lua_pushstring(L, r.summary.c_str());
+  lua_pushinteger(L, r.port);
+  return 3;
+}
+
 const Function functions[] = {
     {"load", w_predictor_load,
      "xg.predictor.load{method = 'search', model = DIR, res_mm = 1.5} -> Predictor\n"
@@ -356,14 +404,26 @@ const Function functions[] = {
     {"meta", w_predictor_meta,
      "xg.predictor.meta(dir) -> table\nA scene network folder's metadata: {kind, version, "
      "mm_per_px, scene_px, camera_views, seed, parameters, notes, training_grippers}."},
+    {"train_ranks", w_predictor_train_ranks,
+     "xg.predictor.train_ranks(n, args) -> exit_code, summary, port\n"
+     "Runs `xgrasp train ARGS` as n local ranks (2..256) of one data-parallel run, with the "
+     "global flags of this process and torchrun's variables (RANK, WORLD_SIZE, LOCAL_RANK, "
+     "MASTER_ADDR = 127.0.0.1, MASTER_PORT = a free port); waits for all. exit_code is 0 when "
+     "every rank exited 0; summary names the ranks that did not."},
     {"train", w_predictor_train,
      "xg.predictor.train{data = DIR, out = DIR, epochs = 8, batch = 4, lr = 2e-3, "
      "val_fraction = 0.1, camera_views = 0.5, seed = 0, threads = 1, resume = false, "
-     "max_scenes = -1, progress = function(p), epoch = function(e)} -> {epochs}\n"
+     "max_scenes = -1, micro_batch = 0, distributed = true, rank_timeout = 30, progress = "
+     "function(p), epoch = function(e)} -> {epochs}\n"
      "Trains the search predictor's scene network (occupancy, separation, prior) on a dataset; "
      "camera_views is the share of training scenes seen as their camera view. A checkpoint is "
-     "written every epoch to out.checkpoint (resume continues from it). epoch and the result get "
-     "{epoch, train, val, iou_canonical, iou_camera, seconds}."},
+     "written every epoch to out.checkpoint (resume continues from it). micro_batch splits each "
+     "batch into batch / micro_batch forward and backward passes. With distributed and torchrun's "
+     "variables set (RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT) this process is one rank of a "
+     "data-parallel run over Gloo: the micro-batches are dealt out to the ranks, rank 0 writes "
+     "the files and alone calls progress and epoch (docs/cluster.md). epoch and the result get "
+     "{epoch, train, val, iou_canonical, iou_camera, seconds, steps, all_reduce_seconds, rank, "
+     "world_size}."},
     {nullptr, nullptr, nullptr}};
 
 }  // namespace

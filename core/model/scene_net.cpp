@@ -1,5 +1,6 @@
 // SceneNet (core/model/scene_net.h): the network, its files, inference and training.
 #include "core/model/scene_net.h"
+#include "core/model/distributed.h"
 #include "core/model/model_files.h"
 #include "core/model/networks.h"
 
@@ -496,6 +497,9 @@ std::vector<SceneNetEpochStats> train_scene_net(
     const SceneNetTrainOptions& o, const std::function<void(const SceneNetEpochStats&)>& log) {
   if (o.epochs < 1) fail("train_scene_net: epochs must be >= 1, got ", o.epochs);
   if (o.batch < 1) fail("train_scene_net: batch must be >= 1, got ", o.batch);
+  if (o.micro_batch < 0 || o.micro_batch > o.batch ||
+      (o.micro_batch > 0 && o.batch % o.micro_batch))
+    fail("train_scene_net: micro_batch must divide batch ", o.batch, ", got ", o.micro_batch);
   if (!(o.val_fraction >= 0 && o.val_fraction < 1))
     fail("train_scene_net: val_fraction must be in [0, 1), got ", o.val_fraction);
   if (!(o.learning_rate > 0))
@@ -513,16 +517,43 @@ std::vector<SceneNetEpochStats> train_scene_net(
   torch::set_num_threads(o.threads > 0 ? o.threads
                                        : int(std::max(1u, std::thread::hardware_concurrency())));
 
-  std::vector<TrainScene> train, val;
+  // Micro-batches: the batch of every step is split into `shards` micro-batches of `micro`
+  // scenes. Training scene j belongs to data shard j % shards, each with its own shuffle and
+  // draws; rank r works on the shards s with s % world == r. Nothing depends on the world size,
+  // so 1 rank and N ranks compute the same steps (docs/cluster.md).
+  const int micro = o.micro_batch > 0 ? o.micro_batch : o.batch;
+  const int shards = o.batch / micro;
+  std::unique_ptr<DataParallel> ranks;
+  if (o.ranks && o.ranks->world_size > 1) {
+    if (o.ranks->world_size > shards)
+      fail("train_scene_net: ", o.ranks->world_size,
+           " ranks need at least as many micro-batches "
+           "per step, and batch ",
+           o.batch, " / micro_batch ", micro, " gives ", shards,
+           " (raise --batch or lower --micro-batch)");
+    DataParallelOptions dpo;
+    dpo.ranks = *o.ranks;
+    dpo.timeout_s = o.rank_timeout_s;
+    ranks = std::make_unique<DataParallel>(dpo);
+  }
+  const int rank = ranks ? ranks->rank() : 0, world = ranks ? ranks->world_size() : 1;
+  auto mine = [&](size_t position) { return int(position % size_t(shards)) % world == rank; };
+
+  std::vector<TrainScene> train, val;  // by position; scenes of other ranks stay empty
   std::mt19937_64 split_rng(o.seed ^ 0x5851f42d4c957f2dULL);  // the other trainers' split
+  const bool use_camera = p.camera && (o.camera_views > 0);
   for (int k = 0, used = 0; k < p.scenes && (o.max_scenes < 0 || used < o.max_scenes); ++k) {
     if (!scene_complete(o.data_dir, k)) continue;
     const std::string d = (fs::path(o.data_dir) / "scenes" / scene_dir_name(k)).string();
     const bool is_val = double(split_rng() >> 11) * 0x1.0p-53 < o.val_fraction;
-    (is_val ? val : train).push_back(make_train_scene(d, p, p.camera && (o.camera_views > 0)));
+    std::vector<TrainScene>& into = is_val ? val : train;
+    into.push_back(mine(into.size()) ? make_train_scene(d, p, use_camera) : TrainScene{});
     ++used;
   }
   if (train.empty()) fail("train_scene_net: '", o.data_dir, "' has no complete training scene");
+  if (train.size() < size_t(shards))
+    fail("train_scene_net: ", train.size(), " training scenes cannot fill ", shards,
+         " micro-batches per step");
 
   SceneNetMeta meta;
   meta.m_per_px = p.m_per_px;
@@ -550,87 +581,186 @@ std::vector<SceneNetEpochStats> train_scene_net(
     for (auto& g : optimiser.param_groups())
       static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
   };
+  std::vector<torch::Tensor> params = net->parameters(), buffers = net->buffers();
+  std::vector<torch::Tensor> float_buffers;
+  for (const auto& b : buffers)
+    if (b.is_floating_point()) float_buffers.push_back(b);
+  if (ranks) {  // every rank starts from rank 0's weights (and resumed state)
+    std::vector<torch::Tensor> all = params;
+    all.insert(all.end(), float_buffers.begin(), float_buffers.end());
+    ranks->broadcast(all);
+  }
+
+  // Batch-norm running statistics over several micro-batches: each micro-batch's forward pass
+  // runs with momentum 1 (the buffers take that micro-batch's statistics), and the step composes
+  // them as the running average would have taken them one after the other,
+  //   r = (1 - m)^n r_old + sum_q m (1 - m)^(n - q) stat_q   (q = 1..n, n micro-batches),
+  // summed over the ranks. Exact whatever the ranks; one micro-batch per step keeps the module's
+  // own update.
+  struct Norm {
+    torch::nn::BatchNorm2dImpl* module;
+    double momentum;
+    torch::Tensor old_mean, old_var, mean, var, old_count;
+  };
+  std::vector<Norm> norms;
+  if (shards > 1)
+    for (const auto& m : net->modules(false))
+      if (auto* bn = m->as<torch::nn::BatchNorm2d>()) {
+        if (!bn->options.momentum())
+          fail("train_scene_net: a batch norm without momentum cannot be split into micro-batches");
+        norms.push_back({bn, *bn->options.momentum(), {}, {}, {}, {}, {}});
+        bn->options.momentum(1.0);
+      }
 
   int current_epoch = 0;
-  // One pass; `view` 1 is the camera view (training: drawn per scene from rng).
-  auto run = [&](std::vector<TrainScene>& scenes, bool training, int view, std::mt19937_64& rng,
+  // One pass over `scenes` (train or val). `view` 1 is the camera view (training: drawn per scene).
+  auto run = [&](std::vector<TrainScene>& scenes, bool training, int view, uint64_t rng_seed,
                  double& loss_out, double* iou) {
     net->train(training);
     torch::AutoGradMode grad(training);
-    std::vector<size_t> order(scenes.size());
-    std::iota(order.begin(), order.end(), 0);
-    if (training) std::shuffle(order.begin(), order.end(), rng);
-    const int steps = int((scenes.size() + size_t(o.batch) - 1) / size_t(o.batch));
-    double total = 0, inter = 0, uni = 0;
-    int n = 0;
+    // Each data shard's positions, shuffled by its own generator (shard 0's seed is the epoch's,
+    // so one micro-batch per step is the trainer's original order).
+    std::vector<std::vector<size_t>> order(static_cast<size_t>(shards));
+    std::vector<std::mt19937_64> rng;
+    for (int s = 0; s < shards; ++s)
+      rng.emplace_back(rng_seed + uint64_t(s) * 0x9E3779B97F4A7C15ULL);
+    for (size_t j = 0; j < scenes.size(); ++j) order[j % size_t(shards)].push_back(j);
+    size_t longest = 0;
+    for (int s = 0; s < shards; ++s) {
+      if (training && mine(size_t(s)))
+        std::shuffle(order[size_t(s)].begin(), order[size_t(s)].end(), rng[size_t(s)]);
+      longest = std::max(longest, order[size_t(s)].size());
+    }
+    const int steps = int((longest + size_t(micro) - 1) / size_t(micro));
+    // [loss sum, micro-batches, intersection, union], summed over ranks at the end.
+    std::vector<double> sums(4, 0.0);
     std::uniform_real_distribution<double> unit(0, 1);
     for (int step = 0; step < steps; ++step) {
-      std::vector<torch::Tensor> in, tg, pm;
-      for (size_t k = size_t(step) * o.batch;
-           k < std::min(order.size(), size_t(step + 1) * o.batch); ++k) {
-        const TrainScene& s = scenes[order[k]];
-        bool camera = view == 1;
-        if (training) camera = s.camera.defined() && unit(rng) < o.camera_views;
-        const torch::Tensor& x = camera ? s.camera : s.canonical;
-        const int turns = training ? int(rng() % 4) : 0;
-        in.push_back(torch::rot90(x, turns, {1, 2}));
-        tg.push_back(torch::rot90(s.target, turns, {1, 2}));
-        pm.push_back(torch::rot90(s.prior_mask, turns, {1, 2}));
-      }
-      auto input = torch::stack(in), target = torch::stack(tg), mask = torch::stack(pm);
-      auto logits = net->forward(input);
-      auto loss = batch_loss(logits, target, mask);
+      std::vector<int> live;  // the shards with scenes left at this step
+      for (int s = 0; s < shards; ++s)
+        if (size_t(step) * micro < order[size_t(s)].size()) live.push_back(s);
+      const int n_live = int(live.size());
       if (training) {
         optimiser.zero_grad();
-        loss.backward();
-        optimiser.step();
-      } else if (iou) {
-        auto pred = logits.narrow(1, 0, 1) > 0, truth = target.narrow(1, 0, 1) > 0.5;
-        inter += (pred & truth).sum().item<double>();
-        uni += (pred | truth).sum().item<double>();
+        for (auto& nm : norms) {
+          nm.old_mean = nm.module->running_mean.detach().clone();
+          nm.old_var = nm.module->running_var.detach().clone();
+          nm.old_count = nm.module->num_batches_tracked.detach().clone();
+          nm.mean = torch::zeros_like(nm.old_mean);
+          nm.var = torch::zeros_like(nm.old_var);
+        }
       }
-      total += loss.item<double>();
-      ++n;
-      if (o.on_step) {
-        SceneNetTrainProgress pr;
-        pr.epoch = current_epoch;
-        pr.epochs = o.epochs;
-        pr.step = step + 1;
-        pr.steps = steps;
-        pr.validation = !training;
-        pr.loss = total / n;
-        o.on_step(pr);
+      for (int q = 0; q < n_live; ++q) {
+        const int s = live[size_t(q)];
+        if (!mine(size_t(s))) continue;
+        const auto& ord = order[size_t(s)];
+        std::vector<torch::Tensor> in, tg, pm;
+        for (size_t k = size_t(step) * micro; k < std::min(ord.size(), size_t(step + 1) * micro);
+             ++k) {
+          const TrainScene& sc = scenes[ord[k]];
+          bool camera = view == 1;
+          if (training) camera = sc.camera.defined() && unit(rng[size_t(s)]) < o.camera_views;
+          const torch::Tensor& x = camera ? sc.camera : sc.canonical;
+          const int turns = training ? int(rng[size_t(s)]() % 4) : 0;
+          in.push_back(torch::rot90(x, turns, {1, 2}));
+          tg.push_back(torch::rot90(sc.target, turns, {1, 2}));
+          pm.push_back(torch::rot90(sc.prior_mask, turns, {1, 2}));
+        }
+        auto input = torch::stack(in), target = torch::stack(tg), mask = torch::stack(pm);
+        auto logits = net->forward(input);
+        auto loss = batch_loss(logits, target, mask);
+        if (training) {
+          (n_live > 1 ? loss / double(n_live) : loss).backward();
+          for (auto& nm : norms) {
+            const double w = nm.momentum * std::pow(1 - nm.momentum, n_live - 1 - q);
+            // The weighted term rounded on its own, then added: a sum of the same terms on every
+            // world size (a fused multiply-add would round differently from rank to rank).
+            nm.mean.add_(nm.module->running_mean.detach() * w);
+            nm.var.add_(nm.module->running_var.detach() * w);
+          }
+        } else if (iou) {
+          auto pred = logits.narrow(1, 0, 1) > 0, truth = target.narrow(1, 0, 1) > 0.5;
+          sums[2] += (pred & truth).sum().item<double>();
+          sums[3] += (pred | truth).sum().item<double>();
+        }
+        sums[0] += loss.item<double>();
+        sums[1] += 1;
+        if (o.on_step && rank == 0) {
+          SceneNetTrainProgress pr;
+          pr.epoch = current_epoch;
+          pr.epochs = o.epochs;
+          pr.step = step + 1;
+          pr.steps = steps;
+          pr.validation = !training;
+          pr.loss = sums[0] / sums[1];
+          o.on_step(pr);
+        }
       }
+      if (!training) continue;
+      std::vector<torch::Tensor> reduced;
+      for (auto& p : params) {
+        if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+        reduced.push_back(p.grad());
+      }
+      for (auto& nm : norms) {
+        reduced.push_back(nm.mean);
+        reduced.push_back(nm.var);
+      }
+      if (ranks) ranks->all_reduce_sum(reduced);
+      {
+        torch::NoGradGuard no_grad;
+        for (auto& nm : norms) {
+          const double keep = std::pow(1 - nm.momentum, n_live);
+          nm.module->running_mean.copy_(nm.old_mean * keep + nm.mean);
+          nm.module->running_var.copy_(nm.old_var * keep + nm.var);
+          nm.module->num_batches_tracked.copy_(nm.old_count + n_live);
+        }
+      }
+      optimiser.step();
     }
-    loss_out = total / std::max(n, 1);
-    if (iou) *iou = uni > 0 ? inter / uni : 1;
+    if (ranks) ranks->all_reduce_sum(sums);
+    loss_out = sums[0] / std::max(sums[1], 1.0);
+    if (iou) *iou = sums[3] > 0 ? sums[2] / sums[3] : 1;
   };
 
   for (int epoch = start_epoch; epoch <= o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double reduce0 = ranks ? ranks->all_reduce_seconds() : 0;
     current_epoch = epoch;
     set_lr(epoch);
-    std::mt19937_64 rng(o.seed * 1000003ULL + uint64_t(epoch));
+    const uint64_t rng_seed = o.seed * 1000003ULL + uint64_t(epoch);
     SceneNetEpochStats e;
     e.epoch = epoch;
-    run(train, true, 0, rng, e.train, nullptr);
+    run(train, true, 0, rng_seed, e.train, nullptr);
     if (!val.empty()) {
-      run(val, false, 0, rng, e.val, &e.iou_canonical);
-      if (val.front().camera.defined()) {
+      run(val, false, 0, rng_seed, e.val, &e.iou_canonical);
+      if (use_camera) {
         double camera_loss = 0;
-        run(val, false, 1, rng, camera_loss, &e.iou_camera);
+        run(val, false, 1, rng_seed, camera_loss, &e.iou_camera);
         e.val = (e.val + camera_loss) / 2;
       }
     }
     net->eval();
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    e.all_reduce_seconds = ranks ? ranks->all_reduce_seconds() - reduce0 : 0;
+    e.steps = int((train.size() / size_t(shards) + (train.size() % size_t(shards) ? 1 : 0) +
+                   size_t(micro) - 1) /
+                  size_t(micro));
+    e.rank = rank;
+    e.world_size = world;
     history.push_back(e);
-    model.save(checkpoint + ".part");
-    model_files::finish_checkpoint(checkpoint, optimiser, losses_csv(history), "train_scene_net");
-    if (log) log(e);
+    if (rank == 0) {  // one writer: rank 0 keeps the checkpoint every rank resumes from
+      model.save(checkpoint + ".part");
+      model_files::finish_checkpoint(checkpoint, optimiser, losses_csv(history), "train_scene_net");
+      if (log) log(e);
+    }
   }
-  model.save(o.out_dir);
-  write_file_atomic((fs::path(o.out_dir) / "losses.csv").string(), losses_csv(history));
+  for (auto& nm : norms) nm.module->options.momentum(nm.momentum);
+  if (rank == 0) {
+    model.save(o.out_dir);
+    write_file_atomic((fs::path(o.out_dir) / "losses.csv").string(), losses_csv(history));
+  }
+  if (ranks) ranks->barrier();  // the others end once rank 0's files are written
   return history;
 }
 

@@ -19,9 +19,11 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/common/launch_env.h"
 #include "core/scene/scene.h"
 
 namespace xg {
@@ -36,7 +38,7 @@ struct SceneNetMeta {
   double m_per_px = kDefaultMetresPerPixel;
   int scene_px = kDefaultSceneSize;
   std::vector<std::string> training_grippers;  // whose labels the prior learnt
-  double camera_views = 0;  // share of training steps on camera views
+  double camera_views = 0;                     // share of training steps on camera views
   uint64_t seed = 0;
   std::string notes;
 };
@@ -107,7 +109,19 @@ struct SceneNetTrainOptions {
   int threads = 1;      // torch threads (0 = hardware)
   bool resume = false;  // continue from the checkpoint when it exists
   int max_scenes = -1;  // < 0: all complete scenes
-  std::function<void(const SceneNetTrainProgress&)> on_step;  // optional
+  // Scenes per micro-batch (0: the whole batch). A step's batch is then batch / micro_batch
+  // micro-batches, each its own forward and backward pass with its own batch-norm statistics;
+  // their gradients are averaged. Training scene j belongs to data shard j % (batch /
+  // micro_batch), each shard with its own shuffle and augmentation draws.
+  int micro_batch = 0;
+  // Data-parallel training (docs/cluster.md): this process's rank and the rendezvous. Rank r
+  // loads and runs the data shards s with s % world_size == r; gradients and batch-norm
+  // statistics are all-reduced after every step; rank 0 alone writes the checkpoint, the model
+  // and calls `log`. The same (batch, micro_batch, seed) gives the same steps for any world size
+  // up to batch / micro_batch. nullopt or world_size 1: one process.
+  std::optional<RankEnvironment> ranks;
+  double rank_timeout_s = 30;  // a collective that waits longer fails, naming the ranks gone
+  std::function<void(const SceneNetTrainProgress&)> on_step;  // optional; rank 0 only
 };
 
 struct SceneNetEpochStats {
@@ -116,6 +130,9 @@ struct SceneNetEpochStats {
   // Validation intersection over union of the occupancy (threshold 0.5), per view.
   double iou_canonical = -1, iou_camera = -1;
   double seconds = 0;
+  int steps = 0;                  // optimiser steps in the epoch
+  double all_reduce_seconds = 0;  // of `seconds`, spent all-reducing (0 for one process)
+  int rank = 0, world_size = 1;   // who computed this (every rank gets the same statistics)
 };
 
 // Trains a SceneNet: binary cross-entropy on occupancy (every pixel), separation (every pixel,

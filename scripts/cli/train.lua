@@ -6,7 +6,7 @@ local progress = require("progress")
 local opt = cli.parse({
   command = "train",
   usage = "--data DIR --out MODEL [--arch scene|xgrasp|grconvnet] [--epochs 10] [--resume] [--seed S]\n" ..
-    "        [--threads N] [--gripper NAME] [--batch N]",
+    "        [--threads N] [--gripper NAME] [--batch N] [--micro-batch N] [--ranks N]",
   summary = "Trains the Grasp Point Predictor (masked BCE on the labelled points) and the Angle-Width\n" ..
     "Predictor (triplet loss around the best-quality action) on a dataset from `xgrasp dataset`,\n" ..
     "for the grippers it was labelled with. Scenes are split into training and validation by\n" ..
@@ -41,12 +41,37 @@ local opt = cli.parse({
     { "awp-loss", arg = "LOSS", help = "xgrasp: triplet, triplet-all (every action at a point), contrastive or regression", default = "triplet", choices = { "triplet", "triplet-all", "contrastive", "regression" } },
     { "awp-fusion", arg = "KIND", help = "xgrasp: how the AWP fuses scene and gripper: overlap (adds the scene times the mask and the path, pixel by pixel at 6 mm and averaged per cell of the crop; docs/model.md) or add (the encoders' maps added alone)", default = "overlap", choices = { "overlap", "add" } },
     { "camera-views", arg = "F", help = "xgrasp, scene: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views; default 0, 0.75 for scene)", type = "number", min = 0, max = 1 },
+    { "micro-batch", arg = "N", help = "scene: scenes per forward/backward pass; --batch must be a multiple (default: --batch)", type = "integer", min = 1, max = 1024 },
+    { "ranks", arg = "N", help = "scene: data-parallel over N local processes (Gloo on 127.0.0.1; needs --batch / --micro-batch >= N).\n" ..
+      "Under torchrun, Slurm or mpirun set RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT instead (docs/cluster.md)", type = "integer", min = 1, max = 256 },
+    { "rank-timeout", arg = "S", help = "scene, data-parallel: seconds a rank waits for the others before it fails, naming those gone", default = 30, type = "number", min = 1, max = 3600 },
     { "resume", help = "continue from MODEL.checkpoint when it exists", flag = true },
     { "notes", arg = "TEXT", help = "free text stored in model.json" },
   },
 }, arg)
 if opt.arch ~= "xgrasp" and opt.arch ~= "grconvnet" and opt.arch ~= "scene" then
   cli.fail("train", ("--arch must be scene, xgrasp or grconvnet, got '%s'"):format(opt.arch))
+end
+local distributed = os.getenv("WORLD_SIZE") ~= nil
+if opt.arch ~= "scene" and (opt.ranks or opt.micro_batch or distributed) then
+  cli.fail("train", "--ranks, --micro-batch and data-parallel ranks (WORLD_SIZE) are for --arch scene")
+end
+if opt.arch == "scene" and opt.ranks and opt.ranks > 1 then
+  if distributed then cli.fail("train", "--ranks starts its own ranks; it cannot run under a launcher that set WORLD_SIZE") end
+  -- The same command without --ranks, as every rank runs it.
+  local args, k = {}, 1
+  while k <= #arg do
+    if arg[k] == "--ranks" then k = k + 2
+    elseif arg[k]:match("^%-%-ranks=") then k = k + 1
+    else args[#args + 1] = arg[k]; k = k + 1 end
+  end
+  print(("train     %d ranks on this machine (Gloo over 127.0.0.1); rank 0 reports"):format(opt.ranks))
+  local code, summary = xg.predictor.train_ranks(opt.ranks, args)
+  if code ~= 0 then
+    io.stderr:write("train: the data-parallel run failed: " .. summary .. "\n")
+    xg.exit(code)
+  end
+  xg.exit(0)
 end
 if opt.arch == "scene" then
   if opt.train_grippers or opt.labels ~= "relabelled" or opt.gripper_channels ~= "both" or opt.awp_loss ~= "triplet"
@@ -62,7 +87,16 @@ if opt.arch == "scene" then
     data = opt.data, out = opt.out, epochs = opt.epochs, lr = opt.lr, batch = opt.batch or 4,
     val_fraction = opt.val_fraction, camera_views = opt.camera_views or 0.75, max_scenes = opt.max_scenes or -1,
     seed = opt.seed, threads = opt.threads or 1, resume = opt.resume, progress = on_step, epoch = on_epoch,
+    micro_batch = opt.micro_batch or 0, rank_timeout = opt.rank_timeout,
   })
+  local last = history[#history]
+  if last.rank ~= 0 then return end  -- rank 0 writes and reports
+  if last.world_size > 1 then
+    local steps, reduce, seconds = 0, 0, 0
+    for _, e in ipairs(history) do steps, reduce, seconds = steps + e.steps, reduce + e.all_reduce_seconds, seconds + e.seconds end
+    print(("ranks     %d: %d steps, all-reduce %.1f ms per step of %.0f ms (rank 0's wait included)"):format(
+      last.world_size, steps, 1000 * reduce / math.max(steps, 1), 1000 * seconds / math.max(steps, 1)))
+  end
   if opt.notes then
     local meta = xg.json.read(opt.out .. "/model.json")
     meta.notes = opt.notes
@@ -80,7 +114,6 @@ if opt.arch == "scene" then
   local png = opt.out .. "/losses.png"
   xg.viz.plot({ series = series, title = "xgrasp train --arch scene: " .. opt.data, x_label = "epoch",
     y_label = "loss / IoU" }):save(png)
-  local last = history[#history]
   print(("model     %s (scene network, %d epochs; last: loss %.4f / %.4f, IoU %.3f / %.3f)"):format(opt.out,
     #history, last.train, last.val, last.iou_canonical, last.iou_camera))
   print("curves    " .. opt.out .. "/losses.csv, " .. png)
