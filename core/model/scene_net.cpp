@@ -514,8 +514,6 @@ std::vector<SceneNetEpochStats> train_scene_net(
   if (p.rows != p.cols || p.rows % 32 != 0)
     fail("train_scene_net: scenes must be square with a side that is a multiple of 32, '",
          o.data_dir, "' has ", p.cols, " x ", p.rows);
-  torch::set_num_threads(o.threads > 0 ? o.threads
-                                       : int(std::max(1u, std::thread::hardware_concurrency())));
 
   // Micro-batches: the batch of every step is split into `shards` micro-batches of `micro`
   // scenes. Training scene j belongs to data shard j % shards, each with its own shuffle and
@@ -573,6 +571,9 @@ std::vector<SceneNetEpochStats> train_scene_net(
     history = read_losses_csv((fs::path(checkpoint) / "losses.csv").string());
     start_epoch = int(history.size()) + 1;
   }
+  // After the network exists: creating it tunes the process for inference (every core).
+  torch::set_num_threads(o.threads > 0 ? o.threads
+                                       : int(std::max(1u, std::thread::hardware_concurrency())));
   auto& net = model.impl()->net;
   torch::optim::Adam optimiser(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   if (start_epoch > 1) model_files::resume_optimiser(checkpoint, optimiser);
