@@ -1,6 +1,6 @@
 // The cost of data-parallel training's communication on this machine (docs/cluster.md): ring
 // all-reduce over LibTorch's Gloo process group between local ranks on 127.0.0.1, for buffer
-// sizes from 4 kB to 16 MB (the scene network's gradients are 0.96 MB), and the α (latency) and
+// sizes from 4 kB to 16 MB (the scene network's gradients are 0.92 MB), and the α (latency) and
 // β (seconds per byte) of a least-squares fit t = α + β n to the medians.
 //   xg_bench_allreduce [--ranks N] [--repeats R]
 // Without WORLD_SIZE in the environment it starts N ranks of itself (default 2) and rank 0 prints
@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
           "all-reduce (sum, float32) over %d ranks on %s, median of %d after a barrier\n"
           "%12s %12s %14s\n",
           group.world_size(), env->master_addr.c_str(), repeats, "bytes", "ms", "GB/s (algo)");
-    for (int64_t floats : {1 << 10, 1 << 12, 1 << 14, 1 << 16, 240783, 1 << 18, 1 << 20, 1 << 22}) {
+    for (int64_t floats : {1 << 10, 1 << 12, 1 << 14, 1 << 16, 230675, 1 << 18, 1 << 20, 1 << 22}) {
       auto t = torch::ones({floats});
       std::vector<double> times;
       for (int r = 0; r < repeats; ++r) {

@@ -17,9 +17,7 @@ local opt = cli.parse({
       default = "2f-v1,3f-v1,3f-v2,4f-v1,4f-v2" },
     { "seed", arg = "S", help = "dataset seed", default = 0, type = "integer", min = 0 },
     { "split", arg = "NAME", help = "object set: train or test", default = "train" },
-    { "shard", arg = "K/N", help = "generate only scenes k with k % N == K - 1 (default: the launching engine's\n" ..
-      "shard from SLURM_ARRAY_TASK_ID/COUNT, OMPI_COMM_WORLD_RANK/SIZE, PMI_RANK/SIZE or RANK/WORLD_SIZE,\n" ..
-      "else 1/1; docs/cluster.md)" },
+    { "shard", arg = "K/N", help = "generate only scenes k with k % N == K - 1 (default: the Slurm array, MPI or torchrun shard, else 1/1; docs/cluster.md)" },
     { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 20 },
     { "stride-px", arg = "PX", help = "grasp point grid spacing", default = 3, type = "integer", min = 1, max = 64 },
     { "margin-px", arg = "PX", help = "grasp points this far around objects", default = 12, type = "integer", min = 0, max = 200 },

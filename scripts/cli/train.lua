@@ -42,8 +42,7 @@ local opt = cli.parse({
     { "awp-fusion", arg = "KIND", help = "xgrasp: how the AWP fuses scene and gripper: overlap (adds the scene times the mask and the path, pixel by pixel at 6 mm and averaged per cell of the crop; docs/model.md) or add (the encoders' maps added alone)", default = "overlap", choices = { "overlap", "add" } },
     { "camera-views", arg = "F", help = "xgrasp, scene: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views; default 0, 0.75 for scene)", type = "number", min = 0, max = 1 },
     { "micro-batch", arg = "N", help = "scene: scenes per forward/backward pass; --batch must be a multiple (default: --batch)", type = "integer", min = 1, max = 1024 },
-    { "ranks", arg = "N", help = "scene: data-parallel over N local processes (Gloo on 127.0.0.1; needs --batch / --micro-batch >= N).\n" ..
-      "Under torchrun, Slurm or mpirun set RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT instead (docs/cluster.md)", type = "integer", min = 1, max = 256 },
+    { "ranks", arg = "N", help = "scene: data-parallel over N local processes (Gloo on 127.0.0.1; needs --batch / --micro-batch >= N); on a cluster, torchrun's variables instead (docs/cluster.md)", type = "integer", min = 1, max = 256 },
     { "rank-timeout", arg = "S", help = "scene, data-parallel: seconds a rank waits for the others before it fails, naming those gone", default = 30, type = "number", min = 1, max = 3600 },
     { "resume", help = "continue from MODEL.checkpoint when it exists", flag = true },
     { "notes", arg = "TEXT", help = "free text stored in model.json" },
