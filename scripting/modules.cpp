@@ -67,10 +67,10 @@ int time_threads(lua_State* L) {
 // it dies with this process (PR_SET_PDEATHSIG) or on time_stop_busy.
 int live_busy_children = 0;
 int time_busy_core(lua_State* L) {
-  if (live_busy_children >= 4) return luaL_error(L, "xg.time.busy_core: at most 4 at once");
+  if (live_busy_children >= 4) return raise_error(L, "xg.time.busy_core: at most 4 at once");
   const pid_t parent = getpid();
   const pid_t pid = fork();
-  if (pid < 0) return luaL_error(L, "xg.time.busy_core: fork failed");
+  if (pid < 0) return raise_error(L, "xg.time.busy_core: fork failed");
   if (pid == 0) {
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(0);
@@ -84,10 +84,10 @@ int time_busy_core(lua_State* L) {
 
 int time_stop_busy(lua_State* L) {
   const lua_Integer pid = luaL_checkinteger(L, 1);
-  if (pid <= 1) return luaL_error(L, "xg.time.stop_busy: bad pid %d", int(pid));
+  if (pid <= 1) return raise_error(L, "xg.time.stop_busy: bad pid %d", int(pid));
   // Only children this process started (waitpid refuses any other pid).
   if (waitpid(pid_t(pid), nullptr, WNOHANG) < 0)
-    return luaL_error(L, "xg.time.stop_busy: %d is not a busy_core child", int(pid));
+    return raise_error(L, "xg.time.stop_busy: %d is not a busy_core child", int(pid));
   kill(pid_t(pid), SIGKILL);
   waitpid(pid_t(pid), nullptr, 0);
   --live_busy_children;

@@ -3,6 +3,8 @@
 #include "scripting/state.h"
 
 #include <algorithm>
+#include <cstdarg>
+#include <cstdio>
 #include <cstring>
 
 namespace xg::lua {
@@ -18,7 +20,7 @@ static Proxy* proxy_arg(lua_State* L, const char* fn) {
     lua_pop(L, 2);
     if (ours) return p;
   }
-  luaL_error(L, "%s: expected an xg object, got %s", fn, luaL_typename(L, 1));
+  raise_error(L, "%s: expected an xg object, got %s", fn, luaL_typename(L, 1));
   return nullptr;
 }
 
@@ -178,6 +180,62 @@ const char* doc_of(const Function& f) {
 const char* doc_of(const luaL_Reg&) {
   return nullptr;
 }
+}  // namespace
+
+int raise_error(lua_State* L, const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  luaL_where(L, 1);
+  lua_pushvfstring(L, format, args);
+  va_end(args);
+  lua_concat(L, 2);
+  throw LuaErrorPending{};
+}
+
+int binding_trampoline(lua_State* L) {
+  auto fn = reinterpret_cast<lua_CFunction>(lua_touserdata(L, lua_upvalueindex(1)));
+  char message[4096];
+  bool pushed = false;
+  try {
+    return fn(L);
+  } catch (const LuaErrorPending&) {
+    pushed = true;  // the message is on the stack
+  } catch (const std::exception& e) {
+    std::snprintf(message, sizeof message, "%s", e.what());
+  }
+  // No C++ object of the binding is alive any more: longjmp is safe from here.
+  if (!pushed) {
+    luaL_where(L, 1);
+    lua_pushstring(L, message);
+    lua_concat(L, 2);
+  }
+  return lua_error(L);
+}
+
+void push_binding(lua_State* L, lua_CFunction fn) {
+  // One closure per function, as a plain C function is one value: the docs registry and the
+  // common methods (obj:type(), obj:release()) of every type find it by identity.
+  static const char kClosures = 0;
+  if (lua_rawgetp(L, LUA_REGISTRYINDEX, &kClosures) != LUA_TTABLE) {
+    lua_pop(L, 1);
+    lua_newtable(L);
+    lua_pushvalue(L, -1);
+    lua_rawsetp(L, LUA_REGISTRYINDEX, &kClosures);
+  }
+  if (lua_rawgetp(L, -1, reinterpret_cast<void*>(fn)) == LUA_TFUNCTION) {
+    lua_remove(L, -2);
+    return;
+  }
+  lua_pop(L, 1);
+  lua_pushlightuserdata(L, reinterpret_cast<void*>(fn));
+  lua_pushcclosure(L, binding_trampoline, 1);
+  lua_pushvalue(L, -1);
+  lua_rawsetp(L, -3, reinterpret_cast<void*>(fn));
+  lua_remove(L, -2);
+}
+
+namespace {
+
 lua_CFunction fn_of(const Function& f) {
   return f.fn;
 }
@@ -190,7 +248,7 @@ template <typename Reg>
 void set_documented(lua_State* L, int table, const Reg* regs) {
   int section = lua_gettop(L);
   for (const Reg* r = regs; r->name; ++r) {
-    lua_pushcfunction(L, fn_of(*r));
+    push_binding(L, fn_of(*r));
     add_entry(L, section, lua_gettop(L), r->name, doc_of(*r));
     lua_setfield(L, table, r->name);
   }
@@ -204,11 +262,11 @@ void register_type_impl(lua_State* L, const char* type_name, const Reg* methods,
   lua_setfield(L, -2, "__name");
   lua_pushboolean(L, 1);
   lua_setfield(L, -2, "__xg");  // what proxy_arg checks
-  lua_pushcfunction(L, proxy_gc);
+  push_binding(L, proxy_gc);
   lua_setfield(L, -2, "__gc");
-  lua_pushcfunction(L, proxy_release);
+  push_binding(L, proxy_release);
   lua_setfield(L, -2, "__close");
-  lua_pushcfunction(L, proxy_tostring);
+  push_binding(L, proxy_tostring);
   lua_setfield(L, -2, "__tostring");
   lua_newtable(L);
   int index = lua_gettop(L);
@@ -222,10 +280,10 @@ void register_type_impl(lua_State* L, const char* type_name, const Reg* methods,
   lua_getfield(L, common, "functions");
   bool first = lua_rawlen(L, -1) == 0;
   lua_pop(L, 1);
-  lua_pushcfunction(L, proxy_type);
+  push_binding(L, proxy_type);
   if (first) add_entry(L, common, lua_gettop(L), "type", kTypeDoc);
   lua_setfield(L, index, "type");
-  lua_pushcfunction(L, proxy_release);
+  push_binding(L, proxy_release);
   if (first) add_entry(L, common, lua_gettop(L), "release", kReleaseDoc);
   lua_setfield(L, index, "release");
   lua_pop(L, 1);  // common
@@ -250,7 +308,7 @@ Proxy* check_proxy(lua_State* L, int idx, const char* type_name) {
     luaL_typeerror(L, idx, type_name);
     return nullptr;
   }
-  if (!p->object) luaL_error(L, "%s: object was released", type_name);
+  if (!p->object) raise_error(L, "%s: object was released", type_name);
   return p;
 }
 
@@ -260,7 +318,7 @@ double opt_field_number(lua_State* L, int idx, const char* key, double fallback)
   lua_getfield(L, idx, key);
   double v = fallback;
   if (!lua_isnil(L, -1)) {
-    if (!lua_isnumber(L, -1)) luaL_error(L, "option '%s' must be a number", key);
+    if (!lua_isnumber(L, -1)) raise_error(L, "option '%s' must be a number", key);
     v = lua_tonumber(L, -1);
   }
   lua_pop(L, 1);
@@ -270,7 +328,7 @@ double opt_field_number(lua_State* L, int idx, const char* key, double fallback)
 int opt_field_int(lua_State* L, int idx, const char* key, int fallback) {
   double v = opt_field_number(L, idx, key, fallback);
   if (v != static_cast<double>(static_cast<int>(v)))
-    luaL_error(L, "option '%s' must be an integer, got %f", key, v);
+    raise_error(L, "option '%s' must be an integer, got %f", key, v);
   return static_cast<int>(v);
 }
 
@@ -289,7 +347,7 @@ std::string opt_field_string(lua_State* L, int idx, const char* key, const std::
   lua_getfield(L, idx, key);
   std::string v = fallback;
   if (!lua_isnil(L, -1)) {
-    if (!lua_isstring(L, -1)) luaL_error(L, "option '%s' must be a string", key);
+    if (!lua_isstring(L, -1)) raise_error(L, "option '%s' must be a string", key);
     v = lua_tostring(L, -1);
   }
   lua_pop(L, 1);
@@ -461,7 +519,7 @@ void collect_undocumented(lua_State* L, int t, const std::string& prefix, char s
 }
 
 // Pushes the set {[qualified name] = true} of undocumented functions: those reachable from the
-// global `xg` and the methods of every xg type (metatables whose __gc is the Proxy's).
+// global `xg` and the methods of every xg type (metatables marked __xg).
 int push_undocumented(lua_State* L) {
   lua_newtable(L);
   int out = lua_gettop(L);
@@ -476,8 +534,8 @@ int push_undocumented(lua_State* L) {
   lua_pushnil(L);
   while (lua_next(L, LUA_REGISTRYINDEX)) {
     if (lua_type(L, -2) == LUA_TSTRING && lua_type(L, -1) == LUA_TTABLE) {
-      lua_getfield(L, -1, "__gc");
-      bool ours = lua_tocfunction(L, -1) == proxy_gc;
+      lua_getfield(L, -1, "__xg");  // set on every xg type's metatable
+      bool ours = lua_toboolean(L, -1);
       lua_pop(L, 1);
       if (ours && lua_getfield(L, -1, "__index") == LUA_TTABLE)
         collect_undocumented(L, lua_gettop(L), lua_tostring(L, -3), ':', out, funcs, seen, 0);
@@ -618,7 +676,7 @@ int callback_ref(lua_State* L, int idx, const char* key, const char* what) {
     lua_pop(L, 1);
     return LUA_NOREF;
   }
-  if (!lua_isfunction(L, -1)) luaL_error(L, "%s: '%s' must be a function", what, key);
+  if (!lua_isfunction(L, -1)) raise_error(L, "%s: '%s' must be a function", what, key);
   return luaL_ref(L, LUA_REGISTRYINDEX);
 }
 

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <utility>
@@ -72,21 +73,35 @@ T* test_type(lua_State* L, int idx, const char* type_name) {
   return p && p->object ? static_cast<T*>(p->object.get()) : nullptr;
 }
 
+// Lua errors from C++. Lua is built as C and unwinds with longjmp, which skips C++ destructors:
+// a binding that called lua_error with a std::string alive would leak it (and skip any other
+// destructor). So a binding never calls lua_error itself. It throws LuaErrorPending with the
+// message already on the Lua stack (raise_error, catch_except); every binding is called through
+// a trampoline (runtime.cpp) that catches it once the C++ frames are gone and only then calls
+// lua_error. Any other exception that reaches the trampoline becomes a Lua error too.
+struct LuaErrorPending {};
+
+// Pushes "where: message" (luaL_error's form, printf-like format of lua_pushfstring) and throws
+// LuaErrorPending. Only from code that a binding runs.
+[[noreturn]] int raise_error(lua_State* L, const char* format, ...);
+
 // Runs `body`; a std::exception it throws becomes a Lua error with the same message.
 template <typename Body>
 int catch_except(lua_State* L, Body&& body) {
-  bool failed = false;
-  std::string message;
-  int results = 0;
+  char message[4096];
   try {
-    results = body();
+    return body();
   } catch (const std::exception& e) {
-    failed = true;
-    message = e.what();
+    std::snprintf(message, sizeof message, "%s", e.what());
   }
-  if (failed) return luaL_error(L, "%s", message.c_str());
-  return results;
+  raise_error(L, "%s", message);
 }
+
+// Calls the binding in upvalue 1 and turns LuaErrorPending or a std::exception into a Lua error
+// after its frames are gone. register_module and register_type wrap every function in it.
+int binding_trampoline(lua_State* L);
+// Pushes `fn` wrapped in binding_trampoline.
+void push_binding(lua_State* L, lua_CFunction fn);
 
 // Registry reference of the function in field `key` of the option table at idx (LUA_NOREF when
 // absent); a Lua error "`what`: 'key' must be a function" for any other value.

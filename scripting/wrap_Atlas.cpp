@@ -19,8 +19,8 @@ const Atlas& check(lua_State* L, int idx) {
 std::pair<int, int> check_action(lua_State* L, int idx, const char* fn) {
   lua_Integer i = luaL_checkinteger(L, idx), j = luaL_checkinteger(L, idx + 1);
   if (i < 0 || i >= kNumAngles || j < 0 || j >= kNumWidths)
-    luaL_error(L, "Atlas:%s: action (%d, %d) is outside angles [0, 72) x widths [0, 12)", fn,
-               int(i), int(j));
+    raise_error(L, "Atlas:%s: action (%d, %d) is outside angles [0, 72) x widths [0, 12)", fn,
+                int(i), int(j));
   return {int(i), int(j)};
 }
 
@@ -40,14 +40,14 @@ int w_Atlas_width_mm(lua_State* L) {
   const Atlas& a = check(L, 1);
   lua_Integer j = luaL_checkinteger(L, 2);
   if (j < 0 || j >= kNumWidths)
-    return luaL_error(L, "Atlas:width_mm: width index %d outside [0, 12)", int(j));
+    return raise_error(L, "Atlas:width_mm: width index %d outside [0, 12)", int(j));
   lua_pushnumber(L, a.width_m(int(j)) * 1000);
   return 1;
 }
 int w_Atlas_angle_deg(lua_State* L) {
   lua_Integer i = luaL_checkinteger(L, 2);
   if (i < 0 || i >= kNumAngles)
-    return luaL_error(L, "Atlas:angle_deg: angle index %d outside [0, 72)", int(i));
+    return raise_error(L, "Atlas:angle_deg: angle index %d outside [0, 72)", int(i));
   lua_pushnumber(L, Atlas::angle_deg(int(i)));
   return 1;
 }
@@ -178,8 +178,8 @@ const Atlas& atlas_or_gripper_arg(lua_State* L, int idx, double m_per_px,
     });
     return *holder;
   }
-  luaL_error(L, "%s: argument %d must be an Atlas or a Gripper, got %s", who, idx,
-             luaL_typename(L, idx));
+  raise_error(L, "%s: argument %d must be an Atlas or a Gripper, got %s", who, idx,
+              luaL_typename(L, idx));
   return *holder;  // not reached
 }
 

@@ -47,11 +47,11 @@ DatasetJob& check_job(lua_State* L, int idx) {
 std::vector<std::string> string_list(lua_State* L, int idx, const char* key) {
   std::vector<std::string> out;
   lua_getfield(L, idx, key);
-  if (!lua_istable(L, -1)) luaL_error(L, "xg.dataset.create: '%s' must be a list of names", key);
+  if (!lua_istable(L, -1)) raise_error(L, "xg.dataset.create: '%s' must be a list of names", key);
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
     lua_rawgeti(L, -1, k);
     if (!lua_isstring(L, -1))
-      luaL_error(L, "xg.dataset.create: %s[%d] must be a string", key, int(k));
+      raise_error(L, "xg.dataset.create: %s[%d] must be a string", key, int(k));
     out.push_back(lua_tostring(L, -1));
     lua_pop(L, 1);
   }
@@ -63,7 +63,7 @@ int w_dataset_create(lua_State* L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   std::string dir = opt_field_string(L, 1, "out", "");
   if (dir.empty())
-    return luaL_error(L, "xg.dataset.create: 'out' (the dataset folder) is required");
+    return raise_error(L, "xg.dataset.create: 'out' (the dataset folder) is required");
   lua_pushstring(L, dir.c_str());
   std::string checked = check_path_arg(L, -1, true);
   lua_pop(L, 1);
@@ -132,7 +132,7 @@ int w_Dataset_begin_shard(lua_State* L) {
   r.launch = opt_field_string(L, 2, "launch", "pid " + std::to_string(getpid()));
   r.owned = opt_field_int(L, 2, "owned", 0);
   if (r.count < 1 || r.shard < 1 || r.shard > r.count)
-    return luaL_error(L, "ds:begin_shard: shard %d of %d is not a shard", r.shard, r.count);
+    return raise_error(L, "ds:begin_shard: shard %d of %d is not a shard", r.shard, r.count);
   char host[256] = {0};
   if (gethostname(host, sizeof host - 1) != 0 || !*host) std::snprintf(host, sizeof host, "host");
   r.host = host;
@@ -150,7 +150,7 @@ int w_Dataset_shard_progress(lua_State* L) {
   DatasetJob& j = check_job(L, 1);
   const int made = int(luaL_checkinteger(L, 2));
   const bool finished = lua_toboolean(L, 3);
-  if (!j.shard_run) return luaL_error(L, "ds:shard_progress: no ds:begin_shard before it");
+  if (!j.shard_run) return raise_error(L, "ds:shard_progress: no ds:begin_shard before it");
   return catch_except(L, [&] {
     j.shard_run->made = made;
     j.shard_run->finished = finished;
@@ -323,7 +323,7 @@ int w_RuleAtlas_label(lua_State* L) {
       lua_rawgeti(L, -1, 1);
       lua_rawgeti(L, -2, 2);
       if (!lua_isnumber(L, -1) || !lua_isnumber(L, -2))
-        return luaL_error(L, "RuleAtlas:label: points[%d] must be {u, v}", int(k));
+        return raise_error(L, "RuleAtlas:label: points[%d] must be {u, v}", int(k));
       given.push_back(
           {int(std::lround(lua_tonumber(L, -2))), int(std::lround(lua_tonumber(L, -1)))});
       lua_pop(L, 3);
@@ -365,10 +365,10 @@ int w_RuleAtlas_check(lua_State* L) {
   const lua_Integer u = luaL_checkinteger(L, 3), v = luaL_checkinteger(L, 4),
                     i = luaL_checkinteger(L, 5), j = luaL_checkinteger(L, 6);
   if (i < 0 || i >= kNumAngles || j < 0 || j >= kNumWidths)
-    return luaL_error(L, "RuleAtlas:check: action (%d, %d) is outside 72 x 12", int(i), int(j));
+    return raise_error(L, "RuleAtlas:check: action (%d, %d) is outside 72 x 12", int(i), int(j));
   if (u < 0 || v < 0 || u >= s.cols() || v >= s.rows())
-    return luaL_error(L, "RuleAtlas:check: point (%d, %d) is outside the %d x %d scene", int(u),
-                      int(v), s.cols(), s.rows());
+    return raise_error(L, "RuleAtlas:check: point (%d, %d) is outside the %d x %d scene", int(u),
+                       int(v), s.cols(), s.rows());
   ActionSet set;
   catch_except(L, [&] {
     if (!s.has_ground_truth()) fail("RuleAtlas:check: scene '", s.name, "' has no object masks");

@@ -38,8 +38,8 @@ int w_GrConvNet_predict(lua_State* L) {
   const Atlas* atlas = test_type<const Atlas>(L, 3, kAtlasType);
   const Gripper* gripper = atlas ? nullptr : test_type<const Gripper>(L, 3, kGripperType);
   if (!atlas && !gripper)
-    return luaL_error(L, "GrConvNet:predict: argument 3 must be an Atlas or a Gripper, got %s",
-                      luaL_typename(L, 3));
+    return raise_error(L, "GrConvNet:predict: argument 3 must be an Atlas or a Gripper, got %s",
+                       luaL_typename(L, 3));
   const GrConvPredictOptions o = predict_options(L, 4);
   GrConvGrasp g;
   catch_except(L, [&] {
@@ -175,7 +175,7 @@ int w_grconvnet_train(lua_State* L) {
   o.data_dir = opt_path_field(L, 1, "data", false);
   o.out_dir = opt_path_field(L, 1, "out", true);
   if (o.data_dir.empty() || o.out_dir.empty())
-    return luaL_error(L, "xg.grconvnet.train: 'data' and 'out' are required");
+    return raise_error(L, "xg.grconvnet.train: 'data' and 'out' are required");
   o.gripper = opt_field_string(L, 1, "gripper", o.gripper);
   o.epochs = opt_field_int(L, 1, "epochs", o.epochs);
   o.batch = opt_field_int(L, 1, "batch", o.batch);

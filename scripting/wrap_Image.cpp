@@ -34,7 +34,7 @@ int w_Image_get(lua_State* L) {
   cv::Mat& m = check(L, 1);
   int x = int(luaL_checkinteger(L, 2)), y = int(luaL_checkinteger(L, 3));
   if (x < 0 || y < 0 || x >= m.cols || y >= m.rows)
-    return luaL_error(L, "Image:get: pixel (%d, %d) is outside %d x %d", x, y, m.cols, m.rows);
+    return raise_error(L, "Image:get: pixel (%d, %d) is outside %d x %d", x, y, m.cols, m.rows);
   if (m.channels() == 1) {
     switch (m.depth()) {
       case CV_8U:
@@ -47,7 +47,7 @@ int w_Image_get(lua_State* L) {
         lua_pushnumber(L, m.at<float>(y, x));
         break;
       default:
-        return luaL_error(L, "Image:get: unsupported pixel type");
+        return raise_error(L, "Image:get: unsupported pixel type");
     }
     return 1;
   }

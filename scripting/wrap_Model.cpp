@@ -49,8 +49,8 @@ const Atlas& atlas_arg(lua_State* L, int idx, const GraspModel& model,
 std::pair<int, int> point_arg(lua_State* L, int idx, const Scene& scene, const char* fn) {
   lua_Integer u = luaL_checkinteger(L, idx), v = luaL_checkinteger(L, idx + 1);
   if (u < 0 || v < 0 || u >= scene.cols() || v >= scene.rows())
-    luaL_error(L, "Model:%s: point (%d, %d) is outside the %d x %d scene", fn, int(u), int(v),
-               scene.cols(), scene.rows());
+    raise_error(L, "Model:%s: point (%d, %d) is outside the %d x %d scene", fn, int(u), int(v),
+                scene.cols(), scene.rows());
   return {int(u), int(v)};
 }
 
@@ -236,7 +236,7 @@ int w_model_create(lua_State* L) {
   meta.m_per_px = opt_field_number(L, 1, "res_mm", meta.m_per_px * 1000) / 1000;
   meta.scene_px = opt_field_int(L, 1, "scene_px", meta.scene_px);
   if (!(meta.m_per_px > 0) || meta.scene_px < 32)
-    return luaL_error(L, "xg.model.create: res_mm must be > 0 and scene_px >= 32");
+    return raise_error(L, "xg.model.create: res_mm must be > 0 and scene_px >= 32");
   std::shared_ptr<GraspModel> m;
   catch_except(L, [&] {
     m = std::make_shared<GraspModel>(GraspModel::create(meta));
@@ -263,7 +263,7 @@ int w_model_train(lua_State* L) {
   o.data_dir = opt_path_field(L, 1, "data", false);
   o.out_dir = opt_path_field(L, 1, "out", true);
   if (o.data_dir.empty() || o.out_dir.empty())
-    return luaL_error(L, "xg.model.train: 'data' and 'out' are required");
+    return raise_error(L, "xg.model.train: 'data' and 'out' are required");
   o.epochs = opt_field_int(L, 1, "epochs", o.epochs);
   o.learning_rate = opt_field_number(L, 1, "lr", o.learning_rate);
   o.margin = opt_field_number(L, 1, "margin", o.margin);
@@ -287,12 +287,12 @@ int w_model_train(lua_State* L) {
         break;
       }
       if (!lua_isstring(L, -1))
-        return luaL_error(L, "xg.model.train: grippers[%d] must be a gripper name", int(k));
+        return raise_error(L, "xg.model.train: grippers[%d] must be a gripper name", int(k));
       o.grippers.push_back(lua_tostring(L, -1));
       lua_pop(L, 1);
     }
   } else if (!lua_isnil(L, -1)) {
-    return luaL_error(L, "xg.model.train: 'grippers' must be a list of gripper names");
+    return raise_error(L, "xg.model.train: 'grippers' must be a list of gripper names");
   }
   lua_pop(L, 1);
   const char* who = "xg.model.train";
@@ -338,7 +338,8 @@ int w_Tensor_get(lua_State* L) {
   const Tensor& t = check_tensor(L, 1);
   lua_Integer r = luaL_checkinteger(L, 2), c = luaL_optinteger(L, 3, 0);
   if (r < 0 || c < 0 || r >= t.rows || c >= t.cols)
-    return luaL_error(L, "Tensor:get: (%d, %d) is outside %d x %d", int(r), int(c), t.rows, t.cols);
+    return raise_error(L, "Tensor:get: (%d, %d) is outside %d x %d", int(r), int(c), t.rows,
+                       t.cols);
   lua_pushnumber(L, t.data[size_t(r) * t.cols + size_t(c)]);
   return 1;
 }
@@ -347,7 +348,7 @@ int w_Tensor_row(lua_State* L) {
   const Tensor& t = check_tensor(L, 1);
   lua_Integer r = luaL_checkinteger(L, 2);
   if (r < 0 || r >= t.rows)
-    return luaL_error(L, "Tensor:row: row %d is outside [0, %d)", int(r), t.rows);
+    return raise_error(L, "Tensor:row: row %d is outside [0, %d)", int(r), t.rows);
   lua_createtable(L, t.cols, 0);
   for (int c = 0; c < t.cols; ++c) {
     lua_pushnumber(L, t.data[size_t(r) * t.cols + size_t(c)]);
@@ -360,7 +361,7 @@ int w_Tensor_dot(lua_State* L) {
   const Tensor& t = check_tensor(L, 1);
   lua_Integer a = luaL_checkinteger(L, 2), b = luaL_checkinteger(L, 3);
   if (a < 0 || b < 0 || a >= t.rows || b >= t.rows)
-    return luaL_error(L, "Tensor:dot: rows (%d, %d) outside [0, %d)", int(a), int(b), t.rows);
+    return raise_error(L, "Tensor:dot: rows (%d, %d) outside [0, %d)", int(a), int(b), t.rows);
   double s = 0;
   for (int c = 0; c < t.cols; ++c)
     s += double(t.data[size_t(a) * t.cols + size_t(c)]) * t.data[size_t(b) * t.cols + size_t(c)];

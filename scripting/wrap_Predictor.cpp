@@ -103,7 +103,7 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
         opt_field_bool(L, idx, "fallback_no_clearance", s.fallback_no_clearance);
     o.unseen_is_object = opt_field_bool(L, idx, "unseen_is_object", o.unseen_is_object);
   }
-  if (o.top_k < 1) luaL_error(L, "Predictor:predict: top_k must be >= 1, got %d", o.top_k);
+  if (o.top_k < 1) raise_error(L, "Predictor:predict: top_k must be >= 1, got %d", o.top_k);
   return o;
 }
 
@@ -209,20 +209,20 @@ int w_predictor_load(lua_State* L) {
   auto p = std::make_shared<LuaPredictor>();
   if (method == "truth") {
     const double res_mm = opt_field_number(L, 1, "res_mm", kDefaultMetresPerPixel * 1000);
-    if (!(res_mm > 0)) return luaL_error(L, "xg.predictor.load: res_mm must be > 0");
+    if (!(res_mm > 0)) return raise_error(L, "xg.predictor.load: res_mm must be > 0");
     p->predictor = make_truth_predictor(res_mm / 1000);
   } else if (method == "search" || method == "awp") {
     p->model_dir = opt_path_field(L, 1, "model", false);
     if (p->model_dir.empty())
-      return luaL_error(L, "xg.predictor.load: method '%s' needs model = DIR", method.c_str());
+      return raise_error(L, "xg.predictor.load: method '%s' needs model = DIR", method.c_str());
     catch_except(L, [&] {
       p->predictor = method == "search" ? make_search_predictor(SceneNet::load(p->model_dir))
                                         : make_awp_predictor(GraspModel::load(p->model_dir));
       return 0;
     });
   } else {
-    return luaL_error(L, "xg.predictor.load: unknown method '%s' (search, awp or truth)",
-                      method.c_str());
+    return raise_error(L, "xg.predictor.load: unknown method '%s' (search, awp or truth)",
+                       method.c_str());
   }
   push_type(L, kPredictorType, std::move(p));
   return 1;
@@ -279,7 +279,7 @@ int w_predictor_train(lua_State* L) {
   o.data_dir = opt_path_field(L, 1, "data", false);
   o.out_dir = opt_path_field(L, 1, "out", true);
   if (o.data_dir.empty() || o.out_dir.empty())
-    return luaL_error(L, "%s: 'data' and 'out' are required", who);
+    return raise_error(L, "%s: 'data' and 'out' are required", who);
   // The checkpoint folders beside out go through the same gate.
   check_path_allowed(L, o.out_dir + ".checkpoint", true);
   check_path_allowed(L, o.out_dir + ".checkpoint.part", true);
@@ -368,7 +368,7 @@ int w_predictor_train_ranks(lua_State* L) {
   const lua_Integer n = luaL_checkinteger(L, 1);
   luaL_checktype(L, 2, LUA_TTABLE);
   if (n < 2 || n > 256)
-    return luaL_error(L, "xg.predictor.train_ranks: ranks must be in [2, 256], got %d", int(n));
+    return raise_error(L, "xg.predictor.train_ranks: ranks must be in [2, 256], got %d", int(n));
   // Always `xgrasp <the same global flags> train ARGS`: the children get this process's
   // restrictions (--sandbox, --timeout) and nothing else; train's own options follow the command.
   std::vector<std::string> args = global_flags();
@@ -376,13 +376,13 @@ int w_predictor_train_ranks(lua_State* L) {
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 2)); ++k) {
     lua_rawgeti(L, 2, k);
     if (!lua_isstring(L, -1))
-      return luaL_error(L, "xg.predictor.train_ranks: args[%d] must be a string", int(k));
+      return raise_error(L, "xg.predictor.train_ranks: args[%d] must be a string", int(k));
     args.emplace_back(lua_tostring(L, -1));
     lua_pop(L, 1);
   }
   char exe[4096];
   const ssize_t len = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (len <= 0) return luaL_error(L, "xg.predictor.train_ranks: cannot find this executable");
+  if (len <= 0) return raise_error(L, "xg.predictor.train_ranks: cannot find this executable");
   exe[len] = 0;
   LocalRanksReport r;
   catch_except(L, [&] {

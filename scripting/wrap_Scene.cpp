@@ -48,7 +48,8 @@ int w_Scene_rgb(lua_State* L) {
 int w_Scene_height_image(lua_State* L) {
   Scene& s = check_scene(L, 1);
   double max_mm = opt_field_number(L, 2, "max_mm", 100);
-  if (!(max_mm > 0)) return luaL_error(L, "Scene:height_image: max_mm must be > 0, got %f", max_mm);
+  if (!(max_mm > 0))
+    return raise_error(L, "Scene:height_image: max_mm must be > 0, got %f", max_mm);
   cv::Mat scaled;
   s.height.convertTo(scaled, CV_8U, 255.0 / (max_mm / 1000.0));
   cv::Mat colour;
@@ -61,8 +62,8 @@ int w_Scene_height_mm(lua_State* L) {
   Scene& s = check_scene(L, 1);
   int u = int(luaL_checkinteger(L, 2)), v = int(luaL_checkinteger(L, 3));
   if (u < 0 || v < 0 || u >= s.cols() || v >= s.rows())
-    return luaL_error(L, "Scene:height_mm: pixel (%d, %d) is outside %d x %d", u, v, s.cols(),
-                      s.rows());
+    return raise_error(L, "Scene:height_mm: pixel (%d, %d) is outside %d x %d", u, v, s.cols(),
+                       s.rows());
   if (!s.valid.at<uint8_t>(v, u)) return 0;
   lua_pushnumber(L, s.height.at<float>(v, u) * 1000.0);
   return 1;
@@ -89,7 +90,7 @@ int w_Scene_mask(lua_State* L) {
   Scene& s = check_scene(L, 1);
   lua_Integer label = luaL_optinteger(L, 2, 0);
   if (!s.has_ground_truth())
-    return luaL_error(L, "Scene:mask: scene '%s' has no object masks", s.name.c_str());
+    return raise_error(L, "Scene:mask: scene '%s' has no object masks", s.name.c_str());
   cv::Mat m = label == 0 ? (s.objects != 0) : (s.objects == int(label));
   push_image(L, m);
   return 1;
@@ -120,7 +121,7 @@ SyntheticSceneOptions synthetic_options(lua_State* L, int idx, const char* who) 
   SyntheticSceneOptions o;
   const std::string split = opt_field_string(L, idx, "split", "train");
   if (split != "train" && split != "test")
-    luaL_error(L, "%s: split must be \"train\" or \"test\", got \"%s\"", who, split.c_str());
+    raise_error(L, "%s: split must be \"train\" or \"test\", got \"%s\"", who, split.c_str());
   o.split = split == "test" ? Split::Test : Split::Train;
   o.seed = uint64_t(opt_field_number(L, idx, "seed", 0));
   o.max_objects = opt_field_int(L, idx, "max_objects", o.max_objects);
@@ -133,7 +134,7 @@ SyntheticSceneOptions synthetic_options(lua_State* L, int idx, const char* who) 
   if (lua_istable(L, idx) && lua_getfield(L, idx, "objects") == LUA_TTABLE) {
     for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
       lua_rawgeti(L, -1, k);
-      if (!test_object(L, -1)) luaL_error(L, "%s: objects[%d] is not an Object", who, int(k));
+      if (!test_object(L, -1)) raise_error(L, "%s: objects[%d] is not an Object", who, int(k));
       lua_pop(L, 1);
     }
     for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
@@ -151,7 +152,7 @@ namespace {
 int w_scene_synthetic(lua_State* L) {
   const bool reprojected = opt_field_bool(L, 1, "reprojected", false);
   if (reprojected && !opt_field_bool(L, 1, "camera", true))
-    return luaL_error(L, "xg.scene.synthetic: reprojected = true needs camera = true");
+    return raise_error(L, "xg.scene.synthetic: reprojected = true needs camera = true");
   SyntheticSceneOptions o = synthetic_options(L, 1, "xg.scene.synthetic");
   std::shared_ptr<Scene> s, view;
   catch_except(L, [&] {

@@ -65,7 +65,7 @@ double field_or_nan(lua_State* L, int idx, const char* key) {
   double v = NAN;
   if (!lua_isnil(L, -1)) {
     if (lua_type(L, -1) != LUA_TNUMBER)
-      luaL_error(L, "xg.sim: grasp field '%s' must be a number", key);
+      raise_error(L, "xg.sim: grasp field '%s' must be a number", key);
     v = lua_tonumber(L, -1);
   }
   lua_pop(L, 1);
@@ -78,13 +78,13 @@ SimGrasp check_grasp(lua_State* L, int idx, const Gripper& g) {
   luaL_checktype(L, idx, LUA_TTABLE);
   SimGrasp s;
   if (lua_getfield(L, idx, "point_px") != LUA_TTABLE)
-    luaL_error(L, "xg.sim: the grasp needs point_px = {u, v}");
+    raise_error(L, "xg.sim: the grasp needs point_px = {u, v}");
   const bool pair = lua_rawlen(L, -1) == 2;
   lua_rawgeti(L, -1, 1);
   lua_rawgeti(L, -2, 2);
   // Numbers only: Lua would turn the strings "108" and "90" into numbers.
   if (!pair || lua_type(L, -2) != LUA_TNUMBER || lua_type(L, -1) != LUA_TNUMBER)
-    luaL_error(L, "xg.sim: grasp point_px must hold two numbers");
+    raise_error(L, "xg.sim: grasp point_px must hold two numbers");
   s.u_px = lua_tonumber(L, -2);
   s.v_px = lua_tonumber(L, -1);
   lua_pop(L, 3);
@@ -93,20 +93,20 @@ SimGrasp check_grasp(lua_State* L, int idx, const Gripper& g) {
     s.angle_rad = deg * kPi / 180;
   } else if (!std::isnan(ai)) {
     if (ai != std::floor(ai) || ai < 0 || ai >= kNumAngles)
-      luaL_error(L, "xg.sim: grasp angle_index %f is not an integer in [0, %d)", ai, kNumAngles);
+      raise_error(L, "xg.sim: grasp angle_index %f is not an integer in [0, %d)", ai, kNumAngles);
     s.angle_rad = ai * kAngleStepDeg * kPi / 180;
   } else {
-    luaL_error(L, "xg.sim: the grasp needs angle_deg or angle_index");
+    raise_error(L, "xg.sim: the grasp needs angle_deg or angle_index");
   }
   const double mm = field_or_nan(L, idx, "width_mm"), wi = field_or_nan(L, idx, "width_index");
   if (!std::isnan(mm)) {
     s.width_m = mm / 1000;
   } else if (!std::isnan(wi)) {
     if (wi != std::floor(wi) || wi < 0 || wi >= kNumWidths)
-      luaL_error(L, "xg.sim: grasp width_index %f is not an integer in [0, %d)", wi, kNumWidths);
+      raise_error(L, "xg.sim: grasp width_index %f is not an integer in [0, %d)", wi, kNumWidths);
     s.width_m = g.width_m(int(wi));
   } else {
-    luaL_error(L, "xg.sim: the grasp needs width_mm or width_index");
+    raise_error(L, "xg.sim: the grasp needs width_mm or width_index");
   }
   return s;
 }
@@ -222,7 +222,7 @@ int w_sim_synthetic(lua_State* L) {
     for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
       lua_rawgeti(L, -1, k);
       const Object* obj = test_object(L, -1);
-      if (!obj) return luaL_error(L, "xg.sim.synthetic: objects[%d] is not an Object", int(k));
+      if (!obj) return raise_error(L, "xg.sim.synthetic: objects[%d] is not an Object", int(k));
       o.user_objects.push_back(*obj);
       lua_pop(L, 1);
     }
@@ -295,15 +295,15 @@ int w_sim_trials(lua_State* L) {
   auto* grasps = static_cast<SimGrasp*>(lua_newuserdatauv(L, sizeof(SimGrasp) * size_t(n + 1), 0));
   for (lua_Integer k = 1; k <= n; ++k) {
     if (lua_rawgeti(L, 1, k) != LUA_TTABLE)
-      return luaL_error(L, "xg.sim.trials: entry %d is not a table", int(k));
+      return raise_error(L, "xg.sim.trials: entry %d is not a table", int(k));
     const int e = lua_gettop(L);
     lua_getfield(L, e, "gripper");
     const Gripper& g = check_gripper(L, lua_gettop(L));
     lua_getfield(L, e, "grasp");
-    if (!lua_istable(L, -1)) return luaL_error(L, "xg.sim.trials: entry %d has no grasp", int(k));
+    if (!lua_istable(L, -1)) return raise_error(L, "xg.sim.trials: entry %d has no grasp", int(k));
     grasps[k - 1] = check_grasp(L, lua_gettop(L), g);
     lua_getfield(L, e, "world");
-    if (lua_isnil(L, -1)) return luaL_error(L, "xg.sim.trials: entry %d has no world", int(k));
+    if (lua_isnil(L, -1)) return raise_error(L, "xg.sim.trials: entry %d has no world", int(k));
     world_arg(L, lua_gettop(L));
     lua_setfield(L, e, "world");
     lua_pop(L, 3);

@@ -17,8 +17,8 @@ int w_fs_mkdir(lua_State* L) {
   std::error_code ec;
   fs::create_directories(path, ec);
   if (ec || !fs::is_directory(path))
-    return luaL_error(L, "xg.fs.mkdir: cannot create '%s': %s", path.c_str(),
-                      ec ? ec.message().c_str() : "a file is in the way");
+    return raise_error(L, "xg.fs.mkdir: cannot create '%s': %s", path.c_str(),
+                       ec ? ec.message().c_str() : "a file is in the way");
   return 0;
 }
 
@@ -43,7 +43,7 @@ int w_fs_list(lua_State* L) {
     names.push_back(n);
   }
   if (ec)
-    return luaL_error(L, "xg.fs.list: cannot list '%s': %s", dir.c_str(), ec.message().c_str());
+    return raise_error(L, "xg.fs.list: cannot list '%s': %s", dir.c_str(), ec.message().c_str());
   std::sort(names.begin(), names.end());
   lua_createtable(L, int(names.size()), 0);
   for (size_t k = 0; k < names.size(); ++k) {

@@ -51,7 +51,7 @@ int w_viz_dataset_sheet(lua_State* L) {
 std::vector<double> number_list(lua_State* L, int idx, const char* key, const char* fn) {
   std::vector<double> out;
   lua_getfield(L, idx, key);
-  if (!lua_istable(L, -1)) luaL_error(L, "%s: '%s' must be a list of numbers", fn, key);
+  if (!lua_istable(L, -1)) raise_error(L, "%s: '%s' must be a list of numbers", fn, key);
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
     lua_rawgeti(L, -1, k);
     out.push_back(lua_isnumber(L, -1) ? lua_tonumber(L, -1) : std::nan(""));
@@ -65,11 +65,11 @@ std::vector<double> number_list(lua_State* L, int idx, const char* key, const ch
 std::vector<viz::PlotSeries> series_arg(lua_State* L, const char* fn) {
   std::vector<viz::PlotSeries> series;
   lua_getfield(L, 1, "series");
-  if (!lua_istable(L, -1)) luaL_error(L, "%s: 'series' must be a list of tables", fn);
+  if (!lua_istable(L, -1)) raise_error(L, "%s: 'series' must be a list of tables", fn);
   const int list = lua_gettop(L);
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, list)); ++k) {
     lua_rawgeti(L, list, k);
-    if (!lua_istable(L, -1)) luaL_error(L, "%s: series[%d] must be a table", fn, int(k));
+    if (!lua_istable(L, -1)) raise_error(L, "%s: series[%d] must be a table", fn, int(k));
     const int t = lua_gettop(L);
     viz::PlotSeries s;
     s.name = opt_field_string(L, t, "name", "series " + std::to_string(k));
@@ -113,11 +113,11 @@ int w_viz_plot(lua_State* L) {
 //   others = {grasp, ...}}}}) -> Image. A grasp is a table with point_px = {u, v}, angle_index
 //   and width_index (what Model:predict returns).
 viz::OverlayGrasp grasp_arg(lua_State* L, int idx) {
-  if (!lua_istable(L, idx)) luaL_error(L, "xg.viz.grasp_overlay: a grasp must be a table");
+  if (!lua_istable(L, idx)) raise_error(L, "xg.viz.grasp_overlay: a grasp must be a table");
   viz::OverlayGrasp g;
   lua_getfield(L, idx, "point_px");
   if (!lua_istable(L, -1))
-    luaL_error(L, "xg.viz.grasp_overlay: grasp.point_px = {u, v} is missing");
+    raise_error(L, "xg.viz.grasp_overlay: grasp.point_px = {u, v} is missing");
   lua_rawgeti(L, -1, 1);
   lua_rawgeti(L, -2, 2);
   g.u = int(luaL_checkinteger(L, -2));
@@ -186,11 +186,11 @@ int w_viz_bar_chart(lua_State* L) {
   o.value_labels = opt_field_bool(L, 1, "value_labels", true);
   lua_getfield(L, 1, "groups");
   if (!lua_istable(L, -1))
-    return luaL_error(L, "xg.viz.bar_chart: 'groups' must be a list of names");
+    return raise_error(L, "xg.viz.bar_chart: 'groups' must be a list of names");
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
     lua_rawgeti(L, -1, k);
     const char* name = lua_tostring(L, -1);
-    if (!name) return luaL_error(L, "xg.viz.bar_chart: groups[%d] must be a string", int(k));
+    if (!name) return raise_error(L, "xg.viz.bar_chart: groups[%d] must be a string", int(k));
     o.groups.emplace_back(name);
     lua_pop(L, 1);
   }
@@ -198,12 +198,12 @@ int w_viz_bar_chart(lua_State* L) {
   std::vector<viz::BarSeries> series;
   lua_getfield(L, 1, "series");
   if (!lua_istable(L, -1))
-    return luaL_error(L, "xg.viz.bar_chart: 'series' must be a list of tables");
+    return raise_error(L, "xg.viz.bar_chart: 'series' must be a list of tables");
   const int list = lua_gettop(L);
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, list)); ++k) {
     lua_rawgeti(L, list, k);
     if (!lua_istable(L, -1))
-      return luaL_error(L, "xg.viz.bar_chart: series[%d] must be a table", int(k));
+      return raise_error(L, "xg.viz.bar_chart: series[%d] must be a table", int(k));
     const int t = lua_gettop(L);
     viz::BarSeries s;
     s.name = opt_field_string(L, t, "name", "series " + std::to_string(k));
@@ -274,11 +274,11 @@ int w_viz_footprints(lua_State* L) {
 // 864 numbers (row a = i * 12 + j) from the list at idx as a 72 x 12 CV_32F map.
 cv::Mat action_map(lua_State* L, int idx, const char* what) {
   if (!lua_istable(L, idx))
-    luaL_error(L, "xg.viz.score_map: %s must be a list of 864 numbers (one per action)", what);
+    raise_error(L, "xg.viz.score_map: %s must be a list of 864 numbers (one per action)", what);
   const lua_Integer n = lua_Integer(lua_rawlen(L, idx));
   if (n != kNumActions)
-    luaL_error(L, "xg.viz.score_map: %s has %d values, expected 864 (72 angles x 12 widths)", what,
-               int(n));
+    raise_error(L, "xg.viz.score_map: %s has %d values, expected 864 (72 angles x 12 widths)", what,
+                int(n));
   cv::Mat m(kNumAngles, kNumWidths, CV_32F);
   for (int a = 0; a < kNumActions; ++a) {
     lua_rawgeti(L, idx, a + 1);
@@ -338,7 +338,7 @@ int w_viz_caption(lua_State* L) {
     for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 2)); ++k) {
       lua_rawgeti(L, 2, k);
       const char* text = lua_tostring(L, -1);
-      if (!text) return luaL_error(L, "xg.viz.caption: lines[%d] must be a string", int(k));
+      if (!text) return raise_error(L, "xg.viz.caption: lines[%d] must be a string", int(k));
       lines.emplace_back(text);
       lua_pop(L, 1);
     }
@@ -361,7 +361,7 @@ int w_viz_text_panel(lua_State* L) {
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 1)); ++k) {
     lua_rawgeti(L, 1, k);
     const char* text = lua_tostring(L, -1);
-    if (!text) return luaL_error(L, "xg.viz.text_panel: lines[%d] must be a string", int(k));
+    if (!text) return raise_error(L, "xg.viz.text_panel: lines[%d] must be a string", int(k));
     lines.emplace_back(text);
     lua_pop(L, 1);
   }

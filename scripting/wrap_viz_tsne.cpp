@@ -135,7 +135,7 @@ int w_viz_tsne(lua_State* L) {
     } else {
       const bool absent = lua_isnil(L, -1);
       lua_pop(L, 1);
-      if (!absent) return luaL_error(L, "%s: option 'progress' must be a function", fn);
+      if (!absent) return raise_error(L, "%s: option 'progress' must be a function", fn);
     }
   }
   viz::TsneResult r;
@@ -172,7 +172,7 @@ int w_viz_tsne(lua_State* L) {
     error = e.what();
   }
   luaL_unref(L, LUA_REGISTRYINDEX, progress_ref);
-  if (!error.empty()) return luaL_error(L, "%s", error.c_str());
+  if (!error.empty()) return raise_error(L, "%s", error.c_str());
   std::vector<float> data(size_t(r.coords.size()));
   for (Eigen::Index i = 0; i < r.coords.rows(); ++i)
     for (Eigen::Index d = 0; d < r.coords.cols(); ++d)
@@ -192,8 +192,8 @@ int w_viz_scatter(lua_State* L) {
   int rows = 0, cols = 0;
   const float* data = test_tensor(L, 1, &rows, &cols);
   if (!data)
-    return luaL_error(L, "%s: argument 1 must be a Tensor (N x 2 or N x 3), got %s", fn,
-                      luaL_typename(L, 1));
+    return raise_error(L, "%s: argument 1 must be a Tensor (N x 2 or N x 3), got %s", fn,
+                       luaL_typename(L, 1));
   if (!lua_isnoneornil(L, 2)) luaL_checktype(L, 2, LUA_TTABLE);
   cv::Mat img;
   catch_except(L, [&] {
@@ -297,8 +297,8 @@ int w_viz_action_labels(lua_State* L) {
     v = luaL_checkinteger(L, 4);
   }
   if (u < 0 || v < 0 || u >= s.cols() || v >= s.rows())
-    return luaL_error(L, "xg.viz.action_labels: point (%d, %d) is outside the %d x %d scene",
-                      int(u), int(v), s.cols(), s.rows());
+    return raise_error(L, "xg.viz.action_labels: point (%d, %d) is outside the %d x %d scene",
+                       int(u), int(v), s.cols(), s.rows());
   ActionSet set;
   std::vector<float> q;
   catch_except(L, [&] {

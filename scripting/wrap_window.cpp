@@ -37,8 +37,8 @@ int w_window_show(lua_State* L) {
   std::string title = luaL_checkstring(L, 1);
   const cv::Mat& img = check_type<cv::Mat>(L, 2, kImageType);
   if (!have_display())
-    return luaL_error(L, "xg.window.show: no display ($DISPLAY is not set; run under X or Xvfb)");
-  if (img.empty()) return luaL_error(L, "xg.window.show: the image is empty (0 x 0)");
+    return raise_error(L, "xg.window.show: no display ($DISPLAY is not set; run under X or Xvfb)");
+  if (img.empty()) return raise_error(L, "xg.window.show: the image is empty (0 x 0)");
   catch_except(L, [&] {
     if (!open_windows().count(title)) {
       cv::namedWindow(title, cv::WINDOW_AUTOSIZE | cv::WINDOW_GUI_NORMAL);
@@ -55,7 +55,7 @@ int w_window_show(lua_State* L) {
 // (0 waits for ever). Also nil when every window was closed by the user.
 int w_window_wait_key(lua_State* L) {
   const int ms = int(luaL_optinteger(L, 1, 0));
-  if (ms < 0) return luaL_error(L, "xg.window.wait_key: ms must be >= 0, got %d", ms);
+  if (ms < 0) return raise_error(L, "xg.window.wait_key: ms must be >= 0, got %d", ms);
   int key = -1;
   catch_except(L, [&] {
     if (ms == 0) {
