@@ -6,6 +6,7 @@ add_executable(xg_core_tests
   core/common/test_cpu_load.cpp
   core/common/test_jail.cpp
   core/common/test_launch_env.cpp
+  core/common/test_local_ranks.cpp
   core/common/test_path_gate.cpp
   core/io/test_json_int.cpp
   core/io/test_atomic_file.cpp

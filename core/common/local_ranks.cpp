@@ -15,6 +15,8 @@
 
 #include "core/common/error.h"
 
+extern char** environ;
+
 namespace xg {
 
 int free_local_port() {
@@ -43,6 +45,31 @@ LocalRanksReport run_local_ranks(const std::string& executable,
   report.rank_status.assign(size_t(world), -1);
   std::vector<pid_t> pids(size_t(world), -1);
   const pid_t parent = ::getpid();
+  // Everything the child needs is built here: between fork and exec only async-signal-safe
+  // calls (no malloc: another thread may have held its lock when this one forked).
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(executable.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::vector<std::vector<std::string>> env_text(static_cast<size_t>(world));
+  std::vector<std::vector<char*>> envp(static_cast<size_t>(world));
+  static const char* const kOwn[] = {
+      "RANK=", "LOCAL_RANK=", "WORLD_SIZE=", "MASTER_ADDR=", "MASTER_PORT="};
+  for (int r = 0; r < world; ++r) {
+    auto& text = env_text[size_t(r)];
+    for (char** e = environ; *e; ++e) {
+      bool own = false;
+      for (const char* k : kOwn) own = own || std::strncmp(*e, k, std::strlen(k)) == 0;
+      if (!own) text.emplace_back(*e);
+    }
+    text.push_back("RANK=" + std::to_string(r));
+    text.push_back("LOCAL_RANK=" + std::to_string(r));
+    text.push_back("WORLD_SIZE=" + std::to_string(world));
+    text.push_back("MASTER_ADDR=127.0.0.1");
+    text.push_back("MASTER_PORT=" + std::to_string(report.port));
+    for (auto& t : text) envp[size_t(r)].push_back(t.data());
+    envp[size_t(r)].push_back(nullptr);
+  }
   for (int r = 0; r < world; ++r) {
     const pid_t pid = ::fork();
     if (pid < 0) {
@@ -53,16 +80,7 @@ LocalRanksReport run_local_ranks(const std::string& executable,
     if (pid == 0) {
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(127);
-      ::setenv("RANK", std::to_string(r).c_str(), 1);
-      ::setenv("LOCAL_RANK", std::to_string(r).c_str(), 1);
-      ::setenv("WORLD_SIZE", std::to_string(world).c_str(), 1);
-      ::setenv("MASTER_ADDR", "127.0.0.1", 1);
-      ::setenv("MASTER_PORT", std::to_string(report.port).c_str(), 1);
-      std::vector<char*> argv;
-      argv.push_back(const_cast<char*>(executable.c_str()));
-      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      ::execv(executable.c_str(), argv.data());
+      ::execve(executable.c_str(), argv.data(), envp[size_t(r)].data());
       ::_exit(127);
     }
     pids[size_t(r)] = pid;
