@@ -164,7 +164,7 @@ int run_trainer(lua_State* L, const char* who, Train&& train, PushEpoch&& push_e
   }
   luaL_unref(L, LUA_REGISTRYINDEX, progress_ref);
   luaL_unref(L, LUA_REGISTRYINDEX, epoch_ref);
-  if (!error.empty()) return luaL_error(L, "%s", error.c_str());
+  if (!error.empty()) raise_error(L, "%s", error.c_str());
   lua_createtable(L, int(history.size()), 0);
   for (size_t k = 0; k < history.size(); ++k) {
     push_epoch(L, history[k]);

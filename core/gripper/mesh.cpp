@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "core/common/error.h"
 #include "core/common/jail.h"
@@ -22,22 +24,30 @@ namespace xg {
 
 namespace {
 
-void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent,
-             const Eigen::Vector3d& scale, TriangleSoup& out) {
-  aiMatrix4x4 transform = parent * node->mTransformation;
-  for (unsigned m = 0; m < node->mNumMeshes; ++m) {
-    const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices != 3) continue;
-      for (int k = 0; k < 3; ++k) {
-        aiVector3D v = transform * mesh->mVertices[face.mIndices[k]];
-        out.vertices.emplace_back(v.x * scale.x(), v.y * scale.y(), v.z * scale.z());
+// Every node's triangles in world coordinates. Walks the node tree with a stack of its own, not
+// by recursion: a hostile file nests nodes 10 000 deep.
+void collect(const aiScene* scene, const aiNode* root, const Eigen::Vector3d& scale,
+             TriangleSoup& out) {
+  std::vector<std::pair<const aiNode*, aiMatrix4x4>> todo{{root, aiMatrix4x4()}};
+  while (!todo.empty()) {
+    auto [node, parent] = todo.back();
+    todo.pop_back();
+    const aiMatrix4x4 transform = parent * node->mTransformation;
+    for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+      const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
+      for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+        const aiFace& face = mesh->mFaces[f];
+        if (face.mNumIndices != 3) continue;
+        for (int k = 0; k < 3; ++k) {
+          aiVector3D v = transform * mesh->mVertices[face.mIndices[k]];
+          out.vertices.emplace_back(v.x * scale.x(), v.y * scale.y(), v.z * scale.z());
+        }
       }
     }
+    // Children pushed last to first: visited in their order, as the recursion did.
+    for (unsigned c = node->mNumChildren; c-- > 0;)
+      todo.emplace_back(node->mChildren[c], transform);
   }
-  for (unsigned c = 0; c < node->mNumChildren; ++c)
-    collect(scene, node->mChildren[c], transform, scale, out);
 }
 
 // assimp opens the files a mesh names itself (OBJ materials, glTF buffers and the like):
@@ -74,7 +84,7 @@ TriangleSoup parse_mesh(const std::string& path, const Eigen::Vector3d& scale) {
   if (!scene || !scene->mRootNode)
     fail("load_mesh: cannot read '", path, "': ", importer.GetErrorString());
   TriangleSoup soup;
-  collect(scene, scene->mRootNode, aiMatrix4x4(), scale, soup);
+  collect(scene, scene->mRootNode, scale, soup);
   return soup;
 }
 
