@@ -3,8 +3,8 @@
 // hold a std::shared_ptr, argument checks that raise Lua errors naming the function, module
 // registration, and the exception bridge.
 //
-// Exceptions become Lua errors *outside* the catch block: luaL_error longjmps, and jumping out of
-// a handler would skip the exception object's destructor.
+// Exceptions become Lua errors only in binding_trampoline, once the binding's C++ frames are gone:
+// Lua's errors longjmp, which would skip their destructors (see LuaErrorPending below).
 #include <lua.hpp>
 
 #include <array>

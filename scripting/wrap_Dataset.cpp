@@ -133,9 +133,7 @@ int w_Dataset_begin_shard(lua_State* L) {
   r.owned = opt_field_int(L, 2, "owned", 0);
   if (r.count < 1 || r.shard < 1 || r.shard > r.count)
     return raise_error(L, "ds:begin_shard: shard %d of %d is not a shard", r.shard, r.count);
-  char host[256] = {0};
-  if (gethostname(host, sizeof host - 1) != 0 || !*host) std::snprintf(host, sizeof host, "host");
-  r.host = host;
+  r.host = host_name();
   r.pid = getpid();
   r.started_ms = r.updated_ms = unix_ms();
   return catch_except(L, [&] {

@@ -10,6 +10,12 @@
 
 namespace xg {
 
+std::string host_name() {
+  char host[256] = {0};
+  if (gethostname(host, sizeof host - 1) != 0 || !*host) return "host";
+  return host;
+}
+
 EnvReader process_environment() {
   return [](const char* name) -> const char* { return std::getenv(name); };
 }

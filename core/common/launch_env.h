@@ -17,6 +17,9 @@
 
 namespace xg {
 
+// This machine's host name ("host" when it has none): what tells launches on several hosts apart.
+std::string host_name();
+
 // Reads one environment variable: nullptr when unset. Tests pass their own.
 using EnvReader = std::function<const char*(const char*)>;
 EnvReader process_environment();

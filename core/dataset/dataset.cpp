@@ -15,6 +15,7 @@
 #include "core/cloud/reproject.h"
 #include "core/common/error.h"
 #include "core/common/hash.h"
+#include "core/common/launch_env.h"
 #include "core/common/path_gate.h"
 #include "core/dataset/label_file.h"
 #include "core/formats/rgbd_files.h"
@@ -58,9 +59,7 @@ json params_json(const DatasetParams& p) {
 
 // This host's name as a file-name part (temp folders of launches on several hosts share a folder).
 std::string this_host() {
-  char host[256] = {0};
-  if (gethostname(host, sizeof host - 1) != 0 || !*host) return "host";
-  return safe_file_name(host);
+  return safe_file_name(host_name());
 }
 
 std::string hex64(uint64_t v) {

@@ -613,7 +613,7 @@ std::vector<SceneNetEpochStats> train_scene_net(
         bn->options.momentum(1.0);
       }
 
-  int current_epoch = 0;
+  int current_epoch = 0, train_steps = 0;
   // One pass over `scenes` (train or val). `view` 1 is the camera view (training: drawn per scene).
   auto run = [&](std::vector<TrainScene>& scenes, bool training, int view, uint64_t rng_seed,
                  double& loss_out, double* iou) {
@@ -633,6 +633,7 @@ std::vector<SceneNetEpochStats> train_scene_net(
       longest = std::max(longest, order[size_t(s)].size());
     }
     const int steps = int((longest + size_t(micro) - 1) / size_t(micro));
+    if (training) train_steps = steps;
     // [loss sum, micro-batches, intersection, union], summed over ranks at the end.
     std::vector<double> sums(4, 0.0);
     std::uniform_real_distribution<double> unit(0, 1);
@@ -744,9 +745,7 @@ std::vector<SceneNetEpochStats> train_scene_net(
     net->eval();
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     e.all_reduce_seconds = ranks ? ranks->all_reduce_seconds() - reduce0 : 0;
-    e.steps = int((train.size() / size_t(shards) + (train.size() % size_t(shards) ? 1 : 0) +
-                   size_t(micro) - 1) /
-                  size_t(micro));
+    e.steps = train_steps;
     e.rank = rank;
     e.world_size = world;
     history.push_back(e);
