@@ -8,6 +8,15 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+# Shared libraries (libxgrasp_core.so, ...) for the C++ API, the Python module and the plugins
+# loaded on first use (core/common/plugin.h).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# A relocatable install (docs/install.md): <prefix>/lib, not Debian's multiarch folder, and
+# binaries that find their libraries relative to themselves.
+set(CMAKE_INSTALL_LIBDIR lib CACHE PATH "Libraries, relative to the prefix")
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -38,6 +47,11 @@ if(XGRASP_SANITIZE OR XGRASP_FUZZ)
   # Eigen stops trusting malloc's 16-byte alignment under ASan and offsets its blocks, while
   # Debian's uninstrumented PCL frees Eigen objects with plain free: keep PCL's configuration.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+if(NOT XGRASP_SANITIZE AND NOT XGRASP_FUZZ)
+  # A library that misses a symbol fails at link time, not when a plugin is first loaded.
+  string(APPEND CMAKE_SHARED_LINKER_FLAGS " -Wl,--no-undefined")
+  string(APPEND CMAKE_MODULE_LINKER_FLAGS " -Wl,--no-undefined")
 endif()
 # The decision rule counts bits all the time: use the POPCNT instruction (x86-64-v2: every x86-64
 # CPU since about 2009) rather than libgcc's software fallback.
@@ -75,6 +89,10 @@ add_subdirectory(viz)
 add_subdirectory(scripting)
 add_subdirectory(app)
 add_subdirectory(bench)
+add_subdirectory(api)
+add_subdirectory(python)
+# install(), the CMake package and the Debian package (cmake/install.cmake, docs/install.md).
+include(cmake/install.cmake)
 
 enable_testing()
 add_subdirectory(tests)

@@ -23,6 +23,8 @@
 
 #include "core/common/build_info.h"
 #include "core/common/path_gate.h"
+#include "core/common/plugin.h"
+#include "core/common/search_paths.h"
 #include "scripting/modules.h"
 #include "scripting/state.h"
 
@@ -122,16 +124,31 @@ size_t parse_flags(const std::vector<std::string>& a, size_t i, GlobalFlags& f) 
 }
 
 // The folder that holds scripts/ and assets/: $XGRASP_HOME, else <exe dir>/../.. when it has
-// scripts/ (the build tree's bin/), else the source tree.
-std::string resolve_home() {
-  if (const char* env = std::getenv("XGRASP_HOME"); env && *env) return env;
+// scripts/ (the build tree's bin/), else <exe dir>/../share/xgrasp (an install), else the source
+// tree the executable was built from.
+std::string resolve_home(std::string* how = nullptr) {
+  auto said = [&](const char* what) {
+    if (how) *how = what;
+  };
+  if (const char* env = std::getenv("XGRASP_HOME"); env && *env) {
+    said("$XGRASP_HOME");
+    return env;
+  }
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    fs::path candidate = exe.parent_path() / ".." / "..";
-    if (fs::is_directory(candidate / "scripts", ec))
-      return fs::weakly_canonical(candidate, ec).string();
+    fs::path build_tree = exe.parent_path() / ".." / "..";
+    if (fs::is_directory(build_tree / "scripts" / "cli", ec)) {
+      said("beside the build tree");
+      return fs::weakly_canonical(build_tree, ec).string();
+    }
+    fs::path install = exe.parent_path() / ".." / "share" / "xgrasp";
+    if (fs::is_directory(install / "scripts" / "cli", ec)) {
+      said("the install's share/xgrasp");
+      return fs::weakly_canonical(install, ec).string();
+    }
   }
+  said("the source tree it was built from");
   return xg::build::kSourceRoot;
 }
 
@@ -210,7 +227,7 @@ void print_help(const fs::path& scripts_root) {
       "  --verbose           print every error with its Lua traceback (input errors too)\n"
       "  --scripts DIR       scripts folder (default: %s)\n"
       "  -h, --help          this help\n"
-      "  --version           print the version\n"
+      "  --version           print the version (with --verbose: home, plugins, search path)\n"
       "\nBuilt-in commands:\n"
       "  run FILE [ARGS...]  run a Lua script; ARGS become arg[1..] and ...\n"
       "  repl                interactive Lua prompt with the xg bindings\n"
@@ -302,8 +319,30 @@ std::string history_path() {
   return {};
 }
 
-int print_version() {
+// --version; with --verbose also where everything comes from.
+int print_version(bool verbose) {
   std::printf("xgrasp %s\n", xg::build::kVersion);
+  if (!verbose) return 0;
+  std::string how;
+  const std::string home = resolve_home(&how);
+  std::error_code ec;
+  std::printf("executable:   %s\n", fs::read_symlink("/proc/self/exe", ec).c_str());
+  std::printf("home:         %s (%s)\n", home.c_str(), how.c_str());
+  std::printf("commands:     %s/scripts/cli\n", home.c_str());
+  std::string plugins;
+  try {
+    plugins = xg::plugin_dir();
+  } catch (const std::exception& e) {
+    plugins = e.what();
+  }
+  std::printf("plugins:      %s (loaded on first use)\n", plugins.c_str());
+  std::printf("cache:        %s\n", xg::lua::cache_dir().c_str());
+  std::printf(
+      "search path (grippers: ROOT/grippers/NAME.lua, models: ROOT/models/NAME; first "
+      "match wins):\n");
+  for (const xg::SearchRoot& r : xg::search_roots(home))
+    std::printf("  %-12s %s%s\n", r.origin.c_str(), r.path.c_str(),
+                fs::is_directory(r.path, ec) ? "" : " (does not exist)");
   return 0;
 }
 
@@ -311,7 +350,7 @@ int run_main(int argc, char** argv) {
   std::vector<std::string> a(argv + 1, argv + argc);
   GlobalFlags f;
   size_t i = parse_flags(a, 0, f);
-  if (f.version) return print_version();
+  if (f.version) return print_version(f.verbose);
   const std::string home = resolve_home();
   const fs::path scripts_root = f.scripts ? fs::path(*f.scripts) : fs::path(home) / "scripts";
   if (f.help) {
@@ -329,7 +368,7 @@ int run_main(int argc, char** argv) {
   if (command == "run") {
     mode = kRun;
     i = parse_flags(a, i, f);
-    if (f.version) return print_version();
+    if (f.version) return print_version(f.verbose);
     if (f.help) {
       print_builtin_help("run");
       return 0;
@@ -341,7 +380,7 @@ int run_main(int argc, char** argv) {
   } else if (command == "repl") {
     mode = kRepl;
     i = parse_flags(a, i, f);
-    if (f.version) return print_version();
+    if (f.version) return print_version(f.verbose);
     if (f.help) {
       print_builtin_help("repl");
       return 0;

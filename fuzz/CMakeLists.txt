@@ -40,7 +40,10 @@ foreach(target ${XG_FUZZ_TARGETS})
       ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target} ${XG_FUZZ_FIXTURES_${target}})
     set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz TIMEOUT 300)
   endif()
-  target_link_libraries(${exe} PRIVATE ${lib})
+  # opencv_imgcodecs: the harnesses write their fixtures with cv::imwrite (core loads the codecs
+  # as a plugin, core/common/plugin.h).
+  target_link_libraries(${exe} PRIVATE ${lib} opencv_imgcodecs)
+  add_dependencies(${exe} xg_lua_plugins)
   target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR})
 endforeach()
 add_custom_target(fuzz_all)

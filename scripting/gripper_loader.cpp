@@ -1,5 +1,7 @@
 #include "scripting/gripper_loader.h"
 
+#include "core/common/search_paths.h"
+
 #include <lua.hpp>
 
 #include <algorithm>
@@ -466,14 +468,16 @@ std::string resolve_gripper_file(const std::string& name_or_path, const std::str
       fail("load_gripper: gripper file '", name_or_path, "' does not exist");
     return name_or_path;
   }
-  for (const char* sub : {"assets/grippers/", "assets/grippers/urdf/"}) {
-    fs::path p = fs::path(home) / (sub + name_or_path + ".lua");
-    if (fs::exists(p)) return p.string();
-  }
-  std::string known;
+  // $XGRASP_PATH, the user's folder, then the shipped ones (core/common/search_paths.h).
+  for (const char* sub : {"grippers/", "grippers/urdf/"})
+    if (std::string found = find_in_search_roots(home, sub + name_or_path + ".lua"); !found.empty())
+      return found;
+  std::string known, searched;
   for (const auto& n : shipped_grippers(home)) known += (known.empty() ? "" : ", ") + n;
-  fail("load_gripper: unknown gripper '", name_or_path, "' (shipped: ", known,
-       "; or pass a path to a .lua spec)");
+  for (const auto& r : search_roots(home))
+    searched += (searched.empty() ? "" : ", ") + r.path + "/grippers";
+  fail("load_gripper: unknown gripper '", name_or_path, "' (shipped: ", known, "; searched ",
+       searched, "; or pass a path to a .lua spec)");
 }
 
 GripperPtr load_gripper(const std::string& name_or_path, const std::string& home,

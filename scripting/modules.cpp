@@ -7,10 +7,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <utility>
 
 #include "core/common/build_info.h"
 #include "core/common/path_gate.h"
+#include "core/common/plugin.h"
+#include "core/common/search_paths.h"
 #include "scripting/runtime.h"
 
 namespace xg::lua {
@@ -111,6 +115,20 @@ int xg_cache_dir(lua_State* L) {
   return 1;
 }
 
+int xg_search_paths(lua_State* L) {
+  std::vector<xg::SearchRoot> roots = xg::search_roots(home_dir(L));
+  lua_createtable(L, int(roots.size()), 0);
+  for (size_t k = 0; k < roots.size(); ++k) {
+    lua_createtable(L, 0, 2);
+    lua_pushstring(L, roots[k].path.c_str());
+    lua_setfield(L, -2, "path");
+    lua_pushstring(L, roots[k].origin.c_str());
+    lua_setfield(L, -2, "origin");
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  return 1;
+}
+
 const Function time_functions[] = {
     {"now", time_now,
      "xg.time.now() -> seconds\n"
@@ -138,6 +156,12 @@ const Function xg_functions[] = {
      "ranked by confidence, the score through the model's calibration.json. ranking[k] = "
      "{gripper, fingers, grasp, confidence, score}; chosen is nil when no grasp is feasible "
      "(scripts/lib/choose.lua)."},
+    {"search_paths", xg_search_paths,
+     "xg.search_paths() -> {{path, origin}, ...}\n"
+     "Where grippers (ROOT/grippers/NAME.lua, ROOT/grippers/urdf/NAME.lua) and models "
+     "(ROOT/models/NAME) given by name are looked for, first match wins: each folder of "
+     "$XGRASP_PATH (origin 'XGRASP_PATH'), the user's folder $XDG_CONFIG_HOME/xgrasp or "
+     "~/.config/xgrasp ('user'), the shipped assets ('shipped')."},
     {"docs", docs_binding,
      "xg.docs([x]) -> table\n"
      "The binding documentation as data (what help() prints and `xgrasp api-docs` writes). "
@@ -146,7 +170,138 @@ const Function xg_functions[] = {
      "object or name such as \"xg.image.load\"): its entry or section, or nil."},
     {nullptr, nullptr, nullptr}};
 
+// ---- Modules in plugins, loaded on first use ----
+//
+// xg.model, xg.grconvnet and xg.predictor (LibTorch), xg.sim (MuJoCo), xg.cloud (PCL) and
+// xg.window (OpenCV's windows) live in plugin libraries (core/common/plugin.h), so that a command
+// that never touches them does not load them. Until then each is a stub table whose metatable
+// loads the plugin on the first read of a field; the plugin's register_module then fills that
+// same table (register_module reuses a stub), so `local model = xg.model` taken before the load
+// sees the real functions. Functions a plugin adds to a module of the base (xg.scene.from_rgbd,
+// ...) are stub functions that load the plugin and call the real one.
+
+struct LazyPlugin {
+  const char* library;
+  std::vector<const char*> modules;
+  std::vector<std::pair<const char*, const char*>> extras;  // {module, function}
+};
+
+const std::vector<LazyPlugin>& lazy_plugins() {
+  static const std::vector<LazyPlugin> plugins = {
+      {"xgrasp_lua_model", {"model", "grconvnet", "predictor"}, {}},
+      {"xgrasp_lua_sim", {"sim"}, {}},
+      {"xgrasp_lua_cloud",
+       {"cloud"},
+       {{"scene", "from_rgbd"}, {"scene", "segment"}, {"scene", "jacquard"}, {"scene", "cornell"}}},
+      {"xgrasp_lua_window", {"window"}, {}},
+  };
+  return plugins;
+}
+
+// Loads plugin k into the state once (the xg table is the global `xg`). False, with the reason in
+// `why`, when the plugin cannot be loaded. Raises no Lua error: the callers below are plain C
+// functions (their upvalues are theirs, so they do not go through binding_trampoline) and raise
+// it themselves once no C++ object is alive.
+bool load_lazy_plugin(lua_State* L, size_t k, char* why, size_t why_size) {
+  const LazyPlugin& p = lazy_plugins().at(k);
+  lua_pushfstring(L, "xgrasp.plugin.%s", p.library);
+  const bool loaded = lua_rawget(L, LUA_REGISTRYINDEX) != LUA_TNIL;
+  lua_pop(L, 1);
+  if (loaded) return true;
+  using Open = void (*)(lua_State*);
+  Open open = nullptr;
+  try {
+    open = reinterpret_cast<Open>(xg::plugin_symbol(p.library, "xgrasp_lua_open"));
+  } catch (const std::exception& e) {
+    std::snprintf(why, why_size, "%s", e.what());
+    return false;
+  }
+  lua_pushfstring(L, "xgrasp.plugin.%s", p.library);
+  lua_pushboolean(L, 1);
+  lua_rawset(L, LUA_REGISTRYINDEX);
+  lua_getglobal(L, "xg");
+  open(L);
+  lua_pop(L, 1);
+  return true;
+}
+
+void load_or_raise(lua_State* L, size_t k) {
+  char why[1024];
+  if (!load_lazy_plugin(L, k, why, sizeof why)) luaL_error(L, "xg: %s", why);
+}
+
+// __index of a stub module (upvalue 1: the plugin's index): loads it, then reads the field.
+int lazy_index(lua_State* L) {
+  load_or_raise(L, size_t(lua_tointeger(L, lua_upvalueindex(1))));
+  lua_rawget(L, 1);
+  return 1;
+}
+
+// __pairs of a stub module: loads it, then iterates the filled table.
+int lazy_pairs(lua_State* L) {
+  load_or_raise(L, size_t(lua_tointeger(L, lua_upvalueindex(1))));
+  lua_getglobal(L, "next");
+  lua_pushvalue(L, 1);
+  lua_pushnil(L);
+  return 3;
+}
+
+// A stub function (upvalues: plugin index, module, function): loads the plugin, then calls the
+// real function with the same arguments.
+int lazy_call(lua_State* L) {
+  load_or_raise(L, size_t(lua_tointeger(L, lua_upvalueindex(1))));
+  lua_getglobal(L, "xg");
+  lua_getfield(L, -1, lua_tostring(L, lua_upvalueindex(2)));
+  lua_getfield(L, -1, lua_tostring(L, lua_upvalueindex(3)));  // args..., xg, module, fn
+  if (!lua_isfunction(L, -1) || lua_tocfunction(L, -1) == lazy_call)
+    return luaL_error(L, "xg.%s.%s: its plugin does not define it",
+                      lua_tostring(L, lua_upvalueindex(2)), lua_tostring(L, lua_upvalueindex(3)));
+  lua_replace(L, -3);
+  lua_pop(L, 1);
+  lua_insert(L, 1);  // fn, args...
+  lua_call(L, lua_gettop(L) - 1, LUA_MULTRET);
+  return lua_gettop(L);
+}
+
+// Puts the stubs into the xg table at the top of the stack.
+void add_lazy_stubs(lua_State* L) {
+  const auto& plugins = lazy_plugins();
+  for (size_t k = 0; k < plugins.size(); ++k) {
+    for (const char* name : plugins[k].modules) {
+      lua_newtable(L);
+      lua_createtable(L, 0, 3);
+      lua_pushinteger(L, lua_Integer(k));
+      lua_pushcclosure(L, lazy_index, 1);
+      lua_setfield(L, -2, "__index");
+      lua_pushinteger(L, lua_Integer(k));
+      lua_pushcclosure(L, lazy_pairs, 1);
+      lua_setfield(L, -2, "__pairs");
+      lua_pushstring(L, plugins[k].library);
+      lua_setfield(L, -2, kLazyModuleField);
+      lua_setmetatable(L, -2);
+      lua_setfield(L, -2, name);
+    }
+    for (const auto& [module, fn] : plugins[k].extras) {
+      lua_getfield(L, -1, module);
+      lua_pushinteger(L, lua_Integer(k));
+      lua_pushstring(L, module);
+      lua_pushstring(L, fn);
+      lua_pushcclosure(L, lazy_call, 3);
+      lua_setfield(L, -2, fn);
+      lua_pop(L, 1);
+    }
+  }
+}
+
 }  // namespace
+
+void load_all_plugins(lua_State* L) {
+  char why[1024];
+  for (size_t k = 0; k < lazy_plugins().size(); ++k)
+    if (!load_lazy_plugin(L, k, why, sizeof why)) throw xg::Error(why);
+}
+
+namespace {}  // namespace
 
 void open_xg(lua_State* L) {
   lua_newtable(L);
@@ -163,15 +318,11 @@ void open_xg(lua_State* L) {
   open_gripper(L);
   open_object(L);
   open_scene(L);
-  open_cloud(L);
+  open_tensor(L);
   open_dataset(L);
   open_viz(L);
-  open_model(L);
-  open_grconvnet(L);
-  open_predictor(L);
   open_json(L);
-  open_window(L);
-  open_sim(L);
+  add_lazy_stubs(L);
   lua_setglobal(L, "xg");
 }
 

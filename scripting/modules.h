@@ -25,6 +25,7 @@ void open_dataset(lua_State* L);    // xg.dataset, xg.label, types Dataset and R
 void open_viz(lua_State* L);        // xg.viz (module only)
 void add_viz_tsne(lua_State* L);    // xg.viz.tsne, scatter, action_labels (wrap_viz_tsne.cpp)
 void open_object(lua_State* L);     // xg.object, type Object
+void open_tensor(lua_State* L);     // type Tensor (wrap_Tensor.cpp)
 void open_cloud(lua_State* L);      // xg.cloud, type Cloud; xg.scene.from_rgbd/jacquard/cornell
 void open_model(lua_State* L);      // xg.model, types Model and Tensor
 void open_grconvnet(lua_State* L);  // xg.grconvnet, type GrConvNet (wrap_GrConvNet.cpp)
@@ -32,6 +33,10 @@ void open_predictor(lua_State* L);  // xg.predictor, types Predictor and SceneAn
 void open_window(lua_State* L);     // xg.window (module only)
 void open_json(lua_State* L);       // xg.json (module only)
 void open_sim(lua_State* L);        // xg.sim, type SimWorld (physics trials, wrap_Sim.cpp)
+
+// Loads every plugin module (xg.model, xg.sim, xg.cloud, ...) now rather than on first use: for
+// the binding docs, which list them all. Throws xg::Error naming a plugin that cannot be loaded.
+void load_all_plugins(lua_State* L);
 
 // The flags given before the command (--sandbox, --out, --timeout, ...): a command that starts
 // copies of itself (`xgrasp train --ranks N`) starts them with the same restrictions. Set by main.

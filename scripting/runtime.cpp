@@ -1,5 +1,7 @@
 #include "scripting/runtime.h"
 
+#include "scripting/modules.h"
+
 #include "scripting/state.h"
 
 #include <algorithm>
@@ -384,7 +386,20 @@ namespace {
 template <typename Reg>
 void register_module_impl(lua_State* L, const char* name, const Reg* functions,
                           const char* summary) {
-  lua_newtable(L);
+  // A stub left by add_lazy_stubs (modules.cpp) becomes the module: whoever holds it sees the
+  // functions.
+  bool stub = false;
+  if (lua_getfield(L, -1, name) == LUA_TTABLE && lua_getmetatable(L, -1)) {
+    stub = lua_getfield(L, -1, kLazyModuleField) != LUA_TNIL;
+    lua_pop(L, 2);
+  }
+  if (stub) {
+    lua_pushnil(L);
+    lua_setmetatable(L, -2);
+  } else {
+    lua_pop(L, 1);
+    lua_newtable(L);
+  }
   int table = lua_gettop(L);
   push_section(L, "module", (std::string("xg.") + name).c_str(),
                (std::string("xg.") + name + ".").c_str(), summary);
@@ -629,6 +644,7 @@ std::vector<std::string> undocumented_functions(lua_State* L) {
 }
 
 int docs_binding(lua_State* L) {
+  load_all_plugins(L);
   if (!lua_isnone(L, 1)) {
     push_doc_entry(L, 1);
     if (lua_isnil(L, -1)) return 1;

@@ -25,6 +25,10 @@ struct Proxy {
   std::shared_ptr<void> object;
 };
 
+// Metatable field of a module that lives in a plugin and is not loaded yet (modules.cpp): its value
+// is the plugin's name. register_module fills such a stub table rather than creating a new one.
+inline constexpr const char* kLazyModuleField = "__xg_plugin";
+
 // A documented binding: what register_module / register_type take, one line per function.
 // `doc` is the one place a binding is documented (help() in the REPL and docs/lua-api.md both
 // read it): its first line is the Lua signature, e.g.

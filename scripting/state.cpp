@@ -16,6 +16,7 @@
 #include "core/common/build_info.h"
 #include "core/common/error.h"
 #include "core/common/path_gate.h"
+#include "core/common/search_paths.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 
@@ -1291,9 +1292,14 @@ State::State(const StateOptions& options) : impl_(std::make_unique<Impl>()) {
       fail("State: cannot create --out directory '", options.sandbox_out, "': ", ec.message());
     if (!xg::real_path(options.sandbox_out, &s.out_root))
       fail("State: cannot resolve --out directory '", options.sandbox_out, "'");
-    // The URDF models that the shipped sidecars name lie beside the tree, in shared/.
-    for (const auto& r :
-         {s.home + "/scripts", s.home + "/assets", s.home + "/../shared/grippers-urdf"}) {
+    // The URDF models that the shipped sidecars name lie beside the source tree, in shared/, or
+    // in the install's share/xgrasp/grippers-urdf; grippers and models by name also come from
+    // $XGRASP_PATH and the user's folder (core/common/search_paths.h): all read-only.
+    std::vector<std::string> readable = {s.home + "/scripts", s.home + "/assets",
+                                         s.home + "/../shared/grippers-urdf",
+                                         s.home + "/grippers-urdf"};
+    for (const auto& root : xg::search_roots(s.home)) readable.push_back(root.path);
+    for (const auto& r : readable) {
       fs::path p;
       if (fs::is_directory(r, ec) && xg::real_path(r, &p)) s.read_roots.push_back(p);
     }

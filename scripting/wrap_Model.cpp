@@ -1,6 +1,5 @@
-// Lua type Model (GPP + AWP with their metadata), type Tensor (a float matrix, e.g. the 864 x 128
-// embeddings) and module xg.model (load, create, train). Actions are 0-based, as in Atlas:
-// action a = angle_index * 12 + width_index.
+// Lua type Model (GPP + AWP with their metadata) and module xg.model (load, create, train). Actions
+// are 0-based, as in Atlas: action a = angle_index * 12 + width_index.
 #include <cmath>
 #include <memory>
 #include <string>
@@ -22,20 +21,9 @@ namespace xg::lua {
 namespace {
 
 constexpr const char* kModelType = "Model";
-constexpr const char* kTensorType = "Tensor";
-
-// A row-major float matrix.
-struct Tensor {
-  int rows = 0, cols = 0;
-  std::vector<float> data;
-};
 
 GraspModel& check_model(lua_State* L, int idx) {
   return check_type<GraspModel>(L, idx, kModelType);
-}
-
-Tensor& check_tensor(lua_State* L, int idx) {
-  return check_type<Tensor>(L, idx, kTensorType);
 }
 
 // The atlas for argument idx: an Atlas, or a Gripper's atlas at the model's resolution.
@@ -150,11 +138,7 @@ int w_Model_embeddings(lua_State* L) {
     out = m.awp(scene, u, v, atlas);
     return 0;
   });
-  auto t = std::make_shared<Tensor>();
-  t->rows = kNumActions;
-  t->cols = kEmbeddingDim;
-  t->data = std::move(out.embeddings);
-  push_type(L, kTensorType, t);
+  push_tensor(L, kNumActions, kEmbeddingDim, std::move(out.embeddings));
   lua_createtable(L, int(out.ranking.size()), 0);
   for (size_t k = 0; k < out.ranking.size(); ++k) {
     lua_pushinteger(L, out.ranking[k]);
@@ -163,11 +147,7 @@ int w_Model_embeddings(lua_State* L) {
   if (out.distance.empty()) {
     lua_pushnil(L);
   } else {
-    auto d = std::make_shared<Tensor>();
-    d->rows = kNumActions;
-    d->cols = 1;
-    d->data = std::move(out.distance);
-    push_type(L, kTensorType, d);
+    push_tensor(L, kNumActions, 1, std::move(out.distance));
   }
   return 3;
 }
@@ -325,50 +305,6 @@ int w_model_train(lua_State* L) {
       [](lua_State* L, const EpochStats& e) { push_epoch(L, e); });
 }
 
-// ---- Tensor ----
-
-int w_Tensor_size(lua_State* L) {
-  const Tensor& t = check_tensor(L, 1);
-  lua_pushinteger(L, t.rows);
-  lua_pushinteger(L, t.cols);
-  return 2;
-}
-
-int w_Tensor_get(lua_State* L) {
-  const Tensor& t = check_tensor(L, 1);
-  lua_Integer r = luaL_checkinteger(L, 2), c = luaL_optinteger(L, 3, 0);
-  if (r < 0 || c < 0 || r >= t.rows || c >= t.cols)
-    return raise_error(L, "Tensor:get: (%d, %d) is outside %d x %d", int(r), int(c), t.rows,
-                       t.cols);
-  lua_pushnumber(L, t.data[size_t(r) * t.cols + size_t(c)]);
-  return 1;
-}
-
-int w_Tensor_row(lua_State* L) {
-  const Tensor& t = check_tensor(L, 1);
-  lua_Integer r = luaL_checkinteger(L, 2);
-  if (r < 0 || r >= t.rows)
-    return raise_error(L, "Tensor:row: row %d is outside [0, %d)", int(r), t.rows);
-  lua_createtable(L, t.cols, 0);
-  for (int c = 0; c < t.cols; ++c) {
-    lua_pushnumber(L, t.data[size_t(r) * t.cols + size_t(c)]);
-    lua_rawseti(L, -2, c + 1);
-  }
-  return 1;
-}
-
-int w_Tensor_dot(lua_State* L) {
-  const Tensor& t = check_tensor(L, 1);
-  lua_Integer a = luaL_checkinteger(L, 2), b = luaL_checkinteger(L, 3);
-  if (a < 0 || b < 0 || a >= t.rows || b >= t.rows)
-    return raise_error(L, "Tensor:dot: rows (%d, %d) outside [0, %d)", int(a), int(b), t.rows);
-  double s = 0;
-  for (int c = 0; c < t.cols; ++c)
-    s += double(t.data[size_t(a) * t.cols + size_t(c)]) * t.data[size_t(b) * t.cols + size_t(c)];
-  lua_pushnumber(L, s);
-  return 1;
-}
-
 const Function model_methods[] = {
     {"predict", w_Model_predict,
      "model:predict(scene, atlas_or_gripper [, {top_k = 5, points = 1, peak_spacing_px = 8, "
@@ -404,13 +340,6 @@ const Function model_methods[] = {
     {"save", w_Model_save, "model:save(dir)\nWrites dir/model.json and dir/weights.pt atomically."},
     {"set_notes", w_Model_set_notes,
      "model:set_notes(text)\nSets the free-text notes saved with the metadata."},
-    {nullptr, nullptr, nullptr}};
-const Function tensor_methods[] = {
-    {"size", w_Tensor_size, "t:size() -> rows, cols\nThe matrix's shape."},
-    {"get", w_Tensor_get,
-     "t:get(row [, col = 0]) -> number\nOne element, 0-based; error outside the matrix."},
-    {"row", w_Tensor_row, "t:row(r) -> {numbers}\nRow r (0-based) as a list of cols numbers."},
-    {"dot", w_Tensor_dot, "t:dot(r1, r2) -> number\nThe dot product of rows r1 and r2 (0-based)."},
     {nullptr, nullptr, nullptr}};
 const Function functions[] = {
     {"load", w_model_load,
@@ -453,27 +382,7 @@ const Function functions[] = {
 void open_model(lua_State* L) {
   register_type(L, kModelType, model_methods,
                 "A grasp model: GPP (where) + AWP (angle and width) with its metadata.");
-  register_type(L, kTensorType, tensor_methods,
-                "A row-major float matrix, e.g. the 864 x 128 AWP embeddings.");
   register_module(L, "model", functions, "Grasp models: load, create, train.");
-}
-
-// ---- Tensor access for other bindings (scripting/wrap_Tensor.h) ----
-
-const float* test_tensor(lua_State* L, int idx, int* rows, int* cols) {
-  const Tensor* t = test_type<const Tensor>(L, idx, kTensorType);
-  if (!t) return nullptr;
-  *rows = t->rows;
-  *cols = t->cols;
-  return t->data.data();
-}
-
-void push_tensor(lua_State* L, int rows, int cols, std::vector<float> data) {
-  auto t = std::make_shared<Tensor>();
-  t->rows = rows;
-  t->cols = cols;
-  t->data = std::move(data);
-  push_type(L, kTensorType, t);
 }
 
 }  // namespace xg::lua

@@ -8,6 +8,8 @@ add_executable(xg_core_tests
   core/common/test_launch_env.cpp
   core/common/test_local_ranks.cpp
   core/common/test_path_gate.cpp
+  core/common/test_plugin.cpp
+  core/common/test_search_paths.cpp
   core/io/test_json_int.cpp
   core/io/test_atomic_file.cpp
   core/gripper/test_spec_gripper.cpp
@@ -22,7 +24,10 @@ foreach(area cloud objects formats label search render_scene dataset sim)
   endif()
 endforeach()
 target_sources(xg_core_tests PRIVATE ${XG_CORE_TESTS})
-target_link_libraries(xg_core_tests PRIVATE xg_core GTest::gtest_main)
+# The tests that write fixtures with cv::imwrite link the codecs themselves; core loads them as a
+# plugin.
+target_link_libraries(xg_core_tests PRIVATE xg_core xg_sim opencv_imgcodecs GTest::gtest_main)
+add_dependencies(xg_core_tests xg_core_plugins)
 target_include_directories(xg_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
@@ -30,12 +35,14 @@ add_executable(xg_model_tests core/model/test_model.cpp core/model/test_trainer.
   core/model/test_grconvnet.cpp core/model/test_networks.cpp)
 # test_networks.cpp reaches the networks themselves, so this target also sees torch.
 target_link_libraries(xg_model_tests PRIVATE xg_model ${TORCH_LIBRARIES} GTest::gtest_main)
+add_dependencies(xg_model_tests xg_core_plugins)
 target_include_directories(xg_model_tests PRIVATE ${PROJECT_SOURCE_DIR} ${TORCH_INCLUDE_DIRS})
 gtest_discover_tests(xg_model_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS model)
 
 add_executable(xg_viz_tests viz/test_atlas_sheet.cpp viz/test_plot_overlay.cpp viz/test_viz_images.cpp)
 target_sources(xg_viz_tests PRIVATE viz/test_tsne.cpp viz/test_scatter.cpp)
-target_link_libraries(xg_viz_tests PRIVATE xg_viz GTest::gtest_main)
+target_link_libraries(xg_viz_tests PRIVATE xg_viz opencv_imgcodecs GTest::gtest_main)
+add_dependencies(xg_viz_tests xg_core_plugins)
 gtest_discover_tests(xg_viz_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viz)
 
 add_executable(xg_scripting_tests
@@ -45,6 +52,7 @@ add_executable(xg_scripting_tests
   scripting/test_docs.cpp
 )
 target_link_libraries(xg_scripting_tests PRIVATE xg_scripting GTest::gtest_main)
+add_dependencies(xg_scripting_tests xg_lua_plugins)
 gtest_discover_tests(xg_scripting_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scripting)
 
 # Lua script tests: each tests/lua/test_*.lua runs through the real executable.
@@ -73,3 +81,22 @@ foreach(manifest ${XG_CORPUS_MANIFESTS})
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/corpus/run_corpus.sh $<TARGET_FILE:xgrasp> ${category})
   set_tests_properties(corpus.${category} PROPERTIES LABELS corpus TIMEOUT 600)
 endforeach()
+
+# The install and the Debian package (tests/install/): they install or package the whole build.
+add_test(NAME install.prefix COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh
+  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+add_test(NAME install.package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/test_package.sh
+  ${PROJECT_BINARY_DIR})
+set_tests_properties(install.prefix install.package PROPERTIES LABELS install TIMEOUT 900
+  RESOURCE_LOCK install)
+
+# The C++ API (api/): one binary over the real libraries.
+add_executable(xg_api_tests api/test_api.cpp)
+target_link_libraries(xg_api_tests PRIVATE xg_api GTest::gtest_main)
+add_dependencies(xg_api_tests xg_lua_plugins)
+gtest_discover_tests(xg_api_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
+
+# The Python module: tests/python/test_module.py with Debian's python3 over build/python/.
+add_test(NAME python.module COMMAND ${XGRASP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
+set_tests_properties(python.module PROPERTIES LABELS python TIMEOUT 300
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")

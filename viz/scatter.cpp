@@ -1,7 +1,5 @@
 #include "viz/scatter.h"
 
-#include <GL/gl.h>
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -11,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
-#include "core/render/gl_context.h"
+#include "core/render/flat_draw.h"
 
 namespace xg::viz {
 
@@ -268,21 +266,13 @@ struct View {
   double depth(const Eigen::Vector3d& p) const { return eye.dot(p); }
 };
 
-struct GlBatch {
-  std::vector<float> xyz;
-  std::vector<uint8_t> rgb;
+struct GlBatch : FlatBatch {
   void vertex(const View& v, const Eigen::Vector3d& p, cv::Scalar bgr, double ss) {
     const Eigen::Vector2d q = v.pixel(p) * ss;
     xyz.insert(xyz.end(), {float(q.x()), float(q.y()), float(v.depth(p))});
     rgb.insert(rgb.end(),
                {uint8_t(std::clamp(bgr[2], 0.0, 255.0)), uint8_t(std::clamp(bgr[1], 0.0, 255.0)),
                 uint8_t(std::clamp(bgr[0], 0.0, 255.0))});
-  }
-  void draw(GLenum mode) const {
-    if (xyz.empty()) return;
-    glVertexPointer(3, GL_FLOAT, 0, xyz.data());
-    glColorPointer(3, GL_UNSIGNED_BYTE, 0, rgb.data());
-    glDrawArrays(mode, 0, GLsizei(xyz.size() / 3));
   }
 };
 
@@ -416,42 +406,9 @@ cv::Mat scatter_3d(const Eigen::MatrixXd& xyz, const ScatterOptions& o, const Co
     }
   }
 
-  OffscreenContext::acquire(W, H);
-  glViewport(0, 0, W, H);
-  glDisable(GL_STENCIL_TEST);
-  glDisable(GL_COLOR_LOGIC_OP);
-  glDisable(GL_BLEND);
-  glDisable(GL_CULL_FACE);
-  glDisable(GL_LIGHTING);
-  glDisable(GL_TEXTURE_2D);
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glClearColor(1, 1, 1, 1);
-  glClearDepth(1);
-  glDepthMask(GL_TRUE);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glMatrixMode(GL_PROJECTION);
-  glLoadIdentity();
-  glOrtho(0, W, H, 0, -4, 4);  // pixel coordinates, y down; eye-space z = depth
-  glMatrixMode(GL_MODELVIEW);
-  glLoadIdentity();
-  glEnableClientState(GL_VERTEX_ARRAY);
-  glEnableClientState(GL_COLOR_ARRAY);
-  glDisable(GL_DEPTH_TEST);  // panes and grid behind everything, in drawing order
-  panes.draw(GL_TRIANGLES);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LEQUAL);
-  glLineWidth(float(ss));
-  cubes.draw(GL_TRIANGLES);
-  glDepthMask(GL_FALSE);
-  lines.draw(GL_LINES);  // grid and axes, hidden where a cube is in front
-  glDepthMask(GL_TRUE);
-  glDisableClientState(GL_COLOR_ARRAY);
-  glDisableClientState(GL_VERTEX_ARRAY);
-  cv::Mat rgba(H, W, CV_8UC4);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
-  if (GLenum err = glGetError(); err != GL_NO_ERROR) fail("viz::scatter: OpenGL error ", err);
-  cv::flip(rgba, rgba, 0);  // GL rows go up
+  // Panes behind everything in drawing order, then the cubes, then grid and axes (hidden where a
+  // cube is in front).
+  cv::Mat rgba = draw_flat_batches(W, H, panes, cubes, lines, float(ss));
   cv::Mat big, img;
   cv::cvtColor(rgba, big, cv::COLOR_RGBA2BGR);
   cv::resize(big, img, cv::Size(o.width, o.height), 0, 0, cv::INTER_AREA);

@@ -1,4 +1,5 @@
 #include "core/cloud/cloud_io.h"
+#include "core/cloud/pcl_api.h"
 
 #include <unistd.h>
 
@@ -20,7 +21,7 @@
 
 namespace fs = std::filesystem;
 
-namespace xg {
+namespace xg::pcl_impl {
 
 namespace {
 
@@ -434,7 +435,7 @@ PointCloud load_cloud(const std::string& path) {
   if (fs::is_directory(path, ec)) fail(what, ": '", path, "' is a folder, not a cloud file");
   if (fs::file_size(path, ec) == 0) fail(what, ": '", path, "' is empty (0 bytes)");
 
-  check_cloud_text(path, read_file(path, what));
+  pcl_impl::check_cloud_text(path, read_file(path, what));
   // PCL's readers are not hardened against hostile files either (an assertion aborts the
   // process): the parse runs in a child (core/common/jail.h) and the points come back packed.
   const std::string packed = run_jailed(what + ": '" + path + "'", [&] {
@@ -478,4 +479,4 @@ PointCloud load_cloud(const std::string& path) {
   return cloud;
 }
 
-}  // namespace xg
+}  // namespace xg::pcl_impl

@@ -1,4 +1,5 @@
 #include "core/cloud/plane.h"
+#include "core/cloud/pcl_api.h"
 
 #include <Eigen/Eigenvalues>
 
@@ -7,7 +8,7 @@
 #include "core/cloud/pcl_seg_headers.h"
 #include "core/common/error.h"
 
-namespace xg {
+namespace xg::pcl_impl {
 
 namespace {
 
@@ -137,4 +138,4 @@ Eigen::Isometry3d world_from_plane(const Plane& plane) {
   return camera_from_world.inverse();
 }
 
-}  // namespace xg
+}  // namespace xg::pcl_impl

@@ -1,4 +1,5 @@
 #include "core/cloud/segment.h"
+#include "core/cloud/pcl_api.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +8,7 @@
 #include "core/cloud/pcl_seg_headers.h"
 #include "core/common/error.h"
 
-namespace xg {
+namespace xg::pcl_impl {
 
 cv::Mat segment_objects(const PointCloud& cloud, const SceneFromCloudOptions& scene,
                         const SegmentationOptions& options) {
@@ -95,7 +96,7 @@ cv::Mat segment_objects(const PointCloud& cloud, const SceneFromCloudOptions& sc
 cv::Mat segment_objects(const RgbdFrame& frame, const SceneFromCloudOptions& scene,
                         const SegmentationOptions& options) {
   scene.validate("segment_objects");
-  return segment_objects(world_cloud_from_rgbd(frame, scene).cloud, scene, options);
+  return pcl_impl::segment_objects(world_cloud_from_rgbd(frame, scene).cloud, scene, options);
 }
 
-}  // namespace xg
+}  // namespace xg::pcl_impl

@@ -1,4 +1,5 @@
 #include "core/dataset/dataset.h"
+#include "core/io/image_codec.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -70,7 +71,7 @@ std::string hex64(uint64_t v) {
 
 std::string encode_image(const cv::Mat& m, const std::string& ext) {
   std::vector<uchar> bytes;
-  if (!cv::imencode(ext, m, bytes)) fail("write_dataset_scene: cannot encode ", ext);
+  if (!xg::encode_image_bytes(ext, m, bytes)) fail("write_dataset_scene: cannot encode ", ext);
   return std::string(bytes.begin(), bytes.end());
 }
 

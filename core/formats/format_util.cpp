@@ -1,4 +1,5 @@
 #include "core/formats/format_util.h"
+#include "core/io/image_codec.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -24,7 +25,7 @@ cv::Mat read_image(const std::string& path, int flags, const std::string& what) 
   if (bytes.empty()) fail(what, ": '", path, "' is empty (0 bytes)");
   cv::Mat image;
   try {
-    image = cv::imdecode(cv::Mat(1, int(bytes.size()), CV_8U, bytes.data()), flags);
+    image = xg::decode_image_bytes(cv::Mat(1, int(bytes.size()), CV_8U, bytes.data()), flags);
   } catch (const cv::Exception& e) {
     fail(what, ": '", path, "' is not a readable image: ", e.what());
   }

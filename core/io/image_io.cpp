@@ -1,4 +1,5 @@
 #include "core/io/image_io.h"
+#include "core/io/image_codec.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -16,7 +17,7 @@ void save_image(const cv::Mat& image, const std::string& path) {
   std::vector<uchar> bytes;
   bool ok = false;
   try {
-    ok = cv::imencode(ext, image, bytes);
+    ok = xg::encode_image_bytes(ext, image, bytes);
   } catch (const cv::Exception& e) {
     fail("save_image: cannot encode '", path, "': ", e.what());
   }
@@ -27,7 +28,7 @@ void save_image(const cv::Mat& image, const std::string& path) {
 cv::Mat load_image(const std::string& path) {
   std::string bytes = read_file(path, "load_image");
   cv::Mat raw(1, int(bytes.size()), CV_8U, bytes.data());
-  cv::Mat image = cv::imdecode(raw, cv::IMREAD_UNCHANGED);
+  cv::Mat image = xg::decode_image_bytes(raw, cv::IMREAD_UNCHANGED);
   if (image.empty()) fail("load_image: '", path, "' is not a readable image");
   return image;
 }

@@ -4,7 +4,7 @@
 
 #include "core/common/error.h"
 
-namespace xg {
+namespace xg::gl_impl {
 
 OffscreenContext::OffscreenContext() {
   context_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
@@ -34,4 +34,4 @@ OffscreenContext& OffscreenContext::acquire(int width, int height) {
   return context;
 }
 
-}  // namespace xg
+}  // namespace xg::gl_impl

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace xg {
+namespace xg::gl_impl {
 
 class OffscreenContext {
  public:
@@ -25,4 +25,4 @@ class OffscreenContext {
   int height_ = 0;
 };
 
-}  // namespace xg
+}  // namespace xg::gl_impl

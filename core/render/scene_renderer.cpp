@@ -1,6 +1,6 @@
 #include "core/render/scene_renderer.h"
 
-#include <GL/gl.h>
+#include "core/render/gl_functions.h"
 
 #include <Eigen/Geometry>
 
@@ -10,8 +10,9 @@
 
 #include "core/common/error.h"
 #include "core/render/gl_context.h"
+#include "core/render/render_api.h"
 
-namespace xg {
+namespace xg::gl_impl {
 
 namespace {
 
@@ -160,21 +161,6 @@ Scene render_top_down(const std::vector<RenderItem>& items, const TopDownOptions
   return s;
 }
 
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d up(0, 0, 1);
-  if (std::abs(z.dot(up)) > 0.999) up = Eigen::Vector3d(0, 1, 0);
-  // Image "up" is world up as far as possible: camera y (down in the image) is -up's part.
-  Eigen::Vector3d x = z.cross(up).normalized();
-  Eigen::Vector3d y = z.cross(x);
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear().col(0) = x;
-  t.linear().col(1) = y;
-  t.linear().col(2) = z;
-  t.translation() = eye;
-  return t;
-}
-
 RgbdFrame render_camera(const std::vector<RenderItem>& items, const CameraRenderOptions& o) {
   o.intrinsics.validate("render_camera");
   const auto& K = o.intrinsics;
@@ -245,4 +231,4 @@ RgbdFrame render_camera(const std::vector<RenderItem>& items, const CameraRender
   return f;
 }
 
-}  // namespace xg
+}  // namespace xg::gl_impl

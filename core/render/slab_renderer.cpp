@@ -1,13 +1,14 @@
 #include "core/render/slab_renderer.h"
 
-#include <GL/gl.h>
+#include "core/render/gl_functions.h"
 
 #include <algorithm>
 
 #include "core/common/error.h"
 #include "core/render/gl_context.h"
+#include "core/render/render_api.h"
 
-namespace xg {
+namespace xg::gl_impl {
 
 void render_slab(const std::vector<Eigen::Vector3f>& triangles, const std::vector<uint8_t>& part,
                  const FootprintGrid& grid, double d_top, double d_bottom,
@@ -96,4 +97,4 @@ void render_slab(const std::vector<Eigen::Vector3f>& triangles, const std::vecto
   }
 }
 
-}  // namespace xg
+}  // namespace xg::gl_impl

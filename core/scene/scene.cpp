@@ -1,4 +1,5 @@
 #include "core/scene/scene.h"
+#include "core/io/image_codec.h"
 
 #include <unistd.h>
 #include <nlohmann/json.hpp>
@@ -108,7 +109,7 @@ constexpr int kSceneFormatVersion = 1;
 
 void write_image(const cv::Mat& m, const fs::path& p) {
   std::vector<uchar> bytes;
-  if (!cv::imencode(p.extension().string(), m, bytes))
+  if (!xg::encode_image_bytes(p.extension().string(), m, bytes))
     fail("save_scene: cannot encode ", p.string());
   write_file_atomic(p.string(), std::string(bytes.begin(), bytes.end()));
 }
@@ -116,7 +117,7 @@ void write_image(const cv::Mat& m, const fs::path& p) {
 cv::Mat read_image(const fs::path& p, int flags, const std::string& what) {
   if (!fs::exists(p)) fail(what, ": '", p.string(), "' is missing");
   std::string bytes = read_file(p.string(), what);
-  cv::Mat m = cv::imdecode(cv::Mat(1, int(bytes.size()), CV_8U, bytes.data()), flags);
+  cv::Mat m = xg::decode_image_bytes(cv::Mat(1, int(bytes.size()), CV_8U, bytes.data()), flags);
   if (m.empty()) fail(what, ": '", p.string(), "' is not a readable image");
   return m;
 }

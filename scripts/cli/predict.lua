@@ -6,7 +6,7 @@ local predictors = require("predictors")
 
 local opt = cli.parse({
   command = "predict",
-  usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --cloud F.pcd | --mesh F --units U)\n" ..
+  usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --cloud F.pcd | --mesh F --units U | --synthetic [--synthetic-seed S])\n" ..
     "        --gripper NAME|PATH\n" ..
     "        [--method search|awp] [--model DIR] [--top-k 5] --out DIR",
   summary = "Predicts grasps for one gripper. The default method, search, runs the scene network once\n" ..

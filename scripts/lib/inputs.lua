@@ -14,6 +14,8 @@ M.options = {
   { "intrinsics", arg = "FILE", help = "camera JSON: fx, fy, cx, cy, width, height, depth_scale[, world_from_camera]" },
   { "camera", arg = "FILE", help = "same as --intrinsics" },
   { "cloud", arg = "FILE", help = "point cloud (PCD or PLY) in a camera frame" },
+  { "synthetic", help = "a synthetic scene of test objects, rendered for --synthetic-seed (ground truth included)", flag = true },
+  { "synthetic-seed", arg = "S", help = "the --synthetic scene's seed", default = 0, type = "integer", min = 0 },
 }
 
 -- Objects from mesh files, placed on the table and rendered as a synthetic scene.
@@ -26,7 +28,7 @@ M.mesh_options = {
   { "force", help = "accept a mesh smaller than 5 mm or larger than 0.5 m across", flag = true },
 }
 
-M.usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --cloud F.pcd | --mesh F --units U)"
+M.usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --cloud F.pcd | --mesh F --units U | --synthetic)"
 
 local unit_m = { mm = 0.001, cm = 0.01, m = 1.0 }
 local declared = { gltf = "m", glb = "m", dae = "m" }  -- glTF is metres; assimp applies DAE's <unit>
@@ -100,11 +102,15 @@ end
 -- ({size_px, res_mm}) for camera inputs. Fails with a usage error naming `command`.
 function M.scene(opt, command, view)
   local camera_file = opt.intrinsics or opt.camera
-  local sources = (opt.scene and 1 or 0) + (opt.depth and 1 or 0) + (opt.cloud and 1 or 0) + (opt.mesh and 1 or 0)
+  local sources = (opt.scene and 1 or 0) + (opt.depth and 1 or 0) + (opt.cloud and 1 or 0) + (opt.mesh and 1 or 0) +
+    (opt.synthetic and 1 or 0)
   if sources ~= 1 then
-    cli.fail(command, "give exactly one input: --scene, --depth (with --intrinsics), --cloud or --mesh")
+    cli.fail(command, "give exactly one input: --scene, --depth (with --intrinsics), --cloud, --mesh or --synthetic")
   end
   if opt.mesh then return M.mesh_scene(opt, command, view) end
+  if opt.synthetic then
+    return xg.scene.synthetic({ seed = opt.synthetic_seed, split = "test", size_px = view.size_px, res_mm = view.res_mm })
+  end
   if (opt.depth and not camera_file) or (camera_file and not opt.depth) then
     cli.fail(command, "--depth and --intrinsics go together")
   end

@@ -1,0 +1,40 @@
+#include "core/common/search_paths.h"
+
+#include <cstdlib>
+#include <filesystem>
+
+namespace xg {
+
+std::string user_config_dir() {
+  if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x) return std::string(x) + "/xgrasp";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.config/xgrasp";
+  return {};
+}
+
+std::vector<SearchRoot> search_roots(const std::string& home) {
+  std::vector<SearchRoot> roots;
+  if (const char* env = std::getenv("XGRASP_PATH"); env && *env) {
+    std::string all = env;
+    size_t start = 0;
+    while (start <= all.size()) {
+      size_t end = all.find(':', start);
+      if (end == std::string::npos) end = all.size();
+      if (end > start) roots.push_back({all.substr(start, end - start), "XGRASP_PATH"});
+      start = end + 1;
+    }
+  }
+  if (std::string user = user_config_dir(); !user.empty()) roots.push_back({user, "user"});
+  roots.push_back({home + "/assets", "shipped"});
+  return roots;
+}
+
+std::string find_in_search_roots(const std::string& home, const std::string& relative) {
+  std::error_code ec;
+  for (const SearchRoot& r : search_roots(home)) {
+    std::filesystem::path p = std::filesystem::path(r.path) / relative;
+    if (std::filesystem::exists(p, ec)) return p.string();
+  }
+  return {};
+}
+
+}  // namespace xg

@@ -1,0 +1,26 @@
+#pragma once
+// Where xgrasp looks for grippers and models given by name, first match wins:
+//   1. each folder of $XGRASP_PATH (colon-separated), in order;
+//   2. the user's folder, $XDG_CONFIG_HOME/xgrasp (default ~/.config/xgrasp);
+//   3. the shipped assets, <home>/assets (<prefix>/share/xgrasp/assets when installed).
+// Each root holds grippers/NAME.lua (and grippers/urdf/NAME.lua) and models/NAME/. `xgrasp
+// --version --verbose` prints them. Folders that do not exist are kept in the list (so that
+// the listing shows where one would go) but never match.
+#include <string>
+#include <vector>
+
+namespace xg {
+
+struct SearchRoot {
+  std::string path;
+  std::string origin;  // "XGRASP_PATH", "user" or "shipped"
+};
+
+// The roots above for an xgrasp home folder (the one holding scripts/ and assets/).
+std::vector<SearchRoot> search_roots(const std::string& home);
+// $XDG_CONFIG_HOME/xgrasp, else $HOME/.config/xgrasp; empty when neither variable is set.
+std::string user_config_dir();
+// The first root/relative that exists, or "" when none does.
+std::string find_in_search_roots(const std::string& home, const std::string& relative);
+
+}  // namespace xg

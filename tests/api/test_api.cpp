@@ -1,0 +1,155 @@
+// The C++ API (api/xgrasp/xgrasp.h) over the real libraries: what it returns agrees with the
+// rule, the poses with the pixels, and bad input is an xgrasp::Error naming the call.
+#include "xgrasp/xgrasp.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace {
+
+double norm3(const std::array<double, 3>& a) {
+  return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
+
+TEST(Api, GripperAndItsAtlas) {
+  const xgrasp::Gripper g = xgrasp::Gripper::load("robotiq_3f");
+  EXPECT_EQ(g.name(), "robotiq_3f");
+  EXPECT_EQ(g.fingers(), 3);
+  EXPECT_LT(g.min_width_m(), g.max_width_m());
+  EXPECT_NEAR(g.width_m(0), g.min_width_m(), 1e-9);
+  EXPECT_NEAR(g.width_m(11), g.max_width_m(), 1e-9);
+  const int S = g.atlas_size();
+  ASSERT_GT(S, 0);
+  ASSERT_EQ(S % 2, 1);
+  // M(a) ⊆ P(a), and P(i, 0) = M(i, 0) (README "Conventions").
+  for (int i : {0, 18, 45}) {
+    for (int j : {0, 6, 11}) {
+      const xgrasp::Image m = g.atlas_mask(i, j), p = g.atlas_path(i, j);
+      ASSERT_EQ(m.rows, S);
+      ASSERT_EQ(m.channels, 1);
+      int mask_px = 0;
+      for (size_t k = 0; k < m.data.size(); ++k) {
+        if (m.data[k]) ++mask_px;
+        if (m.data[k])
+          EXPECT_TRUE(p.data[k]) << "mask pixel outside the path at " << i << ", " << j;
+        if (j == 0) EXPECT_EQ(bool(m.data[k]), bool(p.data[k]));
+      }
+      EXPECT_GT(mask_px, 0);
+    }
+  }
+  EXPECT_NEAR(xgrasp::Gripper::angle_rad(18), M_PI / 2, 1e-12);
+}
+
+TEST(Api, ErrorsNameTheCallAndTheValue) {
+  try {
+    xgrasp::Gripper::load("no_such_gripper");
+    FAIL();
+  } catch (const xgrasp::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Gripper::load"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no_such_gripper"), std::string::npos) << e.what();
+  }
+  xgrasp::Image rgb{4, 4, 3, std::vector<uint8_t>(48, 0)};
+  xgrasp::FloatImage depth{4, 5, std::vector<float>(20, 0.5f)};
+  try {
+    xgrasp::Scene::from_rgbd(rgb, depth, {100, 100, 2, 2, 4, 4});
+    FAIL();
+  } catch (const xgrasp::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Scene::from_rgbd: depth is 4 x 5"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(xgrasp::Predictor::load("magic"), xgrasp::Error);
+  const xgrasp::Gripper g = xgrasp::Gripper::load("wsg50");
+  EXPECT_THROW(g.atlas_mask(72, 0), xgrasp::Error);
+  EXPECT_THROW(xgrasp::Scene().rows(), xgrasp::Error);  // empty handle, not a crash
+}
+
+TEST(Api, TruthPredictionPassesTheRuleAndItsPoseIsThePixel) {
+  const xgrasp::Gripper g = xgrasp::Gripper::load("wsg50");
+  const xgrasp::Scene scene = xgrasp::Scene::synthetic(11);
+  ASSERT_TRUE(scene.has_ground_truth());
+  ASSERT_TRUE(scene.has_camera());
+  const xgrasp::Prediction p = xgrasp::Predictor::load("truth").predict(scene, g, {3});
+  ASSERT_TRUE(p.feasible);
+  ASSERT_FALSE(p.grasps.empty());
+  ASSERT_LE(p.grasps.size(), 3u);
+  for (const xgrasp::Grasp& grasp : p.grasps) {
+    // The truth predictor's grasps are feasible on the true objects by construction.
+    const xgrasp::RuleCheck rule = xgrasp::check_grasp(scene, g, grasp);
+    EXPECT_TRUE(rule.feasible);
+    EXPECT_GT(rule.target, 0);
+    EXPECT_GT(rule.feasible_actions, 0);
+    EXPECT_GT(rule.quality, 0);
+    // The table-frame position is the pixel's world point (Scene: 1.5 mm, centred).
+    const double mpp = scene.metres_per_pixel();
+    EXPECT_NEAR(grasp.pose_table.position_m[0], (grasp.u - (scene.cols() - 1) / 2.0) * mpp, 1e-6);
+    EXPECT_NEAR(grasp.pose_table.position_m[1], ((scene.rows() - 1) / 2.0 - grasp.v) * mpp, 1e-6);
+    EXPECT_NEAR(grasp.pose_table.approach[2], -1, 1e-9);  // straight down
+    // The closing direction turns with the angle, counter-clockwise as seen from above.
+    EXPECT_NEAR(grasp.pose_table.closing[0], std::cos(grasp.angle_rad), 1e-9);
+    EXPECT_NEAR(grasp.pose_table.closing[1], std::sin(grasp.angle_rad), 1e-9);
+    ASSERT_TRUE(grasp.pose_camera.has_value());
+    EXPECT_NEAR(norm3(grasp.pose_camera->approach), 1, 1e-9);
+    const auto& q = grasp.pose_table.orientation_xyzw;
+    EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1, 1e-9);
+  }
+  // A width the rule refuses: the narrowest width at the best point is usually a collision;
+  // whichever it is, check_grasp must agree with the count it reports.
+  xgrasp::Grasp other = p.grasps[0];
+  int feasible = 0;
+  for (int i = 0; i < 72; ++i)
+    for (int j = 0; j < 12; ++j) {
+      other.angle_index = i;
+      other.width_index = j;
+      feasible += xgrasp::check_grasp(scene, g, other).feasible;
+    }
+  EXPECT_EQ(feasible, xgrasp::check_grasp(scene, g, p.grasps[0]).feasible_actions);
+}
+
+TEST(Api, DefaultPredictorOnACameraViewAndPictures) {
+  const xgrasp::Gripper g = xgrasp::Gripper::load("robotiq_2f_85-urdf");
+  const xgrasp::Scene scene = xgrasp::Scene::synthetic(5);
+  const xgrasp::Prediction p = xgrasp::Predictor::load().predict(scene, g);
+  EXPECT_EQ(p.method, "search");
+  ASSERT_EQ(p.heatmap.rows, scene.rows());
+  if (!p.feasible) GTEST_SKIP() << "no feasible grasp on this scene";
+  const xgrasp::Image overlay = xgrasp::draw_grasp(scene, g, p);
+  EXPECT_EQ(overlay.channels, 3);
+  EXPECT_EQ(overlay.cols, 2 * 2 * scene.cols());  // scene | heatmap, scale 2
+  EXPECT_THROW(xgrasp::draw_grasp(scene, g, p, int(p.grasps.size())), xgrasp::Error);
+  const auto dir = std::filesystem::temp_directory_path() / "xgrasp-test-api-png";
+  std::filesystem::create_directories(dir);
+  xgrasp::save_png(overlay, (dir / "o.png").string());
+  EXPECT_GT(std::filesystem::file_size(dir / "o.png"), 1000u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Api, SceneRoundTripAndRgbd) {
+  const xgrasp::Scene scene = xgrasp::Scene::synthetic(2);
+  const auto dir = std::filesystem::temp_directory_path() / "xgrasp-test-api-scene";
+  std::filesystem::remove_all(dir);
+  scene.save(dir.string());
+  const xgrasp::Scene back = xgrasp::Scene::load(dir.string());
+  EXPECT_EQ(back.rows(), scene.rows());
+  EXPECT_EQ(back.rgb().data, scene.rgb().data);
+  EXPECT_EQ(back.height().data, scene.height().data);
+  std::filesystem::remove_all(dir);
+  // A flat table seen from 0.5 m straight down, with the camera pose given: an empty scene
+  // whose heights are about zero.
+  const int W = 64, H = 48;
+  xgrasp::Image rgb{H, W, 3, std::vector<uint8_t>(size_t(W) * H * 3, 120)};
+  xgrasp::FloatImage depth{H, W, std::vector<float>(size_t(W) * H, 0.5f)};
+  xgrasp::Transform down = {1, 0, 0, 0, 0, -1, 0, 0, 0, 0, -1, 0.5, 0, 0, 0, 1};
+  const xgrasp::Scene flat = xgrasp::Scene::from_rgbd(rgb, depth, {60, 60, 31.5, 23.5, W, H}, down);
+  EXPECT_TRUE(flat.has_camera());
+  double highest = 0;
+  for (float h : flat.height().data) highest = std::max(highest, double(h));
+  EXPECT_LT(highest, 0.002);
+  xgrasp::Transform bad = down;
+  bad[0] = 2;  // not a rotation
+  EXPECT_THROW(xgrasp::Scene::from_rgbd(rgb, depth, {60, 60, 31.5, 23.5, W, H}, bad),
+               xgrasp::Error);
+}
+
+}  // namespace

@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""The Python module over the real libraries: arrays in and out, the rule agrees with the
+predictor, the atlas keeps M ⊆ P, and errors are xgrasp.Error (ctest python.module)."""
+import math
+import os
+import tempfile
+
+import numpy as np
+import xgrasp
+
+
+def expect(cond, what):
+    if not cond:
+        raise AssertionError(what)
+
+
+def main():
+    expect(xgrasp.version().count(".") == 2, xgrasp.version())
+    g = xgrasp.Gripper.load("robotiq_3f")
+    expect(g.fingers == 3 and g.name == "robotiq_3f", (g.fingers, g.name))
+    atlas = g.atlas()
+    expect(atlas.dtype == np.uint8 and atlas.shape[:3] == (72, 12, 2), atlas.shape)
+    masks, paths = atlas[:, :, 0] > 0, atlas[:, :, 1] > 0
+    expect(not np.any(masks & ~paths), "a mask pixel lies outside its path")
+    expect(np.array_equal(masks[:, 0], paths[:, 0]), "P(i, 0) != M(i, 0)")
+    expect(masks.sum() > 0, "empty atlas")
+    sheet = g.atlas_sheet()
+    expect(sheet.ndim == 3 and sheet.shape[2] == 3, sheet.shape)
+
+    scene = xgrasp.Scene.synthetic(11)
+    expect(scene.has_ground_truth and scene.rows == 224, "synthetic scene")
+    rgb, height = scene.rgb(), scene.height()
+    expect(rgb.shape == (224, 224, 3) and height.dtype == np.float32, (rgb.shape, height.dtype))
+    expect(height.max() > 0.005, "no object on the synthetic scene")
+
+    p = xgrasp.Predictor.load("truth").predict(scene, g, top_k=3)
+    expect(p.feasible and 1 <= len(p.grasps) <= 3, "truth predicted nothing")
+    for grasp in p.grasps:
+        rule = xgrasp.check_grasp(scene, g, grasp)
+        expect(rule.feasible and rule.target > 0, "a truth grasp fails the rule")
+        x = (grasp.u - (scene.cols - 1) / 2) * scene.metres_per_pixel
+        expect(abs(grasp.pose_table["position_m"][0] - x) < 1e-6, "pose x is not the pixel's")
+        expect(abs(grasp.pose_table["closing"][0] - math.cos(grasp.angle_rad)) < 1e-9, "closing")
+        expect(grasp.pose_camera is not None, "no camera pose on a camera scene")
+
+    # The default predictor through NumPy arrays: a flat table seen from 0.5 m.
+    rgb = np.full((48, 64, 3), 120, np.uint8)
+    depth = np.full((48, 64), 0.5, np.float32)
+    down = np.array([[1, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 0.5], [0, 0, 0, 1]], float)
+    flat = xgrasp.Scene.from_rgbd(rgb, depth, (60, 60, 31.5, 23.5), down)
+    expect(flat.has_camera and flat.height().max() < 0.002, "flat table")
+
+    search = xgrasp.Predictor.load().predict(scene, g)
+    expect(search.method == "search" and search.heatmap.shape == (224, 224), search.method)
+    if search.feasible:
+        overlay = xgrasp.draw_grasp(scene, g, search)
+        expect(overlay.shape[2] == 3 and overlay.shape[1] == 4 * 224, overlay.shape)
+        with tempfile.TemporaryDirectory() as d:
+            xgrasp.save_png(overlay, os.path.join(d, "o.png"))
+            with open(os.path.join(d, "o.png"), "rb") as f:
+                expect(f.read(8) == b"\x89PNG\r\n\x1a\n", "not a PNG")
+
+    for bad in (lambda: xgrasp.Gripper.load("no_such_gripper"),
+                lambda: xgrasp.Scene.from_rgbd(rgb, depth[:10], (60, 60, 31.5, 23.5)),
+                lambda: xgrasp.Scene.from_rgbd(rgb[:, :, 0], depth, (60, 60, 31.5, 23.5)),
+                lambda: xgrasp.Predictor.load("magic")):
+        try:
+            bad()
+            raise AssertionError("no error")
+        except xgrasp.Error as e:
+            expect(str(e), "empty message")
+    print("test_module: ok")
+
+
+if __name__ == "__main__":
+    main()
