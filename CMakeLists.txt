@@ -76,6 +76,9 @@ find_package(Torch REQUIRED)
 find_path(GLOO_INCLUDE_DIR gloo/algorithm.h REQUIRED)
 find_library(GLOO_LIBRARY gloo REQUIRED)
 find_package(mujoco REQUIRED)
+# PCL: linked by the plugin core/cloud/pcl_plugin.cpp only (core/cloud.cmake); its headers also
+# serve tests/api (api/xgrasp/pcl.h).
+find_package(PCL 1.10 REQUIRED COMPONENTS common io segmentation sample_consensus search kdtree filters)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)

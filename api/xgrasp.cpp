@@ -17,6 +17,7 @@
 #include "core/formats/rgbd_files.h"
 #include "core/gripper/atlas.h"
 #include "core/io/image_io.h"
+#include "core/label/labeler.h"
 #include "core/label/rule.h"
 #include "core/model/model.h"
 #include "core/model/predictor.h"
@@ -457,12 +458,13 @@ RuleCheck check_grasp(const Scene& scene, const Gripper& gripper, const Grasp& g
       throw Error("point (" + std::to_string(grasp.u) + ", " + std::to_string(grasp.v) +
                   ") is outside the scene");
     auto rule = xg::cached_rule_atlas(atlas_of(impl_of(gripper, "")));
-    cv::Mat dense = labels.isContinuous() ? labels : labels.clone();
-    xg::ObjectPlanes planes(dense.ptr<uint16_t>(), dense.rows, dense.cols, rule->radius() + 1);
+    // The target as the labeller and rule:check take it: the object under the point, else the
+    // nearest one (core/label/labeler.h).
+    const std::vector<xg::GraspPoint> points = xg::assign_targets(labels, {{grasp.u, grasp.v}});
     RuleCheck out;
-    out.target = dense.at<uint16_t>(grasp.v, grasp.u);
-    if (out.target == 0) return out;
-    xg::ActionSet feasible = rule->evaluate(planes, grasp.u, grasp.v, uint16_t(out.target));
+    if (points.empty() || points[0].target == 0) return out;
+    out.target = points[0].target;
+    const xg::ActionSet feasible = xg::label_points(*rule, labels, points, 1).front();
     out.feasible_actions = feasible.count();
     out.feasible = feasible.test(grasp.angle_index, grasp.width_index);
     out.quality = xg::action_quality(feasible, grasp.angle_index, grasp.width_index);

@@ -2,7 +2,6 @@
 # PCL, PCD/PLY io, the support plane and object segmentation. The PCL half is the plugin
 # libxgrasp_pcl.so (cloud/pcl_api.h), loaded on first use; PCL stays private to it: only its
 # sources include PCL (through core/cloud/pcl_*_headers.h), never a public header.
-find_package(PCL 1.10 REQUIRED COMPONENTS common io segmentation sample_consensus search kdtree filters)
 list(APPEND XG_CORE_SOURCES
   cloud/point_cloud.cpp
   cloud/reproject.cpp

@@ -43,7 +43,7 @@ foreach(target ${XG_FUZZ_TARGETS})
   # opencv_imgcodecs: the harnesses write their fixtures with cv::imwrite (core loads the codecs
   # as a plugin, core/common/plugin.h).
   target_link_libraries(${exe} PRIVATE ${lib} opencv_imgcodecs)
-  add_dependencies(${exe} xg_lua_plugins)
+  add_dependencies(${exe} xg_core_plugins)
   target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR})
 endforeach()
 add_custom_target(fuzz_all)

@@ -21,7 +21,7 @@ py::array image_to_numpy(const xgrasp::Image& img) {
   if (img.channels != 1) shape.push_back(img.channels);
   py::array_t<uint8_t> out(shape);
   std::memcpy(out.mutable_data(), img.data.data(), img.data.size());
-  return std::move(out);
+  return out;
 }
 
 xgrasp::Image numpy_to_rgb(const U8Array& a, const char* what) {
@@ -50,7 +50,7 @@ xgrasp::Image numpy_to_image(const U8Array& a, const char* what) {
 py::array float_to_numpy(const xgrasp::FloatImage& img) {
   py::array_t<float> out({py::ssize_t(img.rows), py::ssize_t(img.cols)});
   std::memcpy(out.mutable_data(), img.data.data(), img.data.size() * sizeof(float));
-  return std::move(out);
+  return out;
 }
 
 xgrasp::FloatImage numpy_to_float(const F32Array& a, const char* what) {

@@ -635,6 +635,7 @@ void push_section_copy(lua_State* L, int s) {
 }  // namespace
 
 std::vector<std::string> undocumented_functions(lua_State* L) {
+  load_all_plugins(L);  // stubs stand in for the plugins' functions until then
   std::vector<std::string> names;
   int top = lua_gettop(L);
   lua_pushcfunction(L, push_undocumented);

@@ -775,6 +775,7 @@ std::string no_help(lua_State* L, int idx) {
 }
 
 std::string help_text_impl(lua_State* L, int idx) {
+  load_all_plugins(L);  // the plugins' modules are documented once they are loaded
   int top = lua_gettop(L);
   std::string out;
   if (idx == 0) {

@@ -92,7 +92,9 @@ set_tests_properties(install.prefix install.package PROPERTIES LABELS install TI
 
 # The C++ API (api/): one binary over the real libraries.
 add_executable(xg_api_tests api/test_api.cpp)
+# xgrasp/pcl.h (header-only) is tested with PCL's headers; PCL's point types need no library.
 target_link_libraries(xg_api_tests PRIVATE xg_api GTest::gtest_main)
+target_include_directories(xg_api_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 add_dependencies(xg_api_tests xg_lua_plugins)
 gtest_discover_tests(xg_api_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
 

@@ -181,7 +181,8 @@ struct RuleCheck {
   bool feasible = false;
   double quality = 0;        // among the point's feasible actions (0 when infeasible)
   int feasible_actions = 0;  // of the 864 at that point
-  int target = 0;            // the object label under the point (0: none)
+  int target = 0;  // the object the rule judges: the one under the point, else the nearest
+                   // (0: the scene has none)
 };
 RuleCheck check_grasp(const Scene& scene, const Gripper& gripper, const Grasp& grasp);
 

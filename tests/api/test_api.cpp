@@ -31,10 +31,13 @@ TEST(Api, GripperAndItsAtlas) {
       ASSERT_EQ(m.channels, 1);
       int mask_px = 0;
       for (size_t k = 0; k < m.data.size(); ++k) {
-        if (m.data[k]) ++mask_px;
-        if (m.data[k])
+        if (m.data[k]) {
+          ++mask_px;
           EXPECT_TRUE(p.data[k]) << "mask pixel outside the path at " << i << ", " << j;
-        if (j == 0) EXPECT_EQ(bool(m.data[k]), bool(p.data[k]));
+        }
+        if (j == 0) {
+          EXPECT_EQ(bool(m.data[k]), bool(p.data[k]));
+        }
       }
       EXPECT_GT(mask_px, 0);
     }
@@ -150,6 +153,48 @@ TEST(Api, SceneRoundTripAndRgbd) {
   bad[0] = 2;  // not a rotation
   EXPECT_THROW(xgrasp::Scene::from_rgbd(rgb, depth, {60, 60, 31.5, 23.5, W, H}, bad),
                xgrasp::Error);
+}
+
+}  // namespace
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include "xgrasp/pcl.h"
+
+namespace {
+
+// A PCL cloud of a table 0.5 m below a camera looking down, with a 4 cm box on it: the scene has
+// the box and a feasible grasp on it, from_pcl keeps colours and the organised grid.
+TEST(Api, PclCloudToScene) {
+  const int W = 160, H = 120;
+  const double f = 150;
+  pcl::PointCloud<pcl::PointXYZRGB> cloud(W, H);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const double x = (u - W / 2.0) / f, y = (v - H / 2.0) / f;
+      double z = 0.5;
+      if (std::abs(x * 0.5) < 0.02 && std::abs(y * 0.5) < 0.02) z = 0.46;  // the box's top
+      pcl::PointXYZRGB& p = cloud(u, v);
+      p.x = float(x * z);
+      p.y = float(y * z);
+      p.z = float(z);
+      p.r = 200, p.g = 100, p.b = 50;
+    }
+  const xgrasp::Cloud plain = xgrasp::from_pcl(cloud);
+  ASSERT_EQ(plain.width, W);
+  ASSERT_EQ(plain.height, H);
+  ASSERT_EQ(plain.colors.size(), plain.points.size());
+  EXPECT_EQ(plain.colors[0][0], 200);
+  const xgrasp::Scene scene = xgrasp::Scene::from_cloud(plain);
+  double highest = 0;
+  for (float h : scene.height().data) highest = std::max(highest, double(h));
+  EXPECT_NEAR(highest, 0.04, 0.004);
+  const xgrasp::Gripper g = xgrasp::Gripper::load("wsg50");
+  const xgrasp::Prediction p = xgrasp::Predictor::load().predict(scene, g);
+  ASSERT_TRUE(p.feasible);
+  // The rule, on the objects the cloud was segmented into, accepts the predicted grasp.
+  EXPECT_TRUE(xgrasp::check_grasp(scene, g, p.grasps[0]).feasible);
 }
 
 }  // namespace
