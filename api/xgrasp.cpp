@@ -340,6 +340,7 @@ Scene Scene::synthetic(uint64_t seed, int max_objects) {
     xg::SyntheticSceneOptions o;
     o.seed = seed;
     o.max_objects = max_objects;
+    o.split = xg::Split::Test;  // the objects no shipped network was trained on
     xg::SyntheticScene made = xg::generate_scene(o);
     xg::Scene scene = made.scene;
     return wrap_scene(std::move(scene), std::move(made));

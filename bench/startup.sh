@@ -12,6 +12,7 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 export XGRASP_CACHE="$T/cache"
 "$xgrasp" atlas --gripper wsg50 --out "$T/warm" > /dev/null  # fills the atlas cache
+"$xgrasp" --version --verbose | sed -n 2,4p
 printf "%-44s %10s %10s\n" "command" "median ms" "libraries"
 measure() {
   local name=$1
@@ -31,4 +32,6 @@ measure "xgrasp scene --help" "$xgrasp" scene --help
 measure "xgrasp dataset --help" "$xgrasp" dataset --help
 measure "xgrasp gripper check --help" "$xgrasp" gripper check --help
 measure "xgrasp atlas --gripper wsg50 (cached)" "$xgrasp" atlas --gripper wsg50 --out "$T/a"
-measure "xgrasp predict --help (LibTorch)" "$xgrasp" predict --help
+measure "xgrasp predict --help" "$xgrasp" predict --help
+# Real work that needs every plugin: the scene network (LibTorch), a render, the pictures.
+measure "xgrasp predict --synthetic --gripper wsg50" "$xgrasp" predict --synthetic --gripper wsg50 --out "$T/p"

@@ -71,9 +71,9 @@ set(CPACK_PACKAGE_NAME xgrasp)
 set(CPACK_PACKAGE_VENDOR "xgrasp")
 set(CPACK_PACKAGE_CONTACT "xgrasp developers <xgrasp-dev@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Gripper-aware planar grasp detection")
-set(CPACK_PACKAGE_DESCRIPTION
-  "xgrasp predicts planar grasps for 2-, 3- and 4-finger grippers from RGB-D or point clouds, "
-  "with a Lua command-line tool, a C++ API (find_package(xgrasp)) and a Python module.")
+set(CPACK_PACKAGE_DESCRIPTION "xgrasp predicts planar grasps for 2-, 3- and 4-finger grippers \
+from RGB-D or point clouds, with a Lua command-line tool, a C++ API (find_package(xgrasp)) and a \
+Python module.")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)

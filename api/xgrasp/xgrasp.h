@@ -122,7 +122,8 @@ struct Scene {
   // file. The objects are segmented from the cloud (Euclidean clusters above the plane).
   static Scene from_cloud(const Cloud& cloud);
   static Scene from_cloud_file(const std::string& path);
-  // A procedural scene (what datasets and tests use), with ground truth and physics.
+  // A procedural scene of test objects (as `xgrasp scene --synthetic` makes), with ground truth
+  // and physics.
   static Scene synthetic(uint64_t seed, int max_objects = 3);
   // A scene folder (`xgrasp scene` writes them), and writing one.
   static Scene load(const std::string& dir);
