@@ -3,6 +3,7 @@
 // subcommands live in scripts/ and use only the xg bindings.
 //
 // Exit codes: 0 ok, 1 script error, 2 bad usage, 124 timeout (or the script's own code).
+#include <sys/auxv.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -123,6 +124,18 @@ size_t parse_flags(const std::vector<std::string>& a, size_t i, GlobalFlags& f) 
   return i;
 }
 
+// This executable's file: /proc/self/exe, else (no /proc, as in a bare chroot) the name it was
+// started by (AT_EXECFN), made absolute.
+fs::path executable_path() {
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) return exe;
+  const char* name = reinterpret_cast<const char*>(getauxval(AT_EXECFN));
+  if (!name || !*name) return {};
+  exe = fs::weakly_canonical(fs::absolute(name, ec), ec);
+  return ec ? fs::path() : exe;
+}
+
 // The folder that holds scripts/ and assets/: $XGRASP_HOME, else <exe dir>/../.. when it has
 // scripts/ (the build tree's bin/), else <exe dir>/../share/xgrasp (an install), else the source
 // tree the executable was built from.
@@ -135,8 +148,8 @@ std::string resolve_home(std::string* how = nullptr) {
     return env;
   }
   std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
+  fs::path exe = executable_path();
+  if (!exe.empty()) {
     fs::path build_tree = exe.parent_path() / ".." / "..";
     if (fs::is_directory(build_tree / "scripts" / "cli", ec)) {
       said("beside the build tree");
@@ -326,7 +339,7 @@ int print_version(bool verbose) {
   std::string how;
   const std::string home = resolve_home(&how);
   std::error_code ec;
-  std::printf("executable:   %s\n", fs::read_symlink("/proc/self/exe", ec).c_str());
+  std::printf("executable:   %s\n", executable_path().c_str());
   std::printf("home:         %s (%s)\n", home.c_str(), how.c_str());
   std::printf("commands:     %s/scripts/cli\n", home.c_str());
   std::string plugins;
