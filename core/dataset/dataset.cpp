@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "core/cloud/reproject.h"
 #include "core/common/error.h"
@@ -99,6 +101,20 @@ std::string scene_dir_name(int scene) {
   return b;
 }
 
+namespace {
+
+// Whether process `pid` of this host has ended: no such process, or a zombie (killed, not yet
+// reaped: an orphan whose new parent is slow to reap it still answers kill(pid, 0)).
+bool process_gone(pid_t pid) {
+  if (::kill(pid, 0) != 0) return errno == ESRCH;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const size_t paren = text.rfind(')');
+  return paren != std::string::npos && paren + 2 < text.size() && text[paren + 2] == 'Z';
+}
+
+}  // namespace
+
 void open_dataset(const std::string& dir, const DatasetParams& params) {
   if (params.scenes < 1 || params.scenes > kMaxDatasetScenes)
     fail("open_dataset: scene count must be in [1, 999999], got ", params.scenes);
@@ -130,7 +146,7 @@ void open_dataset(const std::string& dir, const DatasetParams& params) {
     bool stale = false;
     if (name.compare(at, mine.size(), mine) == 0) {
       const long pid = std::strtol(name.c_str() + at + mine.size(), nullptr, 10);
-      stale = pid <= 0 || (::kill(pid_t(pid), 0) != 0 && errno == ESRCH);
+      stale = pid <= 0 || process_gone(pid_t(pid));
     } else {
       const auto t = fs::last_write_time(e.path(), ec);
       stale = ec || t < day_ago;
