@@ -13,6 +13,7 @@
 #include "core/cloud/reproject.h"
 #include "core/cloud/segment.h"
 #include "core/common/build_info.h"
+#include "core/common/error.h"
 #include "core/common/search_paths.h"
 #include "core/formats/rgbd_files.h"
 #include "core/gripper/atlas.h"
@@ -64,12 +65,13 @@ auto guarded(const char* call, Body&& body) -> decltype(body()) {
   }
 }
 
-const GripperImpl& impl_of(const Gripper& g, const char* call) {
-  if (!g.impl) throw Error(std::string(call) + ": the Gripper is empty (use Gripper::load)");
+// Called inside guarded(), which names the call in the message.
+const GripperImpl& impl_of(const Gripper& g) {
+  if (!g.impl) xg::fail("the Gripper is empty (use Gripper::load)");
   return *static_cast<const GripperImpl*>(g.impl.get());
 }
-SceneImpl& impl_of(const Scene& s, const char* call) {
-  if (!s.impl) throw Error(std::string(call) + ": the Scene is empty (use a Scene:: constructor)");
+SceneImpl& impl_of(const Scene& s) {
+  if (!s.impl) xg::fail("the Scene is empty (use a Scene:: constructor)");
   return *static_cast<SceneImpl*>(s.impl.get());
 }
 
@@ -168,18 +170,15 @@ std::string version() {
 }
 
 std::string home() {
-  if (const char* env = std::getenv("XGRASP_HOME"); env && *env) return env;
-  // The install's share/xgrasp beside this library's lib/, else the source tree it was built from.
+  // Found from this library's folder: lib/ of an install or of the build tree.
   Dl_info info{};
   std::error_code ec;
+  std::string lib_dir;
   if (dladdr(reinterpret_cast<void*>(&home), &info) && info.dli_fname) {
-    fs::path lib = fs::canonical(info.dli_fname, ec);
-    if (!ec) {
-      fs::path share = lib.parent_path().parent_path() / "share" / "xgrasp";
-      if (fs::is_directory(share / "scripts", ec)) return share.string();
-    }
+    const fs::path lib = fs::canonical(info.dli_fname, ec);
+    if (!ec) lib_dir = lib.parent_path().string();
   }
-  return xg::build::kSourceRoot;
+  return xg::find_home(lib_dir);
 }
 
 // ---- Gripper ----
@@ -194,25 +193,25 @@ Gripper Gripper::load(const std::string& name_or_path) {
   });
 }
 std::string Gripper::name() const {
-  return impl_of(*this, "Gripper::name").gripper->name();
+  return guarded("Gripper::name", [&] { return impl_of(*this).gripper->name(); });
 }
 int Gripper::fingers() const {
-  return impl_of(*this, "Gripper::fingers").gripper->finger_count();
+  return guarded("Gripper::fingers", [&] { return impl_of(*this).gripper->finger_count(); });
 }
 double Gripper::min_width_m() const {
-  return guarded("Gripper::min_width_m", [&] { return atlas_of(impl_of(*this, "")).w_min_m(); });
+  return guarded("Gripper::min_width_m", [&] { return atlas_of(impl_of(*this)).w_min_m(); });
 }
 double Gripper::max_width_m() const {
-  return guarded("Gripper::max_width_m", [&] { return atlas_of(impl_of(*this, "")).w_max_m(); });
+  return guarded("Gripper::max_width_m", [&] { return atlas_of(impl_of(*this)).w_max_m(); });
 }
 int Gripper::atlas_size() const {
-  return guarded("Gripper::atlas_size", [&] { return atlas_of(impl_of(*this, "")).size(); });
+  return guarded("Gripper::atlas_size", [&] { return atlas_of(impl_of(*this)).size(); });
 }
 double Gripper::width_m(int j) const {
   return guarded("Gripper::width_m", [&] {
     if (j < 0 || j >= xg::kNumWidths)
       throw Error("width index " + std::to_string(j) + " is outside [0, 12)");
-    return atlas_of(impl_of(*this, "")).width_m(j);
+    return atlas_of(impl_of(*this)).width_m(j);
   });
 }
 double Gripper::angle_rad(int i) {
@@ -233,16 +232,16 @@ void check_action(int i, int j, const char* call) {
 Image Gripper::atlas_mask(int i, int j) const {
   check_action(i, j, "Gripper::atlas_mask");
   return guarded("Gripper::atlas_mask",
-                 [&] { return bitmap_image(atlas_of(impl_of(*this, "")).mask(i, j)); });
+                 [&] { return bitmap_image(atlas_of(impl_of(*this)).mask(i, j)); });
 }
 Image Gripper::atlas_path(int i, int j) const {
   check_action(i, j, "Gripper::atlas_path");
   return guarded("Gripper::atlas_path",
-                 [&] { return bitmap_image(atlas_of(impl_of(*this, "")).path(i, j)); });
+                 [&] { return bitmap_image(atlas_of(impl_of(*this)).path(i, j)); });
 }
 Image Gripper::atlas_sheet() const {
   return guarded("Gripper::atlas_sheet",
-                 [&] { return to_image(xg::viz::atlas_sheet(atlas_of(impl_of(*this, "")))); });
+                 [&] { return to_image(xg::viz::atlas_sheet(atlas_of(impl_of(*this)))); });
 }
 
 // ---- Scene ----
@@ -314,7 +313,7 @@ Scene Scene::from_cloud(const Cloud& cloud) {
     scene.world_from_camera = wc.world_from_camera;
     Scene s = wrap_scene(std::move(scene));
     // Segmented objects are what the rule checks against, not ground truth.
-    SceneImpl& impl = impl_of(s, "Scene::from_cloud");
+    SceneImpl& impl = impl_of(s);
     impl.predicted_instances = impl.scene.objects;
     impl.scene.objects = cv::Mat();
     return s;
@@ -352,30 +351,31 @@ Scene Scene::load(const std::string& dir) {
 }
 void Scene::save(const std::string& dir) const {
   guarded("Scene::save", [&] {
-    xg::save_scene(impl_of(*this, "").scene, dir);
+    xg::save_scene(impl_of(*this).scene, dir);
     return 0;
   });
 }
 int Scene::rows() const {
-  return impl_of(*this, "Scene::rows").scene.rows();
+  return guarded("Scene::rows", [&] { return impl_of(*this).scene.rows(); });
 }
 int Scene::cols() const {
-  return impl_of(*this, "Scene::cols").scene.cols();
+  return guarded("Scene::cols", [&] { return impl_of(*this).scene.cols(); });
 }
 double Scene::metres_per_pixel() const {
-  return impl_of(*this, "Scene::metres_per_pixel").scene.m_per_px;
+  return guarded("Scene::metres_per_pixel", [&] { return impl_of(*this).scene.m_per_px; });
 }
 bool Scene::has_camera() const {
-  return impl_of(*this, "Scene::has_camera").scene.camera.has_value();
+  return guarded("Scene::has_camera", [&] { return impl_of(*this).scene.camera.has_value(); });
 }
 bool Scene::has_ground_truth() const {
-  return impl_of(*this, "Scene::has_ground_truth").scene.has_ground_truth();
+  return guarded("Scene::has_ground_truth",
+                 [&] { return impl_of(*this).scene.has_ground_truth(); });
 }
 Image Scene::rgb() const {
-  return to_image(impl_of(*this, "Scene::rgb").scene.rgb);
+  return guarded("Scene::rgb", [&] { return to_image(impl_of(*this).scene.rgb); });
 }
 FloatImage Scene::height() const {
-  return to_float_image(impl_of(*this, "Scene::height").scene.height);
+  return guarded("Scene::height", [&] { return to_float_image(impl_of(*this).scene.height); });
 }
 
 // ---- Predictor ----
@@ -415,8 +415,8 @@ Prediction Predictor::predict(const Scene& scene, const Gripper& gripper,
     if (options.top_k < 1 || options.top_k > 100)
       throw Error("top_k " + std::to_string(options.top_k) + " is outside [1, 100]");
     const xg::Predictor& p = *static_cast<const PredictorImpl*>(impl.get())->predictor;
-    SceneImpl& s = impl_of(scene, "");
-    const xg::Atlas& atlas = atlas_of(impl_of(gripper, ""));
+    SceneImpl& s = impl_of(scene);
+    const xg::Atlas& atlas = atlas_of(impl_of(gripper));
     xg::PredictorOptions o;
     o.top_k = options.top_k;
     std::shared_ptr<const xg::SceneAnalysis> analysis = p.analyse(s.scene);
@@ -451,14 +451,14 @@ Prediction Predictor::predict(const Scene& scene, const Gripper& gripper,
 RuleCheck check_grasp(const Scene& scene, const Gripper& gripper, const Grasp& grasp) {
   return guarded("check_grasp", [&] {
     check_action(grasp.angle_index, grasp.width_index, "check_grasp");
-    SceneImpl& s = impl_of(scene, "");
+    SceneImpl& s = impl_of(scene);
     const cv::Mat& labels = s.scene.has_ground_truth() ? s.scene.objects : s.predicted_instances;
     if (labels.empty())
       throw Error("the scene has no ground-truth objects and no prediction yet to check against");
     if (grasp.u < 0 || grasp.v < 0 || grasp.u >= labels.cols || grasp.v >= labels.rows)
       throw Error("point (" + std::to_string(grasp.u) + ", " + std::to_string(grasp.v) +
                   ") is outside the scene");
-    auto rule = xg::cached_rule_atlas(atlas_of(impl_of(gripper, "")));
+    auto rule = xg::cached_rule_atlas(atlas_of(impl_of(gripper)));
     // The target as the labeller and rule:check take it: the object under the point, else the
     // nearest one (core/label/labeler.h).
     const std::vector<xg::GraspPoint> points = xg::assign_targets(labels, {{grasp.u, grasp.v}});
@@ -476,8 +476,8 @@ RuleCheck check_grasp(const Scene& scene, const Gripper& gripper, const Grasp& g
 TrialResult run_trial(const Scene& scene, const Gripper& gripper, const Grasp& grasp) {
   return guarded("run_trial", [&] {
     check_action(grasp.angle_index, grasp.width_index, "run_trial");
-    SceneImpl& s = impl_of(scene, "");
-    const xg::Gripper& g = *impl_of(gripper, "").gripper;
+    SceneImpl& s = impl_of(scene);
+    const xg::Gripper& g = *impl_of(gripper).gripper;
     xg::SimWorld world = s.synthetic ? xg::sim_world(*s.synthetic) : xg::rebuild_sim_world(s.scene);
     xg::SimResult r = xg::run_trial(
         world, g, xg::sim_grasp(g, grasp.u, grasp.v, grasp.angle_index, grasp.width_index),
@@ -496,7 +496,7 @@ TrialResult run_trial(const Scene& scene, const Gripper& gripper, const Grasp& g
 Image draw_grasp(const Scene& scene, const Gripper& gripper, const Prediction& prediction,
                  int rank) {
   return guarded("draw_grasp", [&] {
-    const SceneImpl& s = impl_of(scene, "");
+    const SceneImpl& s = impl_of(scene);
     if (rank < 0 || size_t(rank) >= prediction.grasps.size())
       throw Error("rank " + std::to_string(rank) + " but the prediction has " +
                   std::to_string(prediction.grasps.size()) + " grasps");
@@ -507,20 +507,20 @@ Image draw_grasp(const Scene& scene, const Gripper& gripper, const Prediction& p
                      const_cast<float*>(prediction.heatmap.data.data()))
                  .clone();
     xg::viz::OverlayOptions o;
-    o.caption = impl_of(gripper, "").gripper->name() + "  " + prediction.method + "  score " +
+    o.caption = impl_of(gripper).gripper->name() + "  " + prediction.method + "  score " +
                 std::to_string(g.score).substr(0, 5);
     for (size_t k = 0; k < prediction.grasps.size(); ++k)
       if (k != size_t(rank))
         o.others.push_back({prediction.grasps[k].u, prediction.grasps[k].v,
                             prediction.grasps[k].angle_index, prediction.grasps[k].width_index});
-    return to_image(xg::viz::grasp_overlay(s.scene, atlas_of(impl_of(gripper, "")),
+    return to_image(xg::viz::grasp_overlay(s.scene, atlas_of(impl_of(gripper)),
                                            {g.u, g.v, g.angle_index, g.width_index}, heat, o));
   });
 }
 
 Image draw_heatmap(const Scene& scene, const Prediction& prediction) {
   return guarded("draw_heatmap", [&] {
-    const SceneImpl& s = impl_of(scene, "");
+    const SceneImpl& s = impl_of(scene);
     if (prediction.heatmap.data.empty()) throw Error("the prediction has no heatmap");
     cv::Mat heat(prediction.heatmap.rows, prediction.heatmap.cols, CV_32F,
                  const_cast<float*>(prediction.heatmap.data.data()));

@@ -136,33 +136,10 @@ fs::path executable_path() {
   return ec ? fs::path() : exe;
 }
 
-// The folder that holds scripts/ and assets/: $XGRASP_HOME, else <exe dir>/../.. when it has
-// scripts/ (the build tree's bin/), else <exe dir>/../share/xgrasp (an install), else the source
-// tree the executable was built from.
+// The folder that holds scripts/ and assets/ (core/common/search_paths.h).
 std::string resolve_home(std::string* how = nullptr) {
-  auto said = [&](const char* what) {
-    if (how) *how = what;
-  };
-  if (const char* env = std::getenv("XGRASP_HOME"); env && *env) {
-    said("$XGRASP_HOME");
-    return env;
-  }
-  std::error_code ec;
-  fs::path exe = executable_path();
-  if (!exe.empty()) {
-    fs::path build_tree = exe.parent_path() / ".." / "..";
-    if (fs::is_directory(build_tree / "scripts" / "cli", ec)) {
-      said("beside the build tree");
-      return fs::weakly_canonical(build_tree, ec).string();
-    }
-    fs::path install = exe.parent_path() / ".." / "share" / "xgrasp";
-    if (fs::is_directory(install / "scripts" / "cli", ec)) {
-      said("the install's share/xgrasp");
-      return fs::weakly_canonical(install, ec).string();
-    }
-  }
-  said("the source tree it was built from");
-  return xg::build::kSourceRoot;
+  const fs::path exe = executable_path();
+  return xg::find_home(exe.empty() ? std::string() : exe.parent_path().string(), how);
 }
 
 bool is_command_name(const std::string& name) {

@@ -301,8 +301,6 @@ void load_all_plugins(lua_State* L) {
     if (!load_lazy_plugin(L, k, why, sizeof why)) throw xg::Error(why);
 }
 
-namespace {}  // namespace
-
 void open_xg(lua_State* L) {
   lua_newtable(L);
   lua_pushstring(L, xg::build::kVersion);

@@ -3,7 +3,35 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/common/build_info.h"
+
 namespace xg {
+
+std::string find_home(const std::string& binary_dir, std::string* how) {
+  namespace fs = std::filesystem;
+  auto said = [&](const char* what) {
+    if (how) *how = what;
+  };
+  if (const char* env = std::getenv("XGRASP_HOME"); env && *env) {
+    said("$XGRASP_HOME");
+    return env;
+  }
+  std::error_code ec;
+  if (!binary_dir.empty()) {
+    const fs::path build_tree = fs::path(binary_dir) / ".." / "..";
+    if (fs::is_directory(build_tree / "scripts" / "cli", ec)) {
+      said("beside the build tree");
+      return fs::weakly_canonical(build_tree, ec).string();
+    }
+    const fs::path install = fs::path(binary_dir) / ".." / "share" / "xgrasp";
+    if (fs::is_directory(install / "scripts" / "cli", ec)) {
+      said("the install's share/xgrasp");
+      return fs::weakly_canonical(install, ec).string();
+    }
+  }
+  said("the source tree it was built from");
+  return xg::build::kSourceRoot;
+}
 
 std::string user_config_dir() {
   if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x) return std::string(x) + "/xgrasp";

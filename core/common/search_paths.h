@@ -11,6 +11,12 @@
 
 namespace xg {
 
+// The xgrasp home (the folder holding scripts/ and assets/) for a binary in `binary_dir` (the
+// executable's bin/, or the library's lib/): $XGRASP_HOME, else <binary_dir>/../.. when it has
+// scripts/cli (the build tree), else <binary_dir>/../share/xgrasp (an install), else the source
+// tree xgrasp was built from. `how` (optional) says which.
+std::string find_home(const std::string& binary_dir, std::string* how = nullptr);
+
 struct SearchRoot {
   std::string path;
   std::string origin;  // "XGRASP_PATH", "user" or "shipped"

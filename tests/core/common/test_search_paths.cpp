@@ -70,5 +70,28 @@ TEST(SearchPaths, FirstExistingMatchWins) {
   EXPECT_EQ(find_in_search_roots(home, "grippers/none.lua"), "");
 }
 
+TEST(SearchPaths, HomeOfABuildTreeThenAnInstall) {
+  EnvGuard home_env("XGRASP_HOME");
+  ::unsetenv("XGRASP_HOME");
+  const auto dir = test::temp_dir();
+  std::filesystem::create_directories(dir / "src/scripts/cli");
+  std::filesystem::create_directories(dir / "src/build/bin");
+  std::filesystem::create_directories(dir / "prefix/share/xgrasp/scripts/cli");
+  std::filesystem::create_directories(dir / "prefix/bin");
+  std::filesystem::create_directories(dir / "elsewhere/bin");
+  std::string how;
+  EXPECT_EQ(find_home((dir / "src/build/bin").string(), &how),
+            std::filesystem::weakly_canonical(dir / "src").string());
+  EXPECT_EQ(how, "beside the build tree");
+  EXPECT_EQ(find_home((dir / "prefix/bin").string(), &how),
+            std::filesystem::weakly_canonical(dir / "prefix/share/xgrasp").string());
+  EXPECT_EQ(how, "the install's share/xgrasp");
+  EXPECT_EQ(find_home((dir / "elsewhere/bin").string(), &how), xg::build::kSourceRoot);
+  EXPECT_EQ(how, "the source tree it was built from");
+  ::setenv("XGRASP_HOME", "/chosen", 1);
+  EXPECT_EQ(find_home((dir / "prefix/bin").string(), &how), "/chosen");
+  EXPECT_EQ(how, "$XGRASP_HOME");
+}
+
 }  // namespace
 }  // namespace xg
