@@ -66,7 +66,8 @@ add_custom_target(xg_core_plugins ALL DEPENDS xg_codecs_plugin xg_render_plugin 
 
 # xg_model (libxgrasp_model.so): GPP + AWP, the scene network and the GR-ConvNet baseline in
 # LibTorch. model.h is torch-free; torch stays in model/*.cpp.
-add_library(xg_model SHARED model/inputs.cpp model/networks.cpp model/model.cpp model/trainer.cpp
+add_library(xg_model SHARED model/inputs.cpp model/networks.cpp model/aligned_awp.cpp model/model.cpp
+  model/trainer.cpp
   model/grconvnet.cpp model/model_files.cpp model/scene_net.cpp model/predictor.cpp
   model/distributed.cpp)
 set_target_properties(xg_model PROPERTIES OUTPUT_NAME xgrasp_model EXPORT_NAME model)

@@ -175,6 +175,8 @@ int w_Model_meta(lua_State* L) {
   lua_setfield(L, -2, "gripper_channels");
   lua_pushboolean(L, meta.awp_overlap);
   lua_setfield(L, -2, "awp_overlap");
+  lua_pushstring(L, meta.awp_aligned ? "aligned" : meta.awp_overlap ? "overlap" : "add");
+  lua_setfield(L, -2, "awp_fusion");
   lua_pushboolean(L, !meta.prototype.empty());
   lua_setfield(L, -2, "trained");
   auto [gpp, awp] = m.parameter_counts();
@@ -255,9 +257,12 @@ int w_model_train(lua_State* L) {
   o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
   o.labels = opt_field_string(L, 1, "labels", o.labels);
   o.gripper_channels = opt_field_string(L, 1, "gripper_channels", o.gripper_channels);
-  o.awp_loss = opt_field_string(L, 1, "awp_loss", o.awp_loss);
+  o.awp_aligned = opt_field_bool(L, 1, "awp_aligned", o.awp_aligned);
+  // The aligned AWP's own loss unless another is asked for.
+  o.awp_loss = opt_field_string(L, 1, "awp_loss", o.awp_aligned ? "listwise" : o.awp_loss);
   o.camera_views = opt_field_number(L, 1, "camera_views", o.camera_views);
   o.awp_overlap = opt_field_bool(L, 1, "awp_overlap", o.awp_overlap);
+  o.listwise_temperature = opt_field_number(L, 1, "listwise_temperature", o.listwise_temperature);
   lua_getfield(L, 1, "grippers");
   if (lua_istable(L, -1)) {
     for (lua_Integer k = 1;; ++k) {
@@ -354,7 +359,8 @@ const Function functions[] = {
      "xg.model.train{data = DIR, out = DIR, epochs = 10, lr = 1e-3, margin = 0.5, "
      "points_per_scene = 8, val_fraction = 0.1, seed = 0, threads = 0, resume = false, "
      "max_scenes = -1, grippers = {names}, labels = 'relabelled', gripper_channels = 'both', "
-     "awp_loss = 'triplet', camera_views = 0, awp_overlap = true, progress = function(p), "
+     "awp_loss = 'triplet', camera_views = 0, awp_overlap = true, awp_aligned = false, "
+     "listwise_temperature = 0.05, progress = function(p), "
      "epoch = function(e)} -> "
      "{epochs}\n"
      "Trains GPP and AWP on the dataset in data and writes the model to out (checkpoint each "
@@ -369,6 +375,12 @@ const Function functions[] = {
      "the share of training steps on the scene rebuilt from its noisy camera frame (the dataset "
      "needs camera views). awp_overlap false leaves out the AWP's overlap term (the scene "
      "times the mask and the path, averaged per cell of the crop; recorded in the model). "
+     "awp_aligned true trains the aligned AWP instead (scene maps at 1.5 mm times the mask and "
+     "each finger's path, summed exactly per action; docs/model.md), by default with awp_loss "
+     "'listwise' "
+     "(the softmax over all 864 distances to the prototype, at temperature "
+     "listwise_temperature; triplet, contrastive and regression also train it, triplet-all "
+     "does not). "
      "progress gets {epoch, epochs, step, steps, validation, gpp_loss, awp_loss}; "
      "epoch and the result list get {epoch, gpp_train, gpp_val, awp_train, awp_val, awp_val_hit, "
      "seconds}; awp_val_hit is the share of validation points whose action nearest the "

@@ -41,6 +41,11 @@ void GraspModel::Impl::check(const Scene& scene, const Atlas& atlas, const char*
          meta.scene_px, " x ", meta.scene_px);
 }
 
+torch::nn::Module& GraspModel::Impl::awp_module() const {
+  if (meta.awp_aligned) return const_cast<aligned::AlignedAwpImpl&>(*aligned);
+  return const_cast<nets::AwpImpl&>(*awp);
+}
+
 GraspModel::Impl::GripperFeatures GraspModel::Impl::gripper_features(const Atlas& atlas) const {
   const std::pair<uint64_t, int64_t> key{atlas.gripper_hash(),
                                          std::llround(atlas.m_per_px() * 1e9)};
@@ -49,18 +54,22 @@ GraspModel::Impl::GripperFeatures GraspModel::Impl::gripper_features(const Atlas
     auto it = gripper_cache.find(key);
     if (it != gripper_cache.end()) return it->second;
   }
-  auto image_data = awp_gripper_images(atlas, meta.crop_px, meta.downsample);
-  select_gripper_channels(image_data, kNumWidths, size_t(meta.crop_px) * meta.crop_px,
-                          meta.gripper_channels);
   auto canvas_data = gripper_canvas(atlas, meta.scene_px, meta.scene_px);
   select_gripper_channels(canvas_data, 1, size_t(meta.scene_px) * meta.scene_px,
                           meta.gripper_channels);
-  auto images = to_tensor(image_data, kNumWidths, 2, meta.crop_px, meta.crop_px);
   auto canvas = to_tensor(canvas_data, 1, 2, meta.scene_px, meta.scene_px);
   GripperFeatures feats;
   {
     torch::NoGradGuard no_grad;
-    feats.awp = const_cast<nets::AwpImpl&>(*awp).gripper_features(images);
+    if (meta.awp_aligned) {
+      feats.index = std::make_shared<const aligned::GripperIndex>(aligned::gripper_index(atlas));
+    } else {
+      auto image_data = awp_gripper_images(atlas, meta.crop_px, meta.downsample);
+      select_gripper_channels(image_data, kNumWidths, size_t(meta.crop_px) * meta.crop_px,
+                              meta.gripper_channels);
+      auto images = to_tensor(image_data, kNumWidths, 2, meta.crop_px, meta.crop_px);
+      feats.awp = const_cast<nets::AwpImpl&>(*awp).gripper_features(images);
+    }
     feats.gpp = const_cast<nets::GppImpl&>(*gpp).gripper_features(canvas);
   }
   std::lock_guard<std::mutex> lock(cache_mutex);
@@ -83,10 +92,10 @@ nets::AwpFeatures GraspModel::Impl::scene_features(const Scene& scene, int u, in
   return const_cast<nets::AwpImpl&>(*awp).scene_features(crops);
 }
 
-namespace {}  // namespace
-
 GraspModel GraspModel::create(const ModelMeta& meta) {
   nets::tune_process();
+  if (meta.awp_aligned && meta.awp_overlap)
+    fail("GraspModel::create: awp_aligned and awp_overlap are two kinds of AWP; set one");
   if (meta.crop_px != kAwpCropPx || meta.downsample != kAwpDownsample ||
       meta.embedding != kEmbeddingDim || meta.angles != kNumAngles || meta.widths != kNumWidths)
     fail("GraspModel::create: this build supports crop ", kAwpCropPx, ", downsample ",
@@ -101,9 +110,12 @@ GraspModel GraspModel::create(const ModelMeta& meta) {
   m.impl_ = std::make_shared<Impl>();
   m.impl_->meta = meta;
   m.impl_->gpp = nets::Gpp();
-  m.impl_->awp = nets::Awp(meta.awp_overlap);
+  if (meta.awp_aligned)
+    m.impl_->aligned = aligned::AlignedAwp();
+  else
+    m.impl_->awp = nets::Awp(meta.awp_overlap);
   m.impl_->gpp->eval();
-  m.impl_->awp->eval();
+  m.impl_->awp_module().eval();
   // grid_sample coordinates (align_corners = false): patch pixel x -> (2 x + 1) / P - 1.
   std::vector<float> grid;
   for (int i = 0; i < kNumAngles; ++i)
@@ -131,14 +143,16 @@ std::pair<int64_t, int64_t> GraspModel::parameter_counts() const {
     for (const auto& p : m.parameters()) n += p.numel();
     return n;
   };
-  return {count(*impl_->gpp), count(*impl_->awp)};
+  return {count(*impl_->gpp), count(impl_->awp_module())};
 }
 
 namespace {
 
 json meta_json(const ModelMeta& m) {
   return {{"format", "xgrasp-model"},
-          {"version", m.awp_overlap ? 2 : 1},
+          {"version", m.awp_aligned   ? 3
+                      : m.awp_overlap ? 2
+                                      : 1},
           {"mm_per_px", m.m_per_px * 1000},
           {"scene_px", m.scene_px},
           {"awp_crop_px", m.crop_px},
@@ -151,6 +165,9 @@ json meta_json(const ModelMeta& m) {
           {"seed", m.seed},
           {"gripper_channels", m.gripper_channels},
           {"awp_overlap", m.awp_overlap},
+          {"awp_fusion", m.awp_aligned   ? "aligned"
+                         : m.awp_overlap ? "overlap"
+                                         : "add"},
           {"notes", m.notes}};
 }
 
@@ -159,7 +176,7 @@ json meta_json(const ModelMeta& m) {
 void GraspModel::save(const std::string& dir) const {
   torch::serialize::OutputArchive gpp_archive, awp_archive, archive;
   impl_->gpp->save(gpp_archive);
-  impl_->awp->save(awp_archive);
+  impl_->awp_module().save(awp_archive);
   archive.write("gpp", gpp_archive);
   archive.write("awp", awp_archive);
   std::ostringstream buf;
@@ -177,9 +194,9 @@ GraspModel GraspModel::load(const std::string& dir) {
       fail("GraspModel::load: '", meta_path, "' holds a ", j.at("kind").dump(),
            " network, not an XGrasp model (GPP + AWP)");
     m.version = json_int<int>(j.at("version"));
-    if (m.version != 1 && m.version != kModelFormatVersion)
+    if (m.version < 1 || m.version > kModelFormatVersion)
       fail("GraspModel::load: '", meta_path, "' has model version ", m.version,
-           ", this build reads 1 and ", kModelFormatVersion);
+           ", this build reads 1 to ", kModelFormatVersion);
     m.m_per_px = j.at("mm_per_px").get<double>() / 1000;
     m.scene_px = json_int<int>(j.at("scene_px"));
     m.crop_px = json_int<int>(j.at("awp_crop_px"));
@@ -193,10 +210,12 @@ GraspModel GraspModel::load(const std::string& dir) {
     m.notes = j.value("notes", "");
     m.gripper_channels = j.value("gripper_channels", "both");
     m.awp_overlap = j.value("awp_overlap", false);
-    if (m.awp_overlap != (m.version == 2))
+    m.awp_aligned = j.value("awp_fusion", "") == "aligned";
+    if (m.awp_overlap != (m.version == 2) || m.awp_aligned != (m.version == 3))
       fail("GraspModel::load: '", meta_path, "' has model version ", m.version,
-           " with awp_overlap ", m.awp_overlap ? "true" : "false",
-           "; version 2 is the AWP with the overlap term, version 1 without");
+           " with awp_overlap ", m.awp_overlap ? "true" : "false", " and awp_fusion ",
+           j.value("awp_fusion", "(none)"),
+           "; version 3 is the aligned AWP, 2 the AWP with the overlap term, 1 the additive one");
     if (m.gripper_channels != "both" && m.gripper_channels != "mask" &&
         m.gripper_channels != "path")
       fail("GraspModel::load: '", meta_path, "' has gripper_channels '", m.gripper_channels,
@@ -223,24 +242,28 @@ GraspModel GraspModel::load(const std::string& dir) {
     archive.read("gpp", gpp_archive);
     archive.read("awp", awp_archive);
     model.impl_->gpp->load(gpp_archive);
-    model.impl_->awp->load(awp_archive);
+    model.impl_->awp_module().load(awp_archive);
     // Module::load ignores weights it has no place for: an AWP with the overlap term read as
     // one without would load and silently drop the term.
     std::vector<std::string> expected;
-    for (const auto& child : model.impl_->awp->named_children()) expected.push_back(child.key());
-    for (const auto& p : model.impl_->awp->named_parameters(false)) expected.push_back(p.key());
-    for (const auto& b : model.impl_->awp->named_buffers(false)) expected.push_back(b.key());
+    const torch::nn::Module& awp = model.impl_->awp_module();
+    for (const auto& child : awp.named_children()) expected.push_back(child.key());
+    for (const auto& p : awp.named_parameters(false)) expected.push_back(p.key());
+    for (const auto& b : awp.named_buffers(false)) expected.push_back(b.key());
     for (const std::string& key : awp_archive.keys())
       if (std::find(expected.begin(), expected.end(), key) == expected.end())
         fail("GraspModel::load: '", weights_path, "' has AWP weights '", key,
-             "' that this model (awp_overlap ", m.awp_overlap ? "true" : "false",
+             "' that this model (awp_overlap ", m.awp_overlap ? "true" : "false", ", awp_fusion ",
+             m.awp_aligned   ? "aligned"
+             : m.awp_overlap ? "overlap"
+                             : "add",
              " in model.json) does not have");
   } catch (const c10::Error& e) {
     fail("GraspModel::load: '", weights_path,
          "' does not fit this model: ", std::string(e.what_without_backtrace()).substr(0, 300));
   }
   model.impl_->gpp->eval();
-  model.impl_->awp->eval();
+  model.impl_->awp_module().eval();
   return model;
 }
 
@@ -254,19 +277,40 @@ cv::Mat GraspModel::heatmap(const Scene& scene, const Atlas& atlas) const {
   return out;
 }
 
+torch::Tensor GraspModel::Impl::aligned_maps(const Scene& scene) const {
+  auto s = to_tensor(aligned::scene_channels(scene), 1, aligned::kSceneChannels, scene.rows(),
+                     scene.cols());
+  return const_cast<aligned::AlignedAwpImpl&>(*aligned).scene_maps(s);
+}
+
 AwpOutput GraspModel::awp(const Scene& scene, int u, int v, const Atlas& atlas) const {
   impl_->check(scene, atlas, "GraspModel::awp");
+  if (u < 0 || v < 0 || u >= scene.cols() || v >= scene.rows())
+    fail("GraspModel::awp: grasp point (", u, ", ", v, ") is outside the ", scene.cols(), " x ",
+         scene.rows(), " scene");
   torch::NoGradGuard no_grad;
+  if (impl_->meta.awp_aligned) return impl_->aligned_at(impl_->aligned_maps(scene), u, v, atlas);
   std::vector<int64_t> angles(kNumAngles);
   std::iota(angles.begin(), angles.end(), 0);
   auto sf = impl_->scene_features(scene, u, v, angles);
   auto gf = impl_->gripper_features(atlas).awp;
-  auto emb = impl_->awp->all_pairs(sf, gf).contiguous();  // row i * 12 + j
+  return impl_->ranked(impl_->awp->all_pairs(sf, gf));  // row i * 12 + j
+}
+
+AwpOutput GraspModel::Impl::aligned_at(const torch::Tensor& maps, int u, int v,
+                                       const Atlas& atlas) const {
+  auto index = gripper_features(atlas).index;
+  return ranked(const_cast<aligned::AlignedAwpImpl&>(*aligned).embed(maps, u, v, *index,
+                                                                     meta.gripper_channels));
+}
+
+AwpOutput GraspModel::Impl::ranked(const torch::Tensor& embeddings) const {
+  auto emb = embeddings.contiguous();
   AwpOutput out;
   out.embeddings.assign(emb.data_ptr<float>(), emb.data_ptr<float>() + emb.numel());
-  if (!impl_->meta.prototype.empty()) {
-    auto proto =
-        torch::from_blob(impl_->meta.prototype.data(), {1, kEmbeddingDim}, torch::kFloat32);
+  if (!meta.prototype.empty()) {
+    auto proto = torch::from_blob(const_cast<float*>(meta.prototype.data()), {1, kEmbeddingDim},
+                                  torch::kFloat32);
     auto d = (emb - proto).pow(2).sum(1).contiguous();
     out.distance.assign(d.data_ptr<float>(), d.data_ptr<float>() + d.numel());
     out.ranking.resize(kNumActions);
@@ -314,11 +358,23 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
   Prediction out;
   out.heatmap = heatmap(scene, atlas);
   const auto t1 = clock::now();
+  // The aligned AWP's scene maps serve every point.
+  torch::Tensor maps;
+  if (impl_->meta.awp_aligned) {
+    torch::NoGradGuard no_grad;
+    maps = impl_->aligned_maps(scene);
+  }
   std::vector<GraspCandidate> all;
   float best_score = -1;
   const int per_point = std::min(o.top_k, kNumActions);
   for (const auto& p : heatmap_peaks(out.heatmap, o.points, o.peak_spacing_px)) {
-    AwpOutput a = awp(scene, p[0], p[1], atlas);
+    AwpOutput a;
+    if (maps.defined()) {
+      torch::NoGradGuard no_grad;
+      a = impl_->aligned_at(maps, p[0], p[1], atlas);
+    } else {
+      a = awp(scene, p[0], p[1], atlas);
+    }
     const float heat = out.heatmap.at<float>(p[1], p[0]);
     const size_t first = all.size();  // this point's best candidate
     auto add = [&](int angle, int awp_width, float distance) {

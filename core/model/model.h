@@ -21,8 +21,13 @@
 //     convolution: where the fingers and their paths meet the scene, which is what the decision
 //     rule asks. So each action's embedding comes from its own scene-action pair; the scene
 //     turned by -θ_i paired with G(0, j) is the pair of the scene with G(i, j).
+// AWP, aligned (ModelMeta::awp_aligned, format 3; core/model/aligned_awp.h): the scene becomes
+// per-pixel maps (object, and an instance code that tells the object under the point) once per
+// scene at 1.5 mm, and every action's embedding comes from the exact sums of those maps times
+// its mask and each finger's path, over the atlas's own pixels: fused at the input, pixel by
+// pixel, with no turn of the scene at all (the atlas is already turned).
 // The chosen action is the one nearest the success prototype (the mean anchor embedding learnt
-// with the triplet loss, stored with the weights); the full ranking is returned.
+// with the triplet or the listwise loss, stored with the weights); the full ranking is returned.
 #include <opencv2/core.hpp>
 
 #include <array>
@@ -36,9 +41,10 @@
 
 namespace xg {
 
-// Format 2: the AWP has the overlap term (awp_overlap); format 1 files are the additive AWP, so a
-// build from before the term refuses a file it would misread.
-inline constexpr int kModelFormatVersion = 2;
+// Format 3: the aligned AWP (awp_aligned, core/model/aligned_awp.h); format 2: the AWP with the
+// overlap term (awp_overlap); format 1 files are the additive AWP. So a build from before a kind
+// refuses a file it would misread.
+inline constexpr int kModelFormatVersion = 3;
 inline constexpr int kEmbeddingDim = 128;
 inline constexpr int kAwpCropPx = 41;  // side of a turned scene crop and of a gripper image (odd)
 inline constexpr int kAwpDownsample = 4;       // crop pixel = 4 scene px (6 mm at 1.5 mm/px)
@@ -49,7 +55,7 @@ inline constexpr double kAwpCellPx = double(kAwpDownsample) / kAwpPatchDownsampl
 
 // Everything a model file must agree with (DESIGN.md "Model files").
 struct ModelMeta {
-  int version = kModelFormatVersion;  // as read; save writes 2 with awp_overlap, else 1
+  int version = kModelFormatVersion;  // as read; save writes 3 aligned, 2 overlap, else 1
   double m_per_px = kDefaultMetresPerPixel;
   int scene_px = kDefaultSceneSize;
   int crop_px = kAwpCropPx;
@@ -64,6 +70,9 @@ struct ModelMeta {
   // The AWP's overlap term (docs/model.md): scene features times the mask and the path, averaged
   // over each cell of the crop (11 x 11 pixels of 6 mm). Format 1 files are models without it.
   bool awp_overlap = true;
+  // The aligned AWP (docs/model.md, "The aligned AWP"): scene maps at 1.5 mm times every channel
+  // of G(a), each finger's path apart, summed exactly per action; awp_overlap is then false.
+  bool awp_aligned = false;
   std::string notes;
 };
 

@@ -16,6 +16,7 @@
 #include "core/dataset/label_file.h"
 #include "core/io/atomic_file.h"
 
+#include "core/label/rule.h"
 #include "core/model/model_files.h"
 #include "core/model/model_impl.h"
 
@@ -225,9 +226,18 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   if (o.labels != "relabelled" && o.labels != "base")
     fail("train_model: labels must be relabelled or base, got '", o.labels, "'");
   if (o.awp_loss != "triplet" && o.awp_loss != "triplet-all" && o.awp_loss != "contrastive" &&
-      o.awp_loss != "regression")
-    fail("train_model: awp_loss must be triplet, triplet-all, contrastive or regression, got '",
-         o.awp_loss, "'");
+      o.awp_loss != "regression" && o.awp_loss != "listwise")
+    fail(
+        "train_model: awp_loss must be triplet, triplet-all, contrastive, regression or listwise, "
+        "got '",
+        o.awp_loss, "'");
+  if (o.awp_aligned ? o.awp_loss == "triplet-all" : o.awp_loss == "listwise")
+    fail("train_model: awp_loss '", o.awp_loss, "' with ",
+         o.awp_aligned ? "the aligned AWP, which embeds every action at each point anyway: "
+                         "listwise, triplet, contrastive or regression"
+                       : "the AWP on crops; listwise trains the aligned AWP (awp_aligned)");
+  if (!(o.listwise_temperature > 0))
+    fail("train_model: listwise_temperature must be > 0, got ", o.listwise_temperature);
   {
     std::vector<float> probe(2);
     select_gripper_channels(probe, 1, 1, o.gripper_channels);  // throws naming a bad value
@@ -286,12 +296,13 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   meta.seed = o.seed;
   meta.training_grippers = names;
   meta.gripper_channels = o.gripper_channels;
-  meta.awp_overlap = o.awp_overlap;
+  meta.awp_overlap = o.awp_overlap && !o.awp_aligned;
+  meta.awp_aligned = o.awp_aligned;
+  const char* fusion = o.awp_aligned ? "aligned" : o.awp_overlap ? "overlap" : "add";
   {
     std::ostringstream notes;
     notes << "labels " << o.labels << ", gripper channels " << o.gripper_channels << ", AWP loss "
-          << o.awp_loss << ", camera views " << o.camera_views << ", AWP fusion "
-          << (o.awp_overlap ? "overlap" : "add");
+          << o.awp_loss << ", camera views " << o.camera_views << ", AWP fusion " << fusion;
     meta.notes = notes.str();
   }
   GraspModel model = GraspModel::create(meta);
@@ -301,11 +312,12 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   int start_epoch = 1;
   if (o.resume && fs::exists(fs::path(checkpoint) / "model.json")) {
     model = GraspModel::load(checkpoint);
-    if (model.meta().awp_overlap != o.awp_overlap)
-      fail("train_model: the checkpoint '", checkpoint, "' has AWP fusion ",
-           model.meta().awp_overlap ? "overlap" : "add", ", this run asks for ",
-           o.awp_overlap ? "overlap" : "add", "; resume with the same --awp-fusion (awp_overlap = ",
-           model.meta().awp_overlap ? "true" : "false", ") or start anew");
+    const ModelMeta& had = model.meta();
+    const char* had_fusion = had.awp_aligned ? "aligned" : had.awp_overlap ? "overlap" : "add";
+    if (std::string(had_fusion) != fusion)
+      fail("train_model: the checkpoint '", checkpoint, "' has AWP fusion ", had_fusion,
+           ", this run asks for ", fusion, "; resume with --awp-fusion ", had_fusion,
+           " or start anew");
     std::istringstream in(read_file((fs::path(checkpoint) / "losses.csv").string(), "train_model"));
     std::string line;
     std::getline(in, line);
@@ -321,7 +333,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   }
   auto& impl = *model.impl();
   std::vector<torch::Tensor> params = impl.gpp->parameters();
-  for (const auto& t : impl.awp->parameters()) params.push_back(t);
+  for (const auto& t : impl.awp_module().parameters()) params.push_back(t);
   torch::optim::Adam optimiser(params, torch::optim::AdamOptions(o.learning_rate));
   if (start_epoch > 1) model_files::resume_optimiser(checkpoint, optimiser);
 
@@ -384,23 +396,79 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   };
   // The AWP gripper images G(0, j) per gripper: fixed inputs, prepared once.
   std::vector<torch::Tensor> gripper_image_tensors;
+  std::vector<aligned::GripperIndex> gripper_indices;  // the aligned AWP's, per gripper
   for (const Atlas* a : atlas_of) {
+    if (o.awp_aligned) {
+      gripper_indices.push_back(aligned::gripper_index(*a));
+      continue;
+    }
     const int c = impl.meta.crop_px;
     auto images = awp_gripper_images(*a, c, impl.meta.downsample);
     select_gripper_channels(images, kNumWidths, size_t(c) * c, o.gripper_channels);
     gripper_image_tensors.push_back(to_tensor(images, kNumWidths, 2, c, c));
   }
   auto gripper_images = [&](size_t g) { return gripper_image_tensors[g]; };
+  // The aligned AWP: the scene's maps, and all 864 embeddings at label point k from them.
+  auto aligned_maps = [&](const Scene& scene) {
+    return impl.aligned->scene_maps(to_tensor(aligned::scene_channels(scene), 1,
+                                              aligned::kSceneChannels, scene.rows(), scene.cols()));
+  };
+  auto aligned_embed = [&](const torch::Tensor& maps, const LabelFile& l, int k, size_t g) {
+    const auto& pt = l.points[size_t(k)];
+    return impl.aligned->embed(maps, pt.u, pt.v, gripper_indices[g], o.gripper_channels);
+  };
+  // Label feasibility of the actions in a frame turned by `turns` quarter turns (action a there
+  // is turn_action(a, -turns) in the label's frame), with the quality of each.
+  auto turned_labels = [&](const ActionSet& f, int turns) {
+    const std::vector<float> q = action_qualities(f);
+    std::vector<float> turned(kNumActions, 0.f), feasible(kNumActions, 0.f);
+    for (int a = 0; a < kNumActions; ++a) {
+      const int u = turn_action(a, (4 - turns) % 4);
+      feasible[size_t(a)] = f.test(u / kNumWidths, u % kNumWidths) ? 1.f : 0.f;
+      turned[size_t(a)] = q[size_t(u)];
+    }
+    return std::make_pair(torch::tensor(feasible), torch::tensor(turned));
+  };
+  // The best-width feasible actions (the anchors) of a label set, in its own frame.
+  auto anchor_mask = [&](const ActionSet& f) {
+    int best_j = kNumWidths;
+    for (int a = 0; a < kNumActions; ++a)
+      if (f.test(a / kNumWidths, a % kNumWidths)) best_j = std::min(best_j, a % kNumWidths);
+    std::vector<float> m(kNumActions, 0.f);
+    for (int a = 0; a < kNumActions; ++a)
+      if (a % kNumWidths == best_j && f.test(a / kNumWidths, a % kNumWidths)) m[size_t(a)] = 1.f;
+    return torch::tensor(m);
+  };
   // The prototype as predict sees it: the mean anchor embedding with the weights as they are
   // after the epoch and batch norm on its running statistics (training mode would use batch
   // statistics), over up to 200 training scenes, 4 anchors per scene and gripper.
   auto compute_prototype = [&](uint64_t salt) {
     impl.gpp->eval();
-    impl.awp->eval();
+    impl.awp_module().eval();
     torch::NoGradGuard no_grad;
     std::mt19937_64 rng(o.seed * 7919ULL + salt);
     torch::Tensor sum = torch::zeros({kEmbeddingDim});
     int64_t n = 0;
+    if (o.awp_aligned) {
+      // The mean anchor embedding: every best-width feasible action at 2 points per scene and
+      // gripper, each point weighing the same.
+      const size_t stride = std::max<size_t>(1, train.size() / 200);
+      for (size_t k = 0; k < train.size(); k += stride) {
+        auto maps = aligned_maps(train[k].scene);
+        for (size_t g = 0; g < names.size(); ++g)
+          for (int p : sample_points(train[k].labels[g], 2, rng)) {
+            auto e = aligned_embed(maps, train[k].labels[g], p, g);
+            auto m = anchor_mask(train[k].labels[g].feasible[size_t(p)]);
+            sum += (e * m.unsqueeze(1)).sum(0) / m.sum();
+            ++n;
+          }
+      }
+      if (n > 0) {
+        auto mean = (sum / double(n)).contiguous();
+        impl.meta.prototype.assign(mean.data_ptr<float>(), mean.data_ptr<float>() + kEmbeddingDim);
+      }
+      return;
+    }
     std::vector<nets::AwpFeatures> gfs;
     for (size_t g = 0; g < names.size(); ++g)
       gfs.push_back(impl.awp->gripper_features(gripper_images(g)));
@@ -418,6 +486,65 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
       impl.meta.prototype.assign(mean.data_ptr<float>(), mean.data_ptr<float>() + kEmbeddingDim);
     }
   };
+  // The aligned AWP's loss at one point from all 864 embeddings e (864, 128), the labels in the
+  // step's frame (feasible 0/1, quality q) and the prototype c.
+  //   listwise: softmax over -|e - c|^2 / T; minus the log of its mass on the feasible actions,
+  //     plus half the cross-entropy with the feasible actions weighted by q + 1/4 (the best
+  //     width first, every feasible action some);
+  //   triplet, contrastive, regression: the sampled losses of the AWP on crops (Table 6), with 8
+  //     triplets drawn from the 864 at the point (anchor at the best width, every other negative
+  //     a hard one within 2 angle steps and 2 widths).
+  auto aligned_loss = [&](const torch::Tensor& e, const torch::Tensor& feasible,
+                          const torch::Tensor& quality, const torch::Tensor& c,
+                          std::mt19937_64& rng) -> torch::Tensor {
+    auto to_c = (e - c.unsqueeze(0)).pow(2).sum(1);
+    if (o.awp_loss == "listwise") {
+      auto logp = torch::log_softmax(-to_c / o.listwise_temperature, 0);
+      auto on_feasible = torch::logsumexp(logp.masked_fill(feasible == 0, -1e9), 0);
+      auto weights = feasible * (quality + 0.25);
+      return -on_feasible + 0.5 * (-(logp * weights).sum() / weights.sum());
+    }
+    if (o.awp_loss == "regression") return torch::mse_loss(1 - to_c / 4, quality);
+    auto f = feasible.accessor<float, 1>();
+    auto q = quality.accessor<float, 1>();
+    std::vector<int64_t> best, good, bad;
+    for (int a = 0; a < kNumActions; ++a) {
+      (f[a] > 0 ? good : bad).push_back(a);
+      if (f[a] > 0 && q[a] == 1) best.push_back(a);
+    }
+    std::vector<int64_t> anchor, positive, negative;
+    for (int t = 0; t < 8; ++t) {
+      const int64_t a = best[rng() % best.size()];
+      int64_t p = a;
+      while (p == a) p = good[rng() % good.size()];
+      int64_t n = bad[rng() % bad.size()];
+      if (t % 2 == 1) {
+        std::vector<int64_t> near;
+        const int ai = int(a / kNumWidths), aj = int(a % kNumWidths);
+        for (int di = -2; di <= 2; ++di)
+          for (int dj = -2; dj <= 2; ++dj) {
+            const int i = (ai + di + kNumAngles) % kNumAngles, j = aj + dj;
+            if (j >= 0 && j < kNumWidths && f[i * kNumWidths + j] == 0)
+              near.push_back(i * kNumWidths + j);
+          }
+        if (!near.empty()) n = near[rng() % near.size()];
+      }
+      anchor.push_back(a), positive.push_back(p), negative.push_back(n);
+    }
+    auto A = e.index_select(0, torch::tensor(anchor)),
+         P = e.index_select(0, torch::tensor(positive)),
+         N = e.index_select(0, torch::tensor(negative));
+    auto d = [](const torch::Tensor& x, const torch::Tensor& y) { return (x - y).pow(2).sum(1); };
+    auto cc = c.unsqueeze(0);
+    if (o.awp_loss == "triplet")
+      return (torch::relu(d(A, P) - d(A, N) + o.margin) +
+              torch::relu(d(A, cc) - d(N, cc) + o.margin))
+          .mean();
+    auto push = [&](const torch::Tensor& x, const torch::Tensor& y) {
+      return torch::relu(o.margin - (d(x, y) + 1e-9).sqrt()).pow(2);
+    };
+    return (d(A, P) + push(A, N) + d(A, cc) + push(N, cc)).mean();  // contrastive
+  };
   int current_epoch = 0;
   // The prototype the loss pulls towards: at the start of every epoch the one computed after the
   // last (from the checkpoint when resuming), then a running mean of the anchors.
@@ -427,7 +554,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
                        double* hit_rate) {
     int64_t hits = 0, judged = 0;
     impl.gpp->train(training);
-    impl.awp->train(training);
+    impl.awp_module().train(training);
     torch::AutoGradMode grad(training);
     double gl = 0, al = 0;
     int gn = 0, an = 0, step = 0;
@@ -459,7 +586,68 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
         torch::Tensor loss = loss_gpp;
         gl += loss_gpp.item<double>();
         ++gn;
-        if (o.awp_loss == "triplet-all") {
+        if (o.awp_aligned) {
+          const LabelFile& l = s.labels[g];
+          auto maps = aligned_maps(s.scene);
+          // The scene maps' own supervision: which pixels are objects (the whole scene), and
+          // which are the object under the point (each point's crop, object pixels only).
+          cv::Mat objects_f;
+          cv::Mat on_any = s.scene.objects != 0;
+          on_any.convertTo(objects_f, CV_32F, 1.0 / 255);
+          auto objects = torch::from_blob(objects_f.data, {1, 1, objects_f.rows, objects_f.cols},
+                                          torch::kFloat32)
+                             .clone();
+          auto loss_maps = torch::binary_cross_entropy_with_logits(maps.slice(1, 0, 1), objects);
+          const int n = gripper_indices[g].size, r = (n - 1) / 2;
+          std::vector<torch::Tensor> losses, anchors;
+          auto points = sample_points(l, o.points_per_scene, rng);
+          if (hit_rate) {
+            std::mt19937_64 point_rng(o.seed * 104729ULL + uint64_t(gn));
+            points = sample_points(l, kHitPointsPerStep, point_rng);
+          }
+          for (int k : points) {
+            const auto& pt = l.points[size_t(k)];
+            auto [occ, tgt] = impl.aligned->around(maps, pt.u, pt.v, n);
+            auto e = impl.aligned->head(
+                aligned::action_features(aligned::action_sums(occ, tgt, gripper_indices[g]),
+                                         gripper_indices[g].fingers, o.gripper_channels));
+            // Where the crop is an object: is it the target?
+            std::vector<float> is_target(size_t(n) * n, 0.f), on_object(size_t(n) * n, 0.f);
+            for (int y = 0; y < n; ++y)
+              for (int x = 0; x < n; ++x) {
+                const int su = pt.u - r + x, sv = pt.v - r + y;
+                if (su < 0 || sv < 0 || su >= s.scene.cols() || sv >= s.scene.rows()) continue;
+                const uint16_t label = s.scene.objects.at<uint16_t>(sv, su);
+                on_object[size_t(y) * n + x] = label ? 1.f : 0.f;
+                is_target[size_t(y) * n + x] = label && label == pt.target ? 1.f : 0.f;
+              }
+            auto on = torch::tensor(on_object).reshape({n, n});
+            auto want = torch::tensor(is_target).reshape({n, n});
+            auto bce = torch::binary_cross_entropy(tgt.clamp(1e-6, 1 - 1e-6), want, {},
+                                                   torch::Reduction::None);
+            loss_maps = loss_maps + (bce * on).sum() / on.sum().clamp_min(1) /
+                                        double(std::max<size_t>(points.size(), 1));
+            auto [feasible, quality] = turned_labels(l.feasible[size_t(k)], turns);
+            if (!prototype.defined()) prototype = e.detach().mean(0);
+            losses.push_back(aligned_loss(e, feasible, quality, prototype, rng));
+            auto m = (feasible * (quality == 1).to(torch::kFloat32));
+            anchors.push_back(((e * m.unsqueeze(1)).sum(0) / m.sum().clamp_min(1)).detach());
+            if (hit_rate) {
+              const int a =
+                  int(((e - prototype.unsqueeze(0)).pow(2).sum(1)).argmin().item<int64_t>());
+              hits += feasible[a].item<float>() > 0;
+              ++judged;
+            }
+          }
+          torch::Tensor loss_awp = loss_maps;
+          if (!losses.empty()) loss_awp = loss_awp + torch::stack(losses).mean();
+          if (training && !anchors.empty())
+            prototype = 0.99 * prototype + 0.01 * torch::stack(anchors).mean(0);
+          loss = loss + loss_awp;
+          al += loss_awp.item<double>();
+          ++an;
+          if (triplets_seen) *triplets_seen += int64_t(anchors.size());
+        } else if (o.awp_loss == "triplet-all") {
           const LabelFile& l = s.labels[g];
           auto points = sample_points(l, o.points_per_scene, rng);
           if (!points.empty()) {
@@ -499,7 +687,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
             if (triplets_seen) *triplets_seen += A.size(0);
           }
         }
-        if (hit_rate && prototype.defined()) {
+        if (hit_rate && prototype.defined() && !o.awp_aligned) {
           // Does the action nearest the prototype pass at each validation point? Two points per
           // step (all 864 actions each) keep validation cheap next to the training pass.
           std::mt19937_64 point_rng(o.seed * 104729ULL + uint64_t(gn));
@@ -517,7 +705,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
             }
           }
         }
-        auto triplets = o.awp_loss == "triplet-all"
+        auto triplets = o.awp_loss == "triplet-all" || o.awp_aligned
                             ? std::vector<Triplet>{}
                             : sample_triplets(s.labels[g], o.points_per_scene, rng);
         for (Triplet& t : triplets)
@@ -604,7 +792,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     run_epoch(train, true, rng, e.gpp_train, e.awp_train, &triplets_seen, nullptr);
     if (!val.empty()) run_epoch(val, false, rng, e.gpp_val, e.awp_val, nullptr, &e.awp_val_hit);
     impl.gpp->eval();
-    impl.awp->eval();
+    impl.awp_module().eval();
     impl.gripper_cache.clear();
     if (triplets_seen > 0) compute_prototype(uint64_t(epoch));
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

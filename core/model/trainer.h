@@ -59,7 +59,9 @@ struct TrainOptions {
   //     every action at a point: all 864 embedded, every (positive, negative) pair a triplet,
   //     each term averaged over its violated triplets; see docs/model.md), "contrastive" (pairwise:
   //     feasible pairs pulled together, infeasible pushed beyond the margin in distance) or
-  //     "regression" (MSE of q against 1 - |e - c|^2 / 4, c the prototype).
+  //     "regression" (MSE of q against 1 - |e - c|^2 / 4, c the prototype); "listwise" for the
+  //     aligned AWP (awp_aligned), and only for it. The aligned AWP takes listwise, triplet,
+  //     contrastive and regression (from the 864 embeddings at each point), not triplet-all.
   std::vector<std::string> grippers;
   std::string labels = "relabelled";
   std::string gripper_channels = "both";
@@ -72,6 +74,16 @@ struct TrainOptions {
   // by pixel at 6 mm and averaged over 6 x 6 cells of the crop, added to the fused map. false
   // trains the additive fusion alone (the models of the committed ablation tables).
   bool awp_overlap = true;
+  // The aligned AWP instead (core/model/aligned_awp.h, docs/model.md "The aligned AWP"; then
+  // awp_overlap is ignored). Its loss is awp_loss "listwise" (xgrasp train's default for it;
+  // the others are Table 6's ablation): at each sampled point all 864
+  // actions are embedded as predict does, and the loss is the softmax over their distances to
+  // the prototype (temperature listwise_temperature): minus the log of the probability on the
+  // feasible actions, plus half the cross-entropy with the feasible actions weighted by quality,
+  // plus the scene maps' own losses against the object masks (objects, and the object under the
+  // point).
+  bool awp_aligned = false;
+  double listwise_temperature = 0.05;
   std::function<void(const TrainProgress&)> on_step;  // optional
 };
 

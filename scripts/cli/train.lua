@@ -38,8 +38,9 @@ local opt = cli.parse({
     { "train-grippers", arg = "LIST", help = "xgrasp: dataset grippers to learn from (default: all; an ablation)" },
     { "labels", arg = "KIND", help = "xgrasp: relabelled (every feasible action) or base (one annotated grasp per point)", default = "relabelled", choices = { "relabelled", "base" } },
     { "gripper-channels", arg = "C", help = "xgrasp: both, mask or path (the other zeroed, also in predict)", default = "both", choices = { "both", "mask", "path" } },
-    { "awp-loss", arg = "LOSS", help = "xgrasp: triplet, triplet-all (every action at a point), contrastive or regression", default = "triplet", choices = { "triplet", "triplet-all", "contrastive", "regression" } },
-    { "awp-fusion", arg = "KIND", help = "xgrasp: how the AWP fuses scene and gripper: overlap (adds the scene times the mask and the path, pixel by pixel at 6 mm and averaged per cell of the crop; docs/model.md) or add (the encoders' maps added alone)", default = "overlap", choices = { "overlap", "add" } },
+    { "awp-loss", arg = "LOSS", help = "xgrasp: triplet, triplet-all (every action at a point), contrastive or regression; listwise (the softmax over all 864 distances to the prototype) only for --awp-fusion aligned, its default; aligned also takes triplet, contrastive and regression, not triplet-all (default: triplet, listwise for aligned)", choices = { "triplet", "triplet-all", "contrastive", "regression", "listwise" } },
+    { "awp-fusion", arg = "KIND", help = "xgrasp: how the AWP fuses scene and gripper: overlap (adds the scene times the mask and the path, pixel by pixel at 6 mm and averaged per cell of the crop; docs/model.md) or add (the encoders' maps added alone); aligned: the repaired AWP, scene maps at 1.5 mm times the mask and each finger's path, summed exactly per action (docs/model.md, \"The aligned AWP\")", default = "overlap", choices = { "overlap", "add", "aligned" } },
+    { "listwise-temperature", arg = "T", help = "xgrasp, --awp-fusion aligned: temperature of the listwise softmax over squared distances", default = 0.05, type = "number", min = 0.001, max = 10 },
     { "camera-views", arg = "F", help = "xgrasp, scene: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views; default 0, 0.75 for scene)", type = "number", min = 0, max = 1 },
     { "micro-batch", arg = "N", help = "scene: scenes per forward/backward pass; --batch must be a multiple (default: --batch)", type = "integer", min = 1, max = 1024 },
     { "ranks", arg = "N", help = "scene: data-parallel over N local processes (Gloo on 127.0.0.1; needs --batch / --micro-batch >= N); on a cluster, torchrun's variables instead (docs/cluster.md)", type = "integer", min = 1, max = 256 },
@@ -73,7 +74,7 @@ if opt.arch == "scene" and opt.ranks and opt.ranks > 1 then
   xg.exit(0)
 end
 if opt.arch == "scene" then
-  if opt.train_grippers or opt.labels ~= "relabelled" or opt.gripper_channels ~= "both" or opt.awp_loss ~= "triplet"
+  if opt.train_grippers or opt.labels ~= "relabelled" or opt.gripper_channels ~= "both" or (opt.awp_loss or "triplet") ~= "triplet"
       or opt.gripper then
     cli.fail("train", "--train-grippers, --labels, --gripper-channels, --awp-loss and --gripper are not options of --arch scene")
   end
@@ -122,7 +123,7 @@ if opt.arch == "xgrasp" and (opt.gripper or opt.batch) then
   cli.fail("train", "--gripper and --batch are options of --arch grconvnet")
 end
 if opt.arch == "grconvnet" and (opt.train_grippers or opt.labels ~= "relabelled" or
-    opt.gripper_channels ~= "both" or opt.awp_loss ~= "triplet" or opt.camera_views) then
+    opt.gripper_channels ~= "both" or (opt.awp_loss or "triplet") ~= "triplet" or opt.camera_views) then
   cli.fail("train", "--train-grippers, --labels, --gripper-channels, --awp-loss and --camera-views are options of --arch xgrasp")
 end
 
@@ -194,8 +195,11 @@ local history = xg.model.train({
   points_per_scene = opt.points_per_scene, val_fraction = opt.val_fraction,
   max_scenes = opt.max_scenes or -1, seed = opt.seed, threads = opt.threads or 0, resume = opt.resume,
   grippers = opt.train_grippers and cli.list(opt.train_grippers) or nil, labels = opt.labels,
-  gripper_channels = opt.gripper_channels, awp_loss = opt.awp_loss, camera_views = opt.camera_views or 0,
-  awp_overlap = opt.awp_fusion == "overlap",
+  gripper_channels = opt.gripper_channels,
+  awp_loss = opt.awp_loss or (opt.awp_fusion == "aligned" and "listwise" or "triplet"),
+  camera_views = opt.camera_views or 0,
+  awp_overlap = opt.awp_fusion == "overlap", awp_aligned = opt.awp_fusion == "aligned",
+  listwise_temperature = opt.listwise_temperature,
   progress = on_step, epoch = on_epoch,
 })
 

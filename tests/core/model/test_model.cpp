@@ -178,7 +178,7 @@ TEST(Model, BadFilesAndMismatchesAreClearErrors) {
   // Version 1 is the additive AWP: a version 1 file that claims the overlap term is refused.
   v1.replace(version_at, 12, "\"version\": 1");
   test::write_text(dir / "v9/model.json", v1);
-  expect_error([&] { GraspModel::load((dir / "v9").string()); }, "version 1 without");
+  expect_error([&] { GraspModel::load((dir / "v9").string()); }, "1 the additive one");
   expect_error([&] { GraspModel::load((dir / "none").string()); }, "cannot read");
   // Resolution and size mismatches name both values.
   Scene coarse = blank_scene(0.002);
@@ -429,6 +429,54 @@ TEST(Model, AwpOverlapIsRecordedAndFilesWithoutItLoadAsTheAdditiveAwp) {
     EXPECT_NE(what.find("weights.pt"), std::string::npos) << what;
     EXPECT_NE(what.find("that this model (awp_overlap false"), std::string::npos) << what;
   }
+}
+
+TEST(Model, TheAlignedAwpRoundTripsAsFormat3AndItsKindIsChecked) {
+  auto dir = test::temp_dir();
+  ModelMeta m = meta();
+  m.awp_overlap = false;
+  m.awp_aligned = true;
+  m.prototype.assign(kEmbeddingDim, 0.f);
+  m.prototype[0] = 1.f;
+  GraspModel model = GraspModel::create(m);
+  Scene scene = blank_scene();
+  cv::rectangle(scene.height, cv::Rect(100, 90, 20, 40), cv::Scalar(0.04), cv::FILLED);
+  const AwpOutput before = model.awp(scene, 110, 110, atlas());
+  ASSERT_EQ(before.embeddings.size(), size_t(kNumActions) * kEmbeddingDim);
+  ASSERT_EQ(before.ranking.size(), size_t(kNumActions));
+  for (int r = 1; r < kNumActions; ++r)
+    ASSERT_LE(before.distance[size_t(before.ranking[size_t(r - 1)])],
+              before.distance[size_t(before.ranking[size_t(r)])]);
+  model.save((dir / "aligned").string());
+  const std::string json_path = (dir / "aligned" / "model.json").string();
+  auto text = read_file(json_path, "test");
+  EXPECT_NE(text.find("\"awp_fusion\": \"aligned\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"version\": 3"), std::string::npos) << text;
+  GraspModel back = GraspModel::load((dir / "aligned").string());
+  EXPECT_TRUE(back.meta().awp_aligned);
+  EXPECT_FALSE(back.meta().awp_overlap);
+  EXPECT_EQ(back.awp(scene, 110, 110, atlas()).embeddings, before.embeddings);
+  // predict goes through the same embeddings (scene maps once, then the point).
+  PredictOptions po;
+  po.points = 2;
+  Prediction p = back.predict(scene, atlas(), po);
+  ASSERT_FALSE(p.candidates.empty());
+  EXPECT_EQ(p.awp.embeddings.size(), before.embeddings.size());
+  // Both kinds at once cannot be made; a file that says aligned under format 2 is refused.
+  m.awp_overlap = true;
+  EXPECT_THROW(GraspModel::create(m), Error);
+  const auto at = text.find("\"version\": 3");
+  text.replace(at, 12, "\"version\": 2");
+  write_file_atomic(json_path, text);
+  try {
+    GraspModel::load((dir / "aligned").string());
+    ADD_FAILURE() << "loaded an aligned AWP as format 2";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("version 3 is the aligned AWP"), std::string::npos)
+        << e.what();
+  }
+  // A point off the scene is an error naming it.
+  EXPECT_THROW(back.awp(scene, -1, 5, atlas()), Error);
 }
 
 }  // namespace xg

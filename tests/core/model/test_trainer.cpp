@@ -17,16 +17,27 @@
 
 namespace xg {
 
+namespace {
+
+// Training on the tiny dataset in DIR/data into DIR/OUT: no validation split, two threads.
+TrainOptions tiny_options(const std::filesystem::path& dir, const Atlas& atlas,
+                          const std::string& out, int epochs, int points) {
+  TrainOptions o;
+  o.data_dir = test::tiny_dataset(dir, atlas);
+  o.out_dir = (dir / out).string();
+  o.epochs = epochs;
+  o.val_fraction = 0;
+  o.points_per_scene = points;
+  o.threads = 2;
+  return o;
+}
+
+}  // namespace
+
 TEST(Trainer, LossesFallCheckpointsResumeAndTheModelLoads) {
   auto dir = test::temp_dir();
   Atlas atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
-  TrainOptions o;
-  o.data_dir = test::tiny_dataset(dir, atlas);
-  o.out_dir = (dir / "model").string();
-  o.epochs = 2;
-  o.val_fraction = 0;
-  o.points_per_scene = 6;
-  o.threads = 2;
+  TrainOptions o = tiny_options(dir, atlas, "model", 2, 6);
   std::map<std::string, const Atlas*> atlases = {{atlas.gripper_name(), &atlas}};
   auto first = train_model(o, atlases);
   ASSERT_EQ(first.size(), 2u);
@@ -69,6 +80,59 @@ TEST(Trainer, LossesFallCheckpointsResumeAndTheModelLoads) {
   GraspModel additive = GraspModel::load(o.out_dir);
   EXPECT_FALSE(additive.meta().awp_overlap);
   EXPECT_LT(additive.parameter_counts().second, m.parameter_counts().second);
+}
+
+TEST(Trainer, TheAlignedAwpTrainsWithTheListwiseLossAndResumesOnlyAsItself) {
+  auto dir = test::temp_dir();
+  Atlas atlas = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
+  TrainOptions o = tiny_options(dir, atlas, "aligned", 3, 4);
+  o.awp_aligned = true;
+  std::map<std::string, const Atlas*> atlases = {{atlas.gripper_name(), &atlas}};
+  // The loss belongs to the kind: listwise for the aligned AWP and only for it, triplet-all
+  // only for the AWP on crops.
+  o.awp_loss = "triplet-all";
+  try {
+    train_model(o, atlases);
+    ADD_FAILURE() << "trained the aligned AWP with triplet-all";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("listwise"), std::string::npos) << e.what();
+  }
+  o.awp_loss = "listwise";
+  auto history = train_model(o, atlases);
+  ASSERT_EQ(history.size(), 3u);
+  for (const auto& e : history) EXPECT_TRUE(std::isfinite(e.awp_train) && e.awp_train > 0);
+  // Four scenes are fitted: the AWP's loss (listwise plus the scene maps') falls.
+  EXPECT_LT(history[2].awp_train, history[0].awp_train);
+  GraspModel m = GraspModel::load(o.out_dir);
+  EXPECT_TRUE(m.meta().awp_aligned);
+  EXPECT_FALSE(m.meta().awp_overlap);
+  EXPECT_EQ(m.meta().prototype.size(), size_t(kEmbeddingDim));
+  EXPECT_NE(m.meta().notes.find("AWP fusion aligned"), std::string::npos) << m.meta().notes;
+  // Its checkpoint does not resume as another kind.
+  TrainOptions other = o;
+  other.awp_aligned = false;
+  other.awp_loss = "triplet";
+  other.resume = true;
+  other.epochs = 4;
+  try {
+    train_model(other, atlases);
+    ADD_FAILURE() << "resumed an aligned checkpoint as the overlap AWP";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("has AWP fusion aligned"), std::string::npos) << e.what();
+  }
+  o.awp_aligned = false;  // listwise without the aligned AWP
+  EXPECT_THROW(train_model(o, atlases), Error);
+  // The ablation's other losses train it too, from the same 864 embeddings per point.
+  o.awp_aligned = true;
+  o.epochs = 1;
+  for (const char* loss : {"triplet", "contrastive", "regression"}) {
+    o.awp_loss = loss;
+    o.out_dir = (dir / loss).string();
+    auto one = train_model(o, atlases);
+    ASSERT_EQ(one.size(), 1u) << loss;
+    EXPECT_TRUE(std::isfinite(one[0].awp_train)) << loss;
+    EXPECT_EQ(GraspModel::load(o.out_dir).meta().prototype.size(), size_t(kEmbeddingDim)) << loss;
+  }
 }
 
 TEST(Trainer, BadOptionsAndMissingAtlasesAreErrors) {
