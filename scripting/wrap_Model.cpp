@@ -338,7 +338,8 @@ const Function model_methods[] = {
     {"meta", w_Model_meta,
      "model:meta() -> table\n"
      "The model's metadata: {version, mm_per_px, scene_px, awp_crop_px, awp_downsample, "
-     "embedding, training_grippers = {names}, seed, notes, gripper_channels, awp_overlap, trained "
+     "embedding, training_grippers = {names}, seed, notes, gripper_channels, awp_overlap, "
+     "awp_fusion (add, overlap or aligned), trained "
      "(has a "
      "prototype), "
      "parameters = {gpp, awp}}."},
