@@ -48,6 +48,7 @@ return function(argv)
       { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the AWP's action (the `predict --method awp` default)", default = require("predictors").awp_defaults.width_margin, type = "integer", min = 0, max = 11 },
       { "threads", arg = "N", help = "decision-rule threads of the analytic search (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
       { "views", arg = "LIST", help = "canonical (the rendered top-down scene) and/or camera (the noisy perspective view through PCL)", default = "canonical,camera" },
+      { "keep-others", help = "rerun only --methods: the other methods' trials are taken from DIR/trials.json of an earlier run with the same scenes, seed, views and grippers, and the table holds them all", flag = true },
     },
   }, argv)
   local t_start = xg.time.now()
@@ -88,6 +89,34 @@ return function(argv)
     for _, m in ipairs(list) do
       acc[view][m.name] = {}
       for _, g in ipairs(grippers) do acc[view][m.name][g.name] = { ok = 0, n = 0, ms = {}, errors = 0 } end
+    end
+  end
+  -- --keep-others: the earlier run's trials of every other method, checked to be of the same run.
+  local kept, kept_methods = {}, {}
+  if opt.keep_others then
+    local path = opt.out .. "/trials.json"
+    if not xg.fs.exists(path) then cli.fail(command, "--keep-others: no earlier run in '" .. path .. "'") end
+    local old = xg.json.read(path)
+    local names = {}
+    for _, g in ipairs(grippers) do names[#names + 1] = g.name end
+    local function same(a, b) return table.concat(a or {}, ",") == table.concat(b or {}, ",") end
+    if old.scenes ~= opt.scenes or old.seed ~= opt.seed or not same(old.views, views)
+        or old.max_objects ~= opt.max_objects or old.multi_fraction ~= opt.multi_fraction then
+      cli.fail(command, ("--keep-others: '%s' has %s scenes from seed %s, views %s; this run asks for %d from %d, %s")
+        :format(path, tostring(old.scenes), tostring(old.seed), table.concat(old.views or {}, ","), opt.scenes, opt.seed,
+          table.concat(views, ",")))
+    end
+    local running, known = {}, {}
+    for _, m in ipairs(list) do running[m.name] = true end
+    for _, name in ipairs(names) do known[name] = true end
+    for _, t in ipairs(old.trials or {}) do
+      if not running[t.method] then
+        if not known[t.gripper] then
+          cli.fail(command, ("--keep-others: '%s' has trials of gripper '%s', not among --grippers"):format(path, t.gripper))
+        end
+        kept[#kept + 1] = t
+        kept_methods[t.method] = true
+      end
     end
   end
   local bar = progress.new(opt.scenes * #grippers * #list * #views, "table 1", "grasps")
@@ -136,6 +165,30 @@ return function(argv)
   end
   bar:finish()
   local wall = xg.time.now() - t_start
+  if opt.keep_others then
+    -- Every method of the table, in its usual order, the kept ones counted from their trials.
+    local all = {}
+    for _, name in ipairs(methods.names) do
+      if kept_methods[name] then
+        local m = methods.parse(name, command)[1]
+        all[#all + 1] = m
+        for _, view in ipairs(views) do
+          acc[view][m.name] = {}
+          for _, g in ipairs(grippers) do acc[view][m.name][g.name] = { ok = 0, n = 0, ms = {}, errors = 0 } end
+        end
+      else
+        for _, m in ipairs(list) do if m.name == name then all[#all + 1] = m end end
+      end
+    end
+    for _, t in ipairs(kept) do
+      local a = acc[t.view][t.method][t.gripper]
+      a.n = a.n + 1
+      if t.error then a.errors = a.errors + 1 else a.ms[#a.ms + 1] = t.ms end
+      if t.success then a.ok = a.ok + 1 end
+      trials[#trials + 1] = t
+    end
+    list = all
+  end
 
   -- results.json (the first view; results-<view>.json for the others): method -> gripper ->
   -- {sr, n, ms_mean, ms_median} (what xgrasp viz results reads).
@@ -155,7 +208,9 @@ return function(argv)
     xg.json.write(opt.out .. "/" .. files[view], results[view])
   end
   xg.json.write(opt.out .. "/trials.json", {
-    format = "xgrasp-eval-table1", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir, methods = cli.list(opt.methods), scenes = opt.scenes,
+    format = "xgrasp-eval-table1", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir,
+    methods = (function() local n = {} for _, m in ipairs(list) do n[#n + 1] = m.name end return n end)(),
+    rerun = opt.keep_others and cli.list(opt.methods) or nil, scenes = opt.scenes,
     seed = opt.seed, max_objects = opt.max_objects, multi_fraction = opt.multi_fraction, views = views,
     width_margin = opt.width_margin, multi_object_scenes = n_multi, scenes_with_complex = n_complex_scenes,
     wall_s = wall, threads = xg.time.threads(), trials = trials,
@@ -223,7 +278,12 @@ return function(argv)
       .. "canonical grid (`xg.scene.synthetic{reprojected = true}`); the ground-truth masks stay those of the rendered scene."
   end
   lines[#lines + 1] = ("- %d of %d trials raised an error and count as failures (trials.json)."):format(errors, #trials)
-  lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)."):format(wall, xg.time.threads())
+  if opt.keep_others then
+    lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s) for %s, rerun with --keep-others; the other rows are "
+      .. "the earlier run's trials."):format(wall, xg.time.threads(), opt.methods)
+  else
+    lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)."):format(wall, xg.time.threads())
+  end
   local md = table.concat(lines, "\n") .. "\n"
   cli.write_text(opt.out .. "/table1.md", md)
 

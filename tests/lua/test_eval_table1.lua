@@ -123,4 +123,17 @@ H.expect(rc.rule.wsg50.sr == r1.rule.wsg50.sr, "the GT-mask reference sees the s
 local views_seen = {}
 for _, tr in ipairs(xg.json.read(outc .. "/trials.json").trials) do views_seen[tr.view] = (views_seen[tr.view] or 0) + 1 end
 H.expect(views_seen.canonical == 2 and views_seen.camera == 2, "trials per view")
+-- --keep-others reruns one method: the other rows come from the earlier trials unchanged, and a
+-- run of other scenes is refused, naming the file.
+local kept = H.expect_run(0, "rerun with --keep-others", "eval", "--table", "1", "--scenes", "1", "--grippers",
+  "wsg50", "--methods", "xgrasp", "--keep-others", "--out", outc)
+H.expect(kept:find("Rule (GT masks)", 1, true), kept)
+local rk = xg.json.read(outc .. "/results-camera.json")
+H.expect(rk.rule.wsg50.sr == rc.rule.wsg50.sr and rk.rule.wsg50.n == 1 and rk.xgrasp.wsg50.n == 1, "kept rows")
+local tk = xg.json.read(outc .. "/trials.json")
+H.expect(#tk.trials == 4 and tk.rerun[1] == "xgrasp" and #tk.methods == 2, "trials of both methods, once each")
+H.expect_run(2, "trials.json' has 1 scenes from seed 0", "eval", "--table", "1", "--scenes", "2", "--grippers",
+  "wsg50", "--methods", "xgrasp", "--keep-others", "--out", outc)
+H.expect_run(2, "--keep-others: no earlier run", "eval", "--table", "1", "--scenes", "1", "--methods", "xgrasp",
+  "--keep-others", "--out", H.work .. "/none")
 print("test_eval_table1: ok")

@@ -106,5 +106,8 @@ return function(L, root)
   awp("embedding-zero", "embedding", sub(awp_json, "embedding", "0"))
   awp("crop-huge", "model.json", sub(awp_json, "awp_crop_px", "1000000000"))
   awp("channels-unknown", "gripper_channels", sub(awp_json, "gripper_channels", '"none"'))
+  -- The AWP's kind and the format disagree: weights of one kind must not load as another.
+  awp("fusion-format-mismatch", "version 3 is the aligned AWP", sub(awp_json, "version", "2"))
+  awp("fusion-unknown-weights", "weights.pt", sub(sub(awp_json, "version", "1"), "awp_fusion", '"add"'))
   return c
 end
