@@ -312,8 +312,8 @@ int w_model_train(lua_State* L) {
 
 const Function model_methods[] = {
     {"predict", w_Model_predict,
-     "model:predict(scene, atlas_or_gripper [, {top_k = 5, points = 1, peak_spacing_px = 8, "
-     "width_margin = 3, pick = 'window', angle_window = 1}]) -> grasp, heatmap\n"
+     "model:predict(scene, atlas_or_gripper [, {top_k = 5, points = 2, peak_spacing_px = 8, "
+     "width_margin = 1, pick = 'window', angle_window = 1}]) -> grasp, heatmap\n"
      "The best grasp for the gripper (an Atlas, or a Gripper whose atlas at the model's "
      "resolution comes from the cache): the AWP runs at the `points` best GPP heatmap peaks at "
      "least peak_spacing_px apart, and width_margin widens the action nearest the prototype by "

@@ -124,12 +124,28 @@ struct GatherSum : torch::autograd::Function<GatherSum> {
     const int64_t* r = row.data_ptr<int64_t>();
     const float* w = weight ? weight->data_ptr<float>() : nullptr;
     const int64_t n = pixel.numel();
-    for (int64_t e = 0; e < n; ++e) {
-      const float scale = w ? w[e] : 1.f;
-      float* from = reverse ? out + r[e] * channels : values + p[e] * channels;
-      float* to = reverse ? values + p[e] * channels : out + r[e] * channels;
-      for (int64_t c = 0; c < channels; ++c) to[c] += scale * from[c];
+    auto span = [&](int64_t begin, int64_t end) {
+      for (int64_t e = begin; e < end; ++e) {
+        const float scale = w ? w[e] : 1.f;
+        float* from = reverse ? out + r[e] * channels : values + p[e] * channels;
+        float* to = reverse ? values + p[e] * channels : out + r[e] * channels;
+        for (int64_t c = 0; c < channels; ++c) to[c] += scale * from[c];
+      }
+    };
+    if (reverse) return span(0, n);  // many entries share a pixel: one thread
+    // Forward, on torch's threads: entries come grouped by row (rows never decrease), so spans
+    // cut where the row changes write disjoint rows.
+    const int64_t parts = std::max<int64_t>(1, std::min<int64_t>(at::get_num_threads(), n / 4096));
+    std::vector<int64_t> cut{0};
+    for (int64_t k = 1; k < parts; ++k) {
+      int64_t e = std::max(cut.back(), n * k / parts);
+      while (e > 0 && e < n && r[e] == r[e - 1]) ++e;
+      cut.push_back(e);
     }
+    cut.push_back(n);
+    at::parallel_for(0, parts, 1, [&](int64_t a, int64_t b) {
+      for (int64_t k = a; k < b; ++k) span(cut[size_t(k)], cut[size_t(k) + 1]);
+    });
   }
 };
 

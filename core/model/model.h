@@ -94,13 +94,18 @@ struct GraspCandidate {
 };
 
 struct PredictOptions {
-  int points = 1;              // GPP peaks the AWP looks at (each costs one AWP pass)
+  // GPP peaks the AWP looks at, each one AWP pass; the grasp is the best candidate of all. With
+  // the aligned AWP, 2 gain 2.5 points on validation scenes over 1 (3 or 4: 0.2 more, 6 ms each).
+  int points = 2;
   int top_k = 5;               // candidates returned, best first
   double peak_spacing_px = 8;  // peaks closer than this to a better one are skipped
   // Width steps added to the action nearest the prototype (capped at the widest). The prototype
-  // is the best-quality action, the smallest width that passes, so the nearest action sits on
-  // the collision boundary and a near miss collides. 0 = the nearest action's width.
-  int width_margin = 3;
+  // is the best-quality action, the smallest width that passes, so the nearest action sits near
+  // the collision boundary and a near miss collides. 0 = the nearest action's width. The default
+  // is the shipped (aligned) AWP's, chosen on validation scenes: its figures are level from 0 to
+  // 3 steps with the window pick, and 1 keeps a step of room (docs/model.md); the AWP on crops
+  // was best with 3.
+  int width_margin = 1;
   // How the action is picked from the AWP's distances to the prototype:
   //   "window": the width j0 of the action nearest the prototype, widened by width_margin, and
   //     the angle whose neighbourhood is nearest on average: angles i - angle_window .. i +
@@ -110,8 +115,9 @@ struct PredictOptions {
   //     most 72 per point).
   //   "nearest": the action nearest the prototype (the paper's rule), widened by width_margin;
   //     candidates are the next nearest actions.
-  // On held-out scenes with the novel grippers (770 grasps) the shipped model passes 76.5 % of
-  // the time with the defaults, 60.1 % with "nearest" and margin 2 (docs/model.md).
+  // With the aligned AWP on validation scenes (novel grippers, both views) "window" and "nearest"
+  // tie at margin 0 on the canonical view; "window" is 2 points better on the camera view, and
+  // "nearest" loses 4 points per step of margin (docs/model.md).
   std::string pick = "window";
   int angle_window = 1;  // angle steps (5°) either side, for "window"
 };

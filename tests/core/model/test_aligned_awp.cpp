@@ -126,7 +126,9 @@ TEST(AlignedAwp, CropsTurnWithTheSceneAndTheTargetIsTheObjectUnderThePoint) {
     EXPECT_FLOAT_EQ(tgt[r][r].item<float>(), occ[r][r].item<float>());
     EXPECT_FLOAT_EQ(occ[r][r].item<float>(), torch::sigmoid(maps[0][0][v][u]).item<float>());
     EXPECT_LE(tgt.max().item<float>(), 1.f);
-    if (u - r < 0) EXPECT_EQ(occ.select(1, 0).abs().sum().item<float>(), 0.f);
+    if (u - r < 0) {
+      EXPECT_EQ(occ.select(1, 0).abs().sum().item<float>(), 0.f);
+    }
   }
   // A point off the maps is an error naming the function.
   EXPECT_THROW(net->around(maps, side, 0, n), c10::Error);

@@ -215,6 +215,7 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
   PredictOptions o;
   o.top_k = 7;
   o.pick = "nearest";
+  o.points = 1;
   Prediction p = m.predict(s, atlas(), o);
   ASSERT_EQ(p.candidates.size(), 7u);
   // One point: the heatmap's hottest pixel, and the AWP's ranking there.
@@ -226,7 +227,7 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
     EXPECT_EQ(c.u, hottest.x);
     EXPECT_EQ(c.v, hottest.y);
     EXPECT_EQ(c.angle_index * kNumWidths + c.awp_width_index, there.ranking[k]);
-    EXPECT_EQ(c.width_index, std::min(11, c.awp_width_index + 3));  // the default margin
+    EXPECT_EQ(c.width_index, std::min(11, c.awp_width_index + PredictOptions{}.width_margin));
     EXPECT_NEAR(c.score, c.heat * (1 - c.distance / 4), 1e-6);
     if (k > 0) {
       EXPECT_LE(c.score, p.candidates[k - 1].score);
@@ -258,6 +259,7 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
   // The default pick: the window ranking of the same distances, at one widened width.
   PredictOptions w;
   w.top_k = 5;
+  w.points = 1;
   EXPECT_EQ(w.pick, "window");
   Prediction pw = m.predict(s, atlas(), w);
   ASSERT_EQ(pw.candidates.size(), 5u);
@@ -268,7 +270,7 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
     EXPECT_EQ(c.u, hottest.x);
     EXPECT_EQ(c.angle_index, ranked[k].angle_index);
     EXPECT_EQ(c.awp_width_index, j0);
-    EXPECT_EQ(c.width_index, std::min(11, j0 + 3));
+    EXPECT_EQ(c.width_index, std::min(11, j0 + w.width_margin));
     EXPECT_FLOAT_EQ(c.distance, ranked[k].distance);
   }
   w.top_k = 100;  // one candidate per angle at most
