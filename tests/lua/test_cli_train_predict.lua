@@ -136,8 +136,14 @@ local abl = xg.model.load(W .. "/abl"):meta()
 C.eq(abl.gripper_channels, "path", "gripper channels recorded")
 C.contains(abl.notes, "labels base", "label kind in the notes")
 C.contains(abl.notes, "AWP loss contrastive", "loss in the notes")
-H.expect_run(2, "--awp-loss must be one of triplet, triplet-all, contrastive, regression, got 'hinge'",
+H.expect_run(2, "--awp-loss must be one of triplet, triplet-all, contrastive, regression, listwise, got 'hinge'",
   train_args(W .. "/bad", 1, "--awp-loss", "hinge"))
+-- The aligned AWP: its own loss by default, recorded as its fusion; listwise is its alone.
+H.expect_run(0, "epoch   1", train_args(W .. "/aligned", 1, "--awp-fusion", "aligned"))
+local al = xg.model.load(W .. "/aligned"):meta()
+C.eq(al.awp_fusion, "aligned", "fusion recorded")
+C.contains(al.notes, "AWP loss listwise", "the aligned AWP's default loss")
+H.expect_run(1, "listwise trains the aligned AWP", train_args(W .. "/bad", 1, "--awp-loss", "listwise"))
 H.expect_run(1, "has no labels for gripper 'wsg50'", train_args(W .. "/bad", 1, "--train-grippers", "wsg50"))
 H.expect_run(2, "options of --arch xgrasp", train_args(W .. "/bad", 1, "--arch", "grconvnet", "--labels", "base"))
 -- Camera views need a dataset that has them; this one was made with --no-camera.
