@@ -1,7 +1,6 @@
 #include "core/model/aligned_awp.h"
 
 #include <algorithm>
-#include <bit>
 
 #include "core/common/error.h"
 #include "core/label/rule.h"
@@ -45,7 +44,8 @@ GripperIndex gripper_index(const Atlas& atlas) {
     for (int y = 0; y < n; ++y)
       for (int w = 0; w < b.words_per_row(); ++w) {
         uint64_t bits = b.row(y)[w] & (before ? ~before->row(y)[w] : ~0ULL);
-        for (; bits; bits &= bits - 1) take(w * 64 + std::countr_zero(bits), y);
+        // __builtin_ctzll: xg_model builds as C++17, which has no std::countr_zero.
+        for (; bits; bits &= bits - 1) take(w * 64 + __builtin_ctzll(bits), y);
       }
   };
   for (int i = 0; i < kNumAngles; ++i)
