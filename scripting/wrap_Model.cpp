@@ -175,7 +175,7 @@ int w_Model_meta(lua_State* L) {
   lua_setfield(L, -2, "gripper_channels");
   lua_pushboolean(L, meta.awp_overlap);
   lua_setfield(L, -2, "awp_overlap");
-  lua_pushstring(L, meta.awp_aligned ? "aligned" : meta.awp_overlap ? "overlap" : "add");
+  lua_pushstring(L, awp_fusion_name(meta));
   lua_setfield(L, -2, "awp_fusion");
   lua_pushboolean(L, !meta.prototype.empty());
   lua_setfield(L, -2, "trained");

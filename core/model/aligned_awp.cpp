@@ -224,7 +224,7 @@ AlignedAwpImpl::AlignedAwpImpl() {
   // generic BLAS (5 ms against 1 for the 864 actions here).
   l1 = register_module("l1", conv(kFeatureCount, 64, 1, 1));
   l2 = register_module("l2", conv(64, 64, 1, 1));
-  l3 = register_module("l3", conv(64, kEmbeddingDimAligned, 1, 1));
+  l3 = register_module("l3", conv(64, kEmbeddingDim, 1, 1));
 }
 
 torch::Tensor AlignedAwpImpl::scene_maps(const torch::Tensor& x) {

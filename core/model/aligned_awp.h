@@ -23,16 +23,16 @@
 #include <torch/torch.h>
 
 #include "core/gripper/atlas.h"
+#include "core/model/model.h"
 #include "core/scene/scene.h"
 
 namespace xg::aligned {
 
-inline constexpr int kInstanceDim = 8;            // D: channels of the instance code z
-inline constexpr int kMaxFingers = 4;             // finger paths kept per action
-inline constexpr int kFeatureCount = 10;          // per-action inputs of the head
-inline constexpr int kSceneChannels = 5;          // B, G, R / 255, height / 1 cm (<= 20), valid
-inline constexpr double kHeightUnitM = 0.01;      // a 3 mm object reads 0.3
-inline constexpr int kEmbeddingDimAligned = 128;  // = kEmbeddingDim (core/model/model.h)
+inline constexpr int kInstanceDim = 8;        // D: channels of the instance code z
+inline constexpr int kMaxFingers = 4;         // finger paths kept per action
+inline constexpr int kFeatureCount = 10;      // per-action inputs of the head
+inline constexpr int kSceneChannels = 5;      // B, G, R / 255, height / 1 cm (<= 20), valid
+inline constexpr double kHeightUnitM = 0.01;  // a 3 mm object reads 0.3
 
 // Scene pixels as the aligned scene network reads them (CHW, kSceneChannels planes).
 std::vector<float> scene_channels(const Scene& scene);

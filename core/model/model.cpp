@@ -165,9 +165,7 @@ json meta_json(const ModelMeta& m) {
           {"seed", m.seed},
           {"gripper_channels", m.gripper_channels},
           {"awp_overlap", m.awp_overlap},
-          {"awp_fusion", m.awp_aligned   ? "aligned"
-                         : m.awp_overlap ? "overlap"
-                                         : "add"},
+          {"awp_fusion", awp_fusion_name(m)},
           {"notes", m.notes}};
 }
 
@@ -254,10 +252,7 @@ GraspModel GraspModel::load(const std::string& dir) {
       if (std::find(expected.begin(), expected.end(), key) == expected.end())
         fail("GraspModel::load: '", weights_path, "' has AWP weights '", key,
              "' that this model (awp_overlap ", m.awp_overlap ? "true" : "false", ", awp_fusion ",
-             m.awp_aligned   ? "aligned"
-             : m.awp_overlap ? "overlap"
-                             : "add",
-             " in model.json) does not have");
+             awp_fusion_name(m), " in model.json) does not have");
   } catch (const c10::Error& e) {
     fail("GraspModel::load: '", weights_path,
          "' does not fit this model: ", std::string(e.what_without_backtrace()).substr(0, 300));

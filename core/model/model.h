@@ -76,6 +76,11 @@ struct ModelMeta {
   std::string notes;
 };
 
+// The AWP's kind as model.json and the CLI name it: "aligned", "overlap" or "add".
+inline const char* awp_fusion_name(const ModelMeta& m) {
+  return m.awp_aligned ? "aligned" : m.awp_overlap ? "overlap" : "add";
+}
+
 struct AwpOutput {
   std::vector<float> embeddings;  // kNumActions x kEmbeddingDim, row a = i * 12 + j
   std::vector<float> distance;    // kNumActions: squared distance to the prototype

@@ -105,42 +105,48 @@ std::vector<int> triplet_points(const LabelFile& l) {
   return candidates;
 }
 
+// One triplet at `point`, whose feasible set f has at least 2 feasible actions and 1 infeasible:
+// the anchor at the smallest feasible width, another feasible action, and an infeasible one;
+// with `hard`, an infeasible one within 2 angle steps and 2 widths of the anchor when there is
+// one (where the boundary between success and failure runs).
+Triplet draw_triplet(int point, const ActionSet& f, bool hard, std::mt19937_64& rng) {
+  std::vector<int> best, good, bad;
+  int best_j = kNumWidths;
+  for (int a = 0; a < kNumActions; ++a)
+    if (f.test(a / kNumWidths, a % kNumWidths)) best_j = std::min(best_j, a % kNumWidths);
+  for (int a = 0; a < kNumActions; ++a) {
+    if (!f.test(a / kNumWidths, a % kNumWidths)) {
+      bad.push_back(a);
+      continue;
+    }
+    good.push_back(a);
+    if (a % kNumWidths == best_j) best.push_back(a);
+  }
+  int anchor = best[rng() % best.size()];
+  int positive = anchor;
+  while (positive == anchor) positive = good[rng() % good.size()];
+  int negative = bad[rng() % bad.size()];
+  if (hard) {
+    std::vector<int> near;
+    const int ai = anchor / kNumWidths, aj = anchor % kNumWidths;
+    for (int di = -2; di <= 2; ++di)
+      for (int dj = -2; dj <= 2; ++dj) {
+        const int i = (ai + di + kNumAngles) % kNumAngles, j = aj + dj;
+        if (j >= 0 && j < kNumWidths && !f.test(i, j)) near.push_back(i * kNumWidths + j);
+      }
+    if (!near.empty()) negative = near[rng() % near.size()];
+  }
+  return {point, anchor, positive, negative};
+}
+
+// `count` triplets at random triplet_points; every other negative is a hard one.
 std::vector<Triplet> sample_triplets(const LabelFile& l, int count, std::mt19937_64& rng) {
   const std::vector<int> candidates = triplet_points(l);
   std::vector<Triplet> out;
   if (candidates.empty()) return out;
   for (int t = 0; t < count; ++t) {
     const int p = candidates[rng() % candidates.size()];
-    const ActionSet& f = l.feasible[size_t(p)];
-    std::vector<int> best, good, bad;
-    int best_j = kNumWidths;
-    for (int a = 0; a < kNumActions; ++a)
-      if (f.test(a / kNumWidths, a % kNumWidths)) best_j = std::min(best_j, a % kNumWidths);
-    for (int a = 0; a < kNumActions; ++a) {
-      if (!f.test(a / kNumWidths, a % kNumWidths)) {
-        bad.push_back(a);
-        continue;
-      }
-      good.push_back(a);
-      if (a % kNumWidths == best_j) best.push_back(a);
-    }
-    int anchor = best[rng() % best.size()];
-    int positive = anchor;
-    while (positive == anchor) positive = good[rng() % good.size()];
-    // Every other negative is a hard one: infeasible, within 2 angle steps and 2 widths of the
-    // anchor (where the boundary between success and failure runs); the others are any failure.
-    int negative = bad[rng() % bad.size()];
-    if (t % 2 == 1) {
-      std::vector<int> near;
-      const int ai = anchor / kNumWidths, aj = anchor % kNumWidths;
-      for (int di = -2; di <= 2; ++di)
-        for (int dj = -2; dj <= 2; ++dj) {
-          const int i = (ai + di + kNumAngles) % kNumAngles, j = aj + dj;
-          if (j >= 0 && j < kNumWidths && !f.test(i, j)) near.push_back(i * kNumWidths + j);
-        }
-      if (!near.empty()) negative = near[rng() % near.size()];
-    }
-    out.push_back({p, anchor, positive, negative});
+    out.push_back(draw_triplet(p, l.feasible[size_t(p)], t % 2 == 1, rng));
   }
   return out;
 }
@@ -298,7 +304,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   meta.gripper_channels = o.gripper_channels;
   meta.awp_overlap = o.awp_overlap && !o.awp_aligned;
   meta.awp_aligned = o.awp_aligned;
-  const char* fusion = o.awp_aligned ? "aligned" : o.awp_overlap ? "overlap" : "add";
+  const std::string fusion = awp_fusion_name(meta);
   {
     std::ostringstream notes;
     notes << "labels " << o.labels << ", gripper channels " << o.gripper_channels << ", AWP loss "
@@ -312,9 +318,8 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   int start_epoch = 1;
   if (o.resume && fs::exists(fs::path(checkpoint) / "model.json")) {
     model = GraspModel::load(checkpoint);
-    const ModelMeta& had = model.meta();
-    const char* had_fusion = had.awp_aligned ? "aligned" : had.awp_overlap ? "overlap" : "add";
-    if (std::string(had_fusion) != fusion)
+    const std::string had_fusion = awp_fusion_name(model.meta());
+    if (had_fusion != fusion)
       fail("train_model: the checkpoint '", checkpoint, "' has AWP fusion ", had_fusion,
            ", this run asks for ", fusion, "; resume with --awp-fusion ", had_fusion,
            " or start anew");
@@ -429,16 +434,6 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
     }
     return std::make_pair(torch::tensor(feasible), torch::tensor(turned));
   };
-  // The best-width feasible actions (the anchors) of a label set, in its own frame.
-  auto anchor_mask = [&](const ActionSet& f) {
-    int best_j = kNumWidths;
-    for (int a = 0; a < kNumActions; ++a)
-      if (f.test(a / kNumWidths, a % kNumWidths)) best_j = std::min(best_j, a % kNumWidths);
-    std::vector<float> m(kNumActions, 0.f);
-    for (int a = 0; a < kNumActions; ++a)
-      if (a % kNumWidths == best_j && f.test(a / kNumWidths, a % kNumWidths)) m[size_t(a)] = 1.f;
-    return torch::tensor(m);
-  };
   // The prototype as predict sees it: the mean anchor embedding with the weights as they are
   // after the epoch and batch norm on its running statistics (training mode would use batch
   // statistics), over up to 200 training scenes, 4 anchors per scene and gripper.
@@ -458,7 +453,8 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
         for (size_t g = 0; g < names.size(); ++g)
           for (int p : sample_points(train[k].labels[g], 2, rng)) {
             auto e = aligned_embed(maps, train[k].labels[g], p, g);
-            auto m = anchor_mask(train[k].labels[g].feasible[size_t(p)]);
+            auto [feasible, quality] = turned_labels(train[k].labels[g].feasible[size_t(p)], 0);
+            auto m = feasible * (quality == 1).to(torch::kFloat32);  // the best-width ones
             sum += (e * m.unsqueeze(1)).sum(0) / m.sum();
             ++n;
           }
@@ -486,17 +482,17 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
       impl.meta.prototype.assign(mean.data_ptr<float>(), mean.data_ptr<float>() + kEmbeddingDim);
     }
   };
-  // The aligned AWP's loss at one point from all 864 embeddings e (864, 128), the labels in the
-  // step's frame (feasible 0/1, quality q) and the prototype c.
+  // The aligned AWP's loss at one point from all 864 embeddings e (864, 128) in the step's frame
+  // (the labels turned by `turns`: feasible 0/1, quality q) and the prototype c.
   //   listwise: softmax over -|e - c|^2 / T; minus the log of its mass on the feasible actions,
   //     plus half the cross-entropy with the feasible actions weighted by q + 1/4 (the best
   //     width first, every feasible action some);
   //   triplet, contrastive, regression: the sampled losses of the AWP on crops (Table 6), with 8
   //     triplets drawn from the 864 at the point (anchor at the best width, every other negative
   //     a hard one within 2 angle steps and 2 widths).
-  auto aligned_loss = [&](const torch::Tensor& e, const torch::Tensor& feasible,
-                          const torch::Tensor& quality, const torch::Tensor& c,
-                          std::mt19937_64& rng) -> torch::Tensor {
+  auto aligned_loss = [&](const torch::Tensor& e, const ActionSet& labels, int turns,
+                          const torch::Tensor& feasible, const torch::Tensor& quality,
+                          const torch::Tensor& c, std::mt19937_64& rng) -> torch::Tensor {
     auto to_c = (e - c.unsqueeze(0)).pow(2).sum(1);
     if (o.awp_loss == "listwise") {
       auto logp = torch::log_softmax(-to_c / o.listwise_temperature, 0);
@@ -505,31 +501,13 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
       return -on_feasible + 0.5 * (-(logp * weights).sum() / weights.sum());
     }
     if (o.awp_loss == "regression") return torch::mse_loss(1 - to_c / 4, quality);
-    auto f = feasible.accessor<float, 1>();
-    auto q = quality.accessor<float, 1>();
-    std::vector<int64_t> best, good, bad;
-    for (int a = 0; a < kNumActions; ++a) {
-      (f[a] > 0 ? good : bad).push_back(a);
-      if (f[a] > 0 && q[a] == 1) best.push_back(a);
-    }
     std::vector<int64_t> anchor, positive, negative;
     for (int t = 0; t < 8; ++t) {
-      const int64_t a = best[rng() % best.size()];
-      int64_t p = a;
-      while (p == a) p = good[rng() % good.size()];
-      int64_t n = bad[rng() % bad.size()];
-      if (t % 2 == 1) {
-        std::vector<int64_t> near;
-        const int ai = int(a / kNumWidths), aj = int(a % kNumWidths);
-        for (int di = -2; di <= 2; ++di)
-          for (int dj = -2; dj <= 2; ++dj) {
-            const int i = (ai + di + kNumAngles) % kNumAngles, j = aj + dj;
-            if (j >= 0 && j < kNumWidths && f[i * kNumWidths + j] == 0)
-              near.push_back(i * kNumWidths + j);
-          }
-        if (!near.empty()) n = near[rng() % near.size()];
-      }
-      anchor.push_back(a), positive.push_back(p), negative.push_back(n);
+      // Drawn in the label's frame, then turned to the step's, as for the AWP on crops.
+      const Triplet d = draw_triplet(0, labels, t % 2 == 1, rng);
+      anchor.push_back(turn_action(d.anchor, turns));
+      positive.push_back(turn_action(d.positive, turns));
+      negative.push_back(turn_action(d.negative, turns));
     }
     auto A = e.index_select(0, torch::tensor(anchor)),
          P = e.index_select(0, torch::tensor(positive)),
@@ -629,7 +607,8 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
                                         double(std::max<size_t>(points.size(), 1));
             auto [feasible, quality] = turned_labels(l.feasible[size_t(k)], turns);
             if (!prototype.defined()) prototype = e.detach().mean(0);
-            losses.push_back(aligned_loss(e, feasible, quality, prototype, rng));
+            losses.push_back(
+                aligned_loss(e, l.feasible[size_t(k)], turns, feasible, quality, prototype, rng));
             auto m = (feasible * (quality == 1).to(torch::kFloat32));
             anchors.push_back(((e * m.unsqueeze(1)).sum(0) / m.sum().clamp_min(1)).detach());
             if (hit_rate) {

@@ -207,9 +207,11 @@ return function(argv)
     files[view] = vi == 1 and "results.json" or ("results-" .. view .. ".json")
     xg.json.write(opt.out .. "/" .. files[view], results[view])
   end
+  local method_names = {}
+  for _, m in ipairs(list) do method_names[#method_names + 1] = m.name end
   xg.json.write(opt.out .. "/trials.json", {
     format = "xgrasp-eval-table1", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir,
-    methods = (function() local n = {} for _, m in ipairs(list) do n[#n + 1] = m.name end return n end)(),
+    methods = method_names,
     rerun = opt.keep_others and cli.list(opt.methods) or nil, scenes = opt.scenes,
     seed = opt.seed, max_objects = opt.max_objects, multi_fraction = opt.multi_fraction, views = views,
     width_margin = opt.width_margin, multi_object_scenes = n_multi, scenes_with_complex = n_complex_scenes,
