@@ -69,6 +69,8 @@ int w_Model_predict(lua_State* L) {
   o.top_k = opt_field_int(L, 4, "top_k", o.top_k);
   o.points = opt_field_int(L, 4, "points", o.points);
   o.peak_spacing_px = opt_field_number(L, 4, "peak_spacing_px", o.peak_spacing_px);
+  o.heat_blur_px = opt_field_int(L, 4, "heat_blur_px", o.heat_blur_px);
+  o.rank = opt_field_string(L, 4, "rank", o.rank);
   o.width_margin = opt_field_int(L, 4, "width_margin", o.width_margin);
   o.pick = opt_field_string(L, 4, "pick", o.pick);
   o.angle_window = opt_field_int(L, 4, "angle_window", o.angle_window);
@@ -313,10 +315,14 @@ int w_model_train(lua_State* L) {
 const Function model_methods[] = {
     {"predict", w_Model_predict,
      "model:predict(scene, atlas_or_gripper [, {top_k = 5, points = 2, peak_spacing_px = 8, "
-     "width_margin = 1, pick = 'window', angle_window = 1}]) -> grasp, heatmap\n"
+     "heat_blur_px = 2, rank = 'distance', width_margin = 1, pick = 'window', angle_window = 1}]) "
+     "-> grasp, heatmap\n"
      "The best grasp for the gripper (an Atlas, or a Gripper whose atlas at the model's "
-     "resolution comes from the cache): the AWP runs at the `points` best GPP heatmap peaks at "
-     "least peak_spacing_px apart, and width_margin widens the action nearest the prototype by "
+     "resolution comes from the cache): the AWP runs at the `points` best peaks, at "
+     "least peak_spacing_px apart, of the GPP heatmap averaged over a (2 heat_blur_px + 1)^2 box; "
+     "rank 'distance' takes the point and action nearest the prototype (ties: the higher score), "
+     "'score' the highest heat * (1 - distance / 4). width_margin widens the action nearest the "
+     "prototype by "
      "that many steps. pick 'window' keeps that width and takes the angle whose neighbourhood "
      "(angle_window steps either side, the widths up to the widened one) is nearest the "
      "prototype on average; 'nearest' keeps the nearest action's angle (the paper's rule). grasp = "

@@ -82,6 +82,8 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
   o.top_k = opt_field_int(L, idx, "top_k", o.top_k);
   if (method == "awp") {
     o.awp.points = opt_field_int(L, idx, "points", o.awp.points);
+    o.awp.heat_blur_px = opt_field_int(L, idx, "heat_blur_px", o.awp.heat_blur_px);
+    o.awp.rank = opt_field_string(L, idx, "rank", o.awp.rank);
     o.awp.width_margin = opt_field_int(L, idx, "width_margin", o.awp.width_margin);
     o.awp.pick = opt_field_string(L, idx, "pick", o.awp.pick);
     o.awp.angle_window = opt_field_int(L, idx, "angle_window", o.awp.angle_window);
@@ -337,7 +339,8 @@ const Function predictor_methods[] = {
      "highest prior), R1 against the objects grown by grow_px, R2/R3 against them shrunk by "
      "shrink_px, and rank feasible actions by robustness (the share of feasible actions within "
      "angle_window angle steps and width_window width steps). For awp the options are those of "
-     "model:predict (points, width_margin, pick, angle_window). grasp = {method, feasible, "
+     "model:predict (points, heat_blur_px, rank, width_margin, pick, angle_window). grasp = "
+     "{method, feasible, "
      "gripper, "
      "point_px = {u, v}, angle_index, angle_deg, width_index, width_mm, score, robustness, "
      "quality, prior, point_feasible, target, pose_world = {position_m, approach, closing, "

@@ -245,15 +245,20 @@ std::pair<torch::Tensor, torch::Tensor> AlignedAwpImpl::around(const torch::Tens
               "aligned::around: point (", u, ", ", v, ") and size ", size, " on maps ",
               maps.sizes());
   const int r = (size - 1) / 2;
-  const auto occ = torch::sigmoid(maps.select(0, 0).select(0, 0));
-  const auto z = maps.select(0, 0).slice(0, 1);
-  // Zero beyond the scene: nothing there is an object, so nothing there is the target.
+  const int rows = int(maps.size(2)), cols = int(maps.size(3));
+  // The part of the crop inside the scene, then zero beyond it: nothing there is an object, so
+  // nothing there is the target. Only the crop is computed and padded, not the whole maps.
+  const int y0 = std::max(0, v - r), y1 = std::min(rows, v + r + 1);
+  const int x0 = std::max(0, u - r), x1 = std::min(cols, u + r + 1);
+  const auto inside = maps.select(0, 0).slice(1, y0, y1).slice(2, x0, x1);
   const auto pad = [&](const torch::Tensor& t) {
-    return F::pad(t, F::PadFuncOptions({r, r, r, r})).slice(-2, v, v + size).slice(-1, u, u + size);
+    return F::pad(t,
+                  F::PadFuncOptions({x0 - (u - r), u + r + 1 - x1, y0 - (v - r), v + r + 1 - y1}));
   };
-  const auto occ_crop = pad(occ.unsqueeze(0)).squeeze(0);
-  const auto z_crop = pad(z);
-  const auto z_point = z.select(1, v).select(1, u).reshape({kInstanceDim, 1, 1});
+  const auto occ_crop = pad(torch::sigmoid(inside.slice(0, 0, 1))).squeeze(0);
+  const auto z_crop = pad(inside.slice(0, 1));
+  const auto z_point =
+      maps.select(0, 0).slice(0, 1).select(1, v).select(1, u).reshape({kInstanceDim, 1, 1});
   const auto tgt = occ_crop * torch::exp(-(z_crop - z_point).pow(2).sum(0));
   return {occ_crop, tgt};
 }

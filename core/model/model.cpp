@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -345,6 +346,10 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
   if (o.angle_window < 0 || o.angle_window > kNumAngles / 2 - 1)
     fail("GraspModel::predict: angle_window must be in [0, ", kNumAngles / 2 - 1, "], got ",
          o.angle_window);
+  if (o.heat_blur_px < 0 || o.heat_blur_px > 32)
+    fail("GraspModel::predict: heat_blur_px must be in [0, 32], got ", o.heat_blur_px);
+  if (o.rank != "distance" && o.rank != "score")
+    fail("GraspModel::predict: rank must be distance or score, got '", o.rank, "'");
   if (impl_->meta.prototype.empty())
     fail("GraspModel::predict: the model has no prototype (it was never trained)");
   using clock = std::chrono::steady_clock;
@@ -360,9 +365,20 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
     maps = impl_->aligned_maps(scene);
   }
   std::vector<GraspCandidate> all;
-  float best_score = -1;
+  const bool by_distance = o.rank == "distance";
+  auto better = [by_distance](const GraspCandidate& a, const GraspCandidate& b) {
+    if (by_distance && a.distance != b.distance) return a.distance < b.distance;
+    return a.score > b.score;
+  };
+  cv::Mat peak_source = out.heatmap;
+  if (o.heat_blur_px > 0) {
+    const int side = 2 * o.heat_blur_px + 1;
+    cv::blur(out.heatmap, peak_source, cv::Size(side, side), cv::Point(-1, -1),
+             cv::BORDER_CONSTANT);
+  }
   const int per_point = std::min(o.top_k, kNumActions);
-  for (const auto& p : heatmap_peaks(out.heatmap, o.points, o.peak_spacing_px)) {
+  size_t best = 0;  // the best point's first candidate in `all`
+  for (const auto& p : heatmap_peaks(peak_source, o.points, o.peak_spacing_px)) {
     AwpOutput a;
     if (maps.defined()) {
       torch::NoGradGuard no_grad;
@@ -394,14 +410,12 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
         add(action / kNumWidths, action % kNumWidths, a.distance[size_t(action)]);
       }
     }
-    if (all[first].score > best_score) {
-      best_score = all[first].score;
+    if (first == 0 || better(all[first], all[best])) {
+      best = first;
       out.awp = std::move(a);
     }
   }
-  std::stable_sort(all.begin(), all.end(), [](const GraspCandidate& a, const GraspCandidate& b) {
-    return a.score > b.score;
-  });
+  std::stable_sort(all.begin(), all.end(), better);
   all.resize(std::min(all.size(), size_t(o.top_k)));
   out.candidates = std::move(all);
   const auto t2 = clock::now();

@@ -99,11 +99,23 @@ struct GraspCandidate {
 };
 
 struct PredictOptions {
-  // GPP peaks the AWP looks at, each one AWP pass; the grasp is the best candidate of all. With
-  // the aligned AWP, 2 gain 2.5 points on validation scenes over 1 (3 or 4: 0.2 more, 6 ms each).
+  // GPP peaks the AWP looks at, each one AWP pass; the grasp is the best candidate of all (see
+  // `rank`). With the aligned AWP and rank "distance", 2 peaks admit a grasp at 98.8 % of
+  // validation points on novel grippers against 94.6 % for 1; a 3rd gains 1 point more for
+  // about 5 ms (docs/results/awp/README.md).
   int points = 2;
   int top_k = 5;               // candidates returned, best first
   double peak_spacing_px = 8;  // peaks closer than this to a better one are skipped
+  // Peaks are taken from the heatmap averaged over a (2 r + 1)^2 pixel box (zero outside the
+  // scene), r = heat_blur_px: a point inside a graspable region rather than a lone hot pixel on
+  // its edge. 0 = the heatmap itself. The candidates keep the heatmap's own value as `heat`.
+  int heat_blur_px = 2;
+  // How the points' candidates are ranked against each other:
+  //   "distance": nearest the prototype first, the higher score breaking ties. The AWP's
+  //     distance tells a point where some action passes from one where none does almost as well
+  //     as the decision rule itself (docs/model.md), where the heat alone does not.
+  //   "score": the higher score first (heat * (1 - distance / 4)).
+  std::string rank = "distance";
   // Width steps added to the action nearest the prototype (capped at the widest). The prototype
   // is the best-quality action, the smallest width that passes, so the nearest action sits near
   // the collision boundary and a near miss collides. 0 = the nearest action's width. The default

@@ -93,6 +93,11 @@ local function evaluate_row(dir, row, grippers, opt)
   local names = {}
   for _, g in ipairs(grippers) do names[#names + 1] = g.name end
   local pick = opt.pick == "nearest" and "" or ("-" .. opt.pick .. opt.angle_window)
+  -- Points, their ranking and the heat blur joined the key with the aligned AWP's defaults; the
+  -- additive AWP's committed tables looked at one point, ranked by score, unblurred.
+  if not (opt.points == 1 and opt.rank == "score" and opt.heat_blur_px == 0) then
+    pick = pick .. ("-p%d-%s-b%d"):format(opt.points, opt.rank, opt.heat_blur_px)
+  end
   local cache = ("%s/eval-%d-%d-m%d%s-%s.json"):format(dir, opt.scenes, opt.eval_seed, opt.width_margin,
     pick, (table.concat(names, "+"):gsub("[^%w_%+%-]", "_")))
   if xg.fs.exists(cache) then return xg.json.read(cache) end
@@ -105,7 +110,7 @@ local function evaluate_row(dir, row, grippers, opt)
       multi_fraction = 0.4, camera = false })
     for _, g in ipairs(grippers) do
       local grasp = model:predict(scene, g.atlas, { top_k = 1, width_margin = opt.width_margin, pick = opt.pick,
-        angle_window = opt.angle_window })
+        angle_window = opt.angle_window, points = opt.points, rank = opt.rank, heat_blur_px = opt.heat_blur_px })
       local ok, feasible = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2],
         grasp.angle_index, grasp.width_index)
       local a = acc[g.name]
@@ -170,6 +175,11 @@ function M.run(argv, spec)
   opt.width_margin = opt.width_margin or (aligned and defaults.width_margin or 1)
   opt.pick = opt.pick or (aligned and defaults.pick or "nearest")
   opt.angle_window = defaults.angle_window
+  -- How many GPP peaks, ranked how, from the heatmap blurred how: predict's for aligned; the
+  -- committed tables of the AWP on crops looked at one point.
+  opt.points = aligned and defaults.points or 1
+  opt.rank = aligned and defaults.rank or "score"
+  opt.heat_blur_px = aligned and defaults.heat_blur_px or 0
   local seeds = {}
   for _, v in ipairs(cli.list(opt.seeds)) do
     local n = math.tointeger(tonumber(v))
@@ -262,15 +272,16 @@ function M.run(argv, spec)
     train_scenes = opt.train_scenes, data_seed = opt.data_seed, epochs = opt.epochs,
     points_per_scene = opt.points_per_scene, seeds = seeds, awp_fusion = opt.awp_fusion,
     threads = opt.threads, scenes = opt.scenes, eval_seed = opt.eval_seed,
-    width_margin = opt.width_margin, pick = opt.pick, wall_s = wall })
+    width_margin = opt.width_margin, pick = opt.pick, points = opt.points, rank = opt.rank,
+    heat_blur_px = opt.heat_blur_px, wall_s = wall })
 
   local lines = { "# Table " .. spec.number .. ": " .. spec.title, "",
     ("%s. The %s AWP. Every row: %d training scenes (seed %d), %d epochs, %d AWP points per scene and gripper, "
       .. "training seeds %s (one model each; figures are their mean, the average ± the sd over seeds); evaluated on %d held-out test scenes (seeds %d..%d) x %d grippers, one grasp each, "
-      .. "success = R1-R3 against the ground-truth masks (pick %s, width margin %d)."):format(spec.what,
+      .. "success = R1-R3 against the ground-truth masks (%d GPP point(s) ranked by %s, heat blur %d px, pick %s, width margin %d)."):format(spec.what,
       opt.awp_fusion, opt.train_scenes, opt.data_seed, opt.epochs, opt.points_per_scene,
       table.concat(seeds, ", "), opt.scenes, opt.eval_seed, opt.eval_seed + opt.scenes - 1, #grippers,
-      opt.pick, opt.width_margin), "" }
+      opt.points, opt.rank, opt.heat_blur_px, opt.pick, opt.width_margin), "" }
   local head, sep = "| " .. spec.column .. " |", "|---|"
   for _, g in ipairs(grippers) do head, sep = head .. " " .. g.name .. " |", sep .. "---:|" end
   lines[#lines + 1] = head .. " avg | point ok | train s |"

@@ -16,7 +16,7 @@ M.default_model = { search = "assets/models/scene", awp = "assets/models/default
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
   width_window = 2, point_window = 1, collision_threshold = 0.1 }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
-M.awp_defaults = { width_margin = 1, pick = "window", angle_window = 1, points = 2 }
+M.awp_defaults = { width_margin = 1, pick = "window", angle_window = 1, points = 2, rank = "distance", heat_blur_px = 2 }
 
 -- The CLI flags every predicting command shares, appended to `options`.
 function M.with(options)
@@ -39,6 +39,8 @@ function M.with(options)
     { "width-margin", arg = "STEPS", help = "awp: width steps added to the action nearest the prototype", default = a.width_margin, type = "integer", min = 0, max = 11 },
     { "pick", arg = "RULE", help = "awp: window (the angle whose neighbourhood is nearest the prototype) or nearest (the paper's rule)", default = a.pick, choices = { "window", "nearest" } },
     { "points", arg = "N", help = "awp: GPP peaks the AWP looks at", default = a.points, type = "integer", min = 1, max = 64 },
+    { "heat-blur-px", arg = "PX", help = "awp: peaks of the heatmap averaged over a (2 PX + 1)^2 box (0: the heatmap itself)", default = a.heat_blur_px, type = "integer", min = 0, max = 32 },
+    { "rank", arg = "RULE", help = "awp: distance (the point and action nearest the prototype win) or score (heat x (1 - distance / 4))", default = a.rank, choices = { "distance", "score" } },
   }
   for _, o in ipairs(more) do out[#out + 1] = o end
   return out
@@ -66,6 +68,8 @@ function M.options(opt, extra)
     o.width_margin = opt.width_margin or o.width_margin
     o.pick = opt.pick or o.pick
     o.points = opt.points or o.points
+    o.heat_blur_px = opt.heat_blur_px or o.heat_blur_px
+    o.rank = opt.rank or o.rank
   else
     for k, v in pairs(M.search_defaults) do o[k] = v end
     o.grow_px = opt.grow_px or o.grow_px

@@ -80,6 +80,22 @@ H.expect_run(0, "grasp.json", "predict", "--scene", W .. "/scene", "--gripper", 
 C.eq(xg.json.read(W .. "/pn/grasp.json").settings.pick, "nearest", "grasp.settings.pick nearest")
 H.expect_run(2, "window", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
   "--method", "awp", "--model", W .. "/m", "--pick", "best", "--out", W .. "/pb")
+-- Points are ranked by the AWP's distance, from the blurred heatmap, by default; "score" and no
+-- blur are the rule before (tests/core/model/test_model.cpp checks both orders); with "score"
+-- the grasp is the candidate of the highest score.
+C.eq(g.settings.rank, "distance", "grasp.settings.rank")
+C.eq(g.settings.heat_blur_px, 2, "grasp.settings.heat_blur_px")
+H.expect_run(0, "grasp.json", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
+  "--method", "awp", "--model", W .. "/m", "--rank", "score", "--heat-blur-px", "0", "--points", "3",
+  "--top-k", "6", "--out", W .. "/ps")
+local gs = xg.json.read(W .. "/ps/grasp.json")
+C.eq(gs.settings.rank, "score", "grasp.settings.rank score")
+C.eq(gs.settings.heat_blur_px, 0, "grasp.settings.heat_blur_px 0")
+for _, c in ipairs(gs.candidates) do H.expect(c.score <= gs.score + 1e-6, "the grasp has the highest score") end
+H.expect_run(2, "distance", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
+  "--method", "awp", "--model", W .. "/m", "--rank", "heat", "--out", W .. "/pr")
+H.expect_run(2, "heat-blur-px", "predict", "--scene", W .. "/scene", "--gripper", "wsg50",
+  "--method", "awp", "--model", W .. "/m", "--heat-blur-px", "40", "--out", W .. "/pr")
 -- The camera looks down at the table from 0.45-0.65 m: the grasp is in front of it, the
 -- approach points away from the camera, and both directions are unit vectors.
 local pc = g.pose_camera

@@ -31,6 +31,9 @@ for _, row in ipairs({ "2f_base", "all" }) do
 end
 local runs = xg.json.read(out4 .. "/runs.json")
 H.expect(runs.awp_fusion == "aligned" and runs.pick == "window", "the aligned AWP, judged as predict picks")
+local defaults = require("predictors").awp_defaults
+H.expect(runs.points == defaults.points and runs.rank == defaults.rank and runs.heat_blur_px == defaults.heat_blur_px,
+  "the aligned AWP, with predict's points, rank and heat blur")
 local function model_of(rs, row) return work .. "/" .. rs.rows[row].runs[1].model end
 local base = xg.model.load(model_of(runs, "2f_base")):meta()
 H.expect(#base.training_grippers == 1 and base.training_grippers[1] == "2f-v1", "2f_base trains on 2f-v1 only")
@@ -78,6 +81,7 @@ local mda = H.expect_run(0, "triplet, quality-aware anchor", table.unpack(argsa)
 H.expect(not mda:find("listwise softmax", 1, true), "no listwise row for the AWP on crops")
 local runsa = xg.json.read(outa .. "/runs.json")
 H.expect(runsa.pick == "nearest" and runsa.width_margin == 1, "the committed tables' pick")
+H.expect(runsa.points == 1 and runsa.rank == "score" and runsa.heat_blur_px == 0, "the committed tables' one point")
 H.expect(xg.model.load(model_of(runsa, "triplet")):meta().awp_fusion == "add", "additive AWP")
 
 -- Another gripper list is another evaluation, not the cached one.

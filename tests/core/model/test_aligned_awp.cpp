@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
+#include <vector>
 
 #include "core/common/error.h"
 #include "core/gripper/spec_gripper.h"
@@ -129,6 +131,30 @@ TEST(AlignedAwp, CropsTurnWithTheSceneAndTheTargetIsTheObjectUnderThePoint) {
     if (u - r < 0) {
       EXPECT_EQ(occ.select(1, 0).abs().sum().item<float>(), 0.f);
     }
+  }
+  // Every crop pixel is the map's own pixel at its offset from the point, or 0 beyond the scene,
+  // near every edge and for a crop wider than the scene.
+  for (auto [u, v, size] : {std::tuple{30, 2, n}, {1, 29, n}, {15, 15, 41}, {0, 0, 3}}) {
+    auto [occ, tgt] = net->around(maps, u, v, size);
+    ASSERT_EQ(occ.sizes(), (std::vector<int64_t>{size, size}));
+    ASSERT_EQ(tgt.sizes(), occ.sizes());
+    const int r = (size - 1) / 2;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const int sv = v - r + y, su = u - r + x;
+        const bool in = sv >= 0 && su >= 0 && sv < side && su < side;
+        const float expected = in ? torch::sigmoid(maps[0][0][sv][su]).item<float>() : 0.f;
+        EXPECT_FLOAT_EQ(occ[y][x].item<float>(), expected)
+            << u << ", " << v << ": " << x << ", " << y;
+        if (in) {
+          const auto dz = maps[0].slice(0, 1).select(1, sv).select(1, su) -
+                          maps[0].slice(0, 1).select(1, v).select(1, u);
+          EXPECT_NEAR(tgt[y][x].item<float>(), expected * std::exp(-dz.pow(2).sum().item<float>()),
+                      1e-6);
+        } else {
+          EXPECT_EQ(tgt[y][x].item<float>(), 0.f);
+        }
+      }
   }
   // A point off the maps is an error naming the function.
   EXPECT_THROW(net->around(maps, side, 0, n), c10::Error);

@@ -216,6 +216,8 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
   o.top_k = 7;
   o.pick = "nearest";
   o.points = 1;
+  o.heat_blur_px = 0;
+  o.rank = "score";
   Prediction p = m.predict(s, atlas(), o);
   ASSERT_EQ(p.candidates.size(), 7u);
   // One point: the heatmap's hottest pixel, and the AWP's ranking there.
@@ -256,10 +258,51 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
   o.width_margin = 1;
   o.points = 0;
   EXPECT_THROW(m.predict(s, atlas(), o), Error);
+  o.points = 3;
+  o.rank = "nearest";
+  EXPECT_THROW(m.predict(s, atlas(), o), Error);
+  o.rank = "score";
+  o.heat_blur_px = -1;
+  EXPECT_THROW(m.predict(s, atlas(), o), Error);
+  o.heat_blur_px = 33;
+  EXPECT_THROW(m.predict(s, atlas(), o), Error);
+  // Rank "distance": the point and action nearest the prototype first, whatever their heat.
+  o.heat_blur_px = 0;
+  o.rank = "distance";
+  Prediction d = m.predict(s, atlas(), o);
+  for (size_t k = 1; k < d.candidates.size(); ++k) {
+    const GraspCandidate &a = d.candidates[k - 1], &b = d.candidates[k];
+    EXPECT_TRUE(a.distance < b.distance || (a.distance == b.distance && a.score >= b.score)) << k;
+  }
+  float nearest = 4;
+  for (const auto& pk : peaks) {
+    const AwpOutput at_peak = m.awp(s, pk[0], pk[1], atlas());
+    nearest = std::min(nearest, at_peak.distance[size_t(at_peak.ranking[0])]);
+  }
+  EXPECT_FLOAT_EQ(d.candidates[0].distance, nearest);
+  // The heat blur: the peak is the hottest pixel of the heatmap's 5 x 5 box mean (zero outside).
+  o.points = 1;
+  o.heat_blur_px = 2;
+  Prediction b = m.predict(s, atlas(), o);
+  const cv::Mat& h = b.heatmap;
+  auto box_mean = [&h](int u, int v) {
+    double sum = 0;
+    for (int y = v - 2; y <= v + 2; ++y)
+      for (int x = u - 2; x <= u + 2; ++x)
+        if (x >= 0 && y >= 0 && x < h.cols && y < h.rows) sum += h.at<float>(y, x);
+    return sum / 25;
+  };
+  double best_mean = -1;
+  for (int v = 0; v < h.rows; ++v)
+    for (int u = 0; u < h.cols; ++u) best_mean = std::max(best_mean, box_mean(u, v));
+  const GraspCandidate& top = b.candidates[0];
+  EXPECT_NEAR(box_mean(top.u, top.v), best_mean, 1e-5);
+  EXPECT_FLOAT_EQ(top.heat, h.at<float>(top.v, top.u));  // the heat itself, not the mean
   // The default pick: the window ranking of the same distances, at one widened width.
   PredictOptions w;
   w.top_k = 5;
   w.points = 1;
+  w.heat_blur_px = 0;
   EXPECT_EQ(w.pick, "window");
   Prediction pw = m.predict(s, atlas(), w);
   ASSERT_EQ(pw.candidates.size(), 5u);
