@@ -314,7 +314,7 @@ int w_model_train(lua_State* L) {
 
 const Function model_methods[] = {
     {"predict", w_Model_predict,
-     "model:predict(scene, atlas_or_gripper [, {top_k = 5, points = 2, peak_spacing_px = 8, "
+     "model:predict(scene, atlas_or_gripper [, {top_k = 5, points = 4, peak_spacing_px = 8, "
      "heat_blur_px = 2, rank = 'distance', width_margin = 1, pick = 'window', angle_window = 1}]) "
      "-> grasp, heatmap\n"
      "The best grasp for the gripper (an Atlas, or a Gripper whose atlas at the model's "

@@ -133,6 +133,14 @@ struct GatherSum : torch::autograd::Function<GatherSum> {
       }
     };
     if (reverse) return span(0, n);  // many entries share a pixel: one thread
+    // Forward: a row's entries are adjacent, so they are summed in registers and stored once,
+    // in the same order (the same floats) as the plain loop.
+    auto rows_span = [&](int64_t begin, int64_t end) {
+      if (channels == 1 && w) return forward_rows<1, true>(values, out, p, r, w, begin, end);
+      if (channels == 1) return forward_rows<1, false>(values, out, p, r, w, begin, end);
+      if (channels == 2 && !w) return forward_rows<2, false>(values, out, p, r, w, begin, end);
+      span(begin, end);
+    };
     // Forward, on torch's threads: entries come grouped by row (rows never decrease), so spans
     // cut where the row changes write disjoint rows.
     const int64_t parts = std::max<int64_t>(1, std::min<int64_t>(at::get_num_threads(), n / 4096));
@@ -144,8 +152,23 @@ struct GatherSum : torch::autograd::Function<GatherSum> {
     }
     cut.push_back(n);
     at::parallel_for(0, parts, 1, [&](int64_t a, int64_t b) {
-      for (int64_t k = a; k < b; ++k) span(cut[size_t(k)], cut[size_t(k) + 1]);
+      for (int64_t k = a; k < b; ++k) rows_span(cut[size_t(k)], cut[size_t(k) + 1]);
     });
+  }
+  template <int C, bool Weighted>
+  static void forward_rows(const float* values, float* out, const int64_t* p, const int64_t* r,
+                           const float* w, int64_t begin, int64_t end) {
+    for (int64_t e = begin; e < end;) {
+      const int64_t row = r[e];
+      float acc[C] = {};
+      for (; e < end && r[e] == row; ++e) {
+        const float scale = Weighted ? w[e] : 1.f;
+        const float* from = values + p[e] * C;
+        for (int c = 0; c < C; ++c) acc[c] += scale * from[c];
+      }
+      float* to = out + row * C;
+      for (int c = 0; c < C; ++c) to[c] += acc[c];
+    }
   }
 };
 

@@ -99,11 +99,11 @@ struct GraspCandidate {
 };
 
 struct PredictOptions {
-  // GPP peaks the AWP looks at, each one AWP pass; the grasp is the best candidate of all (see
-  // `rank`). With the aligned AWP and rank "distance", 2 peaks admit a grasp at 98.8 % of
-  // validation points on novel grippers against 94.6 % for 1; a 3rd gains 1 point more for
-  // about 5 ms (docs/results/awp/README.md).
-  int points = 2;
+  // GPP peaks the AWP looks at, each one AWP pass (about 1 ms); the grasp is the best candidate
+  // of all (see `rank`). With the aligned AWP and rank "distance", the chosen point admits a
+  // grasp at 94.6, 98.8, 99.8 and 99.8 % of validation scenes with novel grippers for 1 to 4
+  // peaks, and 86.1, 90.0, 90.9 and 91.2 % with the training grippers (docs/results/awp/).
+  int points = 4;
   int top_k = 5;               // candidates returned, best first
   double peak_spacing_px = 8;  // peaks closer than this to a better one are skipped
   // Peaks are taken from the heatmap averaged over a (2 r + 1)^2 pixel box (zero outside the

@@ -16,7 +16,7 @@ M.default_model = { search = "assets/models/scene", awp = "assets/models/default
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
   width_window = 2, point_window = 1, collision_threshold = 0.1 }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
-M.awp_defaults = { width_margin = 1, pick = "window", angle_window = 1, points = 2, rank = "distance", heat_blur_px = 2 }
+M.awp_defaults = { width_margin = 1, pick = "window", angle_window = 1, points = 4, rank = "distance", heat_blur_px = 2 }
 
 -- The CLI flags every predicting command shares, appended to `options`.
 function M.with(options)
