@@ -14,6 +14,7 @@ local listed = table.concat(tables, ", ")
 local studies = {
   calibrate = "fit the default predictor's score to its success on validation seeds (calibration.json)",
   choose = "fleet choice: xgrasp choose against the fleet's average and best single gripper",
+  peaks = "how predict --method awp should choose among the GPP's peaks (blur, number, ranking)",
   reliability = "redraw the reliability diagrams of a Table 1 folder: --reliability DIR",
 }
 for name in pairs(studies) do
