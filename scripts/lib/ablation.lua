@@ -276,7 +276,7 @@ function M.run(argv, spec)
     heat_blur_px = opt.heat_blur_px, wall_s = wall })
 
   local lines = { "# Table " .. spec.number .. ": " .. spec.title, "",
-    ("%s. The %s AWP. Every row: %d training scenes (seed %d), %d epochs, %d AWP points per scene and gripper, "
+    ("%s. The %s AWP. Every row: %d training scenes (seed %d), %d epoch(s), %d AWP points per scene and gripper, "
       .. "training seeds %s (one model each; figures are their mean, the average ± the sd over seeds); evaluated on %d held-out test scenes (seeds %d..%d) x %d grippers, one grasp each, "
       .. "success = R1-R3 against the ground-truth masks (%d GPP point(s) ranked by %s, heat blur %d px, pick %s, width margin %d)."):format(spec.what,
       opt.awp_fusion, opt.train_scenes, opt.data_seed, opt.epochs, opt.points_per_scene,
