@@ -34,7 +34,8 @@ return function(argv)
     if not r or r < 0 or r > 32 then cli.fail("eval --peaks", ("--blurs: '%s' is not a radius in 0..32"):format(v)) end
     blurs[#blurs + 1] = r
   end
-  local model = xg.model.load(predictors.model_dir("awp", opt.model))
+  local model_dir = predictors.model_dir("awp", opt.model)
+  local model = xg.model.load(model_dir)
   local res = model:meta().mm_per_px
   local grippers = {}
   for _, name in ipairs(opt.split == "test" and ablation.NOVEL or ablation.TRAINING) do
@@ -84,7 +85,7 @@ return function(argv)
   end
   bar:finish()
   print(("%s split, %d scenes from seed %d, %d grippers (%d grasps per case), model %s"):format(opt.split,
-    opt.scenes, opt.seed, #grippers, n, predictors.model_dir("awp", opt.model)))
+    opt.scenes, opt.seed, #grippers, n, model_dir))
   print(("%5s %6s %9s %9s %9s %9s"):format("blur", "peaks", "rank", "point ok", "success", "best"))
   local out = { split = opt.split, scenes = opt.scenes, seed = opt.seed, grasps = n, cases = {} }
   for _, c in ipairs(cases) do

@@ -29,6 +29,10 @@ local M = {}
 M.TRAINING = { "2f-v1", "3f-v1", "3f-v2", "4f-v1", "4f-v2" }
 M.NOVEL = { "wsg50", "franka", "robotiq_3f", "barrett", "kinova_kg3", "delto_dg3f", "dh3" }
 
+-- How the committed tables of the AWP on crops were judged: one GPP point, ranked by score, from
+-- the heatmap itself. The aligned AWP is judged with predict's settings (predictors.awp_defaults).
+M.ADDITIVE_PREDICT = { points = 1, rank = "score", heat_blur_px = 0 }
+
 local function mean(xs)
   local s = 0
   for _, x in ipairs(xs) do s = s + x end
@@ -94,8 +98,9 @@ local function evaluate_row(dir, row, grippers, opt)
   for _, g in ipairs(grippers) do names[#names + 1] = g.name end
   local pick = opt.pick == "nearest" and "" or ("-" .. opt.pick .. opt.angle_window)
   -- Points, their ranking and the heat blur joined the key with the aligned AWP's defaults; the
-  -- additive AWP's committed tables looked at one point, ranked by score, unblurred.
-  if not (opt.points == 1 and opt.rank == "score" and opt.heat_blur_px == 0) then
+  -- committed tables' settings (M.ADDITIVE_PREDICT) keep the key they had.
+  local committed = M.ADDITIVE_PREDICT
+  if not (opt.points == committed.points and opt.rank == committed.rank and opt.heat_blur_px == committed.heat_blur_px) then
     pick = pick .. ("-p%d-%s-b%d"):format(opt.points, opt.rank, opt.heat_blur_px)
   end
   local cache = ("%s/eval-%d-%d-m%d%s-%s.json"):format(dir, opt.scenes, opt.eval_seed, opt.width_margin,
@@ -175,11 +180,9 @@ function M.run(argv, spec)
   opt.width_margin = opt.width_margin or (aligned and defaults.width_margin or 1)
   opt.pick = opt.pick or (aligned and defaults.pick or "nearest")
   opt.angle_window = defaults.angle_window
-  -- How many GPP peaks, ranked how, from the heatmap blurred how: predict's for aligned; the
-  -- committed tables of the AWP on crops looked at one point.
-  opt.points = aligned and defaults.points or 1
-  opt.rank = aligned and defaults.rank or "score"
-  opt.heat_blur_px = aligned and defaults.heat_blur_px or 0
+  -- How many GPP peaks, ranked how, from the heatmap blurred how.
+  local judged = aligned and defaults or M.ADDITIVE_PREDICT
+  opt.points, opt.rank, opt.heat_blur_px = judged.points, judged.rank, judged.heat_blur_px
   local seeds = {}
   for _, v in ipairs(cli.list(opt.seeds)) do
     local n = math.tointeger(tonumber(v))
