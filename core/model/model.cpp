@@ -370,9 +370,11 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
     if (by_distance && a.distance != b.distance) return a.distance < b.distance;
     return a.score > b.score;
   };
+  // A buffer of its own: blurring into a header of out.heatmap would blur the heatmap itself.
   cv::Mat peak_source = out.heatmap;
   if (o.heat_blur_px > 0) {
     const int side = 2 * o.heat_blur_px + 1;
+    peak_source = cv::Mat();
     cv::blur(out.heatmap, peak_source, cv::Size(side, side), cv::Point(-1, -1),
              cv::BORDER_CONSTANT);
   }

@@ -284,7 +284,9 @@ TEST(Model, PredictRanksCandidatesAndNeedsAPrototype) {
   o.points = 1;
   o.heat_blur_px = 2;
   Prediction b = m.predict(s, atlas(), o);
-  const cv::Mat& h = b.heatmap;
+  const cv::Mat h = m.heatmap(s, atlas());
+  // The heatmap returned is the GPP's own, not the blurred one the peaks came from.
+  EXPECT_EQ(cv::norm(b.heatmap, h, cv::NORM_INF), 0.0);
   auto box_mean = [&h](int u, int v) {
     double sum = 0;
     for (int y = v - 2; y <= v + 2; ++y)
