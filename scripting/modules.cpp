@@ -16,6 +16,7 @@
 #include "core/common/plugin.h"
 #include "core/common/search_paths.h"
 #include "scripting/runtime.h"
+#include "scripting/state.h"
 
 namespace xg::lua {
 
@@ -68,10 +69,38 @@ int time_threads(lua_State* L) {
 }
 
 // A child process that keeps one core busy (benchmarks of a robot computer doing other work);
-// it dies with this process (PR_SET_PDEATHSIG) or on time_stop_busy.
-int live_busy_children = 0;
+// it dies with this process (PR_SET_PDEATHSIG) or on time_stop_busy. The pids this state started
+// are kept in its registry (a set of pid -> true): stop_busy signals only those, so no script
+// value can make it signal another process, a process group or every process (kill(-1, ...)).
+const char kBusyChildren = 0;
+
+// Pushes the registry's set of busy_core pids of this state (created when missing).
+void push_busy_children(lua_State* L) {
+  if (lua_rawgetp(L, LUA_REGISTRYINDEX, &kBusyChildren) == LUA_TTABLE) return;
+  lua_pop(L, 1);
+  lua_newtable(L);
+  lua_pushvalue(L, -1);
+  lua_rawsetp(L, LUA_REGISTRYINDEX, &kBusyChildren);
+}
+
+int busy_child_count(lua_State* L) {
+  push_busy_children(L);
+  int n = 0;
+  lua_pushnil(L);
+  while (lua_next(L, -2)) {
+    ++n;
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+  return n;
+}
+
 int time_busy_core(lua_State* L) {
-  if (live_busy_children >= 4) return raise_error(L, "xg.time.busy_core: at most 4 at once");
+  if (!may_start_processes(L))
+    return raise_error(L,
+                       "xg.time.busy_core: a sandboxed script may not start processes; pass "
+                       "--allow-exec");
+  if (busy_child_count(L) >= 4) return raise_error(L, "xg.time.busy_core: at most 4 at once");
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) return raise_error(L, "xg.time.busy_core: fork failed");
@@ -81,20 +110,32 @@ int time_busy_core(lua_State* L) {
     volatile uint64_t x = 0;
     for (;;) x = x + 1;
   }
-  ++live_busy_children;
+  push_busy_children(L);
+  lua_pushboolean(L, 1);
+  lua_rawseti(L, -2, lua_Integer(pid));
+  lua_pop(L, 1);
   lua_pushinteger(L, pid);
   return 1;
 }
 
 int time_stop_busy(lua_State* L) {
-  const lua_Integer pid = luaL_checkinteger(L, 1);
-  if (pid <= 1) return raise_error(L, "xg.time.stop_busy: bad pid %d", int(pid));
-  // Only children this process started (waitpid refuses any other pid).
-  if (waitpid(pid_t(pid), nullptr, WNOHANG) < 0)
-    return raise_error(L, "xg.time.stop_busy: %d is not a busy_core child", int(pid));
-  kill(pid_t(pid), SIGKILL);
-  waitpid(pid_t(pid), nullptr, 0);
-  --live_busy_children;
+  // pid_t's range first (a cast alone turns 2^63 - 1 into -1), then this state's own children.
+  const lua_Integer pid = check_integer_in(L, 1, "xg.time.stop_busy", "pid", 2, INT32_MAX);
+  push_busy_children(L);
+  const bool ours = lua_rawgeti(L, -1, pid) == LUA_TBOOLEAN;
+  lua_pop(L, 1);
+  if (!ours) {
+    lua_pop(L, 1);
+    return raise_error(L, "xg.time.stop_busy: %I is not a pid that xg.time.busy_core returned",
+                       pid);
+  }
+  lua_pushnil(L);
+  lua_rawseti(L, -2, pid);
+  lua_pop(L, 1);
+  if (pid_t(pid) > 1) {  // never a process group or every process, whatever the range above says
+    kill(pid_t(pid), SIGKILL);
+    waitpid(pid_t(pid), nullptr, 0);
+  }
   return 0;
 }
 
@@ -139,8 +180,11 @@ const Function time_functions[] = {
     {"busy_core", time_busy_core,
      "xg.time.busy_core() -> pid\n"
      "Starts a child process that keeps one core busy (for latency under load); it ends with "
-     "xg.time.stop_busy(pid) or when this process exits."},
-    {"stop_busy", time_stop_busy, "xg.time.stop_busy(pid)\nEnds a xg.time.busy_core child."},
+     "xg.time.stop_busy(pid) or when this process exits. At most 4 at once; refused in the "
+     "sandbox unless --allow-exec."},
+    {"stop_busy", time_stop_busy,
+     "xg.time.stop_busy(pid)\nEnds a xg.time.busy_core child of this script; any other pid is "
+     "an error."},
     {nullptr, nullptr, nullptr}};
 
 const Function xg_functions[] = {

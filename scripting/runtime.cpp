@@ -5,6 +5,7 @@
 #include "scripting/state.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
@@ -314,6 +315,58 @@ Proxy* check_proxy(lua_State* L, int idx, const char* type_name) {
   return p;
 }
 
+namespace {
+// "X" for the value at idx as an error message shows it (numbers in full, other types by name).
+std::string describe_value(lua_State* L, int idx) {
+  if (lua_isinteger(L, idx)) return std::to_string(lua_tointeger(L, idx));
+  if (lua_type(L, idx) == LUA_TNUMBER) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.17g", lua_tonumber(L, idx));
+    return text;
+  }
+  return luaL_typename(L, idx);
+}
+
+// The value at idx as an integer in [lo, hi]; false when it is not one (without raising).
+bool integer_in(lua_State* L, int idx, lua_Integer lo, lua_Integer hi, lua_Integer* out) {
+  if (!lua_isnumber(L, idx)) return false;  // numbers, and strings that convert (as Lua does)
+  int is_integer = 0;
+  const lua_Integer v = lua_tointegerx(L, idx, &is_integer);  // floats only when integral
+  if (!is_integer || v < lo || v > hi) return false;
+  *out = v;
+  return true;
+}
+}  // namespace
+
+lua_Integer check_integer_in(lua_State* L, int idx, const char* who, const char* name,
+                             lua_Integer lo, lua_Integer hi) {
+  lua_Integer v = 0;
+  if (!integer_in(L, idx, lo, hi, &v)) {
+    const std::string got = describe_value(L, idx);
+    // A negative index is a value the binding pushed (a table's field), not an argument.
+    const std::string what =
+        idx > 0 ? "argument #" + std::to_string(idx) + " (" + name + ")" : std::string(name);
+    raise_error(L, "%s: %s must be an integer in [%s, %s], got %s", who, what.c_str(),
+                std::to_string(lo).c_str(), std::to_string(hi).c_str(), got.c_str());
+  }
+  return v;
+}
+
+lua_Integer opt_integer_in(lua_State* L, int idx, lua_Integer fallback, const char* who,
+                           const char* name, lua_Integer lo, lua_Integer hi) {
+  if (lua_isnoneornil(L, idx)) return fallback;
+  return check_integer_in(L, idx, who, name, lo, hi);
+}
+
+std::pair<int, int> check_pixel_args(lua_State* L, int idx, const char* who, int cols, int rows,
+                                     const char* what) {
+  const lua_Integer u = check_integer_in(L, idx, who, "u", LUA_MININTEGER, LUA_MAXINTEGER);
+  const lua_Integer v = check_integer_in(L, idx + 1, who, "v", LUA_MININTEGER, LUA_MAXINTEGER);
+  if (u < 0 || v < 0 || u >= cols || v >= rows)
+    raise_error(L, "%s: point (%I, %I) is outside the %d x %d %s", who, u, v, cols, rows, what);
+  return {int(u), int(v)};
+}
+
 double opt_field_number(lua_State* L, int idx, const char* key, double fallback) {
   if (lua_isnoneornil(L, idx)) return fallback;
   luaL_checktype(L, idx, LUA_TTABLE);
@@ -322,16 +375,35 @@ double opt_field_number(lua_State* L, int idx, const char* key, double fallback)
   if (!lua_isnil(L, -1)) {
     if (!lua_isnumber(L, -1)) raise_error(L, "option '%s' must be a number", key);
     v = lua_tonumber(L, -1);
+    if (!std::isfinite(v)) raise_error(L, "option '%s' must be a finite number, got %f", key, v);
   }
   lua_pop(L, 1);
   return v;
 }
 
-int opt_field_int(lua_State* L, int idx, const char* key, int fallback) {
-  double v = opt_field_number(L, idx, key, fallback);
-  if (v != static_cast<double>(static_cast<int>(v)))
-    raise_error(L, "option '%s' must be an integer, got %f", key, v);
-  return static_cast<int>(v);
+namespace {
+lua_Integer opt_field_integer_in(lua_State* L, int idx, const char* key, lua_Integer fallback,
+                                 lua_Integer lo, lua_Integer hi) {
+  if (lua_isnoneornil(L, idx)) return fallback;
+  luaL_checktype(L, idx, LUA_TTABLE);
+  lua_getfield(L, idx, key);
+  lua_Integer v = fallback;
+  if (!lua_isnil(L, -1) && !integer_in(L, -1, lo, hi, &v)) {
+    const std::string got = describe_value(L, -1);
+    raise_error(L, "option '%s' must be an integer in [%s, %s], got %s", key,
+                std::to_string(lo).c_str(), std::to_string(hi).c_str(), got.c_str());
+  }
+  lua_pop(L, 1);
+  return v;
+}
+}  // namespace
+
+int opt_field_int(lua_State* L, int idx, const char* key, int fallback, int lo, int hi) {
+  return int(opt_field_integer_in(L, idx, key, fallback, lo, hi));
+}
+
+uint64_t opt_field_seed(lua_State* L, int idx, const char* key) {
+  return uint64_t(opt_field_integer_in(L, idx, key, 0, 0, lua_Integer(1) << 53));
 }
 
 bool opt_field_bool(lua_State* L, int idx, const char* key, bool fallback) {

@@ -177,9 +177,42 @@ int run_trainer(lua_State* L, const char* who, Train&& train, PushEpoch&& push_e
   return 1;
 }
 
+// Narrowing a Lua number into C++ (to pid_t, int, size_t, an index, a size, a count) goes through
+// these, range-checked before any cast: a Lua integer is 64-bit, so a cast alone turns 2^63 - 1
+// into -1 for a pid_t and 2^32 into 0 for an int. The argument at `idx` must be an integer (a
+// float with an integral value counts) within [lo, hi]; anything else (nil, NaN, inf, 1.5, a value
+// out of range, another type) is a Lua error naming the function, the argument and the range:
+//   "xg.time.stop_busy: argument #1 (pid) must be an integer in [2, 2147483647], got -1"
+lua_Integer check_integer_in(lua_State* L, int idx, const char* who, const char* name,
+                             lua_Integer lo, lua_Integer hi);
+// The same, `fallback` when the argument is absent or nil.
+lua_Integer opt_integer_in(lua_State* L, int idx, lua_Integer fallback, const char* who,
+                           const char* name, lua_Integer lo, lua_Integer hi);
+// check_integer_in narrowed to int (the range defaults to all of int).
+inline int check_int_arg(lua_State* L, int idx, const char* who, const char* name,
+                         int lo = INT32_MIN, int hi = INT32_MAX) {
+  return int(check_integer_in(L, idx, who, name, lo, hi));
+}
+inline int opt_int_arg(lua_State* L, int idx, int fallback, const char* who, const char* name,
+                       int lo = INT32_MIN, int hi = INT32_MAX) {
+  return int(opt_integer_in(L, idx, fallback, who, name, lo, hi));
+}
+
+// The integer pixel (u, v) at idx, idx + 1 of a cols x rows image, each checked as an integer
+// before any cast; one outside is an error with both values in full and the size:
+//   "Model:embeddings: point (300, 5) is outside the 224 x 224 scene"
+// (`what` names the image: "scene", "image").
+std::pair<int, int> check_pixel_args(lua_State* L, int idx, const char* who, int cols, int rows,
+                                     const char* what = "scene");
+
 // Optional field readers for option tables at stack index `idx` (absent or nil gives `fallback`).
+// Numbers must be finite (NaN and inf are errors naming the option); integers must lie in
+// [lo, hi] (all of int by default), checked before the cast.
 double opt_field_number(lua_State* L, int idx, const char* key, double fallback);
-int opt_field_int(lua_State* L, int idx, const char* key, int fallback);
+int opt_field_int(lua_State* L, int idx, const char* key, int fallback, int lo = INT32_MIN,
+                  int hi = INT32_MAX);
+// A seed option: an integer in [0, 2^53] (every such seed is exact as a Lua float too).
+uint64_t opt_field_seed(lua_State* L, int idx, const char* key);
 bool opt_field_bool(lua_State* L, int idx, const char* key, bool fallback);
 std::string opt_field_string(lua_State* L, int idx, const char* key, const std::string& fallback);
 

@@ -1633,4 +1633,9 @@ void check_path_allowed(lua_State* L, const std::string& path, bool write) {
   if (denied) lua_error(L);
 }
 
+bool may_start_processes(lua_State* L) {
+  const Impl* s = impl_of(L);
+  return !s || s->opt.sandbox_out.empty() || s->opt.allow_exec;
+}
+
 }  // namespace xg::lua

@@ -135,4 +135,9 @@ std::vector<std::string> completions(lua_State* L, const std::string& prefix);
 // bindings may call it while C++ objects are alive.
 std::string sandbox_denial(lua_State* L, std::string_view path, bool write);
 
+// Whether a script of the State that owns `L` may start processes (xg.time.busy_core,
+// xg.predictor.train_ranks): not in sandbox mode unless StateOptions::allow_exec. A lua_State
+// that no State created may.
+bool may_start_processes(lua_State* L);
+
 }  // namespace xg::lua

@@ -17,11 +17,10 @@ const Atlas& check(lua_State* L, int idx) {
 
 // Reads (i, j) at stack positions idx, idx + 1 and checks the range.
 std::pair<int, int> check_action(lua_State* L, int idx, const char* fn) {
-  lua_Integer i = luaL_checkinteger(L, idx), j = luaL_checkinteger(L, idx + 1);
-  if (i < 0 || i >= kNumAngles || j < 0 || j >= kNumWidths)
-    raise_error(L, "Atlas:%s: action (%d, %d) is outside angles [0, 72) x widths [0, 12)", fn,
-                int(i), int(j));
-  return {int(i), int(j)};
+  const std::string who = std::string("Atlas:") + fn;
+  const int i = check_int_arg(L, idx, who.c_str(), "angle index", 0, kNumAngles - 1);
+  const int j = check_int_arg(L, idx + 1, who.c_str(), "width index", 0, kNumWidths - 1);
+  return {i, j};
 }
 
 int w_Atlas_size(lua_State* L) {
@@ -38,17 +37,13 @@ int w_Atlas_gripper(lua_State* L) {
 }
 int w_Atlas_width_mm(lua_State* L) {
   const Atlas& a = check(L, 1);
-  lua_Integer j = luaL_checkinteger(L, 2);
-  if (j < 0 || j >= kNumWidths)
-    return raise_error(L, "Atlas:width_mm: width index %d outside [0, 12)", int(j));
-  lua_pushnumber(L, a.width_m(int(j)) * 1000);
+  const int j = check_int_arg(L, 2, "Atlas:width_mm", "width index", 0, kNumWidths - 1);
+  lua_pushnumber(L, a.width_m(j) * 1000);
   return 1;
 }
 int w_Atlas_angle_deg(lua_State* L) {
-  lua_Integer i = luaL_checkinteger(L, 2);
-  if (i < 0 || i >= kNumAngles)
-    return raise_error(L, "Atlas:angle_deg: angle index %d outside [0, 72)", int(i));
-  lua_pushnumber(L, Atlas::angle_deg(int(i)));
+  const int i = check_int_arg(L, 2, "Atlas:angle_deg", "angle index", 0, kNumAngles - 1);
+  lua_pushnumber(L, Atlas::angle_deg(i));
   return 1;
 }
 int w_Atlas_mask(lua_State* L) {

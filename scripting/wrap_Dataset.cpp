@@ -72,13 +72,14 @@ int w_dataset_create(lua_State* L) {
   job->dir = dir;
   DatasetParams& p = job->params;
   std::string split = opt_field_string(L, 1, "split", "train");
-  p.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  p.seed = opt_field_seed(L, 1, "seed");
   p.scenes = opt_field_int(L, 1, "scenes", 0);
   p.sampling.stride_px = opt_field_int(L, 1, "stride_px", p.sampling.stride_px);
   p.sampling.margin_px = opt_field_int(L, 1, "margin_px", p.sampling.margin_px);
   p.max_objects = opt_field_int(L, 1, "max_objects", p.max_objects);
   p.multi_fraction = opt_field_number(L, 1, "multi_fraction", p.multi_fraction);
   p.camera = opt_field_bool(L, 1, "camera", true);
+  p.realism = opt_field_bool(L, 1, "realism", false);
   std::string cache = opt_field_string(L, 1, "cache_dir", cache_dir() + "/atlas");
   std::string home = home_dir(L);
   catch_except(L, [&] {
@@ -107,13 +108,13 @@ int w_Dataset_scenes(lua_State* L) {
 }
 int w_Dataset_complete(lua_State* L) {
   DatasetJob& j = check_job(L, 1);
-  lua_pushboolean(L, scene_complete(j.dir, int(luaL_checkinteger(L, 2))));
+  lua_pushboolean(L, scene_complete(j.dir, check_int_arg(L, 2, "ds:complete", "scene", 0)));
   return 1;
 }
 int w_Dataset_write(lua_State* L) {
   DatasetJob& j = check_job(L, 1);
-  int k = int(luaL_checkinteger(L, 2));
-  int threads = int(luaL_optinteger(L, 3, 0));
+  const int k = check_int_arg(L, 2, "ds:write", "scene", 0);
+  const int threads = opt_int_arg(L, 3, 0, "ds:write", "threads", 0, 1024);
   return catch_except(L, [&] {
     write_dataset_scene(j.dir, j.params, k, j.rule_ptrs(), threads);
     return 0;
@@ -146,7 +147,7 @@ int w_Dataset_begin_shard(lua_State* L) {
 // ds:shard_progress(made [, finished])
 int w_Dataset_shard_progress(lua_State* L) {
   DatasetJob& j = check_job(L, 1);
-  const int made = int(luaL_checkinteger(L, 2));
+  const int made = check_int_arg(L, 2, "ds:shard_progress", "made", 0);
   const bool finished = lua_toboolean(L, 3);
   if (!j.shard_run) return raise_error(L, "ds:shard_progress: no ds:begin_shard before it");
   return catch_except(L, [&] {
@@ -195,7 +196,7 @@ int w_dataset_shard(lua_State* L) {
 
 int w_dataset_inspect(lua_State* L) {
   std::string dir = check_path_arg(L, 1, false);
-  int max_scenes = int(luaL_optinteger(L, 2, -1));
+  const int max_scenes = opt_int_arg(L, 2, -1, "xg.dataset.inspect", "max_scenes", -1);
   DatasetReport r;
   DatasetParams p;
   std::vector<ShardRun> runs;
@@ -320,10 +321,13 @@ int w_RuleAtlas_label(lua_State* L) {
       lua_rawgeti(L, -1, k);
       lua_rawgeti(L, -1, 1);
       lua_rawgeti(L, -2, 2);
-      if (!lua_isnumber(L, -1) || !lua_isnumber(L, -2))
-        return raise_error(L, "RuleAtlas:label: points[%d] must be {u, v}", int(k));
-      given.push_back(
-          {int(std::lround(lua_tonumber(L, -2))), int(std::lround(lua_tonumber(L, -1)))});
+      // Finite and within int before the cast; points off the scene are dropped (documented).
+      const double pu = lua_tonumber(L, -2), pv = lua_tonumber(L, -1);
+      if (!lua_isnumber(L, -1) || !lua_isnumber(L, -2) || !(std::abs(pu) < 1e9) ||
+          !(std::abs(pv) < 1e9))
+        return raise_error(L, "RuleAtlas:label: points[%d] must be {u, v}, two finite numbers",
+                           int(k));
+      given.push_back({int(std::lround(pu)), int(std::lround(pv))});
       lua_pop(L, 3);
     }
   }
@@ -360,13 +364,10 @@ int w_RuleAtlas_label(lua_State* L) {
 int w_RuleAtlas_check(lua_State* L) {
   RuleAtlas& r = check_rule(L, 1);
   Scene& s = check_scene(L, 2);
-  const lua_Integer u = luaL_checkinteger(L, 3), v = luaL_checkinteger(L, 4),
-                    i = luaL_checkinteger(L, 5), j = luaL_checkinteger(L, 6);
-  if (i < 0 || i >= kNumAngles || j < 0 || j >= kNumWidths)
-    return raise_error(L, "RuleAtlas:check: action (%d, %d) is outside 72 x 12", int(i), int(j));
-  if (u < 0 || v < 0 || u >= s.cols() || v >= s.rows())
-    return raise_error(L, "RuleAtlas:check: point (%d, %d) is outside the %d x %d scene", int(u),
-                       int(v), s.cols(), s.rows());
+  const char* who = "RuleAtlas:check";
+  const int i = check_int_arg(L, 5, who, "angle index", 0, kNumAngles - 1);
+  const int j = check_int_arg(L, 6, who, "width index", 0, kNumWidths - 1);
+  const auto [u, v] = check_pixel_args(L, 3, who, s.cols(), s.rows());
   ActionSet set;
   catch_except(L, [&] {
     if (!s.has_ground_truth()) fail("RuleAtlas:check: scene '", s.name, "' has no object masks");

@@ -141,7 +141,7 @@ int w_grconvnet_load(lua_State* L) {
 
 int w_grconvnet_create(lua_State* L) {
   GrConvMeta meta;
-  meta.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  meta.seed = opt_field_seed(L, 1, "seed");
   meta.m_per_px = opt_field_number(L, 1, "res_mm", meta.m_per_px * 1000) / 1000;
   meta.scene_px = opt_field_int(L, 1, "scene_px", meta.scene_px);
   meta.w_max_mm = opt_field_number(L, 1, "w_max_mm", meta.w_max_mm);
@@ -181,7 +181,7 @@ int w_grconvnet_train(lua_State* L) {
   o.batch = opt_field_int(L, 1, "batch", o.batch);
   o.learning_rate = opt_field_number(L, 1, "lr", o.learning_rate);
   o.val_fraction = opt_field_number(L, 1, "val_fraction", o.val_fraction);
-  o.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  o.seed = opt_field_seed(L, 1, "seed");
   o.threads = opt_field_int(L, 1, "threads", o.threads);
   o.resume = opt_field_bool(L, 1, "resume", false);
   o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);

@@ -48,7 +48,7 @@ int w_Gripper_w_max_mm(lua_State* L) {
 }
 int w_Gripper_width_mm(lua_State* L) {
   const Gripper& g = check(L, 1);
-  int j = int(luaL_checkinteger(L, 2));
+  const int j = check_int_arg(L, 2, "Gripper:width_mm", "width index", 0, kNumWidths - 1);
   return catch_except(L, [&] {
     lua_pushnumber(L, g.width_m(j) * 1000);
     return 1;

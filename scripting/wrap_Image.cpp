@@ -32,9 +32,7 @@ int w_Image_channels(lua_State* L) {
 }
 int w_Image_get(lua_State* L) {
   cv::Mat& m = check(L, 1);
-  int x = int(luaL_checkinteger(L, 2)), y = int(luaL_checkinteger(L, 3));
-  if (x < 0 || y < 0 || x >= m.cols || y >= m.rows)
-    return raise_error(L, "Image:get: pixel (%d, %d) is outside %d x %d", x, y, m.cols, m.rows);
+  const auto [x, y] = check_pixel_args(L, 2, "Image:get", m.cols, m.rows, "image");
   if (m.channels() == 1) {
     switch (m.depth()) {
       case CV_8U:

@@ -35,11 +35,8 @@ const Atlas& atlas_arg(lua_State* L, int idx, const GraspModel& model,
 
 // The grasp point arguments (u, v) at idx, idx + 1, checked against the scene.
 std::pair<int, int> point_arg(lua_State* L, int idx, const Scene& scene, const char* fn) {
-  lua_Integer u = luaL_checkinteger(L, idx), v = luaL_checkinteger(L, idx + 1);
-  if (u < 0 || v < 0 || u >= scene.cols() || v >= scene.rows())
-    raise_error(L, "Model:%s: point (%d, %d) is outside the %d x %d scene", fn, int(u), int(v),
-                scene.cols(), scene.rows());
-  return {int(u), int(v)};
+  const std::string who = std::string("Model:") + fn;
+  return check_pixel_args(L, idx, who.c_str(), scene.cols(), scene.rows());
 }
 
 void push_candidate(lua_State* L, const GraspCandidate& c, const Atlas& atlas) {
@@ -216,7 +213,7 @@ int w_model_load(lua_State* L) {
 
 int w_model_create(lua_State* L) {
   ModelMeta meta;
-  meta.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  meta.seed = opt_field_seed(L, 1, "seed");
   meta.m_per_px = opt_field_number(L, 1, "res_mm", meta.m_per_px * 1000) / 1000;
   meta.scene_px = opt_field_int(L, 1, "scene_px", meta.scene_px);
   if (!(meta.m_per_px > 0) || meta.scene_px < 32)
@@ -253,7 +250,7 @@ int w_model_train(lua_State* L) {
   o.margin = opt_field_number(L, 1, "margin", o.margin);
   o.points_per_scene = opt_field_int(L, 1, "points_per_scene", o.points_per_scene);
   o.val_fraction = opt_field_number(L, 1, "val_fraction", o.val_fraction);
-  o.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  o.seed = opt_field_seed(L, 1, "seed");
   o.threads = opt_field_int(L, 1, "threads", 0);
   o.resume = opt_field_bool(L, 1, "resume", false);
   o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);

@@ -91,7 +91,8 @@ int w_object_load(lua_State* L) {
 
 int w_object_procedural(lua_State* L) {
   std::string family = luaL_checkstring(L, 1);
-  lua_Integer seed = luaL_optinteger(L, 2, 0);
+  const lua_Integer seed =
+      opt_integer_in(L, 2, 0, "xg.object.procedural", "seed", 0, lua_Integer(1) << 53);
   Object obj;
   catch_except(L, [&] {
     obj = make_object(family, uint64_t(seed));
@@ -103,7 +104,8 @@ int w_object_procedural(lua_State* L) {
 
 int w_object_sample(lua_State* L) {
   std::string split = luaL_checkstring(L, 1);
-  lua_Integer seed = luaL_optinteger(L, 2, 0);
+  const lua_Integer seed =
+      opt_integer_in(L, 2, 0, "xg.object.sample", "seed", 0, lua_Integer(1) << 53);
   Object obj;
   catch_except(L, [&] {
     obj = make_object(sample_object(parse_split(split), uint64_t(seed)));

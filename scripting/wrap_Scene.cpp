@@ -60,10 +60,7 @@ int w_Scene_height_image(lua_State* L) {
 }
 int w_Scene_height_mm(lua_State* L) {
   Scene& s = check_scene(L, 1);
-  int u = int(luaL_checkinteger(L, 2)), v = int(luaL_checkinteger(L, 3));
-  if (u < 0 || v < 0 || u >= s.cols() || v >= s.rows())
-    return raise_error(L, "Scene:height_mm: pixel (%d, %d) is outside %d x %d", u, v, s.cols(),
-                       s.rows());
+  const auto [u, v] = check_pixel_args(L, 2, "Scene:height_mm", s.cols(), s.rows());
   if (!s.valid.at<uint8_t>(v, u)) return 0;
   lua_pushnumber(L, s.height.at<float>(v, u) * 1000.0);
   return 1;
@@ -88,7 +85,7 @@ int w_Scene_objects(lua_State* L) {
 }
 int w_Scene_mask(lua_State* L) {
   Scene& s = check_scene(L, 1);
-  lua_Integer label = luaL_optinteger(L, 2, 0);
+  const int label = opt_int_arg(L, 2, 0, "Scene:mask", "label", 0, 65535);
   if (!s.has_ground_truth())
     return raise_error(L, "Scene:mask: scene '%s' has no object masks", s.name.c_str());
   cv::Mat m = label == 0 ? (s.objects != 0) : (s.objects == int(label));
@@ -123,7 +120,7 @@ SyntheticSceneOptions synthetic_options(lua_State* L, int idx, const char* who) 
   if (split != "train" && split != "test")
     raise_error(L, "%s: split must be \"train\" or \"test\", got \"%s\"", who, split.c_str());
   o.split = split == "test" ? Split::Test : Split::Train;
-  o.seed = uint64_t(opt_field_number(L, idx, "seed", 0));
+  o.seed = opt_field_seed(L, idx, "seed");
   o.max_objects = opt_field_int(L, idx, "max_objects", o.max_objects);
   o.multi_fraction = opt_field_number(L, idx, "multi_fraction", o.multi_fraction);
   o.view.rows = o.view.cols = opt_field_int(L, idx, "size_px", o.view.rows);

@@ -210,7 +210,7 @@ int w_World_objects(lua_State* L) {
 int w_sim_synthetic(lua_State* L) {
   SyntheticSceneOptions o;
   const std::string split = opt_field_string(L, 1, "split", "test");
-  o.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  o.seed = opt_field_seed(L, 1, "seed");
   o.max_objects = opt_field_int(L, 1, "max_objects", o.max_objects);
   o.multi_fraction = opt_field_number(L, 1, "multi_fraction", o.multi_fraction);
   o.view.rows = o.view.cols = opt_field_int(L, 1, "size_px", o.view.rows);
@@ -344,7 +344,7 @@ int w_sim_trials(lua_State* L) {
 // xg.sim.rule_grasp(rule, world_or_scene [, label]) -> grasp table
 int w_sim_rule_grasp(lua_State* L) {
   const RuleAtlas& rule = check_type<RuleAtlas>(L, 1, "RuleAtlas");
-  const lua_Integer label_arg = luaL_optinteger(L, 3, 0);
+  const int label_arg = opt_int_arg(L, 3, 0, "xg.sim.rule_grasp", "label", 0, 65535);
   const Scene* scene = nullptr;
   if (auto* w = test_type<SimWorld>(L, 2, kWorldType))
     scene = &w->scene;

@@ -33,19 +33,19 @@ int w_Tensor_size(lua_State* L) {
 
 int w_Tensor_get(lua_State* L) {
   const Tensor& t = check_tensor(L, 1);
-  lua_Integer r = luaL_checkinteger(L, 2), c = luaL_optinteger(L, 3, 0);
+  // Integers first (in full, before any cast), then the shape, as the old message named it.
+  const lua_Integer r = check_integer_in(L, 2, "Tensor:get", "row", LUA_MININTEGER, LUA_MAXINTEGER);
+  const lua_Integer c =
+      opt_integer_in(L, 3, 0, "Tensor:get", "column", LUA_MININTEGER, LUA_MAXINTEGER);
   if (r < 0 || c < 0 || r >= t.rows || c >= t.cols)
-    return raise_error(L, "Tensor:get: (%d, %d) is outside %d x %d", int(r), int(c), t.rows,
-                       t.cols);
+    return raise_error(L, "Tensor:get: (%I, %I) is outside %d x %d", r, c, t.rows, t.cols);
   lua_pushnumber(L, t.data[size_t(r) * t.cols + size_t(c)]);
   return 1;
 }
 
 int w_Tensor_row(lua_State* L) {
   const Tensor& t = check_tensor(L, 1);
-  lua_Integer r = luaL_checkinteger(L, 2);
-  if (r < 0 || r >= t.rows)
-    return raise_error(L, "Tensor:row: row %d is outside [0, %d)", int(r), t.rows);
+  const int r = check_int_arg(L, 2, "Tensor:row", "row", 0, t.rows - 1);
   lua_createtable(L, t.cols, 0);
   for (int c = 0; c < t.cols; ++c) {
     lua_pushnumber(L, t.data[size_t(r) * t.cols + size_t(c)]);
@@ -56,9 +56,8 @@ int w_Tensor_row(lua_State* L) {
 
 int w_Tensor_dot(lua_State* L) {
   const Tensor& t = check_tensor(L, 1);
-  lua_Integer a = luaL_checkinteger(L, 2), b = luaL_checkinteger(L, 3);
-  if (a < 0 || b < 0 || a >= t.rows || b >= t.rows)
-    return raise_error(L, "Tensor:dot: rows (%d, %d) outside [0, %d)", int(a), int(b), t.rows);
+  const int a = check_int_arg(L, 2, "Tensor:dot", "row a", 0, t.rows - 1);
+  const int b = check_int_arg(L, 3, "Tensor:dot", "row b", 0, t.rows - 1);
   double s = 0;
   for (int c = 0; c < t.cols; ++c)
     s += double(t.data[size_t(a) * t.cols + size_t(c)]) * t.data[size_t(b) * t.cols + size_t(c)];

@@ -139,7 +139,7 @@ json parse_bounded(const std::string& text, const std::string& what) {
 }
 
 int w_json_encode(lua_State* L) {
-  const int indent = int(luaL_optinteger(L, 2, 2));
+  const int indent = opt_int_arg(L, 2, 2, "xg.json.encode", "indent", -1, 16);
   std::string text;
   catch_except(L, [&] {
     text = to_json(L, 1, 0).dump(indent);

@@ -120,8 +120,8 @@ viz::OverlayGrasp grasp_arg(lua_State* L, int idx) {
     raise_error(L, "xg.viz.grasp_overlay: grasp.point_px = {u, v} is missing");
   lua_rawgeti(L, -1, 1);
   lua_rawgeti(L, -2, 2);
-  g.u = int(luaL_checkinteger(L, -2));
-  g.v = int(luaL_checkinteger(L, -1));
+  g.u = check_int_arg(L, -2, "xg.viz.grasp_overlay", "point_px[1]", -100000, 100000);
+  g.v = check_int_arg(L, -1, "xg.viz.grasp_overlay", "point_px[2]", -100000, 100000);
   lua_pop(L, 3);
   g.angle_index = opt_field_int(L, idx, "angle_index", 0);
   g.width_index = opt_field_int(L, idx, "width_index", 0);
@@ -306,8 +306,8 @@ int w_viz_score_map(lua_State* L) {
     if (lua_istable(L, -1)) {
       lua_rawgeti(L, -1, 1);
       lua_rawgeti(L, -2, 2);
-      o.chosen_angle = int(luaL_checkinteger(L, -2));
-      o.chosen_width = int(luaL_checkinteger(L, -1));
+      o.chosen_angle = check_int_arg(L, -2, "xg.viz.scoremap", "chosen[1]", 0, kNumAngles - 1);
+      o.chosen_width = check_int_arg(L, -1, "xg.viz.scoremap", "chosen[2]", 0, kNumWidths - 1);
       lua_pop(L, 2);
     }
     lua_pop(L, 1);

@@ -6,6 +6,7 @@
 // jumps over a live C++ object.
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/common/error.h"
@@ -45,11 +46,17 @@ double number_option(lua_State* L, int idx, const char* key, double fallback, co
       fail(fn, ": option '", key, "' must be a number, got ", lua_typename(L, t));
     }
     v = lua_tonumber(L, -1);
+    if (!std::isfinite(v)) {
+      lua_pop(L, 1);
+      fail(fn, ": option '", key, "' must be a finite number, got ", v);
+    }
   }
   lua_pop(L, 1);
   return v;
 }
 
+// Range-checked before the cast, as runtime.h's opt_field_int (these throw xg::Error instead:
+// they run inside the binding's try block, beside the progress callback).
 int int_option(lua_State* L, int idx, const char* key, int fallback, const char* fn) {
   const double v = number_option(L, idx, key, fallback, fn);
   if (!(std::abs(v) < 2e9) || v != std::floor(v))
@@ -152,8 +159,8 @@ int w_viz_tsne(lua_State* L) {
     o.exaggeration_iterations =
         int_option(L, 2, "exaggeration_iterations", o.exaggeration_iterations, fn);
     const double seed = number_option(L, 2, "seed", double(o.seed), fn);
-    if (!(seed >= 0) || seed != std::floor(seed))
-      fail(fn, ": option 'seed' must be an integer >= 0, got ", seed);
+    if (!(seed >= 0 && seed <= 0x1p53) || seed != std::floor(seed))
+      fail(fn, ": option 'seed' must be an integer in [0, 2^53], got ", seed);
     o.seed = uint64_t(seed);
     o.threads = int_option(L, 2, "threads", o.threads, fn);
     if (progress_ref != LUA_NOREF)
@@ -220,7 +227,8 @@ int w_viz_scatter(lua_State* L) {
         const int t = lua_rawgeti(L, -1, k);
         if (t == LUA_TBOOLEAN) {
           o.classes.push_back(lua_toboolean(L, -1) ? 1 : 0);
-        } else if (lua_isinteger(L, -1)) {
+        } else if (lua_isinteger(L, -1) && lua_tointeger(L, -1) >= INT32_MIN &&
+                   lua_tointeger(L, -1) <= INT32_MAX) {
           o.classes.push_back(int(lua_tointeger(L, -1)));
         } else {
           lua_pop(L, 2);
@@ -285,20 +293,15 @@ int w_viz_scatter(lua_State* L) {
 int w_viz_action_labels(lua_State* L) {
   const RuleAtlas& rule = check_type<const RuleAtlas>(L, 1, kRuleType);
   const Scene& s = check_scene(L, 2);
-  lua_Integer u, v;
+  int u = 0, v = 0;
   if (lua_istable(L, 3)) {
     lua_rawgeti(L, 3, 1);
     lua_rawgeti(L, 3, 2);
-    u = luaL_checkinteger(L, -2);
-    v = luaL_checkinteger(L, -1);
+    std::tie(u, v) = check_pixel_args(L, -2, "xg.viz.action_labels", s.cols(), s.rows());
     lua_pop(L, 2);
   } else {
-    u = luaL_checkinteger(L, 3);
-    v = luaL_checkinteger(L, 4);
+    std::tie(u, v) = check_pixel_args(L, 3, "xg.viz.action_labels", s.cols(), s.rows());
   }
-  if (u < 0 || v < 0 || u >= s.cols() || v >= s.rows())
-    return raise_error(L, "xg.viz.action_labels: point (%d, %d) is outside the %d x %d scene",
-                       int(u), int(v), s.cols(), s.rows());
   ActionSet set;
   std::vector<float> q;
   catch_except(L, [&] {

@@ -54,8 +54,7 @@ int w_window_show(lua_State* L) {
 // "escape", "enter", "backspace", or "code:N"), or nil after `ms` milliseconds without a key
 // (0 waits for ever). Also nil when every window was closed by the user.
 int w_window_wait_key(lua_State* L) {
-  const int ms = int(luaL_optinteger(L, 1, 0));
-  if (ms < 0) return raise_error(L, "xg.window.wait_key: ms must be >= 0, got %d", ms);
+  const int ms = opt_int_arg(L, 1, 0, "xg.window.wait_key", "ms", 0);
   int key = -1;
   catch_except(L, [&] {
     if (ms == 0) {

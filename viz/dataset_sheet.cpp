@@ -51,7 +51,7 @@ cv::Mat dataset_sheet(const std::string& dir, const std::vector<const Atlas*>& a
     cv::putText(sheet, headers[size_t(c)], {c * t + 4, 13}, font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
   for (size_t r = 0; r < rows.size(); ++r) {
     const fs::path d = fs::path(dir) / "scenes" / scene_dir_name(rows[r]);
-    Scene s = load_scene(d.string());
+    Scene s = load_dataset_scene(d.string());
     const int y0 = label_h + int(r) * (t + label_h);
     auto place = [&](const cv::Mat& img, int c) {
       cv::Mat tile;
@@ -71,7 +71,10 @@ cv::Mat dataset_sheet(const std::string& dir, const std::vector<const Atlas*>& a
     for (const auto& info : s.object_info) caption += " " + info.family;
     cv::putText(sheet, caption, {4, y0 + t + 13}, font, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
     for (size_t g = 0; g < p.grippers.size(); ++g) {
-      LabelFile l = read_labels((d / ("labels-" + p.grippers[g].name + ".xgl")).string());
+      // Checked against the scene before any point indexes an image with it.
+      const std::string path = (d / ("labels-" + p.grippers[g].name + ".xgl")).string();
+      LabelFile l = read_labels(path);
+      check_scene_labels(p, p.grippers[g], s, l, path);
       cv::Mat view = s.rgb / 2 + cv::Scalar(100, 100, 100);
       size_t best = l.points.size();
       int best_n = 0;

@@ -97,7 +97,8 @@ LocalRanksReport run_local_ranks(const std::string& executable,
     if (pid == 0) {      // failing: the others have until the deadline
       if (Clock::now() > deadline) {
         for (int r = 0; r < world; ++r)
-          if (report.rank_status[size_t(r)] < 0) ::kill(pids[size_t(r)], SIGKILL);
+          if (report.rank_status[size_t(r)] < 0 && pids[size_t(r)] > 0)  // never -1 or a group
+            ::kill(pids[size_t(r)], SIGKILL);
         failing = false;  // reap them
         continue;
       }

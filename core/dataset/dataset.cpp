@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
+#include <vector>
 
 #include "core/cloud/reproject.h"
 #include "core/common/error.h"
@@ -43,7 +45,7 @@ json params_json(const DatasetParams& p) {
                  {"w_min_mm", d.w_min_mm},
                  {"w_max_mm", d.w_max_mm}});
   }
-  return {{"format", "xgrasp-dataset"},
+  json out = {{"format", "xgrasp-dataset"},
           {"version", kDatasetFormatVersion},
           {"split", split_name(p.split)},
           {"seed", p.seed},
@@ -58,6 +60,8 @@ json params_json(const DatasetParams& p) {
           {"multi_fraction", p.multi_fraction},
           {"camera", p.camera},
           {"scene_seed_rule", "scene k uses seed * 1000000 + k"}};
+  if (p.realism) out["realism"] = true;  // absent: a dataset of before, or without it
+  return out;
 }
 
 // This host's name as a file-name part (temp folders of launches on several hosts share a folder).
@@ -144,9 +148,13 @@ void open_dataset(const std::string& dir, const DatasetParams& params) {
     if (at == std::string::npos) continue;
     std::error_code ec;
     bool stale = false;
-    if (name.compare(at, mine.size(), mine) == 0) {
-      const long pid = std::strtol(name.c_str() + at + mine.size(), nullptr, 10);
-      stale = pid <= 0 || process_gone(pid_t(pid));
+    const std::string suffix = name.substr(at + 5);
+    const bool old_form =  // "scene-000001.tmp.PID", written before the host joined the name
+        !suffix.empty() && suffix.find_first_not_of("0123456789") == std::string::npos;
+    if (name.compare(at, mine.size(), mine) == 0 || old_form) {
+      const char* digits = old_form ? suffix.c_str() : name.c_str() + at + mine.size();
+      const long pid = std::strtol(digits, nullptr, 10);
+      stale = pid <= 0 || pid > INT32_MAX || process_gone(pid_t(pid));  // no pid_t wraps to -1
     } else {
       const auto t = fs::last_write_time(e.path(), ec);
       stale = ec || t < day_ago;
@@ -212,6 +220,7 @@ DatasetParams read_dataset_params(const std::string& dir) {
     p.max_objects = json_int<int>(j.at("max_objects"));
     p.multi_fraction = j.at("multi_fraction").get<double>();
     p.camera = j.at("camera").get<bool>();
+    p.realism = j.value("realism", false);
   } catch (const json::exception& e) {
     fail("read_dataset: '", path, "': ", e.what());
   } catch (const std::logic_error& e) {  // std::stoull on a hash that is not hexadecimal
@@ -241,6 +250,7 @@ void write_dataset_scene(const std::string& dir, const DatasetParams& p, int sce
   o.view.cols = p.cols;
   o.view.m_per_px = p.m_per_px;
   o.render_camera = p.camera;
+  o.realism.enabled = p.realism;
   SyntheticScene s = generate_scene(o);
   s.scene.name = scene_dir_name(scene);
 
@@ -340,12 +350,13 @@ std::string verify_scene(const std::string& dir, int scene) {
 
 void check_scene_labels(const DatasetParams& p, const DatasetGripper& g, const Scene& s,
                         const LabelFile& l, const std::string& path) {
-  if (s.rows() != p.rows || s.cols() != p.cols || std::abs(s.m_per_px - p.m_per_px) > 1e-9)
+  // !(|a - b| <= tol) rather than |a - b| > tol: a NaN resolution must fail, not pass.
+  if (s.rows() != p.rows || s.cols() != p.cols || !(std::abs(s.m_per_px - p.m_per_px) <= 1e-9))
     fail("read_dataset: the scene beside '", path, "' is ", s.cols(), " x ", s.rows(), " at ",
          s.m_per_px * 1000, " mm/px, dataset.json says ", p.cols, " x ", p.rows, " at ",
          p.m_per_px * 1000);
   if (l.gripper != g.name || l.gripper_hash != g.hash || l.finger_count != g.fingers ||
-      std::abs(l.mm_per_px - p.m_per_px * 1000) > 1e-9)
+      !(std::abs(l.mm_per_px - p.m_per_px * 1000) <= 1e-9))
     fail("read_labels: '", path, "' was made for gripper '", l.gripper, "' (", l.finger_count,
          " fingers, ", l.mm_per_px, " mm/px), dataset.json says '", g.name, "' (", g.fingers,
          " fingers, ", p.m_per_px * 1000, " mm/px) or another gripper hash");
@@ -354,6 +365,35 @@ void check_scene_labels(const DatasetParams& p, const DatasetGripper& g, const S
     if (l.points[k].target > s.object_info.size())
       fail("read_labels: '", path, "' point ", k, " targets object ", l.points[k].target,
            ", the scene has ", s.object_info.size());
+}
+
+Scene load_dataset_scene(const std::string& scene_dir) {
+  Scene s = load_scene(scene_dir);
+  check_scene_objects(s, scene_dir);
+  return s;
+}
+
+void check_scene_objects(const Scene& s, const std::string& dir) {
+  if (!s.has_ground_truth()) fail("read_dataset: scene '", dir, "' has no objects.png");
+  std::set<int> listed;
+  for (const auto& o : s.object_info) {
+    if (o.label < 1 || o.label > 65535 || !listed.insert(o.label).second)
+      fail("read_dataset: '", dir, "/scene.json' lists object label ", o.label,
+           o.label < 1 || o.label > 65535 ? " (outside 1 to 65535)" : " twice");
+  }
+  std::vector<int64_t> pixels(65536, 0);
+  for (int v = 0; v < s.objects.rows; ++v) {
+    const uint16_t* row = s.objects.ptr<uint16_t>(v);
+    for (int u = 0; u < s.objects.cols; ++u) ++pixels[row[u]];
+  }
+  for (int label = 1; label < 65536; ++label)
+    if (pixels[size_t(label)] > 0 && !listed.count(label))
+      fail("read_dataset: '", dir, "/objects.png' has ", pixels[size_t(label)], " pixels of label ",
+           label, ", which scene.json does not list");
+  for (int label : listed)
+    if (pixels[size_t(label)] == 0)
+      fail("read_dataset: '", dir, "/scene.json' lists object label ", label,
+           ", which no pixel of objects.png has");
 }
 
 DatasetReport inspect_dataset(const std::string& dir, int max_scenes) {
@@ -370,17 +410,24 @@ DatasetReport inspect_dataset(const std::string& dir, int max_scenes) {
       r.problems.push_back(problem);
       continue;
     }
-    ++r.scenes_complete;
     const fs::path d = fs::path(dir) / "scenes" / scene_dir_name(k);
-    Scene s = load_scene(d.string());
+    Scene s;
+    try {
+      s = load_dataset_scene(d.string());
+    } catch (const Error& e) {
+      r.problems.push_back(e.what());
+      continue;
+    }
+    ++r.scenes_complete;
     for (const auto& o : s.object_info) {
       ++r.objects_per_family[o.family];
       ++(o.complex ? r.complex_objects : r.simple_objects);
     }
     for (const auto& g : p.grippers) {
       const std::string path = (d / ("labels-" + g.name + ".xgl")).string();
-      LabelFile l = read_labels(path);
+      LabelFile l;
       try {
+        l = read_labels(path);
         check_scene_labels(p, g, s, l, path);
       } catch (const Error& e) {
         r.problems.push_back(e.what());

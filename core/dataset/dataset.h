@@ -42,6 +42,7 @@ struct DatasetParams {
   int max_objects = 3;
   double multi_fraction = 0.4;
   bool camera = true;
+  bool realism = false;  // SceneRealism: appearance, sensor models and camera poses drawn per scene
 };
 
 // Shard K of N (1-based) owns scenes k with k % N == K - 1. Parses "K/N"; throws on "5/3",
@@ -89,6 +90,14 @@ std::string verify_scene(const std::string& dir, int scene);
 // scene or a target label the scene lacks.
 void check_scene_labels(const DatasetParams& params, const DatasetGripper& gripper,
                         const Scene& scene, const LabelFile& labels, const std::string& path);
+
+// Throws xg::Error naming `dir` unless the scene's ground truth is consistent: scene.json lists
+// each object label once, in [1, 65535], every label in objects.png is listed, and every listed
+// object has at least one pixel.
+void check_scene_objects(const Scene& scene, const std::string& dir);
+// load_scene(scene_dir) followed by check_scene_objects: how every reader of a dataset (inspect,
+// the sheet, the trainers) loads a scene.
+Scene load_dataset_scene(const std::string& scene_dir);
 
 struct DatasetReport {
   int scenes_complete = 0;

@@ -79,6 +79,9 @@ LabelFile read_labels(const std::string& path) {
   l.finger_count = int(r.take<uint32_t>());
   r.take<uint32_t>();
   l.mm_per_px = r.take<double>();
+  if (!(l.mm_per_px > 0 && l.mm_per_px <= 100))  // NaN fails too
+    fail("read_labels: '", path, "' has resolution ", l.mm_per_px,
+         " mm/px, expected a number in (0, 100]");
   l.gripper_hash = r.take<uint64_t>();
   uint32_t name_len = r.take<uint32_t>();
   if (r.at + name_len > buf.size()) fail("read_labels: '", path, "' is truncated");

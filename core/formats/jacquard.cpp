@@ -189,6 +189,9 @@ JacquardScene load_jacquard(const std::string& arg, const JacquardOptions& o) {
       }
       if (object_r.at<float>(rv, ru) >= 0.5f) s.objects.at<uint16_t>(v, u) = 1;
     }
+  if (cv::countNonZero(s.objects) == 0)
+    fail(kWhat, ": '", mask_path, "' marks no object pixel",
+         mask_max > 0 ? " at the scene's resolution (the object is too small)" : "");
   const std::string id =
       s.name.find('_') == std::string::npos ? s.name : s.name.substr(s.name.find('_') + 1);
   s.object_info.push_back({1, "jacquard:" + id, false, 0});

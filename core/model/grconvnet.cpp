@@ -550,8 +550,8 @@ std::vector<GrConvEpochStats> train_grconvnet(
     const fs::path d = fs::path(o.data_dir) / "scenes" / scene_dir_name(k);
     const std::string path = (d / ("labels-" + g->name + ".xgl")).string();
     LabelFile l = read_labels(path);
-    Scene scene = load_scene(d.string());
-    check_label_points(l, scene.cols(), scene.rows(), path);
+    Scene scene = load_dataset_scene(d.string());
+    check_scene_labels(p, *g, scene, l, path);
     GrSample s = make_sample(std::move(scene), l, *g, o);
     const bool is_val = double(split_rng() >> 11) * 0x1.0p-53 < o.val_fraction;
     (is_val ? val : train).push_back(std::move(s));

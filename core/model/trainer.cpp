@@ -277,7 +277,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
   for (int k = 0, used = 0; k < p.scenes && (o.max_scenes < 0 || used < o.max_scenes); ++k) {
     if (!scene_complete(o.data_dir, k)) continue;
     const fs::path d = fs::path(o.data_dir) / "scenes" / scene_dir_name(k);
-    Sample s{load_scene(d.string()), {}, {}};
+    Sample s{load_dataset_scene(d.string()), {}, {}};
     for (const auto& n : names) {
       const std::string path = (d / ("labels-" + n + ".xgl")).string();
       s.labels.push_back(read_labels(path));

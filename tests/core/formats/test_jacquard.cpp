@@ -214,6 +214,9 @@ TEST(JacquardLoad, BadInputsGiveClearErrors) {
   e = error_of([&] { load_jacquard(prefix); });
   EXPECT_TRUE(contains(e, "no background")) << e;
   cv::imwrite(prefix + "_mask.png", cv::Mat(kN, kN, CV_8U, cv::Scalar(0)));
+  // An empty mask made a scene with no object.
+  e = error_of([&] { load_jacquard(prefix); });
+  EXPECT_TRUE(contains(e, "0_abc_mask.png' marks no object pixel")) << e;
 
   cv::imwrite(prefix + "_perfect_depth.tiff", cv::Mat(kN, kN, CV_16U, cv::Scalar(1200)));
   e = error_of([&] { load_jacquard(prefix); });

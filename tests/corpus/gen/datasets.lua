@@ -118,6 +118,24 @@ return function(L, root)
   label_case("label-resolution-mismatch", "labels-2f-v1.xgl", labels({ res = 1.0 }))
   label_case("label-fingers-mismatch", "labels-2f-v1.xgl", labels({ fingers = 5 }))
   label_case("label-gripper-mismatch", "labels-2f-v1.xgl", labels({ name = "3f-v1" }))
+  -- Points off the scene (checksums valid) reach the sample sheet's drawing only through the
+  -- scene check; a NaN resolution matches no scene.
+  local sheet = "{x} dataset --inspect {w}/ds --sheet {o}/sheet.png"
+  label_case("label-far-sheet", "labels-2f-v1.xgl", labels({ point = function(p) p[1][1], p[1][2] = 32767, 32767 end }), sheet)
+  label_case("label-negative-sheet", "labels-2f-v1.xgl", labels({ point = function(p) p[2][1], p[2][2] = -5, -32768 end }), sheet)
+  label_case("label-resolution-nan", "labels-2f-v1.xgl", labels({ res = 0 / 0 }))
+  label_case("label-resolution-nan-train", "labels-2f-v1.xgl", labels({ res = 0 / 0 }), train)
+  -- Ground truth that disagrees with itself (manifests updated): a label in objects.png that
+  -- scene.json does not list, and an object in scene.json that no pixel has.
+  local unlisted = L.png(224, 224, 0, 16, function(u, v) return (u >= 100 and u < 110 and v >= 100 and v < 110) and 60000 or 0 end)
+  local ghost, n = scene_json0:gsub('\n    }\n  %],', '\n    },\n    {\n      "complex": false,\n      "family": "sphere",\n      "label": 99,\n      "seed": 1\n    }\n  ],', 1)
+  assert(n == 1, "scene.json objects")
+  for _, cmd in ipairs({ { "", inspect }, { "-train", train } }) do
+    ds("objects-label-unlisted" .. cmd[1], "refused", "label 60000",
+      { [s0 .. "objects.png"] = unlisted, [s0 .. "manifest.json"] = manifest_for("objects.png", unlisted) }, cmd[2])
+    ds("scene-json-ghost-object" .. cmd[1], "refused", "label 99",
+      { [s0 .. "scene.json"] = ghost, [s0 .. "manifest.json"] = manifest_for("scene.json", ghost) }, cmd[2])
+  end
 
   -- Height images (manifest updated): NaN heights, a byte-flipped strip.
   -- The float pixels start at byte 8 (one strip): NaN over rows 22 to 44, then exponents flipped.

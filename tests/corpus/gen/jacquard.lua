@@ -53,6 +53,7 @@ return function(L, root)
   jq("rgb-truncated", "refused", "_RGB.png", { RGB = rgb:sub(1, 100) })
   jq("rgb-random", "refused", "_RGB.png", { RGB = L.random(4).bytes(1000) })
   jq("mask-all-object", "refused", "_mask.png", { mask = L.png(W, H, 0, 8, function() return 255 end) })
+  jq("mask-empty", "refused", "_mask.png", { mask = L.png(W, H, 0, 8, function() return 0 end) })
   jq("folder-two-scenes", "refused", "jq-folder-two-scenes", { folder = true, extra = { ["1_b_grasps.txt"] = grasps } })
   jq("folder-empty", "refused", "jq-folder-empty", { folder = true, grasps = false, RGB = false, depth = false, mask = false,
     extra = { ["readme.txt"] = "nothing here\n" } })
