@@ -45,6 +45,10 @@ foreach(target ${XG_FUZZ_TARGETS})
   # as a plugin, core/common/plugin.h).
   target_link_libraries(${exe} PRIVATE ${lib} opencv_imgcodecs)
   add_dependencies(${exe} xg_core_plugins)
+  # The bindings harness reaches every module, the lazily loaded ones too (model, sim, cloud).
+  if(target STREQUAL "lua_bindings")
+    add_dependencies(${exe} xg_lua_plugins)
+  endif()
   target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR})
 endforeach()
 add_custom_target(fuzz_all)

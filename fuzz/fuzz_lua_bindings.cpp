@@ -18,31 +18,38 @@ local skip = { ["xg.exit"] = true, ["xg.window.wait_key"] = true, ["xg.window.sh
   ["xg.model.train"] = true, ["xg.grconvnet.train"] = true, ["xg.predictor.train"] = true,
   ["xg.predictor.train_ranks"] = true, ["xg.sim.trial"] = true, ["xg.sim.trials"] = true,
   ["xg.choose"] = true, ["xg.viz.tsne"] = true, ["Dataset:write"] = true }
+-- f(...) or nil; f is a function that reads the bindings itself, so that touching a module whose
+-- plugin cannot load (xg.object, xg.sim: loaded on first use) is caught too.
 local function try(f, ...)
   local ok, v = pcall(f, ...)
   return ok and v or nil
 end
 OBJECTS = {}
 local o = OBJECTS
-o.Scene = try(xg.scene.synthetic, { seed = 1, size_px = 96 })
+o.Scene = try(function() return xg.scene.synthetic({ seed = 1, size_px = 96 }) end)
 o.Image = o.Scene and try(o.Scene.rgb, o.Scene)
-o.Gripper = try(xg.gripper.load, "wsg50")
+o.Gripper = try(function() return xg.gripper.load("wsg50") end)
 o.Atlas = o.Gripper and try(o.Gripper.atlas, o.Gripper)
-o.RuleAtlas = o.Atlas and try(xg.label.rule, o.Atlas)
-local family = (xg.object.families())[1]
-o.Object = try(xg.object.procedural, type(family) == "table" and family.name or family)
+o.RuleAtlas = o.Atlas and try(function() return xg.label.rule(o.Atlas) end)
+local families = try(function() return xg.object.families() end) or {}
+local family = families[1]
+o.Object = try(function() return xg.object.procedural(type(family) == "table" and family.name or family) end)
 BINDINGS = {}
-for _, section in ipairs(xg.docs().sections) do
+for _, section in ipairs(try(function() return xg.docs().sections end) or {}) do
   for _, entry in ipairs(section.functions or {}) do
     local name = entry.name
     local type_name, method = name:match("^([%w_]+):([%w_]+)$")
+    -- Every part of the setup under pcall: a module whose plugin is not built is skipped.
     if skip[name] or method == "release" then
     elseif type_name and o[type_name] then
       local obj = o[type_name]
       BINDINGS[#BINDINGS + 1] = { name, function(...) return obj[method](obj, ...) end }
     elseif not type_name then
       local v = _G
-      for part in name:gmatch("[^%.]+") do v = type(v) == "table" and v[part] or nil end
+      for part in name:gmatch("[^%.]+") do
+        local ok, field = pcall(function() return type(v) == "table" and v[part] or nil end)
+        v = ok and field or nil
+      end
       if type(v) == "function" then BINDINGS[#BINDINGS + 1] = { name, v } end
     end
   end
@@ -54,10 +61,10 @@ for _, v in pairs(o) do OBJECT_LIST[#OBJECT_LIST + 1] = v end
 constexpr const char* kCall = R"lua(
 local data = FUZZ_INPUT .. ("\0"):rep(64)
 local pos = 3
-local function take(n)
+local function take(n) -- n bytes, zeros past the end of the input
   local s = data:sub(pos, pos + n - 1)
   pos = pos + n
-  return s
+  return #s < n and s .. ("\0"):rep(n - #s) or s
 end
 local function value()
   local kind = take(1):byte() % 13
@@ -79,6 +86,7 @@ local function value()
   if kind == 11 then return math.mininteger end
   return -1
 end
+if #BINDINGS == 0 then return 0 end
 local pick = string.unpack("<I2", data) % #BINDINGS + 1
 local args = { value(), value(), value(), value() }
 pcall(BINDINGS[pick][2], table.unpack(args, 1, 4))

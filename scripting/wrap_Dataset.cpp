@@ -367,7 +367,8 @@ int w_RuleAtlas_check(lua_State* L) {
   const char* who = "RuleAtlas:check";
   const int i = check_int_arg(L, 5, who, "angle index", 0, kNumAngles - 1);
   const int j = check_int_arg(L, 6, who, "width index", 0, kNumWidths - 1);
-  const auto [u, v] = check_pixel_args(L, 3, who, s.cols(), s.rows());
+  const std::pair<int, int> pixel = check_pixel_args(L, 3, who, s.cols(), s.rows());
+  const int u = pixel.first, v = pixel.second;
   ActionSet set;
   catch_except(L, [&] {
     if (!s.has_ground_truth()) fail("RuleAtlas:check: scene '", s.name, "' has no object masks");

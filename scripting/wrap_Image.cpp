@@ -32,7 +32,8 @@ int w_Image_channels(lua_State* L) {
 }
 int w_Image_get(lua_State* L) {
   cv::Mat& m = check(L, 1);
-  const auto [x, y] = check_pixel_args(L, 2, "Image:get", m.cols, m.rows, "image");
+  const std::pair<int, int> pixel = check_pixel_args(L, 2, "Image:get", m.cols, m.rows, "image");
+  const int x = pixel.first, y = pixel.second;
   if (m.channels() == 1) {
     switch (m.depth()) {
       case CV_8U:

@@ -60,7 +60,8 @@ int w_Scene_height_image(lua_State* L) {
 }
 int w_Scene_height_mm(lua_State* L) {
   Scene& s = check_scene(L, 1);
-  const auto [u, v] = check_pixel_args(L, 2, "Scene:height_mm", s.cols(), s.rows());
+  const std::pair<int, int> pixel = check_pixel_args(L, 2, "Scene:height_mm", s.cols(), s.rows());
+  const int u = pixel.first, v = pixel.second;
   if (!s.valid.at<uint8_t>(v, u)) return 0;
   lua_pushnumber(L, s.height.at<float>(v, u) * 1000.0);
   return 1;
