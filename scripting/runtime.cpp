@@ -305,17 +305,72 @@ void register_type(lua_State* L, const char* type_name, const luaL_Reg* methods)
   register_type_impl(L, type_name, methods, nullptr);
 }
 
+void raise_arg_error(lua_State* L, int idx, const char* message) {
+  // luaL_argerror's text, without its longjmp.
+  lua_Debug ar;
+  const char* fname = "?";
+  if (lua_getstack(L, 0, &ar)) {
+    lua_getinfo(L, "n", &ar);
+    if (ar.namewhat && std::strcmp(ar.namewhat, "method") == 0) {
+      --idx;  // self does not count
+      if (idx == 0) raise_error(L, "calling '%s' on bad self (%s)", ar.name, message);
+    }
+    if (ar.name) fname = ar.name;
+  }
+  raise_error(L, "bad argument #%d to '%s' (%s)", idx, fname, message);
+}
+
+namespace {
+[[noreturn]] void raise_type_error(lua_State* L, int idx, const char* expected) {
+  const std::string got = luaL_typename(L, idx);
+  const std::string message = std::string(expected) + " expected, got " + got;
+  raise_arg_error(L, idx, message.c_str());
+}
+}  // namespace
+
+std::string check_string_arg(lua_State* L, int idx) {
+  size_t n = 0;
+  const char* s = lua_type(L, idx) == LUA_TSTRING || lua_type(L, idx) == LUA_TNUMBER
+                      ? lua_tolstring(L, idx, &n)
+                      : nullptr;
+  if (!s) raise_type_error(L, idx, "string");
+  return std::string(s, n);
+}
+
+std::string opt_string_arg(lua_State* L, int idx, const char* fallback) {
+  if (lua_isnoneornil(L, idx)) return fallback;
+  return check_string_arg(L, idx);
+}
+
+void check_table_arg(lua_State* L, int idx) {
+  if (!lua_istable(L, idx)) raise_type_error(L, idx, "table");
+}
+
+void check_arg_type(lua_State* L, int idx, int lua_type_wanted) {
+  if (lua_type(L, idx) != lua_type_wanted)
+    raise_type_error(L, idx, lua_typename(L, lua_type_wanted));
+}
+
 Proxy* check_proxy(lua_State* L, int idx, const char* type_name) {
   auto* p = static_cast<Proxy*>(luaL_testudata(L, idx, type_name));
-  if (!p) {
-    luaL_typeerror(L, idx, type_name);
-    return nullptr;
-  }
+  if (!p) raise_type_error(L, idx, type_name);
   if (!p->object) raise_error(L, "%s: object was released", type_name);
   return p;
 }
 
 namespace {
+// Pushes t[key] of the table at idx without metamethods: an option table's __index could raise
+// (a longjmp past the binding's C++ objects) or run for ever.
+int raw_field(lua_State* L, int idx, const char* key) {
+  idx = lua_absindex(L, idx);
+  if (!lua_istable(L, idx)) {
+    lua_pushnil(L);
+    return LUA_TNIL;
+  }
+  lua_pushstring(L, key);
+  return lua_rawget(L, idx);
+}
+
 // "X" for the value at idx as an error message shows it (numbers in full, other types by name).
 std::string describe_value(lua_State* L, int idx) {
   if (lua_isinteger(L, idx)) return std::to_string(lua_tointeger(L, idx));
@@ -369,8 +424,8 @@ std::pair<int, int> check_pixel_args(lua_State* L, int idx, const char* who, int
 
 double opt_field_number(lua_State* L, int idx, const char* key, double fallback) {
   if (lua_isnoneornil(L, idx)) return fallback;
-  luaL_checktype(L, idx, LUA_TTABLE);
-  lua_getfield(L, idx, key);
+  check_table_arg(L, idx);
+  raw_field(L, idx, key);
   double v = fallback;
   if (!lua_isnil(L, -1)) {
     if (!lua_isnumber(L, -1)) raise_error(L, "option '%s' must be a number", key);
@@ -385,8 +440,8 @@ namespace {
 lua_Integer opt_field_integer_in(lua_State* L, int idx, const char* key, lua_Integer fallback,
                                  lua_Integer lo, lua_Integer hi) {
   if (lua_isnoneornil(L, idx)) return fallback;
-  luaL_checktype(L, idx, LUA_TTABLE);
-  lua_getfield(L, idx, key);
+  check_table_arg(L, idx);
+  raw_field(L, idx, key);
   lua_Integer v = fallback;
   if (!lua_isnil(L, -1) && !integer_in(L, -1, lo, hi, &v)) {
     const std::string got = describe_value(L, -1);
@@ -408,8 +463,8 @@ uint64_t opt_field_seed(lua_State* L, int idx, const char* key) {
 
 bool opt_field_bool(lua_State* L, int idx, const char* key, bool fallback) {
   if (lua_isnoneornil(L, idx)) return fallback;
-  luaL_checktype(L, idx, LUA_TTABLE);
-  lua_getfield(L, idx, key);
+  check_table_arg(L, idx);
+  raw_field(L, idx, key);
   bool v = lua_isnil(L, -1) ? fallback : lua_toboolean(L, -1);
   lua_pop(L, 1);
   return v;
@@ -417,8 +472,8 @@ bool opt_field_bool(lua_State* L, int idx, const char* key, bool fallback) {
 
 std::string opt_field_string(lua_State* L, int idx, const char* key, const std::string& fallback) {
   if (lua_isnoneornil(L, idx)) return fallback;
-  luaL_checktype(L, idx, LUA_TTABLE);
-  lua_getfield(L, idx, key);
+  check_table_arg(L, idx);
+  raw_field(L, idx, key);
   std::string v = fallback;
   if (!lua_isnil(L, -1)) {
     if (!lua_isstring(L, -1)) raise_error(L, "option '%s' must be a string", key);
@@ -429,21 +484,19 @@ std::string opt_field_string(lua_State* L, int idx, const char* key, const std::
 }
 
 std::string check_path_arg(lua_State* L, int idx, bool write) {
-  const char* path = luaL_checkstring(L, idx);
-  bool denied = false;
-  {
-    std::string denial = sandbox_denial(L, path, write);
-    denied = !denial.empty();
-    if (denied) lua_pushstring(L, denial.c_str());
+  std::string path = check_string_arg(L, idx);
+  const std::string denial = sandbox_denial(L, path, write);
+  if (!denial.empty()) {
+    lua_pushstring(L, denial.c_str());
+    throw LuaErrorPending{};  // the message as is (it names the function through the gate)
   }
-  if (denied) lua_error(L);
   return path;
 }
 
 std::string opt_path_field(lua_State* L, int idx, const char* key, bool write) {
   if (lua_isnoneornil(L, idx)) return "";
-  luaL_checktype(L, idx, LUA_TTABLE);
-  lua_getfield(L, idx, key);
+  check_table_arg(L, idx);
+  raw_field(L, idx, key);
   if (lua_isnil(L, -1)) {
     lua_pop(L, 1);
     return "";
@@ -760,7 +813,7 @@ int docs_binding(lua_State* L) {
 }
 
 int callback_ref(lua_State* L, int idx, const char* key, const char* what) {
-  lua_getfield(L, idx, key);
+  raw_field(L, idx, key);
   if (lua_isnil(L, -1)) {
     lua_pop(L, 1);
     return LUA_NOREF;

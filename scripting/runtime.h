@@ -89,6 +89,16 @@ struct LuaErrorPending {};
 // LuaErrorPending. Only from code that a binding runs.
 [[noreturn]] int raise_error(lua_State* L, const char* format, ...);
 
+// Argument checks that throw (LuaErrorPending) instead of longjmp-ing as luaL_check* do, so the
+// C++ objects of the binding that already exist (a path string, a shared_ptr) are destroyed:
+// every binding uses these, never luaL_check*. The messages are luaL_argerror's:
+// "bad argument #2 to 'show' (Image expected, got string)".
+[[noreturn]] void raise_arg_error(lua_State* L, int idx, const char* message);
+std::string check_string_arg(lua_State* L, int idx);  // a string (or a number, as Lua converts)
+std::string opt_string_arg(lua_State* L, int idx, const char* fallback);
+void check_table_arg(lua_State* L, int idx);
+void check_arg_type(lua_State* L, int idx, int lua_type);  // LUA_TTABLE, LUA_TBOOLEAN, ...
+
 // Runs `body`; a std::exception it throws becomes a Lua error with the same message.
 template <typename Body>
 int catch_except(lua_State* L, Body&& body) {

@@ -60,7 +60,7 @@ std::vector<std::string> string_list(lua_State* L, int idx, const char* key) {
 }
 
 int w_dataset_create(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   std::string dir = opt_field_string(L, 1, "out", "");
   if (dir.empty())
     return raise_error(L, "xg.dataset.create: 'out' (the dataset folder) is required");
@@ -124,7 +124,7 @@ int w_Dataset_write(lua_State* L) {
 // ds:begin_shard{shard = K, count = N, engine =, source =, launch =, owned =}
 int w_Dataset_begin_shard(lua_State* L) {
   DatasetJob& j = check_job(L, 1);
-  luaL_checktype(L, 2, LUA_TTABLE);
+  check_table_arg(L, 2);
   ShardRun r;
   r.shard = opt_field_int(L, 2, "shard", 1);
   r.count = opt_field_int(L, 2, "count", 1);
@@ -183,7 +183,7 @@ int w_dataset_shard_from_env(lua_State* L) {
 }
 
 int w_dataset_shard(lua_State* L) {
-  std::string text = luaL_checkstring(L, 1);
+  std::string text = check_string_arg(L, 1);
   Shard s;
   catch_except(L, [&] {
     s = Shard::parse(text);

@@ -170,7 +170,7 @@ void push_epoch(lua_State* L, const GrConvEpochStats& e) {
 }
 
 int w_grconvnet_train(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   GrConvTrainOptions o;
   o.data_dir = opt_path_field(L, 1, "data", false);
   o.out_dir = opt_path_field(L, 1, "out", true);

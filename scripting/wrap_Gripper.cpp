@@ -128,7 +128,7 @@ GripperPtr load_with(lua_State* L, const std::string& what, GripperLoadOptions o
 }
 
 int w_gripper_load(lua_State* L) {
-  std::string what = luaL_checkstring(L, 1);
+  std::string what = check_string_arg(L, 1);
   GripperLoadOptions options;
   options.strict = opt_field_bool(L, 2, "strict", strict_loading(L));
   options.check = opt_field_bool(L, 2, "check", true);
@@ -137,7 +137,7 @@ int w_gripper_load(lua_State* L) {
 }
 
 int w_gripper_file_table(lua_State* L) {
-  std::string what = luaL_checkstring(L, 1);
+  std::string what = check_string_arg(L, 1);
   std::string home = home_dir(L);
   return catch_except(L, [&] {
     push_gripper_file_table(resolve_gripper_file(what, home), L);
@@ -146,7 +146,7 @@ int w_gripper_file_table(lua_State* L) {
 }
 
 int w_gripper_set_strict(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TBOOLEAN);
+  check_arg_type(L, 1, LUA_TBOOLEAN);
   lua_pushboolean(L, lua_toboolean(L, 1));
   lua_setfield(L, LUA_REGISTRYINDEX, kStrictKey);
   return 0;
@@ -264,7 +264,7 @@ int w_gripper_list(lua_State* L) {
 }
 
 int w_gripper_resolve(lua_State* L) {
-  std::string what = luaL_checkstring(L, 1);
+  std::string what = check_string_arg(L, 1);
   std::string home = home_dir(L);
   std::string file;
   catch_except(L, [&] {

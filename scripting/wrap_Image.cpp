@@ -89,7 +89,7 @@ int w_image_load(lua_State* L) {
 }
 
 int w_image_hconcat(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   std::vector<cv::Mat> parts;
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 1)); ++k) {
     lua_rawgeti(L, 1, k);

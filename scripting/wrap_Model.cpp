@@ -196,7 +196,7 @@ int w_Model_save(lua_State* L) {
 }
 
 int w_Model_set_notes(lua_State* L) {
-  check_model(L, 1).meta().notes = luaL_checkstring(L, 2);
+  check_model(L, 1).meta().notes = check_string_arg(L, 2);
   return 0;
 }
 
@@ -239,7 +239,7 @@ void push_epoch(lua_State* L, const EpochStats& e) {
 }
 
 int w_model_train(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   TrainOptions o;
   o.data_dir = opt_path_field(L, 1, "data", false);
   o.out_dir = opt_path_field(L, 1, "out", true);

@@ -90,7 +90,7 @@ int w_object_load(lua_State* L) {
 }
 
 int w_object_procedural(lua_State* L) {
-  std::string family = luaL_checkstring(L, 1);
+  std::string family = check_string_arg(L, 1);
   const lua_Integer seed =
       opt_integer_in(L, 2, 0, "xg.object.procedural", "seed", 0, lua_Integer(1) << 53);
   Object obj;
@@ -103,7 +103,7 @@ int w_object_procedural(lua_State* L) {
 }
 
 int w_object_sample(lua_State* L) {
-  std::string split = luaL_checkstring(L, 1);
+  std::string split = check_string_arg(L, 1);
   const lua_Integer seed =
       opt_integer_in(L, 2, 0, "xg.object.sample", "seed", 0, lua_Integer(1) << 53);
   Object obj;

@@ -25,7 +25,7 @@ constexpr double kPi = 3.14159265358979323846;
 SimOptions check_options(lua_State* L, int idx) {
   SimOptions o;
   if (lua_isnoneornil(L, idx)) return o;
-  luaL_checktype(L, idx, LUA_TTABLE);
+  check_table_arg(L, idx);
   o.timestep_s = opt_field_number(L, idx, "timestep_s", o.timestep_s);
   o.contact_dmin = opt_field_number(L, idx, "contact_dmin", o.contact_dmin);
   o.contact_dmax = opt_field_number(L, idx, "contact_dmax", o.contact_dmax);
@@ -75,7 +75,7 @@ double field_or_nan(lua_State* L, int idx, const char* key) {
 // A grasp table as `xgrasp predict` writes it: point_px = {u, v} (0-based pixels), angle_deg or
 // angle_index, width_mm or width_index.
 SimGrasp check_grasp(lua_State* L, int idx, const Gripper& g) {
-  luaL_checktype(L, idx, LUA_TTABLE);
+  check_table_arg(L, idx);
   SimGrasp s;
   if (lua_getfield(L, idx, "point_px") != LUA_TTABLE)
     raise_error(L, "xg.sim: the grasp needs point_px = {u, v}");
@@ -281,7 +281,7 @@ int w_sim_mjcf(lua_State* L) {
 
 // xg.sim.trials({{world =, gripper =, grasp =}, ...} [, opts]) -> list of results
 int w_sim_trials(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   const SimOptions o = check_options(L, 2);
   const int threads = lua_istable(L, 2) ? opt_field_int(L, 2, "threads", 0) : 0;
   catch_except(L, [&] {

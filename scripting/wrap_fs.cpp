@@ -31,7 +31,7 @@ int w_fs_exists(lua_State* L) {
 
 int w_fs_list(lua_State* L) {
   std::string dir = check_path_arg(L, 1, false);
-  std::string ext = luaL_optstring(L, 2, "");
+  std::string ext = opt_string_arg(L, 2, "");
   std::vector<std::string> names;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {

@@ -97,7 +97,7 @@ viz::PlotOptions plot_options(lua_State* L) {
 // xg.viz.plot{series = {{name =, x = {...}, y = {...}}, ...}, title, x_label, y_label,
 //   width = 640, height = 400, log_y = false} -> Image
 int w_viz_plot(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   viz::PlotOptions o = plot_options(L);
   std::vector<viz::PlotSeries> series = series_arg(L, "xg.viz.plot");
   cv::Mat img;
@@ -161,7 +161,7 @@ int w_viz_grasp_overlay(lua_State* L) {
 // xg.viz.scatter_plot{series = {{name =, x = {...}, y = {...}}, ...}, title, x_label, y_label,
 //   width, height, log_x, log_y} -> Image: markers labelled with their series' name (Fig. 7).
 int w_viz_scatter_plot(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   viz::PlotOptions o = plot_options(L);
   std::vector<viz::PlotSeries> series = series_arg(L, "xg.viz.scatter_plot");
   cv::Mat img;
@@ -176,7 +176,7 @@ int w_viz_scatter_plot(lua_State* L) {
 // xg.viz.bar_chart{groups = {"a", ...}, series = {{name =, values = {...}}, ...}, title,
 //   y_label, y_max, width = 720, height = 400, value_labels = true} -> Image
 int w_viz_bar_chart(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   viz::BarChartOptions o;
   o.title = opt_field_string(L, 1, "title", "");
   o.y_label = opt_field_string(L, 1, "y_label", "");
@@ -343,7 +343,7 @@ int w_viz_caption(lua_State* L) {
       lua_pop(L, 1);
     }
   } else {
-    lines.emplace_back(luaL_checkstring(L, 2));
+    lines.emplace_back(check_string_arg(L, 2));
   }
   cv::Mat img;
   catch_except(L, [&] {
@@ -356,7 +356,7 @@ int w_viz_caption(lua_State* L) {
 
 // xg.viz.text_panel(lines, {width = 360, height = 240}) -> Image: the lines as text on white
 int w_viz_text_panel(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   std::vector<std::string> lines;
   for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 1)); ++k) {
     lua_rawgeti(L, 1, k);

@@ -133,7 +133,7 @@ viz::TsnePoints points_arg(lua_State* L, int idx, const char* fn) {
 
 int w_viz_tsne(lua_State* L) {
   const char* fn = "xg.viz.tsne";
-  if (!lua_isnoneornil(L, 2)) luaL_checktype(L, 2, LUA_TTABLE);
+  if (!lua_isnoneornil(L, 2)) check_table_arg(L, 2);
   int progress_ref = LUA_NOREF;
   if (lua_istable(L, 2)) {
     lua_getfield(L, 2, "progress");
@@ -201,7 +201,7 @@ int w_viz_scatter(lua_State* L) {
   if (!data)
     return raise_error(L, "%s: argument 1 must be a Tensor (N x 2 or N x 3), got %s", fn,
                        luaL_typename(L, 1));
-  if (!lua_isnoneornil(L, 2)) luaL_checktype(L, 2, LUA_TTABLE);
+  if (!lua_isnoneornil(L, 2)) check_table_arg(L, 2);
   cv::Mat img;
   catch_except(L, [&] {
     Eigen::MatrixXd coords(rows, cols);

@@ -34,7 +34,7 @@ int w_window_available(lua_State* L) {
 // xg.window.show(title, image): shows `image` (8-bit BGR or grey) in the window `title`, opened
 // at the image's size on first use. Error when there is no display or the image is empty.
 int w_window_show(lua_State* L) {
-  std::string title = luaL_checkstring(L, 1);
+  std::string title = check_string_arg(L, 1);
   const cv::Mat& img = check_type<cv::Mat>(L, 2, kImageType);
   if (!have_display())
     return raise_error(L, "xg.window.show: no display ($DISPLAY is not set; run under X or Xvfb)");

@@ -55,7 +55,7 @@ if ! grep -q '^hostile bindings: ' "$work/out.txt"; then
   echo "run_bindings ($mode): the harness did not finish"
   fail=1
 fi
-grep '^hostile bindings: ' "$work/out.txt" || true
+grep "^hostile bindings: " "$work/out.txt" || true
 grep -E '^(skip|not called)' "$work/err.txt" || true
 kill "$sentinel" 2>/dev/null || true
 exit "$fail"
