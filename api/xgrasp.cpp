@@ -421,7 +421,11 @@ Prediction Predictor::predict(const Scene& scene, const Gripper& gripper,
     o.top_k = options.top_k;
     std::shared_ptr<const xg::SceneAnalysis> analysis = p.analyse(s.scene);
     xg::PredictorResult r = p.predict(s.scene, *analysis, atlas, o);
-    if (!analysis->instances.empty()) s.predicted_instances = analysis->instances;
+    // What the search ran on (on a geometry fallback, the height segmentation's instances).
+    if (!r.labels.empty())
+      s.predicted_instances = r.labels;
+    else if (!analysis->instances.empty())
+      s.predicted_instances = analysis->instances;
     Prediction out;
     out.method = r.method;
     out.feasible = r.feasible;

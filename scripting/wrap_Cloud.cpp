@@ -10,6 +10,7 @@
 #include "core/formats/cornell.h"
 #include "core/formats/jacquard.h"
 #include "core/formats/rgbd_files.h"
+#include "core/io/image_io.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/wrap_Image.h"
@@ -29,8 +30,8 @@ void push_cloud(lua_State* L, PointCloud cloud) {
   push_type(L, kCloudType, std::make_shared<PointCloud>(std::move(cloud)));
 }
 
-// Scene options from fields size_px, res_mm, centre_x_mm, centre_y_mm, fill_holes of the table
-// at idx.
+// Scene options from fields size_px, res_mm, centre_x_mm, centre_y_mm, fill_holes and
+// refine_pose_with_plane of the table at idx.
 SceneFromCloudOptions scene_options(lua_State* L, int idx) {
   SceneFromCloudOptions o;
   o.rows = o.cols = opt_field_int(L, idx, "size_px", o.rows);
@@ -38,6 +39,8 @@ SceneFromCloudOptions scene_options(lua_State* L, int idx) {
   o.centre_xy.x() = opt_field_number(L, idx, "centre_x_mm", 0) / 1000;
   o.centre_xy.y() = opt_field_number(L, idx, "centre_y_mm", 0) / 1000;
   o.fill_holes = opt_field_bool(L, idx, "fill_holes", o.fill_holes);
+  o.refine_pose_with_plane =
+      opt_field_bool(L, idx, "refine_pose_with_plane", o.refine_pose_with_plane);
   return o;
 }
 
@@ -105,9 +108,13 @@ int w_Cloud_to_scene(lua_State* L) {
   std::shared_ptr<Scene> s;
   cv::Mat labels;
   catch_except(L, [&] {
-    PointCloud wc = world ? c : world_cloud_from_camera_cloud(c, std::nullopt, o).cloud;
-    s = std::make_shared<Scene>(scene_from_world_cloud(wc, o));
-    labels = segment_objects(wc, o);
+    // A world-frame cloud is a posed one (identity pose): its floor may re-level it.
+    std::optional<Eigen::Isometry3d> pose;
+    if (world) pose = Eigen::Isometry3d::Identity();
+    WorldCloud wc = world_cloud_from_camera_cloud(c, pose, o);
+    s = std::make_shared<Scene>(scene_from_world_cloud(wc.cloud, o));
+    s->levelling = wc.levelling;
+    labels = segment_objects(wc.cloud, o);
     return 0;
   });
   push_scene(L, std::move(s));
@@ -127,7 +134,7 @@ int w_cloud_load(lua_State* L) {
 }
 
 int w_cloud_from_rgbd(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   std::string rgb = opt_path_field(L, 1, "rgb", false),
               depth = opt_path_field(L, 1, "depth", false),
               camera = opt_path_field(L, 1, "camera", false);
@@ -142,11 +149,27 @@ int w_cloud_from_rgbd(lua_State* L) {
   return 1;
 }
 
+// The Image in field `key` of the table at idx (nullopt when absent or nil); an error naming
+// `who` and the field when it is something else.
+std::optional<cv::Mat> opt_image_field(lua_State* L, int idx, const char* key, const char* who) {
+  std::optional<cv::Mat> out;
+  if (lua_getfield(L, idx, key) != LUA_TNIL) {
+    const cv::Mat* m = test_type<cv::Mat>(L, -1, kImageType);
+    if (!m) raise_error(L, "%s: %s must be an Image, got %s", who, key, luaL_typename(L, -1));
+    out = *m;
+  }
+  lua_pop(L, 1);
+  return out;
+}
+
 int w_scene_from_rgbd(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   std::string rgb = opt_path_field(L, 1, "rgb", false),
               depth = opt_path_field(L, 1, "depth", false),
               camera = opt_path_field(L, 1, "camera", false);
+  const std::string name = opt_field_string(L, 1, "name", "");
+  const std::string family = opt_field_string(L, 1, "family", "ground truth");
+  const std::optional<cv::Mat> gt = opt_image_field(L, 1, "labels", "xg.scene.from_rgbd");
   SceneFromCloudOptions o = scene_options(L, 1);
   std::shared_ptr<Scene> s;
   cv::Mat labels;
@@ -154,12 +177,82 @@ int w_scene_from_rgbd(lua_State* L) {
     if (depth.empty() || camera.empty())
       fail("xg.scene.from_rgbd: 'depth' and 'camera' are required");
     RgbdFrame f = load_rgbd(rgb, depth, camera);
-    s = std::make_shared<Scene>(scene_from_rgbd(f, o));
+    if (gt) {
+      if (gt->size() != f.depth.size())
+        fail("xg.scene.from_rgbd: labels are ", gt->cols, " x ", gt->rows, ", depth '", depth,
+             "' is ", f.depth.cols, " x ", f.depth.rows);
+      s = std::make_shared<Scene>(scene_from_rgbd(f, o, *gt, family));
+    } else {
+      s = std::make_shared<Scene>(scene_from_rgbd(f, o));
+    }
+    if (!name.empty()) s->name = name;
     labels = segment_objects(f, o);
     return 0;
   });
   push_scene(L, std::move(s));
   push_image(L, std::move(labels));
+  return 2;
+}
+
+// xg.cloud.frame_labels{...} -> Image, info: a real frame's ground truth in its depth pixels.
+int w_cloud_frame_labels(lua_State* L) {
+  const char* who = "xg.cloud.frame_labels";
+  check_table_arg(L, 1);
+  std::string rgb = opt_path_field(L, 1, "rgb", false),
+              depth = opt_path_field(L, 1, "depth", false),
+              camera = opt_path_field(L, 1, "camera", false),
+              mask = opt_path_field(L, 1, "mask", false),
+              bg_depth = opt_path_field(L, 1, "background_depth", false),
+              bg_rgb = opt_path_field(L, 1, "background_rgb", false);
+  FrameLabelOptions fo;
+  fo.min_depth_difference_m =
+      opt_field_number(L, 1, "min_depth_difference_mm", fo.min_depth_difference_m * 1000) / 1000;
+  fo.min_colour_difference =
+      opt_field_number(L, 1, "min_colour_difference", fo.min_colour_difference);
+  fo.fill_background_px = opt_field_int(L, 1, "fill_background_px", fo.fill_background_px);
+  fo.min_object_px = opt_field_int(L, 1, "min_object_px", fo.min_object_px);
+  cv::Mat labels;
+  std::string source;
+  bool colour = false;
+  int64_t object_pixels = 0;
+  double instances = 0;
+  catch_except(L, [&] {
+    if (depth.empty() || camera.empty()) fail(who, ": 'depth' and 'camera' are required");
+    fo.validate(who);
+    if (mask.empty() == bg_depth.empty())
+      fail(who, ": give exactly one of 'mask' and 'background_depth'");
+    const RgbdFrame frame = load_rgbd(rgb, depth, camera);
+    if (!mask.empty()) {
+      source = "mask";
+      const cv::Mat m = load_image(mask);
+      if (m.size() != frame.depth.size())
+        fail(who, ": mask '", mask, "' is ", m.cols, " x ", m.rows, ", depth '", depth, "' is ",
+             frame.depth.cols, " x ", frame.depth.rows);
+      try {
+        labels = labels_from_mask(m, fo);
+      } catch (const Error& e) {
+        fail(who, ": '", mask, "': ", e.what());
+      }
+    } else {
+      source = "background";
+      // The background is the same camera's capture: the same intrinsics, size and depth scale.
+      const RgbdFrame bg = load_rgbd(bg_rgb, bg_depth, camera);
+      colour = !rgb.empty() && !bg_rgb.empty();
+      labels = labels_from_background(frame.depth, colour ? frame.rgb : cv::Mat(), bg.depth,
+                                      colour ? bg.rgb : cv::Mat(), fo);
+    }
+    object_pixels = cv::countNonZero(labels);
+    cv::minMaxLoc(labels, nullptr, &instances);
+    return 0;
+  });
+  push_image(L, std::move(labels));
+  lua_createtable(L, 0, 4);
+  lua_pushstring(L, source.c_str());
+  lua_setfield(L, -2, "source");
+  set_int(L, "objects", int64_t(instances));
+  set_int(L, "object_pixels", object_pixels);
+  lua_pushboolean(L, colour);
+  lua_setfield(L, -2, "colour");
   return 2;
 }
 
@@ -314,10 +407,12 @@ const Function methods[] = {
      "The support plane a x + b y + c z + d = 0 (metres) by RANSAC with an inlier band of "
      "threshold_mm; error when no plane is found."},
     {"to_scene", w_Cloud_to_scene,
-     "cloud:to_scene{" XG_SCENE_OPTIONS ", world = false} -> Scene, labels\n"
+     "cloud:to_scene{" XG_SCENE_OPTIONS ", world = false, refine_pose_with_plane = true} -> "
+     "Scene, labels\n"
      "The canonical scene of the cloud and a 16-bit label Image of the objects above the table. "
      "A camera-frame cloud (world = false) is levelled on its fitted support plane "
-     "first. " XG_SCENE_OPTIONS_DOC},
+     "first; a world-frame one (world = true) is re-levelled onto the floor fitted in it when "
+     "that is off z = 0 (refine_pose_with_plane, as in xg.scene.from_rgbd). " XG_SCENE_OPTIONS_DOC},
     {nullptr, nullptr, nullptr}};
 const Function functions[] = {
     {"load", w_cloud_load,
@@ -329,14 +424,36 @@ const Function functions[] = {
      "The organised camera-frame cloud of a depth image (16-bit PNG scaled by the camera's "
      "depth_scale, or float TIFF in metres) with the camera JSON; rgb is optional. Error when "
      "depth or camera is missing, or naming the file that is bad."},
+    {"frame_labels", w_cloud_frame_labels,
+     "xg.cloud.frame_labels{depth = PATH, camera = PATH, rgb = PATH, mask = PATH | "
+     "background_depth = PATH, background_rgb = PATH, min_depth_difference_mm = 20, "
+     "min_colour_difference = 0.3, fill_background_px = 8, min_object_px = 100} -> Image, "
+     "{source =, objects =, object_pixels =, colour =}\n"
+     "A real frame's ground truth as a 16-bit instance label Image of its depth pixels (0 = no "
+     "object, 1..K largest first), for from_rgbd's labels. From mask: a 16-bit label image as "
+     "it is, or the non-zero pixels of any other mask split into 8-connected components. From "
+     "background_depth (the empty view, same camera): object where the depth is more than "
+     "min_depth_difference_mm nearer than the background's (its holes filled from measured "
+     "pixels within fill_background_px), or, with rgb and background_rgb, where a colour "
+     "channel differs by more than min_colour_difference (of 255); regions and holes under "
+     "min_object_px pixels are cleaned. Error naming the file that is missing or does not "
+     "match the depth image."},
     {nullptr, nullptr, nullptr}};
 const Function scene_functions[] = {
     {"from_rgbd", w_scene_from_rgbd,
      "xg.scene.from_rgbd{rgb = PATH, depth = PATH, camera = PATH, " XG_SCENE_OPTIONS
-     "} -> Scene, labels\n"
+     ", refine_pose_with_plane = true, labels = Image, family = \"ground truth\", name = \"\"} "
+     "-> Scene, labels\n"
      "The canonical scene of an RGB-D frame (through the camera pose in the JSON, or the fitted "
-     "support plane) and a 16-bit label Image of the objects above the "
-     "table. " XG_SCENE_OPTIONS_DOC},
+     "support plane) and a 16-bit label Image of the objects above the table (PCL segments). "
+     "With a pose and refine_pose_with_plane, the floor is fitted in the pose's world frame (a "
+     "plane within 15 deg of its z, within 10 cm of z = 0 over the canvas) and, when it is more "
+     "than 2 mm off z = 0, the scene is re-levelled onto it (scene.json's levelling records it; "
+     "a plane further off is not taken for the floor: the pose is kept, with a warning). "
+     "labels (16-bit, the depth image's size, e.g. from xg.cloud.frame_labels) is the frame's "
+     "ground truth: it travels with the depth pixels through the same levelling and "
+     "reprojection, and becomes the scene's object masks (objects of that family). name names "
+     "the scene. " XG_SCENE_OPTIONS_DOC},
     {"segment", w_scene_segment,
      "xg.scene.segment(scene [, {min_height_mm = 5, cluster_tolerance_mm = 0, "
      "min_cluster_points = 30, min_cluster_pixels = 10, walls = true}]) -> Scene, labels, "

@@ -12,6 +12,7 @@
 #include "core/model/scene_net.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
+#include "scripting/state.h"
 #include "scripting/wrap_Atlas.h"
 #include "scripting/wrap_Image.h"
 #include "scripting/wrap_Scene.h"
@@ -103,7 +104,25 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     s.fallback_all_points = opt_field_bool(L, idx, "fallback_all_points", s.fallback_all_points);
     s.fallback_no_clearance =
         opt_field_bool(L, idx, "fallback_no_clearance", s.fallback_no_clearance);
-    o.unseen_is_object = opt_field_bool(L, idx, "unseen_is_object", o.unseen_is_object);
+    // Unseen space is always an obstacle now (core/model/predictor.h); asking otherwise is an
+    // error rather than a silent no-op.
+    if (!opt_field_bool(L, idx, "unseen_is_object", true))
+      raise_error(L,
+                  "Predictor:predict: unseen_is_object = false is not supported: unmeasured "
+                  "pixels are never free space (see holes_are_unseen)");
+    o.holes_are_unseen = opt_field_bool(L, idx, "holes_are_unseen", o.holes_are_unseen);
+    o.geometry_check = opt_field_bool(L, idx, "geometry_check", o.geometry_check);
+    o.min_agreement = opt_field_number(L, idx, "min_agreement", o.min_agreement);
+    GeometryOptions& g = o.geometry;
+    g.object_height_m =
+        opt_field_number(L, idx, "object_height_mm", g.object_height_m * 1000) / 1000;
+    g.flat_height_m = opt_field_number(L, idx, "flat_height_mm", g.flat_height_m * 1000) / 1000;
+    g.segment_height_m =
+        opt_field_number(L, idx, "segment_height_mm", g.segment_height_m * 1000) / 1000;
+    g.step_m = opt_field_number(L, idx, "step_mm", g.step_m * 1000) / 1000;
+    g.min_pixels = opt_field_int(L, idx, "geometry_min_pixels", g.min_pixels);
+    if (!(o.min_agreement >= 0 && o.min_agreement <= 1))
+      raise_error(L, "Predictor:predict: min_agreement must be in [0, 1], got %f", o.min_agreement);
   }
   if (o.top_k < 1) raise_error(L, "Predictor:predict: top_k must be >= 1, got %d", o.top_k);
   return o;
@@ -159,6 +178,11 @@ int w_Predictor_predict(lua_State* L) {
   set_int(L, "feasible_points", r.feasible_points);
   lua_pushboolean(L, r.clearance_dropped);
   lua_setfield(L, -2, "clearance_dropped");
+  if (r.agreement >= 0) {  // search: the learned objects checked against the heights
+    set_number(L, "agreement", r.agreement);
+    lua_pushboolean(L, r.geometry_fallback);
+    lua_setfield(L, -2, "geometry_fallback");
+  }
   lua_newtable(L);
   set_number(L, "scene", r.scene_ms);
   set_number(L, "gripper", r.gripper_ms);
@@ -206,7 +230,7 @@ int w_SceneAnalysis_ms(lua_State* L) {
 }
 
 int w_predictor_load(lua_State* L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   const std::string method = opt_field_string(L, 1, "method", "search");
   auto p = std::make_shared<LuaPredictor>();
   if (method == "truth") {
@@ -276,7 +300,7 @@ void push_epoch(lua_State* L, const SceneNetEpochStats& e) {
 
 int w_predictor_train(lua_State* L) {
   const char* who = "xg.predictor.train";
-  luaL_checktype(L, 1, LUA_TTABLE);
+  check_table_arg(L, 1);
   SceneNetTrainOptions o;
   o.data_dir = opt_path_field(L, 1, "data", false);
   o.out_dir = opt_path_field(L, 1, "out", true);
@@ -290,7 +314,9 @@ int w_predictor_train(lua_State* L) {
   o.learning_rate = opt_field_number(L, 1, "lr", o.learning_rate);
   o.val_fraction = opt_field_number(L, 1, "val_fraction", o.val_fraction);
   o.camera_views = opt_field_number(L, 1, "camera_views", o.camera_views);
-  o.seed = uint64_t(opt_field_number(L, 1, "seed", 0));
+  o.colour_dropout = opt_field_number(L, 1, "colour_dropout", o.colour_dropout);
+  o.colour_jitter = opt_field_number(L, 1, "colour_jitter", o.colour_jitter);
+  o.seed = opt_field_seed(L, 1, "seed");
   o.threads = opt_field_int(L, 1, "threads", o.threads);
   o.resume = opt_field_bool(L, 1, "resume", false);
   o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
@@ -331,14 +357,25 @@ const Function predictor_methods[] = {
      "point_window = 1, "
      "min_distance_px = 6, min_angle_deg = 30, collision_threshold = 0.1, fallback_all_points = "
      "true, "
-     "fallback_no_clearance = true, unseen_is_object = true, threads = 0}]) -> grasp, "
-     "heatmap\n"
+     "fallback_no_clearance = true, holes_are_unseen = false, geometry_check = true, "
+     "min_agreement = 0.75, "
+     "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
+     "geometry_min_pixels = 30, threads = 0}]) -> grasp, heatmap\n"
      "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "
      "resolution comes from the cache). search and truth run the decision rule with the "
      "gripper's atlas at every stride_px-th pixel of every object (max_points > 0 keeps the "
      "highest prior), R1 against the objects grown by grow_px, R2/R3 against them shrunk by "
      "shrink_px, and rank feasible actions by robustness (the share of feasible actions within "
-     "angle_window angle steps and width_window width steps). For awp the options are those of "
+     "angle_window angle steps and width_window width steps). Unmeasured regions at least "
+     "5 px thick that reach the canvas edge, and everything off the canvas, are obstacles in "
+     "every pass and never targets; the other unmeasured pixels (holes) are never a grasp centre "
+     "and kept clear of with the clearance (holes_are_unseen = true: obstacles and never targets "
+     "too). search checks the "
+     "scene network's objects against the measured heights (object_height_mm: above is object, "
+     "flat_height_mm: below is flat); when their agreement (IoU) is below min_agreement it "
+     "searches on the height segmentation instead (segment_height_mm, split at steps over "
+     "step_mm, components of geometry_min_pixels or more) and multiplies the scores by the "
+     "agreement. For awp the options are those of "
      "model:predict (points, heat_blur_px, rank, width_margin, pick, angle_window). grasp = "
      "{method, feasible, "
      "gripper, "
@@ -346,7 +383,8 @@ const Function predictor_methods[] = {
      "quality, prior, point_feasible, target, pose_world = {position_m, approach, closing, "
      "orientation_xyzw} (the table frame; docs/guide-your-camera.md), pose_camera (with a camera), "
      "candidates = {top_k distinct grasps, best first}, instances, points_checked, "
-     "feasible_points, clearance_dropped, timing_ms = {scene, gripper, total}}; with feasible = "
+     "feasible_points, clearance_dropped, agreement and geometry_fallback (search), timing_ms = "
+     "{scene, gripper, total}}; with feasible = "
      "false there is no "
      "point_px and candidates is empty. heatmap: the prior (search) or GPP heatmap (awp), nil "
      "for truth."},
@@ -368,10 +406,12 @@ const Function analysis_methods[] = {
 
 // xg.predictor.train_ranks(n, args) -> exit code, summary, port
 int w_predictor_train_ranks(lua_State* L) {
-  const lua_Integer n = luaL_checkinteger(L, 1);
-  luaL_checktype(L, 2, LUA_TTABLE);
-  if (n < 2 || n > 256)
-    return raise_error(L, "xg.predictor.train_ranks: ranks must be in [2, 256], got %d", int(n));
+  const int n = check_int_arg(L, 1, "xg.predictor.train_ranks", "ranks", 2, 256);
+  check_table_arg(L, 2);
+  if (!may_start_processes(L))
+    return raise_error(L,
+                       "xg.predictor.train_ranks: a sandboxed script may not start processes; "
+                       "pass --allow-exec");
   // Always `xgrasp <the same global flags> train ARGS`: the children get this process's
   // restrictions (--sandbox, --timeout) and nothing else; train's own options follow the command.
   std::vector<std::string> args = global_flags();
@@ -389,7 +429,7 @@ int w_predictor_train_ranks(lua_State* L) {
   exe[len] = 0;
   LocalRanksReport r;
   catch_except(L, [&] {
-    r = run_local_ranks(exe, args, int(n));
+    r = run_local_ranks(exe, args, n);
     return 0;
   });
   lua_pushinteger(L, r.exit_code);

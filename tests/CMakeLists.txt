@@ -32,7 +32,7 @@ target_include_directories(xg_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
 add_executable(xg_model_tests core/model/test_model.cpp core/model/test_trainer.cpp core/model/test_scene_net.cpp
-  core/model/test_aligned_awp.cpp
+  core/model/test_aligned_awp.cpp core/model/test_predictor.cpp
   core/model/test_grconvnet.cpp core/model/test_networks.cpp)
 # test_networks.cpp reaches the networks themselves, so this target also sees torch.
 target_link_libraries(xg_model_tests PRIVATE xg_model ${TORCH_LIBRARIES} GTest::gtest_main)
@@ -40,7 +40,8 @@ add_dependencies(xg_model_tests xg_core_plugins)
 target_include_directories(xg_model_tests PRIVATE ${PROJECT_SOURCE_DIR} ${TORCH_INCLUDE_DIRS})
 gtest_discover_tests(xg_model_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS model)
 
-add_executable(xg_viz_tests viz/test_atlas_sheet.cpp viz/test_plot_overlay.cpp viz/test_viz_images.cpp)
+add_executable(xg_viz_tests viz/test_atlas_sheet.cpp viz/test_plot_overlay.cpp viz/test_viz_images.cpp
+  viz/test_dataset_sheet.cpp)
 target_sources(xg_viz_tests PRIVATE viz/test_tsne.cpp viz/test_scatter.cpp)
 target_link_libraries(xg_viz_tests PRIVATE xg_viz opencv_imgcodecs GTest::gtest_main)
 add_dependencies(xg_viz_tests xg_core_plugins)
@@ -72,6 +73,13 @@ foreach(script ${XG_LUA_STATE_TESTS})
   set_tests_properties(lua.${name} PROPERTIES LABELS lua TIMEOUT 300)
 endforeach()
 
+# `xgrasp eval --real` on the real frames beside the source tree (../shared/real): fails below the
+# floors in tests/lua/eval_real_shared.lua; skipped (exit 77) when the folder is absent.
+add_test(NAME lua.eval_real_shared COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lua/run_one.sh $<TARGET_FILE:xgrasp>
+  ${CMAKE_CURRENT_SOURCE_DIR}/lua/eval_real_shared.lua)
+set_tests_properties(lua.eval_real_shared PROPERTIES LABELS lua TIMEOUT 300 SKIP_RETURN_CODE 77
+  ENVIRONMENT "XGRASP_REAL_DIR=${PROJECT_SOURCE_DIR}/../shared/real")
+
 # The hostile-input corpus (docs/hostile-input.md): one test per category folder
 # tests/corpus/CATEGORY/manifest.tsv, each case run under a 30 s timeout by run_corpus.sh.
 file(GLOB XG_CORPUS_MANIFESTS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/*/manifest.tsv)
@@ -81,6 +89,15 @@ foreach(manifest ${XG_CORPUS_MANIFESTS})
   add_test(NAME corpus.${category}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/corpus/run_corpus.sh $<TARGET_FILE:xgrasp> ${category})
   set_tests_properties(corpus.${category} PROPERTIES LABELS corpus TIMEOUT 600)
+endforeach()
+
+# Every documented binding with hostile arguments, in a PID namespace beside a sentinel process
+# (tests/hostile/run_bindings.sh), in and out of the sandbox.
+foreach(mode open sandbox)
+  add_test(NAME hostile.bindings_${mode}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_bindings.sh $<TARGET_FILE:xgrasp> ${mode})
+  set_tests_properties(hostile.bindings_${mode} PROPERTIES LABELS hostile TIMEOUT 700
+    SKIP_RETURN_CODE 77)
 endforeach()
 
 # The install and the Debian package (tests/install/): they install or package the whole build.

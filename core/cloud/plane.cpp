@@ -1,6 +1,7 @@
 #include "core/cloud/plane.h"
 #include "core/cloud/pcl_api.h"
 
+#include <pcl/console/print.h>
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
@@ -49,6 +50,16 @@ Plane fit_support_plane(const PointCloud& cloud, const PlaneFitOptions& options)
   if (!(options.distance_threshold_m > 0) || options.max_iterations < 1)
     fail(what, ": distance_threshold_m must be > 0 and max_iterations >= 1, got ",
          options.distance_threshold_m, " and ", options.max_iterations);
+  const double axis_norm = options.axis.norm();
+  const bool constrained = axis_norm > 0;
+  if (!std::isfinite(axis_norm))
+    fail(what, ": the axis must be finite, got (", options.axis.x(), ", ", options.axis.y(), ", ",
+         options.axis.z(), ")");
+  if (constrained && !(options.max_axis_angle_rad > 0 && options.max_axis_angle_rad < M_PI / 2))
+    fail(what, ": max_axis_angle must be in (0, 90) degrees, got ",
+         options.max_axis_angle_rad * 180 / M_PI);
+  const Eigen::Vector3d axis =
+      constrained ? Eigen::Vector3d(options.axis / axis_norm) : Eigen::Vector3d::UnitZ();
   std::vector<Eigen::Vector3d> pts;
   pts.reserve(cloud.size());
   for (const auto& p : cloud.points)
@@ -64,14 +75,27 @@ Plane fit_support_plane(const PointCloud& cloud, const PlaneFitOptions& options)
 
   pcl::SACSegmentation<pcl::PointXYZ> seg;
   seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PLANE);
+  if (constrained) {
+    // The normal within the cone about ±axis.
+    seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    seg.setAxis(axis.cast<float>());
+    seg.setEpsAngle(options.max_axis_angle_rad);
+  } else {
+    seg.setModelType(pcl::SACMODEL_PLANE);
+  }
   seg.setMethodType(pcl::SAC_RANSAC);
   seg.setDistanceThreshold(options.distance_threshold_m);
   seg.setMaxIterations(options.max_iterations);
   seg.setInputCloud(sample);
   pcl::PointIndices inliers;
   pcl::ModelCoefficients coeffs;
-  seg.segment(inliers, coeffs);
+  {
+    // "No plane" is reported by the message below, not by PCL's own console lines.
+    const pcl::console::VERBOSITY_LEVEL level = pcl::console::getVerbosityLevel();
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    seg.segment(inliers, coeffs);
+    pcl::console::setVerbosityLevel(level);
+  }
   if (coeffs.values.size() != 4 || inliers.indices.size() < 3)
     fail(what, ": no plane found among ", pts.size(), " finite points");
 
@@ -100,7 +124,7 @@ Plane fit_support_plane(const PointCloud& cloud, const PlaneFitOptions& options)
   if (plane.inliers < need)
     fail(what, ": no plane: the best plane has ", plane.inliers, " inliers of ", pts.size(),
          " finite points (need ", need, " within ", options.distance_threshold_m * 1000, " mm)");
-  if (plane.d < 0) {
+  if (constrained ? plane.normal.dot(axis) < 0 : plane.d < 0) {
     plane.normal = -plane.normal;
     plane.d = -plane.d;
   }

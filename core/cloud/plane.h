@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstddef>
 #include <string>
 
@@ -18,10 +19,18 @@ struct PlaneFitOptions {
                                         // finite points; inliers are counted on all of them
   size_t min_inliers = 200;             // fewer inliers than this: "no plane"
   double min_inlier_fraction = 0.05;    // or fewer than this fraction of the finite points
+  // Orientation prior (none when `axis` is zero): RANSAC considers only planes whose normal lies
+  // within max_axis_angle_rad of ±axis (PCL's perpendicular-plane model), and the normal is
+  // returned oriented along +axis (n·axis > 0) instead of towards the cloud's origin. The
+  // least-squares refinement on the inliers is free, so the refined normal may leave the cone
+  // (a tilted plane cut by a level one refines to the tilted plane): callers check the angle.
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  double max_axis_angle_rad = 15.0 * M_PI / 180.0;
 };
 
 // Plane n·p + d = 0 in the cloud's frame, |n| = 1, oriented so that the cloud's origin (the sensor,
-// for camera-frame clouds) lies on the positive side: n points towards the camera, d >= 0.
+// for camera-frame clouds) lies on the positive side: n points towards the camera, d >= 0 (with
+// PlaneFitOptions::axis set: n·axis > 0 and d of either sign).
 struct Plane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double d = 0;              // metres
@@ -34,9 +43,10 @@ struct Plane {
   Eigen::Vector4d coefficients() const { return {normal.x(), normal.y(), normal.z(), d}; }
 };
 
-// Fits the dominant plane of `cloud` (NaN points ignored). Deterministic (PCL's fixed RANSAC
-// seed). Throws xg::Error "fit_support_plane: no plane ..." with the counts when the cloud has
-// fewer than 3 finite points or the best plane has too few inliers.
+// Fits the dominant plane of `cloud` (NaN points ignored; with options.axis, the dominant plane
+// among those near-perpendicular to it). Deterministic (PCL's fixed RANSAC seed). Throws
+// xg::Error "fit_support_plane: no plane ..." with the counts when the cloud has fewer than 3
+// finite points or the best plane has too few inliers, or for bad options.
 Plane fit_support_plane(const PointCloud& cloud, const PlaneFitOptions& options = {});
 
 // The world (table) frame defined by a plane fitted in the camera frame, as world_from_camera:

@@ -1,6 +1,12 @@
 #include "core/cloud/reproject.h"
 
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <set>
 
 #include "core/common/error.h"
 
@@ -29,6 +35,147 @@ void SceneFromCloudOptions::validate(const std::string& what) const {
   if (!centre_xy.allFinite()) fail(what, ": centre_xy must be finite");
   if (fill_min_neighbours < 1 || fill_min_neighbours > 8)
     fail(what, ": fill_min_neighbours must be in [1, 8], got ", fill_min_neighbours);
+  if (refine_pose_with_plane) pose_refine.validate(what);
+}
+
+void PoseRefineOptions::validate(const std::string& what) const {
+  auto in = [&](double x, double lo, double hi) { return std::isfinite(x) && x > lo && x <= hi; };
+  if (!in(search_band_m, 0, 10))
+    fail(what, ": pose_refine.search_band must be in (0, 10000] mm, got ", search_band_m * 1000,
+         " mm");
+  if (!in(max_normal_angle_rad, 0, M_PI / 2 - 1e-6))
+    fail(what, ": pose_refine.max_normal_angle must be in (0, 90) degrees, got ",
+         max_normal_angle_rad * 180 / M_PI);
+  if (!in(min_inlier_fraction, -1e-12, 1))
+    fail(what, ": pose_refine.min_inlier_fraction must be in [0, 1], got ", min_inlier_fraction);
+  if (!in(below_margin_m, 0, 10) || !in(min_below_fraction, 0, 1e6))
+    fail(what,
+         ": pose_refine.below_margin must be in (0, 10000] mm and min_below_fraction > 0, got ",
+         below_margin_m * 1000, " mm and ", min_below_fraction);
+  if (!in(tolerance_m, -1e-12, 10))
+    fail(what, ": pose_refine.tolerance must be in [0, 10000] mm, got ", tolerance_m * 1000, " mm");
+  if (max_points < 100) fail(what, ": pose_refine.max_points must be >= 100, got ", max_points);
+  if (!in(max_shift_m, 0, 100) || !in(max_tilt_rad, 0, M_PI / 2))
+    fail(what, ": pose_refine.max_shift must be > 0 and max_tilt in (0, 90] degrees, got ",
+         max_shift_m * 1000, " mm and ", max_tilt_rad * 180 / M_PI, " degrees");
+}
+
+namespace {
+
+std::string mm_deg(double z_m, double tilt_rad) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%+.1f mm at the canvas centre, tilted %.1f deg", z_m * 1000,
+                tilt_rad * 180 / M_PI);
+  return buf;
+}
+
+// Height of plane n·p + d = 0 (n.z > 0) over world (x, y).
+double plane_z(const Plane& p, double x, double y) {
+  return -(p.normal.x() * x + p.normal.y() * y + p.d) / p.normal.z();
+}
+
+}  // namespace
+
+FloorLevelling level_on_floor(const PointCloud& cloud, const SceneFromCloudOptions& o) {
+  const std::string what = "level_on_floor";
+  o.validate(what);
+  const PoseRefineOptions& r = o.pose_refine;
+  r.validate(what);  // also when refine_pose_with_plane is off (a direct call)
+  FloorLevelling out;
+  out.levelling.method = "pose";
+  // The searched points: over the canvas, within the band about z = 0.
+  const double hx = o.cols * o.m_per_px / 2, hy = o.rows * o.m_per_px / 2;
+  const double cx = o.centre_xy.x(), cy = o.centre_xy.y();
+  PointCloud near;
+  near.points.reserve(cloud.size() / 2);
+  for (const Eigen::Vector3f& p : cloud.points)
+    if (finite3(p) && std::abs(p.x() - cx) <= hx && std::abs(p.y() - cy) <= hy &&
+        std::abs(p.z()) <= r.search_band_m)
+      near.points.push_back(p);
+  if (near.size() > r.max_points) {  // a regular subsample: the fit and its counts on fewer points
+    const size_t stride = (near.size() + r.max_points - 1) / r.max_points;
+    size_t k = 0;
+    for (size_t i = 0; i < near.size(); i += stride) near.points[k++] = near.points[i];
+    near.points.resize(k);
+  }
+  near.width = uint32_t(near.points.size());
+  near.height = 1;
+  PlaneFitOptions fit = o.plane;
+  fit.axis = Eigen::Vector3d::UnitZ();
+  fit.max_axis_angle_rad = r.max_normal_angle_rad;
+  fit.min_inlier_fraction = 0;  // checked below, with a message of our own
+  const size_t need =
+      std::max(fit.min_inliers, size_t(std::ceil(r.min_inlier_fraction * double(near.size()))));
+  const std::string band = " within " + std::to_string(int(std::lround(r.search_band_m * 1000))) +
+                           " mm of the pose's z = 0 over the canvas";
+  if (near.size() < need || near.size() < 3) {
+    out.levelling.warning = "no floor: " + std::to_string(near.size()) + " points" + band +
+                            " (need " + std::to_string(need) + "); the pose is kept as given";
+    return out;
+  }
+  Plane floor;
+  try {
+    floor = fit_support_plane(near, fit);
+  } catch (const Error& e) {
+    out.levelling.warning =
+        std::string("no floor") + band + " (" + e.what() + "); the pose is kept as given";
+    return out;
+  }
+  // The floor supports everything: a plane with many points well below it is an object's top.
+  for (int round = 0; round < 3; ++round) {
+    PointCloud below;
+    for (const Eigen::Vector3f& p : near.points)
+      if (floor.distance(p.cast<double>()) < -r.below_margin_m) below.points.push_back(p);
+    below.width = uint32_t(below.points.size());
+    below.height = 1;
+    if (double(below.size()) <
+        std::max(double(fit.min_inliers), r.min_below_fraction * double(floor.inliers)))
+      break;
+    try {
+      const Plane lower = fit_support_plane(below, fit);
+      if (std::acos(std::clamp(lower.normal.z(), -1.0, 1.0)) > r.max_tilt_rad ||
+          double(lower.inliers) < r.min_below_fraction * double(floor.inliers))
+        break;
+      floor = lower;
+    } catch (const Error&) {
+      break;
+    }
+  }
+  const double tilt = std::acos(std::clamp(floor.normal.z(), -1.0, 1.0));
+  const double z0 = tilt < M_PI / 2 - 1e-6 ? plane_z(floor, cx, cy) : 0;
+  if (floor.inliers < need) {
+    out.levelling.warning = "no floor: the best level plane (" + mm_deg(z0, tilt) + ") holds " +
+                            std::to_string(floor.inliers) + " of " + std::to_string(near.size()) +
+                            " points" + band + " (need " + std::to_string(need) +
+                            "); the pose is kept as given";
+    return out;
+  }
+  if (tilt > r.max_tilt_rad || std::abs(z0) > r.max_shift_m) {
+    char lim[64];
+    std::snprintf(lim, sizeof lim, "%.0f mm or %.0f deg", r.max_shift_m * 1000,
+                  r.max_tilt_rad * 180 / M_PI);
+    out.levelling.warning = "the plane found (" + mm_deg(z0, tilt) + ") is further than " + lim +
+                            " from the pose's z = 0, so it is not taken for the floor; the pose "
+                            "is kept as given";
+    return out;
+  }
+  out.floor = floor;
+  out.levelling.floor_found = true;
+  out.levelling.floor_offset_m = z0;
+  out.levelling.floor_tilt_rad = tilt;
+  double worst = 0;
+  for (int sx = -1; sx <= 1; sx += 2)
+    for (int sy = -1; sy <= 1; sy += 2)
+      worst = std::max(worst, std::abs(plane_z(floor, cx + sx * hx, cy + sy * hy)));
+  if (worst <= r.tolerance_m) return out;  // the pose agrees with the floor
+  // Tilt about the floor point over the canvas centre, then put that point at z = 0.
+  const Eigen::Vector3d p0(cx, cy, z0);
+  const Eigen::Matrix3d rot =
+      Eigen::Quaterniond::FromTwoVectors(floor.normal, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  out.correction.linear() = rot;
+  out.correction.translation() = Eigen::Vector3d(cx, cy, 0) - rot * p0;
+  out.levelling.method = "pose+plane";
+  return out;
 }
 
 WorldCloud world_cloud_from_camera_cloud(const PointCloud& camera_cloud,
@@ -38,11 +185,23 @@ WorldCloud world_cloud_from_camera_cloud(const PointCloud& camera_cloud,
   WorldCloud out;
   if (world_from_camera) {
     out.world_from_camera = *world_from_camera;
-  } else {
-    out.plane = fit_support_plane(camera_cloud, options.plane);
-    out.world_from_camera = world_from_plane(*out.plane);
+    out.cloud = transform_cloud(camera_cloud, out.world_from_camera);
+    out.levelling.method = "pose";
+    if (options.refine_pose_with_plane) {
+      const FloorLevelling f = level_on_floor(out.cloud, options);
+      out.levelling = f.levelling;
+      if (f.levelling.method == "pose+plane") {
+        out.world_from_camera = f.correction * out.world_from_camera;
+        out.cloud = transform_cloud(camera_cloud, out.world_from_camera);
+      }
+    }
+    return out;
   }
+  out.plane = fit_support_plane(camera_cloud, options.plane);
+  out.world_from_camera = world_from_plane(*out.plane);
   out.cloud = transform_cloud(camera_cloud, out.world_from_camera);
+  out.levelling.method = "plane";
+  out.levelling.floor_found = true;
   return out;
 }
 
@@ -86,8 +245,11 @@ cv::Mat scene_point_index(const PointCloud& cloud, const SceneFromCloudOptions& 
   return index;
 }
 
-Scene scene_from_world_cloud(const PointCloud& cloud, const SceneFromCloudOptions& o) {
-  cloud.validate("scene_from_world_cloud");
+namespace {
+
+// scene_from_world_cloud with optional per-point labels (nullptr: no ground truth).
+Scene scene_from_cloud_labels(const PointCloud& cloud, const SceneFromCloudOptions& o,
+                              const uint16_t* labels, const std::string& family) {
   const cv::Mat index = scene_point_index(cloud, o);
   Scene s;
   s.m_per_px = o.m_per_px;
@@ -95,6 +257,8 @@ Scene scene_from_world_cloud(const PointCloud& cloud, const SceneFromCloudOption
   s.rgb = cv::Mat(o.rows, o.cols, CV_8UC3, cv::Scalar(0, 0, 0));
   s.height = cv::Mat(o.rows, o.cols, CV_32F, cv::Scalar(0));
   s.valid = cv::Mat(o.rows, o.cols, CV_8U, cv::Scalar(0));
+  if (labels) s.objects = cv::Mat(o.rows, o.cols, CV_16U, cv::Scalar(0));
+  std::set<uint16_t> shown;
   for (int v = 0; v < o.rows; ++v)
     for (int u = 0; u < o.cols; ++u) {
       const int w = index.at<int>(v, u);
@@ -103,8 +267,29 @@ Scene scene_from_world_cloud(const PointCloud& cloud, const SceneFromCloudOption
       s.valid.at<uint8_t>(v, u) = 255;
       s.rgb.at<cv::Vec3b>(v, u) =
           cloud.has_color() ? cloud.colors[size_t(w)] : cv::Vec3b(128, 128, 128);
+      if (labels && labels[w]) {
+        s.objects.at<uint16_t>(v, u) = labels[w];
+        shown.insert(labels[w]);
+      }
     }
+  for (uint16_t l : shown) s.object_info.push_back({int(l), family, false, 0});
   return s;
+}
+
+}  // namespace
+
+Scene scene_from_world_cloud(const PointCloud& cloud, const SceneFromCloudOptions& o) {
+  cloud.validate("scene_from_world_cloud");
+  return scene_from_cloud_labels(cloud, o, nullptr, "");
+}
+
+Scene scene_from_world_cloud(const PointCloud& cloud, const SceneFromCloudOptions& o,
+                             const std::vector<uint16_t>& point_labels, const std::string& family) {
+  cloud.validate("scene_from_world_cloud");
+  if (point_labels.size() != cloud.size())
+    fail("scene_from_world_cloud: ", point_labels.size(), " point labels for ", cloud.size(),
+         " points");
+  return scene_from_cloud_labels(cloud, o, point_labels.data(), family);
 }
 
 Scene scene_from_rgbd(const RgbdFrame& frame, const SceneFromCloudOptions& options) {
@@ -114,7 +299,182 @@ Scene scene_from_rgbd(const RgbdFrame& frame, const SceneFromCloudOptions& optio
   s.source = "rgbd";
   s.camera = frame.intrinsics;
   s.world_from_camera = scene_from_world(options) * world.world_from_camera;
+  s.levelling = world.levelling;
   return s;
+}
+
+Scene scene_from_rgbd(const RgbdFrame& frame, const SceneFromCloudOptions& options,
+                      const cv::Mat& labels, const std::string& family) {
+  options.validate("scene_from_rgbd");
+  if (labels.size() != frame.depth.size())
+    fail("scene_from_rgbd: labels are ", labels.cols, " x ", labels.rows, ", the depth image is ",
+         frame.depth.cols, " x ", frame.depth.rows);
+  if (labels.type() != CV_16U && labels.type() != CV_8U)
+    fail("scene_from_rgbd: labels must be a 16-bit (or 8-bit) one-channel image, got type ",
+         labels.type());
+  cv::Mat l16;
+  labels.convertTo(l16, CV_16U);
+  // The organised cloud keeps one point per depth pixel (index v * width + u), so the labels
+  // travel with their points through levelling and reprojection.
+  std::vector<uint16_t> point_labels(size_t(l16.total()));
+  for (int v = 0; v < l16.rows; ++v)
+    std::copy_n(l16.ptr<uint16_t>(v), l16.cols, point_labels.begin() + ptrdiff_t(v) * l16.cols);
+  const WorldCloud world = world_cloud_from_rgbd(frame, options);
+  Scene s = scene_from_world_cloud(world.cloud, options, point_labels, family);
+  s.source = "rgbd";
+  s.camera = frame.intrinsics;
+  s.world_from_camera = scene_from_world(options) * world.world_from_camera;
+  s.levelling = world.levelling;
+  return s;
+}
+
+void FrameLabelOptions::validate(const std::string& what) const {
+  if (!(min_depth_difference_m > 0 && min_depth_difference_m < 10))
+    fail(what, ": min_depth_difference must be in (0, 10000) mm, got ",
+         min_depth_difference_m * 1000, " mm");
+  if (!(min_colour_difference > 0 && min_colour_difference <= 1))
+    fail(what, ": min_colour_difference must be in (0, 1], got ", min_colour_difference);
+  if (fill_background_px < 0 || fill_background_px > 256)
+    fail(what, ": fill_background_px must be in [0, 256], got ", fill_background_px);
+  if (min_object_px < 0) fail(what, ": min_object_px must be >= 0, got ", min_object_px);
+}
+
+namespace {
+
+bool measured(float d) {
+  return std::isfinite(d) && d > 0;
+}
+
+// Depth missing (0 or NaN) filled from measured 8-neighbours (their mean), one pixel deeper per
+// pass, `passes` passes.
+cv::Mat fill_depth(const cv::Mat& depth, int passes) {
+  cv::Mat cur = depth.clone();
+  for (int pass = 0; pass < passes; ++pass) {
+    cv::Mat next = cur.clone();
+    bool changed = false;
+    for (int v = 0; v < cur.rows; ++v)
+      for (int u = 0; u < cur.cols; ++u) {
+        if (measured(cur.at<float>(v, u))) continue;
+        double sum = 0;
+        int n = 0;
+        for (int dv = -1; dv <= 1; ++dv)
+          for (int du = -1; du <= 1; ++du) {
+            const int nu = u + du, nv = v + dv;
+            if (nu < 0 || nv < 0 || nu >= cur.cols || nv >= cur.rows) continue;
+            const float d = cur.at<float>(nv, nu);
+            if (measured(d)) sum += d, ++n;
+          }
+        if (n) next.at<float>(v, u) = float(sum / n), changed = true;
+      }
+    cur = next;
+    if (!changed) break;
+  }
+  return cur;
+}
+
+// A binary object image (CV_8U, non-zero = object) cleaned of specks and holes smaller than
+// min_px, as instance labels (8-connected components, 1..K by area, largest first).
+cv::Mat clean_and_label(const cv::Mat& object, int min_px, const std::string& what) {
+  cv::Mat bin = object != 0;
+  cv::Mat cc, stats, centroids;
+  if (min_px > 0) {
+    // Specks: small object regions.
+    const int n = cv::connectedComponentsWithStats(bin, cc, stats, centroids, 8, CV_32S);
+    for (int v = 0; v < bin.rows; ++v)
+      for (int u = 0; u < bin.cols; ++u) {
+        const int l = cc.at<int>(v, u);
+        if (l > 0 && l < n && stats.at<int>(l, cv::CC_STAT_AREA) < min_px)
+          bin.at<uint8_t>(v, u) = 0;
+      }
+    // Holes: small regions of background (4-connected, the complement of 8-connected objects)
+    // that do not touch the image border.
+    const cv::Mat free = bin == 0;
+    const int m = cv::connectedComponentsWithStats(free, cc, stats, centroids, 4, CV_32S);
+    for (int v = 0; v < bin.rows; ++v)
+      for (int u = 0; u < bin.cols; ++u) {
+        const int l = cc.at<int>(v, u);
+        if (l <= 0 || l >= m) continue;
+        const int x = stats.at<int>(l, cv::CC_STAT_LEFT), y = stats.at<int>(l, cv::CC_STAT_TOP);
+        const int w = stats.at<int>(l, cv::CC_STAT_WIDTH), h = stats.at<int>(l, cv::CC_STAT_HEIGHT);
+        const bool border = x == 0 || y == 0 || x + w == bin.cols || y + h == bin.rows;
+        if (!border && stats.at<int>(l, cv::CC_STAT_AREA) < min_px) bin.at<uint8_t>(v, u) = 255;
+      }
+  }
+  const int n = cv::connectedComponentsWithStats(bin, cc, stats, centroids, 8, CV_32S);
+  if (n - 1 > 65535) fail(what, ": ", n - 1, " instances do not fit 16-bit labels");
+  // Largest first; equal areas keep OpenCV's scan order (the first pixel met first).
+  std::vector<int> order(size_t(std::max(0, n - 1)));
+  std::iota(order.begin(), order.end(), 1);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA);
+  });
+  std::vector<uint16_t> relabel(size_t(std::max(1, n)), 0);
+  for (size_t k = 0; k < order.size(); ++k) relabel[size_t(order[k])] = uint16_t(k + 1);
+  cv::Mat out(bin.size(), CV_16U, cv::Scalar(0));
+  for (int v = 0; v < bin.rows; ++v)
+    for (int u = 0; u < bin.cols; ++u) {
+      const int l = cc.at<int>(v, u);
+      if (l > 0) out.at<uint16_t>(v, u) = relabel[size_t(l)];
+    }
+  return out;
+}
+
+}  // namespace
+
+cv::Mat labels_from_background(const cv::Mat& depth, const cv::Mat& bgr,
+                               const cv::Mat& background_depth, const cv::Mat& background_bgr,
+                               const FrameLabelOptions& o) {
+  const std::string what = "labels_from_background";
+  o.validate(what);
+  if (depth.empty() || depth.type() != CV_32F)
+    fail(what, ": the depth must be a non-empty float image (metres)");
+  if (background_depth.type() != CV_32F || background_depth.size() != depth.size())
+    fail(what, ": the background depth must be a float image of the depth's size (", depth.cols,
+         " x ", depth.rows, "), got ", background_depth.cols, " x ", background_depth.rows);
+  const bool colour = !bgr.empty() && !background_bgr.empty();
+  if (colour) {
+    if (bgr.type() != CV_8UC3 || bgr.size() != depth.size())
+      fail(what, ": the colour image must be 8-bit BGR of the depth's size (", depth.cols, " x ",
+           depth.rows, "), got ", bgr.cols, " x ", bgr.rows);
+    if (background_bgr.type() != CV_8UC3 || background_bgr.size() != depth.size())
+      fail(what, ": the background colour must be 8-bit BGR of the depth's size (", depth.cols,
+           " x ", depth.rows, "), got ", background_bgr.cols, " x ", background_bgr.rows);
+  }
+  const cv::Mat bg = fill_depth(background_depth, o.fill_background_px);
+  const double colour_step = o.min_colour_difference * 255.0;
+  cv::Mat object(depth.size(), CV_8U, cv::Scalar(0));
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      const float d = depth.at<float>(v, u), b = bg.at<float>(v, u);
+      bool is = measured(d) && measured(b) && b - d > o.min_depth_difference_m;
+      if (!is && colour) {
+        const cv::Vec3b c = bgr.at<cv::Vec3b>(v, u), cb = background_bgr.at<cv::Vec3b>(v, u);
+        for (int k = 0; k < 3 && !is; ++k) is = std::abs(int(c[k]) - int(cb[k])) > colour_step;
+      }
+      if (is) object.at<uint8_t>(v, u) = 255;
+    }
+  return clean_and_label(object, o.min_object_px, what);
+}
+
+cv::Mat labels_from_mask(const cv::Mat& mask, const FrameLabelOptions& o) {
+  const std::string what = "labels_from_mask";
+  o.validate(what);
+  if (mask.empty()) fail(what, ": the mask is empty");
+  if (mask.depth() != CV_8U && mask.depth() != CV_16U)
+    fail(what, ": the mask must be an 8- or 16-bit image, got OpenCV depth ", mask.depth());
+  if (mask.type() == CV_16U) {
+    std::set<uint16_t> values;
+    for (int v = 0; v < mask.rows && values.size() < 2; ++v)
+      for (int u = 0; u < mask.cols && values.size() < 2; ++u)
+        if (mask.at<uint16_t>(v, u)) values.insert(mask.at<uint16_t>(v, u));
+    if (values.size() >= 2) return mask.clone();  // a label image: its instances as given
+  }
+  // Object where any channel is non-zero (an alpha channel is not a mask).
+  std::vector<cv::Mat> channels;
+  cv::split(mask, channels);
+  cv::Mat object(mask.size(), CV_8U, cv::Scalar(0));
+  for (size_t k = 0; k < std::min<size_t>(3, channels.size()); ++k) object |= channels[k] != 0;
+  return clean_and_label(object, o.min_object_px, what);
 }
 
 }  // namespace xg

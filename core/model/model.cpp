@@ -378,9 +378,25 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
     cv::blur(out.heatmap, peak_source, cv::Size(side, side), cv::Point(-1, -1),
              cv::BORDER_CONSTANT);
   }
+  // Unseen space is never a target (DESIGN.md "Real cameras"): unmeasured pixels rank below
+  // every measured one, and a peak on one is never taken. With no measured pixel at all there
+  // is then no candidate.
+  const bool masked =
+      !scene.valid.empty() && cv::countNonZero(scene.valid) < scene.valid.rows * scene.valid.cols;
+  if (masked) {
+    if (peak_source.data == out.heatmap.data) peak_source = peak_source.clone();
+    peak_source.setTo(-1.f, scene.valid == 0);
+  }
+  std::vector<std::array<int, 2>> peaks = heatmap_peaks(peak_source, o.points, o.peak_spacing_px);
+  if (masked)
+    peaks.erase(std::remove_if(peaks.begin(), peaks.end(),
+                               [&](const std::array<int, 2>& p) {
+                                 return scene.valid.at<uint8_t>(p[1], p[0]) == 0;
+                               }),
+                peaks.end());
   const int per_point = std::min(o.top_k, kNumActions);
   size_t best = 0;  // the best point's first candidate in `all`
-  for (const auto& p : heatmap_peaks(peak_source, o.points, o.peak_spacing_px)) {
+  for (const auto& p : peaks) {
     AwpOutput a;
     if (maps.defined()) {
       torch::NoGradGuard no_grad;

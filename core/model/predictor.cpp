@@ -24,29 +24,53 @@ void check_atlas(const Scene& scene, const Atlas& atlas, const char* fn) {
          scene.m_per_px * 1000, " mm/px");
 }
 
-// The search on `analysis.instances`, shared by "search" and "truth".
+// The search on `analysis.instances`, shared by "search" and "truth" (check_geometry: "search").
 PredictorResult run_search(const std::string& method, const Scene& scene,
                            const SceneAnalysis& analysis, const Atlas& atlas,
-                           const PredictorOptions& o) {
+                           const PredictorOptions& o, bool check_geometry) {
   const char* fn = "Predictor::predict";
   check_atlas(scene, atlas, fn);
   if (analysis.instances.size() != cv::Size(scene.cols(), scene.rows()))
     fail(fn, ": the analysis is of a ", analysis.instances.cols, " x ", analysis.instances.rows,
          " scene, this one is ", scene.cols(), " x ", scene.rows());
+  if (!(o.min_agreement >= 0 && o.min_agreement <= 1))
+    fail(fn, ": min_agreement must be in [0, 1], got ", o.min_agreement);
   const auto t0 = Clock::now();
   auto rule = cached_rule_atlas(atlas);
   SearchOptions so = o.search;
   so.top_k = o.top_k;
-  // What R1 keeps clear of beyond the instances: the occupancy map (above the collision
-  // threshold) and, unless told otherwise, every pixel the camera did not measure.
-  cv::Mat maybe_object = analysis.maps.occupancy;
-  if (o.unseen_is_object && !maybe_object.empty() && !scene.valid.empty() &&
-      cv::countNonZero(scene.valid) < scene.valid.rows * scene.valid.cols) {
-    maybe_object = maybe_object.clone();
-    maybe_object.setTo(1.0, scene.valid == 0);
+  // Unseen space: out of the instances and an obstacle for R1 in every pass; holes: never a
+  // grasp centre, kept clear of with the clearance (search_grasps).
+  cv::Mat unseen, holes;
+  if (!scene.valid.empty()) split_unmeasured(scene.valid, unseen, holes);
+  if (o.holes_are_unseen && !holes.empty()) {
+    unseen |= holes;
+    holes.release();
   }
-  const SearchResult s =
-      search_grasps(*rule, analysis.instances, analysis.maps.prior, so, maybe_object);
+  cv::Mat instances = analysis.instances, prior = analysis.maps.prior,
+          maybe_object = analysis.maps.occupancy;
+  double agreement = -1;
+  bool fallback = false;
+  if (check_geometry && o.geometry_check) {
+    agreement = geometry_agreement(instances, scene.height, scene.valid, o.geometry).agreement;
+    if (agreement < o.min_agreement) {
+      // The learned objects disagree with what was measured: the geometry wins. Instances from
+      // the heights; R1 keeps clear of every measured pixel above the segmentation height (what
+      // might be object, as the occupancy above the collision threshold otherwise); candidates
+      // deepest inside their object first (the learned prior is no better than its objects).
+      fallback = true;
+      instances = instances_from_height(scene.height, scene.valid, o.geometry);
+      cv::Mat above = scene.height > o.geometry.segment_height_m;
+      if (!scene.valid.empty()) above.setTo(0, scene.valid == 0);
+      above.convertTo(maybe_object, CV_32F, 1.0 / 255);
+      prior = depth_prior(instances);
+    }
+  }
+  if (!unseen.empty() && cv::countNonZero(unseen) > 0) {  // as the search takes them
+    instances = instances.clone();
+    instances.setTo(0, unseen);
+  }
+  const SearchResult s = search_grasps(*rule, instances, prior, so, maybe_object, unseen, holes);
   PredictorResult r;
   r.method = method;
   r.feasible = s.feasible;
@@ -62,9 +86,13 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
     p.quality = g.quality;
     p.prior = g.prior;
     p.point_feasible = g.point_feasible;
+    if (fallback) p.score = float(p.score * agreement);  // the confidence says so
     r.grasps.push_back(p);
   }
-  r.heatmap = analysis.maps.prior;
+  r.heatmap = prior;
+  r.labels = instances;
+  r.agreement = agreement;
+  r.geometry_fallback = fallback;
   r.instances = s.instances;
   r.points_checked = s.points_checked;
   r.feasible_points = s.feasible_points;
@@ -90,7 +118,7 @@ class SearchPredictor : public Predictor {
   }
   PredictorResult predict(const Scene& scene, const SceneAnalysis& analysis, const Atlas& atlas,
                           const PredictorOptions& o) const override {
-    return run_search(name_, scene, analysis, atlas, o);
+    return run_search(name_, scene, analysis, atlas, o, true);
   }
 
  private:
@@ -113,7 +141,7 @@ class TruthPredictor : public Predictor {
   }
   PredictorResult predict(const Scene& scene, const SceneAnalysis& analysis, const Atlas& atlas,
                           const PredictorOptions& o) const override {
-    return run_search(name_, scene, analysis, atlas, o);
+    return run_search(name_, scene, analysis, atlas, o, false);
   }
 
  private:

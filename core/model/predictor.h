@@ -10,7 +10,26 @@
 //            gripper's own atlas at candidate points on them (core/search/search.h).
 //   "truth":  the same search on the scene's ground-truth masks: a reference (an oracle), and an
 //            upper bound when run exhaustively (stride 1, no clearance).
-//   "awp":    the paper's GPP + AWP (GraspModel::predict); it always proposes a grasp.
+//   "awp":    the paper's GPP + AWP (GraspModel::predict); it always proposes a grasp (unless
+//            nothing in the scene was measured).
+//
+// Unseen space is never grasped, by construction (DESIGN.md "Real cameras"). For "search" and
+// "truth" the unmeasured pixels (scene.valid == 0) are split (split_unmeasured,
+// core/search/search.h): the thick regions open to the canvas edge (what lay outside the camera's
+// view once the scene was levelled) are unseen space, taken out of the instances and an obstacle
+// for R1 in every pass of the search, as is everything off the canvas; the other unmeasured
+// pixels, holes (dropouts, the shadows behind objects, thin gaps), are never a grasp centre and
+// are kept clear of with the clearance (holes_are_unseen makes them unseen space too). So the grasp
+// centre always lies on a measured object pixel, and no fingertip lands where the camera never
+// looked. "awp" takes its GPP peaks, and so its grasp centres, only on measured pixels
+// (GraspModel::predict).
+//
+// Geometry is the anchor. For "search" the scene network's instances are checked against the
+// measured heights (geometry_agreement, core/search/search.h). When they agree less than
+// min_agreement, the learned map is not trusted: the search runs on instances_from_height
+// instead (R1 keeping clear of every measured pixel above segment_height_m, the candidates
+// deepest inside first), the result says so (geometry_fallback, agreement) and every grasp's
+// score is multiplied by the agreement: the confidence drops with it.
 #include <opencv2/core.hpp>
 
 #include <memory>
@@ -33,13 +52,25 @@ struct SceneAnalysis {
   double ms = 0;      // the whole analysis: network, instances
 };
 
+// The agreement below which "search" falls back to the geometric segmentation. The shipped scene
+// network reaches at least 0.988 on every one of 400 validation renders (seeds 9000-9199, both
+// views) and at most 0.29 on the real frames of ../shared/real/ (0.46-0.73 without their
+// colour), docs/search.md: well below what it reaches at home is a disagreement.
+inline constexpr double kMinGeometryAgreement = 0.75;
+
 struct PredictorOptions {
   int top_k = 5;         // grasps returned, best first, distinct
   SearchOptions search;  // "search" and "truth" (search.top_k is set from top_k)
-  // search: R1 also keeps clear of every pixel without a height measurement (a camera's
-  // shadows behind objects and its dropouts): unseen space is not free space. Acts through
-  // search.collision_threshold (< 1); the canonical view has no such pixels.
-  bool unseen_is_object = true;
+  // search, truth: the holes in the measurement are unseen space too (obstacles in every pass,
+  // never targets). Strict, and costly where the shadows behind objects are free table: the
+  // renders' camera view drops from 94.0 % to 80.8 % (docs/search.md).
+  bool holes_are_unseen = false;
+  // search: check the scene network's instances against the measured heights, and below
+  // min_agreement search on the geometric segmentation instead (see the top of this file).
+  bool geometry_check = true;
+  double min_agreement = kMinGeometryAgreement;  // in [0, 1]; 0: never fall back
+  GeometryOptions geometry;                      // the thresholds of the check and segmentation
+
   PredictOptions awp;  // "awp" (awp.top_k is set from top_k)
 };
 
@@ -55,11 +86,25 @@ struct PredictedGrasp {
 
 struct PredictorResult {
   std::string method;
-  bool feasible = false;  // search: some action passes on the predicted objects; awp: always
+  // search: some action passes on the predicted objects; awp: always, unless nothing is measured
+  bool feasible = false;
   std::vector<PredictedGrasp> grasps;  // best first; empty when !feasible
-  cv::Mat heatmap;                     // CV_32F [0, 1]: search the prior, awp the GPP heatmap
+  // CV_32F [0, 1]: search the prior it ordered its candidates by (on a geometry fallback the
+  // depth_prior of the geometric instances), awp the GPP heatmap
+  cv::Mat heatmap;
+  // search, truth: the instance labels (CV_16U) the search ran on: the analysis' or, on a
+  // geometry fallback, instances_from_height's, without unseen space. What to check a grasp
+  // against with the plain rule.
+  cv::Mat labels;
   int instances = 0, points_checked = 0, feasible_points = 0;
   bool clearance_dropped = false;  // search: feasible only without the safety clearance
+  // search: how far the scene network's instances agree with the measured heights
+  // (GeometryAgreement::agreement, [0, 1]); -1 where not checked (truth, awp, geometry_check
+  // off).
+  double agreement = -1;
+  // search: the agreement was below min_agreement, so the search ran on the geometric
+  // segmentation and the scores are multiplied by the agreement.
+  bool geometry_fallback = false;
   double scene_ms = 0;    // analyse() (counted in full for each gripper, as if it ran alone)
   double gripper_ms = 0;  // the per-gripper part
   double total_ms = 0;    // scene_ms + gripper_ms

@@ -252,6 +252,8 @@ void SceneNet::save(const std::string& dir) const {
                   {"scene_px", m.scene_px},
                   {"training_grippers", m.training_grippers},
                   {"camera_views", m.camera_views},
+                  {"colour_dropout", m.colour_dropout},
+                  {"colour_jitter", m.colour_jitter},
                   {"seed", m.seed},
                   {"notes", m.notes}};
   model_files::write(dir, buf.str(), j, "SceneNet::save");
@@ -281,6 +283,8 @@ SceneNet SceneNet::load(const std::string& dir) {
     if (!(m.camera_views >= 0 && m.camera_views <= 1))
       fail("SceneNet::load: '", meta_path, "': camera_views must be in [0, 1], got ",
            m.camera_views);
+    m.colour_dropout = j.value("colour_dropout", 0.0);
+    m.colour_jitter = j.value("colour_jitter", 0.0);
     m.seed = json_int_or(j, "seed", uint64_t(0));
     m.notes = j.value("notes", "");
   } catch (const json::exception& e) {
@@ -408,8 +412,7 @@ struct TrainScene {
 
 TrainScene make_train_scene(const std::string& dir, const DatasetParams& p, bool camera) {
   TrainScene s;
-  Scene scene = load_scene(dir);
-  if (scene.objects.empty()) fail("train_scene_net: scene '", dir, "' has no object masks");
+  Scene scene = load_dataset_scene(dir);  // objects.png and scene.json agree
   s.canonical = scene_tensor(scene)[0];
   if (camera) s.camera = scene_tensor(dataset_camera_view(dir, scene))[0];
   cv::Mat occ, sep;
@@ -424,7 +427,9 @@ TrainScene make_train_scene(const std::string& dir, const DatasetParams& p, bool
       t[plane + k] = sep.at<uint8_t>(v, u);
     }
   for (const auto& g : p.grippers) {
-    const LabelFile l = read_labels((fs::path(dir) / ("labels-" + g.name + ".xgl")).string());
+    const std::string path = (fs::path(dir) / ("labels-" + g.name + ".xgl")).string();
+    const LabelFile l = read_labels(path);
+    check_scene_labels(p, g, scene, l, path);
     for (size_t k = 0; k < l.points.size(); ++k) {
       const int u = l.points[k].u, v = l.points[k].v;
       if (u < 0 || v < 0 || u >= cols || v >= rows) continue;
@@ -461,6 +466,38 @@ torch::Tensor batch_loss(const torch::Tensor& logits, const torch::Tensor& targe
       F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone));
   auto prior = (prior_all * prior_mask).sum() / prior_mask.sum().clamp_min(1);
   return occ + sep + prior;
+}
+
+// SceneNetTrainOptions::colour_dropout and colour_jitter on one input (5, H, W). Draws the same
+// number of values from `rng` whatever happens, so the later draws do not depend on them.
+torch::Tensor augment_colour(const torch::Tensor& x, const SceneNetTrainOptions& o,
+                             std::mt19937_64& rng) {
+  if (o.colour_dropout <= 0 && o.colour_jitter <= 0) return x;
+  double u[8];
+  for (double& v : u) v = double(rng() >> 11) * 0x1.0p-53;
+  const torch::Tensor valid = x.narrow(0, 4, 1);
+  torch::Tensor rgb;
+  if (u[0] < o.colour_dropout) {
+    rgb = (valid * (128.0 / 255.0)).expand({3, x.size(1), x.size(2)});
+  } else if (o.colour_jitter > 0) {
+    const double j = o.colour_jitter;
+    const double contrast = 1 + j * (2 * u[1] - 1), brightness = 0.5 * j * (2 * u[2] - 1);
+    rgb = x.narrow(0, 0, 3);
+    if (u[6] < j) {  // a random permutation of the three channels
+      static const int64_t perms[6][3] = {{0, 2, 1}, {1, 0, 2}, {1, 2, 0},
+                                          {2, 0, 1}, {2, 1, 0}, {0, 1, 2}};
+      const auto& p = perms[std::min(5, int(u[7] * 5))];
+      rgb = torch::stack({rgb[p[0]], rgb[p[1]], rgb[p[2]]});
+    }
+    const torch::Tensor gains =
+        torch::tensor({float(1 + j * (2 * u[3] - 1)), float(1 + j * (2 * u[4] - 1)),
+                       float(1 + j * (2 * u[5] - 1))})
+            .view({3, 1, 1});
+    rgb = (((rgb - 0.5) * contrast + 0.5 + brightness) * gains).clamp(0, 1) * valid;
+  } else {
+    return x;
+  }
+  return torch::cat({rgb, x.narrow(0, 3, 2)}, 0);
 }
 
 std::string losses_csv(const std::vector<SceneNetEpochStats>& all) {
@@ -506,6 +543,10 @@ std::vector<SceneNetEpochStats> train_scene_net(
     fail("train_scene_net: learning_rate must be > 0, got ", o.learning_rate);
   if (!(o.camera_views >= 0 && o.camera_views <= 1))
     fail("train_scene_net: camera_views must be in [0, 1], got ", o.camera_views);
+  if (!(o.colour_dropout >= 0 && o.colour_dropout <= 1))
+    fail("train_scene_net: colour_dropout must be in [0, 1], got ", o.colour_dropout);
+  if (!(o.colour_jitter >= 0 && o.colour_jitter <= 1))
+    fail("train_scene_net: colour_jitter must be in [0, 1], got ", o.colour_jitter);
   if (o.out_dir.empty()) fail("train_scene_net: no output folder given");
   const DatasetParams p = read_dataset_params(o.data_dir);
   if (o.camera_views > 0 && !p.camera)
@@ -558,6 +599,8 @@ std::vector<SceneNetEpochStats> train_scene_net(
   meta.scene_px = p.rows;
   for (const auto& g : p.grippers) meta.training_grippers.push_back(g.name);
   meta.camera_views = o.camera_views;
+  meta.colour_dropout = o.colour_dropout;
+  meta.colour_jitter = o.colour_jitter;
   meta.seed = o.seed;
   SceneNet model = SceneNet::create(meta);
   const std::string checkpoint = o.out_dir + ".checkpoint";
@@ -662,7 +705,8 @@ std::vector<SceneNetEpochStats> train_scene_net(
           const TrainScene& sc = scenes[ord[k]];
           bool camera = view == 1;
           if (training) camera = sc.camera.defined() && unit(rng[size_t(s)]) < o.camera_views;
-          const torch::Tensor& x = camera ? sc.camera : sc.canonical;
+          torch::Tensor x = camera ? sc.camera : sc.canonical;
+          if (training) x = augment_colour(x, o, rng[size_t(s)]);
           const int turns = training ? int(rng[size_t(s)]() % 4) : 0;
           in.push_back(torch::rot90(x, turns, {1, 2}));
           tg.push_back(torch::rot90(sc.target, turns, {1, 2}));

@@ -7,6 +7,10 @@
 // Input (5 channels at scene size): B, G, R / 255, height / 0.1 m (0 where unknown) and the
 // validity mask (1 where the height is measured). A camera view rebuilt through the cloud pipeline
 // has holes (valid 0) and noisy heights; the canonical render has neither.
+// Without colour (a depth-only frame: `predict --depth` with no `--rgb`, a cloud without colours)
+// the scene's rgb is grey 128 on every measured pixel and 0 on the others (scene_from_world_cloud);
+// colour dropout in training (SceneNetTrainOptions::colour_dropout) gives exactly that input, so
+// the network works on depth alone.
 // Network: the input average-pooled to half size (3 mm/px), a U-Net there (16-32-48-64-64
 // channels, four stride-2 levels, skip connections), its 16-channel output upsampled to scene size
 // and refined with the full-resolution input by two convolutions. Output maps at scene size:
@@ -37,8 +41,9 @@ struct SceneNetMeta {
   int version = kSceneNetFormatVersion;
   double m_per_px = kDefaultMetresPerPixel;
   int scene_px = kDefaultSceneSize;
-  std::vector<std::string> training_grippers;  // whose labels the prior learnt
-  double camera_views = 0;                     // share of training steps on camera views
+  std::vector<std::string> training_grippers;    // whose labels the prior learnt
+  double camera_views = 0;                       // share of training steps on camera views
+  double colour_dropout = 0, colour_jitter = 0;  // the training's colour augmentation
   uint64_t seed = 0;
   std::string notes;
 };
@@ -105,6 +110,14 @@ struct SceneNetTrainOptions {
   // Share of training scenes seen as their camera view (the perspective frame through the cloud
   // pipeline) in each epoch, drawn per step; validation measures both views. Needs camera views.
   double camera_views = 0.5;
+  // Colour augmentation of the training samples (the view drawn, before the quarter turn):
+  // - colour_dropout: the share whose colour is replaced by what a depth-only frame gives (grey
+  //   128 on every measured pixel, 0 on the others), so the network does not need colour;
+  // - colour_jitter J: the others get a contrast and per-channel gain in 1 +- J, a brightness
+  //   offset in +- J / 2 (of 255), and with probability J a random permutation of B, G, R.
+  // 0 turns either off.
+  double colour_dropout = 0.25;
+  double colour_jitter = 0.3;
   uint64_t seed = 0;
   int threads = 1;      // torch threads (0 = hardware)
   bool resume = false;  // continue from the checkpoint when it exists

@@ -162,6 +162,14 @@ void save_scene(const Scene& scene, const std::string& dir) {
                    {"height", k.height},
                    {"world_from_camera", pose}};
   }
+  if (!scene.levelling.method.empty()) {
+    const SceneLevelling& l = scene.levelling;
+    j["levelling"] = {{"method", l.method},
+                      {"floor_found", l.floor_found},
+                      {"floor_offset_mm", l.floor_offset_m * 1000},
+                      {"floor_tilt_deg", l.floor_tilt_rad * 180 / M_PI}};
+    if (!l.warning.empty()) j["levelling"]["warning"] = l.warning;
+  }
   write_file_atomic((tmp / "scene.json").string(), j.dump(2) + "\n");
   std::error_code ec;
   fs::remove_all(target, ec);
@@ -210,6 +218,16 @@ Scene load_scene(const std::string& dir) {
       for (int r = 0; r < 4; ++r)
         for (int col = 0; col < 4; ++col) m(r, col) = pose[size_t(r * 4 + col)].get<double>();
       s.world_from_camera.matrix() = m;
+    }
+    if (j.contains("levelling")) {
+      const auto& l = j["levelling"];
+      s.levelling.method = l.at("method").get<std::string>();
+      s.levelling.floor_found = l.value("floor_found", false);
+      s.levelling.floor_offset_m = l.value("floor_offset_mm", 0.0) / 1000;
+      s.levelling.floor_tilt_rad = l.value("floor_tilt_deg", 0.0) * M_PI / 180;
+      s.levelling.warning = l.value("warning", "");
+      if (!std::isfinite(s.levelling.floor_offset_m) || !std::isfinite(s.levelling.floor_tilt_rad))
+        fail(what, ": scene.json: levelling offsets must be finite");
     }
   } catch (const json::exception& e) {
     fail(what, ": scene.json: ", e.what());

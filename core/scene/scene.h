@@ -27,6 +27,27 @@ struct SceneObject {
   uint64_t seed = 0;     // the seed that generated it (0 when not procedural)
 };
 
+// How a camera scene was levelled (DESIGN.md "Real cameras": heights are measured above the
+// support plane). Recorded by the cloud pipeline (core/cloud/reproject.h), saved in scene.json.
+struct SceneLevelling {
+  // "pose": the frame's world_from_camera as given (the floor fitted in its frame agrees within
+  // the tolerance, or no floor could be trusted: see `warning`); "pose+plane": the given pose
+  // re-levelled onto the floor fitted in its world frame (tilted about the canvas centre and
+  // shifted in z; the canvas stays centred where the pose put it); "plane": no pose, the world
+  // frame is the fitted support plane; "" when the scene was not levelled from a camera
+  // (synthetic, Jacquard) or the record is unknown (scene folders written before it existed).
+  std::string method;
+  bool floor_found = false;  // a floor was fitted in the pose's world frame and trusted
+  // The fitted floor in the pose's world frame, before any correction: its height (metres) at the
+  // canvas centre (the correction lowers everything by this) and the angle (radians) between its
+  // normal and the pose's z. Zero unless floor_found.
+  double floor_offset_m = 0;
+  double floor_tilt_rad = 0;
+  // Why the pose was kept although a floor was sought ("" when nothing to say): no floor found,
+  // or the plane found is too far from the pose's z = 0 to be the floor.
+  std::string warning;
+};
+
 struct Scene {
   double m_per_px = kDefaultMetresPerPixel;
   cv::Mat rgb;      // CV_8UC3 BGR
@@ -39,6 +60,7 @@ struct Scene {
   // The camera the scene came from, when known (for grasp poses in the camera frame).
   std::optional<CameraIntrinsics> camera;
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  SceneLevelling levelling;  // how the camera input was levelled (empty method: not recorded)
 
   int rows() const { return rgb.rows; }
   int cols() const { return rgb.cols; }
@@ -74,7 +96,9 @@ GraspPose grasp_pose_world(const Scene& scene, double u, double v, double theta_
 GraspPose transform_pose(const Eigen::Isometry3d& to_from_world, const GraspPose& pose);
 
 // A scene folder: rgb.png, height.tiff (float32 metres), valid.png, objects.png (16-bit, when
-// ground truth exists) and scene.json (resolution, size, source, objects, camera). Written into
+// ground truth exists) and scene.json (resolution, size, source, objects, camera, and the
+// levelling when recorded: {method, floor_found, floor_offset_mm, floor_tilt_deg, warning}; a
+// folder without it loads with an empty record). Written into
 // a temporary folder and renamed, so a folder either is complete or does not exist.
 void save_scene(const Scene& scene, const std::string& dir);
 // Throws xg::Error naming the file and the problem (missing file, wrong size, bad JSON, NaN).

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/objects/families.h"
@@ -13,6 +14,20 @@
 #include "core/scene/scene.h"
 
 namespace xg {
+
+// Randomisation towards real captures (off by default: scenes stay as they were). Everything is
+// drawn from the scene's seed by a generator of its own, so the objects, their poses and the
+// labels of the canonical scene are those of the same scene without it, apart from the objects cut
+// by the canvas edge, which are added after the others.
+struct SceneRealism {
+  bool enabled = false;
+  double bin_fraction = 0.35;         // scenes in a bin: 4 walls just outside the canvas
+  double clutter_fraction = 0.4;      // scenes with 1-4 distractors (label 0) outside the canvas
+  double edge_object_fraction = 0.3;  // scenes with 1-2 objects cut by the canvas edge (labelled)
+  double textured_object_fraction = 0.4;  // objects with a pattern
+  double shiny_object_fraction = 0.1;     // objects with holes in their depth (20-90 %)
+  double classic_camera_fraction = 0.25;  // scenes with the default camera (0.45-0.65 m, 25 deg)
+};
 
 struct SyntheticSceneOptions {
   Split split = Split::Train;
@@ -34,6 +49,9 @@ struct SyntheticSceneOptions {
   // core/objects/rest_pose.h; clamped to the faces it has), turned by a random yaw; < 0: a random
   // stable face drawn by probability.
   int rest_pose_rank = -1;
+  // Table, bin, object and light appearance, sensor models, camera poses and intrinsics drawn
+  // per scene (docs in synthetic.cpp). The canonical view keeps its exact geometry.
+  SceneRealism realism;
 };
 
 struct SyntheticScene {
@@ -41,7 +59,9 @@ struct SyntheticScene {
   RgbdFrame camera;                      // empty when render_camera is false
   std::vector<Object> objects;           // object frame geometry
   std::vector<Eigen::Isometry3d> poses;  // world_from_object
-  std::vector<RenderItem> items;         // the world-frame meshes that were rendered
+  std::vector<RenderItem> items;         // the world-frame meshes that were rendered (objects)
+  std::vector<RenderItem> surroundings;  // with realism: walls and distractors (label 0)
+  std::string sensor;                    // with realism: the camera model drawn ("" otherwise)
 };
 
 // Throws xg::Error when no object fits the scene after many tries (a view too small).

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 
 #include "core/common/error.h"
@@ -23,6 +24,23 @@ void check_map(const cv::Mat& m, const char* fn, const char* name, const cv::Siz
 
 cv::Mat square(int r) {
   return cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1));
+}
+
+void check_geometry(const cv::Mat& height, const cv::Mat& valid, const GeometryOptions& o,
+                    const char* fn) {
+  if (height.empty() || height.type() != CV_32F)
+    fail(fn, ": height must be a non-empty CV_32F image, got type ", height.type());
+  if (!valid.empty() && (valid.type() != CV_8U || valid.size() != height.size()))
+    fail(fn, ": valid must be CV_8U ", height.cols, " x ", height.rows, ", got type ", valid.type(),
+         " ", valid.cols, " x ", valid.rows);
+  if (!(o.flat_height_m >= 0) || !(o.object_height_m >= o.flat_height_m))
+    fail(fn, ": need 0 <= flat_height_m <= object_height_m, got ", o.flat_height_m * 1000,
+         " mm and ", o.object_height_m * 1000, " mm");
+  if (!(o.segment_height_m >= 0))
+    fail(fn, ": segment_height_m must be >= 0, got ", o.segment_height_m * 1000, " mm");
+  if (!(o.step_m > 0)) fail(fn, ": step_m must be > 0, got ", o.step_m * 1000, " mm");
+  if (o.min_pixels < 1) fail(fn, ": min_pixels must be >= 1, got ", o.min_pixels);
+  if (o.edge_px < 0 || o.edge_px > 10) fail(fn, ": edge_px must be in [0, 10], got ", o.edge_px);
 }
 
 }  // namespace
@@ -77,6 +95,140 @@ cv::Mat instances_from_maps(const cv::Mat& occupancy, const cv::Mat& separation,
         if (const uint16_t l = extra[size_t(cc.at<int>(v, u))]) labels.at<uint16_t>(v, u) = l;
   }
   return labels;
+}
+
+GeometryAgreement geometry_agreement(const cv::Mat& learned, const cv::Mat& height,
+                                     const cv::Mat& valid, const GeometryOptions& o) {
+  const char* fn = "geometry_agreement";
+  check_geometry(height, valid, o, fn);
+  if (learned.size() != height.size() || (learned.type() != CV_8U && learned.type() != CV_16U))
+    fail(fn, ": learned must be CV_8U or CV_16U ", height.cols, " x ", height.rows, ", got type ",
+         learned.type(), " ", learned.cols, " x ", learned.rows);
+  // Masks are a pixel or two off at their edges, and rims slope through the undecided band:
+  // an object pixel counts as found when a learned pixel lies within edge_px of it, and a learned
+  // pixel as phantom only when no measured pixel above flat_height_m lies within edge_px.
+  cv::Mat measured = valid.empty() ? cv::Mat(height.size(), CV_8U, cv::Scalar(255)) : valid != 0;
+  const cv::Mat object = measured & (height > o.object_height_m);
+  const cv::Mat flat = measured & (height < o.flat_height_m);
+  cv::Mat near_learned = learned != 0, near_raised = measured & (height >= o.flat_height_m);
+  if (o.edge_px > 0) {
+    cv::dilate(near_learned, near_learned, square(o.edge_px));
+    cv::dilate(near_raised, near_raised, square(o.edge_px));
+  }
+  GeometryAgreement a;
+  a.both = cv::countNonZero(object & near_learned);
+  a.missed = cv::countNonZero(object) - a.both;
+  a.phantom = cv::countNonZero((learned != 0) & flat & (near_raised == 0));
+  const int any = a.both + a.missed + a.phantom;
+  a.agreement = any >= o.min_pixels ? double(a.both) / double(any) : 1.0;
+  return a;
+}
+
+cv::Mat instances_from_height(const cv::Mat& height, const cv::Mat& valid,
+                              const GeometryOptions& o) {
+  const char* fn = "instances_from_height";
+  check_geometry(height, valid, o, fn);
+  cv::Mat measured_object = height > o.segment_height_m, object;
+  if (!valid.empty()) measured_object &= valid != 0;
+  // Unmeasured gaps of up to 2 px between object pixels (a sparse cloud's sampling, dropouts) are
+  // object too: a closing, kept to the unmeasured pixels. Their heights are unknown, so only the
+  // measured ones count below.
+  cv::morphologyEx(measured_object, object, cv::MORPH_CLOSE, square(1));
+  if (!valid.empty())
+    object = measured_object | (object & (valid == 0));
+  else
+    object = measured_object;
+  // The height range over each object pixel's 3 x 3 measured object neighbours: a step between
+  // two objects (one lying on or against another) is a separation; the drop to the table is not.
+  const float inf = std::numeric_limits<float>::infinity();
+  cv::Mat high(height.size(), CV_32F, cv::Scalar(-inf)),
+      low(height.size(), CV_32F, cv::Scalar(inf));
+  height.copyTo(high, measured_object);
+  height.copyTo(low, measured_object);
+  cv::dilate(high, high, square(1), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(-inf));
+  cv::erode(low, low, square(1), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(inf));
+  cv::Mat occupancy, separation(height.size(), CV_32F, cv::Scalar(0));
+  object.convertTo(occupancy, CV_32F, 1.0 / 255);
+  separation.setTo(1.0, object & ((high - low) > o.step_m));
+  InstanceOptions io;
+  io.min_pixels = o.min_pixels;
+  cv::Mat labels = instances_from_maps(occupancy, separation, io);
+  // A component that nowhere stands object_height_m above the plane is the support's
+  // unevenness (a warped bin floor, a plane fitted a few millimetres off), not an object.
+  double max_label = 0;
+  cv::minMaxLoc(labels, nullptr, &max_label);
+  std::vector<float> top(size_t(max_label) + 1, -inf);
+  for (int v = 0; v < labels.rows; ++v)
+    for (int u = 0; u < labels.cols; ++u) {
+      const uint16_t l = labels.at<uint16_t>(v, u);
+      if (l) top[l] = std::max(top[l], height.at<float>(v, u));
+    }
+  std::vector<uint16_t> relabel(top.size(), 0);
+  uint16_t next = 0;
+  for (size_t l = 1; l < top.size(); ++l)
+    if (top[l] > o.object_height_m) relabel[l] = ++next;
+  for (int v = 0; v < labels.rows; ++v)
+    for (int u = 0; u < labels.cols; ++u) {
+      uint16_t& l = labels.at<uint16_t>(v, u);
+      l = relabel[l];
+    }
+  return labels;
+}
+
+cv::Mat depth_prior(const cv::Mat& instances) {
+  if (instances.empty() || instances.type() != CV_16U)
+    fail("depth_prior: instances must be a non-empty CV_16U image");
+  cv::Mat depth;
+  cv::distanceTransform(instances > 0, depth, cv::DIST_L2, 3);
+  double max_label = 0;
+  cv::minMaxLoc(instances, nullptr, &max_label);
+  std::vector<float> deepest(size_t(max_label) + 1, 0.f);
+  for (int v = 0; v < instances.rows; ++v)
+    for (int u = 0; u < instances.cols; ++u) {
+      float& d = deepest[instances.at<uint16_t>(v, u)];
+      d = std::max(d, depth.at<float>(v, u));
+    }
+  for (int v = 0; v < instances.rows; ++v)
+    for (int u = 0; u < instances.cols; ++u) {
+      const uint16_t l = instances.at<uint16_t>(v, u);
+      float& d = depth.at<float>(v, u);
+      d = l && deepest[l] > 0 ? d / deepest[l] : 0.f;
+    }
+  return depth;
+}
+
+void split_unmeasured(const cv::Mat& valid, cv::Mat& unseen, cv::Mat& holes, int thin_px) {
+  if (valid.empty() || valid.type() != CV_8U)
+    fail("split_unmeasured: valid must be a non-empty CV_8U image, got type ", valid.type());
+  if (thin_px < 0 || thin_px > 16)
+    fail("split_unmeasured: thin_px must be in [0, 16], got ", thin_px);
+  const cv::Mat unmeasured = valid == 0;
+  unseen = cv::Mat(valid.size(), CV_8U, cv::Scalar(0));
+  holes = unmeasured.clone();
+  if (cv::countNonZero(unmeasured) == 0) return;
+  // The cores: unmeasured pixels whose whole (2 r + 1)^2 square is unmeasured (beyond the canvas
+  // counts as unmeasured). Thin gaps have none.
+  cv::Mat core;
+  if (thin_px > 0)
+    cv::erode(unmeasured, core, square(thin_px), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
+              cv::Scalar(255));
+  else
+    core = unmeasured.clone();
+  cv::Mat cc;
+  const int n = cv::connectedComponents(core, cc, 8, CV_32S);
+  std::vector<char> open(size_t(n), 0);
+  const int last_u = cc.cols - 1, last_v = cc.rows - 1;
+  for (int v = 0; v < cc.rows; ++v)
+    for (int u = 0; u < cc.cols; u += (v == 0 || v == last_v) ? 1 : std::max(1, last_u))
+      open[size_t(cc.at<int>(v, u))] = 1;
+  open[0] = 0;
+  for (int v = 0; v < cc.rows; ++v)
+    for (int u = 0; u < cc.cols; ++u)
+      if (open[size_t(cc.at<int>(v, u))]) unseen.at<uint8_t>(v, u) = 255;
+  // Back to the regions' full extent: the squares around the open cores.
+  if (thin_px > 0) cv::dilate(unseen, unseen, square(thin_px));
+  unseen &= unmeasured;
+  holes.setTo(0, unseen);
 }
 
 cv::Mat grow_labels(const cv::Mat& labels, int r) {
@@ -184,13 +336,23 @@ void evaluate_points(const RuleAtlas& rule, const ObjectPlanes& collision,
 
 namespace {
 
+void check_mask(const cv::Mat& m, const char* fn, const char* name, const cv::Size& size) {
+  if (!m.empty() && (m.type() != CV_8U || m.size() != size))
+    fail(fn, ": ", name, " must be CV_8U ", size.width, " x ", size.height, ", got type ", m.type(),
+         " ", m.cols, " x ", m.rows);
+}
+
+// One pass of the search; `clearance` false: the no-clearance pass (holes are then free for R1).
 SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
-                         const SearchOptions& o, const cv::Mat& occupancy) {
+                         const SearchOptions& o, const cv::Mat& occupancy, const cv::Mat& obstacles,
+                         const cv::Mat& holes, bool clearance) {
   const char* fn = "search_grasps";
   if (instances.empty() || instances.type() != CV_16U)
     fail(fn, ": instances must be a non-empty CV_16U image");
   if (!prior.empty()) check_map(prior, fn, "prior", instances.size());
   if (!occupancy.empty()) check_map(occupancy, fn, "occupancy", instances.size());
+  check_mask(obstacles, fn, "obstacles", instances.size());
+  check_mask(holes, fn, "holes", instances.size());
   if (!(o.collision_threshold >= 0))
     fail(fn, ": collision_threshold must be >= 0, got ", o.collision_threshold);
   if (o.grow_px < 0 || o.grow_px > 10) fail(fn, ": grow_px must be in [0, 10], got ", o.grow_px);
@@ -210,6 +372,11 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
 
   SearchResult result;
   cv::Mat labels = instances.isContinuous() ? instances : instances.clone();
+  // What was not seen is never a target: no candidate there, no contact there.
+  if (!obstacles.empty() && cv::countNonZero(obstacles) > 0) {
+    labels = labels.clone();
+    labels.setTo(0, obstacles);
+  }
   {
     double max_label = 0;
     cv::minMaxLoc(labels, nullptr, &max_label);
@@ -232,6 +399,7 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
   for (int v = 0; v < labels.rows; v += o.stride_px)
     for (int u = 0; u < labels.cols; u += o.stride_px)
       if (const uint16_t l = labels.at<uint16_t>(v, u)) {
+        if (!holes.empty() && holes.at<uint8_t>(v, u)) continue;  // never a centre on a hole
         const float p = prior.empty() ? 0.f : prior.at<float>(v, u);
         candidates.push_back({{int16_t(u), int16_t(v), l}, p});
         if (o.max_points > 0) keys.push_back(p + 1e-3f * inside.at<float>(v, u));
@@ -251,18 +419,52 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
   for (const auto& c : candidates) points.push_back(c.point);
 
   const int pad = rule.radius() + 2;
-  cv::Mat grown = grow_labels(labels, o.grow_px);
+  // R1 reads only the plane of all objects, so the collision image is binary: the instances
+  // grown, what might be object, the obstacles and, with the clearance, the holes (grown too).
+  cv::Mat blocked = grow_labels(labels, o.grow_px) > 0;
+  if (!holes.empty() && clearance) {
+    cv::Mat hole = holes != 0;
+    if (o.grow_px > 0) cv::dilate(hole, hole, square(o.grow_px));
+    blocked |= hole;
+  }
   if (!occupancy.empty() && o.collision_threshold < 1) {
-    // R1 reads only the plane of all objects, so the extra pixels' label does not matter.
     cv::Mat maybe = occupancy > o.collision_threshold;
     if (o.grow_px > 0) cv::dilate(maybe, maybe, square(o.grow_px));
-    grown.setTo(cv::Scalar(65535), maybe & (grown == 0));
+    blocked |= maybe;
   }
-  const cv::Mat shrunk = shrink_labels(labels, o.shrink_px);
+  if (!obstacles.empty()) {
+    cv::Mat unseen = obstacles != 0;
+    if (o.grow_px > 0) cv::dilate(unseen, unseen, square(o.grow_px));
+    blocked |= unseen;
+  }
+  // Off the canvas nothing was seen either: both images get a border on each side as wide as a
+  // mask reaches beyond it from the candidates (none when they all lie an atlas radius inside),
+  // blocked for R1 and free for R2/R3, so a fingertip that leaves the canvas collides.
+  // (ObjectPlanes' own padding reads as free; it stays for the chunk fetches beyond the border.)
+  int left = 0, top = 0, right = 0, bottom = 0;
+  const int reach = rule.radius();
+  for (const auto& p : points) {
+    left = std::max(left, reach - p.u);
+    top = std::max(top, reach - p.v);
+    right = std::max(right, p.u + reach - (labels.cols - 1));
+    bottom = std::max(bottom, p.v + reach - (labels.rows - 1));
+  }
+  cv::Mat collision_labels, contact_labels;
+  blocked.convertTo(collision_labels, CV_16U, 1.0 / 255);
+  cv::copyMakeBorder(collision_labels, collision_labels, top, bottom, left, right,
+                     cv::BORDER_CONSTANT, cv::Scalar(1));
+  cv::copyMakeBorder(shrink_labels(labels, o.shrink_px), contact_labels, top, bottom, left, right,
+                     cv::BORDER_CONSTANT, cv::Scalar(0));
+  for (auto& p : points) {
+    p.u = int16_t(p.u + left);
+    p.v = int16_t(p.v + top);
+  }
   std::vector<ActionSet> sets;
   {
-    ObjectPlanes collision(grown.ptr<uint16_t>(), grown.rows, grown.cols, pad);
-    ObjectPlanes contact(shrunk.ptr<uint16_t>(), shrunk.rows, shrunk.cols, pad);
+    ObjectPlanes collision(collision_labels.ptr<uint16_t>(), collision_labels.rows,
+                           collision_labels.cols, pad);
+    ObjectPlanes contact(contact_labels.ptr<uint16_t>(), contact_labels.rows, contact_labels.cols,
+                         pad);
     // The max_points of highest prior first; only when none of them has a feasible action, the
     // rest (a small gripper's only fit can lie where the prior is low).
     const size_t first =
@@ -278,6 +480,10 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
       sets.insert(sets.end(), more.begin(), more.end());
     }
     points.resize(sets.size());
+  }
+  for (auto& p : points) {
+    p.u = int16_t(p.u - left);
+    p.v = int16_t(p.v - top);
   }
   result.points_checked = int(points.size());
 
@@ -378,15 +584,19 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
 }  // namespace
 
 SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
-                           const SearchOptions& o, const cv::Mat& occupancy) {
-  SearchResult r = search_once(rule, instances, prior, o, occupancy);
-  const bool clearance =
-      o.grow_px > 0 || o.shrink_px > 0 || (!occupancy.empty() && o.collision_threshold < 1);
+                           const SearchOptions& o, const cv::Mat& occupancy,
+                           const cv::Mat& obstacles, const cv::Mat& holes) {
+  SearchResult r = search_once(rule, instances, prior, o, occupancy, obstacles, holes, true);
+  const bool clearance = o.grow_px > 0 || o.shrink_px > 0 ||
+                         (!occupancy.empty() && o.collision_threshold < 1) ||
+                         (!holes.empty() && cv::countNonZero(holes) > 0);
   if (r.feasible || r.instances == 0 || !o.fallback_no_clearance || !clearance) return r;
+  // Without the clearance, but never without the obstacles: unseen space stays unseen.
   SearchOptions bare = o;
   bare.grow_px = bare.shrink_px = 0;
   bare.collision_threshold = 1;
-  SearchResult again = search_once(rule, instances, prior, bare, occupancy);
+  SearchResult again =
+      search_once(rule, instances, prior, bare, occupancy, obstacles, holes, false);
   again.points_checked += r.points_checked;
   again.clearance_dropped = true;
   return again;

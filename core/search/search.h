@@ -21,6 +21,10 @@
 // preference). R1 can also keep clear of what only might be object (collision_threshold on the
 // occupancy map), and before "none" the search falls back to every candidate, then to no
 // clearance (fallback_all_points, fallback_no_clearance).
+//
+// Unseen space (thick unmeasured regions open to the canvas edge, split_unmeasured, and
+// everything off the canvas) is an obstacle for R1 and never a target for R2/R3, in every pass;
+// no grasp centre lies on an unmeasured pixel: see search_grasps.
 #include <opencv2/core.hpp>
 
 #include <cstdint>
@@ -44,6 +48,67 @@ struct InstanceOptions {
 cv::Mat instances_from_maps(const cv::Mat& occupancy, const cv::Mat& separation,
                             const InstanceOptions& options = {});
 
+// ---- Geometry: the measured heights as a check on the learned objects, and a stand-in ----
+//
+// The heights above the support plane are measured; the scene network's objects are learned.
+// Where the two disagree the geometry wins (DESIGN.md "Real cameras"): the predictor compares
+// them (geometry_agreement) and, below a threshold, searches on instances_from_height instead
+// (core/model/predictor.h).
+struct GeometryOptions {
+  // A measured pixel higher than this above the plane is object by the geometry (clearly above
+  // it: well over a depth camera's noise and a fitted plane's error)...
+  double object_height_m = 0.010;
+  // ...and one lower than this is the flat support. Pixels in between (object rims, thin flat
+  // things, noise) count for neither side.
+  double flat_height_m = 0.003;
+  // instances_from_height: object pixels are measured pixels higher than this...
+  double segment_height_m = 0.005;
+  // ...split into instances where neighbouring object pixels differ in height by more than this
+  // (one object lying on or against another)...
+  double step_m = 0.020;
+  // ...and components of fewer pixels, or nowhere higher than object_height_m, are dropped.
+  // geometry_agreement: with fewer decided pixels than this there is nothing to disagree about.
+  int min_pixels = 30;
+  // geometry_agreement's tolerance at object edges, in pixels (see GeometryAgreement).
+  int edge_px = 2;
+};
+
+struct GeometryAgreement {
+  // Intersection over union of the learned objects and the geometry's, over the decided
+  // measured pixels: both / (both + missed + phantom); 1 when the three add up to fewer than
+  // min_pixels (nothing on the table and nothing learned there, or only objects thinner than
+  // object_height_m: nothing to disagree about).
+  double agreement = 1;
+  // Measured and higher than object_height_m, with a learned pixel within edge_px (masks are a
+  // pixel or two off at their edges)...
+  int both = 0;
+  int missed = 0;  // ...or without one
+  // Learned object on a measured pixel lower than flat_height_m, with no measured pixel higher
+  // than that within edge_px (an object's rim slopes down through the undecided band).
+  int phantom = 0;
+};
+
+// How far the learned objects `learned` (CV_8U or CV_16U, nonzero = object, e.g. the instance
+// labels) agree with the measured `height` (CV_32F metres above the plane) on the pixels where
+// `valid` (CV_8U, may be empty: all) is nonzero. Throws xg::Error for sizes, types or options
+// that do not fit, naming them.
+GeometryAgreement geometry_agreement(const cv::Mat& learned, const cv::Mat& height,
+                                     const cv::Mat& valid, const GeometryOptions& options = {});
+
+// Instance labels (CV_16U, 1..n) from the measured heights alone: measured pixels higher than
+// segment_height_m (and unmeasured gaps of up to 2 px between them), split at height steps over
+// step_m (instances_from_maps with the steps as the separation), components of fewer than
+// min_pixels or nowhere higher than object_height_m dropped. No learning, no torch: under a
+// millisecond at 224 x 224.
+cv::Mat instances_from_height(const cv::Mat& height, const cv::Mat& valid,
+                              const GeometryOptions& options = {});
+
+// A prior for instances without a learned one (CV_32F, [0, 1]): each instance pixel's distance
+// to the instance's edge over the instance's largest, so every instance's deepest pixel gets 1
+// and the capped candidates (SearchOptions::max_points) are spread over all instances. 0 off
+// the instances.
+cv::Mat depth_prior(const cv::Mat& instances);
+
 struct SearchOptions {
   int grow_px = 1;    // R1 clearance: instances dilated by this many pixels (0: none)
   int shrink_px = 1;  // R2/R3: target eroded by this many pixels (0: none)
@@ -55,8 +120,9 @@ struct SearchOptions {
   // prior order) before saying that no grasp is feasible.
   bool fallback_all_points = true;
   // When no candidate has a feasible action with the clearance, search once more on the
-  // instances as predicted (no grow, shrink or collision threshold): a grasp with less margin
-  // rather than none (SearchResult::clearance_dropped says so).
+  // instances as predicted (no grow, shrink or collision threshold; the obstacles and the
+  // canvas edge stay): a grasp with less margin rather than none (SearchResult::clearance_dropped
+  // says so).
   bool fallback_no_clearance = true;
   int angle_window = 2;  // robustness window half-widths (angle steps of 5°, width steps)
   int width_window = 2;
@@ -98,10 +164,29 @@ struct SearchResult {
 
 // The search over `instances` (CV_16U labels, 0 = free) at the atlas's resolution. `prior`
 // (CV_32F, same size, may be empty) orders the candidates when max_points caps them, and breaks
-// ties. `occupancy` (CV_32F, same size, may be empty) is what collision_threshold reads. Throws
-// xg::Error for bad options or image types, naming the value.
+// ties. `occupancy` (CV_32F, same size, may be empty) is what collision_threshold reads.
+//
+// Unseen space is never grasped. `obstacles` (CV_8U, same size, may be empty) marks what the
+// camera did not see: those pixels are taken out of the instances (no candidate point, no
+// target pixel for R2/R3) and R1 keeps the fingertips off them in every pass, the no-clearance
+// fallback included (grown by grow_px with the clearance). Everything off the canvas is an
+// obstacle too, always: no fingertip may leave the image, where nothing was seen.
+// `holes` (CV_8U, same size, may be empty) marks unmeasured pixels inside the view (a depth
+// camera's dropouts and the shadows beside objects, split_unmeasured): never a candidate point,
+// so a grasp centre always lies on a measured instance pixel; R1 keeps clear of them with the
+// clearance (grown by grow_px), the no-clearance fallback does not; they may be the target's.
+// Throws xg::Error for bad options or image types, naming the value.
 SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
-                           const SearchOptions& options = {}, const cv::Mat& occupancy = {});
+                           const SearchOptions& options = {}, const cv::Mat& occupancy = {},
+                           const cv::Mat& obstacles = {}, const cv::Mat& holes = {});
+
+// The unmeasured pixels of a scene (`valid` CV_8U, 0 = unmeasured) split in two, both CV_8U 255.
+// `unseen`: the unmeasured regions at least 2 thin_px + 1 pixels thick that reach the canvas edge
+// (the (2 thin_px + 1)^2 squares of unmeasured pixels that chain to beyond the canvas): what lay
+// outside the camera's view once the scene was levelled, a tilted camera's corners, open to the
+// unknown off the canvas. `holes`: every other unmeasured pixel: dropouts, a sparse cloud's
+// sampling gaps, the shadows behind objects, thin cracks, the seen-around.
+void split_unmeasured(const cv::Mat& valid, cv::Mat& unseen, cv::Mat& holes, int thin_px = 2);
 
 // The robustness of every feasible action of one point's set: out[i * 12 + j] = share of
 // feasible actions among angles i ± angle_window (wrapping) and widths j ± width_window (clamped

@@ -22,6 +22,7 @@ local opt = cli.parse({
     { "stride-px", arg = "PX", help = "grasp point grid spacing", default = 3, type = "integer", min = 1, max = 64 },
     { "margin-px", arg = "PX", help = "grasp points this far around objects", default = 12, type = "integer", min = 0, max = 200 },
     { "no-camera", help = "skip the perspective RGB-D view", flag = true },
+    { "realism", help = "draw table, bin, object and light appearance, walls, clutter beyond the canvas, sensor models (shadows, flying pixels, holes, quantisation, misregistration), camera heights 0.4-1.2 m, tilts to 45 degrees and common intrinsics per scene (SceneRealism, core/scene/synthetic.h)", flag = true },
     { "inspect", arg = "DIR", help = "print statistics of an existing dataset and verify its checksums" },
     { "sheet", arg = "FILE", help = "with --inspect: write a sample sheet PNG" },
     { "max-scenes", arg = "N", help = "with --inspect: read at most N scenes", type = "integer", min = 1 },
@@ -98,7 +99,7 @@ end
 
 local ds = xg.dataset.create({ out = opt.out, split = opt.split, seed = opt.seed, scenes = opt.scenes,
   grippers = cli.list(opt.grippers), max_objects = opt.max_objects, stride_px = opt.stride_px,
-  margin_px = opt.margin_px, camera = not opt.no_camera })
+  margin_px = opt.margin_px, camera = not opt.no_camera, realism = opt.realism or false })
 
 local mine, todo = 0, {}
 for s = 0, opt.scenes - 1 do

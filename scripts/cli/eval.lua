@@ -1,4 +1,6 @@
--- Reproduce a table of the paper: xgrasp eval --table N [options] (xgrasp eval --table N --help)
+-- Reproduce a table of the paper: xgrasp eval --table N [options] (xgrasp eval --table N --help);
+-- the studies beside them (--calibrate, --choose, --peaks, --reliability DIR) and real frames
+-- (--real DIR).
 local cli = require("cli")
 
 -- Each table is scripts/eval/table<N>.lua returning function(argv).
@@ -37,6 +39,14 @@ for name in pairs(studies) do
   end
 end
 
+-- Real frames: xgrasp eval --real DIR [options] (scripts/eval/real.lua reads --real itself).
+for _, a in ipairs(arg) do
+  if a == "--real" or a:match("^%-%-real=") then
+    dofile(xg.home .. "/scripts/eval/real.lua")(arg)
+    xg.exit(0)
+  end
+end
+
 local number, rest = nil, {}
 local k = 1
 while k <= #arg do
@@ -53,9 +63,11 @@ while k <= #arg do
 end
 if number == nil then
   print("usage: xgrasp eval --table N [options]   (xgrasp eval --table N --help for its options)")
+  print("       xgrasp eval --real DIR [options]  (xgrasp eval --real DIR --help)")
   print("Reproduces a table of the paper and writes results.json and a markdown table under --out.")
   print("tables: " .. listed)
   print("also:   --calibrate, --choose, --reliability DIR (xgrasp eval --choose --help)")
+  print(("  --%-12s %s"):format("real DIR", "every method on real RGB-D frames with their own ground truth (masks or a background capture)"))
   for _, name in ipairs({ "calibrate", "choose", "reliability" }) do print(("  --%-12s %s"):format(name, studies[name])) end
   local asked = rest[1] == "--help" or rest[1] == "-h"
   xg.exit(asked and 0 or 2)

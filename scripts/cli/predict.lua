@@ -18,7 +18,11 @@ local opt = cli.parse({
     "objects on a rendered table (--units mm|cm|m, --pose N, --mesh-seed S). Writes grasp.json (feasible, point, angle,\n" ..
     "width, score, timings, top-k distinct candidates, the pose in the scene frame and, for RGB-D\n" ..
     "input, in the camera frame), overlay.png (the action's mask red and path blue | the prior or\n" ..
-    "heatmap) and scene/ (the scene the predictor saw). When no action of the gripper passes on the\n" ..
+    "heatmap) and scene/ (the scene the predictor saw). search checks the learned objects against the\n" ..
+    "measured heights: grasp.json's agreement (IoU) and geometry_fallback say whether it searched on the\n" ..
+    "height segmentation instead (then with a warning, and the score and confidence multiplied by the\n" ..
+    "agreement).\n" ..
+    "Pixels the camera did not measure are never grasped. When no action of the gripper passes on the\n" ..
     "predicted objects (or the scene is empty) grasp.json says \"feasible\": false and the exit\n" ..
     "status is 3.",
   options = inputs.with(predictors.with({
@@ -64,14 +68,34 @@ local atlas = gripper:atlas({ res_mm = res_mm })
 predictor:predict(scene, atlas, predictors.options(opt, { top_k = 1 }))  -- warm-up: first-call allocations
 local grasp, heat = predictor:predict(scene, atlas, predictors.options(opt, { top_k = opt.top_k }))
 grasp.settings = predictors.settings(opt)
--- The estimated chance of success: the score through the model's calibration (search only).
+-- The estimated chance of success: the score through the model's calibration (search only). The
+-- calibration was fitted where the learned objects are right (renders: agreement about 1), so on a
+-- geometry fallback it reads the search's own score (the score before the agreement was applied)
+-- and the agreement multiplies the probability: a monotone map of a scaled score alone would
+-- hardly move (the fit is above 0.8 from a score of 0.01).
 if grasp.feasible and (opt.method or "search") == "search" then
   local fit = require("calibration").load(predictors.model_dir("search", opt.model))
-  if fit then grasp.confidence = require("calibration").apply(fit, grasp.score) end
+  if fit then
+    local cal = require("calibration")
+    if grasp.geometry_fallback then
+      grasp.confidence = grasp.agreement > 0 and cal.apply(fit, grasp.score / grasp.agreement) * grasp.agreement or 0
+    else
+      grasp.confidence = cal.apply(fit, grasp.score)
+    end
+  end
 end
 grasp.mm_per_px = res_mm
 grasp.scene = scene:name()
 grasp.fingers = gripper:fingers()
+-- Geometry is the anchor: when the scene network's objects disagree with the measured heights the
+-- search ran on the height segmentation instead, and the scores and the confidence carry the
+-- agreement. grasp.json records both fields either way (search).
+if grasp.geometry_fallback then
+  grasp.warning = ("the scene network's objects disagree with the measured heights (agreement %.2f, " ..
+    "below the threshold): searched on the height segmentation instead, score and confidence multiplied by %.2f"):format(
+    grasp.agreement, grasp.agreement)
+  io.stderr:write("xgrasp predict: warning: " .. grasp.warning .. "\n")
+end
 
 xg.fs.mkdir(opt.out)
 scene:save(opt.out .. "/scene")

@@ -42,6 +42,8 @@ local opt = cli.parse({
     { "awp-fusion", arg = "KIND", help = "xgrasp: how the AWP fuses scene and gripper: overlap (adds the scene times the mask and the path, pixel by pixel at 6 mm and averaged per cell of the crop; docs/model.md) or add (the encoders' maps added alone); aligned: the repaired AWP, scene maps at 1.5 mm times the mask and each finger's path, summed exactly per action (docs/model.md, \"The aligned AWP\")", default = "overlap", choices = { "overlap", "add", "aligned" } },
     { "listwise-temperature", arg = "T", help = "xgrasp, --awp-fusion aligned: temperature of the listwise softmax over squared distances", default = 0.05, type = "number", min = 0.001, max = 10 },
     { "camera-views", arg = "F", help = "xgrasp, scene: share of training steps on the scene rebuilt from its noisy camera frame (needs a dataset with camera views; default 0, 0.75 for scene)", type = "number", min = 0, max = 1 },
+    { "colour-dropout", arg = "F", help = "scene: share of training samples whose colour is replaced by a depth-only frame's (grey 128 where measured, 0 elsewhere), so depth alone works; default 0.25", type = "number", min = 0, max = 1 },
+    { "colour-jitter", arg = "J", help = "scene: the other samples' contrast and per-channel gains in 1 +- J, brightness +- J/2, and with probability J the B, G, R channels permuted (0: off; default 0.3)", type = "number", min = 0, max = 1 },
     { "micro-batch", arg = "N", help = "scene: scenes per forward/backward pass; --batch must be a multiple (default: --batch)", type = "integer", min = 1, max = 1024 },
     { "ranks", arg = "N", help = "scene: data-parallel over N local processes (Gloo on 127.0.0.1; needs --batch / --micro-batch >= N); on a cluster, torchrun's variables instead (docs/cluster.md)", type = "integer", min = 1, max = 256 },
     { "rank-timeout", arg = "S", help = "scene, data-parallel: seconds a rank waits for the others before it fails, naming those gone", default = 30, type = "number", min = 1, max = 3600 },
@@ -88,6 +90,7 @@ if opt.arch == "scene" then
     val_fraction = opt.val_fraction, camera_views = opt.camera_views or 0.75, max_scenes = opt.max_scenes or -1,
     seed = opt.seed, threads = opt.threads or 1, resume = opt.resume, progress = on_step, epoch = on_epoch,
     micro_batch = opt.micro_batch or 0, rank_timeout = opt.rank_timeout,
+    colour_dropout = opt.colour_dropout, colour_jitter = opt.colour_jitter,
   })
   local last = history[#history]
   if last.rank ~= 0 then return end  -- rank 0 writes and reports
@@ -118,6 +121,9 @@ if opt.arch == "scene" then
     #history, last.train, last.val, last.iou_canonical, last.iou_camera))
   print("curves    " .. opt.out .. "/losses.csv, " .. png)
   return
+end
+if opt.colour_dropout or opt.colour_jitter then
+  cli.fail("train", "--colour-dropout and --colour-jitter are options of --arch scene")
 end
 if opt.arch == "xgrasp" and (opt.gripper or opt.batch) then
   cli.fail("train", "--gripper and --batch are options of --arch grconvnet")

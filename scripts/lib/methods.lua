@@ -93,8 +93,9 @@ end
 -- every table), at the scene centre.
 local function grasp_or_none(scene, p)
   if p.feasible then
+    -- agreement: search's learned objects against the measured heights (the score is scaled by it)
     return { point_px = p.point_px, angle_index = p.angle_index, width_index = p.width_index, score = p.score,
-      ms = p.timing_ms.total }
+      agreement = p.agreement, ms = p.timing_ms.total }
   end
   return { point_px = { scene:width() // 2, scene:height() // 2 }, angle_index = 0, width_index = 11, none = true,
     ms = p.timing_ms.total }

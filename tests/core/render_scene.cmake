@@ -1,1 +1,1 @@
-list(APPEND XG_CORE_TESTS core/render/test_scene_renderer.cpp core/scene/test_two_views.cpp core/scene/test_grasp_pose.cpp)
+list(APPEND XG_CORE_TESTS core/render/test_scene_renderer.cpp core/render/test_sensor_realism.cpp core/scene/test_two_views.cpp core/scene/test_grasp_pose.cpp)

@@ -34,6 +34,30 @@ for _, name in ipairs({ "wsg50", "robotiq_3f", "delto_dg4f" }) do
   H.expect(rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index),
     name .. ": the best grasp passes the rule on the true masks")
 end
+-- The learned objects agree with the heights of a render: the check reports it and keeps them.
+do
+  local atlas = xg.gripper.load("wsg50"):atlas({ res_mm = 1.5 })
+  local g = p:predict(scene, atlas, { analysis = a })
+  H.expect(g.agreement and g.agreement > 0.9, "render: agreement with the heights " .. tostring(g.agreement))
+  C.eq(g.geometry_fallback, false, "render: no geometry fallback")
+  local off = p:predict(scene, atlas, { analysis = a, geometry_check = false })
+  H.expect(off.agreement == nil and off.geometry_fallback == nil, "geometry_check = false: no agreement")
+  -- Another scene's objects: they disagree with these heights, so the search runs on the height
+  -- segmentation, says so, finds the objects there and the scores carry the agreement.
+  local other = xg.scene.synthetic({ split = "test", seed = 4322, camera = false })
+  local geo = p:predict(scene, atlas, { analysis = p:analyse(other) })
+  H.expect(geo.agreement < 0.75, "another scene's objects: agreement " .. tostring(geo.agreement))
+  C.eq(geo.geometry_fallback, true, "another scene's objects: geometry fallback")
+  H.expect(geo.feasible, "the height segmentation has a grasp")
+  H.expect(geo.score <= geo.agreement + 1e-6, "fallback scores times the agreement")
+  H.expect(xg.label.rule(atlas):check(scene, geo.point_px[1], geo.point_px[2], geo.angle_index,
+    geo.width_index), "the fallback's grasp passes the rule on the true masks")
+  local ok2, err2 = pcall(p.predict, p, scene, atlas, { unseen_is_object = false })
+  H.expect(not ok2 and tostring(err2):find("unseen_is_object = false is not supported", 1, true),
+    "unseen_is_object = false refused: " .. tostring(err2))
+  local ok3, err3 = pcall(p.predict, p, scene, atlas, { min_agreement = 2 })
+  H.expect(not ok3 and tostring(err3):find("min_agreement must be in [0, 1]", 1, true), "min_agreement checked")
+end
 -- The truth predictor needs masks; unknown methods are refused.
 local ok, err = pcall(xg.predictor.load, { method = "guess" })
 H.expect(not ok and tostring(err):find("unknown method 'guess'", 1, true), "unknown method refused")
@@ -45,9 +69,28 @@ H.expect_run(0, "grasp.json", "predict", "--scene", W .. "/scene", "--gripper", 
 local g = xg.json.read(W .. "/p/grasp.json")
 C.eq(g.method, "search", "grasp.method")
 C.eq(g.feasible, true, "grasp.feasible")
+C.eq(g.geometry_fallback, false, "grasp.json: geometry_fallback")
+H.expect(type(g.agreement) == "number", "grasp.json: agreement")
 C.eq(g.settings.method, "search", "settings recorded")
 H.expect(#g.candidates >= 1, "candidates listed")
 H.expect(xg.fs.exists(W .. "/p/overlay.png"), "overlay written")
+
+-- A real frame (../shared/real): never a grasp centre on an unmeasured pixel; grasp.json records
+-- the check against the heights, and a fallback to the height segmentation comes with a warning.
+local real = xg.home .. "/../shared/real/arc-bin-cam0"
+if xg.fs.exists(real .. "/depth.png") then
+  local code, out, err = H.run("predict", "--rgb", real .. "/rgb.png", "--depth", real .. "/depth.png",
+    "--intrinsics", real .. "/camera.json", "--gripper", "wsg50", "--out", W .. "/real")
+  H.expect(code == 0 or code == 3, "real frame: exit " .. tostring(code) .. "\n" .. out .. err)
+  local rg = xg.json.read(W .. "/real/grasp.json")
+  H.expect(type(rg.agreement) == "number", "real frame: agreement recorded")
+  C.eq(err:find("warning: the scene network's objects disagree", 1, true) ~= nil, rg.geometry_fallback == true,
+    "real frame: a warning exactly when it fell back")
+  if rg.feasible then
+    local rs = xg.scene.load(W .. "/real/scene")
+    H.expect(rs:height_mm(rg.point_px[1], rg.point_px[2]) ~= nil, "real frame: the grasp centre is measured")
+  end
+end
 
 -- An empty table as a point cloud: no object, so no grasp: exit 3 and "feasible": false.
 local f = assert(io.open(W .. "/table.pcd", "w"))
