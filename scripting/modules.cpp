@@ -132,10 +132,8 @@ int time_stop_busy(lua_State* L) {
   lua_pushnil(L);
   lua_rawseti(L, -2, pid);
   lua_pop(L, 1);
-  if (pid_t(pid) > 1) {  // never a process group or every process, whatever the range above says
-    kill(pid_t(pid), SIGKILL);
-    waitpid(pid_t(pid), nullptr, 0);
-  }
+  kill(pid_t(pid), SIGKILL);  // > 1 by the range check: never a process group or every process
+  waitpid(pid_t(pid), nullptr, 0);
   return 0;
 }
 
