@@ -2,7 +2,14 @@
 # wrap file per type.
 add_library(xg_scripting SHARED
   runtime.cpp
+  arguments.cpp
   state.cpp
+  watchdog.cpp
+  errors.cpp
+  sandbox.cpp
+  stdlib.cpp
+  help.cpp
+  repl.cpp
   modules.cpp
   gripper_loader.cpp
   wrap_Image.cpp
