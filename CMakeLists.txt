@@ -89,6 +89,7 @@ configure_file(core/common/build_info.h.in ${PROJECT_BINARY_DIR}/generated/core/
 
 add_subdirectory(core)
 add_subdirectory(viz)
+add_subdirectory(loader)
 add_subdirectory(scripting)
 add_subdirectory(app)
 add_subdirectory(bench)

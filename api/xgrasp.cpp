@@ -26,8 +26,7 @@
 #include "core/scene/scene.h"
 #include "core/scene/synthetic.h"
 #include "core/sim/sim.h"
-#include "scripting/gripper_loader.h"
-#include "scripting/modules.h"
+#include "loader/gripper_loader.h"
 #include "viz/atlas_sheet.h"
 #include "viz/grasp_overlay.h"
 #include "viz/heatmap.h"
@@ -79,8 +78,8 @@ const xg::Atlas& atlas_of(const GripperImpl& g) {
   if (!g.atlas) {
     xg::AtlasOptions o;
     o.m_per_px = xg::kDefaultMetresPerPixel;
-    const_cast<GripperImpl&>(g).atlas = std::make_shared<xg::Atlas>(
-        xg::Atlas::cached(*g.gripper, o, xg::lua::cache_dir() + "/atlas"));
+    const_cast<GripperImpl&>(g).atlas =
+        std::make_shared<xg::Atlas>(xg::Atlas::cached(*g.gripper, o, xg::cache_dir() + "/atlas"));
   }
   return *g.atlas;
 }

@@ -326,7 +326,7 @@ int print_version(bool verbose) {
     plugins = e.what();
   }
   std::printf("plugins:      %s (loaded on first use)\n", plugins.c_str());
-  std::printf("cache:        %s\n", xg::lua::cache_dir().c_str());
+  std::printf("cache:        %s\n", xg::cache_dir().c_str());
   std::printf(
       "search path (grippers: ROOT/grippers/NAME.lua, models: ROOT/models/NAME; first "
       "match wins):\n");

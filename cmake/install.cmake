@@ -13,7 +13,8 @@ set(XGRASP_SHARE ${CMAKE_INSTALL_DATADIR}/xgrasp)
 install(TARGETS xg_core xg_viz xg_model xg_sim xg_api EXPORT xgraspTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime)
 set_target_properties(xg_scripting PROPERTIES EXPORT_NAME lua)
-install(TARGETS xg_scripting EXPORT xgraspTargets
+set_target_properties(xg_gripper_loader PROPERTIES EXPORT_NAME gripper_loader)
+install(TARGETS xg_scripting xg_gripper_loader EXPORT xgraspTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime)
 install(EXPORT xgraspTargets NAMESPACE xgrasp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/xgrasp
   COMPONENT runtime)

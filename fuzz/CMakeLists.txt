@@ -5,8 +5,8 @@
 set(XG_FUZZ_TARGETS gripper_spec urdf cloud_header ply_mesh jacquard cornell intrinsics
   model_json labels atlas dataset scene lua_json lua_bindings)
 # The library each harness reaches (default xg_core).
-set(XG_FUZZ_LIB_gripper_spec xg_scripting)
-set(XG_FUZZ_LIB_urdf xg_scripting)
+set(XG_FUZZ_LIB_gripper_spec xg_gripper_loader)
+set(XG_FUZZ_LIB_urdf xg_gripper_loader)
 set(XG_FUZZ_LIB_lua_json xg_scripting)
 set(XG_FUZZ_LIB_lua_bindings xg_scripting)
 set(XG_FUZZ_LIB_model_json xg_model)

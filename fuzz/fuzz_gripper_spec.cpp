@@ -1,9 +1,9 @@
 // Gripper spec files (Lua returning a table, docs/gripper-spec.md): the sandboxed evaluation with
-// its instruction and memory budget (scripting/gripper_loader.cpp), the field reader and the
+// its instruction and memory budget (loader/gripper_loader.cpp), the field reader and the
 // spec's validation (core/gripper/spec.cpp, SpecGripper) and the finger footprints it draws.
 #include "core/gripper/spec_gripper.h"
 #include "fuzz/fuzz_util.h"
-#include "scripting/gripper_loader.h"
+#include "loader/gripper_loader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto& dir = xg::fuzz::clean();

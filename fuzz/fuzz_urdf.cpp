@@ -1,12 +1,12 @@
 // URDF grippers: the sidecar (Lua, docs/gripper-urdf.md) and the URDF XML it names, through the
-// sidecar reader (scripting/gripper_loader.cpp), the pre-checks on the XML (depth, link and joint
+// sidecar reader (loader/gripper_loader.cpp), the pre-checks on the XML (depth, link and joint
 // counts) and the loader (core/gripper/urdf_gripper.cpp: kinematics, finger links, footprint).
 // Input: "SIDECAR\n--8<-- urdf\nURDF"; an input without the marker is the URDF, with a fixed
 // sidecar. Mesh files named by the URDF are parsed in the jail's child (core/common/jail.h), as
 // in xgrasp itself; the seeds use box, cylinder and sphere geometry only.
 #include "core/gripper/urdf_gripper.h"
 #include "fuzz/fuzz_util.h"
-#include "scripting/gripper_loader.h"
+#include "loader/gripper_loader.h"
 
 namespace {
 

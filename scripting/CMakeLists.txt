@@ -1,5 +1,5 @@
 # xg_scripting (libxgrasp_lua.so): the Lua state (sandbox, limits, errors) and the bindings, one
-# wrap file per type.
+# wrap file per type; gripper files and the limits come from xg_gripper_loader (loader/).
 add_library(xg_scripting SHARED
   runtime.cpp
   arguments.cpp
@@ -11,7 +11,6 @@ add_library(xg_scripting SHARED
   help.cpp
   repl.cpp
   modules.cpp
-  gripper_loader.cpp
   wrap_Image.cpp
   wrap_Gripper.cpp
   wrap_Atlas.cpp
@@ -25,7 +24,8 @@ add_library(xg_scripting SHARED
   wrap_json.cpp
 )
 set_target_properties(xg_scripting PROPERTIES OUTPUT_NAME xgrasp_lua)
-target_link_libraries(xg_scripting PUBLIC xg_viz xg_core PkgConfig::LUA PRIVATE PkgConfig::LIBEDIT)
+target_link_libraries(xg_scripting PUBLIC xg_gripper_loader xg_viz xg_core PkgConfig::LUA
+  PRIVATE PkgConfig::LIBEDIT)
 install(TARGETS xg_scripting LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime)
 
 # Binding modules in plugins, loaded the first time a script touches them (modules.cpp): the

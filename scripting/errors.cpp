@@ -43,7 +43,7 @@ void remember_base_errors(lua_State* L) {
 // passes through untouched. Non-string error objects use __tostring or their type name.
 int message_handler(lua_State* L) {
   if (lua_touserdata(L, 1) == &kExitSentinel) return 1;
-  if (Impl* s = impl_of(L)) s->mem_headroom = true;
+  if (Impl* s = impl_of(L)) s->memory.use_headroom = true;
   const char* msg = lua_tostring(L, 1);
   if (!msg) {
     if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING)

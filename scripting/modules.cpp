@@ -12,7 +12,6 @@
 #include <utility>
 
 #include "core/common/build_info.h"
-#include "core/common/path_gate.h"
 #include "core/common/plugin.h"
 #include "core/common/search_paths.h"
 #include "scripting/runtime.h"
@@ -42,16 +41,6 @@ std::string home_dir(lua_State* L) {
   }
   lua_pop(L, 1);
   return home;
-}
-
-std::string cache_dir() {
-  // A sandboxed script keeps its caches inside its --out folder.
-  if (const xg::PathPolicy* policy = xg::path_policy())
-    if (std::string dir = policy->cache_dir(); !dir.empty()) return dir;
-  if (const char* c = std::getenv("XGRASP_CACHE"); c && *c) return c;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/xgrasp";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/xgrasp";
-  return "/tmp/xgrasp-cache";
 }
 
 namespace {

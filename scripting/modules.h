@@ -48,7 +48,5 @@ std::string home_dir(lua_State* L);
 // Loads a gripper (NAME or PATH) for a binding: checked as xg.gripper.load checks it, strict when
 // xg.gripper.set_strict(true) was called (`--strict`), each warning printed once to stderr.
 std::shared_ptr<const Gripper> load_gripper_checked(lua_State* L, const std::string& name_or_path);
-// The atlas cache folder: $XGRASP_CACHE, else $XDG_CACHE_HOME/xgrasp, else ~/.cache/xgrasp.
-std::string cache_dir();
 
 }  // namespace xg::lua

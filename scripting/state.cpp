@@ -1,11 +1,7 @@
 #include "scripting/state.h"
 
-#include <algorithm>
-#include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
-#include <limits>
 
 #include "core/common/build_info.h"
 #include "core/common/error.h"
@@ -22,7 +18,6 @@ namespace xg::lua {
 
 using detail::Impl;
 using detail::impl_of;
-using Clock = Impl::Clock;
 
 namespace {
 
@@ -49,34 +44,6 @@ State::Impl::~Impl() {
 }
 
 namespace {
-
-// ---------------------------------------------------------------------------------------------
-// Allocator with a cap. Lua retries a failed allocation after an emergency collection, then
-// raises "not enough memory".
-void* capped_alloc(void* ud, void* ptr, size_t osize, size_t nsize) {
-  auto* s = static_cast<Impl*>(ud);
-  size_t old = ptr ? osize : 0;
-  if (nsize == 0) {
-    std::free(ptr);
-    s->mem_used -= old;
-    return nullptr;
-  }
-  if (s->mem_limit && nsize > old) {
-    size_t cap = s->mem_limit + (s->mem_headroom ? kHeadroom : 0);
-    size_t grow = nsize - old;
-    if (grow > cap || s->mem_used > cap - grow) {
-      ++s->mem_refused;
-      return nullptr;
-    }
-  }
-  void* p = std::realloc(ptr, nsize);
-  if (!p) {
-    ++s->mem_refused;
-    return nullptr;
-  }
-  s->mem_used = s->mem_used - old + nsize;
-  return p;
-}
 
 // Opens the libraries (stdlib.cpp) and the xg table; strict globals last, so that the libraries
 // may define theirs. Runs protected, the Impl at index 1.
@@ -130,7 +97,7 @@ int run_job(lua_State* L) {
   // compiling may use the headroom past the memory cap, so that a full state can still run
   // `big = nil`; the chunk itself runs under the cap
   Impl* s = impl_of(L);
-  s->mem_headroom = true;
+  s->memory.use_headroom = true;
   int status;
   if (job->kind == Impl::kJobFile) {
     status = luaL_loadfilex(L, job->source, "t");
@@ -161,7 +128,7 @@ int run_job(lua_State* L) {
     lua_insert(L, -2);
     return 2;
   }
-  s->mem_headroom = false;
+  s->memory.use_headroom = false;
   int nargs = 0;
   int nresults = 1;
   if (job->kind == Impl::kJobFile) {
@@ -207,23 +174,18 @@ void State::Impl::begin_run() {
   timed_out = false;
   exit_requested = false;
   exit_code = 0;
-  mem_refused = 0;
-  mem_headroom = false;
+  memory.refused = 0;
+  memory.use_headroom = false;
   detail::g_interrupted = 0;
-  deadline_active = opt.timeout_s > 0;
-  if (deadline_active) {
-    double secs = std::min(opt.timeout_s, 1e9);  // ~30 years: no overflow
-    deadline = Clock::now() +
-               std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secs));
-  }
+  budget.start(opt.timeout_s);
   detail::set_regular_hook(L, this);
 }
 
 void State::Impl::end_run() {
   run_active = false;
-  deadline_active = false;
+  budget.stop();
   exit_requested = false;
-  mem_headroom = false;
+  memory.use_headroom = false;
   detail::g_interrupted = 0;
   detail::set_regular_hook(L, this);
 }
@@ -245,7 +207,7 @@ State::Impl::Result State::Impl::execute(const Job& job, const char* display_nam
 // the state may be at its memory cap.
 State::Impl::Result State::Impl::finish(int status, int vidx, const char* name) {
   Result r;
-  mem_headroom = true;
+  memory.use_headroom = true;
   if (status == kIncomplete) {
     r.incomplete = true;
     return r;
@@ -281,19 +243,19 @@ State::Impl::Result State::Impl::finish(int status, int vidx, const char* name) 
   }
   r.code = 1;
   std::fflush(stdout);  // the script's output first
-  if (status == LUA_ERRMEM && mem_limit) {
+  if (status == LUA_ERRMEM && memory.limit) {
     std::fprintf(stderr, "%s: not enough memory (the script exceeded --max-mem-mb %zu)\n", name,
                  opt.max_mem_mb);
     return r;
   }
-  bool memory = msg && std::strstr(msg, "not enough memory");
+  bool out_of_memory = msg && std::strstr(msg, "not enough memory");
   if (status == LUA_ERRMEM || status == LUA_ERRERR)
     std::fprintf(stderr, "%s: %s\n", name, msg ? msg : "error");
   else if (msg)
     std::fprintf(stderr, "%s\n", msg);
   else
     std::fprintf(stderr, "%s: (error object is a %s value)\n", name, luaL_typename(L, vidx));
-  if (memory && mem_limit)
+  if (out_of_memory && memory.limit)
     std::fprintf(stderr, "%s: the script exceeded --max-mem-mb %zu\n", name, opt.max_mem_mb);
   return r;
 }
@@ -303,7 +265,8 @@ State::State(const StateOptions& options) : impl_(std::make_unique<Impl>()) {
   s.opt = options;
   s.home = options.home.empty() ? std::string(xg::build::kSourceRoot) : options.home;
   if (!options.sandbox_out.empty()) detail::init_sandbox(s);
-  s.L = lua_newstate(capped_alloc, &s);
+  s.memory.headroom = kHeadroom;
+  s.L = lua_newstate(capped_alloc, &s.memory);
   if (!s.L) fail("State: cannot create a Lua state (out of memory)");
   lua_atpanic(s.L, detail::on_panic);
   lua_setwarnf(s.L, detail::on_warning, &s);
@@ -317,8 +280,7 @@ State::State(const StateOptions& options) : impl_(std::make_unique<Impl>()) {
     fail("State: setup failed: ", message);
   }
   lua_settop(s.L, 0);
-  constexpr size_t kMaxMb = std::numeric_limits<size_t>::max() / 2 / (1u << 20);
-  s.mem_limit = std::min(options.max_mem_mb, kMaxMb) << 20;
+  s.memory.limit = mib_to_bytes(options.max_mem_mb);
 }
 
 State::~State() = default;

@@ -12,34 +12,28 @@
 #include <signal.h>
 #include <lua.hpp>
 
-#include <chrono>
 #include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "core/common/path_gate.h"
+#include "loader/lua_limits.h"
 #include "scripting/state.h"
 
 namespace xg::lua {
 
 struct State::Impl {
-  using Clock = std::chrono::steady_clock;
-
   StateOptions opt;
   lua_State* L = nullptr;
   std::string home;
 
-  // allocator
-  size_t mem_used = 0;
-  size_t mem_limit = 0;  // bytes; 0 = none
-  size_t mem_refused = 0;
-  bool mem_headroom = false;
+  // the heap cap (--max-mem-mb, with headroom for error reporting; loader/lua_limits.h)
+  MemoryCap memory;
 
   // the current run
   bool run_active = false;
-  bool deadline_active = false;
-  Clock::time_point deadline;
+  RunBudget budget;  // --timeout
   bool timed_out = false;
   bool exit_requested = false;
   int exit_code = 0;

@@ -10,8 +10,6 @@
 
 namespace xg::lua::detail {
 
-using Clock = Impl::Clock;
-
 char kExitSentinel;
 
 // SIGINT during a REPL input: stops the running code at its next instruction.
@@ -19,8 +17,6 @@ volatile sig_atomic_t g_interrupted = 0;
 lua_State* volatile g_sigint_L = nullptr;
 
 namespace {
-
-constexpr int kHookCount = 10000;  // instructions between watchdog checks
 
 // Watchdog hook: the exit request, Ctrl-C and the timeout. Once one of them fires, the hook runs
 // at every instruction of the thread and raises again, so pcall cannot swallow it; other threads
@@ -57,7 +53,7 @@ bool regular_hook(const Impl* s) {
 
 void set_regular_hook(lua_State* L, const Impl* s) {
   if (regular_hook(s))
-    lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kHookCount);
+    lua_sethook(L, watchdog_hook, LUA_MASKCOUNT, kBudgetHookEvery);
   else
     lua_sethook(L, nullptr, 0, 0);
 }
@@ -76,7 +72,7 @@ void watchdog_hook(lua_State* L, lua_Debug* ar) {
     arm_now(L, s);
     raise_here(L, "interrupted!");
   }
-  if (s->deadline_active && (s->timed_out || Clock::now() >= s->deadline)) {
+  if (s->budget.timed() && (s->timed_out || s->budget.out_of_time())) {
     s->timed_out = true;
     arm_now(L, s);
     lua_pushfstring(L, "timeout: script exceeded --timeout %f s",
@@ -84,7 +80,8 @@ void watchdog_hook(lua_State* L, lua_Debug* ar) {
     raise_here(L, lua_tostring(L, -1));
   }
   // nothing pending: back to the regular check (after Ctrl-C or an earlier run)
-  if (!regular_hook(s) || lua_gethookmask(L) != LUA_MASKCOUNT || lua_gethookcount(L) != kHookCount)
+  if (!regular_hook(s) || lua_gethookmask(L) != LUA_MASKCOUNT ||
+      lua_gethookcount(L) != kBudgetHookEvery)
     set_regular_hook(L, s);
 }
 

@@ -1,5 +1,6 @@
 // Lua type Atlas (the 864 masks and paths of one gripper) and module xg.atlas.
 #include "scripting/wrap_Atlas.h"
+#include "core/common/search_paths.h"
 #include "core/gripper/gripper.h"
 #include "core/io/image_io.h"
 #include "scripting/modules.h"

@@ -9,11 +9,12 @@
 
 #include "core/common/error.h"
 #include "core/common/launch_env.h"
+#include "core/common/search_paths.h"
 #include "core/dataset/dataset.h"
 #include "core/dataset/label_file.h"
 #include "core/dataset/shard_runs.h"
 #include "core/label/labeler.h"
-#include "scripting/gripper_loader.h"
+#include "loader/gripper_loader.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/wrap_Atlas.h"

@@ -2,10 +2,11 @@
 #include <cstdio>
 #include <set>
 
+#include "core/common/search_paths.h"
 #include "core/gripper/atlas.h"
 #include "core/gripper/check.h"
 #include "core/gripper/spec_gripper.h"
-#include "scripting/gripper_loader.h"
+#include "loader/gripper_loader.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/wrap_Atlas.h"

@@ -5,10 +5,11 @@
 #include <string>
 
 #include "core/common/error.h"
+#include "core/common/search_paths.h"
 #include "core/dataset/dataset.h"
 #include "core/model/model.h"
 #include "core/model/trainer.h"
-#include "scripting/gripper_loader.h"
+#include "loader/gripper_loader.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/wrap_Atlas.h"

@@ -1,8 +1,9 @@
 // Module xg.viz: diagnostic images that are not a method of one type.
 #include <cmath>
 
+#include "core/common/search_paths.h"
 #include "core/dataset/dataset.h"
-#include "scripting/gripper_loader.h"
+#include "loader/gripper_loader.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/wrap_Atlas.h"

@@ -47,8 +47,12 @@ target_link_libraries(xg_viz_tests PRIVATE xg_viz opencv_imgcodecs GTest::gtest_
 add_dependencies(xg_viz_tests xg_core_plugins)
 gtest_discover_tests(xg_viz_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viz)
 
+add_executable(xg_loader_tests loader/test_gripper_loader.cpp loader/test_lua_limits.cpp)
+target_link_libraries(xg_loader_tests PRIVATE xg_gripper_loader PkgConfig::LUA GTest::gtest_main)
+add_dependencies(xg_loader_tests xg_core_plugins)
+gtest_discover_tests(xg_loader_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS loader)
+
 add_executable(xg_scripting_tests
-  scripting/test_gripper_loader.cpp
   scripting/test_bindings.cpp
   scripting/test_state.cpp
   scripting/test_docs.cpp

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/common/build_info.h"
+#include "core/common/path_gate.h"
 
 namespace xg {
 
@@ -63,6 +64,16 @@ std::string find_in_search_roots(const std::string& home, const std::string& rel
     if (std::filesystem::exists(p, ec)) return p.string();
   }
   return {};
+}
+
+std::string cache_dir() {
+  // A sandboxed script keeps its caches inside its --out folder.
+  if (const PathPolicy* policy = path_policy())
+    if (std::string dir = policy->cache_dir(); !dir.empty()) return dir;
+  if (const char* c = std::getenv("XGRASP_CACHE"); c && *c) return c;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/xgrasp";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/xgrasp";
+  return "/tmp/xgrasp-cache";
 }
 
 }  // namespace xg

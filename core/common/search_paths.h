@@ -29,4 +29,9 @@ std::string user_config_dir();
 // The first root/relative that exists, or "" when none does.
 std::string find_in_search_roots(const std::string& home, const std::string& relative);
 
+// The cache folder (atlases under <cache>/atlas): the installed path policy's cache folder when it
+// has one (a sandboxed script's, inside its --out folder; core/common/path_gate.h), else
+// $XGRASP_CACHE, else $XDG_CACHE_HOME/xgrasp, else ~/.cache/xgrasp.
+std::string cache_dir();
+
 }  // namespace xg

@@ -15,7 +15,8 @@ trap 'rm -rf "$T"' EXIT
 fail() { echo "test_install: FAIL: $*" >&2; exit 1; }
 
 cmake --install "$build" --prefix "$T/staged" > "$T/install.log" || fail "cmake --install: $(tail -5 "$T/install.log")"
-for f in bin/xgrasp lib/libxgrasp_core.so lib/libxgrasp.so lib/xgrasp/libxgrasp_lua_model.so \
+for f in bin/xgrasp lib/libxgrasp_core.so lib/libxgrasp.so lib/libxgrasp_gripper_loader.so \
+  lib/xgrasp/libxgrasp_lua_model.so \
   lib/cmake/xgrasp/xgraspConfig.cmake include/xgrasp/xgrasp.h share/xgrasp/scripts/cli/predict.lua \
   share/xgrasp/assets/models/scene share/xgrasp/grippers-urdf/franka/model.urdf; do
   [[ -e "$T/staged/$f" ]] || fail "the install lacks $f"

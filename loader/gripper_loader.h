@@ -1,16 +1,17 @@
 #pragma once
-// Grippers from files. A gripper file is Lua returning a table: a spec (docs/gripper-spec.md) or,
-// when it has a `urdf` field, a URDF sidecar (docs/gripper-urdf.md). Files are evaluated in a
-// fresh, empty Lua state (math, string and table only; no I/O), with an instruction and memory
-// budget, so a gripper file can neither touch the system nor hang.
-#include <lua.hpp>
-
+// Grippers from files (xg_gripper_loader: core and Lua only, used by the scripting state and the
+// C++ API alike). A gripper file is Lua returning a table: a spec (docs/gripper-spec.md) or, when
+// it has a `urdf` field, a URDF sidecar (docs/gripper-urdf.md). Files are evaluated in a fresh,
+// empty Lua state (math, string and table only; no I/O), with an instruction, time and memory
+// budget (lua_limits.h), so a gripper file can neither touch the system nor hang.
 #include <string>
 #include <vector>
 
 #include "core/gripper/gripper.h"
 #include "core/gripper/spec.h"
 #include "core/gripper/urdf_gripper.h"
+
+struct lua_State;
 
 namespace xg::lua {
 

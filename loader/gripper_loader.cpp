@@ -1,21 +1,19 @@
-#include "scripting/gripper_loader.h"
-
-#include "core/common/search_paths.h"
+#include "loader/gripper_loader.h"
 
 #include <lua.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <set>
 
 #include "core/common/error.h"
+#include "core/common/search_paths.h"
 #include "core/gripper/check.h"
 #include "core/gripper/spec_gripper.h"
 #include "core/io/atomic_file.h"
+#include "loader/lua_limits.h"
 
 namespace fs = std::filesystem;
 
@@ -25,46 +23,23 @@ namespace {
 
 constexpr size_t kMaxBytes = 16 << 20;      // memory budget of a gripper file
 constexpr int kMaxInstructions = 10000000;  // instruction budget (count hook)
-constexpr int kHookEvery = 10000;           // instructions between two looks at the budget
 constexpr double kMaxSeconds = 2.0;         // time budget, C functions' time included
 constexpr int kMaxRepeat = 1000000;         // string.rep's count
 
-struct Budget {
-  size_t used = 0;
-  long long instructions = 0;
-  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
-};
-
-void* budget_alloc(void* ud, void* ptr, size_t osize, size_t nsize) {
-  auto* b = static_cast<Budget*>(ud);
-  if (nsize == 0) {
-    b->used -= ptr ? osize : 0;
-    std::free(ptr);
-    return nullptr;
-  }
-  size_t old = ptr ? osize : 0;
-  if (b->used - old + nsize > kMaxBytes) return nullptr;
-  void* out = std::realloc(ptr, nsize);
-  if (out) b->used = b->used - old + nsize;
-  return out;
-}
-
-// Every kHookEvery instructions: the instruction and the time budget. Time catches what the
-// count misses, such as slow C calls (sort with a comparator, long concatenations) in a loop.
+// Every kBudgetHookEvery instructions: the instruction and the time budget (the RunBudget in the
+// state's extra space). Time catches what the count misses, such as slow C calls (sort with a
+// comparator, long concatenations) in a loop.
 void budget_hook(lua_State* L, lua_Debug*) {
-  void* ud = nullptr;
-  lua_getallocf(L, &ud);
-  auto* b = static_cast<Budget*>(ud);
-  b->instructions += kHookEvery;
-  if (b->instructions >= kMaxInstructions) luaL_error(L, "instruction budget exceeded");
-  const std::chrono::duration<double> spent = std::chrono::steady_clock::now() - b->start;
-  if (spent.count() > kMaxSeconds)
+  RunBudget* budget = *static_cast<RunBudget**>(lua_getextraspace(L));
+  if (budget->spend(kBudgetHookEvery)) luaL_error(L, "instruction budget exceeded");
+  if (budget->out_of_time())
     luaL_error(L, "time budget exceeded (%d s for evaluating a gripper file)", int(kMaxSeconds));
 }
 
 // Owns a sandboxed state holding the file's table at index 1.
 struct FileTable {
-  Budget budget;
+  MemoryCap memory{kMaxBytes};
+  RunBudget budget;
   lua_State* L = nullptr;
   ~FileTable() {
     if (L) lua_close(L);
@@ -107,9 +82,10 @@ void restrict_strings(lua_State* L) {
 std::unique_ptr<FileTable> evaluate(const std::string& path, const std::string& what) {
   std::string code = read_file(path, what);
   auto ft = std::make_unique<FileTable>();
-  ft->L = lua_newstate(budget_alloc, &ft->budget);
+  ft->L = lua_newstate(capped_alloc, &ft->memory);
   if (!ft->L) fail(what, " '", path, "': cannot create a Lua state");
   lua_State* L = ft->L;
+  *static_cast<RunBudget**>(lua_getextraspace(L)) = &ft->budget;
   luaL_requiref(L, "_G", luaopen_base, 1);
   luaL_requiref(L, "math", luaopen_math, 1);
   luaL_requiref(L, "string", luaopen_string, 1);
@@ -133,8 +109,8 @@ std::unique_ptr<FileTable> evaluate(const std::string& path, const std::string& 
     fail(what, " '", path, "': ", lua_tostring(L, -1));
   lua_pushvalue(L, env);
   lua_setupvalue(L, -2, 1);
-  ft->budget.start = std::chrono::steady_clock::now();
-  lua_sethook(L, budget_hook, LUA_MASKCOUNT, kHookEvery);
+  ft->budget.start(kMaxSeconds, kMaxInstructions);
+  lua_sethook(L, budget_hook, LUA_MASKCOUNT, kBudgetHookEvery);
   if (lua_pcall(L, 0, 1, 0) != LUA_OK) {
     const char* msg = lua_tostring(L, -1);
     fail(what, " '", path, "': ", msg ? msg : "error object is not a string");

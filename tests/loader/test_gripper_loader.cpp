@@ -1,4 +1,4 @@
-#include "scripting/gripper_loader.h"
+#include "loader/gripper_loader.h"
 
 #include <gtest/gtest.h>
 
