@@ -121,6 +121,10 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
         opt_field_number(L, idx, "segment_height_mm", g.segment_height_m * 1000) / 1000;
     g.step_m = opt_field_number(L, idx, "step_mm", g.step_m * 1000) / 1000;
     g.min_pixels = opt_field_int(L, idx, "geometry_min_pixels", g.min_pixels);
+    g.support_quantile = opt_field_number(L, idx, "support_quantile", g.support_quantile);
+    if (!(g.support_quantile >= 0 && g.support_quantile <= 1))
+      raise_error(L, "Predictor:predict: support_quantile must be in [0, 1], got %f",
+                  g.support_quantile);
     if (!(o.min_agreement >= 0 && o.min_agreement <= 1))
       raise_error(L, "Predictor:predict: min_agreement must be in [0, 1], got %f", o.min_agreement);
   }
@@ -182,6 +186,7 @@ int w_Predictor_predict(lua_State* L) {
     set_number(L, "agreement", r.agreement);
     lua_pushboolean(L, r.geometry_fallback);
     lua_setfield(L, -2, "geometry_fallback");
+    if (r.geometry_fallback) set_number(L, "segment_height_mm", r.segment_height_m * 1000);
   }
   lua_newtable(L);
   set_number(L, "scene", r.scene_ms);
@@ -192,7 +197,12 @@ int w_Predictor_predict(lua_State* L) {
     lua_pushnil(L);
   else
     push_image(L, r.heatmap);
-  return 2;
+  // What the search took for objects (the height segmentation's, when it fell back).
+  if (r.labels.empty())
+    lua_pushnil(L);
+  else
+    push_image(L, r.labels.clone());
+  return 3;
 }
 
 int w_SceneAnalysis_occupancy(lua_State* L) {
@@ -360,7 +370,7 @@ const Function predictor_methods[] = {
      "fallback_no_clearance = true, holes_are_unseen = false, geometry_check = true, "
      "min_agreement = 0.75, "
      "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
-     "geometry_min_pixels = 30, threads = 0}]) -> grasp, heatmap\n"
+     "geometry_min_pixels = 30, support_quantile = 0.9, threads = 0}]) -> grasp, heatmap, labels\n"
      "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "
      "resolution comes from the cache). search and truth run the decision rule with the "
      "gripper's atlas at every stride_px-th pixel of every object (max_points > 0 keeps the "
@@ -375,19 +385,24 @@ const Function predictor_methods[] = {
      "flat_height_mm: below is flat); when their agreement (IoU) is below min_agreement it "
      "searches on the height segmentation instead (segment_height_mm, split at steps over "
      "step_mm, components of geometry_min_pixels or more) and multiplies the scores by the "
-     "agreement. For awp the options are those of "
+     "agreement; both heights rise with the support's own unevenness (the support_quantile of "
+     "the heights of the measured pixels clear of objects, plus 2 mm; 0: fixed heights). For awp "
+     "the options are those of "
      "model:predict (points, heat_blur_px, rank, width_margin, pick, angle_window). grasp = "
      "{method, feasible, "
      "gripper, "
      "point_px = {u, v}, angle_index, angle_deg, width_index, width_mm, score, robustness, "
      "quality, prior, point_feasible, target, pose_world = {position_m, approach, closing, "
      "orientation_xyzw} (the table frame; docs/guide-your-camera.md), pose_camera (with a camera), "
-     "candidates = {top_k distinct grasps, best first}, instances, points_checked, "
-     "feasible_points, clearance_dropped, agreement and geometry_fallback (search), timing_ms = "
+     "candidates = {top_k distinct grasps, best first}, instances (their count), points_checked, "
+     "feasible_points, clearance_dropped, agreement and geometry_fallback (search; with the "
+     "fallback, segment_height_mm: the height it segmented at, raised by the support's measured "
+     "unevenness), timing_ms = "
      "{scene, gripper, total}}; with feasible = "
      "false there is no "
      "point_px and candidates is empty. heatmap: the prior (search) or GPP heatmap (awp), nil "
-     "for truth."},
+     "for truth. labels: the 16-bit instance Image the search ran on (the height "
+     "segmentation's on a geometry fallback), nil for awp."},
     {nullptr, nullptr, nullptr}};
 
 const Function analysis_methods[] = {

@@ -129,6 +129,7 @@ SyntheticSceneOptions synthetic_options(lua_State* L, int idx, const char* who) 
   o.render_camera = opt_field_bool(L, idx, "camera", true);
   o.each_user_object_once = opt_field_bool(L, idx, "each_object_once", false);
   o.rest_pose_rank = opt_field_int(L, idx, "rest_pose", -1);
+  o.realism.enabled = opt_field_bool(L, idx, "realism", false);
   if (lua_istable(L, idx) && lua_getfield(L, idx, "objects") == LUA_TTABLE) {
     for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, -1)); ++k) {
       lua_rawgeti(L, -1, k);
@@ -216,7 +217,7 @@ const Function functions[] = {
     {"synthetic", w_scene_synthetic,
      "xg.scene.synthetic{split = \"train\", seed = 0, max_objects = 3, multi_fraction = 0.4, "
      "size_px = 224, res_mm = 1.5, camera = true, reprojected = false, objects = {Object, ...}, "
-     "each_object_once = false, rest_pose = -1} -> Scene [, Scene]\n"
+     "each_object_once = false, rest_pose = -1, realism = false} -> Scene [, Scene]\n"
      "A rendered table-top scene with 1..max_objects objects (more than one with probability "
      "multi_fraction) from the split's families (\"train\" or \"test\"), deterministic for "
      "the seed; size_px square at res_mm mm/px. camera also renders the perspective RGB-D view "
@@ -226,7 +227,9 @@ const Function functions[] = {
      "the same pixel grid, carrying the first scene's ground-truth object masks. "
      "each_object_once places every one of `objects` once, in order (error when one does not "
      "fit); rest_pose >= 0 rests each object on its stable face of that rank (0 = the most "
-     "probable) instead of a random one."},
+     "probable) instead of a random one. realism draws the table, bin, object and light "
+     "appearance, the sensor model (noise, holes, flying pixels, quantisation) and the camera "
+     "pose (0.4-1.2 m, up to 45 degrees) per scene, as `xgrasp dataset --realism` does."},
     {nullptr, nullptr, nullptr}};
 
 }  // namespace

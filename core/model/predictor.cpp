@@ -51,6 +51,7 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
           maybe_object = analysis.maps.occupancy;
   double agreement = -1;
   bool fallback = false;
+  HeightLevels levels;
   if (check_geometry && o.geometry_check) {
     agreement = geometry_agreement(instances, scene.height, scene.valid, o.geometry).agreement;
     if (agreement < o.min_agreement) {
@@ -60,7 +61,8 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
       // deepest inside their object first (the learned prior is no better than its objects).
       fallback = true;
       instances = instances_from_height(scene.height, scene.valid, o.geometry);
-      cv::Mat above = scene.height > o.geometry.segment_height_m;
+      levels = height_levels(scene.height, scene.valid, o.geometry);
+      cv::Mat above = scene.height > levels.segment_m;
       if (!scene.valid.empty()) above.setTo(0, scene.valid == 0);
       above.convertTo(maybe_object, CV_32F, 1.0 / 255);
       prior = depth_prior(instances);
@@ -93,6 +95,7 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
   r.labels = instances;
   r.agreement = agreement;
   r.geometry_fallback = fallback;
+  r.segment_height_m = fallback ? levels.segment_m : 0;
   r.instances = s.instances;
   r.points_checked = s.points_checked;
   r.feasible_points = s.feasible_points;

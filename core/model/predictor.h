@@ -105,6 +105,9 @@ struct PredictorResult {
   // search: the agreement was below min_agreement, so the search ran on the geometric
   // segmentation and the scores are multiplied by the agreement.
   bool geometry_fallback = false;
+  // With the fallback: the segmentation height it used (HeightLevels::segment_m, metres), raised
+  // above the option's by the support's own unevenness; 0 otherwise.
+  double segment_height_m = 0;
   double scene_ms = 0;    // analyse() (counted in full for each gripper, as if it ran alone)
   double gripper_ms = 0;  // the per-gripper part
   double total_ms = 0;    // scene_ms + gripper_ms

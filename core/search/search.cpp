@@ -41,6 +41,42 @@ void check_geometry(const cv::Mat& height, const cv::Mat& valid, const GeometryO
   if (!(o.step_m > 0)) fail(fn, ": step_m must be > 0, got ", o.step_m * 1000, " mm");
   if (o.min_pixels < 1) fail(fn, ": min_pixels must be >= 1, got ", o.min_pixels);
   if (o.edge_px < 0 || o.edge_px > 10) fail(fn, ": edge_px must be in [0, 10], got ", o.edge_px);
+  if (!(o.support_quantile >= 0 && o.support_quantile <= 1))
+    fail(fn, ": support_quantile must be in [0, 1], got ", o.support_quantile);
+  if (!(o.support_margin_m >= 0 && o.support_margin_m <= 0.05))
+    fail(fn, ": support_margin_m must be in [0, 50] mm, got ", o.support_margin_m * 1000, " mm");
+  if (o.support_gap_px < 0 || o.support_gap_px > 32)
+    fail(fn, ": support_gap_px must be in [0, 32], got ", o.support_gap_px);
+}
+
+// height_levels without the checks (its callers have made them).
+HeightLevels levels_of(const cv::Mat& height, const cv::Mat& valid, const GeometryOptions& o) {
+  HeightLevels l;
+  l.segment_m = o.segment_height_m;
+  l.object_m = o.object_height_m;
+  if (o.support_quantile <= 0) return l;
+  // The support: measured, lower than the object height, and clear of everything higher (an
+  // object's rim slopes down through the band in between).
+  cv::Mat raised = height >= o.object_height_m;
+  if (!valid.empty()) raised &= valid != 0;
+  if (o.support_gap_px > 0) cv::dilate(raised, raised, square(o.support_gap_px));
+  std::vector<float> support;
+  support.reserve(size_t(height.total()));
+  for (int v = 0; v < height.rows; ++v) {
+    const float* h = height.ptr<float>(v);
+    const uint8_t* r = raised.ptr<uint8_t>(v);
+    const uint8_t* m = valid.empty() ? nullptr : valid.ptr<uint8_t>(v);
+    for (int u = 0; u < height.cols; ++u)
+      if ((!m || m[u]) && !r[u] && h[u] < o.object_height_m) support.push_back(h[u]);
+  }
+  if (support.size() < size_t(std::max(o.min_pixels, 1))) return l;
+  const size_t k =
+      std::min(support.size() - 1, size_t(o.support_quantile * double(support.size() - 1) + 0.5));
+  std::nth_element(support.begin(), support.begin() + ptrdiff_t(k), support.end());
+  l.support_m = std::max(0.0, double(support[k]));
+  l.segment_m = std::max(o.segment_height_m, l.support_m + o.support_margin_m);
+  l.object_m = o.object_height_m + (l.segment_m - o.segment_height_m);
+  return l;
 }
 
 }  // namespace
@@ -108,7 +144,8 @@ GeometryAgreement geometry_agreement(const cv::Mat& learned, const cv::Mat& heig
   // an object pixel counts as found when a learned pixel lies within edge_px of it, and a learned
   // pixel as phantom only when no measured pixel above flat_height_m lies within edge_px.
   cv::Mat measured = valid.empty() ? cv::Mat(height.size(), CV_8U, cv::Scalar(255)) : valid != 0;
-  const cv::Mat object = measured & (height > o.object_height_m);
+  const HeightLevels levels = levels_of(height, valid, o);
+  const cv::Mat object = measured & (height > levels.object_m);
   const cv::Mat flat = measured & (height < o.flat_height_m);
   cv::Mat near_learned = learned != 0, near_raised = measured & (height >= o.flat_height_m);
   if (o.edge_px > 0) {
@@ -128,7 +165,8 @@ cv::Mat instances_from_height(const cv::Mat& height, const cv::Mat& valid,
                               const GeometryOptions& o) {
   const char* fn = "instances_from_height";
   check_geometry(height, valid, o, fn);
-  cv::Mat measured_object = height > o.segment_height_m, object;
+  const HeightLevels levels = levels_of(height, valid, o);
+  cv::Mat measured_object = height > levels.segment_m, object;
   if (!valid.empty()) measured_object &= valid != 0;
   // Unmeasured gaps of up to 2 px between object pixels (a sparse cloud's sampling, dropouts) are
   // object too: a closing, kept to the unmeasured pixels. Their heights are unknown, so only the
@@ -153,7 +191,7 @@ cv::Mat instances_from_height(const cv::Mat& height, const cv::Mat& valid,
   InstanceOptions io;
   io.min_pixels = o.min_pixels;
   cv::Mat labels = instances_from_maps(occupancy, separation, io);
-  // A component that nowhere stands object_height_m above the plane is the support's
+  // A component that nowhere stands the object height above the plane is the support's
   // unevenness (a warped bin floor, a plane fitted a few millimetres off), not an object.
   double max_label = 0;
   cv::minMaxLoc(labels, nullptr, &max_label);
@@ -166,13 +204,18 @@ cv::Mat instances_from_height(const cv::Mat& height, const cv::Mat& valid,
   std::vector<uint16_t> relabel(top.size(), 0);
   uint16_t next = 0;
   for (size_t l = 1; l < top.size(); ++l)
-    if (top[l] > o.object_height_m) relabel[l] = ++next;
+    if (top[l] > levels.object_m) relabel[l] = ++next;
   for (int v = 0; v < labels.rows; ++v)
     for (int u = 0; u < labels.cols; ++u) {
       uint16_t& l = labels.at<uint16_t>(v, u);
       l = relabel[l];
     }
   return labels;
+}
+
+HeightLevels height_levels(const cv::Mat& height, const cv::Mat& valid, const GeometryOptions& o) {
+  check_geometry(height, valid, o, "height_levels");
+  return levels_of(height, valid, o);
 }
 
 cv::Mat depth_prior(const cv::Mat& instances) {

@@ -71,7 +71,31 @@ struct GeometryOptions {
   int min_pixels = 30;
   // geometry_agreement's tolerance at object edges, in pixels (see GeometryAgreement).
   int edge_px = 2;
+  // The support's own unevenness, measured (height_levels): the measured pixels lower than
+  // object_height_m and more than support_gap_px from any pixel higher than that are the
+  // support, and the support_quantile of their heights plus support_margin_m is the least
+  // segmentation height; object_height_m keeps its distance above it. A bin floor that curves up
+  // to its walls, a sensor's low-frequency error or its noise at range stand that high, and
+  // would otherwise join objects and each other. support_quantile 0: the fixed heights.
+  double support_quantile = 0.9;
+  double support_margin_m = 0.002;
+  int support_gap_px = 3;
 };
+
+// The heights the geometry decides with, for one scene (height_levels).
+struct HeightLevels {
+  double support_m = 0;  // the support's heights at support_quantile (0: no support measured)
+  double segment_m = 0;  // instances_from_height: object above this...
+  double object_m = 0;   // ...where it rises above this somewhere; geometry_agreement's object
+};
+
+// The levels for `height` (CV_32F metres above the plane) on the pixels where `valid` (CV_8U,
+// may be empty: all) is nonzero: segment_m = max(segment_height_m, support_m +
+// support_margin_m), object_m = object_height_m raised by as much as segment_m was. On a clean
+// render (a flat support at 0) they are the options' own heights. Throws xg::Error as
+// geometry_agreement does.
+HeightLevels height_levels(const cv::Mat& height, const cv::Mat& valid,
+                           const GeometryOptions& options = {});
 
 struct GeometryAgreement {
   // Intersection over union of the learned objects and the geometry's, over the decided
@@ -96,10 +120,10 @@ GeometryAgreement geometry_agreement(const cv::Mat& learned, const cv::Mat& heig
                                      const cv::Mat& valid, const GeometryOptions& options = {});
 
 // Instance labels (CV_16U, 1..n) from the measured heights alone: measured pixels higher than
-// segment_height_m (and unmeasured gaps of up to 2 px between them), split at height steps over
-// step_m (instances_from_maps with the steps as the separation), components of fewer than
-// min_pixels or nowhere higher than object_height_m dropped. No learning, no torch: under a
-// millisecond at 224 x 224.
+// the segmentation height of height_levels (and unmeasured gaps of up to 2 px between them), split
+// at height steps over step_m (instances_from_maps with the steps as the separation), components of
+// fewer than min_pixels or nowhere higher than its object height dropped. No learning, no torch:
+// under a millisecond at 224 x 224.
 cv::Mat instances_from_height(const cv::Mat& height, const cv::Mat& valid,
                               const GeometryOptions& options = {});
 

@@ -26,6 +26,7 @@ local opt = cli.parse({
     { "seed", arg = "S", help = "first scene seed (scene k uses seed + k)", default = 1000, type = "integer", min = 0 },
     { "split", arg = "NAME", help = "object set: test or train", default = "test", choices = { "test", "train" } },
     { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 20 },
+    { "realism", help = "draw each scene's appearance, sensor model and camera pose as `dataset --realism` does (the camera view then has real sensors' noise, holes and tilts)", flag = true },
     { "no-bound", help = "skip the exhaustive search on the true masks ('bound')", flag = true },
     { "out", arg = "FILE", help = "write the report as JSON" },
     { "min-success", arg = "F", help = "exit with status 1 when the overall success (every view) is below F", type = "number", min = 0, max = 1 },
@@ -62,7 +63,8 @@ local options = predictors.options(opt, { top_k = 1 })
 local bar = progress.new(opt.scenes * #grippers * #views, "evaluate", "grasps")
 for k = 0, opt.scenes - 1 do
   local canonical, camera = xg.scene.synthetic({ seed = opt.seed + k, split = opt.split,
-    max_objects = opt.max_objects, res_mm = res_mm, camera = want_camera, reprojected = want_camera })
+    max_objects = opt.max_objects, res_mm = res_mm, camera = want_camera, reprojected = want_camera,
+    realism = opt.realism or nil })
   local scenes = { canonical = canonical, camera = camera }
   local bound_analysis = bound and bound:analyse(canonical)
   for _, g in ipairs(grippers) do
@@ -102,6 +104,7 @@ end
 bar:finish()
 
 local report = { settings = predictors.settings(opt), split = opt.split, scenes = opt.scenes, seed = opt.seed,
+  realism = opt.realism or nil,
   max_objects = opt.max_objects, views = {} }
 local worst = 1
 for _, view in ipairs(views) do

@@ -33,6 +33,8 @@ function M.with(options)
     { "point-window", arg = "STEPS", help = "search: score averaged over the candidate grid points this many steps around (0: the point alone)", default = s.point_window, type = "integer", min = 0, max = 4 },
     { "collision-threshold", arg = "P", help = "search: R1 also against pixels whose predicted occupancy exceeds P (1: off; the instances are occupancy > 0.5)", default = s.collision_threshold, type = "number", min = 0, max = 1 },
     { "holes-are-unseen", help = "search: every pixel without a height measurement is unseen space (an obstacle in every pass, never a target); by default only unmeasured regions that reach the canvas edge are, and smaller holes are kept clear of but may be crossed in the no-clearance fallback", flag = true },
+    { "min-agreement", arg = "A", help = "search: below this agreement (IoU) of the scene network's objects with the measured heights, search the height segmentation instead (1: always; 0: never)", type = "number", min = 0, max = 1 },
+    { "support-quantile", arg = "Q", help = "search, height segmentation: the segmentation height rises to this quantile of the support's measured heights + 2 mm (0: fixed heights)", type = "number", min = 0, max = 1 },
     { "no-fallback", help = "search: when none of the --max-points has a feasible action with the clearance, say so (by default every other candidate is checked, then the instances without clearance)", flag = true },
     { "width-window", arg = "STEPS", help = "search: robustness window, width steps either side", default = s.width_window, type = "integer", min = 0, max = 11 },
     { "angle-window", arg = "STEPS", help = "angle steps (5°) either side: search robustness window (default " .. s.angle_window .. "), awp pick window (default " .. a.angle_window .. ")", type = "integer", min = 0, max = 35 },
@@ -82,6 +84,8 @@ function M.options(opt, extra)
     o.fallback_all_points = not opt.no_fallback
     o.fallback_no_clearance = not opt.no_fallback
     o.holes_are_unseen = opt.holes_are_unseen or nil
+    o.min_agreement = opt.min_agreement
+    o.support_quantile = opt.support_quantile
   end
   o.angle_window = opt.angle_window or o.angle_window
   for k, v in pairs(extra or {}) do o[k] = v end

@@ -12,11 +12,13 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 --     reaching the canvas edge is an obstacle for it too, which leaves arc-shelf few grasps)
 --   search (the default predictor)                                      28.6 % (6 of 21)
 --   (awp 4.8 %, analytic_pcl 14.3 %: no floor)
+-- and on 2026-12-25, with the height segmentation's levels raised by the support's measured
+-- unevenness (core/search/search.h, height_levels): search 33.3 % (7 of 21), the rest unchanged.
 -- Each floor is the measured rate less a margin of 3 trials (14 points), at least 0. Raise them
--- as the work of issue 31 lands (its goal: search >= 90 %, within 5 points of the rule).
+-- as the work on real frames lands (the goal: search >= 90 %, within 5 points of the rule).
 local FLOORS = {
   rule = 0.62,
-  search = 0.14,
+  search = 0.19,
 }
 
 local dir = os.getenv("XGRASP_REAL_DIR")

@@ -45,9 +45,19 @@ do
   -- Another scene's objects: they disagree with these heights, so the search runs on the height
   -- segmentation, says so, finds the objects there and the scores carry the agreement.
   local other = xg.scene.synthetic({ split = "test", seed = 4322, camera = false })
-  local geo = p:predict(scene, atlas, { analysis = p:analyse(other) })
+  local geo, _, labels = p:predict(scene, atlas, { analysis = p:analyse(other) })
   H.expect(geo.agreement < 0.75, "another scene's objects: agreement " .. tostring(geo.agreement))
   C.eq(geo.geometry_fallback, true, "another scene's objects: geometry fallback")
+  -- The labels returned are the height segmentation's: on a render's flat support at the fixed
+  -- 5 mm, and the grasp's target is one of them.
+  C.eq(geo.segment_height_mm, 5, "render: the fixed segmentation height")
+  H.expect(labels and labels:width() == scene:width(), "predict returns the labels it searched")
+  C.eq(labels:get(geo.point_px[1], geo.point_px[2]) ~= 0, true, "the grasp centre is on a searched instance")
+  C.eq(labels:max(), geo.instances, "labels 1..instances")
+  local _, _, mine = p:predict(scene, atlas, { analysis = a })
+  C.eq(mine:max(), select(2, a:instances()), "without a fallback: the analysis' own instances")
+  local ok4, err4 = pcall(p.predict, p, scene, atlas, { support_quantile = -0.5 })
+  H.expect(not ok4 and tostring(err4):find("support_quantile must be in [0, 1]", 1, true), "support_quantile checked")
   H.expect(geo.feasible, "the height segmentation has a grasp")
   H.expect(geo.score <= geo.agreement + 1e-6, "fallback scores times the agreement")
   H.expect(xg.label.rule(atlas):check(scene, geo.point_px[1], geo.point_px[2], geo.angle_index,

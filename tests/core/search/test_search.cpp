@@ -523,6 +523,54 @@ TEST(Search, InstancesFromHeightSplitAtStepsAndDropBumps) {
   EXPECT_THROW(instances_from_height(cv::Mat(4, 4, CV_8U), cv::Mat()), Error);
 }
 
+TEST(Search, HeightLevelsRiseWithTheSupportsOwnUnevenness) {
+  cv::Mat height(80, 100, CV_32F, cv::Scalar(0)), valid(80, 100, CV_8U, cv::Scalar(255));
+  height(cv::Rect(20, 20, 20, 20)).setTo(0.03);  // a box on a clean, flat support
+  GeometryOptions o;
+  HeightLevels flat = height_levels(height, valid, o);
+  EXPECT_DOUBLE_EQ(flat.support_m, 0);
+  EXPECT_DOUBLE_EQ(flat.segment_m, o.segment_height_m);  // a render: the options' own heights
+  EXPECT_DOUBLE_EQ(flat.object_m, o.object_height_m);
+  // The floor curving up to a wall: its last 30 columns stand 8 mm high, and a box straddles
+  // the rise. With the fixed 5 mm the box and the rise are one object; measured, the support
+  // stands 8 mm high at its 90th percentile, the segmentation rises above it and finds the box.
+  cv::Mat bin(80, 100, CV_32F, cv::Scalar(0));
+  bin.colRange(70, 100).setTo(0.008);
+  bin(cv::Rect(60, 30, 20, 20)).setTo(0.02);  // a step of 12 mm to the rise: no split
+  const HeightLevels raised = height_levels(bin, valid, o);
+  EXPECT_NEAR(raised.support_m, 0.008, 1e-6);
+  EXPECT_NEAR(raised.segment_m, 0.008 + o.support_margin_m, 1e-6);
+  EXPECT_NEAR(raised.object_m, o.object_height_m + raised.segment_m - o.segment_height_m, 1e-6);
+  const cv::Mat l = instances_from_height(bin, valid, o);
+  double n = 0;
+  cv::minMaxLoc(l, nullptr, &n);
+  EXPECT_EQ(n, 1);
+  EXPECT_EQ(cv::countNonZero(l), 400);  // the box, all of it and nothing else
+  GeometryOptions fixed = o;
+  fixed.support_quantile = 0;
+  EXPECT_DOUBLE_EQ(height_levels(bin, valid, fixed).segment_m, o.segment_height_m);
+  const cv::Mat merged = instances_from_height(bin, valid, fixed);
+  EXPECT_GT(cv::countNonZero(merged), 2000);  // the rise joined the box
+  // geometry_agreement decides object with the raised height too: the rise is no object.
+  cv::Mat box_only(80, 100, CV_8U, cv::Scalar(0));
+  box_only(cv::Rect(60, 30, 20, 20)).setTo(1);
+  EXPECT_GT(geometry_agreement(box_only, bin, valid, o).agreement, 0.9);
+  // Unmeasured pixels are no support: the same floor with the rise unmeasured stays flat.
+  cv::Mat unmeasured_rise = valid.clone();
+  unmeasured_rise.colRange(80, 100).setTo(0);
+  bin.colRange(80, 100).setTo(0.5);  // garbage where nothing was measured
+  EXPECT_LT(height_levels(bin, unmeasured_rise, o).support_m, 0.0081);
+  GeometryOptions bad = o;
+  bad.support_quantile = 1.5;
+  EXPECT_THROW(height_levels(bin, valid, bad), Error);
+  bad = o;
+  bad.support_margin_m = -0.001;
+  EXPECT_THROW(instances_from_height(bin, valid, bad), Error);
+  bad = o;
+  bad.support_gap_px = 40;
+  EXPECT_THROW(geometry_agreement(box_only, bin, valid, bad), Error);
+}
+
 TEST(Search, DepthPriorIsOneAtEveryInstancesDeepestPixel) {
   cv::Mat l(60, 80, CV_16U, cv::Scalar(0));
   cv::rectangle(l, cv::Rect(5, 5, 41, 41), cv::Scalar(1), cv::FILLED);  // deepest: 21 px in
