@@ -1,5 +1,8 @@
 // Lua type Atlas (the 864 masks and paths of one gripper) and module xg.atlas.
 #include "scripting/wrap_Atlas.h"
+
+#include <cmath>
+
 #include "core/common/search_paths.h"
 #include "core/gripper/gripper.h"
 #include "core/io/image_io.h"
@@ -40,6 +43,15 @@ int w_Atlas_width_mm(lua_State* L) {
   const Atlas& a = check(L, 1);
   const int j = check_int_arg(L, 2, "Atlas:width_mm", "width index", 0, kNumWidths - 1);
   lua_pushnumber(L, a.width_m(j) * 1000);
+  return 1;
+}
+int w_Atlas_nearest_width_index(lua_State* L) {
+  const Atlas& a = check(L, 1);
+  const double width_mm = luaL_checknumber(L, 2);
+  if (!std::isfinite(width_mm))
+    return raise_error(L, "Atlas:nearest_width_index: width %f mm is not a finite number",
+                       width_mm);
+  lua_pushinteger(L, nearest_width_index(width_mm, a.w_min_m() * 1000, a.w_max_m() * 1000));
   return 1;
 }
 int w_Atlas_angle_deg(lua_State* L) {
@@ -102,6 +114,11 @@ const Function methods[] = {
     {"width_mm", w_Atlas_width_mm,
      "atlas:width_mm(j) -> number\n"
      "The opening W(j) in mm of width index j in [0, 12) (j = 0: w_min, 11: w_max)."},
+    {"nearest_width_index", w_Atlas_nearest_width_index,
+     "atlas:nearest_width_index(width_mm) -> integer\n"
+     "The width index j in [0, 12) whose W(j) is nearest to width_mm: a tie goes to the wider "
+     "index, a width outside [w_min, w_max] to the nearest end (as GR-ConvNet's predicted width "
+     "is mapped). Error for NaN or infinity."},
     {"angle_deg", w_Atlas_angle_deg,
      "atlas:angle_deg(i) -> number\n"
      "The angle 5 * i in degrees of angle index i in [0, 72), counter-clockwise as seen in the "

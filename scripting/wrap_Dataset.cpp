@@ -6,6 +6,8 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <tuple>
+#include <vector>
 
 #include "core/common/error.h"
 #include "core/common/launch_env.h"
@@ -18,6 +20,7 @@
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/wrap_Atlas.h"
+#include "scripting/wrap_Dataset.h"
 #include "scripting/wrap_Scene.h"
 
 namespace xg::lua {
@@ -25,7 +28,6 @@ namespace xg::lua {
 namespace {
 
 constexpr const char* kDatasetType = "Dataset";
-constexpr const char* kRuleType = "RuleAtlas";
 
 struct DatasetJob {
   std::string dir;
@@ -362,6 +364,28 @@ int w_RuleAtlas_label(lua_State* L) {
   return 1;
 }
 
+// The rule's action set at pixel (u, v) of s, against the object the point belongs to (the
+// nearest), as the labels are made; errors name `who`.
+struct RuleAtPoint {
+  ActionSet set;
+  int target = 0;
+};
+RuleAtPoint rule_at_pixel(lua_State* L, const RuleAtlas& r, const Scene& s, int u, int v,
+                          const char* who) {
+  RuleAtPoint out;
+  catch_except(L, [&] {
+    if (!s.has_ground_truth()) fail(who, ": scene '", s.name, "' has no object masks");
+    if (std::abs(s.m_per_px - r.m_per_px()) > 1e-12)
+      fail(who, ": scene at ", s.m_per_px * 1000, " mm/px, atlas at ", r.m_per_px() * 1000,
+           " mm/px");
+    const auto pts = assign_targets(s.objects, {{u, v}});
+    out.set = label_points(r, s.objects, pts, 1).front();
+    out.target = pts.front().target;
+    return 0;
+  });
+  return out;
+}
+
 int w_RuleAtlas_check(lua_State* L) {
   RuleAtlas& r = check_rule(L, 1);
   Scene& s = check_scene(L, 2);
@@ -369,20 +393,17 @@ int w_RuleAtlas_check(lua_State* L) {
   const int i = check_int_arg(L, 5, who, "angle index", 0, kNumAngles - 1);
   const int j = check_int_arg(L, 6, who, "width index", 0, kNumWidths - 1);
   const std::pair<int, int> pixel = check_pixel_args(L, 3, who, s.cols(), s.rows());
-  const int u = pixel.first, v = pixel.second;
-  ActionSet set;
-  catch_except(L, [&] {
-    if (!s.has_ground_truth()) fail("RuleAtlas:check: scene '", s.name, "' has no object masks");
-    if (std::abs(s.m_per_px - r.m_per_px()) > 1e-12)
-      fail("RuleAtlas:check: scene at ", s.m_per_px * 1000, " mm/px, atlas at ",
-           r.m_per_px() * 1000, " mm/px");
-    auto pts = assign_targets(s.objects, {{int(u), int(v)}});
-    set = label_points(r, s.objects, pts, 1).front();
-    return 0;
-  });
-  lua_pushboolean(L, set.test(int(i), int(j)));
-  lua_pushinteger(L, set.count());
-  return 2;
+  const RuleAtPoint at = rule_at_pixel(L, r, s, pixel.first, pixel.second, who);
+  lua_createtable(L, 0, 3);
+  lua_pushboolean(L, at.set.test(i, j));
+  lua_setfield(L, -2, "passes");
+  set_int(L, "feasible_actions", at.set.count());
+  set_int(L, "target", at.target);
+  return 1;
+}
+
+int w_RuleAtlas_check_all(lua_State* L) {
+  return push_rule_actions(L, "RuleAtlas:check_all");
 }
 
 const Function dataset_methods[] = {
@@ -444,10 +465,18 @@ const Function rule_methods[] = {
      "centres). feasible lists each point's feasible action count. Error when the scene has no "
      "masks or another resolution than the atlas."},
     {"check", w_RuleAtlas_check,
-     "rule:check(scene, u, v, i, j) -> passes, feasible\n"
-     "The decision rule for action (angle index i, width index j) at pixel (u, v), against the "
-     "object the point belongs to (the nearest), as the labels are made: whether it passes, and "
-     "how many actions pass there."},
+     "rule:check(scene, u, v, i, j) -> {passes, feasible_actions, target}\n"
+     "The decision rule for action (angle index i, width index j) at pixel (u, v) of a scene "
+     "with object masks, against the object the point belongs to (the nearest), as the labels "
+     "are made: passes (boolean: whether this action passes R1-R3), feasible_actions (how many "
+     "of the 864 actions pass there) and target (the object label the rule judged against). "
+     "Error when the scene has no masks or another resolution than the atlas."},
+    {"check_all", w_RuleAtlas_check_all,
+     "rule:check_all(scene, u, v) or (scene, {u, v}) -> feasible, q\n"
+     "The decision rule for all 864 actions at pixel (u, v), in one pass (rule:check computes "
+     "the same set for one action): feasible[a + 1] (boolean) and q[a + 1] (quality, 0 when "
+     "infeasible) for action a = angle_index * 12 + width_index, the row order of "
+     "model:embeddings. The same as xg.viz.action_labels(rule, scene, u, v)."},
     {nullptr, nullptr, nullptr}};
 const Function label_functions[] = {
     {"rule", w_label_rule,
@@ -455,6 +484,33 @@ const Function label_functions[] = {
     {nullptr, nullptr, nullptr}};
 
 }  // namespace
+
+int push_rule_actions(lua_State* L, const char* who) {
+  const RuleAtlas& rule = check_type<const RuleAtlas>(L, 1, kRuleType);
+  const Scene& s = check_scene(L, 2);
+  int u = 0, v = 0;
+  if (lua_istable(L, 3)) {
+    lua_rawgeti(L, 3, 1);
+    lua_rawgeti(L, 3, 2);
+    std::tie(u, v) = check_pixel_args(L, -2, who, s.cols(), s.rows());
+    lua_pop(L, 2);
+  } else {
+    std::tie(u, v) = check_pixel_args(L, 3, who, s.cols(), s.rows());
+  }
+  const ActionSet set = rule_at_pixel(L, rule, s, u, v, who).set;
+  const std::vector<float> q = action_qualities(set);
+  lua_createtable(L, kNumActions, 0);
+  for (int a = 0; a < kNumActions; ++a) {
+    lua_pushboolean(L, set.test(a / kNumWidths, a % kNumWidths));
+    lua_rawseti(L, -2, a + 1);
+  }
+  lua_createtable(L, kNumActions, 0);
+  for (int a = 0; a < kNumActions; ++a) {
+    lua_pushnumber(L, q[size_t(a)]);
+    lua_rawseti(L, -2, a + 1);
+  }
+  return 2;
+}
 
 void open_dataset(lua_State* L) {
   register_type(L, kDatasetType, dataset_methods,

@@ -8,6 +8,7 @@
 #include "core/model/grconvnet.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
+#include "scripting/trainer_options.h"
 #include "scripting/wrap_Atlas.h"
 #include "scripting/wrap_Image.h"
 #include "scripting/wrap_Scene.h"
@@ -170,22 +171,10 @@ void push_epoch(lua_State* L, const GrConvEpochStats& e) {
 }
 
 int w_grconvnet_train(lua_State* L) {
-  check_table_arg(L, 1);
-  GrConvTrainOptions o;
-  o.data_dir = opt_path_field(L, 1, "data", false);
-  o.out_dir = opt_path_field(L, 1, "out", true);
-  if (o.data_dir.empty() || o.out_dir.empty())
-    return raise_error(L, "xg.grconvnet.train: 'data' and 'out' are required");
-  o.gripper = opt_field_string(L, 1, "gripper", o.gripper);
-  o.epochs = opt_field_int(L, 1, "epochs", o.epochs);
-  o.batch = opt_field_int(L, 1, "batch", o.batch);
-  o.learning_rate = opt_field_number(L, 1, "lr", o.learning_rate);
-  o.val_fraction = opt_field_number(L, 1, "val_fraction", o.val_fraction);
-  o.seed = opt_field_seed(L, 1, "seed");
-  o.threads = opt_field_int(L, 1, "threads", o.threads);
-  o.resume = opt_field_bool(L, 1, "resume", false);
-  o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
   const char* who = "xg.grconvnet.train";
+  GrConvTrainOptions o;
+  read_trainer_options(L, 1, who, o);
+  o.gripper = opt_field_string(L, 1, "gripper", o.gripper);
   return run_trainer(
       L, who,
       [&](int progress_ref, const auto& on_epoch) {

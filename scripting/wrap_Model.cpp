@@ -12,6 +12,7 @@
 #include "loader/gripper_loader.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
+#include "scripting/trainer_options.h"
 #include "scripting/wrap_Atlas.h"
 #include "scripting/wrap_Image.h"
 #include "scripting/wrap_Scene.h"
@@ -240,21 +241,11 @@ void push_epoch(lua_State* L, const EpochStats& e) {
 }
 
 int w_model_train(lua_State* L) {
-  check_table_arg(L, 1);
+  const char* who = "xg.model.train";
   TrainOptions o;
-  o.data_dir = opt_path_field(L, 1, "data", false);
-  o.out_dir = opt_path_field(L, 1, "out", true);
-  if (o.data_dir.empty() || o.out_dir.empty())
-    return raise_error(L, "xg.model.train: 'data' and 'out' are required");
-  o.epochs = opt_field_int(L, 1, "epochs", o.epochs);
-  o.learning_rate = opt_field_number(L, 1, "lr", o.learning_rate);
+  read_trainer_options(L, 1, who, o);
   o.margin = opt_field_number(L, 1, "margin", o.margin);
   o.points_per_scene = opt_field_int(L, 1, "points_per_scene", o.points_per_scene);
-  o.val_fraction = opt_field_number(L, 1, "val_fraction", o.val_fraction);
-  o.seed = opt_field_seed(L, 1, "seed");
-  o.threads = opt_field_int(L, 1, "threads", 0);
-  o.resume = opt_field_bool(L, 1, "resume", false);
-  o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
   o.labels = opt_field_string(L, 1, "labels", o.labels);
   o.gripper_channels = opt_field_string(L, 1, "gripper_channels", o.gripper_channels);
   o.awp_aligned = opt_field_bool(L, 1, "awp_aligned", o.awp_aligned);
@@ -280,7 +271,6 @@ int w_model_train(lua_State* L) {
     return raise_error(L, "xg.model.train: 'grippers' must be a list of gripper names");
   }
   lua_pop(L, 1);
-  const char* who = "xg.model.train";
   const std::string home = home_dir(L);
   std::vector<std::shared_ptr<Atlas>> atlases;
   return run_trainer(

@@ -13,6 +13,7 @@
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/state.h"
+#include "scripting/trainer_options.h"
 #include "scripting/wrap_Atlas.h"
 #include "scripting/wrap_Image.h"
 #include "scripting/wrap_Scene.h"
@@ -310,26 +311,11 @@ void push_epoch(lua_State* L, const SceneNetEpochStats& e) {
 
 int w_predictor_train(lua_State* L) {
   const char* who = "xg.predictor.train";
-  check_table_arg(L, 1);
   SceneNetTrainOptions o;
-  o.data_dir = opt_path_field(L, 1, "data", false);
-  o.out_dir = opt_path_field(L, 1, "out", true);
-  if (o.data_dir.empty() || o.out_dir.empty())
-    return raise_error(L, "%s: 'data' and 'out' are required", who);
-  // The checkpoint folders beside out go through the same gate.
-  check_path_allowed(L, o.out_dir + ".checkpoint", true);
-  check_path_allowed(L, o.out_dir + ".checkpoint.part", true);
-  o.epochs = opt_field_int(L, 1, "epochs", o.epochs);
-  o.batch = opt_field_int(L, 1, "batch", o.batch);
-  o.learning_rate = opt_field_number(L, 1, "lr", o.learning_rate);
-  o.val_fraction = opt_field_number(L, 1, "val_fraction", o.val_fraction);
+  read_trainer_options(L, 1, who, o);
   o.camera_views = opt_field_number(L, 1, "camera_views", o.camera_views);
   o.colour_dropout = opt_field_number(L, 1, "colour_dropout", o.colour_dropout);
   o.colour_jitter = opt_field_number(L, 1, "colour_jitter", o.colour_jitter);
-  o.seed = opt_field_seed(L, 1, "seed");
-  o.threads = opt_field_int(L, 1, "threads", o.threads);
-  o.resume = opt_field_bool(L, 1, "resume", false);
-  o.max_scenes = opt_field_int(L, 1, "max_scenes", -1);
   o.micro_batch = opt_field_int(L, 1, "micro_batch", 0);
   o.rank_timeout_s = opt_field_number(L, 1, "rank_timeout", o.rank_timeout_s);
   // Data-parallel when the launcher set torchrun's variables (WORLD_SIZE, RANK, MASTER_ADDR, ...).

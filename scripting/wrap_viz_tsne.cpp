@@ -6,16 +6,13 @@
 // jumps over a live C++ object.
 #include <cmath>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include "core/common/error.h"
-#include "core/label/labeler.h"
-#include "core/label/rule.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
+#include "scripting/wrap_Dataset.h"
 #include "scripting/wrap_Image.h"
-#include "scripting/wrap_Scene.h"
 #include "scripting/wrap_Tensor.h"
 #include "viz/scatter.h"
 #include "viz/tsne.h"
@@ -23,8 +20,6 @@
 namespace xg::lua {
 
 namespace {
-
-constexpr const char* kRuleType = "RuleAtlas";  // wrap_Dataset.cpp
 
 // ---- option readers that throw (fn names the binding in messages) ----
 
@@ -291,40 +286,7 @@ int w_viz_scatter(lua_State* L) {
 // ---- xg.viz.action_labels ----
 
 int w_viz_action_labels(lua_State* L) {
-  const RuleAtlas& rule = check_type<const RuleAtlas>(L, 1, kRuleType);
-  const Scene& s = check_scene(L, 2);
-  int u = 0, v = 0;
-  if (lua_istable(L, 3)) {
-    lua_rawgeti(L, 3, 1);
-    lua_rawgeti(L, 3, 2);
-    std::tie(u, v) = check_pixel_args(L, -2, "xg.viz.action_labels", s.cols(), s.rows());
-    lua_pop(L, 2);
-  } else {
-    std::tie(u, v) = check_pixel_args(L, 3, "xg.viz.action_labels", s.cols(), s.rows());
-  }
-  ActionSet set;
-  std::vector<float> q;
-  catch_except(L, [&] {
-    if (!s.has_ground_truth())
-      fail("xg.viz.action_labels: scene '", s.name, "' has no object masks");
-    if (std::abs(s.m_per_px - rule.m_per_px()) > 1e-12)
-      fail("xg.viz.action_labels: scene at ", s.m_per_px * 1000, " mm/px, atlas at ",
-           rule.m_per_px() * 1000, " mm/px");
-    set = label_points(rule, s.objects, assign_targets(s.objects, {{int(u), int(v)}}), 1).front();
-    q = action_qualities(set);
-    return 0;
-  });
-  lua_createtable(L, kNumActions, 0);
-  for (int a = 0; a < kNumActions; ++a) {
-    lua_pushboolean(L, set.test(a / kNumWidths, a % kNumWidths));
-    lua_rawseti(L, -2, a + 1);
-  }
-  lua_createtable(L, kNumActions, 0);
-  for (int a = 0; a < kNumActions; ++a) {
-    lua_pushnumber(L, q[size_t(a)]);
-    lua_rawseti(L, -2, a + 1);
-  }
-  return 2;
+  return push_rule_actions(L, "xg.viz.action_labels");
 }
 
 const Function functions[] = {

@@ -12,11 +12,17 @@
 
 namespace xg {
 
-// Action space (DESIGN.md): 72 angles (5 degrees apart, full circle) x 12 widths.
+// Action space (docs/design.md "Action space"): 72 angles (5 degrees apart, full circle) x 12
+// widths.
 inline constexpr int kNumAngles = 72;
 inline constexpr int kNumWidths = 12;
 inline constexpr int kNumActions = kNumAngles * kNumWidths;
 inline constexpr double kAngleStepDeg = 5.0;
+
+// The width index j in [0, 12) whose W(j) = w_min + j/11 (w_max - w_min) is nearest to width
+// (any one unit for all three): round((width - w_min) / (w_max - w_min) * 11), a tie going to
+// the wider index, clamped to [0, 11]; 0 when w_max <= w_min or width is not finite.
+int nearest_width_index(double width, double w_min, double w_max);
 
 // A square sampling grid in the gripper frame: `size` cells (odd), each `cell_m` wide, cell
 // (x, y) centred at ((x - c) * cell_m, (c - y) * cell_m) with c = (size - 1) / 2; rows go down.

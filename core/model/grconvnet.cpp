@@ -144,12 +144,6 @@ int grconv_angle_index(double theta_rad) {
   return int(((i % kNumAngles) + kNumAngles) % kNumAngles);
 }
 
-int nearest_width_index(double width, double w_min, double w_max) {
-  if (!(w_max > w_min) || !std::isfinite(width)) return 0;
-  const long j = std::lround((width - w_min) / (w_max - w_min) * (kNumWidths - 1));
-  return int(std::clamp<long>(j, 0, kNumWidths - 1));
-}
-
 GrConvTarget grconv_point_target(const ActionSet& f, double w_min_mm, double w_max_mm) {
   GrConvTarget t;
   int best = -1;

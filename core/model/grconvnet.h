@@ -122,9 +122,7 @@ std::array<double, 2> grconv_encode_angle(double theta_rad);
 double grconv_decode_angle(double cos2, double sin2);
 // The nearest of the 72 angle indices (5° steps) to θ in radians, in [0, 72).
 int grconv_angle_index(double theta_rad);
-// The width index j in [0, 12) whose W(j) = w_min + j/11 (w_max - w_min) is nearest to width
-// (any one unit for all three); 0 when w_max <= w_min.
-int nearest_width_index(double width, double w_min, double w_max);
+// (nearest_width_index, the predicted width's index: core/gripper/gripper.h)
 
 // The training target at one labelled point of the training gripper (range w_min_mm..w_max_mm):
 // positive when the point has a feasible action. The best action is the one of highest quality q,

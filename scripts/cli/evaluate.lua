@@ -89,11 +89,11 @@ for k = 0, opt.scenes - 1 do
       s.n = s.n + 1
       s.ms[#s.ms + 1] = grasp.timing_ms.total
       if grasp.feasible then
-        local ok, feasible = g.rule:check(canonical, grasp.point_px[1], grasp.point_px[2],
-          grasp.angle_index, grasp.width_index)
-        if ok then s.ok = s.ok + 1 end
-        if feasible > 0 then s.point_ok = s.point_ok + 1 end
-        s.chance = s.chance + feasible / 864
+        local c = g.rule:check(canonical, grasp.point_px[1], grasp.point_px[2], grasp.angle_index,
+          grasp.width_index)
+        if c.passes then s.ok = s.ok + 1 end
+        if c.feasible_actions > 0 then s.point_ok = s.point_ok + 1 end
+        s.chance = s.chance + c.feasible_actions / 864
       else
         s.none = s.none + 1
       end

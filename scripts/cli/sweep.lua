@@ -127,7 +127,7 @@ for _, s in ipairs(scenes) do
     for k, x in pairs(search_opts) do o[k] = x end
     o.analysis = s.analysis
     local g = predictor:predict(s.scene, v.atlas, o)
-    local pass = g.feasible and v.rule:check(s.scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index) or false
+    local pass = g.feasible and v.rule:check(s.scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index).passes or false
     local lifted
     if opt.physics then
       lifted = false

@@ -98,7 +98,7 @@ local function describe()
     gs.gripper:name(), state.u, state.v, gs.atlas:angle_deg(state.i), state.j, gs.atlas:width_mm(state.j),
     rank_of[a] or 0, distances and distances:get(a, 0) or 0)
   if gs.rule then
-    local ok = gs.rule:check(scene, state.u, state.v, state.i, state.j)
+    local ok = gs.rule:check(scene, state.u, state.v, state.i, state.j).passes
     text = text .. "  rule " .. (ok and "pass" or "fail")
   end
   return text

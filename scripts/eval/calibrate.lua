@@ -61,7 +61,7 @@ return function(argv)
           local grasp = method.predict(ctx, scene, g)
           if not grasp.none then
             if type(grasp.score) ~= "number" then cli.fail(command, opt.method .. " gives its grasps no score") end
-            local ok = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2], grasp.angle_index, grasp.width_index)
+            local ok = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2], grasp.angle_index, grasp.width_index).passes
             list[#list + 1] = { score = grasp.score, success = ok == true }
           end
         end
@@ -69,7 +69,7 @@ return function(argv)
       local c = (not method) and choose.choose(scene, fleet, { predictor = predictor }) or { ranking = {} }
       for _, r in ipairs(c.ranking) do
         local g = r.grasp
-        local ok = g.feasible and r.entry.rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index)
+        local ok = g.feasible and r.entry.rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index).passes
         list[#list + 1] = { score = r.score, success = ok == true }
       end
       if not method and view == "canonical" and k < n_phys then

@@ -83,7 +83,7 @@ return function(argv)
     local bound_analysis = truth:analyse(scene)
     for _, r in ipairs(c.ranking) do
       local g = r.grasp
-      local ok = g.feasible and r.entry.rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index) or false
+      local ok = g.feasible and r.entry.rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index).passes or false
       rec.rule.by_gripper[r.gripper] = ok
       rec.ranking[#rec.ranking + 1] = { gripper = r.gripper, confidence = r.confidence,
         lift_confidence = r.lift_confidence, score = r.score,

@@ -63,19 +63,18 @@ return function(argv)
       for _, c in ipairs(cases) do
         local grasp = model:predict(scene, g.atlas, { top_k = 72 * c.points, points = c.points, rank = c.rank,
           heat_blur_px = c.blur, width_margin = a.width_margin, pick = a.pick, angle_window = a.angle_window })
-        local ok, feasible = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2], grasp.angle_index,
+        local check = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2], grasp.angle_index,
           grasp.width_index)
         local t = count[c.key]
-        if feasible > 0 then t.point_ok = t.point_ok + 1 end
-        if ok then t.success = t.success + 1 end
+        if check.feasible_actions > 0 then t.point_ok = t.point_ok + 1 end
+        if check.passes then t.success = t.success + 1 end
         -- The candidates hold every peak's (at most 72 each): does any peak admit a grasp?
         local any, seen = false, {}
         for _, cand in ipairs(grasp.candidates) do
           local at = cand.point_px[1] .. "," .. cand.point_px[2]
           if not seen[at] and not any then
             seen[at] = true
-            local _, f = g.rule:check(scene, cand.point_px[1], cand.point_px[2], 0, 0)
-            any = f > 0
+            any = g.rule:check(scene, cand.point_px[1], cand.point_px[2], 0, 0).feasible_actions > 0
           end
         end
         if any then t.best = t.best + 1 end

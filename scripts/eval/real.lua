@@ -241,7 +241,7 @@ return function(argv)
             rec.point_px, rec.angle_index, rec.width_index = { u, v }, grasp.angle_index, grasp.width_index
             rec.score, rec.agreement = grasp.score, grasp.agreement
             local inside = u >= 0 and v >= 0 and u < facts.w and v < facts.h
-            rec.passes = inside and g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index) or false
+            rec.passes = inside and g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index).passes or false
             local at = real.where(facts, u, v)
             rec.on_object, rec.unseen, rec.near_edge = at.on_object, at.unseen, at.near_edge
           else

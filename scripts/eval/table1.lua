@@ -144,7 +144,7 @@ return function(argv)
           if ok then
             local u, v = grasp.point_px[1], grasp.point_px[2]
             -- A method that finds no feasible grasp fails the trial.
-            local passes = (not grasp.none) and g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index)
+            local passes = (not grasp.none) and g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index).passes
             rec.none = grasp.none
             rec.point_px, rec.angle_index, rec.width_index = { u, v }, grasp.angle_index, grasp.width_index
             rec.ms, rec.success = grasp.ms, passes

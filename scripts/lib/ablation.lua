@@ -116,12 +116,12 @@ local function evaluate_row(dir, row, grippers, opt)
     for _, g in ipairs(grippers) do
       local grasp = model:predict(scene, g.atlas, { top_k = 1, width_margin = opt.width_margin, pick = opt.pick,
         angle_window = opt.angle_window, points = opt.points, rank = opt.rank, heat_blur_px = opt.heat_blur_px })
-      local ok, feasible = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2],
-        grasp.angle_index, grasp.width_index)
+      local check = g.rule:check(scene, grasp.point_px[1], grasp.point_px[2], grasp.angle_index,
+        grasp.width_index)
       local a = acc[g.name]
       a.n = a.n + 1
-      if ok then a.ok = a.ok + 1 end
-      if feasible > 0 then a.point_ok = a.point_ok + 1 end
+      if check.passes then a.ok = a.ok + 1 end
+      if check.feasible_actions > 0 then a.point_ok = a.point_ok + 1 end
       a.ms[#a.ms + 1] = grasp.timing_ms.total
       bar:step()
     end

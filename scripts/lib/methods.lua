@@ -44,12 +44,8 @@ local function grconvnet_grasp(ctx, scene, atlas)
     grconv_cache[scene] = c
   end
   local p = c.p
-  local best_j, best_d = 0, math.huge
-  for j = 0, 11 do
-    local d = math.abs(atlas:width_mm(j) - p.predicted_width_mm)
-    if d < best_d then best_j, best_d = j, d end
-  end
-  return { point_px = p.point_px, angle_index = p.angle_index, width_index = best_j, score = p.score,
+  return { point_px = p.point_px, angle_index = p.angle_index,
+    width_index = atlas:nearest_width_index(p.predicted_width_mm), score = p.score,
     predicted_width_mm = p.predicted_width_mm, model_ms = p.timing_ms.total }, c.ms
 end
 

@@ -33,8 +33,8 @@ return function(argv)
   local caption = ("%s  (%d, %d)  %.0f deg  width %d = %.1f mm"):format(gripper:name(), u, v, atlas:angle_deg(i), j,
     atlas:width_mm(j))
   if #scene:objects() > 0 then
-    local ok, count = xg.label.rule(atlas):check(scene, u, v, i, j)
-    caption = caption .. ("  rule: %s (%d feasible here)"):format(ok and "pass" or "fail", count)
+    local c = xg.label.rule(atlas):check(scene, u, v, i, j)
+    caption = caption .. ("  rule: %s (%d feasible here)"):format(c.passes and "pass" or "fail", c.feasible_actions)
   end
   local img = xg.viz.grasp_overlay(scene, atlas, { point_px = { u, v }, angle_index = i, width_index = j }, nil,
     { scale = opt.scale, caption = caption })

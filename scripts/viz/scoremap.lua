@@ -36,12 +36,9 @@ return function(argv)
   for j = 0, 11 do options.widths_mm[j + 1] = s.atlas:width_mm(j) end
   local accepted = 0
   if not opt.no_rule and #s.scene:objects() > 0 then
-    local rule = xg.label.rule(s.atlas)
-    options.feasible = {}
-    for a = 0, 863 do
-      local ok = rule:check(s.scene, u, v, a // 12, a % 12)
-      options.feasible[a + 1] = ok
-      if ok then accepted = accepted + 1 end
+    options.feasible = xg.label.rule(s.atlas):check_all(s.scene, u, v)
+    for a = 1, 864 do
+      if options.feasible[a] then accepted = accepted + 1 end
     end
   end
   local img = xg.viz.score_map(scores, options)

@@ -63,7 +63,7 @@ local first = t.trials[1]
 local scene = xg.scene.synthetic({ split = "test", seed = first.scene_seed, camera = false })
 local rule = xg.label.rule(xg.gripper.load(first.gripper):atlas({ res_mm = 1.5 }))
 H.expect((not first.none and rule:check(scene, first.point_px[1], first.point_px[2], first.angle_index,
-  first.width_index)) == first.success,
+  first.width_index).passes) == first.success,
   "trial success is RuleAtlas:check on the ground truth")
 
 local md = assert(io.open(out .. "/table1.md")):read("a")

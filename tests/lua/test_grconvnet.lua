@@ -92,10 +92,25 @@ for seed = 0, 3 do
   local s = xg.scene.synthetic({ seed = 100 + seed, split = "test", camera = false })
   local g = shipped:predict(s, franka)
   check_grasp(g, franka, "shipped, seed " .. seed)
-  local _, feasible = rule:check(s, g.point_px[1], g.point_px[2], g.angle_index, g.width_index)
-  if feasible > 0 then on_object = on_object + 1 end
+  local c = rule:check(s, g.point_px[1], g.point_px[2], g.angle_index, g.width_index)
+  if c.feasible_actions > 0 then on_object = on_object + 1 end
 end
 H.expect(on_object >= 3, ("shipped: %d of 4 points have a feasible action"):format(on_object))
+-- The predicted width's index: atlas:nearest_width_index (the rounding predict uses), the ends
+-- beyond the range; a grasp's width_index is it (plus the margin, 0 here).
+local fa = franka:atlas()
+for j = 0, 11 do C.eq(fa:nearest_width_index(fa:width_mm(j)), j, "nearest_width_index(W(" .. j .. "))") end
+local mid = (fa:width_mm(3) + fa:width_mm(4)) / 2
+C.eq(fa:nearest_width_index(mid - 1e-6), 3, "just below the midpoint")
+C.eq(fa:nearest_width_index(mid + 1e-6), 4, "just above the midpoint")
+C.eq(fa:nearest_width_index(-50), 0, "below the range: the narrowest")
+C.eq(fa:nearest_width_index(1e6), 11, "beyond the range: the widest")
+C.fails_with("Atlas:nearest_width_index: width", fa.nearest_width_index, fa, 0 / 0)
+do
+  local s = xg.scene.synthetic({ seed = 100, split = "test", camera = false })
+  local g = shipped:predict(s, franka)
+  C.eq(g.width_index, fa:nearest_width_index(g.predicted_width_mm), "predict's width index")
+end
 
 -- xgrasp train --arch grconvnet on a tiny dataset; bad options are usage errors.
 H.expect_run(0, "done", "dataset", "--out", W .. "/data", "--scenes", "3", "--grippers", "2f-v1",

@@ -125,6 +125,12 @@ do
     "train beside --out: exit " .. tostring(rc) .. "\n" .. out .. err)
   outside_untouched("train checkpoint")
 end
+-- The same for each trainer binding (one reader of their shared options gates the checkpoint):
+-- a script whose model folder is --out itself is refused, the checkpoint's path named.
+for _, trainer in ipairs({ "xg.model.train", "xg.grconvnet.train", "xg.predictor.train" }) do
+  refused(trainer .. " checkpoint beside --out",
+    trainer .. "{data = " .. q(box .. "/data") .. ", out = " .. q(box) .. ", epochs = 1}", box .. ".checkpoint")
+end
 -- (a scene made inside the sandbox: the same rule for folders written atomically)
 H.expect_run(0, nil, "--sandbox", "--out", box, "scene", "--synthetic", "--seed", "3", "--out",
   box .. "/scene")

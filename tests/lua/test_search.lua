@@ -31,7 +31,7 @@ for _, name in ipairs({ "wsg50", "robotiq_3f", "delto_dg4f" }) do
     end
   end
   -- What the predictor saw is what the rule judges: on this clean scene the best grasp passes.
-  H.expect(rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index),
+  H.expect(rule:check(scene, g.point_px[1], g.point_px[2], g.angle_index, g.width_index).passes,
     name .. ": the best grasp passes the rule on the true masks")
 end
 -- The learned objects agree with the heights of a render: the check reports it and keeps them.
@@ -61,7 +61,7 @@ do
   H.expect(geo.feasible, "the height segmentation has a grasp")
   H.expect(geo.score <= geo.agreement + 1e-6, "fallback scores times the agreement")
   H.expect(xg.label.rule(atlas):check(scene, geo.point_px[1], geo.point_px[2], geo.angle_index,
-    geo.width_index), "the fallback's grasp passes the rule on the true masks")
+    geo.width_index).passes, "the fallback's grasp passes the rule on the true masks")
   local ok2, err2 = pcall(p.predict, p, scene, atlas, { unseen_is_object = false })
   H.expect(not ok2 and tostring(err2):find("unseen_is_object = false is not supported", 1, true),
     "unseen_is_object = false refused: " .. tostring(err2))

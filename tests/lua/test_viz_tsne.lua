@@ -1,5 +1,6 @@
 -- xgrasp viz tsne and the xg.viz.tsne / scatter / action_labels bindings on a tiny dataset.
 local H = dofile(xg.home .. "/tests/lua/helpers.lua")
+local C = dofile(xg.home .. "/tests/lua/checks.lua")
 local W = H.work
 
 H.expect_run(0, "2 to make", "dataset", "--out", W .. "/ds", "--scenes", "2", "--grippers", "2f-v1",
@@ -27,9 +28,18 @@ for a = 0, 863 do
 end
 H.expect(count == point[4], ("action_labels: %d feasible, the label file says %d"):format(count, point[4]))
 for _, a in ipairs({ 0, 100, 431, 863 }) do
-  local ok = rule:check(scene, point[1], point[2], a // 12, a % 12)
-  H.expect(ok == feasible[a + 1], "action_labels disagrees with rule:check at action " .. a)
+  local c = rule:check(scene, point[1], point[2], a // 12, a % 12)
+  H.expect(c.passes == feasible[a + 1], "action_labels disagrees with rule:check at action " .. a)
+  H.expect(c.feasible_actions == count and math.type(c.target) == "integer" and c.target > 0,
+    "rule:check: feasible_actions and target")
 end
+-- rule:check_all is the same in one call.
+local all, all_q = rule:check_all(scene, point[1], point[2])
+local all2 = rule:check_all(scene, { point[1], point[2] })
+for a = 1, 864 do
+  H.expect(all[a] == feasible[a] and all2[a] == feasible[a] and all_q[a] == q[a], "check_all = action_labels, " .. a)
+end
+C.fails_with("RuleAtlas:check_all: point", rule.check_all, rule, scene, -1, 0)
 
 local e1 = model:embeddings(scene, point[1], point[2], atlas)
 local e2 = model:embeddings(scene, { labels.points[1][1], labels.points[1][2] }, atlas)
