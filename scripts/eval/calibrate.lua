@@ -41,7 +41,7 @@ return function(argv)
     method = methods.parse(opt.method, command)[1]
     ctx = methods.context({ methods = { method }, search = predictor, threads = 1 })
   end
-  local out = opt.out or (opt.method == "search" and (dir .. "/calibration.json") or cal.path_for(opt.method, ctx))
+  local out = opt.out or (method and cal.path_for(method.name, ctx) or (dir .. "/calibration.json"))
   local views = cli.list(opt.views)
   local list = {}
   local lifts = {}

@@ -7,34 +7,19 @@ local methods = require("methods")
 local cal = require("calibration")
 
 local NOVEL = "wsg50,franka,robotiq_3f,barrett,kinova_kg3,delto_dg3f,dh3"
-local DEFAULT_METHODS = "search,awp,analytic_pcl,rule"
--- The names of this command for the registry's methods (the ones `predict --method` knows).
-local ALIASES = { awp = "xgrasp", truth = "rule", pcl = "analytic_pcl" }
-local SHOWN = { xgrasp = "awp" }
+local DEFAULT_METHODS = "search,awp,analytic_pcl,truth"
 
 local real = require("real_frames")
 local EDGE_MM = real.EDGE_MM
 
--- The methods of --methods, by this command's names or the registry's.
+-- The methods of --methods (methods.parse: a renamed one with a warning), as {m =, name =}.
 local function parse_methods(list, command)
-  local out, seen = {}, {}
-  for _, name in ipairs(cli.list(list)) do
-    local key = ALIASES[name] or name
-    local ok, m = pcall(methods.get, key)
-    if not ok then
-      cli.fail(command, ("--methods: unknown method '%s' (available: search, awp, analytic_pcl, rule; also %s)"):format(
-        name, table.concat(methods.names, ", ")))
-    end
-    if not seen[key] then
-      seen[key] = true
-      out[#out + 1] = { m = m, name = SHOWN[key] or key }
-    end
-  end
-  if #out == 0 then cli.fail(command, "--methods: no method given") end
+  local out = {}
+  for _, m in ipairs(methods.parse(list, command)) do out[#out + 1] = { m = m, name = m.name } end
   return out
 end
 
--- "search=0.5,rule=0.8" -> {search = 0.5, rule = 0.8}
+-- "search=0.5,truth=0.8" -> {search = 0.5, truth = 0.8}
 local function parse_floors(text, command, known)
   local floors = {}
   if not text then return floors end
@@ -44,6 +29,7 @@ local function parse_floors(text, command, known)
     if not name or not f or f < 0 or f > 1 then
       cli.fail(command, ("--min-passes: '%s' is not METHOD=FRACTION (a fraction in [0, 1])"):format(item))
     end
+    name = methods.current(name, command)
     if not known[name] then cli.fail(command, ("--min-passes: method '%s' is not among --methods"):format(name)) end
     floors[name] = f
   end
@@ -129,10 +115,10 @@ return function(argv)
       "than 2 cm nearer, or differs by more than 0.3 in a colour channel (xg.cloud.frame_labels).\n" ..
       "Each frame is levelled and reprojected into the canonical scene, its ground truth with it\n" ..
       "(the labels travel with the depth pixels). Every method predicts one grasp per frame and\n" ..
-      "gripper from what a robot has (never the masks, except rule, the decision rule on the\n" ..
+      "gripper from what a robot has (never the masks, except truth, the decision rule on the\n" ..
       "frame's own masks: the reference); the decision rule R1-R3 against the masks decides\n" ..
       "whether it passes. Methods: search (the default predictor), awp (the paper's GPP + AWP),\n" ..
-      "analytic_pcl (the exact rule on PCL segments of the height map), rule; any other of\n" ..
+      "analytic_pcl (the exact rule on PCL segments of the height map), truth; any other of\n" ..
       table.concat(methods.names, ", ") .. " too.\n" ..
       "Prints and writes per method and gripper: passes (the rule passes against the masks), on\n" ..
       "object (the grasp centre is on a ground-truth object), feasible (the method gave an answer),\n" ..
@@ -303,7 +289,7 @@ return function(argv)
     "# Real frames: rule-based success per method and gripper",
     "",
     ("%d frame(s) from `%s` x %d gripper(s); one grasp per method, frame and gripper from what a robot has "
-      .. "(the masks only for the rule reference); passes = the grasp passes R1-R3 against the frame's own "
+      .. "(the masks only for the truth reference); passes = the grasp passes R1-R3 against the frame's own "
       .. "ground truth, reprojected with its depth into the %d px scene at %.2f mm/px."):format(#files, opt.real,
       #grippers, opt.size_px, res_mm),
     "",

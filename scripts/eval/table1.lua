@@ -25,12 +25,13 @@ return function(argv)
       "        [--seed 0] [--max-objects 3] [--multi-fraction 0.4] [--width-margin 1] [--threads 0] [--views LIST]",
     summary = "The paper's Table 1 on synthetic scenes: --scenes held-out test scenes (test objects, seeds\n" ..
       "--seed.., 1..--max-objects objects) x the grippers; each method predicts one grasp per scene\n" ..
-      "and gripper from the scene's RGB and height (never the ground-truth masks, except the rule\n" ..
+      "and gripper from the scene's RGB and height (never the ground-truth masks, except the truth\n" ..
       "reference), and the decision rule R1-R3 against the ground-truth masks at the predicted point\n" ..
       "decides success. Methods: " .. table.concat(methods.names, ", ") .. "\n" ..
       "(grconvnet: the GR-ConvNet baseline trained on 2f-v1 labels, from --grconvnet; grconvnet_awp:\n" ..
-      "its point, the AWP's action there; rule: the decision rule on the ground-truth masks, an\n" ..
-      "oracle reference). Writes DIR/results.json (method -> gripper ->\n" ..
+      "its point, the AWP's action there; truth: the decision rule on the ground-truth masks, an\n" ..
+      "oracle reference; the previous release's names xgrasp and rule still work, with a warning).\n" ..
+      "Writes DIR/results.json (method -> gripper ->\n" ..
       "{sr, n, ms_mean, ms_median}), DIR/trials.json (every trial), DIR/table1.md and\n" ..
       "DIR/success_vs_time.png, DIR/success_by_gripper.png. The camera view (--views): the same scene\n" ..
       "through its noisy perspective RGB-D frame and the cloud pipeline (as from a real camera),\n" ..
@@ -45,7 +46,7 @@ return function(argv)
       { "seed", arg = "S", help = "first scene seed", default = 0, type = "integer", min = 0 },
       { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 10 },
       { "multi-fraction", arg = "P", help = "share of scenes with more than one object", default = 0.4, type = "number", min = 0, max = 1 },
-      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the AWP's action (the `predict --method awp` default)", default = require("predictors").awp_defaults.width_margin, type = "integer", min = 0, max = 11 },
+      { "width-margin", arg = "STEPS", help = "awp, centroid_awp, grconvnet_awp: width steps added to the AWP's action (the `predict --method awp` default)", default = require("predictors").awp_defaults.width_margin, type = "integer", min = 0, max = 11 },
       { "threads", arg = "N", help = "decision-rule threads of the analytic search (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
       { "views", arg = "LIST", help = "canonical (the rendered top-down scene) and/or camera (the noisy perspective view through PCL)", default = "canonical,camera" },
       { "keep-others", help = "rerun only --methods: the other methods' trials are taken from DIR/trials.json of an earlier run with the same scenes, seed, views and grippers, and the table holds them all", flag = true },
@@ -53,6 +54,8 @@ return function(argv)
   }, argv)
   local t_start = xg.time.now()
   local list = methods.parse(opt.methods, command)
+  local asked = {}
+  for k, m in ipairs(list) do asked[k] = m.name end
   local views, want = {}, {}
   for _, v in ipairs(cli.list(opt.views)) do
     if v ~= "canonical" and v ~= "camera" then
@@ -110,6 +113,7 @@ return function(argv)
     for _, m in ipairs(list) do running[m.name] = true end
     for _, name in ipairs(names) do known[name] = true end
     for _, t in ipairs(old.trials or {}) do
+      t.method = methods.canonical(t.method) -- an earlier release's run: its method names renamed
       if not running[t.method] then
         if not known[t.gripper] then
           cli.fail(command, ("--keep-others: '%s' has trials of gripper '%s', not among --grippers"):format(path, t.gripper))
@@ -212,7 +216,7 @@ return function(argv)
   xg.json.write(opt.out .. "/trials.json", {
     format = "xgrasp-eval-table1", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir,
     methods = method_names,
-    rerun = opt.keep_others and cli.list(opt.methods) or nil, scenes = opt.scenes,
+    rerun = opt.keep_others and asked or nil, scenes = opt.scenes,
     seed = opt.seed, max_objects = opt.max_objects, multi_fraction = opt.multi_fraction, views = views,
     width_margin = opt.width_margin, multi_object_scenes = n_multi, scenes_with_complex = n_complex_scenes,
     wall_s = wall, threads = xg.time.threads(), trials = trials,

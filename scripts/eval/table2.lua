@@ -8,10 +8,10 @@ local progress = require("progress")
 local registry = require("methods")
 
 local NOVEL = "wsg50,franka,robotiq_3f,barrett,kinova_kg3,delto_dg3f,dh3"
--- The methods come from scripts/lib/methods.lua: xgrasp (the model), centroid_awp and analytic_pcl
+-- The methods come from scripts/lib/methods.lua: awp (the model), centroid_awp and analytic_pcl
 -- (training-free baselines on the PCL segmentation of the height map), grconvnet and grconvnet_awp
 -- (the GR-ConvNet baseline trained on 2-finger labels, alone and with the AWP at its point) and
--- rule (the decision rule searched on the ground-truth masks: an oracle reference, marked as such:
+-- truth (the decision rule searched on the ground-truth masks: an oracle reference, marked as such:
 -- it sees what no model sees).
 local METHODS = {}
 for _, name in ipairs(registry.names) do METHODS[name] = registry.get(name) end
@@ -30,10 +30,10 @@ return function(argv)
       "the rest complex; drawn from the test split in seed order), each in --attempts random resting\n" ..
       "poses alone on the table. Per attempt and gripper every method picks one grasp, and a\n" ..
       "physics trial decides (lifted >= 5 cm and still held after the hold and the shake). A trial\n" ..
-      "that cannot run counts as a failure and is listed. Methods: xgrasp (the model), centroid_awp\n" ..
+      "that cannot run counts as a failure and is listed. Methods: awp (the model), centroid_awp\n" ..
       "(PCL segment centroids + the AWP), grconvnet (the GR-ConvNet baseline trained on 2f-v1\n" ..
       "labels, from --grconvnet), grconvnet_awp (its point, the AWP's action there), analytic_pcl\n" ..
-      "(decision-rule search on the PCL segments), rule (the decision rule searched on the\n" ..
+      "(decision-rule search on the PCL segments), truth (the decision rule searched on the\n" ..
       "ground-truth masks: an oracle reference, not a method of the paper). Writes\n" ..
       "DIR/results.json (every trial) and DIR/table2.md; each finished (gripper, method) part is\n" ..
       "kept in DIR/parts/, so a rerun with the same options resumes.",
@@ -48,7 +48,7 @@ return function(argv)
       { "grconvnet", arg = "DIR", help = "GR-ConvNet folder (grconvnet, grconvnet_awp)", default = registry.grconvnet_default },
       { "seed", arg = "S", help = "first object seed; poses use seed * 100000 + k", default = 0, type = "integer", min = 0 },
       { "threads", arg = "N", help = "trial threads and the analytic search's rule threads (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
-      { "width-margin", arg = "STEPS", help = "XGrasp, Centroid + AWP, GR-ConvNet + AWP: width steps added to the nearest-prototype action (the `predict --method awp` default)", default = require("predictors").awp_defaults.width_margin, type = "integer", min = 0, max = 11 },
+      { "width-margin", arg = "STEPS", help = "awp, centroid_awp, grconvnet_awp: width steps added to the nearest-prototype action (the `predict --method awp` default)", default = require("predictors").awp_defaults.width_margin, type = "integer", min = 0, max = 11 },
       { "force-n", arg = "N", help = "closing force of each finger", default = 40, type = "number", min = 0.1, max = 10000 },
       { "density", arg = "KG_M3", help = "object density", default = 500, type = "number", min = 1, max = 100000 },
     },

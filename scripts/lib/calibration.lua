@@ -99,11 +99,13 @@ end
 
 -- Where a method's calibration lives: with its model (the search predictor's
 -- MODEL/calibration.json; MODEL/calibration-<method>.json for the GPP + AWP and GR-ConvNet
--- methods), or assets/calibration/<method>.json for the methods without a learnt model.
+-- methods), or assets/calibration/<method>.json for the methods without a learnt model. A name
+-- of the previous release (methods.renamed) is read as its new one.
 function M.path_for(method, ctx)
+  method = require("methods").canonical(method)
   if method == "search" then return require("predictors").model_dir("search", ctx and ctx.search_dir) .. "/calibration.json" end
   local models = require("models")
-  if method == "xgrasp" or method == "centroid_awp" then
+  if method == "awp" or method == "centroid_awp" then
     return models.resolve((ctx and ctx.model_dir) or models.default) .. "/calibration-" .. method .. ".json"
   elseif method == "grconvnet" or method == "grconvnet_awp" then
     return models.resolve((ctx and ctx.grconvnet_dir) or require("methods").grconvnet_default) .. "/calibration-" .. method .. ".json"

@@ -5,7 +5,11 @@
 --   local grasp = m.predict(ctx, scene, g)         -- g = {name =, atlas =, rule =}
 --   -- grasp = {point_px = {u, v}, angle_index, width_index, ms, ...}
 --
--- Inputs are what a robot has: the canonical scene's RGB and height. Only `rule` (marked
+-- The names are those of `xgrasp predict --method` where a method is one of its predictors
+-- (search, awp, truth); the names of the previous release (methods.renamed: xgrasp, rule, pcl)
+-- are still accepted, with a warning on stderr naming the new one.
+--
+-- Inputs are what a robot has: the canonical scene's RGB and height. Only `truth` (marked
 -- reference = true, oracle = true) reads the ground-truth object masks. ms is the method's wall
 -- time for that grasp; work shared by every gripper of one scene (the PCL segmentation) is done
 -- once per scene and its time added to each gripper's grasp, as if each ran alone.
@@ -99,7 +103,7 @@ end
 
 local registry = {
   search = {
-    label = "XGrasp search",
+    label = "search (scene network + rule)",
     note = "the default predictor: the scene network (objects, instances, prior) once per scene, then the exact "
       .. "decision rule with the gripper's atlas at points on the predicted objects, with clearance, the most "
       .. "robust feasible action (xg.predictor, settings as predictors.search_defaults)",
@@ -111,8 +115,8 @@ local registry = {
       return grasp_or_none(scene, p)
     end,
   },
-  xgrasp = {
-    label = "XGrasp (GPP + AWP)",
+  awp = {
+    label = "awp (GPP + AWP)",
     note = "the paper's predictor: the model (GPP + AWP) on the scene, top-1 action, pick and width margin as "
       .. "`xgrasp predict --method awp` (predictors.awp_defaults; --width-margin overrides the margin)",
     needs_model = true,
@@ -125,10 +129,10 @@ local registry = {
     end,
   },
   centroid_awp = {
-    label = "Centroid + AWP",
+    label = "centroid_awp (Centroid + AWP)",
     note = "the centroid of each PCL segment of the height map (xg.scene.segment) as candidate point, "
       .. "the AWP at each; the point whose first-ranked action is nearest the prototype wins, width "
-      .. "margin as XGrasp's",
+      .. "margin as awp's",
     needs_model = true,
     predict = function(ctx, scene, g)
       local s = segmented(scene)
@@ -158,7 +162,7 @@ local registry = {
     end,
   },
   grconvnet = {
-    label = "GR-ConvNet",
+    label = "grconvnet (GR-ConvNet)",
     note = "the GR-ConvNet baseline trained on 2f-v1 labels only (xg.grconvnet): the argmax of its smoothed "
       .. "quality map, its angle (atan2(sin 2θ, cos 2θ) / 2, nearest 5° index) and its width in mm mapped to the "
       .. "gripper's nearest width index; it never sees the gripper",
@@ -171,9 +175,9 @@ local registry = {
     end,
   },
   grconvnet_awp = {
-    label = "GR-ConvNet + AWP",
-    note = "GR-ConvNet's grasp point, then the XGrasp AWP there (model:embeddings): the action nearest the "
-      .. "prototype, width margin as XGrasp's",
+    label = "grconvnet_awp (GR-ConvNet + AWP)",
+    note = "GR-ConvNet's grasp point, then the AWP of awp's model there (model:embeddings): the action nearest "
+      .. "the prototype, width margin as awp's",
     needs_model = true,
     needs_grconvnet = true,
     predict = function(ctx, scene, g)
@@ -188,7 +192,7 @@ local registry = {
     end,
   },
   analytic_pcl = {
-    label = "Analytic (PCL masks)",
+    label = "analytic_pcl (PCL masks)",
     note = "the exact decision-rule search (xg.predictor truth) on the PCL segments instead of learnt masks: "
       .. "R1-R3 for all 864 actions at every 3rd pixel of every segment, no clearance, the most robust feasible "
       .. "action",
@@ -203,10 +207,11 @@ local registry = {
       return grasp
     end,
   },
-  rule = {
-    label = "Rule (GT masks)",
-    note = "reference, not a method: the exhaustive decision-rule search on the ground-truth masks (every pixel "
-      .. "of every object, no clearance, the most robust feasible action), an oracle and an upper bound",
+  truth = {
+    label = "truth (GT masks)",
+    note = "reference, not a method: the truth predictor (`xgrasp predict --method truth`) as an exhaustive "
+      .. "decision-rule search on the ground-truth masks (every pixel of every object, no clearance, the most "
+      .. "robust feasible action), an oracle and an upper bound",
     reference = true,
     oracle = true,
     predict = function(ctx, scene, g)
@@ -221,10 +226,27 @@ local registry = {
 }
 
 -- The names, in the order tables list them.
-M.names = { "search", "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }
+M.names = { "search", "awp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "truth" }
+
+-- The previous release's names -> this one's (accepted with a warning for one release).
+M.renamed = { xgrasp = "awp", rule = "truth", pcl = "analytic_pcl" }
+
+-- methods.canonical(name) -> the current name of `name` (itself unless renamed), silently: for
+-- reading the files of earlier runs.
+function M.canonical(name) return M.renamed[name] or name end
+
+-- methods.current(name [, command]) -> the current name; a renamed one writes
+-- "COMMAND: method 'xgrasp' is now 'awp'" to stderr.
+function M.current(name, command)
+  local new = M.renamed[name]
+  if not new then return name end
+  io.stderr:write(("%smethod '%s' is now '%s'\n"):format(command and ("xgrasp " .. command .. ": ") or "", name, new))
+  return new
+end
 
 -- methods.get(name) -> method {name, label, note, needs_model, reference, oracle, predict}
 function M.get(name)
+  name = M.current(name)
   local m = registry[name]
   if not m then
     error(("methods.get: unknown method '%s' (available: %s)"):format(tostring(name), table.concat(M.names, ", ")), 2)
@@ -233,15 +255,20 @@ function M.get(name)
   return m
 end
 
--- methods.parse("a,b", "eval --table 1") -> {method, ...}; fails (cli.fail) naming a bad name.
+-- methods.parse("a,b", "eval --table 1") -> {method, ...}; fails (cli.fail) naming a bad name;
+-- a renamed one is taken with a warning naming its new name.
 function M.parse(list, command)
   local cli = require("cli")
-  local out = {}
-  for _, name in ipairs(cli.list(list)) do
+  local out, seen = {}, {}
+  for _, given in ipairs(cli.list(list)) do
+    local name = M.current(given, command)
     if not registry[name] then
-      cli.fail(command, ("--methods: unknown method '%s' (available: %s)"):format(name, table.concat(M.names, ", ")))
+      cli.fail(command, ("--methods: unknown method '%s' (available: %s)"):format(given, table.concat(M.names, ", ")))
     end
-    out[#out + 1] = M.get(name)
+    if not seen[name] then
+      seen[name] = true
+      out[#out + 1] = M.get(name)
+    end
   end
   if #out == 0 then cli.fail(command, "--methods: no method given") end
   return out
@@ -265,7 +292,7 @@ end
 
 -- methods.context{methods = {method, ...}, model = DIR | Model, grconvnet = DIR | GrConvNet,
 --   width_margin = 1, threads = 0} -> ctx
--- What the methods' predict functions share: the XGrasp model when a method needs it (a folder
+-- What the methods' predict functions share: the GPP + AWP model when a method needs it (a folder
 -- resolved like --model, default models.default), the GR-ConvNet when one needs it (default
 -- methods.grconvnet_default, assets/models/grconvnet), the width margin and the rule threads.
 -- ctx.model_dir, ctx.grconvnet_dir say where they came from; ctx.mm_per_px is the resolution the

@@ -25,6 +25,10 @@ function M.write(dir)
   if type(run) ~= "table" or type(run.trials) ~= "table" then
     error(("reliability: '%s/trials.json' holds no trials"):format(dir), 2)
   end
+  -- A run of the previous release names its methods by their old names: read them as the new ones.
+  local canonical = require("methods").canonical
+  for _, t in ipairs(run.trials) do t.method = canonical(t.method) end
+  for k, name in ipairs(run.methods or {}) do run.methods[k] = canonical(name) end
   local doc, text = {}, { "", "Reliability of each method's score (10 bins; ECE = expected calibration error):", "" }
   text[#text + 1] = "| view | method | ECE, score as returned | ECE, calibrated | calibration |"
   text[#text + 1] = "|---|---|---:|---:|---|"

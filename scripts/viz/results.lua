@@ -18,7 +18,8 @@ return function(argv)
   local data = xg.json.read(opt.results)
   local methods = {}  -- {name, grippers = {name -> {sr, ms}}}
   if type(data.grippers) == "table" and data.grippers[1] then  -- xgrasp evaluate's report
-    local m = { name = "xgrasp", grippers = {} }
+    -- named by the method it ran (its settings; an older report without them: "evaluate")
+    local m = { name = type(data.settings) == "table" and data.settings.method or "evaluate", grippers = {} }
     for _, g in ipairs(data.grippers) do m.grippers[g.name] = { sr = g.success, ms = g.median_ms } end
     methods[1] = m
   else

@@ -8,16 +8,16 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 -- which this test fails. Measured on ../shared/real (3 frames: arc-bin-cam0, arc-bin-cam1,
 -- arc-shelf; 21 trials per method) with the shipped models on 2026-12-24, when `eval --real`
 -- was first built (issue 31, item 1):
---   rule (the decision rule on the frames' own masks, the reference)   76.2 % (16 of 21; unseen space
+--   truth (the decision rule on the frames' own masks, the reference)  76.2 % (16 of 21; unseen space
 --     reaching the canvas edge is an obstacle for it too, which leaves arc-shelf few grasps)
 --   search (the default predictor)                                      28.6 % (6 of 21)
 --   (awp 4.8 %, analytic_pcl 14.3 %: no floor)
 -- and on 2026-12-25, with the height segmentation's levels raised by the support's measured
 -- unevenness (core/search/search.h, height_levels): search 33.3 % (7 of 21), the rest unchanged.
 -- Each floor is the measured rate less a margin of 3 trials (14 points), at least 0. Raise them
--- as the work on real frames lands (the goal: search >= 90 %, within 5 points of the rule).
+-- as the work on real frames lands (the goal: search >= 90 %, within 5 points of truth).
 local FLOORS = {
-  rule = 0.62,
+  truth = 0.62,
   search = 0.19,
 }
 
@@ -29,7 +29,7 @@ if not xg.fs.exists(dir) then
 end
 
 local floors = {}
-for _, name in ipairs({ "rule", "search" }) do floors[#floors + 1] = ("%s=%.4f"):format(name, FLOORS[name]) end
+for _, name in ipairs({ "truth", "search" }) do floors[#floors + 1] = ("%s=%.4f"):format(name, FLOORS[name]) end
 local out = H.work .. "/real"
 local code, text, err = H.run("eval", "--real", dir, "--out", out, "--no-overlays", "--min-passes",
   table.concat(floors, ","))

@@ -141,8 +141,8 @@ end
 -- The command: help, then the three frames with two grippers and the four default methods.
 H.expect_run(0, "--min-passes", "eval", "--real", "--help")
 local out = H.work .. "/report"
-local text = H.expect_run(0, "| rule *(reference)* |", "eval", "--real", root, "--grippers", "wsg50,franka",
-  "--out", out, "--min-passes", "rule=1")
+local text = H.expect_run(0, "| truth *(reference)* |", "eval", "--real", root, "--grippers", "wsg50,franka",
+  "--out", out, "--min-passes", "truth=1")
 H.expect(text:find("| search |", 1, true) and text:find("| awp |", 1, true) and text:find("| analytic_pcl |", 1, true),
   "every default method in the table\n" .. text)
 local r = xg.json.read(out .. "/report.json")
@@ -156,10 +156,10 @@ local by_name = {}
 for _, fr in ipairs(r.frames) do by_name[fr.name] = fr end
 H.expect(by_name["boxes-background"].ground_truth == "background" and by_name["boxes-background"].colour == true,
   "the background frame's ground truth")
-local rule = r.results.rule.overall
+local rule = r.results.truth.overall
 H.expect(rule.pass_rate == 1 and rule.on_object_rate == 1 and rule.feasible_rate == 1 and rule.unseen == 0,
   ("the rule on the masks passes everywhere: %s"):format(xg.json.encode(rule)))
-for _, m in ipairs({ "search", "awp", "analytic_pcl", "rule" }) do
+for _, m in ipairs({ "search", "awp", "analytic_pcl", "truth" }) do
   local e = r.results[m]
   H.expect(e and e.overall.n == 6, "report: method " .. m)
   H.expect(e.overall.ece >= 0 and e.overall.ece <= 1, m .. ": ECE in [0, 1]")
@@ -177,23 +177,24 @@ for _, t in ipairs(r.trials) do
     passes[t.method] = (passes[t.method] or 0) + 1
   end
 end
-H.expect(passes.rule == 6, "rule passes in every trial")
+H.expect(passes.truth == 6, "truth passes in every trial")
 H.expect(math.abs((passes.search or 0) / 6 - r.results.search.overall.pass_rate) < 1e-9, "search pass rate from its trials")
 H.expect(xg.fs.exists(out .. "/table.md") and xg.fs.exists(out .. "/overlays/boxes-mask-wsg50.png"), "table.md and overlays")
 H.expect(#xg.fs.list(out .. "/overlays", ".png") == 3 * 2, "one overlay sheet per frame and gripper")
 
 -- One frame folder alone, one method, --frames.
-H.expect_run(0, "| rule *(reference)* |", "eval", "--real", root .. "/boxes-mask", "--grippers", "wsg50",
+H.expect_run(0, "| truth *(reference)* |", "eval", "--real", root .. "/boxes-mask", "--grippers", "wsg50",
   "--methods", "truth", "--out", H.work .. "/one", "--no-overlays")
 H.expect(#xg.json.read(H.work .. "/one/report.json").trials == 1, "one frame, one gripper, one method")
-H.expect_run(0, nil, "eval", "--real", root, "--frames", "boxes-background", "--grippers", "wsg50", "--methods", "rule",
-  "--out", H.work .. "/bg", "--no-overlays")
+-- (the previous release's name, with a warning naming the new one, for the method and the floor)
+H.expect_run(0, "method 'rule' is now 'truth'", "eval", "--real", root, "--frames", "boxes-background", "--grippers",
+  "wsg50", "--methods", "rule", "--min-passes", "rule=0", "--out", H.work .. "/bg", "--no-overlays")
 H.expect(#xg.json.read(H.work .. "/bg/report.json").frames == 1, "--frames picks one frame")
 
 -- Usage errors.
 H.expect_run(2, "--frames: no frame 'nope'", "eval", "--real", root, "--frames", "nope", "--out", H.work .. "/x")
 H.expect_run(2, "--methods: unknown method 'magic'", "eval", "--real", root, "--methods", "magic", "--out", H.work .. "/x")
-H.expect_run(2, "--min-passes: 'rule=2'", "eval", "--real", root, "--methods", "rule", "--min-passes", "rule=2",
+H.expect_run(2, "--min-passes: 'truth=2'", "eval", "--real", root, "--methods", "truth", "--min-passes", "truth=2",
   "--out", H.work .. "/x")
 H.expect_run(2, "does not exist", "eval", "--real", H.work .. "/nowhere", "--out", H.work .. "/x")
 
@@ -202,7 +203,7 @@ local function bad(name, setup, needle)
   local dir = H.work .. "/bad-" .. name
   write_frame(dir .. "/frame", { mask = 8 })
   setup(dir .. "/frame")
-  H.expect_run(2, needle, "eval", "--real", dir, "--methods", "rule", "--grippers", "wsg50", "--out", H.work .. "/x")
+  H.expect_run(2, needle, "eval", "--real", dir, "--methods", "truth", "--grippers", "wsg50", "--out", H.work .. "/x")
 end
 bad("camera", function(d) os.remove(d .. "/camera.json") end, "frame/camera.json' is missing")
 bad("depth", function(d) os.remove(d .. "/depth.png") end, "frame/depth.png' (or depth.tiff) is missing")

@@ -3,8 +3,8 @@
 local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 
 H.expect_run(0, "--scenes", "eval", "--table", "1", "--help")
-H.expect_run(2, "--methods: unknown method 'centroid' (available: search, xgrasp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, rule)",
-  "eval", "--table", "1", "--scenes", "1", "--methods", "xgrasp,centroid", "--out", H.work .. "/x")
+H.expect_run(2, "--methods: unknown method 'centroid' (available: search, awp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, truth)",
+  "eval", "--table", "1", "--scenes", "1", "--methods", "awp,centroid", "--out", H.work .. "/x")
 H.expect_run(2, "--scenes", "eval", "--table", "1", "--scenes", "0", "--out", H.work .. "/x")
 
 -- xg.scene.segment (what centroid_awp and analytic_pcl see): on single-object scenes one segment
@@ -26,7 +26,7 @@ H.expect(not ok and tostring(err):find("cluster_tolerance_mm", 1, true), tostrin
 local out = H.work .. "/t1"
 local text = H.expect_run(0, "| Method | wsg50 | delto_dg4f |", "eval", "--table", "1", "--scenes", "2",
   "--grippers", "wsg50,delto_dg4f", "--views", "canonical", "--out", out)
-local methods = { "search", "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }
+local methods = { "search", "awp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "truth" }
 local r = xg.json.read(out .. "/results.json")
 for _, m in ipairs(methods) do
   H.expect(type(r[m]) == "table", "results.json lacks method " .. m)
@@ -67,9 +67,10 @@ H.expect((not first.none and rule:check(scene, first.point_px[1], first.point_px
   "trial success is RuleAtlas:check on the ground truth")
 
 local md = assert(io.open(out .. "/table1.md")):read("a")
-H.expect(md:find("| XGrasp (GPP + AWP) |", 1, true) and md:find("| XGrasp search |", 1, true) and md:find("| Centroid + AWP |", 1, true)
-  and md:find("| Analytic (PCL masks) |", 1, true) and md:find("| Rule (GT masks) *(reference)* |", 1, true), md)
-H.expect(md:find("| GR-ConvNet |", 1, true) and md:find("| GR-ConvNet + AWP |", 1, true), md)
+H.expect(md:find("| awp (GPP + AWP) |", 1, true) and md:find("| search (scene network + rule) |", 1, true)
+  and md:find("| centroid_awp (Centroid + AWP) |", 1, true) and md:find("| analytic_pcl (PCL masks) |", 1, true)
+  and md:find("| truth (GT masks) *(reference)* |", 1, true), md)
+H.expect(md:find("| grconvnet (GR-ConvNet) |", 1, true) and md:find("| grconvnet_awp (GR-ConvNet + AWP) |", 1, true), md)
 
 -- GR-ConvNet + AWP takes GR-ConvNet's point: the same pixel in every scene and gripper.
 local point = {}
@@ -114,26 +115,33 @@ H.expect_run(2, "--views: unknown view 'noisy'", "eval", "--table", "1", "--scen
   "--out", H.work .. "/x")
 local outc = H.work .. "/t1c"
 local textc = H.expect_run(0, "## Camera view", "eval", "--table", "1", "--scenes", "1", "--grippers", "wsg50",
-  "--methods", "xgrasp,rule", "--out", outc)
+  "--methods", "awp,truth", "--out", outc)
 H.expect(textc:find("avg (novel), camera view", 1, true), textc)
 local rc = xg.json.read(outc .. "/results-camera.json")
 local r1 = xg.json.read(outc .. "/results.json")
-H.expect(rc.xgrasp.wsg50.n == 1 and rc.rule.wsg50.n == 1, "camera-view results")
-H.expect(rc.rule.wsg50.sr == r1.rule.wsg50.sr, "the GT-mask reference sees the same masks in both views")
+H.expect(rc.awp.wsg50.n == 1 and rc.truth.wsg50.n == 1, "camera-view results")
+H.expect(rc.truth.wsg50.sr == r1.truth.wsg50.sr, "the GT-mask reference sees the same masks in both views")
 local views_seen = {}
 for _, tr in ipairs(xg.json.read(outc .. "/trials.json").trials) do views_seen[tr.view] = (views_seen[tr.view] or 0) + 1 end
 H.expect(views_seen.canonical == 2 and views_seen.camera == 2, "trials per view")
 -- --keep-others reruns one method: the other rows come from the earlier trials unchanged, and a
--- run of other scenes is refused, naming the file.
+-- run of other scenes is refused, naming the file. The kept trials may carry the previous
+-- release's names (rule here): they are read as the new ones, and --methods xgrasp warns.
+local trials_path = outc .. "/trials.json"
+local old_run = assert(io.open(trials_path)):read("a")
+local f = assert(io.open(trials_path, "w"))
+f:write((old_run:gsub('"method": "truth"', '"method": "rule"')))
+f:close()
 local kept = H.expect_run(0, "rerun with --keep-others", "eval", "--table", "1", "--scenes", "1", "--grippers",
   "wsg50", "--methods", "xgrasp", "--keep-others", "--out", outc)
-H.expect(kept:find("Rule (GT masks)", 1, true), kept)
+H.expect(kept:find("method 'xgrasp' is now 'awp'", 1, true), kept)
+H.expect(kept:find("truth (GT masks)", 1, true), kept)
 local rk = xg.json.read(outc .. "/results-camera.json")
-H.expect(rk.rule.wsg50.sr == rc.rule.wsg50.sr and rk.rule.wsg50.n == 1 and rk.xgrasp.wsg50.n == 1, "kept rows")
+H.expect(rk.truth.wsg50.sr == rc.truth.wsg50.sr and rk.truth.wsg50.n == 1 and rk.awp.wsg50.n == 1, "kept rows")
 local tk = xg.json.read(outc .. "/trials.json")
-H.expect(#tk.trials == 4 and tk.rerun[1] == "xgrasp" and #tk.methods == 2, "trials of both methods, once each")
+H.expect(#tk.trials == 4 and tk.rerun[1] == "awp" and #tk.methods == 2, "trials of both methods, once each")
 H.expect_run(2, "trials.json' has 1 scenes from seed 0", "eval", "--table", "1", "--scenes", "2", "--grippers",
-  "wsg50", "--methods", "xgrasp", "--keep-others", "--out", outc)
-H.expect_run(2, "--keep-others: no earlier run", "eval", "--table", "1", "--scenes", "1", "--methods", "xgrasp",
+  "wsg50", "--methods", "awp", "--keep-others", "--out", outc)
+H.expect_run(2, "--keep-others: no earlier run", "eval", "--table", "1", "--scenes", "1", "--methods", "awp",
   "--keep-others", "--out", H.work .. "/none")
 print("test_eval_table1: ok")

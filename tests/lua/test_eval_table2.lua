@@ -5,20 +5,22 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 H.expect_run(2, "tables: 1, 2", "eval")
 H.expect_run(0, "usage: xgrasp eval --table N", "eval", "--help")
 H.expect_run(2, "no table '9'", "eval", "--table", "9", "--out", H.work .. "/x")
-H.expect_run(2, "--methods: unknown method 'nope' (available: search, xgrasp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, rule)", "eval",
-  "--table", "2", "--methods", "xgrasp,nope", "--out", H.work .. "/x")
+H.expect_run(2, "--methods: unknown method 'nope' (available: search, awp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, truth)", "eval",
+  "--table", "2", "--methods", "awp,nope", "--out", H.work .. "/x")
+-- The previous release's names still work, with a warning naming the new one.
+H.expect_run(2, "method 'xgrasp' is now 'awp'", "eval", "--table", "2", "--methods", "xgrasp,nope", "--out", H.work .. "/x")
 H.expect_run(0, "--attempts", "eval", "--table", "2", "--help")
 
 -- Two objects (one simple, one complex), one pose each, one gripper, every method (the default).
 local out = H.work .. "/t2"
 local text = H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "2", "--simple", "1",
   "--attempts", "1", "--grippers", "wsg50", "--out", out)
-H.expect(text:find("XGrasp (GPP + AWP) Simple", 1, true) and text:find("XGrasp search Total", 1, true) and text:find("Rule (GT masks) Total", 1, true), text)
-H.expect(text:find("Centroid + AWP Total", 1, true) and text:find("Analytic (PCL masks) Total", 1, true), text)
-H.expect(text:find("GR-ConvNet Total", 1, true) and text:find("GR-ConvNet + AWP Total", 1, true), text)
+H.expect(text:find("awp (GPP + AWP) Simple", 1, true) and text:find("search (scene network + rule) Total", 1, true) and text:find("truth (GT masks) Total", 1, true), text)
+H.expect(text:find("centroid_awp (Centroid + AWP) Total", 1, true) and text:find("analytic_pcl (PCL masks) Total", 1, true), text)
+H.expect(text:find("grconvnet (GR-ConvNet) Total", 1, true) and text:find("grconvnet_awp (GR-ConvNet + AWP) Total", 1, true), text)
 local md = assert(io.open(out .. "/table2.md")):read("a")
 H.expect(md:find("| **all** |", 1, true), md)
-H.expect(md:find("Analytic %(PCL masks%): .- Median [%d.]+ ms per grasp"), md)
+H.expect(md:find("analytic_pcl %(PCL masks%): .- Median [%d.]+ ms per grasp"), md)
 local r = xg.json.read(out .. "/results.json")
 H.expect(r.format == "xgrasp-eval-table2" and r.objects == 2 and r.simple == 1 and r.complex == 1, "header")
 H.expect(#r.trials == 14, "2 objects x 1 pose x 1 gripper x 7 methods = 14 trials, got " .. #r.trials)
@@ -35,13 +37,13 @@ for _, t in ipairs(r.trials) do
   H.expect(type(t.ms) == "number" and t.ms > 0, "grasp time recorded")
   kinds[t.complex and "complex" or "simple"] = true
 end
-for _, m in ipairs({ "search", "xgrasp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "rule" }) do
+for _, m in ipairs({ "search", "awp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "truth" }) do
   H.expect(per_method[m] == 2, ("method %s: %s trials, expected 2"):format(m, tostring(per_method[m])))
 end
 H.expect(kinds.simple and kinds.complex, "both kinds of object")
 local s = r.summary.wsg50
-H.expect(s.xgrasp.simple_n == 1 and s.rule.complex_n == 1 and s.analytic_pcl.simple_n == 1, "summary counts")
-for _, m in ipairs({ "xgrasp", "centroid_awp", "analytic_pcl", "rule" }) do
+H.expect(s.awp.simple_n == 1 and s.truth.complex_n == 1 and s.analytic_pcl.simple_n == 1, "summary counts")
+for _, m in ipairs({ "awp", "centroid_awp", "analytic_pcl", "truth" }) do
   H.expect(s[m].total >= 0 and s[m].total <= 1, "rates")
 end
 
@@ -57,12 +59,12 @@ for k, t in ipairs(r.trials) do
 end
 H.expect(again:find("| wsg50 |", 1, true), again)
 H.expect(again:find("7 of 7 (gripper, method) parts resumed from an earlier run; all parts together took", 1, true), again)
-os.remove(out .. "/parts/wsg50__rule.json")
+os.remove(out .. "/parts/wsg50__truth.json")
 H.expect_run(0, "resumed   6 of 7", "eval", "--table", "2", "--objects", "2", "--simple", "1",
   "--attempts", "1", "--grippers", "wsg50", "--out", out)
-H.expect(xg.fs.exists(out .. "/parts/wsg50__rule.json"), "the lost part is written again")
+H.expect(xg.fs.exists(out .. "/parts/wsg50__truth.json"), "the lost part is written again")
 local code, fresh = H.run("eval", "--table", "2", "--objects", "2", "--simple", "1", "--attempts", "1",
-  "--grippers", "wsg50", "--force-n", "30", "--methods", "rule", "--out", out)
+  "--grippers", "wsg50", "--force-n", "30", "--methods", "truth", "--out", out)
 H.expect(code == 0 and not fresh:find("resumed", 1, true), "other options start afresh:\n" .. fresh)
 H.expect(xg.json.read(out .. "/results.json").force_n == 30, "the new run's results")
 
