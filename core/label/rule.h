@@ -1,5 +1,6 @@
 #pragma once
-// The Graspability Decision Rule (DESIGN.md), evaluated for all 864 actions at a grasp point:
+// The Graspability Decision Rule (docs/design.md "Decision rule"), evaluated for all 864 actions at
+// a grasp point:
 //   R1  the mask M(a) does not overlap any object (collision);
 //   R2  every finger's own path reaches the target object (contact; one finger alone fails);
 //   R3  the centre of (P(a) ∩ target) lies within kStabilityToleranceMm of the grasp point.

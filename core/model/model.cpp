@@ -378,7 +378,7 @@ Prediction GraspModel::predict(const Scene& scene, const Atlas& atlas,
     cv::blur(out.heatmap, peak_source, cv::Size(side, side), cv::Point(-1, -1),
              cv::BORDER_CONSTANT);
   }
-  // Unseen space is never a target (DESIGN.md "Real cameras"): unmeasured pixels rank below
+  // Unseen space is never a target (docs/design.md "Real cameras"): unmeasured pixels rank below
   // every measured one, and a peak on one is never taken. With no measured pixel at all there
   // is then no candidate.
   const bool masked =

@@ -53,7 +53,7 @@ inline constexpr int kAwpPatchDownsample = 2;  // ...at 2 scene px per pixel (ho
 inline constexpr int kAwpGrid = kAwpCropPx;    // the crop grid: 41 x 41 samples...
 inline constexpr double kAwpCellPx = double(kAwpDownsample) / kAwpPatchDownsample;  // ...2 apart
 
-// Everything a model file must agree with (DESIGN.md "Model files").
+// Everything a model file must agree with (docs/design.md "Model files").
 struct ModelMeta {
   int version = kModelFormatVersion;  // as read; save writes 3 aligned, 2 overlap, else 1
   double m_per_px = kDefaultMetresPerPixel;

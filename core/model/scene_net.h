@@ -1,7 +1,7 @@
 #pragma once
-// SceneNet: the scene network of the `search` predictor (DESIGN.md "Predictors"). It learns only
-// what cannot be computed: which pixels are object, where two objects meet, and where grasps are
-// likely. The gripper never enters it, so it runs once per scene, whatever the grippers.
+// SceneNet: the scene network of the `search` predictor (docs/design.md "Predictors"). It learns
+// only what cannot be computed: which pixels are object, where two objects meet, and where grasps
+// are likely. The gripper never enters it, so it runs once per scene, whatever the grippers.
 // Torch-free header (pimpl); torch stays in scene_net.cpp.
 //
 // Input (5 channels at scene size): B, G, R / 255, height / 0.1 m (0 where unknown) and the

@@ -1,6 +1,6 @@
--- real_frames: real RGB-D frame folders (DESIGN.md "Real cameras"), as `eval --real` reads them
--- and any command that runs on real frames can: the folders under a root, each frame's files, its
--- ground truth carried into the canonical scene, and where a grasp centre lies in that scene.
+-- real_frames: real RGB-D frame folders (docs/design.md "Real cameras"), as `eval --real` reads
+-- them and any command that runs on real frames can: the folders under a root, each frame's files,
+-- its ground truth carried into the canonical scene, and where a grasp centre lies in that scene.
 --
 --   local real = require("real_frames")
 --   for _, dir in ipairs(real.dirs(root, "eval --real")) do
