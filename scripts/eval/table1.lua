@@ -286,7 +286,7 @@ return function(argv)
   lines[#lines + 1] = ("- %d of %d trials raised an error and count as failures (trials.json)."):format(errors, #trials)
   if opt.keep_others then
     lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s) for %s, rerun with --keep-others; the other rows are "
-      .. "the earlier run's trials."):format(wall, xg.time.threads(), opt.methods)
+      .. "the earlier run's trials."):format(wall, xg.time.threads(), table.concat(asked, ","))
   else
     lines[#lines + 1] = ("- Wall time %.0f s on %d thread(s)."):format(wall, xg.time.threads())
   end

@@ -132,9 +132,10 @@ local old_run = assert(io.open(trials_path)):read("a")
 local f = assert(io.open(trials_path, "w"))
 f:write((old_run:gsub('"method": "truth"', '"method": "rule"')))
 f:close()
-local kept = H.expect_run(0, "rerun with --keep-others", "eval", "--table", "1", "--scenes", "1", "--grippers",
-  "wsg50", "--methods", "xgrasp", "--keep-others", "--out", outc)
-H.expect(kept:find("method 'xgrasp' is now 'awp'", 1, true), kept)
+local kept, kept_err = H.expect_run(0, "rerun with --keep-others", "eval", "--table", "1", "--scenes", "1",
+  "--grippers", "wsg50", "--methods", "xgrasp", "--keep-others", "--out", outc)
+H.expect(kept_err:find("method 'xgrasp' is now 'awp'", 1, true), kept_err)
+H.expect(kept:find("for awp, rerun with --keep-others", 1, true), kept)
 H.expect(kept:find("truth (GT masks)", 1, true), kept)
 local rk = xg.json.read(outc .. "/results-camera.json")
 H.expect(rk.truth.wsg50.sr == rc.truth.wsg50.sr and rk.truth.wsg50.n == 1 and rk.awp.wsg50.n == 1, "kept rows")
