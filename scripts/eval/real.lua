@@ -138,6 +138,7 @@ return function(argv)
       { "awp-model", arg = "DIR", help = "the GPP + AWP model (default: " .. require("models").default .. ")" },
       { "size-px", arg = "PX", help = "scene size (the canvas is size x the model's resolution)", default = 224, type = "integer", min = 32, max = 2048 },
       { "threads", arg = "N", help = "decision-rule threads of the analytic search (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
+      { "depth-only", help = "the methods see no colour (rgb.png unread for them, as `predict` without --rgb); the ground truth is the same", flag = true },
       { "no-overlays", help = "skip the overlay sheets", flag = true },
       { "overlay-scale", arg = "N", help = "overlay sheets: output pixels per scene pixel", default = 2, type = "integer", min = 1, max = 4 },
       { "min-passes", arg = "LIST", help = "METHOD=F,...: exit with status 1 when a method's pass rate over all frames and grippers is below F" },
@@ -180,7 +181,7 @@ return function(argv)
     search = opt.search_model, threads = opt.threads })
   if not ok_ctx then cli.fail(command, tostring(ctx)) end
   local res_mm = ctx.mm_per_px
-  local view = { size_px = opt.size_px, res_mm = res_mm }
+  local view = { size_px = opt.size_px, res_mm = res_mm, depth_only = opt.depth_only or false }
 
   local grippers = {}
   for _, name in ipairs(cli.list(opt.grippers)) do
@@ -290,8 +291,8 @@ return function(argv)
     "",
     ("%d frame(s) from `%s` x %d gripper(s); one grasp per method, frame and gripper from what a robot has "
       .. "(the masks only for the truth reference); passes = the grasp passes R1-R3 against the frame's own "
-      .. "ground truth, reprojected with its depth into the %d px scene at %.2f mm/px."):format(#files, opt.real,
-      #grippers, opt.size_px, res_mm),
+      .. "ground truth, reprojected with its depth into the %d px scene at %.2f mm/px.%s"):format(#files, opt.real,
+      #grippers, opt.size_px, res_mm, opt.depth_only and " Depth only: the methods saw no colour." or ""),
     "",
     "## Passes (%)",
     "",
@@ -354,7 +355,7 @@ return function(argv)
   for _, g in ipairs(grippers) do gripper_names[#gripper_names + 1] = g.name end
   xg.json.write(out .. "/report.json", {
     format = "xgrasp-eval-real", real = opt.real, methods = method_names, grippers = gripper_names,
-    size_px = opt.size_px, mm_per_px = res_mm, edge_mm = EDGE_MM,
+    size_px = opt.size_px, mm_per_px = res_mm, edge_mm = EDGE_MM, depth_only = opt.depth_only or false,
     search_model = ctx.search_dir, awp_model = ctx.model_dir, frames = frames, results = results,
     trials = trials, wall_s = wall, threads = xg.time.threads(),
     search_settings = require("predictors").search_defaults,

@@ -4,7 +4,8 @@
 --
 --   local real = require("real_frames")
 --   for _, dir in ipairs(real.dirs(root, "eval --real")) do
---     local scene, info = real.load(real.files(dir, "eval --real"), "eval --real", { size_px = 224, res_mm = 1.5 })
+--     local scene, info = real.load(real.files(dir, "eval --real"), "eval --real",
+--       { size_px = 224, res_mm = 1.5, depth_only = false })
 --     local at = real.where(real.facts(scene), u, v)   -- {on_object, unseen, near_edge}
 --   end
 --
@@ -74,8 +75,10 @@ function M.load(f, command, view)
   local ok, labels, info = pcall(xg.cloud.frame_labels, { depth = f.depth, camera = f.camera, rgb = f.rgb,
     mask = f.mask, background_depth = f.background_depth, background_rgb = f.background_rgb })
   if not ok then fail(labels) end
-  local ok2, scene = pcall(xg.scene.from_rgbd, { rgb = f.rgb, depth = f.depth, camera = f.camera,
-    size_px = view.size_px, res_mm = view.res_mm, labels = labels, name = f.name })
+  -- view.depth_only: the methods see no colour (as `predict` without --rgb); the ground truth
+  -- still uses it (a background capture's colour difference).
+  local ok2, scene = pcall(xg.scene.from_rgbd, { rgb = (not view.depth_only) and f.rgb or nil, depth = f.depth,
+    camera = f.camera, size_px = view.size_px, res_mm = view.res_mm, labels = labels, name = f.name })
   if not ok2 then fail(scene) end
   local pose = xg.json.read(f.camera).world_from_camera ~= nil
   info.pose = pose

@@ -191,6 +191,26 @@ H.expect_run(0, "method 'rule' is now 'truth'", "eval", "--real", root, "--frame
   "wsg50", "--methods", "rule", "--min-passes", "rule=0", "--out", H.work .. "/bg", "--no-overlays")
 H.expect(#xg.json.read(H.work .. "/bg/report.json").frames == 1, "--frames picks one frame")
 
+-- --depth-only: the methods' scene has no colour (grey where measured, as predict without --rgb);
+-- the ground truth is the same (the background capture's colour difference still counts).
+do
+  package.path = xg.home .. "/scripts/lib/?.lua;" .. package.path
+  local real = require("real_frames")
+  local f = real.files(root .. "/boxes-background", "test")
+  local with = real.load(f, "test", { size_px = 224, res_mm = 1.5 })
+  local without = real.load(f, "test", { size_px = 224, res_mm = 1.5, depth_only = true })
+  local u, v = 72, 112 -- the first (red) box's centre: world (-60, 0) mm
+  local a, b, c = with:rgb():get(u, v)
+  H.expect(math.max(a, b, c) - math.min(a, b, c) > 100, ("with colour the red box is red: %d %d %d"):format(a, b, c))
+  a, b, c = without:rgb():get(u, v)
+  H.expect(a == b and b == c, ("depth only: no colour on the box: %d %d %d"):format(a, b, c))
+  H.expect(with:mask():count() == without:mask():count() and with:mask():count() > 0, "the same ground truth")
+  H.expect_run(0, "Depth only: the methods saw no colour", "eval", "--real", root, "--frames", "boxes-background",
+    "--grippers", "wsg50", "--methods", "search,truth", "--depth-only", "--out", H.work .. "/depth", "--no-overlays")
+  local d = xg.json.read(H.work .. "/depth/report.json")
+  H.expect(d.depth_only == true and d.results.truth.overall.pass_rate == 1, "report: depth_only, truth passes")
+end
+
 -- Usage errors.
 H.expect_run(2, "--frames: no frame 'nope'", "eval", "--real", root, "--frames", "nope", "--out", H.work .. "/x")
 H.expect_run(2, "--methods: unknown method 'magic'", "eval", "--real", root, "--methods", "magic", "--out", H.work .. "/x")
