@@ -4,7 +4,7 @@ local predictors = require("predictors")
 return function(argv)
   local opt = cli.parse({
     command = "bench predict",
-    usage = "[--method search|awp] [--model DIR] [--grippers LIST] [--scenes N] [--runs N] [--busy-core]",
+    usage = "[--method search|awp] [--model DIR] [--grippers LIST] [--scenes N | --real DIR [--depth-only]] [--runs N] [--busy-core]",
     summary = "Times the predictor end to end from a synthetic scene in memory to a grasp, one gripper at\n" ..
       "a time, after a warm-up per gripper (atlas cached and compiled, first-call allocations done).\n" ..
       "search: 'scene' is the scene network's pass (once per scene), 'gripper' the rule search, 'total'\n" ..
@@ -12,19 +12,33 @@ return function(argv)
       "pass is already done (the gripper part alone). awp: the whole GPP + AWP per gripper. Medians and\n" ..
       "p90 over scenes x runs. --busy-core repeats the measurement with a child process keeping one\n" ..
       "core busy (a robot computer doing other work) and prints the ratio to the idle medians.\n" ..
-      "Targets: search median total <= 15 ms, busy <= 2x idle.",
+      "--real DIR times real RGB-D frame folders instead (as `eval --real` reads them: each frame\n" ..
+      "levelled and reprojected first, its ground truth unused), every frame folder one scene.\n" ..
+      "Targets: search median total <= 15 ms, busy <= 2x idle; on real frames p90 <= 25 ms too.",
     options = predictors.with({
       { "grippers", arg = "LIST", help = "comma-separated names or paths", default = "wsg50,robotiq_3f,delto_dg4f" },
       { "scenes", arg = "N", help = "synthetic test scenes", default = 4, type = "integer", min = 1, max = 1000 },
       { "runs", arg = "N", help = "timed predictions per scene and gripper", default = 10, type = "integer", min = 1, max = 10000 },
       { "busy-core", help = "also measure with one core kept busy by another process", flag = true },
+      { "real", arg = "DIR", help = "time real frame folders (rgb.png, depth.png, camera.json, ...; docs/guide-your-camera.md) instead of synthetic scenes" },
+      { "depth-only", help = "with --real: the frames without their colour", flag = true },
     }),
   }, argv)
   local predictor = predictors.load(opt)
   local res_mm = predictor:mm_per_px()
   local scenes = {}
-  for k = 1, opt.scenes do
-    scenes[k] = xg.scene.synthetic({ split = "test", seed = 2000 + k, camera = false, res_mm = res_mm })
+  if opt.real then
+    local real = require("real_frames")
+    for _, dir in ipairs(real.dirs(opt.real, "bench predict")) do
+      scenes[#scenes + 1] = real.load(real.files(dir, "bench predict"), "bench predict",
+        { size_px = 224, res_mm = res_mm, depth_only = opt.depth_only or false })
+    end
+    opt.scenes = #scenes
+  else
+    if opt.depth_only then cli.fail("bench predict", "--depth-only needs --real") end
+    for k = 1, opt.scenes do
+      scenes[k] = xg.scene.synthetic({ split = "test", seed = 2000 + k, camera = false, res_mm = res_mm })
+    end
   end
   local options = predictors.options(opt, { top_k = 1 })
   local function p90(list)
@@ -44,7 +58,8 @@ return function(argv)
   local function measure(label)
     local fixed = tonumber(os.getenv("XGRASP_THREADS") or "")
     if fixed and fixed < 1 then fixed = nil end  -- as the product reads it: only N >= 1 fixes the count
-    print(("%s: %s, %d scenes x %d runs, threads %s, %.2f mm/px"):format(label, predictor:method(), opt.scenes,
+    print(("%s: %s, %d %s x %d runs, threads %s, %.2f mm/px"):format(label, predictor:method(), opt.scenes,
+      opt.real and ("real frames of " .. opt.real .. (opt.depth_only and " (depth only)" or "")) or "scenes",
       opt.runs, fixed and ("%d ($XGRASP_THREADS)"):format(fixed) or "auto (the cores other processes leave free)",
       res_mm))
     print(("%-14s %9s %10s %10s %9s %10s %10s %8s"):format("gripper", "scene ms", "gripper ms", "total ms", "p90 ms",

@@ -211,6 +211,15 @@ do
   H.expect(d.depth_only == true and d.results.truth.overall.pass_rate == 1, "report: depth_only, truth passes")
 end
 
+-- bench predict --real times the same frame folders: one scene per frame, a row per gripper.
+do
+  local text = H.expect_run(0, "3 real frames of", "bench", "predict", "--real", root, "--grippers", "wsg50", "--runs", "1")
+  H.expect(text:find("\nwsg50%s+%d"), "a timed row for wsg50\n" .. text)
+  H.expect_run(0, "(depth only)", "bench", "predict", "--real", root .. "/boxes-mask", "--depth-only", "--grippers",
+    "wsg50", "--runs", "1")
+  H.expect_run(2, "--depth-only needs --real", "bench", "predict", "--depth-only")
+end
+
 -- Usage errors.
 H.expect_run(2, "--frames: no frame 'nope'", "eval", "--real", root, "--frames", "nope", "--out", H.work .. "/x")
 H.expect_run(2, "--methods: unknown method 'magic'", "eval", "--real", root, "--methods", "magic", "--out", H.work .. "/x")
