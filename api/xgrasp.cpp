@@ -10,8 +10,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/cloud/cloud_io.h"
-#include "core/cloud/reproject.h"
-#include "core/cloud/segment.h"
 #include "core/common/build_info.h"
 #include "core/common/error.h"
 #include "core/common/search_paths.h"
@@ -23,6 +21,7 @@
 #include "core/model/model.h"
 #include "core/model/predictor.h"
 #include "core/model/scene_net.h"
+#include "core/scene/from_camera.h"
 #include "core/scene/scene.h"
 #include "core/scene/synthetic.h"
 #include "core/sim/sim.h"
@@ -305,16 +304,13 @@ Scene Scene::from_cloud(const Cloud& cloud) {
     c.width = cloud.width > 0 ? cloud.width : int(cloud.points.size());
     c.height = cloud.height > 0 ? cloud.height : 1;
     c.validate("Scene::from_cloud");
-    const xg::SceneFromCloudOptions o;
-    xg::WorldCloud wc = xg::world_cloud_from_camera_cloud(c, std::nullopt, o);
-    xg::Scene scene = xg::scene_from_world_cloud(wc.cloud, o);
-    scene.objects = xg::segment_objects(wc.cloud, o);
-    scene.world_from_camera = wc.world_from_camera;
-    Scene s = wrap_scene(std::move(scene));
+    // A camera-frame cloud without a pose: levelled on its fitted support plane.
+    xg::CameraCloudInfo info;
+    info.segment = true;
+    xg::FrameScene made = xg::scene_from_camera(c, xg::SceneFromCloudOptions{}, info);
+    Scene s = wrap_scene(std::move(made.scene));
     // Segmented objects are what the rule checks against, not ground truth.
-    SceneImpl& impl = impl_of(s);
-    impl.predicted_instances = impl.scene.objects;
-    impl.scene.objects = cv::Mat();
+    impl_of(s).predicted_instances = made.segments;
     return s;
   });
 }

@@ -11,6 +11,7 @@
 #include "core/formats/jacquard.h"
 #include "core/formats/rgbd_files.h"
 #include "core/io/image_io.h"
+#include "core/scene/from_camera.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/wrap_Image.h"
@@ -109,12 +110,12 @@ int w_Cloud_to_scene(lua_State* L) {
   cv::Mat labels;
   catch_except(L, [&] {
     // A world-frame cloud is a posed one (identity pose): its floor may re-level it.
-    std::optional<Eigen::Isometry3d> pose;
-    if (world) pose = Eigen::Isometry3d::Identity();
-    WorldCloud wc = world_cloud_from_camera_cloud(c, pose, o);
-    s = std::make_shared<Scene>(scene_from_world_cloud(wc.cloud, o));
-    s->levelling = wc.levelling;
-    labels = segment_objects(wc.cloud, o);
+    CameraCloudInfo info;
+    if (world) info.world_from_camera = Eigen::Isometry3d::Identity();
+    info.segment = true;
+    FrameScene made = scene_from_camera(c, o, info);
+    s = std::make_shared<Scene>(std::move(made.scene));
+    labels = std::move(made.segments);
     return 0;
   });
   push_scene(L, std::move(s));
@@ -177,16 +178,13 @@ int w_scene_from_rgbd(lua_State* L) {
     if (depth.empty() || camera.empty())
       fail("xg.scene.from_rgbd: 'depth' and 'camera' are required");
     RgbdFrame f = load_rgbd(rgb, depth, camera);
-    if (gt) {
-      if (gt->size() != f.depth.size())
-        fail("xg.scene.from_rgbd: labels are ", gt->cols, " x ", gt->rows, ", depth '", depth,
-             "' is ", f.depth.cols, " x ", f.depth.rows);
-      s = std::make_shared<Scene>(scene_from_rgbd(f, o, *gt, family));
-    } else {
-      s = std::make_shared<Scene>(scene_from_rgbd(f, o));
-    }
+    if (gt && gt->size() != f.depth.size())
+      fail("xg.scene.from_rgbd: labels are ", gt->cols, " x ", gt->rows, ", depth '", depth,
+           "' is ", f.depth.cols, " x ", f.depth.rows);
+    FrameScene made = scene_from_camera(f, o, gt ? *gt : cv::Mat(), family, true);
+    s = std::make_shared<Scene>(std::move(made.scene));
     if (!name.empty()) s->name = name;
-    labels = segment_objects(f, o);
+    labels = std::move(made.segments);
     return 0;
   });
   push_scene(L, std::move(s));

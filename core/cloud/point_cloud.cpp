@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/common/error.h"
+#include "core/scene/from_camera.h"
 
 namespace xg {
 
@@ -50,7 +51,7 @@ PointCloud cloud_from_depth(const cv::Mat& depth, const CameraIntrinsics& k, con
       const size_t i = size_t(v) * depth.cols + u;
       const float z = d[u];
       if (std::isfinite(z) && z > 0)
-        cloud.points[i] = {float((u - k.cx) * z / k.fx), float((v - k.cy) * z / k.fy), z};
+        cloud.points[i] = deproject(k, u, v, z).cast<float>();
       else
         cloud.points[i] = {nan, nan, nan};
       if (!bgr.empty()) cloud.colors[i] = bgr.at<cv::Vec3b>(v, u);

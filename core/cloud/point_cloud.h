@@ -34,7 +34,8 @@ struct PointCloud {
 
 // Back-projects a depth image (CV_32F metres along the optical axis; 0, negative, NaN or inf =
 // missing) through pinhole intrinsics into an organised cloud in the camera frame: pixel (u, v)
-// with depth z gives ((u - cx) z / fx, (v - cy) z / fy, z); missing pixels become NaN points.
+// with depth z gives deproject(intrinsics, u, v, z) (core/scene/from_camera.h: ((u - cx) z / fx,
+// (v - cy) z / fy, z)); missing pixels become NaN points.
 // `bgr` (CV_8UC3, same size) colours the points when given. Throws xg::Error when the depth is not
 // CV_32F, sizes disagree with the intrinsics or the intrinsics are invalid.
 PointCloud cloud_from_depth(const cv::Mat& depth, const CameraIntrinsics& intrinsics,

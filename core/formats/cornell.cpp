@@ -269,25 +269,21 @@ CornellScene load_cornell(const std::string& pcd_path, const CornellOptions& opt
     out.fitted_camera = CameraIntrinsics{std::abs(fit.fx), std::abs(fit.fy), fit.cx, fit.cy, W, H};
   }
 
-  const WorldCloud world = world_cloud_from_camera_cloud(grid, std::nullopt, options.scene);
+  // No pose: the world frame is the fitted support plane.
+  CameraCloudInfo info;
+  info.camera = out.fitted_camera;
+  FrameScene made = scene_from_camera(grid, options.scene, info);
+  const WorldCloud& world = made.world;
   out.plane = *world.plane;
   const SceneFromCloudOptions& so = options.scene;
-  out.scene = scene_from_world_cloud(world.cloud, so);
+  out.scene = std::move(made.scene);
   out.scene.source = "cornell";
   out.scene.name = p.stem().string();
-  out.scene.camera = out.fitted_camera;
-  Eigen::Isometry3d shift = Eigen::Isometry3d::Identity();
-  shift.translation() = Eigen::Vector3d(-so.centre_xy.x(), -so.centre_xy.y(), 0);
-  out.scene.world_from_camera = shift * world.world_from_camera;
 
   auto world_point = [&](int u, int v) -> const Eigen::Vector3f* {
     if (u < 0 || v < 0 || u >= W || v >= H) return nullptr;
     const Eigen::Vector3f& q = world.cloud.points[size_t(v) * W + u];
     return q.allFinite() ? &q : nullptr;
-  };
-  auto to_scene_px = [&](double x, double y) {
-    return Eigen::Vector2d((x - so.centre_xy.x()) / so.m_per_px + (so.cols - 1) / 2.0,
-                           (so.rows - 1) / 2.0 - (y - so.centre_xy.y()) / so.m_per_px);
   };
   // Median surface height around an image point (0 when no point lies near).
   auto surface_height = [&](const Eigen::Vector2d& c) {
@@ -303,8 +299,6 @@ CornellScene load_cornell(const std::string& pcd_path, const CornellOptions& opt
     }
     return 0.0;
   };
-  const Eigen::Matrix3d R = world.world_from_camera.linear();
-  const Eigen::Vector3d t = world.world_from_camera.translation();
   auto map_rect = [&](const std::array<Eigen::Vector2d, 4>& rect,
                       std::vector<DatasetGrasp>& dest) -> bool {
     std::array<Eigen::Vector2d, 4> corners;
@@ -313,26 +307,19 @@ CornellScene load_cornell(const std::string& pcd_path, const CornellOptions& opt
     const double h = surface_height(centre);
     for (int c = 0; c < 4; ++c) {
       bool placed = false;
-      if (out.fitted_camera) {
-        const CameraIntrinsics& k = *out.fitted_camera;
-        const Eigen::Vector3d ray((rect[c].x() - k.cx) / k.fx, (rect[c].y() - k.cy) / k.fy, 1);
-        const double denom = R.row(2).dot(ray);
-        if (std::abs(denom) > 1e-9) {
-          const double s = (h - t.z()) / denom;
-          if (s > 0) {
-            const Eigen::Vector3d w = R * (s * ray) + t;
-            corners[c] = to_scene_px(w.x(), w.y());
-            placed = true;
-          }
+      if (out.fitted_camera)
+        if (const auto w = deproject_onto_plane(*out.fitted_camera, world.world_from_camera,
+                                                rect[c].x(), rect[c].y(), h)) {
+          corners[c] = so.world_to_pixel(w->x(), w->y());
+          placed = true;
         }
-      }
       for (int r = 0; r <= 20 && !placed; ++r) {  // nearest valid pixel (fallback)
         const int u0 = int(std::lround(rect[c].x())), v0 = int(std::lround(rect[c].y()));
         for (int dv = -r; dv <= r && !placed; ++dv)
           for (int du = -r; du <= r && !placed; ++du) {
             if (std::max(std::abs(du), std::abs(dv)) != r) continue;
             if (const auto* q = world_point(u0 + du, v0 + dv)) {
-              corners[c] = to_scene_px(q->x(), q->y());
+              corners[c] = so.world_to_pixel(q->x(), q->y());
               placed = true;
             }
           }

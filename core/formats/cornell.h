@@ -7,8 +7,9 @@
 // Pipeline: the points are placed on the image grid by their index (colour from the PNG), a
 // pinhole camera is fitted to (index, point) by least squares (u = fx x/z + cx, v = fy y/z + cy;
 // axes are flipped if needed so that the cloud is in a proper camera frame: x right, y down, z
-// forward), the support plane is fitted, and the world cloud is reprojected into the scene
-// (core/cloud/reproject.h; default centre: where the optical axis meets the table, never the
+// forward), and the cloud goes through the frame-to-scene pipeline without a pose
+// (core/scene/from_camera.h scene_from_camera: the support plane is fitted, the world cloud
+// reprojected into the scene; default centre: where the optical axis meets the table, never the
 // ground truth). Rectangle corners are cast from the image through the fitted camera onto the
 // horizontal plane at the surface height around the rectangle's centre (median of the points
 // within a few pixels), which gives their top-down position. When no pinhole fits (RMS > 1.5 px)
@@ -23,8 +24,8 @@
 
 #include "core/cloud/plane.h"
 #include "core/cloud/point_cloud.h"
-#include "core/cloud/reproject.h"
 #include "core/formats/dataset_grasp.h"
+#include "core/scene/from_camera.h"
 #include "core/scene/scene.h"
 
 namespace xg {

@@ -26,8 +26,7 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 
 void validate(const JacquardOptions& o) {
   if (o.size < 1 || o.size > 16384) fail(kWhat, ": scene size must be in [1, 16384], got ", o.size);
-  if (!(o.m_per_px > 0.0001 && o.m_per_px < 0.05))
-    fail(kWhat, ": resolution ", o.m_per_px * 1000, " mm/px is outside (0.1, 50)");
+  SceneGrid::validate_resolution(o.m_per_px, kWhat);
   if (!(std::isfinite(o.workspace_m) && o.workspace_m >= 0))
     fail(kWhat, ": workspace_m must be >= 0 (0 = size x m_per_px), got ", o.workspace_m);
   if (!(o.table_percentile > 0 && o.table_percentile <= 1))

@@ -18,10 +18,9 @@
 
 #include "core/common/bitmap.h"
 #include "core/gripper/gripper.h"
+#include "core/scene/grid.h"  // kDefaultMetresPerPixel: the atlas is drawn at the scene resolution
 
 namespace xg {
-
-inline constexpr double kDefaultMetresPerPixel = 0.0015;  // 1.5 mm/px, every scene/atlas/model
 
 struct AtlasOptions {
   double m_per_px = kDefaultMetresPerPixel;

@@ -43,14 +43,6 @@ Bitmap Scene::object_mask(int label) const {
   return out;
 }
 
-Eigen::Vector2d Scene::pixel_to_world(double u, double v) const {
-  return {(u - (cols() - 1) / 2.0) * m_per_px, ((rows() - 1) / 2.0 - v) * m_per_px};
-}
-
-Eigen::Vector2d Scene::world_to_pixel(double x, double y) const {
-  return {x / m_per_px + (cols() - 1) / 2.0, (rows() - 1) / 2.0 - y / m_per_px};
-}
-
 GraspPose grasp_pose_world(const Scene& scene, double u, double v, double theta) {
   GraspPose p;
   const Eigen::Vector2d xy = scene.pixel_to_world(u, v);
@@ -83,8 +75,7 @@ GraspPose transform_pose(const Eigen::Isometry3d& to_from_world, const GraspPose
 }
 
 void Scene::validate(const std::string& what) const {
-  if (!(m_per_px > 0.0001 && m_per_px < 0.05))
-    fail(what, ": resolution ", m_per_px * 1000, " mm/px is outside (0.1, 50)");
+  SceneGrid::validate_resolution(m_per_px, what);
   if (rgb.empty() || rgb.type() != CV_8UC3) fail(what, ": rgb must be a non-empty 8-bit BGR image");
   if (height.size() != rgb.size() || height.type() != CV_32F)
     fail(what, ": height must be float32 of size ", rgb.cols, " x ", rgb.rows, ", got ",

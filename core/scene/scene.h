@@ -2,9 +2,11 @@
 // Scene: the canonical top-down view of a workspace that every model and rule works on.
 //
 // World (table) frame: z up, the support plane at z = 0. The scene image is an orthographic view
-// from above at `m_per_px`: pixel (u, v) (u right, v down) shows world point
+// from above on the grid grid() (core/scene/grid.h: its size is the images', its resolution
+// `m_per_px`, its centre the world origin): pixel (u, v) (u right, v down) shows world point
 //   x = (u - (cols - 1) / 2) * m_per_px,   y = ((rows - 1) / 2 - v) * m_per_px,
-// so image up is world +y. `height` is z of the top surface (metres, >= 0 on the table).
+// so image up is world +y. `height` is z of the top surface (metres, >= 0 on the table). Camera
+// frames and clouds become scenes through core/scene/from_camera.h.
 #include <opencv2/core.hpp>
 
 #include <optional>
@@ -14,10 +16,9 @@
 #include "core/common/bitmap.h"
 #include "core/gripper/atlas.h"
 #include "core/scene/camera.h"
+#include "core/scene/grid.h"
 
 namespace xg {
-
-inline constexpr int kDefaultSceneSize = 224;  // pixels; 224 x 1.5 mm = 336 mm square
 
 // Ground truth for one object (synthetic scenes and datasets that label objects).
 struct SceneObject {
@@ -27,8 +28,9 @@ struct SceneObject {
   uint64_t seed = 0;     // the seed that generated it (0 when not procedural)
 };
 
-// How a camera scene was levelled (DESIGN.md "Real cameras": heights are measured above the
-// support plane). Recorded by the cloud pipeline (core/cloud/reproject.h), saved in scene.json.
+// How a camera scene was levelled (docs/design.md "Real cameras": heights are measured above the
+// support plane). Recorded by the frame-to-scene pipeline (core/scene/from_camera.h), saved in
+// scene.json.
 struct SceneLevelling {
   // "pose": the frame's world_from_camera as given (the floor fitted in its frame agrees within
   // the tolerance, or no floor could be trusted: see `warning`); "pose+plane": the given pose
@@ -64,12 +66,15 @@ struct Scene {
 
   int rows() const { return rgb.rows; }
   int cols() const { return rgb.cols; }
+  // The scene's pixel grid: rows() x cols() at m_per_px, centred on the world origin.
+  SceneGrid grid() const { return {rows(), cols(), m_per_px, Eigen::Vector2d::Zero()}; }
   bool has_ground_truth() const { return !objects.empty(); }
   // Bitmap of one object's pixels (label k), or of all objects when k == 0.
   Bitmap object_mask(int label = 0) const;
-  // World point (x, y) in metres of pixel (u, v), and back (continuous pixel coordinates).
-  Eigen::Vector2d pixel_to_world(double u, double v) const;
-  Eigen::Vector2d world_to_pixel(double x, double y) const;
+  // World point (x, y) in metres of pixel (u, v), and back (continuous pixel coordinates):
+  // grid().pixel_to_world, grid().world_to_pixel.
+  Eigen::Vector2d pixel_to_world(double u, double v) const { return grid().pixel_to_world(u, v); }
+  Eigen::Vector2d world_to_pixel(double x, double y) const { return grid().world_to_pixel(x, y); }
   // Throws xg::Error naming `what` when sizes or types disagree or the resolution is bad.
   void validate(const std::string& what) const;
 };

@@ -1,0 +1,293 @@
+// The frame-to-scene module (core/scene/from_camera.h): the pixel mappings both ways, the one
+// pipeline against its steps composed by hand (what each caller used to do), and its errors.
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "core/cloud/segment.h"
+#include "core/scene/from_camera.h"
+#include "core/scene/grid.h"
+#include "tests/core/cloud/synthetic_scene.h"
+
+namespace xg {
+
+namespace {
+
+using test::error_of;
+
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+// Pixel for pixel and bit for bit.
+void expect_same_mat(const cv::Mat& a, const cv::Mat& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  ASSERT_EQ(a.type(), b.type()) << what;
+  EXPECT_EQ(cv::norm(a != b, cv::NORM_L1), 0) << what;
+}
+
+void expect_same_scene(const Scene& a, const Scene& b) {
+  expect_same_mat(a.rgb, b.rgb, "rgb");
+  expect_same_mat(a.height, b.height, "height");
+  expect_same_mat(a.valid, b.valid, "valid");
+  EXPECT_EQ(a.objects.empty(), b.objects.empty());
+  if (!a.objects.empty()) expect_same_mat(a.objects, b.objects, "objects");
+  EXPECT_EQ(a.m_per_px, b.m_per_px);
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_TRUE(a.world_from_camera.matrix() == b.world_from_camera.matrix())
+      << a.world_from_camera.matrix() << "\nvs\n"
+      << b.world_from_camera.matrix();
+  EXPECT_EQ(a.levelling.method, b.levelling.method);
+  EXPECT_EQ(a.camera.has_value(), b.camera.has_value());
+}
+
+// The scene frame: the world frame moved so that centre_xy is the origin.
+Eigen::Isometry3d shift(const SceneGrid& g) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = Eigen::Vector3d(-g.centre_xy.x(), -g.centre_xy.y(), 0);
+  return t;
+}
+
+}  // namespace
+
+TEST(FromCamera, CameraPixelWorldRoundTripTiltedPose) {
+  const CameraIntrinsics k{615.0, 605.0, 318.4, 243.7, 640, 480};
+  // Looking down at the table from the side, tilted about two axes.
+  const Eigen::Isometry3d pose = test::look_at({0.21, -0.33, 0.48}, {0.02, 0.05, 0});
+  for (double u : {0.0, 17.25, 320.0, 639.0})
+    for (double v : {0.0, 101.5, 479.0})
+      for (double z : {0.3, 0.62, 1.5}) {
+        const Eigen::Vector3d w = deproject(k, pose, u, v, z);
+        EXPECT_LT((pose.inverse() * w - deproject(k, u, v, z)).norm(), 1e-12);
+        const Eigen::Vector3d back = project(k, pose, w);
+        EXPECT_NEAR(back.x(), u, 1e-9);
+        EXPECT_NEAR(back.y(), v, 1e-9);
+        EXPECT_NEAR(back.z(), z, 1e-12);
+        // The ray through the pixel meets the plane at that point's height in that point.
+        const auto on = deproject_onto_plane(k, pose, u, v, w.z());
+        ASSERT_TRUE(on.has_value());
+        EXPECT_LT((*on - w).norm(), 1e-9);
+      }
+  // The plane behind the camera and a ray parallel to the plane are not met.
+  EXPECT_FALSE(deproject_onto_plane(k, pose, 320, 240, 1.0).has_value());
+  const Eigen::Isometry3d level = test::look_at({0, 0, 0.5}, {0, 1, 0.5});  // looking sideways
+  EXPECT_FALSE(deproject_onto_plane(k, level, k.cx, k.cy, 0).has_value());
+  EXPECT_TRUE(deproject_onto_plane(k, level, k.cx, k.cy + 100, 0).has_value());  // below the axis
+}
+
+TEST(FromCamera, CloudFromDepthIsTheDeprojection) {
+  const CameraIntrinsics k{500.0, 510.0, 15.5, 11.0, 32, 24};
+  cv::Mat depth(24, 32, CV_32F);
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) depth.at<float>(v, u) = 0.4f + 0.001f * float(u + 3 * v);
+  depth.at<float>(3, 4) = 0;  // missing
+  const PointCloud c = cloud_from_depth(depth, k);
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      const Eigen::Vector3f& p = c.points[size_t(v * depth.cols + u)];
+      if (u == 4 && v == 3) {
+        EXPECT_TRUE(std::isnan(p.z()));
+        continue;
+      }
+      const Eigen::Vector3f want = deproject(k, u, v, depth.at<float>(v, u)).cast<float>();
+      EXPECT_EQ(p, want) << u << ", " << v;
+    }
+}
+
+TEST(FromCamera, SceneGridPixelWorldRoundTrip) {
+  SceneGrid g;
+  EXPECT_EQ(g.rows, 224);
+  EXPECT_EQ(g.cols, 224);
+  EXPECT_EQ(g.m_per_px, 0.0015);
+  EXPECT_EQ(kDefaultSceneSize, 224);
+  EXPECT_EQ(kDefaultMetresPerPixel, 0.0015);
+  g.rows = 101;
+  g.cols = 150;
+  g.m_per_px = 0.002;
+  g.centre_xy = {0.03, -0.05};
+  // The centre pixel shows the centre; image up is world +y.
+  const Eigen::Vector2d c = g.pixel_to_world(74.5, 50);
+  EXPECT_NEAR(c.x(), 0.03, 1e-15);
+  EXPECT_NEAR(c.y(), -0.05, 1e-15);
+  EXPECT_GT(g.pixel_to_world(74.5, 10).y(), c.y());
+  for (double u : {0.0, 33.3, 149.0})
+    for (double v : {0.0, 71.0, 100.0}) {
+      const Eigen::Vector2d w = g.pixel_to_world(u, v);
+      const Eigen::Vector2d back = g.world_to_pixel(w.x(), w.y());
+      EXPECT_NEAR(back.x(), u, 1e-9);
+      EXPECT_NEAR(back.y(), v, 1e-9);
+    }
+  // A Scene's grid: its image size and resolution, centred on its own origin.
+  Scene s;
+  s.rgb = cv::Mat(20, 30, CV_8UC3);
+  s.m_per_px = 0.001;
+  const SceneGrid sg = s.grid();
+  EXPECT_EQ(sg.rows, 20);
+  EXPECT_EQ(sg.cols, 30);
+  EXPECT_EQ(sg.m_per_px, 0.001);
+  EXPECT_EQ(s.pixel_to_world(3, 4), sg.pixel_to_world(3, 4));
+  EXPECT_EQ(s.world_to_pixel(0.01, -0.002), sg.world_to_pixel(0.01, -0.002));
+  // The options carry the grid.
+  SceneFromCloudOptions o(g);
+  EXPECT_EQ(o.rows, 101);
+  EXPECT_EQ(o.grid().centre_xy, g.centre_xy);
+}
+
+TEST(FromCamera, ScenePointIndexIsTheGridMapping) {
+  // The z-buffer bins each point into the grid pixel nearest to it, as written out here.
+  const test::SynthScene synth = test::two_boxes();
+  RgbdFrame frame = test::render(synth);
+  frame.has_pose = true;
+  frame.world_from_camera = synth.world_from_camera;
+  SceneFromCloudOptions o;
+  o.rows = 150;
+  o.cols = 170;
+  o.m_per_px = 0.0021;
+  o.centre_xy = {-0.013, 0.027};
+  o.fill_holes = false;
+  const PointCloud world = world_cloud_from_rgbd(frame, o).cloud;
+  const cv::Mat index = scene_point_index(world, o);
+  cv::Mat want(o.rows, o.cols, CV_32S, cv::Scalar(-1));
+  for (size_t i = 0; i < world.size(); ++i) {
+    const Eigen::Vector3f& p = world.points[i];
+    if (!p.allFinite()) continue;
+    const double u = (p.x() - o.centre_xy.x()) / o.m_per_px + (o.cols - 1) / 2.0;
+    const double v = (o.rows - 1) / 2.0 - (p.y() - o.centre_xy.y()) / o.m_per_px;
+    const double fu = std::floor(u + 0.5), fv = std::floor(v + 0.5);
+    if (fu < 0 || fv < 0 || fu >= o.cols || fv >= o.rows) continue;
+    int& w = want.at<int>(int(fv), int(fu));
+    if (w < 0 || world.points[size_t(w)].z() < p.z()) w = int(i);
+  }
+  expect_same_mat(index, want, "index");
+  EXPECT_GT(cv::countNonZero(index >= 0), o.rows * o.cols / 2);
+}
+
+TEST(FromCamera, FramePipelineEqualsItsSteps) {
+  const test::SynthScene synth = test::two_boxes();
+  RgbdFrame frame = test::render(synth);
+  for (bool posed : {false, true}) {
+    frame.has_pose = posed;
+    frame.world_from_camera = synth.world_from_camera;
+    SceneFromCloudOptions o;
+    o.centre_xy = {0.01, -0.02};
+    const FrameScene made = scene_from_camera(frame, o, cv::Mat(), "ground truth", true);
+    // The steps composed as the callers did before.
+    const WorldCloud world = world_cloud_from_rgbd(frame, o);
+    Scene want = scene_from_world_cloud(world.cloud, o);
+    want.source = "rgbd";
+    want.camera = frame.intrinsics;
+    want.world_from_camera = shift(o) * world.world_from_camera;
+    want.levelling = world.levelling;
+    SCOPED_TRACE(posed ? "posed" : "plane");
+    expect_same_scene(made.scene, want);
+    EXPECT_EQ(made.scene.levelling.method.substr(0, 4), posed ? "pose" : "plan");
+    expect_same_mat(made.segments, segment_objects(world.cloud, o), "segments");
+    expect_same_mat(made.segments, segment_objects(frame, o), "segments of the frame");
+    // The shorthand is the pipeline's scene.
+    expect_same_scene(scene_from_rgbd(frame, o), made.scene);
+    EXPECT_TRUE(scene_from_camera(frame, o).segments.empty());
+  }
+}
+
+TEST(FromCamera, CloudPipelineEqualsItsSteps) {
+  const test::SynthScene synth = test::two_boxes();
+  const RgbdFrame frame = test::render(synth);
+  const PointCloud camera = cloud_from_rgbd(frame);
+  SceneFromCloudOptions o;
+  o.rows = 180;
+  o.cols = 200;
+  // No pose: the support plane (Scene::from_cloud, Cornell, Cloud:to_scene{world = false}).
+  CameraCloudInfo info;
+  info.segment = true;
+  FrameScene made = scene_from_camera(camera, o, info);
+  WorldCloud world = world_cloud_from_camera_cloud(camera, std::nullopt, o);
+  Scene want = scene_from_world_cloud(world.cloud, o);
+  want.world_from_camera = world.world_from_camera;
+  want.levelling = world.levelling;
+  expect_same_scene(made.scene, want);
+  EXPECT_EQ(made.scene.source, "cloud");
+  EXPECT_FALSE(made.scene.camera.has_value());
+  ASSERT_TRUE(made.world.plane.has_value());
+  expect_same_mat(made.segments, segment_objects(world.cloud, o), "segments");
+
+  // A world-frame cloud (Cloud:to_scene{world = true}): identity pose, levelled on its floor.
+  const PointCloud in_world = transform_cloud(camera, synth.world_from_camera);
+  info = {};
+  info.world_from_camera = Eigen::Isometry3d::Identity();
+  info.camera = frame.intrinsics;
+  made = scene_from_camera(in_world, o, info);
+  world = world_cloud_from_camera_cloud(in_world, Eigen::Isometry3d::Identity(), o);
+  want = scene_from_world_cloud(world.cloud, o);
+  want.world_from_camera = world.world_from_camera;
+  want.levelling = world.levelling;
+  want.camera = frame.intrinsics;
+  expect_same_scene(made.scene, want);
+  EXPECT_EQ(made.scene.levelling.method.substr(0, 4), "pose");
+  EXPECT_TRUE(made.segments.empty());
+
+  // Point labels travel with their points.
+  std::vector<uint16_t> labels(camera.size(), 0);
+  for (size_t i = 0; i < labels.size(); i += 3) labels[i] = 7;
+  info = {};
+  info.point_labels = &labels;
+  info.family = "box";
+  made = scene_from_camera(camera, o, info);
+  world = world_cloud_from_camera_cloud(camera, std::nullopt, o);
+  want = scene_from_world_cloud(world.cloud, o, labels, "box");
+  want.world_from_camera = world.world_from_camera;
+  want.levelling = world.levelling;
+  expect_same_scene(made.scene, want);
+  ASSERT_EQ(made.scene.object_info.size(), 1u);
+  EXPECT_EQ(made.scene.object_info[0].family, "box");
+}
+
+TEST(FromCamera, ErrorsNameTheFunctionAndTheValue) {
+  const test::SynthScene synth = test::two_boxes();
+  RgbdFrame frame = test::render(synth);
+  SceneFromCloudOptions o;
+
+  RgbdFrame bad = frame;
+  bad.intrinsics.fx = 0;
+  std::string e = error_of([&] { scene_from_camera(bad, o); });
+  EXPECT_TRUE(has(e,
+                  "scene_from_camera: intrinsics: focal lengths must be in (0, 1e6] px, "
+                  "got fx=0"))
+      << e;
+  bad = frame;
+  bad.intrinsics.cy = std::numeric_limits<double>::quiet_NaN();
+  e = error_of([&] { scene_from_rgbd(bad, o); });
+  EXPECT_TRUE(has(e, "scene_from_camera: intrinsics: principal point")) << e;
+  EXPECT_TRUE(has(e, "cy=nan")) << e;
+  bad = frame;
+  bad.intrinsics.width = 320;
+  e = error_of([&] { scene_from_camera(bad, o); });
+  EXPECT_TRUE(has(e, "cloud_from_depth: depth is 640 x 480 but the intrinsics say 320 x 480")) << e;
+
+  SceneFromCloudOptions small = o;
+  small.rows = 0;
+  e = error_of([&] { scene_from_camera(frame, small); });
+  EXPECT_TRUE(has(e, "scene_from_camera: scene size must be in [1, 16384], got 224 x 0")) << e;
+  SceneFromCloudOptions coarse = o;
+  coarse.m_per_px = 0.1;
+  e = error_of([&] { scene_from_camera(cloud_from_rgbd(frame), coarse); });
+  EXPECT_TRUE(has(e, "scene_from_camera: resolution 100 mm/px is outside (0.1, 50)")) << e;
+  SceneGrid g;
+  g.centre_xy.x() = std::numeric_limits<double>::infinity();
+  e = error_of([&] { g.validate("grid"); });
+  EXPECT_TRUE(has(e, "grid: centre_xy must be finite")) << e;
+
+  e = error_of([&] { scene_from_camera(frame, o, cv::Mat(10, 20, CV_16U)); });
+  EXPECT_TRUE(has(e, "scene_from_camera: labels are 20 x 10, the depth image is 640 x 480")) << e;
+  e = error_of([&] { scene_from_camera(frame, o, cv::Mat(480, 640, CV_32F)); });
+  EXPECT_TRUE(has(e, "scene_from_camera: labels must be a 16-bit")) << e;
+  std::vector<uint16_t> few(3, 0);
+  CameraCloudInfo info;
+  info.point_labels = &few;
+  e = error_of([&] { scene_from_camera(cloud_from_rgbd(frame), o, info); });
+  EXPECT_TRUE(has(e, "3 point labels for 307200 points")) << e;
+}
+
+}  // namespace xg
