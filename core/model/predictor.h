@@ -1,5 +1,5 @@
 #pragma once
-// Predictor: the one interface every grasp method is used through (DESIGN.md "Predictors"):
+// Predictor: the one interface every grasp method is used through (docs/design.md "Predictors"):
 // `xgrasp predict`, `evaluate`, the tables and the Lua API take a scene, a gripper's atlas and
 // options, and get ranked grasps with their scores, or the statement that no action passes.
 // Work that does not depend on the gripper (the scene network) is done once per scene by
@@ -13,7 +13,7 @@
 //   "awp":    the paper's GPP + AWP (GraspModel::predict); it always proposes a grasp (unless
 //            nothing in the scene was measured).
 //
-// Unseen space is never grasped, by construction (DESIGN.md "Real cameras"). For "search" and
+// Unseen space is never grasped, by construction (docs/design.md "Real cameras"). For "search" and
 // "truth" the unmeasured pixels (scene.valid == 0) are split (split_unmeasured,
 // core/search/search.h): the thick regions open to the canvas edge (what lay outside the camera's
 // view once the scene was levelled) are unseen space, taken out of the instances and an obstacle

@@ -315,13 +315,60 @@ void SceneNet::check_scene(const Scene& scene, const char* fn) const {
   if (std::abs(scene.m_per_px - m.m_per_px) > 1e-12)
     fail(fn, ": scene resolution ", scene.m_per_px * 1000, " mm/px does not match the model's ",
          m.m_per_px * 1000, " mm/px");
-  if (scene.rows() != m.scene_px || scene.cols() != m.scene_px)
-    fail(fn, ": scene is ", scene.cols(), " x ", scene.rows(), " px, the model takes ", m.scene_px,
-         " x ", m.scene_px);
+  if (scene.rows() < kMinScenePx || scene.cols() < kMinScenePx || scene.rows() > kMaxScenePx ||
+      scene.cols() > kMaxScenePx)
+    fail(fn, ": scene is ", scene.cols(), " x ", scene.rows(), " px, the model takes ", kMinScenePx,
+         " to ", kMaxScenePx, " px a side");
 }
+
+namespace {
+
+// The network halves its input five times and doubles it back: a scene whose sides are not
+// multiples of 32 runs padded on the right and at the bottom with unmeasured pixels (the
+// network's own notion of "no data": colour, height and validity 0), and its maps are cropped.
+constexpr int kSceneNetStride = 32;
+
+int round_up(int n, int k) {
+  return (n + k - 1) / k * k;
+}
+
+Scene padded_scene(const Scene& scene) {
+  const int rows = round_up(scene.rows(), kSceneNetStride),
+            cols = round_up(scene.cols(), kSceneNetStride);
+  Scene p;
+  p.m_per_px = scene.m_per_px;
+  p.rgb = cv::Mat(rows, cols, CV_8UC3, cv::Scalar::all(0));
+  p.height = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
+  p.valid = cv::Mat(rows, cols, CV_8U, cv::Scalar(0));
+  const cv::Rect inside(0, 0, scene.cols(), scene.rows());
+  scene.rgb.copyTo(p.rgb(inside));
+  scene.height.copyTo(p.height(inside));
+  scene.valid.copyTo(p.valid(inside));
+  return p;
+}
+
+SceneMaps cropped(SceneMaps m, int rows, int cols) {
+  const cv::Rect inside(0, 0, cols, rows);
+  m.occupancy = m.occupancy(inside).clone();
+  m.separation = m.separation(inside).clone();
+  m.prior = m.prior(inside).clone();
+  return m;
+}
+
+bool needs_padding(const Scene& s) {
+  return s.rows() % kSceneNetStride != 0 || s.cols() % kSceneNetStride != 0;
+}
+
+}  // namespace
 
 SceneMaps SceneNet::maps(const Scene& scene) const {
   check_scene(scene, "SceneNet::maps");
+  if (needs_padding(scene)) {
+    const auto t0 = std::chrono::steady_clock::now();
+    SceneMaps m = cropped(maps(padded_scene(scene)), scene.rows(), scene.cols());
+    m.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return m;
+  }
   nets::adapt_threads();
   const auto t0 = std::chrono::steady_clock::now();
   const auto f = impl_->fused_net();
@@ -387,6 +434,8 @@ SceneMaps SceneNet::maps(const Scene& scene) const {
 
 SceneMaps SceneNet::maps_unfused(const Scene& scene) const {
   check_scene(scene, "SceneNet::maps_unfused");
+  if (needs_padding(scene))
+    return cropped(maps_unfused(padded_scene(scene)), scene.rows(), scene.cols());
   const auto t0 = std::chrono::steady_clock::now();
   torch::NoGradGuard no_grad;
   auto out = torch::sigmoid(impl_->net->forward(scene_tensor(scene))).contiguous();

@@ -54,6 +54,8 @@ struct SceneMaps {
   double ms = 0;  // forward pass, input preparation included
 };
 
+inline constexpr int kMinScenePx = 32, kMaxScenePx = 4096;  // SceneNet::maps' scene sides
+
 class SceneNet {
  public:
   // A network with random weights (deterministic for meta.seed).
@@ -68,8 +70,11 @@ class SceneNet {
   SceneNetMeta& meta();
   int64_t parameter_count() const;
 
-  // The three maps. Throws when the scene's resolution or size differ from the model's (the
-  // message names both values). Thread-safe for concurrent calls.
+  // The three maps, for a scene of any size from kMinScenePx to kMaxScenePx a side (the network
+  // is convolutional; sides that are not multiples of 32 run padded with unmeasured pixels and
+  // are cropped back; a 224 px scene runs exactly as the network was trained). Throws when the
+  // scene's resolution differs from the model's or its size is out of that range (the message
+  // names both values). Thread-safe for concurrent calls.
   // Runs the network with its batch norms folded into the convolutions (built on the first call).
   SceneMaps maps(const Scene& scene) const;
   // The same through the training graph (the module's forward): what maps() must match, up to

@@ -1,6 +1,6 @@
 #pragma once
-// The `search` predictor's exact half (DESIGN.md "Predictors"): given where the objects are (an
-// instance label image, predicted by the scene network or the ground truth), the decision rule
+// The `search` predictor's exact half (docs/design.md "Predictors"): given where the objects are
+// (an instance label image, predicted by the scene network or the ground truth), the decision rule
 // R1-R3 is run with the gripper's own compiled atlas for all 864 actions at candidate points,
 // exactly as the labeller runs it, and the most robust feasible action is picked. A gripper the
 // scene network never saw is handled exactly like one it did: it enters only through its atlas.
@@ -51,7 +51,7 @@ cv::Mat instances_from_maps(const cv::Mat& occupancy, const cv::Mat& separation,
 // ---- Geometry: the measured heights as a check on the learned objects, and a stand-in ----
 //
 // The heights above the support plane are measured; the scene network's objects are learned.
-// Where the two disagree the geometry wins (DESIGN.md "Real cameras"): the predictor compares
+// Where the two disagree the geometry wins (docs/design.md "Real cameras"): the predictor compares
 // them (geometry_agreement) and, below a threshold, searches on instances_from_height instead
 // (core/model/predictor.h).
 struct GeometryOptions {

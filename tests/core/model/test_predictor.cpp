@@ -192,6 +192,52 @@ TEST(Predictor, UnseenCornersAreNeverGrasped) {
   EXPECT_GT(on_seven, 0);
 }
 
+TEST(Predictor, EveryCornerOfAWholeToteIsFoundAndGrasped) {
+  // A 60 x 40 cm tote at 1.5 mm/px (400 x 267 px) with a 40 x 30 mm box, 30 mm tall, in each
+  // corner, 15 mm from the walls: the search covers the whole scene, whatever its size, and the
+  // network runs on all of it.
+  Scene s;
+  s.name = "tote";
+  s.source = "rgbd";
+  s.rgb = cv::Mat(267, 400, CV_8UC3, cv::Scalar(90, 110, 130));
+  s.height = cv::Mat(267, 400, CV_32F, cv::Scalar(0));
+  s.valid = cv::Mat(267, 400, CV_8U, cv::Scalar(255));
+  s.objects = cv::Mat(267, 400, CV_16U, cv::Scalar(0));
+  const std::vector<cv::Rect> boxes = {
+      {10, 10, 27, 20}, {363, 10, 27, 20}, {10, 237, 27, 20}, {363, 237, 27, 20}};
+  for (size_t k = 0; k < boxes.size(); ++k) s.objects(boxes[k]).setTo(int(k + 1));
+  s.height.setTo(0.03, s.objects > 0);
+  const auto analysis = search_predictor()->analyse(s);
+  EXPECT_EQ(analysis->maps.occupancy.size(), s.height.size());
+  EXPECT_EQ(analysis->instances.size(), s.height.size());
+  // Each box alone is what is left of the scene: the search finds it and the grasp passes the rule
+  // against the true masks (the seeded network's objects are random, so the heights decide).
+  const auto rule = cached_rule_atlas(jaw_atlas());
+  PredictorOptions o = many(5);
+  o.min_agreement = 1;  // always the height segmentation
+  const PredictorResult r = search_predictor()->predict(s, *analysis, jaw_atlas(), o);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_EQ(r.instances, 4);
+  for (const auto& g : r.grasps)
+    EXPECT_NE(s.objects.at<uint16_t>(g.v, g.u), 0) << g.u << "," << g.v;
+  for (int k = 1; k <= 4; ++k) {
+    Scene one = s;
+    one.height = s.height.clone();
+    one.objects = s.objects.clone();
+    one.height.setTo(0, (s.objects != k) & (s.objects != 0));
+    one.objects.setTo(0, s.objects != k);
+    const PredictorResult alone =
+        search_predictor()->predict(one, *search_predictor()->analyse(one), jaw_atlas(), o);
+    ASSERT_TRUE(alone.feasible) << "box " << k;
+    const PredictedGrasp& g = alone.grasps.front();
+    EXPECT_EQ(one.objects.at<uint16_t>(g.v, g.u), k) << "box " << k;
+    const ObjectPlanes planes(one.objects.ptr<uint16_t>(), one.rows(), one.cols(),
+                              rule->radius() + 1);
+    EXPECT_TRUE(rule->evaluate(planes, g.u, g.v, uint16_t(k)).test(g.angle_index, g.width_index))
+        << "box " << k;
+  }
+}
+
 TEST(Predictor, HolesInTheViewAreNeverGraspCentres) {
   // The corner frame with two holes inside the view: a dropout across the middle of the box
   // and the shadow beside the disc, where a finger would go. The shadow is kept clear of, and no

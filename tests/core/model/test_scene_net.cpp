@@ -44,7 +44,7 @@ TEST(SceneNet, ChannelsCarryColourHeightAndValidity) {
 TEST(SceneNet, TargetsMarkObjectsAndWhereTwoMeet) {
   cv::Mat l(20, 20, CV_16U, cv::Scalar(0));
   l(cv::Rect(2, 2, 6, 6)).setTo(1);
-  l(cv::Rect(8, 2, 6, 6)).setTo(2);  // touching label 1 at column 7 | 8
+  l(cv::Rect(8, 2, 6, 6)).setTo(2);   // touching label 1 at column 7 | 8
   l(cv::Rect(2, 14, 4, 4)).setTo(3);  // alone
   cv::Mat occ, sep;
   scene_net_targets(l, occ, sep);
@@ -92,6 +92,56 @@ TEST(SceneNet, MapsAreProbabilitiesAtSceneSizeAndFilesRoundTrip) {
   // A GPP + AWP folder is not a scene network.
   test::write_text(dir / "net" / "model.json", R"({"format": "xgrasp-model", "kind": "xgrasp"})");
   EXPECT_THROW(SceneNet::load((dir / "net").string()), Error);
+}
+
+TEST(SceneNet, MapsAnySceneSizeAsTheSamePaddedScene) {
+  SceneNetMeta meta;
+  meta.seed = 5;
+  SceneNet net = SceneNet::create(meta);
+  // A 60 x 40 cm workspace at 1.5 mm/px: 400 x 267 px, no side a multiple of 32.
+  SyntheticSceneOptions o;
+  o.seed = 11;
+  o.render_camera = false;
+  o.view.cols = 400;
+  o.view.rows = 267;
+  const Scene s = generate_scene(o).scene;
+  const SceneMaps m = net.maps(s);
+  for (const cv::Mat* x : {&m.occupancy, &m.separation, &m.prior}) {
+    ASSERT_EQ(x->cols, 400);
+    ASSERT_EQ(x->rows, 267);
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(*x, &lo, &hi);
+    EXPECT_GE(lo, 0);
+    EXPECT_LE(hi, 1);
+  }
+  EXPECT_LT(cv::norm(m.occupancy, net.maps_unfused(s).occupancy, cv::NORM_INF), 1e-4);
+  // It is the scene padded on the right and at the bottom with unmeasured pixels (416 x 288), its
+  // maps cropped: the same numbers, bit for bit.
+  Scene padded;
+  padded.m_per_px = s.m_per_px;
+  padded.rgb = cv::Mat(288, 416, CV_8UC3, cv::Scalar::all(0));
+  padded.height = cv::Mat(288, 416, CV_32F, cv::Scalar(0));
+  padded.valid = cv::Mat(288, 416, CV_8U, cv::Scalar(0));
+  const cv::Rect inside(0, 0, 400, 267);
+  s.rgb.copyTo(padded.rgb(inside));
+  s.height.copyTo(padded.height(inside));
+  s.valid.copyTo(padded.valid(inside));
+  const SceneMaps big = net.maps(padded);
+  EXPECT_EQ(cv::norm(m.occupancy, big.occupancy(inside), cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(m.prior, big.prior(inside), cv::NORM_INF), 0);
+  // Sizes beyond the range are refused, naming the size.
+  Scene tiny = small_scene(4);
+  const cv::Rect corner(0, 0, 16, 20);
+  tiny.rgb = tiny.rgb(corner).clone();
+  tiny.height = tiny.height(corner).clone();
+  tiny.valid = tiny.valid(corner).clone();
+  tiny.objects = tiny.objects(corner).clone();
+  try {
+    net.maps(tiny);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_TRUE(test::contains(e.what(), "scene is 16 x 20 px")) << e.what();
+  }
 }
 
 TEST(SceneNet, TrainingLearnsOccupancyResumesAndFeedsTheSearch) {
