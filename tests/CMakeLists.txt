@@ -32,7 +32,7 @@ target_include_directories(xg_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(xg_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
 add_executable(xg_model_tests core/model/test_model.cpp core/model/test_trainer.cpp core/model/test_scene_net.cpp
-  core/model/test_aligned_awp.cpp core/model/test_predictor.cpp
+  core/model/test_aligned_awp.cpp core/model/test_predictor.cpp core/model/test_predictor_views.cpp
   core/model/test_grconvnet.cpp core/model/test_networks.cpp)
 # test_networks.cpp reaches the networks themselves, so this target also sees torch.
 target_link_libraries(xg_model_tests PRIVATE xg_model ${TORCH_LIBRARIES} GTest::gtest_main)
