@@ -244,30 +244,70 @@ Image Gripper::atlas_sheet() const {
 
 // ---- Scene ----
 
+namespace {
+
+// The frame-to-scene options of `options`; errors name `what`.
+xg::SceneFromCloudOptions scene_options(const SceneOptions& options, const std::string& what) {
+  xg::SceneFromCloudOptions o;
+  o.centre_xy = {options.centre_m[0], options.centre_m[1]};
+  if (options.workspace == "auto") {
+    o.workspace.mode = xg::WorkspaceMode::kAuto;
+  } else if (options.workspace == "size") {
+    o.workspace.mode = xg::WorkspaceMode::kSize;
+    o.workspace.size_m = {options.size_m[0], options.size_m[1]};
+  } else if (options.workspace != "default") {
+    throw Error(what + ": workspace must be \"default\", \"size\" or \"auto\", got \"" +
+                options.workspace + "\"");
+  }
+  return o;
+}
+
+xg::RgbdFrame to_frame(const Image& rgb, const FloatImage& depth, const Intrinsics& intrinsics,
+                       const std::optional<Transform>& table_from_camera, const std::string& what) {
+  xg::RgbdFrame frame;
+  frame.rgb = to_bgr(rgb, what.c_str());
+  if (depth.rows != rgb.rows || depth.cols != rgb.cols ||
+      depth.data.size() != size_t(depth.rows) * depth.cols)
+    throw Error(what + ": depth is " + std::to_string(depth.rows) + " x " +
+                std::to_string(depth.cols) + " with " + std::to_string(depth.data.size()) +
+                " values; rgb is " + std::to_string(rgb.rows) + " x " + std::to_string(rgb.cols));
+  frame.depth =
+      cv::Mat(depth.rows, depth.cols, CV_32F, const_cast<float*>(depth.data.data())).clone();
+  frame.intrinsics = {intrinsics.fx, intrinsics.fy,    intrinsics.cx,
+                      intrinsics.cy, intrinsics.width, intrinsics.height};
+  if (table_from_camera) {
+    frame.world_from_camera = to_isometry(*table_from_camera, what.c_str());
+    frame.has_pose = true;
+  }
+  return frame;
+}
+
+}  // namespace
+
 Scene Scene::from_rgbd(const Image& rgb, const FloatImage& depth, const Intrinsics& intrinsics,
-                       const std::optional<Transform>& table_from_camera) {
+                       const std::optional<Transform>& table_from_camera,
+                       const SceneOptions& options) {
   return guarded("Scene::from_rgbd", [&] {
-    xg::RgbdFrame frame;
-    frame.rgb = to_bgr(rgb, "Scene::from_rgbd");
-    if (depth.rows != rgb.rows || depth.cols != rgb.cols ||
-        depth.data.size() != size_t(depth.rows) * depth.cols)
-      throw Error("Scene::from_rgbd: depth is " + std::to_string(depth.rows) + " x " +
-                  std::to_string(depth.cols) + " with " + std::to_string(depth.data.size()) +
-                  " values; rgb is " + std::to_string(rgb.rows) + " x " + std::to_string(rgb.cols));
-    frame.depth =
-        cv::Mat(depth.rows, depth.cols, CV_32F, const_cast<float*>(depth.data.data())).clone();
-    frame.intrinsics = {intrinsics.fx, intrinsics.fy,    intrinsics.cx,
-                        intrinsics.cy, intrinsics.width, intrinsics.height};
-    if (table_from_camera) {
-      frame.world_from_camera = to_isometry(*table_from_camera, "Scene::from_rgbd");
-      frame.has_pose = true;
-    }
-    return wrap_scene(xg::scene_from_rgbd(frame, xg::SceneFromCloudOptions{}));
+    const std::string what = "Scene::from_rgbd";
+    const xg::RgbdFrame frame = to_frame(rgb, depth, intrinsics, table_from_camera, what);
+    return wrap_scene(xg::scene_from_rgbd(frame, scene_options(options, what)));
   });
 }
 
-Scene Scene::from_rgbd(const RgbdFrame& frame) {
-  return from_rgbd(frame.rgb, frame.depth, frame.intrinsics, frame.table_from_camera);
+Scene Scene::from_rgbd(const RgbdFrame& frame, const SceneOptions& options) {
+  return from_rgbd(frame.rgb, frame.depth, frame.intrinsics, frame.table_from_camera, options);
+}
+
+Scene Scene::from_views(const std::vector<RgbdFrame>& frames, const SceneOptions& options) {
+  return guarded("Scene::from_views", [&] {
+    const std::string what = "Scene::from_views";
+    std::vector<xg::RgbdFrame> views;
+    for (size_t k = 0; k < frames.size(); ++k)
+      views.push_back(to_frame(frames[k].rgb, frames[k].depth, frames[k].intrinsics,
+                               frames[k].table_from_camera,
+                               what + ": view " + std::to_string(k + 1)));
+    return wrap_scene(xg::scene_from_views(views, scene_options(options, what)).scene);
+  });
 }
 
 RgbdFrame load_rgbd(const std::string& rgb_path, const std::string& depth_path,
@@ -290,7 +330,7 @@ RgbdFrame load_rgbd(const std::string& rgb_path, const std::string& depth_path,
   });
 }
 
-Scene Scene::from_cloud(const Cloud& cloud) {
+Scene Scene::from_cloud(const Cloud& cloud, const SceneOptions& options) {
   return guarded("Scene::from_cloud", [&] {
     xg::PointCloud c;
     c.points.reserve(cloud.points.size());
@@ -307,7 +347,8 @@ Scene Scene::from_cloud(const Cloud& cloud) {
     // A camera-frame cloud without a pose: levelled on its fitted support plane.
     xg::CameraCloudInfo info;
     info.segment = true;
-    xg::FrameScene made = xg::scene_from_camera(c, xg::SceneFromCloudOptions{}, info);
+    xg::FrameScene made =
+        xg::scene_from_camera(c, scene_options(options, "Scene::from_cloud"), info);
     Scene s = wrap_scene(std::move(made.scene));
     // Segmented objects are what the rule checks against, not ground truth.
     impl_of(s).predicted_instances = made.segments;
@@ -371,6 +412,27 @@ Image Scene::rgb() const {
 }
 FloatImage Scene::height() const {
   return guarded("Scene::height", [&] { return to_float_image(impl_of(*this).scene.height); });
+}
+std::string Scene::workspace() const {
+  return guarded("Scene::workspace", [&] {
+    const std::string& m = impl_of(*this).scene.workspace.method;
+    return m == "grid" ? std::string("default") : m;
+  });
+}
+std::array<double, 2> Scene::workspace_size_m() const {
+  return guarded("Scene::workspace_size_m", [&] {
+    const Eigen::Vector2d& v = impl_of(*this).scene.workspace.size_m;
+    return std::array<double, 2>{v.x(), v.y()};
+  });
+}
+std::array<double, 2> Scene::workspace_centre_m() const {
+  return guarded("Scene::workspace_centre_m", [&] {
+    const Eigen::Vector2d& v = impl_of(*this).scene.workspace.centre_xy;
+    return std::array<double, 2>{v.x(), v.y()};
+  });
+}
+int Scene::views() const {
+  return guarded("Scene::views", [&] { return impl_of(*this).scene.workspace.views; });
 }
 
 // ---- Predictor ----

@@ -81,6 +81,16 @@ xgrasp::Transform matrix_to_transform(
   return t;
 }
 
+xgrasp::SceneOptions scene_options(const std::string& workspace,
+                                   std::optional<std::array<double, 2>> size_m,
+                                   std::array<double, 2> centre_m) {
+  xgrasp::SceneOptions o;
+  o.workspace = size_m && workspace == "default" ? "size" : workspace;
+  if (size_m) o.size_m = *size_m;
+  o.centre_m = centre_m;
+  return o;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(xgrasp, m) {
@@ -148,18 +158,53 @@ PYBIND11_MODULE(xgrasp, m) {
           "from_rgbd",
           [](const U8Array& rgb, const F32Array& depth, std::array<double, 4> fx_fy_cx_cy,
              std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>
-                 table_from_camera) {
+                 table_from_camera,
+             const std::string& workspace, std::optional<std::array<double, 2>> size_m,
+             std::array<double, 2> centre_m) {
             xgrasp::Image img = numpy_to_rgb(rgb, "Scene.from_rgbd");
             xgrasp::Intrinsics k{fx_fy_cx_cy[0], fx_fy_cx_cy[1], fx_fy_cx_cy[2],
                                  fx_fy_cx_cy[3], img.cols,       img.rows};
             std::optional<xgrasp::Transform> pose;
             if (table_from_camera) pose = matrix_to_transform(*table_from_camera);
-            return xgrasp::Scene::from_rgbd(img, numpy_to_float(depth, "Scene.from_rgbd"), k, pose);
+            return xgrasp::Scene::from_rgbd(img, numpy_to_float(depth, "Scene.from_rgbd"), k, pose,
+                                            scene_options(workspace, size_m, centre_m));
           },
           py::arg("rgb"), py::arg("depth"), py::arg("intrinsics"),
-          py::arg("table_from_camera") = py::none(),
+          py::arg("table_from_camera") = py::none(), py::arg("workspace") = "default",
+          py::arg("size_m") = py::none(), py::arg("centre_m") = std::array<double, 2>{0, 0},
           "RGB (H x W x 3 uint8), depth (H x W float32 metres, 0 = missing), intrinsics (fx, fy, "
-          "cx, cy) and optionally the camera's 4 x 4 pose in the table frame.")
+          "cx, cy) and optionally the camera's 4 x 4 pose in the table frame. The workspace: "
+          "\"default\" (224 x 224 px at 1.5 mm centred on centre_m; with size_m = (x, y) metres "
+          "that size instead) or \"auto\" (fitted to the measured support region).")
+      .def_static(
+          "from_views",
+          [](const py::list& views, const std::string& workspace,
+             std::optional<std::array<double, 2>> size_m, std::array<double, 2> centre_m) {
+            std::vector<xgrasp::RgbdFrame> frames;
+            for (const py::handle& v : views) {
+              const py::tuple t = py::reinterpret_borrow<py::tuple>(v);
+              if (t.size() != 4)
+                throw xgrasp::Error(
+                    "Scene.from_views: each view must be (rgb, depth, (fx, fy, cx, cy), "
+                    "table_from_camera), as load_rgbd returns");
+              xgrasp::RgbdFrame f;
+              f.rgb = numpy_to_rgb(t[0].cast<U8Array>(), "Scene.from_views");
+              f.depth = numpy_to_float(t[1].cast<F32Array>(), "Scene.from_views");
+              const auto k = t[2].cast<std::array<double, 4>>();
+              f.intrinsics = {k[0], k[1], k[2], k[3], f.rgb.cols, f.rgb.rows};
+              if (!t[3].is_none())
+                f.table_from_camera = matrix_to_transform(
+                    t[3].cast<py::array_t<double, py::array::c_style | py::array::forcecast>>());
+              frames.push_back(std::move(f));
+            }
+            return xgrasp::Scene::from_views(frames, scene_options(workspace, size_m, centre_m));
+          },
+          py::arg("views"), py::arg("workspace") = "default", py::arg("size_m") = py::none(),
+          py::arg("centre_m") = std::array<double, 2>{0, 0},
+          "Several cameras, one scene: views is a list of (rgb, depth, (fx, fy, cx, cy), "
+          "table_from_camera) as load_rgbd returns, each with its pose when there are several; "
+          "the height map is the highest surface any camera measured. workspace as from_rgbd "
+          "(\"auto\" covers the union of the views' support regions).")
       .def_static(
           "from_cloud",
           [](const F32Array& points, std::optional<U8Array> colors) {
@@ -187,6 +232,18 @@ PYBIND11_MODULE(xgrasp, m) {
                   py::arg("max_objects") = 3)
       .def_static("load", &xgrasp::Scene::load, py::arg("dir"))
       .def("save", &xgrasp::Scene::save, py::arg("dir"))
+      .def_property_readonly(
+          "workspace",
+          [](const xgrasp::Scene& s) {
+            py::dict d;
+            d["method"] = s.workspace();
+            d["size_m"] = s.workspace_size_m();
+            d["centre_m"] = s.workspace_centre_m();
+            d["views"] = s.views();
+            return d;
+          },
+          "What the scene covers: {method: default|size|auto, size_m: (x, y), centre_m: (x, y) "
+          "in the table frame, views: cameras fused}.")
       .def_property_readonly("rows", &xgrasp::Scene::rows)
       .def_property_readonly("cols", &xgrasp::Scene::cols)
       .def_property_readonly("metres_per_pixel", &xgrasp::Scene::metres_per_pixel)

@@ -223,7 +223,11 @@ const std::vector<LazyPlugin>& lazy_plugins() {
       {"xgrasp_lua_sim", {"sim"}, {}},
       {"xgrasp_lua_cloud",
        {"cloud"},
-       {{"scene", "from_rgbd"}, {"scene", "segment"}, {"scene", "jacquard"}, {"scene", "cornell"}}},
+       {{"scene", "from_rgbd"},
+        {"scene", "from_views"},
+        {"scene", "segment"},
+        {"scene", "jacquard"},
+        {"scene", "cornell"}}},
       {"xgrasp_lua_window", {"window"}, {}},
   };
   return plugins;

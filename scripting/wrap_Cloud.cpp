@@ -31,17 +31,52 @@ void push_cloud(lua_State* L, PointCloud cloud) {
   push_type(L, kCloudType, std::make_shared<PointCloud>(std::move(cloud)));
 }
 
-// Scene options from fields size_px, res_mm, centre_x_mm, centre_y_mm, fill_holes and
-// refine_pose_with_plane of the table at idx.
-SceneFromCloudOptions scene_options(lua_State* L, int idx) {
+// Field `key` of the table at idx as two numbers {a, b} (nullopt when absent or nil); an error
+// naming `who` and the field when it is something else.
+std::optional<Eigen::Vector2d> opt_field_pair(lua_State* L, int idx, const char* key,
+                                              const char* who) {
+  if (lua_type(L, idx) != LUA_TTABLE) return std::nullopt;
+  std::optional<Eigen::Vector2d> out;
+  if (lua_getfield(L, idx, key) != LUA_TNIL) {
+    const bool table = lua_type(L, -1) == LUA_TTABLE && luaL_len(L, -1) == 2;
+    Eigen::Vector2d v(NAN, NAN);
+    for (int k = 0; table && k < 2; ++k) {
+      lua_rawgeti(L, -1, k + 1);
+      if (lua_type(L, -1) == LUA_TNUMBER) v[k] = lua_tonumber(L, -1);
+      lua_pop(L, 1);
+    }
+    if (!v.allFinite()) raise_error(L, "%s: %s must be two numbers {a, b}", who, key);
+    out = v;
+  }
+  lua_pop(L, 1);
+  return out;
+}
+
+// Scene options from fields size_px, res_mm, centre_x_mm, centre_y_mm (or centre_mm = {x, y}),
+// workspace ("auto"), workspace_mm = {w, h}, fill_holes and refine_pose_with_plane of the table
+// at idx; errors name `who`.
+SceneFromCloudOptions scene_options(lua_State* L, int idx, const char* who) {
   SceneFromCloudOptions o;
   o.rows = o.cols = opt_field_int(L, idx, "size_px", o.rows);
   o.m_per_px = opt_field_number(L, idx, "res_mm", o.m_per_px * 1000) / 1000;
   o.centre_xy.x() = opt_field_number(L, idx, "centre_x_mm", 0) / 1000;
   o.centre_xy.y() = opt_field_number(L, idx, "centre_y_mm", 0) / 1000;
+  if (const auto c = opt_field_pair(L, idx, "centre_mm", who)) o.centre_xy = *c / 1000;
   o.fill_holes = opt_field_bool(L, idx, "fill_holes", o.fill_holes);
   o.refine_pose_with_plane =
       opt_field_bool(L, idx, "refine_pose_with_plane", o.refine_pose_with_plane);
+  const std::string workspace = opt_field_string(L, idx, "workspace", "");
+  const std::optional<Eigen::Vector2d> size = opt_field_pair(L, idx, "workspace_mm", who);
+  if (!workspace.empty() && workspace != "auto")
+    raise_error(L, "%s: workspace must be \"auto\" (or give workspace_mm = {w, h}), got \"%s\"",
+                who, workspace.c_str());
+  if (!workspace.empty() && size)
+    raise_error(L, "%s: give workspace = \"auto\" or workspace_mm, not both", who);
+  if (workspace == "auto") o.workspace.mode = WorkspaceMode::kAuto;
+  if (size) {
+    o.workspace.mode = WorkspaceMode::kSize;
+    o.workspace.size_m = *size / 1000;
+  }
   return o;
 }
 
@@ -104,7 +139,7 @@ int w_Cloud_fit_plane(lua_State* L) {
 }
 int w_Cloud_to_scene(lua_State* L) {
   PointCloud& c = check_cloud(L, 1);
-  SceneFromCloudOptions o = scene_options(L, 2);
+  SceneFromCloudOptions o = scene_options(L, 2, "cloud:to_scene");
   bool world = opt_field_bool(L, 2, "world", false);
   std::shared_ptr<Scene> s;
   cv::Mat labels;
@@ -163,6 +198,16 @@ std::optional<cv::Mat> opt_image_field(lua_State* L, int idx, const char* key, c
   return out;
 }
 
+// Pushes the two results of the camera-scene constructors: the scene (named `name` unless empty)
+// and the 16-bit label Image of its segments.
+int push_frame_scene(lua_State* L, FrameScene made, const std::string& name) {
+  auto s = std::make_shared<Scene>(std::move(made.scene));
+  if (!name.empty()) s->name = name;
+  push_scene(L, std::move(s));
+  push_image(L, std::move(made.segments));
+  return 2;
+}
+
 int w_scene_from_rgbd(lua_State* L) {
   check_table_arg(L, 1);
   std::string rgb = opt_path_field(L, 1, "rgb", false),
@@ -171,9 +216,8 @@ int w_scene_from_rgbd(lua_State* L) {
   const std::string name = opt_field_string(L, 1, "name", "");
   const std::string family = opt_field_string(L, 1, "family", "ground truth");
   const std::optional<cv::Mat> gt = opt_image_field(L, 1, "labels", "xg.scene.from_rgbd");
-  SceneFromCloudOptions o = scene_options(L, 1);
-  std::shared_ptr<Scene> s;
-  cv::Mat labels;
+  SceneFromCloudOptions o = scene_options(L, 1, "xg.scene.from_rgbd");
+  FrameScene made;
   catch_except(L, [&] {
     if (depth.empty() || camera.empty())
       fail("xg.scene.from_rgbd: 'depth' and 'camera' are required");
@@ -181,15 +225,69 @@ int w_scene_from_rgbd(lua_State* L) {
     if (gt && gt->size() != f.depth.size())
       fail("xg.scene.from_rgbd: labels are ", gt->cols, " x ", gt->rows, ", depth '", depth,
            "' is ", f.depth.cols, " x ", f.depth.rows);
-    FrameScene made = scene_from_camera(f, o, gt ? *gt : cv::Mat(), family, true);
-    s = std::make_shared<Scene>(std::move(made.scene));
-    if (!name.empty()) s->name = name;
-    labels = std::move(made.segments);
+    made = scene_from_camera(f, o, gt ? *gt : cv::Mat(), family, true);
     return 0;
   });
-  push_scene(L, std::move(s));
-  push_image(L, std::move(labels));
-  return 2;
+  return push_frame_scene(L, std::move(made), name);
+}
+
+// xg.scene.from_views{{rgb =, depth =, camera =, labels =}, ..., <scene options>} -> Scene,
+// labels: several posed views fused into one scene (scene_from_views).
+int w_scene_from_views(lua_State* L) {
+  const char* who = "xg.scene.from_views";
+  check_table_arg(L, 1);
+  struct View {
+    std::string rgb, depth, camera;
+    std::optional<cv::Mat> labels;
+  };
+  std::vector<View> views;
+  const lua_Integer n = luaL_len(L, 1);
+  for (lua_Integer k = 1; k <= n; ++k) {
+    lua_rawgeti(L, 1, k);
+    if (!lua_istable(L, -1))
+      raise_error(L, "%s: view %d must be a table {rgb =, depth =, camera =}, got %s", who, int(k),
+                  luaL_typename(L, -1));
+    const int t = lua_gettop(L);
+    View v{opt_path_field(L, t, "rgb", false), opt_path_field(L, t, "depth", false),
+           opt_path_field(L, t, "camera", false), opt_image_field(L, t, "labels", who)};
+    if (v.depth.empty() || v.camera.empty())
+      raise_error(L, "%s: view %d: 'depth' and 'camera' are required", who, int(k));
+    views.push_back(std::move(v));
+    lua_pop(L, 1);
+  }
+  if (views.empty()) raise_error(L, "%s: no views: give {{depth =, camera =}, ...}", who);
+  const std::string name = opt_field_string(L, 1, "name", "");
+  const std::string family = opt_field_string(L, 1, "family", "ground truth");
+  SceneFromCloudOptions o = scene_options(L, 1, who);
+  FrameScene made;
+  catch_except(L, [&] {
+    std::vector<RgbdFrame> frames;
+    std::vector<cv::Mat> gt;
+    bool any_labels = false;
+    for (const View& v : views) {
+      frames.push_back(load_rgbd(v.rgb, v.depth, v.camera));
+      if (v.labels && v.labels->size() != frames.back().depth.size())
+        fail(who, ": view ", frames.size(), ": labels are ", v.labels->cols, " x ", v.labels->rows,
+             ", depth '", v.depth, "' is ", frames.back().depth.cols, " x ",
+             frames.back().depth.rows);
+      gt.push_back(v.labels ? *v.labels : cv::Mat());
+      any_labels = any_labels || v.labels;
+    }
+    if (!any_labels) gt.clear();
+    try {
+      made = scene_from_views(frames, o, gt, family, true);
+    } catch (const Error& e) {
+      // Name the camera files of the views without a pose.
+      std::string files;
+      for (size_t k = 0; k < frames.size(); ++k)
+        if (!frames[k].has_pose) files += (files.empty() ? "'" : ", '") + views[k].camera + "'";
+      if (frames.size() > 1 && !files.empty())
+        fail(e.what(), " (no world_from_camera in ", files, ")");
+      throw;
+    }
+    return 0;
+  });
+  return push_frame_scene(L, std::move(made), name);
 }
 
 // xg.cloud.frame_labels{...} -> Image, info: a real frame's ground truth in its depth pixels.
@@ -278,7 +376,7 @@ int w_scene_jacquard(lua_State* L) {
 int w_scene_cornell(lua_State* L) {
   std::string path = check_path_arg(L, 1, false);
   CornellOptions o;
-  o.scene = scene_options(L, 2);
+  o.scene = scene_options(L, 2, "xg.scene.cornell");
   std::shared_ptr<Scene> s;
   std::vector<DatasetGrasp> grasps;
   catch_except(L, [&] {
@@ -389,6 +487,14 @@ int w_scene_segment(lua_State* L) {
 #define XG_SCENE_OPTIONS_DOC                                                     \
   "The scene is size_px square at res_mm mm/px, centred on world (centre_x_mm, " \
   "centre_y_mm); fill_holes fills isolated missing pixels from their measured neighbours."
+#define XG_WORKSPACE_OPTIONS "workspace = \"auto\" | workspace_mm = {w, h}, centre_mm = {x, y}"
+#define XG_WORKSPACE_OPTIONS_DOC                                                               \
+  " The workspace sets the scene's size at res_mm instead of size_px: workspace_mm a size in " \
+  "mm centred on centre_mm (as centre_x_mm, centre_y_mm), or workspace = \"auto\" fitted to "  \
+  "the measured support region after levelling (the points within 10 mm of z = 0, for a bin "  \
+  "its floor inside the walls: from the first to the last scene column and row holding at "    \
+  "least a tenth of the median count of such points, centred on it). A side beyond 4096 px "   \
+  "(or under 32) is an error; scene:workspace() records it."
 
 const Function methods[] = {
     {"size", w_Cloud_size, "cloud:size() -> integer\nThe number of points, NaN ones included."},
@@ -405,12 +511,14 @@ const Function methods[] = {
      "The support plane a x + b y + c z + d = 0 (metres) by RANSAC with an inlier band of "
      "threshold_mm; error when no plane is found."},
     {"to_scene", w_Cloud_to_scene,
-     "cloud:to_scene{" XG_SCENE_OPTIONS ", world = false, refine_pose_with_plane = true} -> "
+     "cloud:to_scene{" XG_SCENE_OPTIONS ", " XG_WORKSPACE_OPTIONS
+     ", world = false, refine_pose_with_plane = true} -> "
      "Scene, labels\n"
      "The canonical scene of the cloud and a 16-bit label Image of the objects above the table. "
      "A camera-frame cloud (world = false) is levelled on its fitted support plane "
      "first; a world-frame one (world = true) is re-levelled onto the floor fitted in it when "
-     "that is off z = 0 (refine_pose_with_plane, as in xg.scene.from_rgbd). " XG_SCENE_OPTIONS_DOC},
+     "that is off z = 0 (refine_pose_with_plane, as in xg.scene.from_rgbd). " XG_SCENE_OPTIONS_DOC
+         XG_WORKSPACE_OPTIONS_DOC},
     {nullptr, nullptr, nullptr}};
 const Function functions[] = {
     {"load", w_cloud_load,
@@ -440,6 +548,7 @@ const Function functions[] = {
 const Function scene_functions[] = {
     {"from_rgbd", w_scene_from_rgbd,
      "xg.scene.from_rgbd{rgb = PATH, depth = PATH, camera = PATH, " XG_SCENE_OPTIONS
+     ", " XG_WORKSPACE_OPTIONS
      ", refine_pose_with_plane = true, labels = Image, family = \"ground truth\", name = \"\"} "
      "-> Scene, labels\n"
      "The canonical scene of an RGB-D frame (through the camera pose in the JSON, or the fitted "
@@ -451,7 +560,22 @@ const Function scene_functions[] = {
      "labels (16-bit, the depth image's size, e.g. from xg.cloud.frame_labels) is the frame's "
      "ground truth: it travels with the depth pixels through the same levelling and "
      "reprojection, and becomes the scene's object masks (objects of that family). name names "
-     "the scene. " XG_SCENE_OPTIONS_DOC},
+     "the scene. " XG_SCENE_OPTIONS_DOC XG_WORKSPACE_OPTIONS_DOC},
+    {"from_views", w_scene_from_views,
+     "xg.scene.from_views{{rgb = PATH, depth = PATH, camera = PATH, labels = Image}, "
+     "..., " XG_SCENE_OPTIONS ", " XG_WORKSPACE_OPTIONS
+     ", refine_pose_with_plane = true, family = \"ground truth\", name = \"\"} -> Scene, "
+     "labels\n"
+     "Several cameras, one scene: each view (rgb and labels optional) is levelled with its own "
+     "pose and floor as in xg.scene.from_rgbd, workspace = \"auto\" covers the union of the "
+     "views' support regions, and the world points of all views are drawn into one height map: "
+     "each pixel shows the highest surface any camera measured there, coloured by the camera "
+     "whose point it is, valid where any camera measured. Each view's labels keep their own "
+     "objects (view k's are offset by the largest label of the views before it). The scene's "
+     "camera is the first view's; scene:workspace() counts the views and says how each was "
+     "levelled. With several views every camera file needs world_from_camera (an error names "
+     "those without); one view is xg.scene.from_rgbd. " XG_SCENE_OPTIONS_DOC
+         XG_WORKSPACE_OPTIONS_DOC},
     {"segment", w_scene_segment,
      "xg.scene.segment(scene [, {min_height_mm = 5, cluster_tolerance_mm = 0, "
      "min_cluster_points = 30, min_cluster_pixels = 10, walls = true}]) -> Scene, labels, "
@@ -478,6 +602,8 @@ const Function scene_functions[] = {
 
 #undef XG_SCENE_OPTIONS
 #undef XG_SCENE_OPTIONS_DOC
+#undef XG_WORKSPACE_OPTIONS
+#undef XG_WORKSPACE_OPTIONS_DOC
 
 }  // namespace
 

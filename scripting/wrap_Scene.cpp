@@ -41,6 +41,51 @@ int w_Scene_source(lua_State* L) {
   lua_pushstring(L, check_scene(L, 1).source.c_str());
   return 1;
 }
+void push_levelling(lua_State* L, const SceneLevelling& l) {
+  lua_createtable(L, 0, 5);
+  lua_pushstring(L, l.method.c_str());
+  lua_setfield(L, -2, "method");
+  lua_pushboolean(L, l.floor_found);
+  lua_setfield(L, -2, "floor_found");
+  set_number(L, "floor_offset_mm", l.floor_offset_m * 1000);
+  set_number(L, "floor_tilt_deg", l.floor_tilt_rad * 180 / M_PI);
+  if (!l.warning.empty()) {
+    lua_pushstring(L, l.warning.c_str());
+    lua_setfield(L, -2, "warning");
+  }
+}
+int w_Scene_workspace(lua_State* L) {
+  const Scene& s = check_scene(L, 1);
+  const SceneWorkspace& w = s.workspace;
+  if (w.method.empty()) {
+    lua_pushnil(L);
+    return 1;
+  }
+  lua_createtable(L, 0, 9);
+  lua_pushstring(L, w.method.c_str());
+  lua_setfield(L, -2, "method");
+  set_number(L, "width_mm", w.size_m.x() * 1000);
+  set_number(L, "height_mm", w.size_m.y() * 1000);
+  set_int(L, "width_px", s.cols());
+  set_int(L, "height_px", s.rows());
+  lua_createtable(L, 2, 0);
+  lua_pushnumber(L, w.centre_xy.x() * 1000);
+  lua_rawseti(L, -2, 1);
+  lua_pushnumber(L, w.centre_xy.y() * 1000);
+  lua_rawseti(L, -2, 2);
+  lua_setfield(L, -2, "centre_mm");
+  if (w.method == "auto") set_int(L, "support_px", w.support_px);
+  set_int(L, "views", w.views);
+  if (!w.view_levelling.empty()) {
+    lua_createtable(L, int(w.view_levelling.size()), 0);
+    for (size_t k = 0; k < w.view_levelling.size(); ++k) {
+      push_levelling(L, w.view_levelling[k]);
+      lua_rawseti(L, -2, lua_Integer(k + 1));
+    }
+    lua_setfield(L, -2, "view_levelling");
+  }
+  return 1;
+}
 int w_Scene_rgb(lua_State* L) {
   push_image(L, check_scene(L, 1).rgb.clone());
   return 1;
@@ -187,6 +232,14 @@ const Function methods[] = {
     {"name", w_Scene_name, "scene:name() -> string\nThe scene's name."},
     {"source", w_Scene_source,
      "scene:source() -> string\nWhere it came from (synthetic, RGB-D, cloud, Jacquard, ...)."},
+    {"workspace", w_Scene_workspace,
+     "scene:workspace() -> {method =, width_mm =, height_mm =, width_px =, height_px =, "
+     "centre_mm = {x, y}, support_px =, views =, view_levelling =} | nil\n"
+     "What a camera scene covers and how that was chosen (scene.json's workspace): method "
+     "\"grid\" (size_px asked), \"size\" (workspace_mm asked) or \"auto\" (fitted to the "
+     "support region, support_px the scene pixels it occupied); the centre in the input's world "
+     "frame (the scene's origin); views the cameras fused and, for several, how each was "
+     "levelled. nil when not recorded (synthetic scenes, older folders)."},
     {"rgb", w_Scene_rgb, "scene:rgb() -> Image\nA copy of the top-down colour image (BGR)."},
     {"height_image", w_Scene_height_image,
      "scene:height_image{max_mm = 100} -> Image\n"

@@ -109,18 +109,35 @@ struct Gripper {
   std::shared_ptr<const void> impl;
 };
 
+// How much of the table a camera scene covers; the resolution stays 1.5 mm per pixel.
+struct SceneOptions {
+  // "default": 224 x 224 pixels centred on centre_m; "size": size_m (x, y extent, metres)
+  // centred on centre_m; "auto": fitted to the measured support region after levelling (the
+  // points within 10 mm of the table, for a bin its floor inside the walls; centre_m unused).
+  // A side beyond 4096 pixels (6.1 m) or under 32 is an error.
+  std::string workspace = "default";
+  std::array<double, 2> size_m{0, 0};
+  std::array<double, 2> centre_m{0, 0};  // table frame x, y of the scene centre, metres
+};
+
 struct Scene {
   // RGB (8-bit RGB, H x W) + depth (metres along the optical axis, H x W, 0 = missing) +
   // intrinsics, optionally the camera's pose in the table frame (table_from_camera); without it
-  // the support plane is fitted. The scene is the canonical top-down view: 224 x 224 pixels at
-  // 1.5 mm centred on the table frame's origin (with a fitted plane: where the optical axis
-  // meets it).
+  // the support plane is fitted. The scene is the canonical top-down view at 1.5 mm per pixel:
+  // by default 224 x 224 pixels centred on the table frame's origin (with a fitted plane: where
+  // the optical axis meets it), else the workspace of `options`.
   static Scene from_rgbd(const Image& rgb, const FloatImage& depth, const Intrinsics& intrinsics,
-                         const std::optional<Transform>& table_from_camera = std::nullopt);
-  static Scene from_rgbd(const RgbdFrame& frame);
+                         const std::optional<Transform>& table_from_camera = std::nullopt,
+                         const SceneOptions& options = {});
+  static Scene from_rgbd(const RgbdFrame& frame, const SceneOptions& options = {});
+  // Several cameras, one scene: each frame (every one with its table_from_camera, in one table
+  // frame, when there are several) levelled on its own floor, the height map the highest surface
+  // any camera measured per pixel, coloured by that camera, valid where any camera measured.
+  // workspace "auto" covers the union of the views' support regions. One frame is from_rgbd.
+  static Scene from_views(const std::vector<RgbdFrame>& frames, const SceneOptions& options = {});
   // A cloud in the camera frame (the support plane is fitted), and the same from a .pcd or .ply
   // file. The objects are segmented from the cloud (Euclidean clusters above the plane).
-  static Scene from_cloud(const Cloud& cloud);
+  static Scene from_cloud(const Cloud& cloud, const SceneOptions& options = {});
   static Scene from_cloud_file(const std::string& path);
   // A procedural scene of test objects (as `xgrasp scene --synthetic` makes), with ground truth
   // and physics.
@@ -136,6 +153,13 @@ struct Scene {
   bool has_ground_truth() const;
   Image rgb() const;
   FloatImage height() const;  // metres above the table
+  // What a camera scene covers: "default", "size" or "auto" ("" when not made from a camera),
+  // its x, y extent and its centre in the table frame (metres; the scene frame's origin), and
+  // the cameras fused into it.
+  std::string workspace() const;
+  std::array<double, 2> workspace_size_m() const;
+  std::array<double, 2> workspace_centre_m() const;
+  int views() const;
 
   std::shared_ptr<void> impl;
 };

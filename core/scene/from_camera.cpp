@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
+#include <tuple>
+#include <unordered_set>
 
 #include "core/cloud/segment.h"
 #include "core/common/error.h"
@@ -45,6 +48,153 @@ void SceneFromCloudOptions::validate(const std::string& what) const {
   if (fill_min_neighbours < 1 || fill_min_neighbours > 8)
     fail(what, ": fill_min_neighbours must be in [1, 8], got ", fill_min_neighbours);
   if (refine_pose_with_plane) pose_refine.validate(what);
+  workspace.validate(what);
+}
+
+void WorkspaceOptions::validate(const std::string& what) const {
+  if (max_px < kMinWorkspacePx || max_px > 16384)
+    fail(what, ": workspace.max_px must be in [", kMinWorkspacePx, ", 16384], got ", max_px);
+  if (mode == WorkspaceMode::kSize && !(size_m.allFinite() && size_m.x() > 0 && size_m.y() > 0))
+    fail(what, ": workspace size must be positive and finite, got ", size_m.x() * 1000, " x ",
+         size_m.y() * 1000, " mm");
+  if (!(std::isfinite(support_band_m) && support_band_m > 0 && support_band_m <= 1))
+    fail(what, ": workspace.support_band must be in (0, 1000] mm, got ", support_band_m * 1000,
+         " mm");
+  if (!(std::isfinite(min_line_fraction) && min_line_fraction >= 0 && min_line_fraction <= 1))
+    fail(what, ": workspace.min_line_fraction must be in [0, 1], got ", min_line_fraction);
+  if (!(std::isfinite(margin_m) && margin_m >= 0 && margin_m <= 10))
+    fail(what, ": workspace.margin must be in [0, 10000] mm, got ", margin_m * 1000, " mm");
+  if (min_support_px < 1)
+    fail(what, ": workspace.min_support_px must be >= 1, got ", min_support_px);
+}
+
+namespace {
+
+const char* workspace_method(WorkspaceMode mode) {
+  switch (mode) {
+    case WorkspaceMode::kSize:
+      return "size";
+    case WorkspaceMode::kAuto:
+      return "auto";
+    default:
+      return "grid";
+  }
+}
+
+// A workspace of cols x rows pixels is refused outside [kMinWorkspacePx, max_px] a side.
+void check_workspace_px(int cols, int rows, const SceneFromCloudOptions& o, const char* region,
+                        const std::string& what) {
+  const int lo = std::min(cols, rows), hi = std::max(cols, rows);
+  if (lo >= kMinWorkspacePx && hi <= o.workspace.max_px) return;
+  char size[160];
+  std::snprintf(size, sizeof size, "%.0f x %.0f mm (%d x %d px at %.2f mm/px)",
+                cols * o.m_per_px * 1000, rows * o.m_per_px * 1000, cols, rows, o.m_per_px * 1000);
+  if (hi > o.workspace.max_px)
+    fail(what, ": workspace ", workspace_method(o.workspace.mode), ": ", region, " is ", size,
+         ", beyond the ", o.workspace.max_px, " px a side a scene may have");
+  fail(what, ": workspace ", workspace_method(o.workspace.mode), ": ", region, " is ", size,
+       ", smaller than the ", kMinWorkspacePx, " px a side a scene needs");
+}
+
+// The extent [lo, hi) in metres of the grid lines (columns or rows; `lines` holds the line index
+// of every marked pixel) that hold at least min_fraction of the median count of the lines that
+// hold any: stray points make a few-pixel line and do not count, a vertical face along the edge
+// (a bin's wall) only adds to a line already in, and empty lines inside (aliasing between the
+// camera's pixels and the grid) do not cut the region.
+std::pair<double, double> support_extent(const std::vector<int64_t>& lines, double min_fraction,
+                                         double m) {
+  std::map<int64_t, int> count;
+  for (int64_t l : lines) ++count[l];
+  std::vector<int> counts;
+  counts.reserve(count.size());
+  for (const auto& [line, n] : count) counts.push_back(n);
+  std::nth_element(counts.begin(), counts.begin() + ptrdiff_t(counts.size() / 2), counts.end());
+  const double need = std::max(1.0, min_fraction * counts[counts.size() / 2]);
+  int64_t lo = 0, hi = -1;
+  for (const auto& [line, n] : count)
+    if (n >= need) {
+      if (hi < lo) lo = line;
+      hi = line;
+    }
+  return {double(lo) * m, double(hi + 1) * m};
+}
+
+}  // namespace
+
+WorkspaceGrid workspace_grid(const std::vector<const PointCloud*>& clouds,
+                             const SceneFromCloudOptions& o, const std::string& what) {
+  o.validate(what);
+  const WorkspaceOptions& w = o.workspace;
+  WorkspaceGrid out;
+  out.grid = o.grid();
+  out.record.method = workspace_method(w.mode);
+  if (w.mode == WorkspaceMode::kSize) {
+    out.grid.cols = int(std::lround(w.size_m.x() / o.m_per_px));
+    out.grid.rows = int(std::lround(w.size_m.y() / o.m_per_px));
+    check_workspace_px(out.grid.cols, out.grid.rows, o, "the size asked", what);
+  } else if (w.mode == WorkspaceMode::kAuto) {
+    // The support points, marked on the scene pixels (of a grid anchored at the world origin).
+    std::unordered_set<int64_t> marked;
+    const double m = o.m_per_px;
+    for (const PointCloud* c : clouds)
+      for (const Eigen::Vector3f& p : c->points)
+        if (finite3(p) && std::abs(p.z()) <= w.support_band_m && std::abs(p.x()) < 1e4 &&
+            std::abs(p.y()) < 1e4) {
+          const int64_t ix = int64_t(std::floor(p.x() / m)), iy = int64_t(std::floor(p.y() / m));
+          marked.insert(ix * (int64_t(1) << 32) + (iy + (int64_t(1) << 31)));
+        }
+    if (int64_t(marked.size()) < w.min_support_px)
+      fail(what, ": workspace auto: no support region: ", marked.size(),
+           " scene pixels hold points within ", w.support_band_m * 1000,
+           " mm of the floor (z = 0), need ", w.min_support_px);
+    std::vector<int64_t> xs, ys;
+    xs.reserve(marked.size());
+    ys.reserve(marked.size());
+    for (int64_t key : marked) {
+      xs.push_back(key >> 32);
+      ys.push_back((key & 0xffffffffLL) - (int64_t(1) << 31));
+    }
+    auto [x0, x1] = support_extent(xs, w.min_line_fraction, m);
+    auto [y0, y1] = support_extent(ys, w.min_line_fraction, m);
+    out.record.support_px = int(marked.size());
+    // Within that extent, the largest connected support region (the marked pixels closed by one
+    // pixel, so the gaps of the camera's pixel spacing do not split it): a wall's outer foot or
+    // the table seen past a wall lies apart from the floor inside it.
+    const int64_t ix0 = std::llround(x0 / m), iy0 = std::llround(y0 / m);
+    const int64_t nx = std::llround(x1 / m) - ix0, ny = std::llround(y1 / m) - iy0;
+    if (nx > 0 && ny > 0 && nx <= 16384 && ny <= 16384) {
+      cv::Mat region(int(ny), int(nx), CV_8U, cv::Scalar(0));
+      for (size_t k = 0; k < xs.size(); ++k)
+        if (xs[k] >= ix0 && xs[k] < ix0 + nx && ys[k] >= iy0 && ys[k] < iy0 + ny)
+          region.at<uint8_t>(int(ys[k] - iy0), int(xs[k] - ix0)) = 255;
+      cv::Mat closed, labels, stats, centroids;
+      cv::morphologyEx(region, closed, cv::MORPH_CLOSE, cv::Mat::ones(3, 3, CV_8U));
+      const int n = cv::connectedComponentsWithStats(closed, labels, stats, centroids, 8, CV_32S);
+      int best = 0;
+      for (int l = 1; l < n; ++l)
+        if (best == 0 || stats.at<int>(l, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA))
+          best = l;
+      std::vector<int64_t> cx, cy;
+      for (int v = 0; v < region.rows; ++v)
+        for (int u = 0; u < region.cols; ++u)
+          if (region.at<uint8_t>(v, u) && labels.at<int>(v, u) == best) {
+            cx.push_back(ix0 + u);
+            cy.push_back(iy0 + v);
+          }
+      if (int64_t(cx.size()) >= w.min_support_px) {
+        std::tie(x0, x1) = support_extent(cx, w.min_line_fraction, m);
+        std::tie(y0, y1) = support_extent(cy, w.min_line_fraction, m);
+        out.record.support_px = int(cx.size());
+      }
+    }
+    out.grid.centre_xy = {(x0 + x1) / 2, (y0 + y1) / 2};
+    out.grid.cols = int(std::lround((x1 - x0 + 2 * w.margin_m) / m));
+    out.grid.rows = int(std::lround((y1 - y0 + 2 * w.margin_m) / m));
+    check_workspace_px(out.grid.cols, out.grid.rows, o, "the support region", what);
+  }
+  out.record.centre_xy = out.grid.centre_xy;
+  out.record.size_m = {out.grid.cols * o.m_per_px, out.grid.rows * o.m_per_px};
+  return out;
 }
 
 void PoseRefineOptions::validate(const std::string& what) const {
@@ -299,18 +449,61 @@ Scene scene_from_world_cloud(const PointCloud& cloud, const SceneFromCloudOption
   return scene_from_cloud_labels(cloud, o, point_labels.data(), family);
 }
 
+namespace {
+
+// The options the levelling runs with: the asked grid, or the asked size (kSize) as its canvas.
+SceneFromCloudOptions levelling_options(const SceneFromCloudOptions& o, const std::string& what) {
+  SceneFromCloudOptions level = o;
+  if (o.workspace.mode == WorkspaceMode::kSize)
+    static_cast<SceneGrid&>(level) = workspace_grid({}, o, what).grid;
+  level.workspace.mode = WorkspaceMode::kGrid;
+  return level;
+}
+
+// The options on the workspace's grid.
+SceneFromCloudOptions on_grid(const SceneFromCloudOptions& o, const SceneGrid& grid) {
+  SceneFromCloudOptions out = o;
+  static_cast<SceneGrid&>(out) = grid;
+  out.workspace.mode = WorkspaceMode::kGrid;
+  return out;
+}
+
+// A frame's label image as one label per point of its organised cloud (index v * width + u), so
+// the labels travel with their points through levelling and reprojection.
+std::vector<uint16_t> point_labels_of(const RgbdFrame& frame, const cv::Mat& labels,
+                                      const std::string& what) {
+  if (labels.size() != frame.depth.size())
+    fail(what, ": labels are ", labels.cols, " x ", labels.rows, ", the depth image is ",
+         frame.depth.cols, " x ", frame.depth.rows);
+  if (labels.type() != CV_16U && labels.type() != CV_8U)
+    fail(what, ": labels must be a 16-bit (or 8-bit) one-channel image, got type ", labels.type());
+  cv::Mat l16;
+  labels.convertTo(l16, CV_16U);
+  std::vector<uint16_t> out(size_t(l16.total()));
+  for (int v = 0; v < l16.rows; ++v)
+    std::copy_n(l16.ptr<uint16_t>(v), l16.cols, out.begin() + ptrdiff_t(v) * l16.cols);
+  return out;
+}
+
+}  // namespace
+
 FrameScene scene_from_camera(const PointCloud& camera_cloud, const SceneFromCloudOptions& options,
                              const CameraCloudInfo& info) {
-  options.validate("scene_from_camera");
+  const std::string what = "scene_from_camera";
+  options.validate(what);
   FrameScene out;
-  out.world = world_cloud_from_camera_cloud(camera_cloud, info.world_from_camera, options);
-  out.scene = info.point_labels ? scene_from_world_cloud(out.world.cloud, options,
-                                                         *info.point_labels, info.family)
-                                : scene_from_world_cloud(out.world.cloud, options);
+  out.world = world_cloud_from_camera_cloud(camera_cloud, info.world_from_camera,
+                                            levelling_options(options, what));
+  const WorkspaceGrid ws = workspace_grid({&out.world.cloud}, options, what);
+  const SceneFromCloudOptions o = on_grid(options, ws.grid);
+  out.scene = info.point_labels
+                  ? scene_from_world_cloud(out.world.cloud, o, *info.point_labels, info.family)
+                  : scene_from_world_cloud(out.world.cloud, o);
   out.scene.camera = info.camera;
-  out.scene.world_from_camera = scene_from_world(options) * out.world.world_from_camera;
+  out.scene.world_from_camera = scene_from_world(o) * out.world.world_from_camera;
   out.scene.levelling = out.world.levelling;
-  if (info.segment) out.segments = segment_objects(out.world.cloud, options);
+  out.scene.workspace = ws.record;
+  if (info.segment) out.segments = segment_objects(out.world.cloud, o);
   return out;
 }
 
@@ -326,23 +519,86 @@ FrameScene scene_from_camera(const RgbdFrame& frame, const SceneFromCloudOptions
   info.segment = segment;
   std::vector<uint16_t> point_labels;
   if (!labels.empty()) {
-    if (labels.size() != frame.depth.size())
-      fail(what, ": labels are ", labels.cols, " x ", labels.rows, ", the depth image is ",
-           frame.depth.cols, " x ", frame.depth.rows);
-    if (labels.type() != CV_16U && labels.type() != CV_8U)
-      fail(what, ": labels must be a 16-bit (or 8-bit) one-channel image, got type ",
-           labels.type());
-    cv::Mat l16;
-    labels.convertTo(l16, CV_16U);
-    // The organised cloud keeps one point per depth pixel (index v * width + u), so the labels
-    // travel with their points through levelling and reprojection.
-    point_labels.resize(size_t(l16.total()));
-    for (int v = 0; v < l16.rows; ++v)
-      std::copy_n(l16.ptr<uint16_t>(v), l16.cols, point_labels.begin() + ptrdiff_t(v) * l16.cols);
+    point_labels = point_labels_of(frame, labels, what);
     info.point_labels = &point_labels;
   }
   FrameScene out = scene_from_camera(cloud_from_rgbd(frame), options, info);
   out.scene.source = "rgbd";
+  return out;
+}
+
+FrameScene scene_from_views(const std::vector<RgbdFrame>& frames,
+                            const SceneFromCloudOptions& options,
+                            const std::vector<cv::Mat>& labels, const std::string& family,
+                            bool segment) {
+  const std::string what = "scene_from_views";
+  if (frames.empty()) fail(what, ": no views given");
+  if (!labels.empty() && labels.size() != frames.size())
+    fail(what, ": ", labels.size(), " label images for ", frames.size(), " views");
+  if (frames.size() == 1)
+    return scene_from_camera(frames[0], options, labels.empty() ? cv::Mat() : labels[0], family,
+                             segment);
+  options.validate(what);
+  std::string unposed;
+  for (size_t k = 0; k < frames.size(); ++k)
+    if (!frames[k].has_pose)
+      unposed += (unposed.empty() ? "view " : ", view ") + std::to_string(k + 1);
+  if (!unposed.empty())
+    fail(what, ": views without world_from_camera cannot be fused: ", unposed, " of ",
+         frames.size(), " (each camera needs its pose in the one world frame)");
+  const SceneFromCloudOptions level = levelling_options(options, what);
+  std::vector<WorldCloud> worlds;
+  std::vector<uint16_t> fused_labels;
+  bool any_labels = false, any_colour = false;
+  for (const cv::Mat& l : labels) any_labels = any_labels || !l.empty();
+  int offset = 0;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const std::string view = what + ": view " + std::to_string(k + 1);
+    frames[k].intrinsics.validate(view + " intrinsics");
+    worlds.push_back(world_cloud_from_camera_cloud(cloud_from_rgbd(frames[k]),
+                                                   frames[k].world_from_camera, level));
+    any_colour = any_colour || worlds.back().cloud.has_color();
+    if (!any_labels) continue;
+    std::vector<uint16_t> own(worlds.back().cloud.size(), 0);
+    if (!labels[k].empty()) own = point_labels_of(frames[k], labels[k], view);
+    int most = 0;
+    for (uint16_t& l : own)
+      if (l) {
+        if (offset + l > 65535) fail(view, ": more than 65535 labels over the views");
+        l = uint16_t(l + offset);
+        most = std::max(most, int(l));
+      }
+    offset = std::max(offset, most);
+    fused_labels.insert(fused_labels.end(), own.begin(), own.end());
+  }
+  std::vector<const PointCloud*> clouds;
+  for (const WorldCloud& w : worlds) clouds.push_back(&w.cloud);
+  WorkspaceGrid ws = workspace_grid(clouds, options, what);
+  const SceneFromCloudOptions o = on_grid(options, ws.grid);
+  FrameScene out;
+  PointCloud& fused = out.world.cloud;
+  for (const WorldCloud& w : worlds) {
+    fused.points.insert(fused.points.end(), w.cloud.points.begin(), w.cloud.points.end());
+    if (!any_colour) continue;
+    if (w.cloud.has_color())
+      fused.colors.insert(fused.colors.end(), w.cloud.colors.begin(), w.cloud.colors.end());
+    else
+      fused.colors.resize(fused.points.size(), cv::Vec3b(128, 128, 128));
+  }
+  fused.width = int(fused.points.size());
+  fused.height = 1;
+  out.world.world_from_camera = worlds[0].world_from_camera;
+  out.world.levelling = worlds[0].levelling;
+  out.scene = any_labels ? scene_from_world_cloud(fused, o, fused_labels, family)
+                         : scene_from_world_cloud(fused, o);
+  out.scene.source = "rgbd";
+  out.scene.camera = frames[0].intrinsics;
+  out.scene.world_from_camera = scene_from_world(o) * worlds[0].world_from_camera;
+  out.scene.levelling = worlds[0].levelling;
+  ws.record.views = int(frames.size());
+  for (const WorldCloud& w : worlds) ws.record.view_levelling.push_back(w.levelling);
+  out.scene.workspace = ws.record;
+  if (segment) out.segments = segment_objects(fused, o);
   return out;
 }
 

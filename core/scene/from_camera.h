@@ -101,6 +101,45 @@ struct PoseRefineOptions {
   void validate(const std::string& what) const;
 };
 
+// ---- The workspace: how much of the world the scene covers
+// --------------------------------------- The scene keeps its resolution (m_per_px); its size and
+// centre are what the workspace needs.
+enum class WorkspaceMode {
+  kGrid,  // the grid as given: rows x cols at centre_xy (the default 224 px square)
+  kSize,  // WorkspaceOptions::size_m at the grid's resolution, centred on centre_xy
+  kAuto,  // fitted to the measured support region after levelling (below)
+};
+inline constexpr int kMinWorkspacePx = 32;                // the scene network's smallest input
+inline constexpr int kMaxWorkspacePx = 4096;              // 6.1 m at 1.5 mm/px
+inline constexpr double kWorkspaceSupportBandM = 0.01;    // support points: within 10 mm of z = 0
+inline constexpr double kWorkspaceMinLineFraction = 0.1;  // of the median line
+
+struct WorkspaceOptions {
+  WorkspaceMode mode = WorkspaceMode::kGrid;
+  // kSize: the extent along world x and y, metres: cols = round(size_m.x / m_per_px), rows =
+  // round(size_m.y / m_per_px).
+  Eigen::Vector2d size_m = Eigen::Vector2d::Zero();
+  // kAuto: the support points are the levelled world points within support_band_m of z = 0 (for
+  // a bin: its floor inside the walls; the table around it lies lower), marked on the pixels of
+  // the scene grid they fall in, over the whole world. The extent along x (and y) runs from the
+  // first to the last grid column (row) that holds at least min_line_fraction of the median
+  // count of marked pixels of the columns (rows) that hold any: a robust extent (stray points
+  // make sparse lines that do not count; a wall's foot along the edge adds nothing outside, and
+  // a column left empty inside by the camera's pixel spacing does not cut the region); within
+  // it, the same over the largest connected region of marked pixels (closed by one pixel: a
+  // wall's outer foot or the table past a wall lies apart from the floor inside); widened by
+  // margin_m on each side; the scene is centred on it. The levelling of a posed frame before
+  // (level_on_floor) uses the grid as given as its canvas.
+  double support_band_m = kWorkspaceSupportBandM;
+  double min_line_fraction = kWorkspaceMinLineFraction;
+  double margin_m = 0;
+  int min_support_px = 100;  // fewer marked pixels: no support region (an error)
+  // Either mode: a side of more than max_px (or fewer than kMinWorkspacePx) pixels is refused.
+  int max_px = kMaxWorkspacePx;
+  // Throws xg::Error naming `what` and the bad value.
+  void validate(const std::string& what) const;
+};
+
 // ---- The options of the pipeline ----------------------------------------------------------------
 
 // The scene grid is their base: rows x cols pixels at m_per_px, with
@@ -119,8 +158,12 @@ struct SceneFromCloudOptions : SceneGrid {
   // leaves the straight edge of a larger unknown region (an occlusion shadow: 3 measured
   // neighbours) unknown, so objects do not grow into their shadows.
   int fill_min_neighbours = 4;
+  // The scene's size and centre: the grid above (kGrid, the default), a size in metres or fitted
+  // to the support region (WorkspaceOptions; scene_from_camera applies it, Scene::workspace
+  // records it).
+  WorkspaceOptions workspace;
   // Throws xg::Error naming `what` and the bad value (size, resolution, centre, fill count, the
-  // levelling options).
+  // levelling and workspace options).
   void validate(const std::string& what) const;
 };
 
@@ -182,6 +225,18 @@ Scene scene_from_world_cloud(const PointCloud& world_cloud, const SceneFromCloud
                              const std::vector<uint16_t>& point_labels,
                              const std::string& family = "ground truth");
 
+// The grid a workspace asks for and its record (Scene::workspace, views 1): kGrid the options'
+// grid; kSize its size at the options' resolution and centre; kAuto fitted to the support points
+// of the world clouds (all of them: the union of several views' support regions), as
+// WorkspaceOptions says. Throws xg::Error naming `what`: bad options, no support region, or a
+// side outside [kMinWorkspacePx, max_px] (naming the size in mm and px).
+struct WorkspaceGrid {
+  SceneGrid grid;
+  SceneWorkspace record;
+};
+WorkspaceGrid workspace_grid(const std::vector<const PointCloud*>& world_clouds,
+                             const SceneFromCloudOptions& options, const std::string& what);
+
 // ---- The pipeline -------------------------------------------------------------------------------
 
 // What the pipeline gives: the scene, the world cloud it was drawn from and, when asked, the
@@ -223,6 +278,24 @@ FrameScene scene_from_camera(const PointCloud& camera_cloud, const SceneFromClou
 FrameScene scene_from_camera(const RgbdFrame& frame, const SceneFromCloudOptions& options,
                              const cv::Mat& labels = cv::Mat(),
                              const std::string& family = "ground truth", bool segment = false);
+
+// Several views of one workspace, one scene (source "rgbd"): each frame is levelled with its own
+// pose and its own floor (world_cloud_from_rgbd), the workspace fitted to the union of their
+// support regions (kAuto) and the world clouds drawn into one z-buffer (scene_point_index): each
+// pixel shows the highest surface any view measured there, coloured by the view whose point that
+// is, and is valid where any view measured. labels (empty, or one image per frame; an empty image:
+// none for that view) are the views' ground truth as in scene_from_camera; view k's labels are
+// offset by the largest label of the views before it, so each view's objects keep their own
+// labels (one object seen by two views shows as two). The scene's camera, world_from_camera and
+// levelling are the first view's; workspace.views counts the views and workspace.view_levelling
+// says how each was levelled. FrameScene::world is the fused cloud (unorganised). One frame is
+// scene_from_camera(frame, ...) exactly. Throws xg::Error naming the function and the bad value:
+// no frames, several frames and one without a pose ("views without world_from_camera cannot be
+// fused"), a label count or image that does not match.
+FrameScene scene_from_views(const std::vector<RgbdFrame>& frames,
+                            const SceneFromCloudOptions& options,
+                            const std::vector<cv::Mat>& labels = {},
+                            const std::string& family = "ground truth", bool segment = false);
 
 // depth → cloud → (pose, pose + floor, or plane) → world → scene, source "rgbd":
 // scene_from_camera(frame, options).scene. The scene records the camera intrinsics,

@@ -113,6 +113,27 @@ cv::Mat read_image(const fs::path& p, int flags, const std::string& what) {
   return m;
 }
 
+json levelling_json(const SceneLevelling& l) {
+  json j = {{"method", l.method},
+            {"floor_found", l.floor_found},
+            {"floor_offset_mm", l.floor_offset_m * 1000},
+            {"floor_tilt_deg", l.floor_tilt_rad * 180 / M_PI}};
+  if (!l.warning.empty()) j["warning"] = l.warning;
+  return j;
+}
+
+SceneLevelling levelling_of(const json& l, const std::string& what) {
+  SceneLevelling out;
+  out.method = l.at("method").get<std::string>();
+  out.floor_found = l.value("floor_found", false);
+  out.floor_offset_m = l.value("floor_offset_mm", 0.0) / 1000;
+  out.floor_tilt_rad = l.value("floor_tilt_deg", 0.0) * M_PI / 180;
+  out.warning = l.value("warning", "");
+  if (!std::isfinite(out.floor_offset_m) || !std::isfinite(out.floor_tilt_rad))
+    fail(what, ": scene.json: levelling offsets must be finite");
+  return out;
+}
+
 }  // namespace
 
 void save_scene(const Scene& scene, const std::string& dir) {
@@ -153,13 +174,22 @@ void save_scene(const Scene& scene, const std::string& dir) {
                    {"height", k.height},
                    {"world_from_camera", pose}};
   }
-  if (!scene.levelling.method.empty()) {
-    const SceneLevelling& l = scene.levelling;
-    j["levelling"] = {{"method", l.method},
-                      {"floor_found", l.floor_found},
-                      {"floor_offset_mm", l.floor_offset_m * 1000},
-                      {"floor_tilt_deg", l.floor_tilt_rad * 180 / M_PI}};
-    if (!l.warning.empty()) j["levelling"]["warning"] = l.warning;
+  if (!scene.levelling.method.empty()) j["levelling"] = levelling_json(scene.levelling);
+  if (!scene.workspace.method.empty()) {
+    const SceneWorkspace& w = scene.workspace;
+    j["workspace"] = {{"method", w.method},
+                      {"width_mm", w.size_m.x() * 1000},
+                      {"height_mm", w.size_m.y() * 1000},
+                      {"width_px", scene.cols()},
+                      {"height_px", scene.rows()},
+                      {"centre_mm", {w.centre_xy.x() * 1000, w.centre_xy.y() * 1000}},
+                      {"views", w.views}};
+    if (w.method == "auto") j["workspace"]["support_px"] = w.support_px;
+    if (!w.view_levelling.empty()) {
+      j["workspace"]["view_levelling"] = json::array();
+      for (const SceneLevelling& l : w.view_levelling)
+        j["workspace"]["view_levelling"].push_back(levelling_json(l));
+    }
   }
   write_file_atomic((tmp / "scene.json").string(), j.dump(2) + "\n");
   std::error_code ec;
@@ -210,15 +240,21 @@ Scene load_scene(const std::string& dir) {
         for (int col = 0; col < 4; ++col) m(r, col) = pose[size_t(r * 4 + col)].get<double>();
       s.world_from_camera.matrix() = m;
     }
-    if (j.contains("levelling")) {
-      const auto& l = j["levelling"];
-      s.levelling.method = l.at("method").get<std::string>();
-      s.levelling.floor_found = l.value("floor_found", false);
-      s.levelling.floor_offset_m = l.value("floor_offset_mm", 0.0) / 1000;
-      s.levelling.floor_tilt_rad = l.value("floor_tilt_deg", 0.0) * M_PI / 180;
-      s.levelling.warning = l.value("warning", "");
-      if (!std::isfinite(s.levelling.floor_offset_m) || !std::isfinite(s.levelling.floor_tilt_rad))
-        fail(what, ": scene.json: levelling offsets must be finite");
+    if (j.contains("levelling")) s.levelling = levelling_of(j["levelling"], what);
+    if (j.contains("workspace")) {
+      const auto& w = j["workspace"];
+      s.workspace.method = w.at("method").get<std::string>();
+      s.workspace.size_m = {w.at("width_mm").get<double>() / 1000,
+                            w.at("height_mm").get<double>() / 1000};
+      const auto& c = w.at("centre_mm");
+      if (c.size() != 2) fail(what, ": scene.json: workspace.centre_mm needs 2 numbers");
+      s.workspace.centre_xy = {c[0].get<double>() / 1000, c[1].get<double>() / 1000};
+      s.workspace.support_px = json_int_or(w, "support_px", 0);
+      s.workspace.views = json_int_or(w, "views", 1);
+      for (const auto& l : w.value("view_levelling", json::array()))
+        s.workspace.view_levelling.push_back(levelling_of(l, what));
+      if (!s.workspace.size_m.allFinite() || !s.workspace.centre_xy.allFinite())
+        fail(what, ": scene.json: workspace sizes and centre must be finite");
     }
   } catch (const json::exception& e) {
     fail(what, ": scene.json: ", e.what());

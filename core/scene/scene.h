@@ -50,6 +50,23 @@ struct SceneLevelling {
   std::string warning;
 };
 
+// Which part of the world a camera scene covers and how that was chosen (core/scene/from_camera.h
+// WorkspaceOptions). Recorded by the frame-to-scene pipeline, saved in scene.json.
+struct SceneWorkspace {
+  // "grid": the grid as asked (a size in pixels, the default 224 px square); "size": a size asked
+  // in metres; "auto": fitted to the measured support region; "" when the scene was not made from
+  // a camera or the record is unknown.
+  std::string method;
+  // The scene centre in the input's world frame (the scene's own frame has its origin there) and
+  // the covered extent along x and y (cols and rows times m_per_px), metres.
+  Eigen::Vector2d centre_xy = Eigen::Vector2d::Zero();
+  Eigen::Vector2d size_m = Eigen::Vector2d::Zero();
+  int support_px = 0;  // "auto": the scene pixels the support region occupied
+  int views = 1;       // the camera views fused into the scene
+  // Fused views (views > 1): how each view was levelled with its own pose, in view order.
+  std::vector<SceneLevelling> view_levelling;
+};
+
 struct Scene {
   double m_per_px = kDefaultMetresPerPixel;
   cv::Mat rgb;      // CV_8UC3 BGR
@@ -63,6 +80,7 @@ struct Scene {
   std::optional<CameraIntrinsics> camera;
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   SceneLevelling levelling;  // how the camera input was levelled (empty method: not recorded)
+  SceneWorkspace workspace;  // what the camera scene covers (empty method: not recorded)
 
   int rows() const { return rgb.rows; }
   int cols() const { return rgb.cols; }
@@ -103,8 +121,9 @@ GraspPose transform_pose(const Eigen::Isometry3d& to_from_world, const GraspPose
 // A scene folder: rgb.png, height.tiff (float32 metres), valid.png, objects.png (16-bit, when
 // ground truth exists) and scene.json (resolution, size, source, objects, camera, and the
 // levelling when recorded: {method, floor_found, floor_offset_mm, floor_tilt_deg, warning}; a
-// folder without it loads with an empty record). Written into
-// a temporary folder and renamed, so a folder either is complete or does not exist.
+// folder without it loads with an empty record; the workspace when recorded: {method, width_mm,
+// height_mm, width_px, height_px, centre_mm = [x, y], support_px, views, view_levelling}). Written
+// into a temporary folder and renamed, so a folder either is complete or does not exist.
 void save_scene(const Scene& scene, const std::string& dir);
 // Throws xg::Error naming the file and the problem (missing file, wrong size, bad JSON, NaN).
 Scene load_scene(const std::string& dir);

@@ -6,8 +6,9 @@ local predictors = require("predictors")
 
 local opt = cli.parse({
   command = "predict",
-  usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --cloud F.pcd | --mesh F --units U | --synthetic [--synthetic-seed S])\n" ..
-    "        --gripper NAME|PATH\n" ..
+  usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --view rgb=F,depth=F,camera=F.json [--view ...]\n" ..
+    "         | --cloud F.pcd | --mesh F --units U | --synthetic [--synthetic-seed S])\n" ..
+    "        [--workspace auto | --workspace-mm W,H [--centre-mm X,Y]] --gripper NAME|PATH\n" ..
     "        [--method search|awp] [--model DIR] [--top-k 5] --out DIR",
   summary = "Predicts grasps for one gripper. The default method, search, runs the scene network once\n" ..
     "(which pixels are object, which object they belong to, where grasps are likely) and then the\n" ..
@@ -15,7 +16,10 @@ local opt = cli.parse({
     "objects, with a safety clearance, and picks the most robust feasible action. --method awp runs\n" ..
     "the paper's Grasp Point Predictor + Angle-Width Predictor instead. Camera inputs are\n" ..
     "reprojected into the canonical top-down scene first; --mesh FILE (repeatable) puts your own\n" ..
-    "objects on a rendered table (--units mm|cm|m, --pose N, --mesh-seed S). Writes grasp.json (feasible, point, angle,\n" ..
+    "objects on a rendered table (--units mm|cm|m, --pose N, --mesh-seed S). The scene is 224 x 224 px at\n" ..
+    "1.5 mm/px unless --workspace auto fits it to the measured support region (a bin's floor) or\n" ..
+    "--workspace-mm W,H asks for a size (--method search only: awp needs the 224 px square); --view\n" ..
+    "(repeatable) fuses several posed cameras into one scene. Writes grasp.json (feasible, point, angle,\n" ..
     "width, score, timings, top-k distinct candidates, the pose in the scene frame and, for RGB-D\n" ..
     "input, in the camera frame), overlay.png (the action's mask red and path blue | the prior or\n" ..
     "heatmap) and scene/ (the scene the predictor saw). search checks the learned objects against the\n" ..
@@ -29,7 +33,7 @@ local opt = cli.parse({
     { "gripper", arg = "NAME|PATH", help = "shipped gripper name, .lua spec or URDF sidecar", required = true },
     { "top-k", arg = "K", help = "distinct candidates listed in grasp.json", default = 5, type = "integer", min = 1, max = 864 },
     { "out", arg = "DIR", help = "output folder (created)", required = true },
-  })),
+  }), { workspace = true }),
   epilog = "Shipped grippers: " .. table.concat(xg.gripper.list(), ", ") ..
     "\nExit status: 0 a grasp, 2 a usage or input error, 3 no feasible grasp.",
 }, arg)
@@ -37,6 +41,17 @@ local opt = cli.parse({
 local predictor = predictors.load(opt)
 local res_mm = predictor:mm_per_px()
 local scene = inputs.scene(opt, "predict", { size_px = 224, res_mm = res_mm })
+if (opt.method or predictors.default_method) == "awp" and (scene:width() ~= 224 or scene:height() ~= 224) then
+  cli.fail("predict", ("--method awp needs a 224 x 224 px scene (its model's input), the workspace gives %d x %d px: " ..
+    "leave out --workspace and --workspace-mm, or use --method search"):format(scene:width(), scene:height()))
+end
+-- What grasp.json records of the input: the workspace and, for --view, the cameras.
+local function record_input(t)
+  t.workspace = scene:workspace()
+  local views = inputs.views(opt, "predict")
+  if #views > 0 then t.views = views end
+  return t
+end
 if opt.method == "truth" and #scene:objects() == 0 then
   cli.fail("predict", "--method truth needs a scene with ground-truth object masks")
 end
@@ -58,8 +73,8 @@ if not has_object_pixel(scene, 2) then
   scene:save(opt.out .. "/scene")
   local message = "the scene has no object pixels (nothing stands more than 2 mm above the table)" ..
     (opt.mesh and ": check --units and --mesh-scale" or "")
-  xg.json.write(opt.out .. "/grasp.json", { feasible = false, gripper = gripper:name(), message = message,
-    scene = scene:name() })
+  xg.json.write(opt.out .. "/grasp.json", record_input({ feasible = false, gripper = gripper:name(), message = message,
+    scene = scene:name() }))
   io.stderr:write("xgrasp predict: " .. message .. "\n")
   xg.exit(3)
 end
@@ -87,6 +102,7 @@ end
 grasp.mm_per_px = res_mm
 grasp.scene = scene:name()
 grasp.fingers = gripper:fingers()
+record_input(grasp)
 -- Geometry is the anchor: when the scene network's objects disagree with the measured heights the
 -- search ran on the height segmentation instead, and the scores and the confidence carry the
 -- agreement. grasp.json records both fields either way (search).

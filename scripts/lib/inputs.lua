@@ -18,6 +18,15 @@ M.options = {
   { "synthetic-seed", arg = "S", help = "the --synthetic scene's seed", default = 0, type = "integer", min = 0 },
 }
 
+-- How much of the world a camera scene covers, and several cameras fused into one scene
+-- (commands that take them add these: inputs.with(own, { workspace = true })).
+M.workspace_options = {
+  { "view", arg = "rgb=F,depth=F,camera=F.json", help = "one camera of several (repeat it): its depth, camera JSON (with world_from_camera) and optional colour; the views are levelled each on its own floor and fused into one scene (the highest surface any camera measured)", multi = true },
+  { "workspace", arg = "auto", help = "fit the scene to the measured support region (the points within 10 mm of the floor, for a bin its floor inside the walls; with several views their union) instead of the 224 px square", choices = { "auto" } },
+  { "workspace-mm", arg = "W,H", help = "the scene covers W x H mm (x by y) at the scene resolution instead of the 224 px square" },
+  { "centre-mm", arg = "X,Y", help = "world x, y of the scene centre in mm (default 0,0; not with --workspace auto)" },
+}
+
 -- Objects from mesh files, placed on the table and rendered as a synthetic scene.
 M.mesh_options = {
   { "mesh", arg = "FILE", help = "object mesh (OBJ, STL, PLY, OFF, glTF/GLB, DAE, 3DS ...); repeat for a cluttered scene", multi = true },
@@ -89,23 +98,86 @@ function M.with_meshes(own)
   return all
 end
 
--- The input options followed by `own`.
-function M.with(own)
+-- The input options followed by `own`; with.workspace adds the workspace and view options.
+function M.with(own, with)
   local all = {}
   for _, o in ipairs(M.options) do all[#all + 1] = o end
+  if with and with.workspace then
+    for _, o in ipairs(M.workspace_options) do all[#all + 1] = o end
+  end
   for _, o in ipairs(M.mesh_options) do all[#all + 1] = o end
   for _, o in ipairs(own) do all[#all + 1] = o end
   return all
+end
+
+-- "A,B" as two numbers (positive when `positive`), or fails naming `command` and `flag`.
+function M.pair(text, flag, command, positive)
+  local num = "%s*([-+]?[%d.]+[eE]?[-+]?%d*)%s*"
+  local a, b = tostring(text):match("^" .. num .. "," .. num .. "$")
+  a, b = tonumber(a), tonumber(b)
+  if not a or not b or (positive and (a <= 0 or b <= 0)) then
+    cli.fail(command, ("%s must be two %snumbers A,B in mm, got '%s'"):format(flag,
+      positive and "positive " or "", tostring(text)))
+  end
+  return a, b
+end
+
+-- The --view arguments as {{rgb =, depth =, camera =}, ...} (rgb may be nil), or fails naming
+-- `command`. Each is "key=FILE" pairs separated by commas (keys rgb, depth, camera).
+function M.views(opt, command)
+  local views = {}
+  for k, text in ipairs(opt.view or {}) do
+    local v = {}
+    for part in (tostring(text) .. ","):gmatch("([^,]*),") do
+      local key, file = part:match("^%s*(%w+)%s*=%s*(.-)%s*$")
+      if not key or (key ~= "rgb" and key ~= "depth" and key ~= "camera") or file == "" then
+        cli.fail(command, ("--view %d: '%s' is not rgb=FILE, depth=FILE or camera=FILE (in '%s')"):format(k, part, text))
+      end
+      if v[key] then cli.fail(command, ("--view %d names %s twice: '%s'"):format(k, key, text)) end
+      v[key] = file
+    end
+    if not v.depth or not v.camera then
+      cli.fail(command, ("--view %d needs depth=FILE and camera=FILE (rgb=FILE is optional), got '%s'"):format(k, text))
+    end
+    views[#views + 1] = v
+  end
+  return views
+end
+
+-- The workspace fields of opt (--workspace, --workspace-mm, --centre-mm) added to the scene
+-- options `v`; fails naming `command` for a bad or contradictory value.
+function M.workspace_fields(opt, command, v)
+  if opt.workspace and opt.workspace_mm then
+    cli.fail(command, "give --workspace auto or --workspace-mm W,H, not both")
+  end
+  if opt.workspace and opt.centre_mm then
+    cli.fail(command, "--workspace auto centres the scene on the support region: leave out --centre-mm")
+  end
+  v.workspace = opt.workspace
+  if opt.workspace_mm then v.workspace_mm = { M.pair(opt.workspace_mm, "--workspace-mm", command, true) } end
+  if opt.centre_mm then v.centre_mm = { M.pair(opt.centre_mm, "--centre-mm", command, false) } end
+  return v
 end
 
 -- The canonical scene from whichever input `opt` names (exactly one), reprojected at `view`
 -- ({size_px, res_mm}) for camera inputs. Fails with a usage error naming `command`.
 function M.scene(opt, command, view)
   local camera_file = opt.intrinsics or opt.camera
+  local views = M.views(opt, command)
   local sources = (opt.scene and 1 or 0) + (opt.depth and 1 or 0) + (opt.cloud and 1 or 0) + (opt.mesh and 1 or 0) +
-    (opt.synthetic and 1 or 0)
+    (opt.synthetic and 1 or 0) + (#views > 0 and 1 or 0)
   if sources ~= 1 then
-    cli.fail(command, "give exactly one input: --scene, --depth (with --intrinsics), --cloud, --mesh or --synthetic")
+    cli.fail(command, "give exactly one input: --scene, --depth (with --intrinsics), --view (repeatable), --cloud, --mesh or --synthetic")
+  end
+  local workspace = opt.workspace or opt.workspace_mm or opt.centre_mm
+  if workspace and not (opt.depth or opt.cloud or #views > 0) then
+    cli.fail(command, "--workspace, --workspace-mm and --centre-mm apply to camera inputs (--depth, --view, --cloud)")
+  end
+  if #views > 0 then
+    if opt.rgb or camera_file then cli.fail(command, "--rgb and --intrinsics go with --depth; a --view names its own files") end
+    local v = M.workspace_fields(opt, command, { size_px = view.size_px, res_mm = view.res_mm })
+    for k, f in ipairs(views) do v[k] = f end
+    return M.naming("", xg.scene.from_views, v)  -- its errors name the view and file
   end
   if opt.mesh then return M.mesh_scene(opt, command, view) end
   if opt.synthetic then
@@ -115,7 +187,7 @@ function M.scene(opt, command, view)
     cli.fail(command, "--depth and --intrinsics go together")
   end
   if opt.scene then return xg.scene.load(opt.scene) end
-  local v = { size_px = view.size_px, res_mm = view.res_mm }
+  local v = M.workspace_fields(opt, command, { size_px = view.size_px, res_mm = view.res_mm })
   if opt.depth then
     v.rgb, v.depth, v.camera = opt.rgb, opt.depth, camera_file
     return M.naming(opt.depth, xg.scene.from_rgbd, v)

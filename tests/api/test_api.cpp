@@ -155,6 +155,48 @@ TEST(Api, SceneRoundTripAndRgbd) {
                xgrasp::Error);
 }
 
+TEST(Api, WorkspaceAndSeveralViews) {
+  const int W = 64, H = 48;
+  xgrasp::RgbdFrame frame;
+  frame.rgb = {H, W, 3, std::vector<uint8_t>(size_t(W) * H * 3, 120)};
+  frame.depth = {H, W, std::vector<float>(size_t(W) * H, 0.5f)};
+  frame.intrinsics = {60, 60, 31.5, 23.5, W, H};
+  frame.table_from_camera = xgrasp::Transform{1, 0, 0, 0, 0, -1, 0, 0, 0, 0, -1, 0.5, 0, 0, 0, 1};
+  EXPECT_EQ(xgrasp::Scene::from_rgbd(frame).workspace(), "default");
+  // A size asked: exactly that many pixels at 1.5 mm, centred where asked.
+  xgrasp::SceneOptions sized;
+  sized.workspace = "size";
+  sized.size_m = {0.3, 0.15};
+  sized.centre_m = {0.01, -0.02};
+  const xgrasp::Scene s = xgrasp::Scene::from_rgbd(frame, sized);
+  EXPECT_EQ(s.cols(), 200);
+  EXPECT_EQ(s.rows(), 100);
+  EXPECT_EQ(s.workspace(), "size");
+  EXPECT_DOUBLE_EQ(s.workspace_centre_m()[1], -0.02);
+  // Fitted to the table in view (0.53 x 0.40 m from 0.5 m up), and two views of it fused.
+  xgrasp::SceneOptions fit;
+  fit.workspace = "auto";
+  const xgrasp::Scene a = xgrasp::Scene::from_rgbd(frame, fit);
+  EXPECT_NEAR(a.workspace_size_m()[0], 0.533, 0.02);
+  EXPECT_NEAR(a.workspace_size_m()[1], 0.4, 0.02);
+  const xgrasp::Scene both = xgrasp::Scene::from_views({frame, frame}, fit);
+  EXPECT_EQ(both.views(), 2);
+  EXPECT_EQ(both.cols(), a.cols());
+  xgrasp::RgbdFrame unposed = frame;
+  unposed.table_from_camera.reset();
+  try {
+    xgrasp::Scene::from_views({frame, unposed});
+    FAIL();
+  } catch (const xgrasp::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("views without world_from_camera cannot be fused"),
+              std::string::npos)
+        << e.what();
+  }
+  xgrasp::SceneOptions bad;
+  bad.workspace = "everything";
+  EXPECT_THROW(xgrasp::Scene::from_rgbd(frame, bad), xgrasp::Error);
+}
+
 }  // namespace
 
 #include <pcl/point_cloud.h>

@@ -49,6 +49,23 @@ def main():
     down = np.array([[1, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 0.5], [0, 0, 0, 1]], float)
     flat = xgrasp.Scene.from_rgbd(rgb, depth, (60, 60, 31.5, 23.5), down)
     expect(flat.has_camera and flat.height().max() < 0.002, "flat table")
+    expect(flat.workspace["method"] == "default" and flat.rows == 224, flat.workspace)
+    # The workspace: a size asked, or fitted to the table the camera sees (0.53 x 0.40 m).
+    sized = xgrasp.Scene.from_rgbd(rgb, depth, (60, 60, 31.5, 23.5), down, size_m=(0.3, 0.15))
+    expect(sized.cols == 200 and sized.rows == 100 and sized.workspace["method"] == "size",
+           (sized.cols, sized.rows, sized.workspace))
+    auto = xgrasp.Scene.from_rgbd(rgb, depth, (60, 60, 31.5, 23.5), down, workspace="auto")
+    expect(auto.workspace["method"] == "auto" and abs(auto.workspace["size_m"][0] - 0.533) < 0.02
+           and abs(auto.workspace["size_m"][1] - 0.4) < 0.02, auto.workspace)
+    # Two posed views of the table fuse into one scene; a view without its pose is refused.
+    view = (rgb, depth, (60, 60, 31.5, 23.5), down)
+    fused = xgrasp.Scene.from_views([view, view], workspace="auto")
+    expect(fused.workspace["views"] == 2 and fused.cols == auto.cols, fused.workspace)
+    try:
+        xgrasp.Scene.from_views([view, (rgb, depth, (60, 60, 31.5, 23.5), None)])
+        raise AssertionError("no error")
+    except xgrasp.Error as e:
+        expect("views without world_from_camera cannot be fused" in str(e), str(e))
 
     search = xgrasp.Predictor.load().predict(scene, g)
     expect(search.method == "search" and search.heatmap.shape == (224, 224), search.method)

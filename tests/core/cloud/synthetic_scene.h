@@ -38,6 +38,10 @@ struct SynthScene {
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   std::vector<SynthBox> boxes;
   cv::Vec3b table_bgr{120, 140, 160};
+  // The surface under the boxes hit by the ray o + t d (d has camera z 1): t (+inf: none) and
+  // its colour. Unset: the table z = 0 everywhere, in table_bgr.
+  std::function<double(const Eigen::Vector3d& o, const Eigen::Vector3d& d, cv::Vec3b& colour)>
+      ground;
 };
 
 // A camera at `eye` looking at `target`; its x axis is world +x made perpendicular to the view.
@@ -98,8 +102,10 @@ inline RgbdFrame render(const SynthScene& s) {
     for (int u = 0; u < s.k.width; ++u) {
       const Eigen::Vector3d dc((u - s.k.cx) / s.k.fx, (v - s.k.cy) / s.k.fy, 1);
       const Eigen::Vector3d d = r * dc;  // t along d is camera z
-      double best = d.z() < 0 ? -o.z() / d.z() : std::numeric_limits<double>::infinity();
       cv::Vec3b colour = s.table_bgr;
+      double best = s.ground    ? s.ground(o, d, colour)
+                    : d.z() < 0 ? -o.z() / d.z()
+                                : std::numeric_limits<double>::infinity();
       for (const SynthBox& b : s.boxes) {
         const double t = hit_box(b, o, d);
         if (t < best) {

@@ -1,5 +1,7 @@
 // The frame-to-scene module (core/scene/from_camera.h): the pixel mappings both ways, the one
-// pipeline against its steps composed by hand (what each caller used to do), and its errors.
+// pipeline against its steps composed by hand (what each caller used to do), the workspace (a
+// size asked, or fitted to a bin's floor), several posed views fused into one scene, and the
+// errors.
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
@@ -51,7 +53,246 @@ Eigen::Isometry3d shift(const SceneGrid& g) {
   return t;
 }
 
+// A bin: a 60 x 40 cm floor (world z = 0) inside walls 12 cm high and 1 cm thick, standing on a
+// table 5 cm lower, with `boxes` on its floor.
+constexpr double kBinX = 0.30, kBinY = 0.20, kWall = 0.01, kWallHeight = 0.12, kTable = -0.05;
+
+std::vector<test::SynthBox> bin_walls() {
+  const cv::Vec3b grey(90, 90, 90);
+  return {{{kBinX + kWall / 2, 0}, {kWall, 2 * (kBinY + kWall)}, kWallHeight, 0, grey},
+          {{-kBinX - kWall / 2, 0}, {kWall, 2 * (kBinY + kWall)}, kWallHeight, 0, grey},
+          {{0, kBinY + kWall / 2}, {2 * (kBinX + kWall), kWall}, kWallHeight, 0, grey},
+          {{0, -kBinY - kWall / 2}, {2 * (kBinX + kWall), kWall}, kWallHeight, 0, grey}};
+}
+
+// Exact depth and colour of the bin seen from `pose` (has_pose set).
+RgbdFrame render_bin(const Eigen::Isometry3d& pose, const std::vector<test::SynthBox>& boxes) {
+  test::SynthScene bin;
+  bin.world_from_camera = pose;
+  bin.boxes = bin_walls();
+  bin.boxes.insert(bin.boxes.end(), boxes.begin(), boxes.end());
+  bin.ground = [](const Eigen::Vector3d& o, const Eigen::Vector3d& d, cv::Vec3b& colour) {
+    if (!(d.z() < 0)) return std::numeric_limits<double>::infinity();
+    const double t0 = -o.z() / d.z(), t1 = (kTable - o.z()) / d.z();
+    const Eigen::Vector3d p0 = o + t0 * d, p1 = o + t1 * d;
+    if (std::abs(p0.x()) <= kBinX && std::abs(p0.y()) <= kBinY) {
+      colour = cv::Vec3b(30, 30, 190);
+      return t0;
+    }
+    colour = cv::Vec3b(150, 150, 150);
+    return std::abs(p1.x()) > kBinX + kWall || std::abs(p1.y()) > kBinY + kWall
+               ? t1
+               : std::numeric_limits<double>::infinity();
+  };
+  RgbdFrame f = test::render(bin);
+  f.has_pose = true;
+  f.world_from_camera = pose;
+  return f;
+}
+
+// Two boxes on the bin floor, one near a corner.
+std::vector<test::SynthBox> bin_boxes() {
+  return {{{0.05, -0.02}, {0.08, 0.05}, 0.06, 25 * M_PI / 180, {40, 200, 40}},
+          {{-0.22, 0.13}, {0.05, 0.05}, 0.09, 0, {200, 60, 40}}};
+}
+
+// The true height at world (x, y): a box's top, a wall's top, or the floor (NaN outside the bin).
+double true_height(double x, double y) {
+  double h = std::abs(x) <= kBinX && std::abs(y) <= kBinY ? 0 : NAN;
+  for (const test::SynthBox& b : bin_walls())
+    if (b.contains_xy(x, y)) h = b.height;
+  for (const test::SynthBox& b : bin_boxes())
+    if (b.contains_xy(x, y)) h = b.height;
+  return h;
+}
+
 }  // namespace
+
+TEST(FromCamera, AutoWorkspaceFitsTheBinFloor) {
+  // Straight down from 1 m, a little off the bin's middle: the whole floor in view, and the table
+  // around the bin (5 cm lower) too.
+  const RgbdFrame frame = render_bin(test::look_at({0.04, -0.03, 1.0}, {0.01, 0, 0}), bin_boxes());
+  SceneFromCloudOptions o;
+  o.workspace.mode = WorkspaceMode::kAuto;
+  const FrameScene made = scene_from_camera(frame, o);
+  const Scene& s = made.scene;
+  // 600 x 400 mm at 1.5 mm/px: 400 x 267 px, centred on the floor.
+  EXPECT_NEAR(s.cols(), 400, 2);
+  EXPECT_NEAR(s.rows(), 267, 2);
+  EXPECT_EQ(s.workspace.method, "auto");
+  EXPECT_LT(s.workspace.centre_xy.norm(), 0.003) << s.workspace.centre_xy.transpose();
+  EXPECT_NEAR(s.workspace.size_m.x(), s.cols() * 0.0015, 1e-12);
+  EXPECT_NEAR(s.workspace.size_m.y(), s.rows() * 0.0015, 1e-12);
+  EXPECT_GT(s.workspace.support_px, 50000);
+  EXPECT_EQ(s.workspace.views, 1);
+  EXPECT_EQ(s.levelling.method, "pose");
+  // The scene's frame has its origin at the workspace centre.
+  const Eigen::Isometry3d want =
+      shift(SceneGrid{s.rows(), s.cols(), 0.0015, s.workspace.centre_xy}) * frame.world_from_camera;
+  EXPECT_LT((s.world_from_camera.matrix() - want.matrix()).norm(), 1e-12);
+  // Almost every pixel is measured, and the boxes stand where they are.
+  EXPECT_GT(cv::countNonZero(s.valid), s.rows() * s.cols() * 95 / 100);
+  const Eigen::Vector2d corner =
+      s.world_to_pixel(-0.22 - s.workspace.centre_xy.x(), 0.13 - s.workspace.centre_xy.y());
+  EXPECT_NEAR(s.height.at<float>(int(std::lround(corner.y())), int(std::lround(corner.x()))), 0.09,
+              0.002);
+  // The default stays the 224 px square on the given centre.
+  const Scene plain = scene_from_rgbd(frame, SceneFromCloudOptions{});
+  EXPECT_EQ(plain.cols(), 224);
+  EXPECT_EQ(plain.rows(), 224);
+  EXPECT_EQ(plain.workspace.method, "grid");
+  EXPECT_EQ(plain.workspace.centre_xy, Eigen::Vector2d::Zero());
+}
+
+TEST(FromCamera, WorkspaceSizeIsExactlyTheOneAsked) {
+  const RgbdFrame frame = render_bin(test::look_at({0.04, -0.03, 1.0}, {0.01, 0, 0}), bin_boxes());
+  SceneFromCloudOptions o;
+  o.workspace.mode = WorkspaceMode::kSize;
+  o.workspace.size_m = {0.45, 0.3};
+  o.centre_xy = {0.02, -0.01};
+  const FrameScene made = scene_from_camera(frame, o);
+  EXPECT_EQ(made.scene.cols(), 300);
+  EXPECT_EQ(made.scene.rows(), 200);
+  EXPECT_EQ(made.scene.workspace.method, "size");
+  EXPECT_EQ(made.scene.workspace.centre_xy, o.centre_xy);
+  EXPECT_NEAR(made.scene.workspace.size_m.x(), 0.45, 1e-12);
+  // The same as the grid asked in pixels (the levelling canvas included).
+  SceneFromCloudOptions grid = o;
+  grid.workspace.mode = WorkspaceMode::kGrid;
+  grid.cols = 300;
+  grid.rows = 200;
+  expect_same_scene(made.scene, scene_from_rgbd(frame, grid));
+  // A size between pixels rounds to the nearest: 400 mm is 267 px at 1.5 mm/px.
+  o.workspace.size_m = {0.6, 0.4};
+  const Scene tote = scene_from_rgbd(frame, o);
+  EXPECT_EQ(tote.cols(), 400);
+  EXPECT_EQ(tote.rows(), 267);
+}
+
+TEST(FromCamera, WorkspaceErrorsNameTheSize) {
+  const RgbdFrame frame = render_bin(test::look_at({0.04, -0.03, 1.0}, {0.01, 0, 0}), bin_boxes());
+  SceneFromCloudOptions o;
+  o.workspace.mode = WorkspaceMode::kSize;
+  o.workspace.size_m = {6.9, 0.9};
+  std::string e = error_of([&] { scene_from_camera(frame, o); });
+  EXPECT_TRUE(has(e,
+                  "scene_from_camera: workspace size: the size asked is 6900 x 900 mm (4600 x "
+                  "600 px at 1.50 mm/px), beyond the 4096 px a side"))
+      << e;
+  o.workspace.size_m = {0.03, 0.3};
+  e = error_of([&] { scene_from_camera(frame, o); });
+  EXPECT_TRUE(has(e, "smaller than the 32 px a side")) << e;
+  o.workspace.size_m = {-0.3, 0.3};
+  e = error_of([&] { scene_from_camera(frame, o); });
+  EXPECT_TRUE(has(e,
+                  "scene_from_camera: workspace size must be positive and finite, got -300 x "
+                  "300 mm"))
+      << e;
+  // No support region: the pose puts the floor 0.5 m below z = 0 (and too far to re-level).
+  RgbdFrame lifted = frame;
+  lifted.world_from_camera.translation().z() += 0.5;
+  o.workspace.mode = WorkspaceMode::kAuto;
+  e = error_of([&] { scene_from_camera(lifted, o); });
+  EXPECT_TRUE(has(e,
+                  "scene_from_camera: workspace auto: no support region: 0 scene pixels hold "
+                  "points within 10 mm of the floor"))
+      << e;
+  // Too large a support region at a fine resolution.
+  o.m_per_px = 0.00012;
+  e = error_of([&] { scene_from_camera(frame, o); });
+  EXPECT_TRUE(has(e, "workspace auto: the support region is")) << e;
+  EXPECT_TRUE(has(e, "beyond the 4096 px a side")) << e;
+}
+
+TEST(FromCamera, TwoViewsFuseIntoOneScene) {
+  // Two cameras about 30 degrees off vertical from either side: each misses what the boxes and
+  // the walls hide from it.
+  const RgbdFrame a = render_bin(test::look_at({0.45, -0.05, 0.8}, {0.02, 0, 0}), bin_boxes());
+  const RgbdFrame b = render_bin(test::look_at({-0.42, 0.08, 0.8}, {-0.02, 0, 0}), bin_boxes());
+  SceneFromCloudOptions o;
+  o.workspace.mode = WorkspaceMode::kAuto;
+  const FrameScene fused = scene_from_views({a, b}, o);
+  const Scene& s = fused.scene;
+  EXPECT_NEAR(s.cols(), 400, 2);
+  EXPECT_NEAR(s.rows(), 267, 2);
+  EXPECT_LT(s.workspace.centre_xy.norm(), 0.003);
+  EXPECT_EQ(s.workspace.views, 2);
+  ASSERT_EQ(s.workspace.view_levelling.size(), 2u);
+  EXPECT_EQ(s.workspace.view_levelling[1].method, "pose");
+  EXPECT_EQ(s.source, "rgbd");
+  ASSERT_TRUE(s.camera.has_value());
+  const Eigen::Isometry3d first =
+      shift(SceneGrid{s.rows(), s.cols(), 0.0015, s.workspace.centre_xy}) * a.world_from_camera;
+  EXPECT_LT((s.world_from_camera.matrix() - first.matrix()).norm(), 1e-12);
+  // The height map is the boxes, the walls and the floor within a few mm (pixels on an edge
+  // aside).
+  int compared = 0, off = 0;
+  for (int v = 0; v < s.rows(); ++v)
+    for (int u = 0; u < s.cols(); ++u) {
+      if (!s.valid.at<uint8_t>(v, u)) continue;
+      const Eigen::Vector2d xy = s.pixel_to_world(u, v) + s.workspace.centre_xy;
+      const double h = true_height(xy.x(), xy.y());
+      bool edge = false;  // the truth changes within 2 px
+      for (int du = -2; du <= 2 && !edge; du += 4)
+        for (int dv = -2; dv <= 2 && !edge; dv += 4) {
+          const double n = true_height(xy.x() + du * 0.0015, xy.y() + dv * 0.0015);
+          edge = !(n == h);
+        }
+      if (edge || std::isnan(h)) continue;
+      ++compared;
+      off += std::abs(s.height.at<float>(v, u) - h) > 0.003;
+    }
+  EXPECT_GT(compared, s.rows() * s.cols() * 9 / 10);
+  EXPECT_LT(off, compared / 200) << off << " of " << compared;
+  // Validity is the union of what either camera saw: each view alone on the same grid, without
+  // hole filling, against the fusion.
+  SceneFromCloudOptions same = o;
+  same.workspace.mode = WorkspaceMode::kSize;
+  same.workspace.size_m = s.workspace.size_m;
+  same.centre_xy = s.workspace.centre_xy;
+  same.fill_holes = false;
+  const Scene fa = scene_from_rgbd(a, same), fb = scene_from_rgbd(b, same);
+  const Scene fab = scene_from_views({a, b}, same).scene;
+  ASSERT_EQ(fab.valid.size(), fa.valid.size());
+  expect_same_mat(fab.valid, fa.valid | fb.valid, "valid");
+  EXPECT_GT(cv::countNonZero(fab.valid), cv::countNonZero(fa.valid) + 1000);
+  EXPECT_GT(cv::countNonZero(fab.valid), cv::countNonZero(fb.valid) + 1000);
+  // The highest surface per pixel.
+  cv::Mat top;
+  cv::max(fa.height, fb.height, top);
+  expect_same_mat(fab.height, top, "height");
+  // One view is scene_from_camera exactly.
+  expect_same_scene(scene_from_views({a}, o).scene, scene_from_camera(a, o).scene);
+  // Each view's labels keep their objects: view 2's are offset by view 1's largest.
+  cv::Mat la(a.depth.size(), CV_16U, cv::Scalar(0)), lb(b.depth.size(), CV_16U, cv::Scalar(0));
+  la(cv::Rect(300, 200, 40, 40)).setTo(2);
+  lb(cv::Rect(300, 200, 40, 40)).setTo(1);
+  const Scene labelled = scene_from_views({a, b}, same, {la, lb}).scene;
+  ASSERT_EQ(labelled.object_info.size(), 2u);
+  EXPECT_EQ(labelled.object_info[0].label, 2);
+  EXPECT_EQ(labelled.object_info[1].label, 3);
+}
+
+TEST(FromCamera, ViewsWithoutAPoseAreNotFused) {
+  RgbdFrame a = render_bin(test::look_at({0.45, -0.05, 0.8}, {0.02, 0, 0}), bin_boxes());
+  RgbdFrame b = render_bin(test::look_at({-0.42, 0.08, 0.8}, {-0.02, 0, 0}), bin_boxes());
+  b.has_pose = false;
+  SceneFromCloudOptions o;
+  std::string e = error_of([&] { scene_from_views({a, b}, o); });
+  EXPECT_TRUE(has(e,
+                  "scene_from_views: views without world_from_camera cannot be fused: view 2 "
+                  "of 2"))
+      << e;
+  // One view without a pose is levelled on its fitted plane, as ever.
+  EXPECT_EQ(scene_from_views({b}, o).scene.levelling.method, "plane");
+  e = error_of([&] { scene_from_views({}, o); });
+  EXPECT_TRUE(has(e, "scene_from_views: no views given")) << e;
+  b.has_pose = true;
+  e = error_of([&] { scene_from_views({a, b}, o, {cv::Mat()}); });
+  EXPECT_TRUE(has(e, "scene_from_views: 1 label images for 2 views")) << e;
+  e = error_of([&] { scene_from_views({a, b}, o, {cv::Mat(), cv::Mat(4, 4, CV_16U)}); });
+  EXPECT_TRUE(has(e, "scene_from_views: view 2: labels are 4 x 4")) << e;
+}
 
 TEST(FromCamera, CameraPixelWorldRoundTripTiltedPose) {
   const CameraIntrinsics k{615.0, 605.0, 318.4, 243.7, 640, 480};
