@@ -169,7 +169,10 @@ SyntheticSceneOptions synthetic_options(lua_State* L, int idx, const char* who) 
   o.seed = opt_field_seed(L, idx, "seed");
   o.max_objects = opt_field_int(L, idx, "max_objects", o.max_objects);
   o.multi_fraction = opt_field_number(L, idx, "multi_fraction", o.multi_fraction);
-  o.view.rows = o.view.cols = opt_field_int(L, idx, "size_px", o.view.rows);
+  o.view.rows = o.view.cols = opt_field_int(L, idx, "size_px", o.view.rows, 32, 4096);
+  // A scene other than square (a whole tote): width_px x height_px.
+  o.view.cols = opt_field_int(L, idx, "width_px", o.view.cols, 32, 4096);
+  o.view.rows = opt_field_int(L, idx, "height_px", o.view.rows, 32, 4096);
   o.view.m_per_px = opt_field_number(L, idx, "res_mm", o.view.m_per_px * 1000) / 1000;
   o.render_camera = opt_field_bool(L, idx, "camera", true);
   o.each_user_object_once = opt_field_bool(L, idx, "each_object_once", false);
@@ -269,11 +272,13 @@ const Function functions[] = {
      "the problem."},
     {"synthetic", w_scene_synthetic,
      "xg.scene.synthetic{split = \"train\", seed = 0, max_objects = 3, multi_fraction = 0.4, "
-     "size_px = 224, res_mm = 1.5, camera = true, reprojected = false, objects = {Object, ...}, "
+     "size_px = 224, width_px = size_px, height_px = size_px, res_mm = 1.5, camera = true, "
+     "reprojected = false, objects = {Object, ...}, "
      "each_object_once = false, rest_pose = -1, realism = false} -> Scene [, Scene]\n"
      "A rendered table-top scene with 1..max_objects objects (more than one with probability "
      "multi_fraction) from the split's families (\"train\" or \"test\"), deterministic for "
-     "the seed; size_px square at res_mm mm/px. camera also renders the perspective RGB-D view "
+     "the seed; size_px square (or width_px x height_px) at res_mm mm/px. camera also renders the "
+     "perspective RGB-D view "
      "(the scene gets its camera pose); objects draws from these Objects instead of the "
      "families. reprojected = true (needs camera) also returns, second, the scene rebuilt from "
      "that noisy perspective RGB-D frame through the cloud pipeline (as xg.scene.from_rgbd) on "

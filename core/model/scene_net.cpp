@@ -214,8 +214,10 @@ void scene_net_targets(const cv::Mat& labels, cv::Mat& occupancy, cv::Mat& separ
 
 SceneNet SceneNet::create(const SceneNetMeta& meta) {
   nets::tune_process();
-  if (meta.scene_px < 32 || meta.scene_px % 32 != 0)
-    fail("SceneNet::create: scene_px must be a multiple of 32, got ", meta.scene_px);
+  // scene_px is the size the network was trained at (maps() takes any size in range).
+  if (meta.scene_px < kMinScenePx || meta.scene_px > kMaxScenePx || meta.scene_px % 32 != 0)
+    fail("SceneNet::create: scene_px must be a multiple of 32 in [", kMinScenePx, ", ", kMaxScenePx,
+         "], got ", meta.scene_px);
   if (!(meta.m_per_px > 0)) fail("SceneNet::create: m_per_px must be > 0, got ", meta.m_per_px);
   torch::manual_seed(meta.seed);
   SceneNet n;

@@ -4,7 +4,8 @@ local predictors = require("predictors")
 return function(argv)
   local opt = cli.parse({
     command = "bench predict",
-    usage = "[--method search|awp] [--model DIR] [--grippers LIST] [--scenes N | --real DIR [--depth-only]] [--runs N] [--busy-core]",
+    usage = "[--method search|awp] [--model DIR] [--grippers LIST] [--scenes N [--workspace-mm W,H] | --real DIR [--depth-only]]\n" ..
+      "        [--runs N] [--busy-core]",
     summary = "Times the predictor end to end from a synthetic scene in memory to a grasp, one gripper at\n" ..
       "a time, after a warm-up per gripper (atlas cached and compiled, first-call allocations done).\n" ..
       "search: 'scene' is the scene network's pass (once per scene), 'gripper' the rule search, 'total'\n" ..
@@ -22,6 +23,7 @@ return function(argv)
       { "busy-core", help = "also measure with one core kept busy by another process", flag = true },
       { "real", arg = "DIR", help = "time real frame folders (rgb.png, depth.png, camera.json, ...; docs/guide-your-camera.md) instead of synthetic scenes" },
       { "depth-only", help = "with --real: the frames without their colour", flag = true },
+      { "workspace-mm", arg = "W,H", help = "synthetic scenes of this workspace (e.g. 600,400 for a whole tote: 400 x 267 px at 1.5 mm/px) with up to 8 objects, instead of the 224 px square" },
     }),
   }, argv)
   local predictor = predictors.load(opt)
@@ -36,8 +38,22 @@ return function(argv)
     opt.scenes = #scenes
   else
     if opt.depth_only then cli.fail("bench predict", "--depth-only needs --real") end
+    local size = { camera = false, res_mm = res_mm }
+    if opt.workspace_mm then
+      local w, h = opt.workspace_mm:match("^%s*([%d.]+)%s*,%s*([%d.]+)%s*$")
+      w, h = tonumber(w), tonumber(h)
+      if not w or not h then cli.fail("bench predict", ("--workspace-mm: '%s' is not W,H in mm"):format(opt.workspace_mm)) end
+      size.width_px, size.height_px = math.floor(w / res_mm + 0.5), math.floor(h / res_mm + 0.5)
+      if math.min(size.width_px, size.height_px) < 32 or math.max(size.width_px, size.height_px) > 4096 then
+        cli.fail("bench predict", ("--workspace-mm: %s mm is %d x %d px, outside 32-4096 px a side"):format(
+          opt.workspace_mm, size.width_px, size.height_px))
+      end
+      size.max_objects = 8
+    end
     for k = 1, opt.scenes do
-      scenes[k] = xg.scene.synthetic({ split = "test", seed = 2000 + k, camera = false, res_mm = res_mm })
+      local o = { split = "test", seed = 2000 + k }
+      for key, v in pairs(size) do o[key] = v end
+      scenes[k] = xg.scene.synthetic(o)
     end
   end
   local options = predictors.options(opt, { top_k = 1 })
@@ -59,7 +75,8 @@ return function(argv)
     local fixed = tonumber(os.getenv("XGRASP_THREADS") or "")
     if fixed and fixed < 1 then fixed = nil end  -- as the product reads it: only N >= 1 fixes the count
     print(("%s: %s, %d %s x %d runs, threads %s, %.2f mm/px"):format(label, predictor:method(), opt.scenes,
-      opt.real and ("real frames of " .. opt.real .. (opt.depth_only and " (depth only)" or "")) or "scenes",
+      opt.real and ("real frames of " .. opt.real .. (opt.depth_only and " (depth only)" or ""))
+        or ("scenes of %d x %d px"):format(scenes[1]:width(), scenes[1]:height()),
       opt.runs, fixed and ("%d ($XGRASP_THREADS)"):format(fixed) or "auto (the cores other processes leave free)",
       res_mm))
     print(("%-14s %9s %10s %10s %9s %10s %10s %8s"):format("gripper", "scene ms", "gripper ms", "total ms", "p90 ms",

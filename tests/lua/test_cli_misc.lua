@@ -19,6 +19,11 @@ H.expect(rows == 1 + 13 + 5, "grippers lists 18 rows, got " .. (rows - 1))
 local bench = H.expect_run(0, "median ms", "bench", "atlas", "--grippers", "2f-v1,franka-urdf", "--runs", "1")
 H.expect(bench:find("2f%-v1%s+spec") and bench:find("franka%-urdf%s+urdf"), bench)
 H.expect_run(2, "unknown benchmark 'nope'", "bench", "nope")
+-- bench predict on a whole tote's workspace: a 400 x 267 px scene at 1.5 mm/px.
+H.expect_run(0, "scenes of 400 x 267 px", "bench", "predict", "--workspace-mm", "600,400", "--grippers", "2f-v1",
+  "--scenes", "1", "--runs", "1")
+H.expect_run(2, "--workspace-mm: 'wide' is not W,H in mm", "bench", "predict", "--workspace-mm", "wide")
+H.expect_run(2, "outside 32-4096 px a side", "bench", "predict", "--workspace-mm", "30,400")
 
 -- A command refusing its input: the message alone, not the position in xgrasp's own script or
 -- a traceback.
