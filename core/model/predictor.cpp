@@ -53,15 +53,20 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
   bool fallback = false;
   HeightLevels levels;
   if (check_geometry && o.geometry_check) {
-    agreement = geometry_agreement(instances, scene.height, scene.valid, o.geometry).agreement;
+    // The scene's levels, measured once: the check and the fallback then decide at them.
+    levels = height_levels(scene.height, scene.valid, o.geometry);
+    GeometryOptions at_levels = o.geometry;
+    at_levels.segment_height_m = levels.segment_m;
+    at_levels.object_height_m = levels.object_m;
+    at_levels.support_quantile = 0;
+    agreement = geometry_agreement(instances, scene.height, scene.valid, at_levels).agreement;
     if (agreement < o.min_agreement) {
       // The learned objects disagree with what was measured: the geometry wins. Instances from
       // the heights; R1 keeps clear of every measured pixel above the segmentation height (what
       // might be object, as the occupancy above the collision threshold otherwise); candidates
       // deepest inside their object first (the learned prior is no better than its objects).
       fallback = true;
-      instances = instances_from_height(scene.height, scene.valid, o.geometry);
-      levels = height_levels(scene.height, scene.valid, o.geometry);
+      instances = instances_from_height(scene.height, scene.valid, at_levels);
       cv::Mat above = scene.height > levels.segment_m;
       if (!scene.valid.empty()) above.setTo(0, scene.valid == 0);
       above.convertTo(maybe_object, CV_32F, 1.0 / 255);

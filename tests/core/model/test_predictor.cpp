@@ -10,23 +10,14 @@
 #include "core/gripper/spec_gripper.h"
 #include "core/label/labeler.h"
 #include "tests/core/gripper/grippers.h"
+#include "tests/core/model/predictor_fixtures.h"
 
 namespace xg {
 
 namespace {
 
-const Atlas& jaw_atlas() {  // 6-84 mm parallel jaw, 20 mm pads
-  static const Atlas a = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
-  return a;
-}
-
-std::shared_ptr<Predictor> search_predictor() {
-  SceneNetMeta meta;
-  meta.seed = 7;
-  // The network's weights do not matter: the tests hand predict() the analysis they want.
-  static const auto p = make_search_predictor(SceneNet::create(meta));
-  return p;
-}
+using test::jaw_atlas;
+using test::search_predictor;
 
 // A levelled camera frame as `predict --rgb --depth` makes it: 224 x 224 at 1.5 mm/px, the
 // corners the tilted camera never saw unmeasured (triangles with 60 px legs). Two measured

@@ -19,6 +19,7 @@
 #include "core/scene/from_camera.h"
 #include "tests/core/cloud/synthetic_scene.h"
 #include "tests/core/gripper/grippers.h"
+#include "tests/core/model/predictor_fixtures.h"
 
 namespace xg {
 
@@ -66,17 +67,8 @@ void truth(const test::SynthScene& synth, const Scene& like, cv::Mat& height, cv
     }
 }
 
-std::shared_ptr<Predictor> search_predictor() {
-  SceneNetMeta meta;
-  meta.seed = 7;  // random weights: min_agreement = 1 below makes the heights decide
-  static const auto p = make_search_predictor(SceneNet::create(meta));
-  return p;
-}
-
-const Atlas& jaw_atlas() {  // 6-84 mm parallel jaw, 20 mm pads
-  static const Atlas a = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
-  return a;
-}
+using test::jaw_atlas;
+using test::search_predictor;
 
 }  // namespace
 
