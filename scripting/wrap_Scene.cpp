@@ -1,6 +1,8 @@
 // Lua type Scene (the canonical top-down view) and module xg.scene.
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
+
 #include "core/cloud/reproject.h"
 #include "core/objects/families.h"
 #include "core/scene/synthetic.h"
@@ -109,6 +111,20 @@ int w_Scene_height_mm(lua_State* L) {
   const int u = pixel.first, v = pixel.second;
   if (!s.valid.at<uint8_t>(v, u)) return 0;
   lua_pushnumber(L, s.height.at<float>(v, u) * 1000.0);
+  return 1;
+}
+int w_Scene_max_height_mm(lua_State* L) {
+  Scene& s = check_scene(L, 1);
+  bool any = false;
+  float top = 0;
+  for (int v = 0; v < s.rows(); ++v) {
+    const float* h = s.height.ptr<float>(v);
+    const uint8_t* ok = s.valid.ptr<uint8_t>(v);
+    for (int u = 0; u < s.cols(); ++u)
+      if (ok[u] && std::isfinite(h[u]) && (!any || h[u] > top)) top = h[u], any = true;
+  }
+  if (!any) return 0;
+  lua_pushnumber(L, top * 1000.0);
   return 1;
 }
 int w_Scene_objects(lua_State* L) {
@@ -252,6 +268,9 @@ const Function methods[] = {
      "scene:height_mm(u, v) -> number | nil\n"
      "The height above the support plane in mm at 0-based pixel (u, v); nil where unknown, error "
      "outside the scene."},
+    {"max_height_mm", w_Scene_max_height_mm,
+     "scene:max_height_mm() -> number | nil\n"
+     "The highest measured height above the support plane in mm; nil when no pixel is measured."},
     {"objects", w_Scene_objects,
      "scene:objects() -> {{label =, family =, complex =, pixels =}, ...}\n"
      "The ground-truth objects: label in the masks, family name, complex (boolean) and mask "

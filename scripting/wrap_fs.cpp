@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "core/common/path_gate.h"
+#include "core/io/atomic_file.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 
@@ -60,6 +61,19 @@ int w_fs_safe_name(lua_State* L) {
   return 1;
 }
 
+int w_fs_defer_sync(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TBOOLEAN);
+  xg::set_deferred_sync(lua_toboolean(L, 1));
+  return 0;
+}
+
+int w_fs_sync(lua_State* L) {
+  return catch_except(L, [&] {
+    xg::sync_deferred_writes();
+    return 0;
+  });
+}
+
 const Function functions[] = {
     {"mkdir", w_fs_mkdir,
      "xg.fs.mkdir(path)\n"
@@ -75,6 +89,15 @@ const Function functions[] = {
      "name as one safe file name: characters outside A-Z a-z 0-9 . _ + - become _, a leading . "
      "becomes _, at most 128 characters. Use it wherever a name read from a file (a gripper's, "
      "an object's) becomes part of a path."},
+    {"defer_sync", w_fs_defer_sync,
+     "xg.fs.defer_sync(on)\n"
+     "While on, files written atomically (json.write, img:save, scene:save, ...) are renamed into "
+     "place without flushing each to disk first: still whole and visible at once, flushed at the "
+     "next xg.fs.sync() or by the system. For loops writing many small files; off by default."},
+    {"sync", w_fs_sync,
+     "xg.fs.sync()\n"
+     "Flushes to disk what was written since xg.fs.defer_sync(true) (once per file system); error "
+     "naming the folder when that fails."},
     {nullptr, nullptr, nullptr}};
 
 }  // namespace

@@ -1,7 +1,12 @@
 #include "core/io/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <atomic>
+#include <map>
+#include <mutex>
 
 #include <cerrno>
 #include <cstdio>
@@ -51,9 +56,50 @@ std::string read_file(const std::string& path, const std::string& what) {
   return data;
 }
 
+namespace {
+
+std::atomic<bool> g_deferred{false};
+std::mutex g_owed_mutex;
+std::map<dev_t, std::string> g_owed;  // a folder written to on each file system not yet flushed
+
+void owe_sync(const std::string& path) {
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) != 0) return;
+  std::lock_guard<std::mutex> lock(g_owed_mutex);
+  g_owed.emplace(st.st_dev, dir);
+}
+
+}  // namespace
+
+void set_deferred_sync(bool deferred) {
+  g_deferred = deferred;
+}
+
+bool deferred_sync() {
+  return g_deferred;
+}
+
+void sync_deferred_writes() {
+  std::map<dev_t, std::string> owed;
+  {
+    std::lock_guard<std::mutex> lock(g_owed_mutex);
+    owed.swap(g_owed);
+  }
+  for (const auto& [dev, dir] : owed) {
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0 && errno == ENOENT) continue;  // removed since: nothing of it to keep
+    int err = fd < 0 ? errno : (::syncfs(fd) != 0 ? errno : 0);
+    if (fd >= 0) ::close(fd);
+    if (err) fail("sync_deferred_writes: cannot flush '", dir, "': ", std::strerror(err));
+  }
+}
+
 void write_file_atomic(const std::string& path, const std::string& data) {
   gate_write(path, "write_file_atomic");
   std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const bool deferred = g_deferred;
   {
     // O_EXCL | O_NOFOLLOW: a link or file planted under the temporary name is never followed.
     ::unlink(tmp.c_str());
@@ -66,7 +112,7 @@ void write_file_atomic(const std::string& path, const std::string& data) {
     }
     bool ok = std::fwrite(data.data(), 1, data.size(), f) == data.size();
     ok = (std::fflush(f) == 0) && ok;
-    ok = (::fsync(fileno(f)) == 0) && ok;
+    ok = (deferred || ::fsync(fileno(f)) == 0) && ok;
     ok = (std::fclose(f) == 0) && ok;
     if (!ok) {
       std::remove(tmp.c_str());
@@ -78,6 +124,7 @@ void write_file_atomic(const std::string& path, const std::string& data) {
     std::remove(tmp.c_str());
     fail("write_file_atomic: cannot rename onto '", path, "': ", std::strerror(err));
   }
+  if (deferred) owe_sync(path);
 }
 
 }  // namespace xg

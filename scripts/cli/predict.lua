@@ -1,4 +1,5 @@
 -- Predict a grasp for a gripper on a scene, RGB-D images or a point cloud; write grasp.json and overlay.png
+local t_start = xg.time.now()
 local cli = require("cli")
 local inputs = require("inputs")
 
@@ -28,107 +29,150 @@ local opt = cli.parse({
     "agreement).\n" ..
     "Pixels the camera did not measure are never grasped. When no action of the gripper passes on the\n" ..
     "predicted objects (or the scene is empty) grasp.json says \"feasible\": false and the exit\n" ..
-    "status is 3.",
+    "status is 3.\n" ..
+    "--frames DIR predicts on every sub-folder of DIR in one process (the model, the atlas and the\n" ..
+    "plugins load once): a camera frame (depth.png or depth.tiff, camera.json, optional rgb.png; as\n" ..
+    "eval --real reads it, its ground truth unused) or a scene folder (scene.json). --frames - reads one\n" ..
+    "such folder per line from standard input and prints a line per frame as it goes. Each frame's\n" ..
+    "grasp.json and overlay.png go to OUT/NAME/ (NAME: the frame folder's name) as soon as it is done,\n" ..
+    "then OUT/summary.json; a bad frame is reported by name and skipped. Exit status: 2 if any frame\n" ..
+    "could not be read, else 3 if any had no feasible grasp, else 0.",
   options = inputs.with(predictors.with({
     { "gripper", arg = "NAME|PATH", help = "shipped gripper name, .lua spec or URDF sidecar", required = true },
     { "top-k", arg = "K", help = "distinct candidates listed in grasp.json", default = 5, type = "integer", min = 1, max = 864 },
     { "out", arg = "DIR", help = "output folder (created)", required = true },
+    { "frames", arg = "DIR|-", help = "many frames in one process: every frame folder under DIR, or one folder per line on standard input (-)" },
+    { "save-scenes", help = "with --frames: write each frame's scene/ too (one frame always does)", flag = true },
   }), { workspace = true }),
   epilog = "Shipped grippers: " .. table.concat(xg.gripper.list(), ", ") ..
     "\nExit status: 0 a grasp, 2 a usage or input error, 3 no feasible grasp.",
 }, arg)
 
+local method = opt.method or predictors.default_method
+if opt.frames and (opt.scene or opt.depth or opt.rgb or opt.intrinsics or opt.camera or opt.cloud or opt.mesh or
+    opt.synthetic or opt.view) then
+  cli.fail("predict", "--frames reads its frames itself: leave out --scene, --rgb, --depth, --intrinsics, --view, --cloud, --mesh and --synthetic")
+end
+if opt.save_scenes and not opt.frames then cli.fail("predict", "--save-scenes goes with --frames") end
+
 local predictor = predictors.load(opt)
 local res_mm = predictor:mm_per_px()
-local scene = inputs.scene(opt, "predict", { size_px = 224, res_mm = res_mm })
-if (opt.method or predictors.default_method) == "awp" and (scene:width() ~= 224 or scene:height() ~= 224) then
-  cli.fail("predict", ("--method awp needs a 224 x 224 px scene (its model's input), the workspace gives %d x %d px: " ..
-    "leave out --workspace and --workspace-mm, or use --method search"):format(scene:width(), scene:height()))
-end
--- What grasp.json records of the input: the workspace and, for --view, the cameras.
-local function record_input(t)
-  t.workspace = scene:workspace()
-  local views = inputs.views(opt, "predict")
-  if #views > 0 then t.views = views end
-  return t
-end
-if opt.method == "truth" and #scene:objects() == 0 then
-  cli.fail("predict", "--method truth needs a scene with ground-truth object masks")
-end
 
-local gripper = xg.gripper.load(opt.gripper)
+-- Why `scene` cannot be predicted on with these settings, or nil.
+local function refusal(scene)
+  if method == "awp" and (scene:width() ~= 224 or scene:height() ~= 224) then
+    return ("--method awp needs a 224 x 224 px scene (its model's input), the workspace gives %d x %d px: " ..
+      "leave out --workspace and --workspace-mm, or use --method search"):format(scene:width(), scene:height())
+  end
+  if method == "truth" and #scene:objects() == 0 then
+    return "--method truth needs a scene with ground-truth object masks"
+  end
+end
 
 -- A scene with nothing on the table is an error of the input, not a grasp at a corner.
 local function has_object_pixel(s, min_mm)
-  for v = 0, s:height() - 1 do
-    for u = 0, s:width() - 1 do
-      local h = s:height_mm(u, v)
-      if h and h > min_mm then return true end
-    end
-  end
-  return false
-end
-if not has_object_pixel(scene, 2) then
-  xg.fs.mkdir(opt.out)
-  scene:save(opt.out .. "/scene")
-  local message = "the scene has no object pixels (nothing stands more than 2 mm above the table)" ..
-    (opt.mesh and ": check --units and --mesh-scale" or "")
-  xg.json.write(opt.out .. "/grasp.json", record_input({ feasible = false, gripper = gripper:name(), message = message,
-    scene = scene:name() }))
-  io.stderr:write("xgrasp predict: " .. message .. "\n")
-  xg.exit(3)
+  return (s:max_height_mm() or 0) > min_mm
 end
 
-local atlas = gripper:atlas({ res_mm = res_mm })
-predictor:predict(scene, atlas, predictors.options(opt, { top_k = 1 }))  -- warm-up: first-call allocations
-local grasp, heat = predictor:predict(scene, atlas, predictors.options(opt, { top_k = opt.top_k }))
-grasp.settings = predictors.settings(opt)
--- The estimated chance of success: the score through the model's calibration (search only). The
--- calibration was fitted where the learned objects are right (renders: agreement about 1), so on a
--- geometry fallback it reads the search's own score (the score before the agreement was applied)
--- and the agreement multiplies the probability: a monotone map of a scaled score alone would
--- hardly move (the fit is above 0.8 from a score of 0.01).
-if grasp.feasible and (opt.method or "search") == "search" then
-  local fit = require("calibration").load(predictors.model_dir("search", opt.model))
-  if fit then
-    local cal = require("calibration")
-    if grasp.geometry_fallback then
-      grasp.confidence = grasp.agreement > 0 and cal.apply(fit, grasp.score / grasp.agreement) * grasp.agreement or 0
-    else
-      grasp.confidence = cal.apply(fit, grasp.score)
-    end
+local calibration_fit = false  -- loaded on the first feasible search grasp (nil: none)
+local function confidence(grasp)
+  -- The estimated chance of success: the score through the model's calibration (search only). The
+  -- calibration was fitted where the learned objects are right (renders: agreement about 1), so on a
+  -- geometry fallback it reads the search's own score (the score before the agreement was applied)
+  -- and the agreement multiplies the probability: a monotone map of a scaled score alone would
+  -- hardly move (the fit is above 0.8 from a score of 0.01).
+  local cal = require("calibration")
+  if calibration_fit == false then calibration_fit = cal.load(predictors.model_dir("search", opt.model)) end
+  local fit = calibration_fit
+  if not fit then return nil end
+  if grasp.geometry_fallback then
+    return grasp.agreement > 0 and cal.apply(fit, grasp.score / grasp.agreement) * grasp.agreement or 0
   end
-end
-grasp.mm_per_px = res_mm
-grasp.scene = scene:name()
-grasp.fingers = gripper:fingers()
-record_input(grasp)
--- Geometry is the anchor: when the scene network's objects disagree with the measured heights the
--- search ran on the height segmentation instead, and the scores and the confidence carry the
--- agreement. grasp.json records both fields either way (search).
-if grasp.geometry_fallback then
-  grasp.warning = ("the scene network's objects disagree with the measured heights (agreement %.2f, " ..
-    "below the threshold): searched on the height segmentation instead, score and confidence multiplied by %.2f"):format(
-    grasp.agreement, grasp.agreement)
-  io.stderr:write("xgrasp predict: warning: " .. grasp.warning .. "\n")
+  return cal.apply(fit, grasp.score)
 end
 
-xg.fs.mkdir(opt.out)
-scene:save(opt.out .. "/scene")
-if not grasp.feasible then
-  grasp.message = ("no action of %s passes the decision rule on the %d object(s) found in the scene"):format(
-    grasp.gripper, grasp.instances)
-  xg.json.write(opt.out .. "/grasp.json", grasp)
+local gripper, atlas
+local options_warm = predictors.options(opt, { top_k = 1 })
+local options = predictors.options(opt, { top_k = opt.top_k })
+local settings = predictors.settings(opt)
+
+-- Predicts on `scene` and writes out/grasp.json, out/overlay.png and (with `save_scene`)
+-- out/scene/. `warm`: one prediction first, so the recorded timings are warm (first-call
+-- allocations done). Returns the exit status (0 a grasp, 3 none feasible) and the grasp table.
+local function predict_scene(scene, out, save_scene, warm, views)
+  -- What grasp.json records of the input: the workspace and, for --view, the cameras.
+  local function record_input(t)
+    t.workspace = scene:workspace()
+    if views and #views > 0 then t.views = views end
+    return t
+  end
+  if not has_object_pixel(scene, 2) then
+    xg.fs.mkdir(out)
+    if save_scene then scene:save(out .. "/scene") end
+    local message = "the scene has no object pixels (nothing stands more than 2 mm above the table)" ..
+      (opt.mesh and ": check --units and --mesh-scale" or "")
+    local grasp = record_input({ feasible = false, gripper = gripper:name(), message = message, scene = scene:name() })
+    xg.json.write(out .. "/grasp.json", grasp)
+    return 3, grasp
+  end
+  if warm then predictor:predict(scene, atlas, options_warm) end
+  local grasp, heat = predictor:predict(scene, atlas, options)
+  grasp.settings = settings
+  if grasp.feasible and method == "search" then grasp.confidence = confidence(grasp) end
+  grasp.mm_per_px = res_mm
+  grasp.scene = scene:name()
+  grasp.fingers = gripper:fingers()
+  record_input(grasp)
+  -- Geometry is the anchor: when the scene network's objects disagree with the measured heights the
+  -- search ran on the height segmentation instead, and the scores and the confidence carry the
+  -- agreement. grasp.json records both fields either way (search).
+  if grasp.geometry_fallback then
+    grasp.warning = ("the scene network's objects disagree with the measured heights (agreement %.2f, " ..
+      "below the threshold): searched on the height segmentation instead, score and confidence multiplied by %.2f"):format(
+      grasp.agreement, grasp.agreement)
+  end
+  xg.fs.mkdir(out)
+  if save_scene then scene:save(out .. "/scene") end
+  if not grasp.feasible then
+    grasp.message = ("no action of %s passes the decision rule on the %d object(s) found in the scene"):format(
+      grasp.gripper, grasp.instances)
+    xg.json.write(out .. "/grasp.json", grasp)
+    return 3, grasp
+  end
+  local caption = ("%s  (%d, %d)  %.0f deg  %.1f mm  score %.2f  %.1f ms"):format(grasp.gripper,
+    grasp.point_px[1], grasp.point_px[2], grasp.angle_deg, grasp.width_mm, grasp.score, grasp.timing_ms.total)
+  local others = {}
+  for k = 2, #grasp.candidates do others[#others + 1] = grasp.candidates[k] end
+  xg.viz.grasp_overlay(scene, atlas, grasp, heat, { caption = caption, others = others }):save(out .. "/overlay.png")
+  xg.json.write(out .. "/grasp.json", grasp)
+  return 0, grasp
+end
+
+if opt.frames then
+  require("predict_frames").run({ opt = opt, t_start = t_start, res_mm = res_mm, refusal = refusal,
+    predict_scene = predict_scene, load_gripper = function()
+      gripper = xg.gripper.load(opt.gripper)
+      atlas = gripper:atlas({ res_mm = res_mm })
+      return gripper
+    end })
+  return
+end
+
+local scene = inputs.scene(opt, "predict", { size_px = 224, res_mm = res_mm })
+local refused = refusal(scene)
+if refused then cli.fail("predict", refused) end
+gripper = xg.gripper.load(opt.gripper)
+atlas = gripper:atlas({ res_mm = res_mm })
+
+local status, grasp = predict_scene(scene, opt.out, true, true, inputs.views(opt, "predict"))
+if grasp.warning then io.stderr:write("xgrasp predict: warning: " .. grasp.warning .. "\n") end
+if status == 3 then
   io.stderr:write("xgrasp predict: " .. grasp.message .. "\n")
-  print("wrote     " .. opt.out .. "/grasp.json (feasible: false), scene/")
+  if grasp.instances then  -- the search ran (an empty scene has no instance count)
+    print("wrote     " .. opt.out .. "/grasp.json (feasible: false), scene/")
+  end
   xg.exit(3)
 end
-local caption = ("%s  (%d, %d)  %.0f deg  %.1f mm  score %.2f  %.1f ms"):format(grasp.gripper,
-  grasp.point_px[1], grasp.point_px[2], grasp.angle_deg, grasp.width_mm, grasp.score, grasp.timing_ms.total)
-local others = {}
-for k = 2, #grasp.candidates do others[#others + 1] = grasp.candidates[k] end
-xg.viz.grasp_overlay(scene, atlas, grasp, heat, { caption = caption, others = others }):save(opt.out .. "/overlay.png")
-xg.json.write(opt.out .. "/grasp.json", grasp)
 
 print(("grasp     %s (%s): point (%d, %d) px, angle %.0f deg, width %.1f mm (index %d), score %.3f%s"):format(
   grasp.gripper, grasp.method, grasp.point_px[1], grasp.point_px[2], grasp.angle_deg, grasp.width_mm,

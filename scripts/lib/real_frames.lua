@@ -19,24 +19,33 @@ local M = {}
 M.EDGE_MM = 18
 local EDGE_MM = M.EDGE_MM
 
--- The files of one frame folder; a missing depth, camera or ground truth is an error naming the
--- file that should be there.
-function M.files(dir, command)
+-- The camera files of one frame folder, without its ground truth: {dir, name, camera, depth, rgb?}
+-- (depth.png, .tiff or .tif; rgb.png or .jpg), or nil and a message naming the missing file.
+function M.camera_files(dir)
   local f = { dir = dir, name = dir:match("([^/]+)/*$") or dir }
   local function at(name) return dir .. "/" .. name end
   if not xg.fs.exists(at("camera.json")) then
-    cli.fail(command, ("frame '%s': '%s' is missing (the camera's intrinsics)"):format(f.name, at("camera.json")))
+    return nil, ("frame '%s': '%s' is missing (the camera's intrinsics)"):format(f.name, at("camera.json"))
   end
   f.camera = at("camera.json")
   for _, name in ipairs({ "depth.png", "depth.tiff", "depth.tif" }) do
     if not f.depth and xg.fs.exists(at(name)) then f.depth = at(name) end
   end
   if not f.depth then
-    cli.fail(command, ("frame '%s': '%s' (or depth.tiff) is missing"):format(f.name, at("depth.png")))
+    return nil, ("frame '%s': '%s' (or depth.tiff) is missing"):format(f.name, at("depth.png"))
   end
   for _, name in ipairs({ "rgb.png", "rgb.jpg" }) do
     if not f.rgb and xg.fs.exists(at(name)) then f.rgb = at(name) end
   end
+  return f
+end
+
+-- The files of one frame folder; a missing depth, camera or ground truth is an error naming the
+-- file that should be there.
+function M.files(dir, command)
+  local f, message = M.camera_files(dir)
+  if not f then cli.fail(command, message) end
+  local function at(name) return dir .. "/" .. name end
   if xg.fs.exists(at("mask.png")) then
     f.mask = at("mask.png")
   elseif xg.fs.exists(at("background.depth.png")) or xg.fs.exists(at("background.depth.tiff")) then
