@@ -27,7 +27,7 @@ install(FILES ${PROJECT_BINARY_DIR}/xgraspConfig.cmake ${PROJECT_BINARY_DIR}/xgr
 
 # Headers: the API's one header, and core's and viz's for xgrasp::core users (their include
 # folder is include/xgrasp, so `#include "core/scene/scene.h"` works as in the tree).
-install(FILES api/xgrasp/xgrasp.h api/xgrasp/pcl.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/xgrasp COMPONENT runtime)
+install(FILES api/xgrasp/xgrasp.h api/xgrasp/pcl.h api/xgrasp/soak.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/xgrasp COMPONENT runtime)
 foreach(dir core viz)
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/xgrasp/${dir} COMPONENT runtime
     FILES_MATCHING PATTERN "*.h")

@@ -4,7 +4,7 @@ set(PYBIND11_FINDPYTHON ON)
 set(Python_EXECUTABLE ${XGRASP_PYTHON})
 find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(xg_python xgrasp_module.cpp)
+pybind11_add_module(xg_python xgrasp_module.cpp soak_module.cpp)
 set_target_properties(xg_python PROPERTIES OUTPUT_NAME xgrasp
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python INSTALL_RPATH "$ORIGIN/../..")
 target_link_libraries(xg_python PRIVATE xg_api)

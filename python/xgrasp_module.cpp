@@ -11,6 +11,8 @@
 
 namespace py = pybind11;
 
+void bind_soak(py::module_& m);  // python/soak_module.cpp
+
 namespace {
 
 using U8Array = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
@@ -334,4 +336,5 @@ PYBIND11_MODULE(xgrasp, m) {
         xgrasp::save_png(numpy_to_image(image, "save_png"), path);
       },
       py::arg("image"), py::arg("path"), "Writes an RGB (or grey) uint8 array as PNG.");
+  bind_soak(m);
 }

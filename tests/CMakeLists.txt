@@ -113,7 +113,7 @@ set_tests_properties(install.prefix install.package PROPERTIES LABELS install TI
   RESOURCE_LOCK install)
 
 # The C++ API (api/): one binary over the real libraries.
-add_executable(xg_api_tests api/test_api.cpp)
+add_executable(xg_api_tests api/test_api.cpp api/test_soak.cpp)
 # xgrasp/pcl.h (header-only) is tested with PCL's headers; PCL's point types need no library.
 target_link_libraries(xg_api_tests PRIVATE xg_api GTest::gtest_main)
 target_include_directories(xg_api_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
@@ -123,4 +123,8 @@ gtest_discover_tests(xg_api_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
 # The Python module: tests/python/test_module.py with Debian's python3 over build/python/.
 add_test(NAME python.module COMMAND ${XGRASP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
 set_tests_properties(python.module PROPERTIES LABELS python TIMEOUT 300
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+# xgrasp.soak, xgrasp.process_usage and bench/soak.py for a second or two each.
+add_test(NAME python.soak COMMAND ${XGRASP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_soak.py)
+set_tests_properties(python.soak PROPERTIES LABELS python TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")

@@ -30,11 +30,8 @@ return function(argv)
   local res_mm = predictor:mm_per_px()
   local scenes = {}
   if opt.real then
-    local real = require("real_frames")
-    for _, dir in ipairs(real.dirs(opt.real, "bench predict")) do
-      scenes[#scenes + 1] = real.load(real.files(dir, "bench predict"), "bench predict",
-        { size_px = 224, res_mm = res_mm, depth_only = opt.depth_only or false })
-    end
+    scenes = require("real_frames").scenes(opt.real, "bench predict",
+      { size_px = 224, res_mm = res_mm, depth_only = opt.depth_only or false })
     opt.scenes = #scenes
   else
     if opt.depth_only then cli.fail("bench predict", "--depth-only needs --real") end

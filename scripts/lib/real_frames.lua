@@ -75,6 +75,16 @@ function M.dirs(root, command)
   return dirs
 end
 
+-- The scenes of every frame folder under `root` (M.dirs, M.files, M.load), for commands that time
+-- or soak the predictor on real frames; `view` as M.load takes it.
+function M.scenes(root, command, view)
+  local scenes = {}
+  for _, dir in ipairs(M.dirs(root, command)) do
+    scenes[#scenes + 1] = M.load(M.files(dir, command), command, view)
+  end
+  return scenes
+end
+
 -- A frame's ground-truth labels (depth pixels) and its scene with those labels as the objects.
 function M.load(f, command, view)
   local function fail(err)
