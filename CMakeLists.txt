@@ -48,7 +48,18 @@ if(XGRASP_SANITIZE OR XGRASP_FUZZ)
   # Debian's uninstrumented PCL frees Eigen objects with plain free: keep PCL's configuration.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
-if(NOT XGRASP_SANITIZE AND NOT XGRASP_FUZZ)
+# XGRASP_TSAN: ThreadSanitizer for the core, search and API tests (build-tsan/,
+# `scripts/test --tsan`); the prebuilt LibTorch and Debian's libgomp are not instrumented, their
+# internals are suppressed by name in tests/sanitizer/tsan.supp.
+option(XGRASP_TSAN "Build with -fsanitize=thread" OFF)
+if(XGRASP_TSAN)
+  if(XGRASP_SANITIZE OR XGRASP_FUZZ)
+    message(FATAL_ERROR "XGRASP_TSAN cannot be combined with XGRASP_SANITIZE or XGRASP_FUZZ")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+if(NOT XGRASP_SANITIZE AND NOT XGRASP_FUZZ AND NOT XGRASP_TSAN)
   # A library that misses a symbol fails at link time, not when a plugin is first loaded.
   string(APPEND CMAKE_SHARED_LINKER_FLAGS " -Wl,--no-undefined")
   string(APPEND CMAKE_MODULE_LINKER_FLAGS " -Wl,--no-undefined")

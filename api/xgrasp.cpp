@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 
 #include "core/cloud/cloud_io.h"
@@ -36,15 +37,34 @@ namespace xgrasp {
 
 namespace {
 
+// A Gripper, a Scene and a Predictor may be shared between threads (xgrasp.h, "Threads"): what
+// they build or record after construction is guarded here.
 struct GripperImpl {
   xg::GripperPtr gripper;
-  std::shared_ptr<xg::Atlas> atlas;  // at the scene resolution, on first use
+  // At the scene resolution, built (or read from the cache) once, by the first call that needs
+  // it; the others wait for it.
+  mutable std::once_flag atlas_once;
+  mutable std::shared_ptr<const xg::Atlas> atlas;
 };
 
 struct SceneImpl {
-  xg::Scene scene;
+  xg::Scene scene;                              // never changed after construction
   std::optional<xg::SyntheticScene> synthetic;  // for physics trials
-  cv::Mat predicted_instances;                  // from the last search prediction
+
+  // The objects the last search prediction on this scene ran on (check_grasp's targets when the
+  // scene has no ground truth), whichever thread made it.
+  cv::Mat instances() const {
+    std::lock_guard<std::mutex> lock(instances_mutex);
+    return predicted_instances;
+  }
+  void set_instances(const cv::Mat& labels) {
+    std::lock_guard<std::mutex> lock(instances_mutex);
+    predicted_instances = labels;
+  }
+
+ private:
+  mutable std::mutex instances_mutex;
+  cv::Mat predicted_instances;
 };
 
 struct PredictorImpl {
@@ -74,12 +94,13 @@ SceneImpl& impl_of(const Scene& s) {
 }
 
 const xg::Atlas& atlas_of(const GripperImpl& g) {
-  if (!g.atlas) {
+  // An exception leaves the flag unset: the next call tries again.
+  std::call_once(g.atlas_once, [&] {
     xg::AtlasOptions o;
     o.m_per_px = xg::kDefaultMetresPerPixel;
-    const_cast<GripperImpl&>(g).atlas =
-        std::make_shared<xg::Atlas>(xg::Atlas::cached(*g.gripper, o, xg::cache_dir() + "/atlas"));
-  }
+    g.atlas = std::make_shared<const xg::Atlas>(
+        xg::Atlas::cached(*g.gripper, o, xg::cache_dir() + "/atlas"));
+  });
   return *g.atlas;
 }
 
@@ -351,7 +372,7 @@ Scene Scene::from_cloud(const Cloud& cloud, const SceneOptions& options) {
         xg::scene_from_camera(c, scene_options(options, "Scene::from_cloud"), info);
     Scene s = wrap_scene(std::move(made.scene));
     // Segmented objects are what the rule checks against, not ground truth.
-    impl_of(s).predicted_instances = made.segments;
+    impl_of(s).set_instances(made.segments);
     return s;
   });
 }
@@ -480,9 +501,9 @@ Prediction Predictor::predict(const Scene& scene, const Gripper& gripper,
     xg::PredictorResult r = p.predict(s.scene, *analysis, atlas, o);
     // What the search ran on (on a geometry fallback, the height segmentation's instances).
     if (!r.labels.empty())
-      s.predicted_instances = r.labels;
+      s.set_instances(r.labels);
     else if (!analysis->instances.empty())
-      s.predicted_instances = analysis->instances;
+      s.set_instances(analysis->instances);
     Prediction out;
     out.method = r.method;
     out.feasible = r.feasible;
@@ -513,7 +534,7 @@ RuleCheck check_grasp(const Scene& scene, const Gripper& gripper, const Grasp& g
   return guarded("check_grasp", [&] {
     check_action(grasp.angle_index, grasp.width_index, "check_grasp");
     SceneImpl& s = impl_of(scene);
-    const cv::Mat& labels = s.scene.has_ground_truth() ? s.scene.objects : s.predicted_instances;
+    const cv::Mat labels = s.scene.has_ground_truth() ? s.scene.objects : s.instances();
     if (labels.empty())
       throw Error("the scene has no ground-truth objects and no prediction yet to check against");
     if (grasp.u < 0 || grasp.v < 0 || grasp.u >= labels.cols || grasp.v >= labels.rows)

@@ -14,6 +14,7 @@ set(XG_CORE_SOURCES
   common/path_gate.cpp
   common/plugin.cpp
   common/search_paths.cpp
+  common/stop.cpp
   io/atomic_file.cpp
   io/image_codec.cpp
   io/image_io.cpp

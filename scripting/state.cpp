@@ -5,6 +5,7 @@
 
 #include "core/common/build_info.h"
 #include "core/common/error.h"
+#include "core/common/stop.h"
 #include "scripting/state_impl.h"
 
 // The state is built in several files, one job each (scripting/state_impl.h); this one creates
@@ -242,7 +243,8 @@ State::Impl::Result State::Impl::finish(int status, int vidx, const char* name) 
     return r;
   }
   r.code = 1;
-  std::fflush(stdout);  // the script's output first
+  std::fflush(stdout);                                        // the script's output first
+  if (const int sig = xg::stop_signal()) r.code = 128 + sig;  // as the shell reports a signal
   if (status == LUA_ERRMEM && memory.limit) {
     std::fprintf(stderr, "%s: not enough memory (the script exceeded --max-mem-mb %zu)\n", name,
                  opt.max_mem_mb);
@@ -295,7 +297,16 @@ const StateOptions& State::options() const {
 
 int State::run_file(const std::string& path, const std::vector<std::string>& args) {
   Impl::Job job{Impl::kJobFile, path.c_str(), path.size(), nullptr, &args, false};
-  return impl_->execute(job, path.c_str()).code;
+  // SIGTERM and SIGINT stop the script at its next instruction (the C++ call running finishes,
+  // or stops itself at its own safe point) instead of ending the process mid-write.
+  const bool stops = xg::install_stop_signals(detail::on_stop_signal);
+  if (stops) detail::g_sigint_L = impl_->L;
+  const int code = impl_->execute(job, path.c_str()).code;
+  if (stops) {
+    detail::g_sigint_L = nullptr;
+    xg::remove_stop_signals();
+  }
+  return code;
 }
 
 int State::run_string(const std::string& code, const std::string& chunk_name) {

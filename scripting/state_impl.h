@@ -102,6 +102,7 @@ extern volatile sig_atomic_t g_interrupted;          // Ctrl-C during a REPL inp
 extern lua_State* volatile g_sigint_L;               // the state on_sigint stops
 void set_regular_hook(lua_State* L, const Impl* s);  // the check between instructions, if any
 void on_sigint(int);                                 // SIGINT handler of the REPL
+void on_stop_signal(int);         // SIGTERM / SIGINT of a script run (core/common/stop.h's on_stop)
 int exit_function(lua_State* L);  // xg.exit / os.exit; upvalue 1: the name in messages
 int w_xpcall(lua_State* L);
 int w_co_resume(lua_State* L);

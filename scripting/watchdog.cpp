@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 
+#include "core/common/stop.h"
 #include "scripting/state_impl.h"
 
 namespace xg::lua::detail {
@@ -40,7 +41,8 @@ void arm_now(lua_State* L, Impl* s) {
 }
 
 bool stopping(const Impl* s) {
-  return s->run_active && (s->exit_requested || s->timed_out || g_interrupted);
+  return s->run_active &&
+         (s->exit_requested || s->timed_out || g_interrupted || xg::stop_requested());
 }
 
 // A count hook makes Lua 5.4 trace every instruction (about half the speed), so threads carry the
@@ -72,6 +74,13 @@ void watchdog_hook(lua_State* L, lua_Debug* ar) {
     arm_now(L, s);
     raise_here(L, "interrupted!");
   }
+  if (const int sig = xg::stop_signal()) {
+    arm_now(L, s);
+    // On the Lua stack, not in a C++ string: lua_error does not return to destroy one.
+    lua_pushfstring(L, "stopped by %s: what was complete is kept; the same command again resumes",
+                    sig == SIGINT ? "SIGINT" : "SIGTERM");
+    raise_here(L, lua_tostring(L, -1));
+  }
   if (s->budget.timed() && (s->timed_out || s->budget.out_of_time())) {
     s->timed_out = true;
     arm_now(L, s);
@@ -86,6 +95,11 @@ void watchdog_hook(lua_State* L, lua_Debug* ar) {
 }
 
 }  // namespace
+
+void on_stop_signal(int) {
+  if (g_sigint_L)
+    lua_sethook(g_sigint_L, watchdog_hook, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+}
 
 void on_sigint(int) {
   g_interrupted = 1;

@@ -17,6 +17,18 @@
 //
 // Errors: every call throws xgrasp::Error (a std::runtime_error) whose message names the call and
 // the bad value or file.
+//
+// Threads: a Predictor, a Gripper and a Scene may each be shared between threads, and any number
+// of threads may call predict, check_grasp, run_trial, draw_grasp and draw_heatmap at once on any
+// mix of them: a shared Predictor, Gripper or Scene gives each thread what it gives one thread
+// alone (tests/api/test_api.cpp "Threads"). These objects are handles (copies share one object);
+// what they build after construction (a gripper's atlas on first use, a scene's last predicted
+// objects) is built under a lock. The plain values (Image, FloatImage, Cloud, RgbdFrame, Grasp,
+// Prediction, the options) are ordinary structs: share them read-only, or give each thread its
+// own. Assigning to a handle (`scene = Scene::load(...)`) while another thread uses that same
+// variable is a race like any other; copy the handle into the thread instead. The inference
+// threads of one predict call come from one process-wide pool (LibTorch's and OpenMP's), so
+// calls in parallel share the cores rather than each taking all of them.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -85,6 +97,7 @@ struct Pose {
   std::array<double, 3> closing{1, 0, 0};    // the gripper's +x
 };
 
+// Shared between threads: yes (its atlas is built once, by the first call that needs it).
 struct Gripper {
   // A shipped gripper by name ($XGRASP_PATH, ~/.config/xgrasp and the shipped ones are searched:
   // docs/install.md), or the path of a spec (.lua) or URDF sidecar (.lua with a `urdf` field).
@@ -120,6 +133,10 @@ struct SceneOptions {
   std::array<double, 2> centre_m{0, 0};  // table frame x, y of the scene centre, metres
 };
 
+// Shared between threads: yes. Its images never change after construction; only the objects of
+// its last prediction (what check_grasp judges on a scene without ground truth) are replaced by
+// each predict, under a lock: with several threads predicting on one camera scene, check_grasp
+// judges against whichever prediction finished last.
 struct Scene {
   // RGB (8-bit RGB, H x W) + depth (metres along the optical axis, H x W, 0 = missing) +
   // intrinsics, optionally the camera's pose in the table frame (table_from_camera); without it
@@ -186,6 +203,9 @@ struct PredictOptions {
   int top_k = 5;
 };
 
+// Shared between threads: yes. predict is const and keeps nothing between calls but caches
+// guarded by locks (the scene network's folded weights, the AWP's per-gripper embeddings, the
+// rule's per-gripper tables); the networks run in inference mode.
 class Predictor {
  public:
   // "search" (default: the scene network + the exact rule search with the gripper's own atlas),

@@ -335,7 +335,7 @@ void save_cloud(const PointCloud& cloud, const std::string& path, const CloudFil
   pcl::PCLPointCloud2 blob =
       out.has_color() ? to_blob<pcl::PointXYZRGB>(out) : to_blob<pcl::PointXYZ>(out);
 
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = temp_name(path);
   int rc = -1;
   try {
     if (kind == Kind::kPcd) {

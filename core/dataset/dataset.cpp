@@ -124,7 +124,9 @@ void open_dataset(const std::string& dir, const DatasetParams& params) {
     fail("open_dataset: scene count must be in [1, 999999], got ", params.scenes);
   if (params.grippers.empty()) fail("open_dataset: no grippers given");
   gate_write(dir, "open_dataset");
-  fs::create_directories(fs::path(dir) / "scenes");
+  std::error_code made;
+  fs::create_directories(fs::path(dir) / "scenes", made);
+  if (made) fail("open_dataset: cannot create '", dir, "/scenes': ", made.message());
   const fs::path meta = fs::path(dir) / "dataset.json";
   json want = params_json(params);
   if (fs::exists(meta)) {
@@ -291,31 +293,33 @@ void write_dataset_scene(const std::string& dir, const DatasetParams& p, int sce
       final_dir.string() + ".tmp." + this_host() + "." + std::to_string(::getpid());
   fs::remove_all(tmp);
   save_scene(s.scene, tmp.string());  // creates tmp (itself atomically)
+  // Removed unless it becomes the scene (a full disk, say, stops the files below).
+  TempDir folder(final_dir.string(), "write_dataset_scene", tmp.string(), /*adopt=*/true);
   json manifest = {{"scene", scene}, {"files", json::array()}};
   for (const char* name : {"rgb.png", "height.tiff", "valid.png", "objects.png", "scene.json"}) {
     std::string bytes = read_file((tmp / name).string(), "write_dataset_scene");
     manifest["files"].push_back(
         {{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
   }
-  for (const auto& [name, bytes] : files) {
-    write_file_atomic((tmp / name).string(), bytes);
-    manifest["files"].push_back(
-        {{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
-  }
-  write_file_atomic((tmp / "manifest.json").string(), manifest.dump(2) + "\n");
+  folder.fill([&] {
+    for (const auto& [name, bytes] : files) {
+      write_file_atomic((tmp / name).string(), bytes);
+      manifest["files"].push_back(
+          {{"name", name}, {"bytes", bytes.size()}, {"fnv1a64", hex64(fnv1a64(bytes))}});
+    }
+    write_file_atomic((tmp / "manifest.json").string(), manifest.dump(2) + "\n");
+  });
   // Another launch given the same scene (a duplicate shard) makes the same bytes: whichever
   // finishes first stands, and the other's copy is dropped. A damaged copy is replaced.
-  std::error_code ec;
   if (scene_complete(dir, scene) && verify_scene(dir, scene).empty()) {
-    fs::remove_all(tmp, ec);
+    folder.discard();
     return;
   }
-  fs::remove_all(final_dir, ec);
-  fs::rename(tmp, final_dir, ec);
-  if (ec) {
-    fs::remove_all(tmp);
+  try {
+    folder.commit();
+  } catch (const Error&) {
     if (scene_complete(dir, scene) && verify_scene(dir, scene).empty()) return;
-    fail("write_dataset_scene: cannot move scene ", scene, " into place: ", ec.message());
+    throw;
   }
 }
 

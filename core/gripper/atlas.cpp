@@ -259,8 +259,10 @@ Atlas Atlas::cached(const Gripper& gripper, const AtlasOptions& options,
         if (hit) *hit = true;
         return a;
       }
-    } catch (const Error&) {
-      // A corrupt cache entry is rebuilt below.
+    } catch (const Error& e) {
+      // A corrupt cache entry (a half-written file from an older version, a damaged disk) is
+      // rebuilt below, and said so.
+      std::fprintf(stderr, "xgrasp: warning: %s; rebuilding the atlas cache\n", e.what());
     }
   }
   if (hit) *hit = false;

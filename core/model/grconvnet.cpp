@@ -623,6 +623,7 @@ std::vector<GrConvEpochStats> train_grconvnet(
         pr.loss = total / n;
         o.on_step(pr);
       }
+      model_files::stop_if_asked("train_grconvnet", checkpoint, current_epoch);
     }
     const double d = std::max(n, 1);
     (training ? e.train : e.val) = total / d;

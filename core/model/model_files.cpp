@@ -10,6 +10,7 @@
 #include "core/common/error.h"
 #include "core/common/hash.h"
 #include "core/common/path_gate.h"
+#include "core/common/stop.h"
 #include "core/io/atomic_file.h"
 #include "core/io/json_int.h"
 
@@ -32,19 +33,13 @@ void write(const std::string& dir, const std::string& weights, json meta, const 
   gate_write(dir, who);
   meta["weights"] = {
       {"file", "weights.pt"}, {"bytes", weights.size()}, {"fnv1a64", hex(fnv1a64(weights))}};
-  const fs::path target(dir), tmp = target.string() + ".tmp." + std::to_string(::getpid());
-  gate_write(tmp.string(), who);
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  write_file_atomic((tmp / "weights.pt").string(), weights);
-  write_file_atomic((tmp / "model.json").string(), meta.dump(2) + "\n");
-  std::error_code ec;
-  fs::remove_all(target, ec);
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove_all(tmp);
-    fail(who, ": cannot move the model into '", dir, "': ", ec.message());
-  }
+  TempDir folder(dir, who);
+  const fs::path tmp = folder.path();
+  folder.fill([&] {
+    write_file_atomic((tmp / "weights.pt").string(), weights);
+    write_file_atomic((tmp / "model.json").string(), meta.dump(2) + "\n");
+  });
+  folder.commit();
 }
 
 json read_meta(const std::string& dir, const char* who) {
@@ -92,12 +87,24 @@ void finish_checkpoint(const std::string& checkpoint, torch::optim::Optimizer& o
   optimiser.save(a);
   std::ostringstream buf;
   a.save_to(buf);
-  write_file_atomic((fs::path(part) / "optimiser.pt").string(), buf.str());
-  write_file_atomic((fs::path(part) / "losses.csv").string(), losses_csv);
-  std::error_code ec;
-  fs::remove_all(checkpoint, ec);
-  fs::rename(part, checkpoint, ec);
-  if (ec) fail(who, ": cannot write the checkpoint '", checkpoint, "': ", ec.message());
+  // The caller saved the model into `part`: adopted here, and removed if the checkpoint cannot
+  // be completed.
+  TempDir folder(checkpoint, who, part, /*adopt=*/true);
+  folder.fill([&] {
+    write_file_atomic((fs::path(part) / "optimiser.pt").string(), buf.str());
+    write_file_atomic((fs::path(part) / "losses.csv").string(), losses_csv);
+  });
+  folder.commit();
+}
+
+void stop_if_asked(const char* who, const std::string& checkpoint, int epoch) {
+  if (!stop_requested()) return;
+  throw_if_stopped(who, "during epoch " + std::to_string(epoch) + "; " +
+                            (epoch > 1 && fs::exists(fs::path(checkpoint) / "model.json")
+                                 ? "'" + checkpoint +
+                                       "' keeps the epochs before it: rerun with "
+                                       "--resume to continue"
+                                 : std::string("no epoch was complete")));
 }
 
 void resume_optimiser(const std::string& checkpoint, torch::optim::Optimizer& optimiser) {

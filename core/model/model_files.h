@@ -32,6 +32,9 @@ std::string read_weights(const std::string& dir, const nlohmann::json& meta, con
 // `checkpoint` with it (a reader never sees half a checkpoint). Throws xg::Error naming `who`.
 void finish_checkpoint(const std::string& checkpoint, torch::optim::Optimizer& optimiser,
                        const std::string& losses_csv, const char* who);
+// Between training steps: throws xg::Error naming `who` when SIGTERM or SIGINT asked to stop
+// (core/common/stop.h), saying what the checkpoint keeps (the epochs before `epoch`).
+void stop_if_asked(const char* who, const std::string& checkpoint, int epoch);
 // Loads checkpoint/optimiser.pt into `optimiser` when the file exists.
 void resume_optimiser(const std::string& checkpoint, torch::optim::Optimizer& optimiser);
 

@@ -792,6 +792,7 @@ std::vector<SceneNetEpochStats> train_scene_net(
           pr.loss = sums[0] / sums[1];
           o.on_step(pr);
         }
+        model_files::stop_if_asked("train_scene_net", checkpoint, current_epoch);
       }
       if (!training) continue;
       std::vector<torch::Tensor> reduced;

@@ -751,6 +751,7 @@ std::vector<EpochStats> train_model(const TrainOptions& o,
           pr.awp_loss = al / std::max(an, 1);
           o.on_step(pr);
         }
+        model_files::stop_if_asked("train_model", checkpoint, current_epoch);
       }
     }
     gpp_loss = gn ? gl / gn : 0;

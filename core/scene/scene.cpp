@@ -139,15 +139,14 @@ SceneLevelling levelling_of(const json& l, const std::string& what) {
 void save_scene(const Scene& scene, const std::string& dir) {
   gate_write(dir, "save_scene");
   scene.validate("save_scene '" + dir + "'");
-  fs::path target(dir);
-  fs::path tmp = target.string() + ".tmp." + std::to_string(::getpid());
-  gate_write(tmp.string(), "save_scene");
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  write_image(scene.rgb, tmp / "rgb.png");
-  write_image(scene.height, tmp / "height.tiff");
-  write_image(scene.valid, tmp / "valid.png");
-  if (scene.has_ground_truth()) write_image(scene.objects, tmp / "objects.png");
+  TempDir folder(dir, "save_scene");
+  const fs::path tmp = folder.path();
+  folder.fill([&] {
+    write_image(scene.rgb, tmp / "rgb.png");
+    write_image(scene.height, tmp / "height.tiff");
+    write_image(scene.valid, tmp / "valid.png");
+    if (scene.has_ground_truth()) write_image(scene.objects, tmp / "objects.png");
+  });
   json j;
   j["format"] = "xgrasp-scene";
   j["version"] = kSceneFormatVersion;
@@ -191,14 +190,8 @@ void save_scene(const Scene& scene, const std::string& dir) {
         j["workspace"]["view_levelling"].push_back(levelling_json(l));
     }
   }
-  write_file_atomic((tmp / "scene.json").string(), j.dump(2) + "\n");
-  std::error_code ec;
-  fs::remove_all(target, ec);
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove_all(tmp);
-    fail("save_scene: cannot move the scene into '", dir, "': ", ec.message());
-  }
+  folder.fill([&] { write_file_atomic((tmp / "scene.json").string(), j.dump(2) + "\n"); });
+  folder.commit();
 }
 
 Scene load_scene(const std::string& dir) {

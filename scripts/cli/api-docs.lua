@@ -113,16 +113,8 @@ end
 
 local text = table.concat(out, "\n") .. "\n"
 if opt.out then
-  local tmp = opt.out .. ".tmp"
-  local f, err = io.open(tmp, "w")
-  if not f then cli.fail("api-docs", ("cannot write '%s': %s"):format(opt.out, err)) end
-  f:write(text)
-  f:close()
-  local ok, rerr = os.rename(tmp, opt.out)
-  if not ok then
-    os.remove(tmp)
-    cli.fail("api-docs", ("cannot write '%s': %s"):format(opt.out, rerr))
-  end
+  local ok, err = pcall(cli.write_text, opt.out, text)
+  if not ok then cli.fail("api-docs", err) end
 else
   io.write(text)
 end

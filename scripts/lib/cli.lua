@@ -154,17 +154,22 @@ end
 -- prints the list for --help (exit 0) or no name (exit 2); an unknown name is a usage error.
 -- `noun` names the things listed ("benchmarks", "images").
 -- Writes `text` to `path` atomically (a temp file beside it, then renamed): a reader never sees
--- half a file, and an interrupted run leaves the old one.
+-- half a file, and an interrupted run leaves the old one. On failure (a full disk, a read-only
+-- folder) the temp file is removed and the error names `path`.
 function M.write_text(path, text)
   local tmp = path .. ".tmp"
   local f, err = io.open(tmp, "w")
-  if not f then error(("cannot write '%s': %s"):format(tmp, tostring(err)), 2) end
-  f:write(text)
-  f:close()
+  if not f then error(("cannot write '%s': %s"):format(path, tostring(err)), 2) end
+  local wrote, werr = f:write(text)
+  local closed, cerr = f:close()  -- a full disk shows here, when the buffer is flushed
+  if not wrote or not closed then
+    os.remove(tmp)
+    error(("cannot write '%s': %s"):format(path, tostring(werr or cerr)), 2)
+  end
   local ok, rerr = os.rename(tmp, path)
   if not ok then
     os.remove(tmp)
-    error(("cannot move '%s' into place: %s"):format(path, tostring(rerr)), 2)
+    error(("cannot write '%s': %s"):format(path, tostring(rerr)), 2)
   end
 end
 

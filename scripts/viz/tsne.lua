@@ -54,13 +54,8 @@ local function shuffle(list, seed)
 end
 
 local function write_atomic(path, text)
-  local tmp = path .. ".tmp"
-  local f, err = io.open(tmp, "w")
-  if not f then cli.fail(COMMAND, ("cannot write '%s': %s"):format(path, err)) end
-  f:write(text)
-  f:close()
-  local ok, rename_err = os.rename(tmp, path)
-  if not ok then cli.fail(COMMAND, ("cannot write '%s': %s"):format(path, rename_err)) end
+  local ok, err = pcall(cli.write_text, path, text)
+  if not ok then cli.fail(COMMAND, err) end
 end
 
 return function(argv)

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <thread>
 
 namespace {
 
@@ -206,9 +207,8 @@ TEST(Api, WorkspaceAndSeveralViews) {
 
 namespace {
 
-// A PCL cloud of a table 0.5 m below a camera looking down, with a 4 cm box on it: the scene has
-// the box and a feasible grasp on it, from_pcl keeps colours and the organised grid.
-TEST(Api, PclCloudToScene) {
+// A PCL cloud of a table 0.5 m below a camera looking down, with a 4 cm box on it.
+pcl::PointCloud<pcl::PointXYZRGB> box_cloud() {
   const int W = 160, H = 120;
   const double f = 150;
   pcl::PointCloud<pcl::PointXYZRGB> cloud(W, H);
@@ -223,6 +223,14 @@ TEST(Api, PclCloudToScene) {
       p.z = float(z);
       p.r = 200, p.g = 100, p.b = 50;
     }
+  return cloud;
+}
+
+// The box cloud's scene has the box and a feasible grasp on it, from_pcl keeps colours and the
+// organised grid.
+TEST(Api, PclCloudToScene) {
+  const int W = 160, H = 120;
+  const pcl::PointCloud<pcl::PointXYZRGB> cloud = box_cloud();
   const xgrasp::Cloud plain = xgrasp::from_pcl(cloud);
   ASSERT_EQ(plain.width, W);
   ASSERT_EQ(plain.height, H);
@@ -237,6 +245,88 @@ TEST(Api, PclCloudToScene) {
   ASSERT_TRUE(p.feasible);
   // The rule, on the objects the cloud was segmented into, accepts the predicted grasp.
   EXPECT_TRUE(xgrasp::check_grasp(scene, g, p.grasps[0]).feasible);
+}
+
+// What one predict call gives, with the rule's verdict on its best grasp.
+struct Outcome {
+  bool feasible = false;
+  std::vector<std::array<int, 4>> grasps;  // u, v, angle index, width index
+  std::vector<double> scores;
+  int feasible_actions = -1;  // check_grasp on the best grasp
+  bool operator==(const Outcome&) const = default;
+};
+
+Outcome predict_and_check(const xgrasp::Predictor& predictor, const xgrasp::Scene& scene,
+                          const xgrasp::Gripper& gripper) {
+  const xgrasp::Prediction p = predictor.predict(scene, gripper, {3});
+  Outcome o;
+  o.feasible = p.feasible;
+  for (const xgrasp::Grasp& g : p.grasps) {
+    o.grasps.push_back({g.u, g.v, g.angle_index, g.width_index});
+    o.scores.push_back(g.score);
+  }
+  if (p.feasible)
+    o.feasible_actions = xgrasp::check_grasp(scene, gripper, p.grasps[0]).feasible_actions;
+  return o;
+}
+
+std::string describe(const Outcome& o) {
+  std::string s = o.feasible ? "feasible" : "none feasible";
+  for (size_t k = 0; k < o.grasps.size(); ++k)
+    s += " (" + std::to_string(o.grasps[k][0]) + ", " + std::to_string(o.grasps[k][1]) + ", " +
+         std::to_string(o.grasps[k][2]) + ", " + std::to_string(o.grasps[k][3]) + ") " +
+         std::to_string(o.scores[k]);
+  return s + ", rule " + std::to_string(o.feasible_actions);
+}
+
+// Threads (xgrasp.h): 8 threads, each loading its own gripper (a different one each) and making
+// its own scene, over one shared Predictor; every thread also predicts with one Gripper loaded
+// before them (its atlas built by whichever thread comes first) on one shared synthetic scene
+// and one shared camera scene (whose check_grasp judges the objects the last prediction found).
+// Every result equals the serial call's.
+TEST(Api, ThreadsSharingPredictorGripperAndSceneGetTheSerialResults) {
+  const std::array<const char*, 8> names = {"wsg50",   "robotiq_3f",        "franka",
+                                            "barrett", "kinova_kg3",        "dh3",
+                                            "2f-v1",   "robotiq_2f_85-urdf"};
+  const xgrasp::Scene camera_scene = xgrasp::Scene::from_cloud(xgrasp::from_pcl(box_cloud()));
+  const xgrasp::Scene synthetic_scene = xgrasp::Scene::synthetic(290);
+  for (const char* method : {"search", "truth"}) {
+    SCOPED_TRACE(method);
+    const xgrasp::Predictor predictor = xgrasp::Predictor::load(method);
+    const bool camera = std::string(method) == "search";  // truth needs ground truth
+    const xgrasp::Scene& shared_scene = camera ? camera_scene : synthetic_scene;
+    std::vector<Outcome> own(names.size());
+    Outcome shared;
+    {
+      for (size_t t = 0; t < names.size(); ++t)
+        own[t] = predict_and_check(predictor, xgrasp::Scene::synthetic(300 + t),
+                                   xgrasp::Gripper::load(names[t]));
+      shared = predict_and_check(predictor, shared_scene, xgrasp::Gripper::load("robotiq_3f"));
+    }
+    ASSERT_TRUE(shared.feasible) << describe(shared);
+    const xgrasp::Gripper shared_gripper = xgrasp::Gripper::load("robotiq_3f");
+    std::vector<Outcome> own_threads(names.size()), shared_threads(names.size());
+    std::vector<std::string> errors(names.size());
+    std::vector<std::thread> threads;
+    for (size_t t = 0; t < names.size(); ++t)
+      threads.emplace_back([&, t] {
+        try {
+          const xgrasp::Gripper mine = xgrasp::Gripper::load(names[t]);
+          own_threads[t] = predict_and_check(predictor, xgrasp::Scene::synthetic(300 + t), mine);
+          shared_threads[t] = predict_and_check(predictor, shared_scene, shared_gripper);
+        } catch (const std::exception& e) {
+          errors[t] = e.what();
+        }
+      });
+    for (std::thread& th : threads) th.join();
+    for (size_t t = 0; t < names.size(); ++t) {
+      EXPECT_EQ(errors[t], "") << names[t];
+      EXPECT_EQ(own_threads[t], own[t])
+          << names[t] << ": " << describe(own_threads[t]) << " vs serial " << describe(own[t]);
+      EXPECT_EQ(shared_threads[t], shared) << "thread " << t << ": " << describe(shared_threads[t])
+                                           << " vs serial " << describe(shared);
+    }
+  }
 }
 
 }  // namespace

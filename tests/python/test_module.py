@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """The Python module over the real libraries: arrays in and out, the rule agrees with the
-predictor, the atlas keeps M ⊆ P, and errors are xgrasp.Error (ctest python.module)."""
+predictor, the atlas keeps M ⊆ P, errors are xgrasp.Error, and threads sharing a Predictor, a
+Gripper and a Scene get what serial calls get (ctest python.module)."""
 import math
 import os
 import tempfile
+import threading
 
 import numpy as np
 import xgrasp
@@ -86,7 +88,51 @@ def main():
             raise AssertionError("no error")
         except xgrasp.Error as e:
             expect(str(e), "empty message")
+    threads_match_serial()
     print("test_module: ok")
+
+
+def outcome(predictor, scene, gripper):
+    """What one predict call gives: the grasps and the rule's count at the best one."""
+    p = predictor.predict(scene, gripper, top_k=3)
+    grasps = [(g.u, g.v, g.angle_index, g.width_index, g.score) for g in p.grasps]
+    rule = xgrasp.check_grasp(scene, gripper, p.grasps[0]).feasible_actions if p.feasible else -1
+    return p.feasible, grasps, rule
+
+
+def threads_match_serial():
+    """8 threads (the GIL released in the calls), each loading its own gripper and scene, over one
+    shared Predictor, and all of them also with one shared Gripper (its atlas built by whichever
+    thread comes first) on one shared Scene: every result equals the serial call's."""
+    names = ["wsg50", "robotiq_3f", "franka", "barrett", "kinova_kg3", "dh3", "2f-v1",
+             "robotiq_2f_85-urdf"]
+    predictor = xgrasp.Predictor.load()
+    serial = [outcome(predictor, xgrasp.Scene.synthetic(300 + t), xgrasp.Gripper.load(n))
+              for t, n in enumerate(names)]
+    shared_scene = xgrasp.Scene.synthetic(290)
+    shared_serial = outcome(predictor, shared_scene, xgrasp.Gripper.load("robotiq_3f"))
+    expect(shared_serial[0], "no feasible grasp on the shared scene")
+    shared_gripper = xgrasp.Gripper.load("robotiq_3f")
+    own, shared, errors = [None] * len(names), [None] * len(names), []
+
+    def work(t):
+        try:
+            own[t] = outcome(predictor, xgrasp.Scene.synthetic(300 + t),
+                             xgrasp.Gripper.load(names[t]))
+            shared[t] = outcome(predictor, shared_scene, shared_gripper)
+        except Exception as e:  # reported below, with the thread's gripper
+            errors.append("%s: %r" % (names[t], e))
+
+    threads = [threading.Thread(target=work, args=(t,)) for t in range(len(names))]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    expect(not errors, errors)
+    for t, name in enumerate(names):
+        expect(own[t] == serial[t], "%s: %r in a thread, %r serially" % (name, own[t], serial[t]))
+        expect(shared[t] == shared_serial,
+               "thread %d on the shared scene: %r, serially %r" % (t, shared[t], shared_serial))
 
 
 if __name__ == "__main__":

@@ -117,8 +117,12 @@ TEST_F(PathGateTest, TheInstalledPolicyGatesReadsAndWrites) {
 
 TEST_F(PathGateTest, AtomicWritesNeverFollowAPlantedTemporaryName) {
   const fs::path target = root / "in" / "data.bin";
-  const fs::path planted = target.string() + ".tmp." + std::to_string(::getpid());
-  fs::create_symlink(root / "out" / "secret.txt", planted);
+  // The next temporary names this process will use ("data.bin.tmp.PID.N"), each a planted link.
+  const std::string used = temp_name(target.string());
+  const size_t dot = used.rfind('.');
+  const unsigned long next = std::stoul(used.substr(dot + 1)) + 1;
+  for (unsigned long n = next; n < next + 3; ++n)
+    fs::create_symlink(root / "out" / "secret.txt", used.substr(0, dot + 1) + std::to_string(n));
   write_file_atomic(target.string(), "new");
   EXPECT_EQ(read_file(target.string(), "test"), "new");
   EXPECT_EQ(read_file((root / "out" / "secret.txt").string(), "test"), "secret");

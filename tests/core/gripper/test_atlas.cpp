@@ -190,15 +190,25 @@ TEST(Atlas, CorruptFilesAreNamedAndRejected) {
   expect_error(write("magic.xga", "not an atlas at all"), "bad magic");
   expect_error(write("empty.xga", ""), "bad magic");
   expect_error((dir / "missing.xga").string(), "cannot read");
-  // A corrupt cache entry is rebuilt, not trusted.
+  // A corrupt cache entry is rebuilt, not trusted, with a warning naming the file; the rebuilt
+  // entry is written back and read the next time.
   SpecGripper g(test::parallel_jaw(6, 84));
   auto cache = dir / "cache";
   std::filesystem::create_directories(cache);
-  write("cache/" + Atlas::cache_file_name(g, kDefaultMetresPerPixel), flipped);
+  const std::string entry =
+      write("cache/" + Atlas::cache_file_name(g, kDefaultMetresPerPixel), flipped);
   bool hit = true;
+  testing::internal::CaptureStderr();
   Atlas rebuilt = Atlas::cached(g, {}, cache.string(), &hit);
+  const std::string warning = testing::internal::GetCapturedStderr();
   EXPECT_FALSE(hit);
+  EXPECT_NE(warning.find("warning: Atlas::load: '" + entry + "' is corrupt"), std::string::npos)
+      << warning;
+  EXPECT_NE(warning.find("rebuilding the atlas cache"), std::string::npos) << warning;
   EXPECT_EQ(rebuilt.mask(3, 3), parallel_atlas().mask(3, 3));
+  EXPECT_NO_THROW(Atlas::load(entry));
+  Atlas::cached(g, {}, cache.string(), &hit);
+  EXPECT_TRUE(hit);
 }
 
 TEST(Atlas, BadOptionsAreErrors) {
