@@ -98,7 +98,12 @@ xgrasp::SceneOptions scene_options(const std::string& workspace,
 PYBIND11_MODULE(xgrasp, m) {
   m.doc() =
       "xgrasp: gripper-aware planar grasp detection. Metres, radians, pixels (u right, v down); "
-      "images are NumPy arrays (RGB uint8, depth float32 metres).";
+      "images are NumPy arrays (RGB uint8, depth float32 metres).\n\n"
+      "Threads: a Predictor, a Gripper and a Scene may be shared between threads. Loading "
+      "(Gripper.load, Scene.load, Scene.synthetic, Predictor.load), Predictor.predict, "
+      "check_grasp, run_trial, draw_grasp, Gripper.atlas_sheet and Scene.save release the GIL, so "
+      "threads calling them run in parallel; each gets what it would get alone. The returned "
+      "arrays and Prediction / Grasp objects are plain values owned by the caller.";
   py::register_exception<xgrasp::Error>(m, "Error", PyExc_RuntimeError);
   m.def("version", &xgrasp::version, "The library's version.");
   m.def("home", &xgrasp::home, "The folder scripts, grippers and models come from.");
@@ -124,6 +129,7 @@ PYBIND11_MODULE(xgrasp, m) {
   py::class_<xgrasp::Gripper>(m, "Gripper",
                               "A gripper and its two-channel atlas (72 x 12 actions).")
       .def_static("load", &xgrasp::Gripper::load, py::arg("name_or_path"),
+                  py::call_guard<py::gil_scoped_release>(),
                   "A shipped gripper by name, or a spec / URDF sidecar .lua file.")
       .def_property_readonly("name", &xgrasp::Gripper::name)
       .def_property_readonly("fingers", &xgrasp::Gripper::fingers)
@@ -152,7 +158,15 @@ PYBIND11_MODULE(xgrasp, m) {
           "[i, j, 1] the closing path of angle 5°·i and width index j, 0 or 255, centred on the "
           "grasp point, 1.5 mm per pixel.")
       .def(
-          "atlas_sheet", [](const xgrasp::Gripper& g) { return image_to_numpy(g.atlas_sheet()); },
+          "atlas_sheet",
+          [](const xgrasp::Gripper& g) {
+            xgrasp::Image sheet;
+            {
+              py::gil_scoped_release release;
+              sheet = g.atlas_sheet();
+            }
+            return image_to_numpy(sheet);
+          },
           "The atlas contact sheet as an RGB image.");
 
   py::class_<xgrasp::Scene>(m, "Scene", "The canonical top-down scene (224 x 224 at 1.5 mm).")
@@ -229,11 +243,13 @@ PYBIND11_MODULE(xgrasp, m) {
           },
           py::arg("points"), py::arg("colors") = py::none(),
           "A camera-frame cloud (N x 3 float32 metres, optional N x 3 uint8 RGB).")
-      .def_static("from_cloud_file", &xgrasp::Scene::from_cloud_file, py::arg("path"))
+      .def_static("from_cloud_file", &xgrasp::Scene::from_cloud_file, py::arg("path"),
+                  py::call_guard<py::gil_scoped_release>())
       .def_static("synthetic", &xgrasp::Scene::synthetic, py::arg("seed"),
-                  py::arg("max_objects") = 3)
-      .def_static("load", &xgrasp::Scene::load, py::arg("dir"))
-      .def("save", &xgrasp::Scene::save, py::arg("dir"))
+                  py::arg("max_objects") = 3, py::call_guard<py::gil_scoped_release>())
+      .def_static("load", &xgrasp::Scene::load, py::arg("dir"),
+                  py::call_guard<py::gil_scoped_release>())
+      .def("save", &xgrasp::Scene::save, py::arg("dir"), py::call_guard<py::gil_scoped_release>())
       .def_property_readonly(
           "workspace",
           [](const xgrasp::Scene& s) {
@@ -287,7 +303,7 @@ PYBIND11_MODULE(xgrasp, m) {
 
   py::class_<xgrasp::Predictor>(m, "Predictor")
       .def_static("load", &xgrasp::Predictor::load, py::arg("method") = "search",
-                  py::arg("model_dir") = "",
+                  py::arg("model_dir") = "", py::call_guard<py::gil_scoped_release>(),
                   "search (default), awp or truth; model_dir empty: the shipped model.")
       .def_property_readonly("method", &xgrasp::Predictor::method)
       .def(
@@ -307,7 +323,7 @@ PYBIND11_MODULE(xgrasp, m) {
       .def_readonly("feasible_actions", &xgrasp::RuleCheck::feasible_actions)
       .def_readonly("target", &xgrasp::RuleCheck::target);
   m.def("check_grasp", &xgrasp::check_grasp, py::arg("scene"), py::arg("gripper"), py::arg("grasp"),
-        "The graspability rule (R1-R3) for one grasp.");
+        py::call_guard<py::gil_scoped_release>(), "The graspability rule (R1-R3) for one grasp.");
 
   py::class_<xgrasp::TrialResult>(m, "TrialResult")
       .def_readonly("success", &xgrasp::TrialResult::success)
@@ -315,12 +331,18 @@ PYBIND11_MODULE(xgrasp, m) {
       .def_readonly("lift_m", &xgrasp::TrialResult::lift_m)
       .def_readonly("fingers_touching", &xgrasp::TrialResult::fingers_touching);
   m.def("run_trial", &xgrasp::run_trial, py::arg("scene"), py::arg("gripper"), py::arg("grasp"),
+        py::call_guard<py::gil_scoped_release>(),
         "A MuJoCo physics trial of the grasp (synthetic scenes).");
 
   m.def(
       "draw_grasp",
       [](const xgrasp::Scene& s, const xgrasp::Gripper& g, const xgrasp::Prediction& p, int rank) {
-        return image_to_numpy(xgrasp::draw_grasp(s, g, p, rank));
+        xgrasp::Image overlay;
+        {
+          py::gil_scoped_release release;
+          overlay = xgrasp::draw_grasp(s, g, p, rank);
+        }
+        return image_to_numpy(overlay);
       },
       py::arg("scene"), py::arg("gripper"), py::arg("prediction"), py::arg("rank") = 0,
       "The overlay `xgrasp predict` saves (RGB array).");

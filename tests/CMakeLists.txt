@@ -104,6 +104,16 @@ foreach(mode open sandbox)
     SKIP_RETURN_CODE 77)
 endforeach()
 
+# Faults lose nothing (tests/faults/run_faults.sh, docs/hostile-input.md "Faults"): every product
+# written into a full file system and a read-only folder (mount namespaces: skipped, exit 77,
+# where unshare -rm is not available), SIGINT / SIGTERM during dataset, train and eval then the
+# rerun, a corrupt atlas cache and truncated weights.
+foreach(mode disk_full read_only stop_resume corrupt)
+  add_test(NAME faults.${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults/run_faults.sh
+    $<TARGET_FILE:xgrasp> ${PROJECT_SOURCE_DIR} ${mode})
+  set_tests_properties(faults.${mode} PROPERTIES LABELS faults TIMEOUT 600 SKIP_RETURN_CODE 77)
+endforeach()
+
 # The install and the Debian package (tests/install/): they install or package the whole build.
 add_test(NAME install.prefix COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
