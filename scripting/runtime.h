@@ -7,6 +7,7 @@
 // Lua's errors longjmp, which would skip their destructors (see LuaErrorPending below).
 #include <lua.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstdio>
@@ -57,6 +58,14 @@ void push_type(lua_State* L, const char* type_name, std::shared_ptr<T> object) {
   void* mem = lua_newuserdatauv(L, sizeof(Proxy), 0);
   new (mem) Proxy{type_name, std::static_pointer_cast<void>(std::move(object))};
   luaL_setmetatable(L, type_name);
+}
+
+// Paces the garbage collector for memory a userdata holds outside Lua (an image's pixels, a
+// scene's maps): Lua counts only the small proxy, so a loop that gets a 200 KB heat map per call
+// kept some 60 MB of garbage alive between collections (bench soak). One collector step as if
+// `bytes` had been allocated in Lua; call it with the new userdata on the stack.
+inline void pace_gc(lua_State* L, size_t bytes) {
+  if (bytes >= 1024) lua_gc(L, LUA_GCSTEP, int(std::min<size_t>(bytes >> 10, size_t(1) << 20)));
 }
 
 // Raises "bad argument #idx (TypeName expected, got X)" or "object was released".

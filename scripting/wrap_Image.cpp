@@ -156,7 +156,9 @@ const Function functions[] = {
 }  // namespace
 
 void push_image(lua_State* L, cv::Mat image) {
+  const size_t bytes = image.total() * image.elemSize();
   push_type(L, kImageType, std::make_shared<cv::Mat>(std::move(image)));
+  pace_gc(L, bytes);
 }
 
 void open_image(lua_State* L) {

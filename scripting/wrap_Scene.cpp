@@ -18,7 +18,11 @@ Scene& check_scene(lua_State* L, int idx) {
 }
 
 void push_scene(lua_State* L, std::shared_ptr<Scene> scene) {
+  size_t bytes = 0;
+  for (const cv::Mat* m : {&scene->rgb, &scene->height, &scene->valid, &scene->objects})
+    bytes += m->total() * m->elemSize();
   push_type(L, kSceneType, std::move(scene));
+  pace_gc(L, bytes);
 }
 
 namespace {
