@@ -68,9 +68,8 @@ local opts = { finger_force_n = opt.force_n, density_kg_m3 = opt.density, fricti
 if opt.mjcf then
   local okm, xml = pcall(xg.sim.mjcf, world, gripper, grasp, opts)
   if not okm then fail(xml) end
-  local f = assert(io.open(opt.mjcf, "w"))
-  f:write(xml)
-  f:close()
+  local okw, err = pcall(cli.write_text, opt.mjcf, xml)
+  if not okw then fail(err) end
 end
 local r
 ok, r = pcall(xg.sim.trial, world, gripper, grasp, opts)
