@@ -63,6 +63,7 @@ SceneFromCloudOptions scene_options(lua_State* L, int idx, const char* who) {
   o.centre_xy.y() = opt_field_number(L, idx, "centre_y_mm", 0) / 1000;
   if (const auto c = opt_field_pair(L, idx, "centre_mm", who)) o.centre_xy = *c / 1000;
   o.fill_holes = opt_field_bool(L, idx, "fill_holes", o.fill_holes);
+  o.fill_surfaces = opt_field_bool(L, idx, "fill_surfaces", o.fill_surfaces);
   o.refine_pose_with_plane =
       opt_field_bool(L, idx, "refine_pose_with_plane", o.refine_pose_with_plane);
   const std::string workspace = opt_field_string(L, idx, "workspace", "");
@@ -482,11 +483,15 @@ int w_scene_segment(lua_State* L) {
   return 3;
 }
 
-#define XG_SCENE_OPTIONS \
-  "size_px = 224, res_mm = 1.5, centre_x_mm = 0, centre_y_mm = 0, fill_holes = true"
-#define XG_SCENE_OPTIONS_DOC                                                     \
-  "The scene is size_px square at res_mm mm/px, centred on world (centre_x_mm, " \
-  "centre_y_mm); fill_holes fills isolated missing pixels from their measured neighbours."
+#define XG_SCENE_OPTIONS                                                               \
+  "size_px = 224, res_mm = 1.5, centre_x_mm = 0, centre_y_mm = 0, fill_holes = true, " \
+  "fill_surfaces = true"
+#define XG_SCENE_OPTIONS_DOC                                                                   \
+  "The scene is size_px square at res_mm mm/px, centred on world (centre_x_mm, "               \
+  "centre_y_mm); fill_surfaces fills the pixels no camera pixel fell in (a distant or "        \
+  "tilted camera) from the small smooth triangles between neighbouring camera pixels, never "  \
+  "across an object's edge or into its shadow; fill_holes then fills isolated missing pixels " \
+  "from their measured neighbours."
 #define XG_WORKSPACE_OPTIONS "workspace = \"auto\" | workspace_mm = {w, h}, centre_mm = {x, y}"
 #define XG_WORKSPACE_OPTIONS_DOC                                                               \
   " The workspace sets the scene's size at res_mm instead of size_px: workspace_mm a size in " \

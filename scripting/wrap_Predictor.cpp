@@ -103,6 +103,7 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     s.threads = opt_field_int(L, idx, "threads", s.threads);
     s.collision_threshold = opt_field_number(L, idx, "collision_threshold", s.collision_threshold);
     s.fallback_all_points = opt_field_bool(L, idx, "fallback_all_points", s.fallback_all_points);
+    s.fallback_in_batches = opt_field_bool(L, idx, "fallback_in_batches", s.fallback_in_batches);
     s.fallback_no_clearance =
         opt_field_bool(L, idx, "fallback_no_clearance", s.fallback_no_clearance);
     // Unseen space is always an obstacle now (core/model/predictor.h); asking otherwise is an
@@ -352,7 +353,7 @@ const Function predictor_methods[] = {
      "shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2, width_window = 2, "
      "point_window = 1, "
      "min_distance_px = 6, min_angle_deg = 30, collision_threshold = 0.1, fallback_all_points = "
-     "true, "
+     "true, fallback_in_batches = true, "
      "fallback_no_clearance = true, holes_are_unseen = false, geometry_check = true, "
      "min_agreement = 0.75, "
      "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
@@ -361,7 +362,10 @@ const Function predictor_methods[] = {
      "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "
      "resolution comes from the cache). search and truth run the decision rule with the "
      "gripper's atlas at every stride_px-th pixel of every object (max_points > 0 keeps the "
-     "highest prior), R1 against the objects grown by grow_px, R2/R3 against them shrunk by "
+     "highest prior; when none of them has a feasible action, fallback_all_points checks the "
+     "others in batches of max_points, highest prior first, up to the first batch with one, or "
+     "all at once with fallback_in_batches = false), R1 against the objects grown by grow_px, "
+     "R2/R3 against them shrunk by "
      "shrink_px, and rank feasible actions by robustness (the share of feasible actions within "
      "angle_window angle steps and width_window width steps). Unmeasured regions at least "
      "5 px thick that reach the canvas edge, and everything off the canvas, are obstacles in "

@@ -227,7 +227,10 @@ int w_viz_bar_chart(lua_State* L) {
 //   scale = 2, lo = 0, hi = 1, auto_range = false, grey = true, title = "", label = "",
 //   colour_bar = true}.
 int w_viz_heatmap(lua_State* L) {
-  const cv::Mat& heat = check_type<cv::Mat>(L, 1, kImageType);
+  cv::Mat heat = check_type<cv::Mat>(L, 1, kImageType);
+  // A mask or a label image (8- or 16-bit, one channel) is drawn by its values.
+  if (heat.channels() == 1 && (heat.depth() == CV_8U || heat.depth() == CV_16U))
+    heat.convertTo(heat, CV_32F);
   cv::Mat under;
   if (const Scene* s = test_type<Scene>(L, 2, kSceneType))
     under = s->rgb;
@@ -408,7 +411,8 @@ const Function functions[] = {
      "false, grey = true, title = \"\", label = \"\", colour_bar = true}]]) -> Image\n"
      "A float map (e.g. model:heatmap) in the inferno colour map over `under` (a Scene, a BGR "
      "Image of the map's size, or nil), with a colour bar from lo to hi (auto_range: the map's "
-     "own extremes). NaN pixels are transparent. Error on a non-float or empty map or a size "
+     "own extremes). NaN pixels are transparent. An 8- or 16-bit one-channel Image (a mask, "
+     "instance labels) is drawn by its values. Error on an empty or multi-channel map or a size "
      "mismatch."},
     {"footprints", w_viz_footprints,
      "xg.viz.footprints(scene, atlas, grasp [, {scale = 3, crop_px = 0, sweep = true, caption = "

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <set>
 #include <tuple>
@@ -47,6 +48,11 @@ void SceneFromCloudOptions::validate(const std::string& what) const {
   SceneGrid::validate(what);
   if (fill_min_neighbours < 1 || fill_min_neighbours > 8)
     fail(what, ": fill_min_neighbours must be in [1, 8], got ", fill_min_neighbours);
+  if (surface_fill_max_px < 1 || surface_fill_max_px > 64)
+    fail(what, ": surface_fill_max_px must be in [1, 64], got ", surface_fill_max_px);
+  if (!(std::isfinite(surface_fill_step_m) && surface_fill_step_m >= 0 && surface_fill_step_m <= 1))
+    fail(what, ": surface_fill_step must be in [0, 1000] mm, got ", surface_fill_step_m * 1000,
+         " mm");
   if (refine_pose_with_plane) pose_refine.validate(what);
   workspace.validate(what);
 }
@@ -370,8 +376,82 @@ WorldCloud world_cloud_from_rgbd(const RgbdFrame& frame, const SceneFromCloudOpt
   return world_cloud_from_camera_cloud(cloud_from_rgbd(frame), pose, options);
 }
 
-cv::Mat scene_point_index(const PointCloud& cloud, const SceneFromCloudOptions& o) {
-  o.validate("scene_point_index");
+namespace {
+
+// The pixels of `index` no point fell in (-1), under a small smooth triangle of neighbouring
+// camera pixels of the organised `cloud`: the triangle's corner nearest to the pixel, the highest
+// such corner where several triangles cover it (SceneFromCloudOptions::fill_surfaces).
+void fill_from_surfaces(const PointCloud& cloud, const SceneFromCloudOptions& o, cv::Mat& index) {
+  const int w = cloud.width, h = cloud.height;
+  std::vector<Eigen::Vector2d> uv(cloud.size());
+  std::vector<char> finite(cloud.size(), 0);
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (finite3(cloud.points[i])) {
+      finite[i] = 1;
+      uv[i] = o.world_to_pixel(cloud.points[i].x(), cloud.points[i].y());
+    }
+  cv::Mat filled = index.clone();
+  cv::Mat filled_z(index.size(), CV_32F, cv::Scalar(-std::numeric_limits<float>::infinity()));
+  const double max_px = o.surface_fill_max_px;
+  auto triangle = [&](int a, int b, int c) {
+    const Eigen::Vector2d &pa = uv[size_t(a)], &pb = uv[size_t(b)], &pc = uv[size_t(c)];
+    const double u0 = std::min({pa.x(), pb.x(), pc.x()}), u1 = std::max({pa.x(), pb.x(), pc.x()});
+    const double v0 = std::min({pa.y(), pb.y(), pc.y()}), v1 = std::max({pa.y(), pb.y(), pc.y()});
+    if (u1 - u0 > max_px || v1 - v0 > max_px || u1 < -0.5 || v1 < -0.5 || u0 > o.cols - 0.5 ||
+        v0 > o.rows - 0.5)
+      return;
+    const float za = cloud.points[size_t(a)].z(), zb = cloud.points[size_t(b)].z(),
+                zc = cloud.points[size_t(c)].z();
+    const double rise = std::max({za, zb, zc}) - std::min({za, zb, zc});
+    if (rise > std::max(o.surface_fill_step_m, std::max(u1 - u0, v1 - v0) * o.m_per_px)) return;
+    const double area =
+        (pb.x() - pa.x()) * (pc.y() - pa.y()) - (pc.x() - pa.x()) * (pb.y() - pa.y());
+    if (std::abs(area) < 1e-12) return;
+    const int ub = std::max(0, int(std::ceil(u0))), ue = std::min(o.cols - 1, int(std::floor(u1)));
+    const int vb = std::max(0, int(std::ceil(v0))), ve = std::min(o.rows - 1, int(std::floor(v1)));
+    for (int v = vb; v <= ve; ++v)
+      for (int u = ub; u <= ue; ++u) {
+        if (index.at<int>(v, u) >= 0) continue;  // a point fell here: the z-buffer decides
+        const Eigen::Vector2d q(u, v);
+        // Barycentric weights (signed areas over the triangle's): inside when none is negative.
+        const double wa =
+            ((pb.x() - q.x()) * (pc.y() - q.y()) - (pc.x() - q.x()) * (pb.y() - q.y())) / area;
+        const double wb =
+            ((pc.x() - q.x()) * (pa.y() - q.y()) - (pa.x() - q.x()) * (pc.y() - q.y())) / area;
+        const double wc = 1 - wa - wb;
+        constexpr double kEdge = -1e-9;
+        if (wa < kEdge || wb < kEdge || wc < kEdge) continue;
+        const double da = (q - pa).squaredNorm(), db = (q - pb).squaredNorm(),
+                     dc = (q - pc).squaredNorm();
+        const int nearest = da <= db && da <= dc ? a : (db <= dc ? b : c);
+        const float z = cloud.points[size_t(nearest)].z();
+        if (z > filled_z.at<float>(v, u)) {
+          filled_z.at<float>(v, u) = z;
+          filled.at<int>(v, u) = nearest;
+        }
+      }
+  };
+  for (int v = 0; v + 1 < h; ++v)
+    for (int u = 0; u + 1 < w; ++u) {
+      const int i00 = v * w + u, i10 = i00 + 1, i01 = i00 + w, i11 = i01 + 1;
+      const bool f00 = finite[size_t(i00)], f10 = finite[size_t(i10)], f01 = finite[size_t(i01)],
+                 f11 = finite[size_t(i11)];
+      const int n = f00 + f10 + f01 + f11;
+      if (n == 4) {
+        triangle(i00, i10, i11);
+        triangle(i00, i11, i01);
+      } else if (n == 3) {
+        if (!f00) triangle(i10, i11, i01);
+        if (!f10) triangle(i00, i11, i01);
+        if (!f01) triangle(i00, i10, i11);
+        if (!f11) triangle(i00, i10, i01);
+      }
+    }
+  index = filled;
+}
+
+// The z-buffer, then the surfaces of an organised cloud (no hole filling).
+cv::Mat point_index_unfilled(const PointCloud& cloud, const SceneFromCloudOptions& o) {
   cv::Mat index(o.rows, o.cols, CV_32S, cv::Scalar(-1));
   for (size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
@@ -382,7 +462,14 @@ cv::Mat scene_point_index(const PointCloud& cloud, const SceneFromCloudOptions& 
     int& w = index.at<int>(int(fv), int(fu));
     if (w < 0 || cloud.points[size_t(w)].z() < p.z()) w = int(i);
   }
-  if (!o.fill_holes) return index;
+  if (o.fill_surfaces && cloud.organised() &&
+      size_t(cloud.width) * size_t(cloud.height) == cloud.size())
+    fill_from_surfaces(cloud, o, index);
+  return index;
+}
+
+// The hole filling of scene_point_index on `index` (into `cloud`).
+void fill_index_holes(const PointCloud& cloud, const SceneFromCloudOptions& o, cv::Mat& index) {
   const cv::Mat before = index.clone();
   for (int v = 0; v < o.rows; ++v)
     for (int u = 0; u < o.cols; ++u) {
@@ -399,6 +486,14 @@ cv::Mat scene_point_index(const PointCloud& cloud, const SceneFromCloudOptions& 
         }
       if (count >= o.fill_min_neighbours) index.at<int>(v, u) = best;
     }
+}
+
+}  // namespace
+
+cv::Mat scene_point_index(const PointCloud& cloud, const SceneFromCloudOptions& o) {
+  o.validate("scene_point_index");
+  cv::Mat index = point_index_unfilled(cloud, o);
+  if (o.fill_holes) fill_index_holes(cloud, o, index);
   return index;
 }
 
@@ -406,8 +501,9 @@ namespace {
 
 // scene_from_world_cloud with optional per-point labels (nullptr: no ground truth).
 Scene scene_from_cloud_labels(const PointCloud& cloud, const SceneFromCloudOptions& o,
-                              const uint16_t* labels, const std::string& family) {
-  const cv::Mat index = scene_point_index(cloud, o);
+                              const uint16_t* labels, const std::string& family,
+                              const cv::Mat& given_index = cv::Mat()) {
+  const cv::Mat index = given_index.empty() ? scene_point_index(cloud, o) : given_index;
   Scene s;
   s.m_per_px = o.m_per_px;
   s.source = "cloud";
@@ -589,8 +685,25 @@ FrameScene scene_from_views(const std::vector<RgbdFrame>& frames,
   fused.height = 1;
   out.world.world_from_camera = worlds[0].world_from_camera;
   out.world.levelling = worlds[0].levelling;
-  out.scene = any_labels ? scene_from_world_cloud(fused, o, fused_labels, family)
-                         : scene_from_world_cloud(fused, o);
+  // Each view's own z-buffer and surfaces (they need its camera grid), merged by the highest
+  // point per pixel, then one hole filling over the fusion.
+  cv::Mat index(o.rows, o.cols, CV_32S, cv::Scalar(-1));
+  int first = 0;
+  for (const WorldCloud& w : worlds) {
+    const cv::Mat own = point_index_unfilled(w.cloud, o);
+    for (int v = 0; v < o.rows; ++v)
+      for (int u = 0; u < o.cols; ++u) {
+        const int k = own.at<int>(v, u);
+        if (k < 0) continue;
+        int& m = index.at<int>(v, u);
+        if (m < 0 || fused.points[size_t(m)].z() < fused.points[size_t(first + k)].z())
+          m = first + k;
+      }
+    first += int(w.cloud.size());
+  }
+  if (o.fill_holes) fill_index_holes(fused, o, index);
+  out.scene = scene_from_cloud_labels(fused, o, any_labels ? fused_labels.data() : nullptr,
+                                      any_labels ? family : "", index);
   out.scene.source = "rgbd";
   out.scene.camera = frames[0].intrinsics;
   out.scene.world_from_camera = scene_from_world(o) * worlds[0].world_from_camera;

@@ -158,6 +158,15 @@ struct SceneFromCloudOptions : SceneGrid {
   // leaves the straight edge of a larger unknown region (an occlusion shadow: 3 measured
   // neighbours) unknown, so objects do not grow into their shadows.
   int fill_min_neighbours = 4;
+  // Organised clouds (a camera's depth image): a pixel no point falls in, under a triangle of
+  // three neighbouring camera pixels, shows that triangle's corner nearest to it, so a distant or
+  // tilted camera, whose pixels land more than a scene pixel apart, still gives a closed surface.
+  // Only small, smooth triangles count: at most surface_fill_max_px scene pixels across and
+  // rising no more than across (45 degrees) or surface_fill_step_m; the step at an object's edge
+  // and the shadow behind it stay unmeasured. Before the hole filling above.
+  bool fill_surfaces = true;
+  int surface_fill_max_px = 6;
+  double surface_fill_step_m = 0.01;
   // The scene's size and centre: the grid above (kGrid, the default), a size in metres or fitted
   // to the support region (WorkspaceOptions; scene_from_camera applies it, Scene::workspace
   // records it).
@@ -206,7 +215,8 @@ WorldCloud world_cloud_from_rgbd(const RgbdFrame& frame, const SceneFromCloudOpt
 // (u, v) covers world x = centre.x + (u - (cols-1)/2) m_per_px ± half a pixel, y = centre.y +
 // ((rows-1)/2 - v) m_per_px ± half a pixel. With fill_holes, each empty pixel with at least
 // fill_min_neighbours non-empty 8-neighbours (counted before filling: holes shrink by at most one
-// pixel) takes the neighbour whose point is highest.
+// pixel) takes the neighbour whose point is highest. With fill_surfaces, an organised cloud's
+// small smooth triangles first fill the pixels no point fell in (SceneFromCloudOptions).
 cv::Mat scene_point_index(const PointCloud& world_cloud, const SceneFromCloudOptions& options);
 
 // Orthographic reprojection of a world-frame cloud into a Scene (source "cloud"): rgb from the
@@ -281,7 +291,8 @@ FrameScene scene_from_camera(const RgbdFrame& frame, const SceneFromCloudOptions
 
 // Several views of one workspace, one scene (source "rgbd"): each frame is levelled with its own
 // pose and its own floor (world_cloud_from_rgbd), the workspace fitted to the union of their
-// support regions (kAuto) and the world clouds drawn into one z-buffer (scene_point_index): each
+// support regions (kAuto) and each view's world cloud drawn into the grid as scene_point_index
+// draws it (its z-buffer and surfaces), the highest per pixel, then one hole filling: each
 // pixel shows the highest surface any view measured there, coloured by the view whose point that
 // is, and is valid where any view measured. labels (empty, or one image per frame; an empty image:
 // none for that view) are the views' ground truth as in scene_from_camera; view k's labels are

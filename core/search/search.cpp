@@ -517,10 +517,17 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
     const bool any =
         std::any_of(sets.begin(), sets.end(), [](const ActionSet& f) { return f.any(); });
     if (!any && o.fallback_all_points && first < points.size()) {
-      std::vector<GraspPoint> rest(points.begin() + long(first), points.end());
-      std::vector<ActionSet> more;
-      evaluate_points(rule, collision, contact, rest, o.threads, more);
-      sets.insert(sets.end(), more.begin(), more.end());
+      const size_t batch = o.fallback_in_batches ? first : points.size() - first;
+      for (size_t begin = first; begin < points.size();) {
+        const size_t end = std::min(points.size(), begin + batch);
+        std::vector<GraspPoint> rest(points.begin() + long(begin), points.begin() + long(end));
+        std::vector<ActionSet> more;
+        evaluate_points(rule, collision, contact, rest, o.threads, more);
+        sets.insert(sets.end(), more.begin(), more.end());
+        begin = end;
+        if (std::any_of(more.begin(), more.end(), [](const ActionSet& f) { return f.any(); }))
+          break;
+      }
     }
     points.resize(sets.size());
   }

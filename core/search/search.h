@@ -143,6 +143,11 @@ struct SearchOptions {
   // When none of the max_points has a feasible action, check every other candidate too (in
   // prior order) before saying that no grasp is feasible.
   bool fallback_all_points = true;
+  // ...in batches of max_points, in prior order, stopping after the first batch that has a
+  // feasible point (false: all of them at once, the most robust of all). Where the first
+  // candidates fail (real frames: the learned prior on a noisy view) this bounds the search
+  // at a few batches instead of every point of every object.
+  bool fallback_in_batches = true;
   // When no candidate has a feasible action with the clearance, search once more on the
   // instances as predicted (no grow, shrink or collision threshold; the obstacles and the
   // canvas edge stay): a grasp with less margin rather than none (SearchResult::clearance_dropped

@@ -36,6 +36,7 @@ function M.with(options)
     { "min-agreement", arg = "A", help = "search: below this agreement (IoU) of the scene network's objects with the measured heights, search the height segmentation instead (1: always; 0: never)", type = "number", min = 0, max = 1 },
     { "support-quantile", arg = "Q", help = "search, height segmentation: the segmentation height rises to this quantile of the support's measured heights + 2 mm (0: fixed heights)", type = "number", min = 0, max = 1 },
     { "no-fallback", help = "search: when none of the --max-points has a feasible action with the clearance, say so (by default every other candidate is checked, then the instances without clearance)", flag = true },
+    { "fallback-at-once", help = "search: when none of the first --max-points has a feasible action, check every other candidate at once and take the most robust of all (by default they are checked in batches of --max-points, highest prior first, up to the first batch with a feasible point)", flag = true },
     { "width-window", arg = "STEPS", help = "search: robustness window, width steps either side", default = s.width_window, type = "integer", min = 0, max = 11 },
     { "angle-window", arg = "STEPS", help = "angle steps (5°) either side: search robustness window (default " .. s.angle_window .. "), awp pick window (default " .. a.angle_window .. ")", type = "integer", min = 0, max = 35 },
     { "width-margin", arg = "STEPS", help = "awp: width steps added to the action nearest the prototype", default = a.width_margin, type = "integer", min = 0, max = 11 },
@@ -83,6 +84,7 @@ function M.options(opt, extra)
     o.point_window = opt.point_window or o.point_window
     o.fallback_all_points = not opt.no_fallback
     o.fallback_no_clearance = not opt.no_fallback
+    o.fallback_in_batches = not opt.fallback_at_once
     o.holes_are_unseen = opt.holes_are_unseen or nil
     o.min_agreement = opt.min_agreement
     o.support_quantile = opt.support_quantile

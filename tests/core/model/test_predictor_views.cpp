@@ -108,12 +108,12 @@ TEST(PredictorViews, TiltedAndDistantViewsAgreeWithinTheSensorNoise) {
       const double sigma = sigma_at(range + 0.1);  // the farthest of the canvas, roughly
       EXPECT_LT(err[err.size() / 2], 1.5 * sigma) << view;
       EXPECT_LT(err[size_t(0.95 * double(err.size()))], 4 * sigma + 0.002) << view;
-      // Every box top is seen from every view: a fifth of its pixels at least (at 1.2 m and
-      // 60 degrees a camera pixel covers 2.2 x 4.3 mm, about four 1.5 mm scene pixels, and the
-      // hole filling closes only isolated gaps), their median height within the noise.
+      // Every box top is seen from every view, nine in ten of its pixels at least (at 1.2 m and
+      // 60 degrees a camera pixel covers 2.2 x 4.3 mm, about four 1.5 mm scene pixels: the
+      // surfaces between neighbouring camera pixels close the gaps), its median height within
+      // the noise.
       cv::Mat inner;
       cv::erode(labels, inner, cv::Mat::ones(5, 5, CV_8U));
-      double coverage = 1;  // the least measured share of a box top
       for (size_t b = 0; b < synth.boxes.size(); ++b) {
         std::vector<float> top;
         const int n = cv::countNonZero(inner == int(b + 1));
@@ -121,27 +121,18 @@ TEST(PredictorViews, TiltedAndDistantViewsAgreeWithinTheSensorNoise) {
           for (int u = 0; u < s.cols(); ++u)
             if (inner.at<uint16_t>(v, u) == b + 1 && s.valid.at<uint8_t>(v, u))
               top.push_back(s.height.at<float>(v, u));
-        ASSERT_GT(5 * top.size(), size_t(n)) << view << ", box " << b;
-        coverage = std::min(coverage, double(top.size()) / n);
+        EXPECT_GT(10 * top.size(), size_t(9 * n)) << view << ", box " << b;
+        ASSERT_FALSE(top.empty()) << view << ", box " << b;
         std::nth_element(top.begin(), top.begin() + long(top.size() / 2), top.end());
         EXPECT_NEAR(top[top.size() / 2], synth.boxes[b].height, 1.5 * sigma)
             << view << ", box " << b;
       }
       // The grasps: on the height segmentation, the best passes the rule on the true boxes.
-      // Where the camera samples the boxes' tops more coarsely than the scene grid (under a
-      // third of their pixels measured: 60 degrees at 1.2 m here), the unmeasured pixels
-      // between the samples are holes the clearance keeps off, and the search falls back to a
-      // grasp without clearance: that view is not yet held to it (splatting each point over its
-      // footprint would close those gaps).
       PredictorOptions o;
       o.min_agreement = 1;
       const PredictorResult r =
           search_predictor()->predict(s, *search_predictor()->analyse(s), jaw_atlas(), o);
       ASSERT_TRUE(r.feasible) << view;
-      if (coverage < 1.0 / 3) {
-        EXPECT_TRUE(tilt_deg == 60 && range == 1.2) << view << ": sampled this coarsely";
-        continue;
-      }
       const PredictedGrasp& g = r.grasps.front();
       const uint16_t target = labels.at<uint16_t>(g.v, g.u);
       ASSERT_NE(target, 0) << view << ": grasp centre off the boxes at " << g.u << "," << g.v;

@@ -389,6 +389,7 @@ TEST(FromCamera, ScenePointIndexIsTheGridMapping) {
   o.m_per_px = 0.0021;
   o.centre_xy = {-0.013, 0.027};
   o.fill_holes = false;
+  o.fill_surfaces = false;
   const PointCloud world = world_cloud_from_rgbd(frame, o).cloud;
   const cv::Mat index = scene_point_index(world, o);
   cv::Mat want(o.rows, o.cols, CV_32S, cv::Scalar(-1));
@@ -404,6 +405,60 @@ TEST(FromCamera, ScenePointIndexIsTheGridMapping) {
   }
   expect_same_mat(index, want, "index");
   EXPECT_GT(cv::countNonZero(index >= 0), o.rows * o.cols / 2);
+}
+
+TEST(FromCamera, DistantTiltedCameraGivesAClosedSurfaceButKeepsItsShadow) {
+  // A 6 cm cube seen from 1.2 m at 60 deg off vertical: the camera's pixels land about 4 mm apart
+  // along the view on the 1.5 mm grid, so the z-buffer alone leaves most of the floor empty; the
+  // triangles between neighbouring camera pixels close it, at the true heights, while the floor
+  // hidden behind the cube (its shadow, 10 cm long) stays unmeasured.
+  test::SynthScene synth;
+  const double tilt = 60 * M_PI / 180, range = 1.2, h = 0.06;
+  synth.world_from_camera =
+      test::look_at({0, -range * std::sin(tilt), range * std::cos(tilt)}, {0, 0, 0});
+  synth.boxes.push_back({{0, 0}, {0.06, 0.06}, h, 0, {40, 200, 40}});
+  RgbdFrame frame = test::render(synth);
+  frame.has_pose = true;
+  frame.world_from_camera = synth.world_from_camera;
+  SceneFromCloudOptions bare;  // the z-buffer alone
+  bare.refine_pose_with_plane = false;
+  bare.fill_surfaces = false;
+  bare.fill_holes = false;
+  SceneFromCloudOptions surfaces = bare, filled = bare;
+  surfaces.fill_surfaces = true;
+  filled.fill_surfaces = filled.fill_holes = true;  // the defaults
+  const Scene a = scene_from_rgbd(frame, bare), s = scene_from_rgbd(frame, surfaces),
+              b = scene_from_rgbd(frame, filled);
+  // Measured share and worst height error over a world rectangle.
+  auto region = [](const Scene& s, double x0, double x1, double y0, double y1, double want) {
+    int n = 0, measured = 0;
+    double worst = 0;
+    for (int v = 0; v < s.rows(); ++v)
+      for (int u = 0; u < s.cols(); ++u) {
+        const Eigen::Vector2d xy = s.pixel_to_world(u, v);
+        if (xy.x() < x0 || xy.x() > x1 || xy.y() < y0 || xy.y() > y1) continue;
+        ++n;
+        if (!s.valid.at<uint8_t>(v, u)) continue;
+        ++measured;
+        worst = std::max(worst, std::abs(s.height.at<float>(v, u) - want));
+      }
+    return std::make_pair(double(measured) / std::max(n, 1), worst);
+  };
+  const auto floor_a = region(a, -0.10, 0.10, -0.15, -0.05, 0);
+  const auto floor_b = region(b, -0.10, 0.10, -0.15, -0.05, 0);
+  const auto top_b = region(b, -0.025, 0.025, -0.025, 0.025, h);
+  EXPECT_LT(floor_a.first, 0.5) << "the z-buffer alone should leave gaps at this range";
+  EXPECT_GT(floor_b.first, 0.99);
+  EXPECT_LT(floor_b.second, 0.001);
+  EXPECT_GT(top_b.first, 0.99);
+  EXPECT_LT(top_b.second, 0.002);
+  // The shadow: from the cube's far side (y = 3 cm) to h tan(tilt) beyond it; its middle.
+  const double shadow_end = 0.03 + h * std::tan(tilt);
+  const auto shadow_b = region(b, -0.02, 0.02, 0.04, shadow_end - 0.01, 0);
+  EXPECT_EQ(shadow_b.first, 0) << "the step at the cube's edge was bridged into its shadow";
+  // Where the z-buffer had a point, the surfaces keep it.
+  const cv::Mat both = a.valid != 0;
+  EXPECT_EQ(cv::norm(a.height, s.height, cv::NORM_INF, both), 0);
 }
 
 TEST(FromCamera, FramePipelineEqualsItsSteps) {

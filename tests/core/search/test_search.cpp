@@ -145,6 +145,32 @@ TEST(Search, WhenTheCappedPointsHaveNoneTheOtherCandidatesAreChecked) {
   EXPECT_TRUE(passes(l, r.grasps[0]));
 }
 
+TEST(Search, TheOtherCandidatesAreCheckedInBatchesUpToTheFirstFeasibleOne) {
+  // The speck first, then the box's centre: in batches of max_points (1) the search stops at the
+  // box's centre, the first candidate with a feasible action; all at once it checks every
+  // candidate of both objects and the speck.
+  cv::Mat l = scene_labels();
+  l.at<uint16_t>(140, 140) = 3;
+  cv::Mat prior(l.size(), CV_32F, cv::Scalar(0));
+  prior.at<float>(140, 140) = 1.f;
+  prior.at<float>(60, 40) = 0.5f;  // the box's centre, on the stride-2 grid
+  SearchOptions o;
+  o.max_points = 1;
+  o.fallback_no_clearance = false;
+  SearchResult r = search_grasps(jaw_rule(), l, prior, o);
+  EXPECT_EQ(r.points_checked, 2);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_EQ(r.grasps[0].u, 40);
+  EXPECT_EQ(r.grasps[0].v, 60);
+  EXPECT_TRUE(passes(l, r.grasps[0]));
+  o.fallback_in_batches = false;
+  r = search_grasps(jaw_rule(), l, prior, o);
+  const int grid_points = 10 * 20 + 1;       // the box's stride-2 grid and the speck...
+  EXPECT_GT(r.points_checked, grid_points);  // ...and the disc's
+  ASSERT_TRUE(r.feasible);
+  EXPECT_TRUE(passes(l, r.grasps[0]));
+}
+
 namespace {
 
 // Occupancy 0.3 out to 30 px around the 36 mm disc of scene_labels(), 1 on the objects: not an
