@@ -24,11 +24,6 @@ class Histogram {
     ++n_;
     max_ = std::max(max_, ms);
   }
-  void merge(const Histogram& h) {
-    for (size_t k = 0; k < bins_.size(); ++k) bins_[k] += h.bins_[k];
-    n_ += h.n_;
-    max_ = std::max(max_, h.max_);
-  }
   // The q-quantile: the geometric middle of its bin, at most the maximum.
   double quantile(double q) const {
     if (n_ == 0) return 0;
@@ -105,7 +100,9 @@ SoakResult soak(const SoakOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
     predictor.predict(scene, gripper, po);
     const double t1 = seconds_since(t_start);
-    interval.add(1000 * seconds_since(t0));
+    const double ms = 1000 * seconds_since(t0);
+    interval.add(ms);
+    if (warm) after.add(ms);  // from the first prediction after the baseline
     ++n;
     if (!warm && t1 >= warmup_s) {  // the warm-up just ended: the baseline
       warm = true;
@@ -129,7 +126,6 @@ SoakResult soak(const SoakOptions& options) {
       r.warm = warm;
       result.reports.push_back(r);
       if (options.on_report) options.on_report(r);
-      if (warm) after.merge(interval);
       interval = Histogram();
       next_report += options.report_s;
       if (t1 >= end_s) break;

@@ -9,7 +9,6 @@ module's own conversions included); --cxx runs the C++ API's loop (xgrasp.soak) 
       [--scenes 8] [--warmup-minutes M] [--report-s 60] [--cxx] [--out FILE.json]
 Exit 0 when the targets hold, 1 when one does not, 2 for bad arguments."""
 import argparse
-import bisect
 import json
 import math
 import sys
@@ -30,11 +29,6 @@ class Histogram:
         self.bins[k] += 1
         self.n += 1
         self.max = max(self.max, ms)
-
-    def merge(self, h):
-        self.bins = [a + b for a, b in zip(self.bins, h.bins)]
-        self.n += h.n
-        self.max = max(self.max, h.max)
 
     def quantile(self, q):
         if self.n == 0:
@@ -68,7 +62,10 @@ def python_loop(a, warmup_s, on_report):
         t0 = time.monotonic()
         predictor.predict(scene, gripper, top_k=1)
         t1 = time.monotonic() - t_start
-        interval.add(1000 * (time.monotonic() - t0))
+        ms = 1000 * (time.monotonic() - t0)
+        interval.add(ms)
+        if base is not None:  # from the first prediction after the baseline
+            after.add(ms)
         n += 1
         if base is None and t1 >= warmup_s:
             base = dict(xgrasp.process_usage(), n=n)
@@ -79,8 +76,6 @@ def python_loop(a, warmup_s, on_report):
                      p999_ms=interval.quantile(0.999), max_ms=interval.max, warm=base is not None)
             reports.append(r)
             on_report(r)
-            if base is not None:
-                after.merge(interval)
             interval = Histogram()
             next_report += a.report_s
             if t1 >= end_s:

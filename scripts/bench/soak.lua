@@ -19,11 +19,6 @@ local function add(h, ms)
   h.n = h.n + 1
   if ms > h.max then h.max = ms end
 end
-local function merge(into, h)
-  for k = 1, BINS do into[k] = into[k] + h[k] end
-  into.n = into.n + h.n
-  if h.max > into.max then into.max = h.max end
-end
 -- The q-quantile (the bin's geometric middle), the maximum for q = 1.
 local function quantile(h, q)
   if h.n == 0 then return 0 / 0 end
@@ -103,6 +98,7 @@ return function(argv)
     local t1 = xg.time.now()
     n = n + 1
     add(interval, 1000 * (t1 - t0))
+    if base then add(after, 1000 * (t1 - t0)) end  -- counted from the first prediction after the baseline
     local warm = t1 - t_start >= warmup_s
     if warm and not base then
       -- The warm-up just ended: the baseline the growth is measured from.
@@ -121,7 +117,6 @@ return function(argv)
       print(("%5d:%02d %9d %9.1f %7d %9.0f %8.2f %8.2f %8.2f %8.2f %8.2f%s"):format(m, math.floor(r.elapsed_s - 60 * m),
         n, rss, files, r.lua_kb, r.p50_ms, r.p90_ms, r.p99_ms, r.p999_ms, r.max_ms, base and "" or "  (warm-up)"))
       io.stdout:flush()
-      if base then merge(after, interval) end
       interval = histogram()
       t_report = t_report + opt.report_s
       if t1 >= t_end then break end
