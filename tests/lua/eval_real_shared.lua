@@ -13,12 +13,14 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 --   search (the default predictor)                                      28.6 % (6 of 21)
 --   (awp 4.8 %, analytic_pcl 14.3 %: no floor)
 -- and on 2026-12-25, with the height segmentation's levels raised by the support's measured
--- unevenness (core/search/search.h, height_levels): search 33.3 % (7 of 21), the rest unchanged.
+-- unevenness (core/search/search.h, height_levels): search 33.3 % (7 of 21), the rest unchanged;
+-- and later that day, with the surfaces between a camera's pixels closed
+-- (SceneFromCloudOptions::fill_surfaces): search 42.9 % (9 of 21), analytic_pcl 23.8 %.
 -- Each floor is the measured rate less a margin of 3 trials (14 points), at least 0. Raise them
 -- as the work on real frames lands (the goal: search >= 90 %, within 5 points of truth).
 local FLOORS = {
   truth = 0.62,
-  search = 0.19,
+  search = 0.28,
 }
 
 local dir = os.getenv("XGRASP_REAL_DIR")
