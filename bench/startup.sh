@@ -35,3 +35,5 @@ measure "xgrasp atlas --gripper wsg50 (cached)" "$xgrasp" atlas --gripper wsg50 
 measure "xgrasp predict --help" "$xgrasp" predict --help
 # Real work that needs every plugin: the scene network (LibTorch), a render, the pictures.
 measure "xgrasp predict --synthetic --gripper wsg50" "$xgrasp" predict --synthetic --gripper wsg50 --out "$T/p"
+# One saved frame (what a robot loop gives predict): LibTorch and the codecs, no render.
+measure "xgrasp predict --scene (saved) --gripper wsg50" "$xgrasp" predict --scene "$T/p/scene" --gripper wsg50 --out "$T/q"
