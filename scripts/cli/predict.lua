@@ -9,7 +9,7 @@ local opt = cli.parse({
   command = "predict",
   usage = "(--scene DIR | --rgb F --depth F --intrinsics F.json | --view rgb=F,depth=F,camera=F.json [--view ...]\n" ..
     "         | --cloud F.pcd | --mesh F --units U | --synthetic [--synthetic-seed S])\n" ..
-    "        [--workspace auto | --workspace-mm W,H [--centre-mm X,Y]] --gripper NAME|PATH\n" ..
+    "        [--workspace auto|square | --workspace-mm W,H [--centre-mm X,Y]] --gripper NAME|PATH\n" ..
     "        [--method search|awp] [--model DIR] [--top-k 5] --out DIR",
   summary = "Predicts grasps for one gripper. The default method, search, runs the scene network once\n" ..
     "(which pixels are object, which object they belong to, where grasps are likely) and then the\n" ..
@@ -17,9 +17,11 @@ local opt = cli.parse({
     "objects, with a safety clearance, and picks the most robust feasible action. --method awp runs\n" ..
     "the paper's Grasp Point Predictor + Angle-Width Predictor instead. Camera inputs are\n" ..
     "reprojected into the canonical top-down scene first; --mesh FILE (repeatable) puts your own\n" ..
-    "objects on a rendered table (--units mm|cm|m, --pose N, --mesh-seed S). The scene is 224 x 224 px at\n" ..
-    "1.5 mm/px unless --workspace auto fits it to the measured support region (a bin's floor) or\n" ..
-    "--workspace-mm W,H asks for a size (--method search only: awp needs the 224 px square); --view\n" ..
+    "objects on a rendered table (--units mm|cm|m, --pose N, --mesh-seed S). For camera input the scene\n" ..
+    "covers the measured support region at 1.5 mm/px (--workspace auto, the default: a table's seen\n" ..
+    "part, a bin's floor; the 224 px square where none can be fitted, with a warning); --workspace\n" ..
+    "square keeps the 224 x 224 px square, --workspace-mm W,H asks for a size (search only: awp needs\n" ..
+    "the 224 px square, and is its default); --view\n" ..
     "(repeatable) fuses several posed cameras into one scene. Writes grasp.json (feasible, point, angle,\n" ..
     "width, score, timings, top-k distinct candidates, the pose in the scene frame and, for RGB-D\n" ..
     "input, in the camera frame), overlay.png (the action's mask red and path blue | the prior or\n" ..
@@ -54,6 +56,10 @@ if opt.frames and (opt.scene or opt.depth or opt.rgb or opt.intrinsics or opt.ca
   cli.fail("predict", "--frames reads its frames itself: leave out --scene, --rgb, --depth, --intrinsics, --view, --cloud, --mesh and --synthetic")
 end
 if opt.save_scenes and not opt.frames then cli.fail("predict", "--save-scenes goes with --frames") end
+-- Camera input: the whole measured workspace for the search; awp's model takes the 224 px square.
+if opt.depth or opt.cloud or opt.view or opt.frames then
+  inputs.default_workspace(opt, method == "awp" and "square" or "auto")
+end
 
 local predictor = predictors.load(opt)
 local res_mm = predictor:mm_per_px()
@@ -62,7 +68,7 @@ local res_mm = predictor:mm_per_px()
 local function refusal(scene)
   if method == "awp" and (scene:width() ~= 224 or scene:height() ~= 224) then
     return ("--method awp needs a 224 x 224 px scene (its model's input), the workspace gives %d x %d px: " ..
-      "leave out --workspace and --workspace-mm, or use --method search"):format(scene:width(), scene:height())
+      "use --workspace square, or --method search"):format(scene:width(), scene:height())
   end
   if method == "truth" and #scene:objects() == 0 then
     return "--method truth needs a scene with ground-truth object masks"

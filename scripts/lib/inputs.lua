@@ -22,7 +22,7 @@ M.options = {
 -- (commands that take them add these: inputs.with(own, { workspace = true })).
 M.workspace_options = {
   { "view", arg = "rgb=F,depth=F,camera=F.json", help = "one camera of several (repeat it): its depth, camera JSON (with world_from_camera) and optional colour; the views are levelled each on its own floor and fused into one scene (the highest surface any camera measured)", multi = true },
-  { "workspace", arg = "auto", help = "fit the scene to the measured support region (the points within 10 mm of the floor, for a bin its floor inside the walls; with several views their union) instead of the 224 px square", choices = { "auto" } },
+  { "workspace", arg = "MODE", help = "auto: fit the scene to the measured support region (the points within 10 mm of the floor, for a bin its floor inside the walls; with several views their union), the default for camera input; square: the 224 px square centred where the camera's axis meets the floor (or on --centre-mm), the default for --method awp", choices = { "auto", "square" } },
   { "workspace-mm", arg = "W,H", help = "the scene covers W x H mm (x by y) at the scene resolution instead of the 224 px square" },
   { "centre-mm", arg = "X,Y", help = "world x, y of the scene centre in mm (default 0,0; not with --workspace auto)" },
 }
@@ -148,15 +148,38 @@ end
 -- options `v`; fails naming `command` for a bad or contradictory value.
 function M.workspace_fields(opt, command, v)
   if opt.workspace and opt.workspace_mm then
-    cli.fail(command, "give --workspace auto or --workspace-mm W,H, not both")
+    cli.fail(command, ("give --workspace %s or --workspace-mm W,H, not both"):format(opt.workspace))
   end
-  if opt.workspace and opt.centre_mm then
+  if opt.workspace == "auto" and opt.centre_mm then
     cli.fail(command, "--workspace auto centres the scene on the support region: leave out --centre-mm")
   end
-  v.workspace = opt.workspace
+  if opt.workspace == "auto" then v.workspace = "auto" end
   if opt.workspace_mm then v.workspace_mm = { M.pair(opt.workspace_mm, "--workspace-mm", command, true) } end
   if opt.centre_mm then v.centre_mm = { M.pair(opt.centre_mm, "--centre-mm", command, false) } end
   return v
+end
+
+-- Camera input without --workspace, --workspace-mm or --centre-mm gets `mode` ("auto" or
+-- "square"); opt.workspace_default then says it was not asked for, so that a frame whose support
+-- region cannot be fitted falls back to the square with a warning instead of an error.
+function M.default_workspace(opt, mode)
+  if opt.workspace or opt.workspace_mm or opt.centre_mm then return end
+  opt.workspace, opt.workspace_default = mode, true
+end
+
+-- fn(v) for a scene; when the workspace is auto by default and cannot be fitted, the square
+-- instead, with a warning naming `file`.
+local function with_workspace_fallback(opt, command, file, fn, v, ...)
+  if not (opt.workspace_default and v.workspace == "auto") then return M.naming(file, fn, v, ...) end
+  local r = table.pack(pcall(fn, v, ...))
+  if r[1] then return table.unpack(r, 2, r.n) end
+  local message = tostring(r[2])
+  if not message:find("workspace auto", 1, true) then return M.naming(file, fn, v, ...) end
+  io.stderr:write(("xgrasp %s: warning: %s: the workspace could not be fitted to the support (%s): " ..
+    "the %d px square instead (--workspace square says so; --workspace-mm W,H sets a size)\n"):format(
+    command, file ~= "" and file or "the views", message:gsub("^.-workspace auto: ", ""), v.size_px or 224))
+  v.workspace = nil
+  return M.naming(file, fn, v, ...)
 end
 
 -- The canonical scene from whichever input `opt` names (exactly one), reprojected at `view`
@@ -169,7 +192,7 @@ function M.scene(opt, command, view)
   if sources ~= 1 then
     cli.fail(command, "give exactly one input: --scene, --depth (with --intrinsics), --view (repeatable), --cloud, --mesh or --synthetic")
   end
-  local workspace = opt.workspace or opt.workspace_mm or opt.centre_mm
+  local workspace = (opt.workspace and not opt.workspace_default) or opt.workspace_mm or opt.centre_mm
   if workspace and not (opt.depth or opt.cloud or #views > 0) then
     cli.fail(command, "--workspace, --workspace-mm and --centre-mm apply to camera inputs (--depth, --view, --cloud)")
   end
@@ -177,7 +200,7 @@ function M.scene(opt, command, view)
     if opt.rgb or camera_file then cli.fail(command, "--rgb and --intrinsics go with --depth; a --view names its own files") end
     local v = M.workspace_fields(opt, command, { size_px = view.size_px, res_mm = view.res_mm })
     for k, f in ipairs(views) do v[k] = f end
-    return M.naming("", xg.scene.from_views, v)  -- its errors name the view and file
+    return with_workspace_fallback(opt, command, "", xg.scene.from_views, v)  -- its errors name the view and file
   end
   if opt.mesh then return M.mesh_scene(opt, command, view) end
   if opt.synthetic then
@@ -190,10 +213,10 @@ function M.scene(opt, command, view)
   local v = M.workspace_fields(opt, command, { size_px = view.size_px, res_mm = view.res_mm })
   if opt.depth then
     v.rgb, v.depth, v.camera = opt.rgb, opt.depth, camera_file
-    return M.naming(opt.depth, xg.scene.from_rgbd, v)
+    return with_workspace_fallback(opt, command, opt.depth, xg.scene.from_rgbd, v)
   end
   local cloud = xg.cloud.load(opt.cloud)
-  return M.naming(opt.cloud, cloud.to_scene, cloud, v)
+  return with_workspace_fallback(opt, command, opt.cloud, function(o) return cloud:to_scene(o) end, v)
 end
 
 -- fn(...); on an error, its message (prefixed by `file` when it does not name it: the plane fit

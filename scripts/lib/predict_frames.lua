@@ -47,6 +47,15 @@ function M.scene(dir, name, view)
   local v = {}
   for k, x in pairs(view) do v[k] = x end
   v.rgb, v.depth, v.camera, v.name = f.rgb, f.depth, f.camera, name
+  local fallback = v.fallback_square
+  v.fallback_square = nil
+  local ok, scene = pcall(xg.scene.from_rgbd, v)
+  if ok then return scene end
+  -- The workspace auto by default, and this frame's support region cannot be fitted: the square.
+  if not (fallback and tostring(scene):find("workspace auto", 1, true)) then error(scene, 0) end
+  io.stderr:write(("xgrasp predict: warning: frame '%s': the workspace could not be fitted to the support: " ..
+    "the %d px square instead\n"):format(name, v.size_px or 224))
+  v.workspace = nil
   return xg.scene.from_rgbd(v)
 end
 
@@ -91,6 +100,7 @@ end
 function M.run(ctx)
   local opt, t_start = ctx.opt, ctx.t_start or xg.time.now()
   local view = inputs.workspace_fields(opt, "predict", { size_px = 224, res_mm = ctx.res_mm })
+  view.fallback_square = opt.workspace_default and view.workspace == "auto" or nil
   local gripper = ctx.load_gripper()
   local next_frame, total = frames_of(opt.frames)
   xg.fs.mkdir(opt.out)

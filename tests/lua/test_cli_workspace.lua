@@ -135,6 +135,38 @@ H.expect(#g.views == 2 and g.views[1].depth == depth1 and g.views[2].camera == c
 sj = xg.json.read(W .. "/fused/scene/scene.json")
 H.expect(sj.workspace.views == 2 and #sj.workspace.view_levelling == 2, xg.json.encode(sj.workspace))
 
+-- Camera input without a workspace option: the search's scene is the auto workspace (the floor,
+-- 200 x 133 px), awp's the 224 px square, and --workspace square asks for the square.
+H.expect_run(0, "grasp", "predict", "--depth", depth1, "--camera", camera1, "--gripper", "wsg50", "--out", W .. "/default")
+g = xg.json.read(W .. "/default/grasp.json")
+H.expect(g.workspace.method == "auto" and g.workspace.width_px == ws.width_px and g.workspace.height_px == ws.height_px,
+  xg.json.encode(g.workspace))
+H.expect_run(0, "grasp", "predict", "--depth", depth1, "--camera", camera1, "--gripper", "wsg50", "--method", "awp",
+  "--out", W .. "/default-awp")
+g = xg.json.read(W .. "/default-awp/grasp.json")
+H.expect(g.workspace.method == "grid" and g.workspace.width_px == 224 and g.workspace.height_px == 224,
+  xg.json.encode(g.workspace))
+H.expect_run(0, "grasp", "predict", "--depth", depth1, "--camera", camera1, "--gripper", "wsg50", "--workspace", "square",
+  "--centre-mm", "10,-5", "--out", W .. "/square")
+g = xg.json.read(W .. "/square/grasp.json")
+H.expect(g.workspace.method == "grid" and g.workspace.width_px == 224 and g.workspace.centre_mm[1] == 10,
+  xg.json.encode(g.workspace))
+-- A pose 0.4 m too high: nothing lies within 10 mm of its floor, so no workspace can be fitted.
+-- By default that is the 224 px square with a warning; asked for, an error.
+local high = {}
+for k, x in ipairs(look_at({ 0.28, -0.02, 0.55 }, { 0.01, 0, 0 })) do high[k] = x end
+high[12] = high[12] + 0.4
+local camera_high = W .. "/high-camera.json"
+xg.json.write(camera_high, { fx = K.fx, fy = K.fy, cx = K.cx, cy = K.cy, width = K.width, height = K.height,
+  depth_scale = 0.0001, world_from_camera = high })
+local code, _, err = H.run("predict", "--depth", depth1, "--camera", camera_high, "--gripper", "wsg50", "--out", W .. "/high")
+H.expect(code == 0 or code == 3, ("predict on a frame without a support region: exit %s\n%s"):format(tostring(code), err))
+H.expect(err:find("the workspace could not be fitted to the support", 1, true) and err:find("224 px square", 1, true), err)
+g = xg.json.read(W .. "/high/grasp.json")
+H.expect(g.workspace.method == "grid" and g.workspace.width_px == 224, xg.json.encode(g.workspace))
+H.expect_run(1, "workspace auto: no support region", "predict", "--depth", depth1, "--camera", camera_high,
+  "--workspace", "auto", "--gripper", "wsg50", "--out", W .. "/high-asked")
+
 -- Errors: one message each, naming the problem.
 H.expect_run(1, "views without world_from_camera cannot be fused", "predict",
   "--view", "depth=" .. depth1 .. ",camera=" .. camera1, "--view", "depth=" .. depth3 .. ",camera=" .. camera3,
