@@ -72,8 +72,8 @@ TEST(Completions, ModulesFunctionsAndGlobals) {
   EXPECT_EQ(completions(L, "xg.ima"), Names{"xg.image."});
   EXPECT_EQ(completions(L, "xg.image"), Names{"xg.image."});
   EXPECT_EQ(completions(L, "xg.image.lo"), Names{"xg.image.load"});
-  EXPECT_EQ(completions(L, "xg.fs."),
-            (Names{"xg.fs.exists", "xg.fs.list", "xg.fs.mkdir", "xg.fs.safe_name"}));
+  EXPECT_EQ(completions(L, "xg.fs."), (Names{"xg.fs.defer_sync", "xg.fs.exists", "xg.fs.list",
+                                             "xg.fs.mkdir", "xg.fs.safe_name", "xg.fs.sync"}));
   Names vi = completions(L, "xg.vi");
   EXPECT_TRUE(has(vi, "xg.viz.")) << joined(vi);
 
