@@ -1,1 +1,1 @@
-list(APPEND XG_CORE_SOURCES search/search.cpp)
+list(APPEND XG_CORE_SOURCES search/search.cpp search/hold.cpp)

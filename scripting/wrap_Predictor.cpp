@@ -73,6 +73,21 @@ void push_grasp_fields(lua_State* L, const PredictedGrasp& g, const Atlas& atlas
   set_number(L, "width_mm", atlas.width_m(g.width_index) * 1000);
   set_number(L, "score", g.score);
   set_number(L, "robustness", g.robustness);
+  if (g.hold >= 0) {
+    set_number(L, "hold", g.hold);
+    const HoldFeatures& h = g.hold_features;
+    lua_createtable(L, 0, 7);
+    set_int(L, "contacts", h.contacts);
+    set_int(L, "nested", h.nested);
+    set_number(L, "cone", h.cone);
+    lua_pushboolean(L, h.force_closure);
+    lua_setfield(L, -2, "force_closure");
+    set_number(L, "pad_mm", h.pad_m * 1000);
+    set_number(L, "depth_mm", h.depth_m * 1000);
+    set_number(L, "offset_mm", h.offset_m * 1000);
+    set_number(L, "torque_nm", h.torque_nm);
+    lua_setfield(L, -2, "hold_features");
+  }
   set_number(L, "quality", g.quality);
   set_number(L, "prior", g.prior);
   set_int(L, "point_feasible", g.point_feasible);
@@ -98,6 +113,8 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     s.angle_window = opt_field_int(L, idx, "angle_window", s.angle_window);
     s.width_window = opt_field_int(L, idx, "width_window", s.width_window);
     s.point_window = opt_field_int(L, idx, "point_window", s.point_window);
+    s.hold_weight = opt_field_number(L, idx, "hold_weight", s.hold_weight);
+    s.hold_candidates = opt_field_int(L, idx, "hold_candidates", s.hold_candidates);
     s.min_distance_px = opt_field_number(L, idx, "min_distance_px", s.min_distance_px);
     s.min_angle_deg = opt_field_number(L, idx, "min_angle_deg", s.min_angle_deg);
     s.threads = opt_field_int(L, idx, "threads", s.threads);
@@ -357,7 +374,8 @@ const Function predictor_methods[] = {
      "fallback_no_clearance = true, holes_are_unseen = false, geometry_check = true, "
      "min_agreement = 0.75, "
      "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
-     "geometry_min_pixels = 30, support_quantile = 0.9, threads = 0}]) -> "
+     "geometry_min_pixels = 30, support_quantile = 0.9, hold_weight = 1, hold_candidates = 8, "
+     "threads = 0}]) -> "
      "grasp, heatmap, labels\n"
      "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "
      "resolution comes from the cache). search and truth run the decision rule with the "
@@ -377,13 +395,21 @@ const Function predictor_methods[] = {
      "searches on the height segmentation instead (segment_height_mm, split at steps over "
      "step_mm, components of geometry_min_pixels or more) and multiplies the scores by the "
      "agreement; both heights rise with the support's own unevenness (the support_quantile of "
-     "the heights of the measured pixels clear of objects, plus 2 mm; 0: fixed heights). For awp "
+     "the heights of the measured pixels clear of objects, plus 2 mm; 0: fixed heights). "
+     "Each point's hold_candidates best actions are ranked by score x hold^hold_weight (0: score "
+     "alone) "
+     "(friction cone, force closure, pad length, pressed depth, gravity torque: "
+     "core/search/hold.h). For awp "
      "the options are those of "
      "model:predict (points, heat_blur_px, rank, width_margin, pick, angle_window). grasp = "
      "{method, feasible, "
      "gripper, "
      "point_px = {u, v}, angle_index, angle_deg, width_index, width_mm, score, robustness, "
-     "quality, prior, point_feasible, target, pose_world = {position_m, approach, closing, "
+     "quality, prior, point_feasible, target, hold (search: the hold score, [0, 1]) and "
+     "hold_features = {contacts, nested (fingers in a concave corner), cone (worst tan(angle to "
+     "the inward normal) / mu), force_closure, "
+     "pad_mm, depth_mm, offset_mm, torque_nm}, pose_world = "
+     "{position_m, approach, closing, "
      "orientation_xyzw} (the table frame; docs/guide-your-camera.md), pose_camera (with a camera), "
      "candidates = {top_k distinct grasps, best first}, instances (their count), points_checked, "
      "feasible_points, clearance_dropped, agreement and geometry_fallback (search; with the "

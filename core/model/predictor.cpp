@@ -77,7 +77,15 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
     instances = instances.clone();
     instances.setTo(0, unseen);
   }
-  const SearchResult s = search_grasps(*rule, instances, prior, so, maybe_object, unseen, holes);
+  // The hold score's inputs (core/search/hold.h): ranked by with search.hold_weight, reported
+  // always.
+  const HoldGeometry hold_geometry(atlas);
+  const cv::Mat hold_height =
+      scene.height.type() == CV_32F && scene.height.size() == instances.size() ? scene.height
+                                                                               : cv::Mat();
+  const HoldScene hold_scene(instances, hold_height);
+  const SearchResult s = search_grasps(*rule, instances, prior, so, maybe_object, unseen, holes,
+                                       HoldInput{&hold_geometry, &hold_scene});
   PredictorResult r;
   r.method = method;
   r.feasible = s.feasible;
@@ -93,6 +101,9 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
     p.quality = g.quality;
     p.prior = g.prior;
     p.point_feasible = g.point_feasible;
+    p.hold = g.hold;
+    p.hold_features =
+        hold_scene.features(hold_geometry, g.u, g.v, g.target, g.angle_index, g.width_index);
     if (fallback) p.score = float(p.score * agreement);  // the confidence says so
     r.grasps.push_back(p);
   }

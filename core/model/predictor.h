@@ -82,6 +82,8 @@ struct PredictedGrasp {
   uint16_t target = 0;
   float robustness = 0, quality = 0, prior = 0;
   int point_feasible = 0;
+  float hold = -1;  // search: the hold score (core/search/hold.h), [0, 1]; -1: none (awp)
+  HoldFeatures hold_features;  // search: what the hold score is made of (contacts 0: none)
 };
 
 struct PredictorResult {

@@ -337,6 +337,7 @@ namespace {
 
 // Whether a ranks before b (the header's order).
 bool better(const SearchGrasp& a, const SearchGrasp& b) {
+  if (a.rank != b.rank) return a.rank > b.rank;
   if (a.score != b.score) return a.score > b.score;
   if (a.point_feasible != b.point_feasible) return a.point_feasible > b.point_feasible;
   if (a.prior != b.prior) return a.prior > b.prior;
@@ -386,9 +387,9 @@ void check_mask(const cv::Mat& m, const char* fn, const char* name, const cv::Si
 }
 
 // One pass of the search; `clearance` false: the no-clearance pass (holes are then free for R1).
-SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
-                         const SearchOptions& o, const cv::Mat& occupancy, const cv::Mat& obstacles,
-                         const cv::Mat& holes, bool clearance) {
+SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv::Mat& instances,
+                         const cv::Mat& prior, const SearchOptions& o, const cv::Mat& occupancy,
+                         const cv::Mat& obstacles, const cv::Mat& holes, bool clearance) {
   const char* fn = "search_grasps";
   if (instances.empty() || instances.type() != CV_16U)
     fail(fn, ": instances must be a non-empty CV_16U image");
@@ -408,6 +409,9 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
   if (o.point_window < 0 || o.point_window > 4)
     fail(fn, ": point_window must be in [0, 4], got ", o.point_window);
   if (o.threads < 0) fail(fn, ": threads must be >= 0, got ", o.threads);
+  if (!(o.hold_weight >= 0 && o.hold_weight <= 10))
+    fail(fn, ": hold_weight must be in [0, 10], got ", o.hold_weight);
+  if (o.hold_candidates < 1) fail(fn, ": hold_candidates must be >= 1, got ", o.hold_candidates);
   if (!(o.min_distance_px >= 0) || !(o.min_angle_deg >= 0))
     fail(fn, ": min_distance_px and min_angle_deg must be >= 0");
   // action_robustness checks the windows; fail early, before any work.
@@ -557,7 +561,9 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
   std::vector<SearchGrasp> pool;
   std::vector<uint64_t> order;
   std::vector<int> neighbours;
-  std::vector<float> score;
+  std::vector<float> score, plain, hold_of;
+  std::vector<int> ranked;
+  const bool hold_on = o.hold_weight > 0 && hold.geometry && hold.scene;
   const int per_point = std::min(o.top_k, 4);
   for (size_t k = 0; k < points.size(); ++k) {
     const ActionSet& f = sets[k];
@@ -589,6 +595,36 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
         }
       }
     }
+    // The hold score of the point's best-scored actions, and the ranking by score x hold.
+    hold_of.clear();
+    plain = score;
+    if (hold_on) {
+      hold_of.assign(score.size(), -1.0f);
+      ranked.clear();
+      for (int i = 0; i < kNumAngles; ++i)
+        for (int j = 0; j < kNumWidths; ++j)
+          if (f.test(i, j)) ranked.push_back(i * kNumWidths + j);
+      const size_t m = std::min(ranked.size(), size_t(o.hold_candidates));
+      std::partial_sort(ranked.begin(), ranked.begin() + long(m), ranked.end(), [&](int a, int b) {
+        if (score[size_t(a)] != score[size_t(b)]) return score[size_t(a)] > score[size_t(b)];
+        if (a % kNumWidths != b % kNumWidths) return a % kNumWidths < b % kNumWidths;
+        return a < b;
+      });
+      for (size_t q = 0; q < m; ++q) {
+        const int a = ranked[q];
+        hold_of[size_t(a)] = float(hold.scene
+                                       ->features(*hold.geometry, points[k].u, points[k].v,
+                                                  points[k].target, a / kNumWidths, a % kNumWidths)
+                                       .score);
+      }
+      // Unscored actions rank after every scored one (they were below them by score already).
+      constexpr float kFloor = 1e-3f;
+      for (const int a : ranked)
+        score[size_t(a)] *=
+            hold_of[size_t(a)] >= 0
+                ? float(std::pow(std::max(hold_of[size_t(a)], kFloor), o.hold_weight))
+                : float(std::pow(kFloor, 2 * o.hold_weight));
+    }
     order.clear();
     for (int i = 0; i < kNumAngles; ++i)
       for (int j = 0; j < kNumWidths; ++j) {
@@ -612,7 +648,9 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
       g.quality = q[a];
       g.prior = candidates[k].prior;
       g.point_feasible = n;
-      g.score = score[a];
+      g.score = plain[a];
+      g.rank = score[a];
+      if (!hold_of.empty()) g.hold = hold_of[a];
       bool ok = true;
       for (const auto& h : kept) ok = ok && distinct(g, h, o);
       if (ok) kept.push_back(g);
@@ -627,6 +665,13 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
     if (ok) result.grasps.push_back(g);
     if (int(result.grasps.size()) >= o.top_k) break;
   }
+  // Report the hold score of what is returned, ranked by it or not.
+  if (hold.geometry && hold.scene)
+    for (auto& g : result.grasps)
+      if (g.hold < 0)
+        g.hold = float(
+            hold.scene->features(*hold.geometry, g.u, g.v, g.target, g.angle_index, g.width_index)
+                .score);
   result.feasible = !result.grasps.empty();
   return result;
 }
@@ -635,8 +680,8 @@ SearchResult search_once(const RuleAtlas& rule, const cv::Mat& instances, const 
 
 SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
                            const SearchOptions& o, const cv::Mat& occupancy,
-                           const cv::Mat& obstacles, const cv::Mat& holes) {
-  SearchResult r = search_once(rule, instances, prior, o, occupancy, obstacles, holes, true);
+                           const cv::Mat& obstacles, const cv::Mat& holes, const HoldInput& hold) {
+  SearchResult r = search_once(rule, hold, instances, prior, o, occupancy, obstacles, holes, true);
   const bool clearance = o.grow_px > 0 || o.shrink_px > 0 ||
                          (!occupancy.empty() && o.collision_threshold < 1) ||
                          (!holes.empty() && cv::countNonZero(holes) > 0);
@@ -646,7 +691,7 @@ SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, cons
   bare.grow_px = bare.shrink_px = 0;
   bare.collision_threshold = 1;
   SearchResult again =
-      search_once(rule, instances, prior, bare, occupancy, obstacles, holes, false);
+      search_once(rule, hold, instances, prior, bare, occupancy, obstacles, holes, false);
   again.points_checked += r.points_checked;
   again.clearance_dropped = true;
   return again;

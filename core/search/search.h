@@ -18,9 +18,10 @@
 // candidate points point_window grid steps around it: a grasp in the middle of a run of feasible
 // angles, widths and points survives what the clearance does not cover. Ties: more feasible
 // actions at the point, then the higher prior, then the smaller width (the quality rule's
-// preference). R1 can also keep clear of what only might be object (collision_threshold on the
-// occupancy map), and before "none" the search falls back to every candidate, then to no
-// clearance (fallback_all_points, fallback_no_clearance).
+// preference). With a HoldInput, each point's best actions are ranked by the score times their
+// hold score (SearchOptions::hold_weight, core/search/hold.h). R1 can also keep clear of what only
+// might be object (collision_threshold on the occupancy map), and before "none" the search falls
+// back to every candidate, then to no clearance (fallback_all_points, fallback_no_clearance).
 //
 // Unseen space (thick unmeasured regions open to the canvas edge, split_unmeasured, and
 // everything off the canvas) is an obstacle for R1 and never a target for R2/R3, in every pass;
@@ -31,6 +32,7 @@
 #include <vector>
 
 #include "core/label/rule.h"
+#include "core/search/hold.h"
 
 namespace xg {
 
@@ -169,6 +171,21 @@ struct SearchOptions {
   // gets one) exceeds this, grown by grow_px too: what might be object is kept clear of, while
   // R2/R3 still need what surely is. >= 1, or no map: R1 against the instances alone.
   double collision_threshold = 0.1;
+  // Rank each point's feasible actions by score x hold^hold_weight (core/search/hold.h: friction
+  // cone, force closure, pad length, pressed depth, gravity torque) instead of the score alone,
+  // when search_grasps gets a HoldInput (the predictor always gives one); 0: the score alone.
+  // Only the hold_candidates best-scored actions of each point get a hold score (the others rank
+  // after them). 1 was chosen on validation seeds: physics 92.3 -> 93.0 % over 3780 paired
+  // trials, the rule's camera view 95.4 -> 97.4 % (docs/results/table2/hold.md).
+  double hold_weight = 1;
+  int hold_candidates = 8;
+};
+
+// What the hold score needs (both set, or the score is not computed): the gripper's finger
+// geometry and the scene's labels and heights (the labels search_grasps gets).
+struct HoldInput {
+  const HoldGeometry* geometry = nullptr;
+  const HoldScene* scene = nullptr;
 };
 
 struct SearchGrasp {
@@ -179,7 +196,11 @@ struct SearchGrasp {
   float quality = 0;       // q of the action among the point's feasible set (core/label/rule.h)
   float prior = 0;         // the scene network's grasp-point prior at the point, [0, 1]
   int point_feasible = 0;  // feasible actions at the point, with clearance
-  float score = 0;         // what grasps are ranked by: robustness (ties as the header says)
+  float score = 0;         // the robustness score (the window share averaged over the points)
+  float hold = -1;         // the action's hold score, [0, 1] (-1: no HoldInput given)
+  // What grasps are ranked by (ties as the header says): score, times hold^hold_weight with
+  // SearchOptions::hold_weight (score stays the robustness, which the calibration maps).
+  float rank = 0;
 };
 
 struct SearchResult {
@@ -207,7 +228,8 @@ struct SearchResult {
 // Throws xg::Error for bad options or image types, naming the value.
 SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
                            const SearchOptions& options = {}, const cv::Mat& occupancy = {},
-                           const cv::Mat& obstacles = {}, const cv::Mat& holes = {});
+                           const cv::Mat& obstacles = {}, const cv::Mat& holes = {},
+                           const HoldInput& hold = {});
 
 // The unmeasured pixels of a scene (`valid` CV_8U, 0 = unmeasured) split in two, both CV_8U 255.
 // `unseen`: the unmeasured regions at least 2 thin_px + 1 pixels thick that reach the canvas edge

@@ -157,6 +157,7 @@ return function(argv)
           elseif grasp then
             rec.grasp = { point_px = grasp.point_px, angle_index = grasp.angle_index, width_index = grasp.width_index }
             rec.grasp.feasible_actions = grasp.feasible_actions
+            rec.grasp.hold, rec.grasp.hold_features = grasp.hold, grasp.hold_features
             rec.ms = grasp.ms
             jobs[#jobs + 1] = { world = w.world, gripper = g.gripper, grasp = rec.grasp, rec = rec }
           else

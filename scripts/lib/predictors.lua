@@ -14,7 +14,7 @@ M.default_model = { search = "assets/models/scene", awp = "assets/models/default
 
 -- The settings of the search predictor (chosen on validation seeds 9000+, docs/search.md).
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
-  width_window = 2, point_window = 1, collision_threshold = 0.1 }
+  width_window = 2, point_window = 1, collision_threshold = 0.1, hold_weight = 1 }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
 M.awp_defaults = { width_margin = 1, pick = "window", angle_window = 1, points = 4, rank = "distance", heat_blur_px = 2 }
 
@@ -82,6 +82,7 @@ function M.options(opt, extra)
     o.width_window = opt.width_window or o.width_window
     o.collision_threshold = opt.collision_threshold or o.collision_threshold
     o.point_window = opt.point_window or o.point_window
+    o.hold_weight = opt.hold_weight or o.hold_weight
     o.fallback_all_points = not opt.no_fallback
     o.fallback_no_clearance = not opt.no_fallback
     o.fallback_in_batches = not opt.fallback_at_once

@@ -283,9 +283,11 @@ TEST(Predictor, WhenTheLearnedObjectsDisagreeWithTheHeightsTheGeometryWins) {
     for (const auto& g : r.grasps) n += g.target == 8;
     return n;
   };
-  // Unchecked, the search believes the network and grasps the phantom.
+  // Unchecked, the search believes the network and grasps the phantom. (By the score alone: the
+  // hold score reads the heights too and ranks the phantom's grasps, 0 mm deep, after the rest.)
   PredictorOptions off = many();
   off.geometry_check = false;
+  off.search.hold_weight = 0;
   const PredictorResult believed = search_predictor()->predict(f.scene, wrong, jaw_atlas(), off);
   ASSERT_TRUE(believed.feasible);
   EXPECT_GT(on_phantom(believed), 0);
@@ -333,6 +335,7 @@ TEST(Predictor, WhenTheLearnedObjectsDisagreeWithTheHeightsTheGeometryWins) {
   // With min_agreement 0 it never falls back, but still reports the agreement.
   PredictorOptions never = many();
   never.min_agreement = 0;
+  never.search.hold_weight = 0;
   const PredictorResult kept = search_predictor()->predict(f.scene, wrong, jaw_atlas(), never);
   EXPECT_FALSE(kept.geometry_fallback);
   EXPECT_DOUBLE_EQ(kept.agreement, expect.agreement);
