@@ -374,7 +374,7 @@ const Function predictor_methods[] = {
      "fallback_no_clearance = true, holes_are_unseen = false, geometry_check = true, "
      "min_agreement = 0.75, "
      "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
-     "geometry_min_pixels = 30, support_quantile = 0.9, hold_weight = 1, hold_candidates = 8, "
+     "geometry_min_pixels = 30, support_quantile = 0.9, hold_weight = 0, hold_candidates = 8, "
      "threads = 0}]) -> "
      "grasp, heatmap, labels\n"
      "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "

@@ -175,9 +175,10 @@ struct SearchOptions {
   // cone, force closure, pad length, pressed depth, gravity torque) instead of the score alone,
   // when search_grasps gets a HoldInput (the predictor always gives one); 0: the score alone.
   // Only the hold_candidates best-scored actions of each point get a hold score (the others rank
-  // after them). 1 was chosen on validation seeds: physics 92.3 -> 93.0 % over 3780 paired
-  // trials, the rule's camera view 95.4 -> 97.4 % (docs/results/table2/hold.md).
-  double hold_weight = 1;
+  // after them). Off by default: with 1, on validation renders the physics rises 92.3 -> 93.0 %
+  // over 3780 paired trials and the rule's camera view 95.4 -> 97.4 %, but on the real frames of
+  // ../shared/real the search falls from 42.9 to 23.8 % (docs/results/table2/hold.md).
+  double hold_weight = 0;
   int hold_candidates = 8;
 };
 

@@ -14,7 +14,7 @@ M.default_model = { search = "assets/models/scene", awp = "assets/models/default
 
 -- The settings of the search predictor (chosen on validation seeds 9000+, docs/search.md).
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
-  width_window = 2, point_window = 1, collision_threshold = 0.1, hold_weight = 1 }
+  width_window = 2, point_window = 1, collision_threshold = 0.1, hold_weight = 0 }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
 M.awp_defaults = { width_margin = 1, pick = "window", angle_window = 1, points = 4, rank = "distance", heat_blur_px = 2 }
 
@@ -32,6 +32,7 @@ function M.with(options)
     { "max-points", arg = "N", help = "search: candidates checked, highest prior first (0: all)", default = s.max_points, type = "integer", min = 0, max = 100000 },
     { "point-window", arg = "STEPS", help = "search: score averaged over the candidate grid points this many steps around (0: the point alone)", default = s.point_window, type = "integer", min = 0, max = 4 },
     { "collision-threshold", arg = "P", help = "search: R1 also against pixels whose predicted occupancy exceeds P (1: off; the instances are occupancy > 0.5)", default = s.collision_threshold, type = "number", min = 0, max = 1 },
+    { "hold-weight", arg = "W", help = "search: rank each point's best actions by score x hold^W, the hold score from the friction cone, force closure, pad contact and the weight's torque (0: the score alone; docs/results/table2/hold.md)", default = s.hold_weight, type = "number", min = 0, max = 4 },
     { "holes-are-unseen", help = "search: every pixel without a height measurement is unseen space (an obstacle in every pass, never a target); by default only unmeasured regions that reach the canvas edge are, and smaller holes are kept clear of but may be crossed in the no-clearance fallback", flag = true },
     { "min-agreement", arg = "A", help = "search: below this agreement (IoU) of the scene network's objects with the measured heights, search the height segmentation instead (1: always; 0: never)", type = "number", min = 0, max = 1 },
     { "support-quantile", arg = "Q", help = "search, height segmentation: the segmentation height rises to this quantile of the support's measured heights + 2 mm (0: fixed heights)", type = "number", min = 0, max = 1 },
