@@ -50,7 +50,9 @@ json read_meta(const std::string& dir, const char* who) {
   } catch (const json::exception& e) {
     fail(who, ": '", path, "' is not valid JSON: ", e.what());
   }
-  if (!j.is_object() || j.value("format", "") != "xgrasp-model")
+  // The format is checked by type first: json::value throws its own error for a non-string.
+  if (!j.is_object() || !j.contains("format") || !j["format"].is_string() ||
+      j["format"].get<std::string>() != "xgrasp-model")
     fail(who, ": '", path, "' is not an xgrasp model");
   return j;
 }
