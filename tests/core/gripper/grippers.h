@@ -2,7 +2,9 @@
 // Grippers built in code for core tests (the shipped spec files are tested in scripting/).
 #include <Eigen/Geometry>
 
+#include "core/gripper/atlas.h"
 #include "core/gripper/spec.h"
+#include "core/gripper/spec_gripper.h"
 #include "core/gripper/urdf_gripper.h"
 #include "tests/test_util.h"
 
@@ -50,6 +52,12 @@ inline GripperSpec parallel_jaw(double w_min = 0, double w_max = 80, double acro
     s.fingers.push_back(f);
   }
   return s;
+}
+
+// The 6-84 mm parallel jaw with 20 mm pads, its atlas computed once per test process.
+inline const Atlas& jaw_atlas() {
+  static const Atlas a = Atlas::compute(SpecGripper(parallel_jaw(6, 84)));
+  return a;
 }
 
 // Asymmetric three-finger gripper with one rotary finger (tests every law and the angle sense).

@@ -69,11 +69,6 @@ ActionSet reference_rule(const Atlas& a, const Labels& l, int u, int v, uint16_t
   return out;
 }
 
-const Atlas& jaw_atlas() {  // 6-84 mm parallel jaw, 20 mm pads
-  static const Atlas a = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
-  return a;
-}
-
 }  // namespace
 
 TEST(Rule, QualityRanksDistinctWidthsSmallestFirst) {
@@ -117,7 +112,7 @@ TEST(Rule, ObjectPlanesFetchMatchesTheLabels) {
 
 TEST(Rule, CentredParallelGraspOnABox) {
   // A 30 mm (20 px) wide, 60 mm tall box, grasped at its centre.
-  const Atlas& a = jaw_atlas();
+  const Atlas& a = test::jaw_atlas();
   RuleAtlas rule(a);
   Labels l(224, 224);
   l.box(1, 102, 92, 121, 131);  // 20 x 40 px
@@ -147,7 +142,7 @@ TEST(Rule, CentredParallelGraspOnABox) {
 }
 
 TEST(Rule, OffCentreGraspFailsStability) {
-  const Atlas& a = jaw_atlas();
+  const Atlas& a = test::jaw_atlas();
   RuleAtlas rule(a);
   Labels l(224, 224);
   l.box(1, 102, 92, 121, 131);
@@ -160,7 +155,7 @@ TEST(Rule, OffCentreGraspFailsStability) {
 TEST(Rule, OneFingerTouchIsNotAGrasp) {
   // A tall wall to the right: at θ = 0 only the right finger's path reaches it. A 3-finger
   // gripper with two fingers on one side makes R3 pass while R2 must fail.
-  const Atlas& a = jaw_atlas();
+  const Atlas& a = test::jaw_atlas();
   RuleAtlas rule(a);
   Labels l(224, 224);
   l.box(1, 130, 0, 200, 223);
@@ -198,7 +193,7 @@ TEST(Rule, FastRuleEqualsTheReferenceOnRandomScenes) {
 }
 
 TEST(Rule, TooLittlePaddingIsAnError) {
-  RuleAtlas rule(jaw_atlas());
+  RuleAtlas rule(test::jaw_atlas());
   Labels l(50, 50);
   l.box(1, 10, 10, 20, 20);
   ObjectPlanes planes(l.data.data(), l.rows, l.cols, 3);

@@ -1,7 +1,7 @@
 #pragma once
-// Shared by the predictor tests: a parallel jaw's atlas and a search predictor whose scene
-// network has seeded random weights (the tests hand predict() the analysis they want, or force
-// the height segmentation with min_agreement = 1).
+// Shared by the predictor tests: a search predictor whose scene network has seeded random weights
+// (the tests hand predict() the analysis they want, or force the height segmentation with
+// min_agreement = 1); the parallel jaw's atlas is test::jaw_atlas (tests/core/gripper/grippers.h).
 #include <memory>
 
 #include "core/gripper/atlas.h"
@@ -10,11 +10,6 @@
 #include "tests/core/gripper/grippers.h"
 
 namespace xg::test {
-
-inline const Atlas& jaw_atlas() {  // 6-84 mm parallel jaw, 20 mm pads
-  static const Atlas a = Atlas::compute(SpecGripper(parallel_jaw(6, 84)));
-  return a;
-}
 
 inline std::shared_ptr<Predictor> search_predictor() {
   SceneNetMeta meta;

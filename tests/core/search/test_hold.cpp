@@ -14,11 +14,6 @@ namespace xg {
 
 namespace {
 
-const Atlas& jaw_atlas() {  // 6-84 mm parallel jaw, 20 mm pads
-  static const Atlas a = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
-  return a;
-}
-
 // Three linear fingers 120 degrees apart closing on the centre, 10 mm pads.
 GripperSpec radial_3f() {
   GripperSpec s;
@@ -57,7 +52,7 @@ cv::Mat heights(const cv::Mat& labels, float h) {
 }  // namespace
 
 TEST(Hold, ClosingDirectionsOfAParallelJawAreOpposite) {
-  const HoldGeometry g(jaw_atlas());
+  const HoldGeometry g(test::jaw_atlas());
   // At angle 0 the jaw closes along image u: one finger +u, the other -u.
   const cv::Vec2d a = g.closing(0, 0), b = g.closing(1, 0);
   EXPECT_NEAR(std::abs(a[0]), 1, 1e-6);
@@ -69,12 +64,12 @@ TEST(Hold, APinchAcrossABoxCornerScoresBelowAGraspAcrossItsFaces) {
   cv::Mat l(160, 160, CV_16U, cv::Scalar(0));
   cv::rectangle(l, cv::Rect(60, 50, 24, 60), cv::Scalar(1), cv::FILLED);  // 36 x 90 mm box
   const HoldScene s(l, heights(l, 0.04f));
-  const HoldGeometry g(jaw_atlas());
+  const HoldGeometry g(test::jaw_atlas());
   // Across the faces: at the centre, closing along u over the 36 mm side.
-  const HoldFeatures faces = s.features(g, 72, 80, 1, 0, width_over(jaw_atlas(), 40));
+  const HoldFeatures faces = s.features(g, 72, 80, 1, 0, width_over(test::jaw_atlas(), 40));
   // Across the corner (60, 50): a 45 degree jaw centred just inside it, closing on the two faces
   // that meet there at 45 degrees to each.
-  const HoldFeatures corner = s.features(g, 64, 54, 1, 9, width_over(jaw_atlas(), 20));
+  const HoldFeatures corner = s.features(g, 64, 54, 1, 9, width_over(test::jaw_atlas(), 20));
   ASSERT_EQ(faces.contacts, 2);
   ASSERT_EQ(corner.contacts, 2);
   EXPECT_LT(faces.cone, 0.1);
@@ -87,8 +82,8 @@ TEST(Hold, AntipodalContactsOnACylinderScoreAtTheTop) {
   cv::Mat l(160, 160, CV_16U, cv::Scalar(0));
   cv::circle(l, cv::Point(80, 80), 15, cv::Scalar(1), cv::FILLED);  // 45 mm cylinder, upright
   const HoldScene s(l, heights(l, 0.05f));
-  const HoldGeometry g(jaw_atlas());
-  const int j = width_over(jaw_atlas(), 50);
+  const HoldGeometry g(test::jaw_atlas());
+  const int j = width_over(test::jaw_atlas(), 50);
   double centred_min = 1;
   for (int i = 0; i < kNumAngles; i += 3) {
     const HoldFeatures f = s.features(g, 80, 80, 1, i, j);
@@ -148,13 +143,13 @@ TEST(Hold, TorqueGrowsWithTheOffsetFromTheVisibleCentroid) {
   cv::Mat l(200, 200, CV_16U, cv::Scalar(0));
   cv::rectangle(l, cv::Rect(90, 20, 20, 160), cv::Scalar(1), cv::FILLED);  // 30 x 240 mm bar
   const HoldScene s(l, heights(l, 0.03f));
-  const HoldGeometry g(jaw_atlas());
-  const int j = width_over(jaw_atlas(), 34);
+  const HoldGeometry g(test::jaw_atlas());
+  const int j = width_over(test::jaw_atlas(), 34);
   double last_torque = -1, last_score = 2;
   for (const int dv : {0, 15, 30, 45, 60}) {
     const HoldFeatures f = s.features(g, 100, 100 + dv, 1, 0, j);
     ASSERT_EQ(f.contacts, 2);
-    EXPECT_NEAR(f.offset_m, dv * jaw_atlas().m_per_px(), 1.5 * jaw_atlas().m_per_px());
+    EXPECT_NEAR(f.offset_m, dv * test::jaw_atlas().m_per_px(), 1.5 * test::jaw_atlas().m_per_px());
     EXPECT_GT(f.torque_nm, last_torque) << dv;
     EXPECT_LE(f.score, last_score + 1e-9) << dv;
     last_torque = f.torque_nm;
@@ -172,15 +167,15 @@ TEST(Hold, RejectsBadInput) {
   o.mu = 0;
   EXPECT_THROW(HoldScene(l, cv::Mat(), o), Error);
   const HoldScene s(l, cv::Mat());
-  EXPECT_THROW(s.features(HoldGeometry(jaw_atlas()), 5, 5, 1, 72, 0), Error);
+  EXPECT_THROW(s.features(HoldGeometry(test::jaw_atlas()), 5, 5, 1, 72, 0), Error);
 }
 
 TEST(Hold, SearchRanksByHoldWhenAsked) {
   cv::Mat l(160, 160, CV_16U, cv::Scalar(0));
   cv::rectangle(l, cv::Rect(60, 50, 24, 60), cv::Scalar(1), cv::FILLED);
   const cv::Mat h = heights(l, 0.04f);
-  const RuleAtlas rule(jaw_atlas());
-  const HoldGeometry g(jaw_atlas());
+  const RuleAtlas rule(test::jaw_atlas());
+  const HoldGeometry g(test::jaw_atlas());
   const HoldScene s(l, h);
   SearchOptions o;
   o.hold_weight = 0;  // the score alone

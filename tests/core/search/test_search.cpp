@@ -15,12 +15,8 @@ namespace xg {
 
 namespace {
 
-const Atlas& jaw_atlas() {  // 6-84 mm parallel jaw, 20 mm pads
-  static const Atlas a = Atlas::compute(SpecGripper(test::parallel_jaw(6, 84)));
-  return a;
-}
 const RuleAtlas& jaw_rule() {
-  static const RuleAtlas r(jaw_atlas());
+  static const RuleAtlas r(test::jaw_atlas());
   return r;
 }
 
@@ -247,8 +243,8 @@ namespace {
 // the canvas (rows x cols).
 template <typename Blocked>
 bool mask_touches(const SearchGrasp& g, int rows, int cols, Blocked blocked) {
-  const Bitmap& m = jaw_atlas().mask(g.angle_index, g.width_index);
-  const int c = (jaw_atlas().size() - 1) / 2;
+  const Bitmap& m = test::jaw_atlas().mask(g.angle_index, g.width_index);
+  const int c = (test::jaw_atlas().size() - 1) / 2;
   for (int y = 0; y < m.height(); ++y)
     for (int x = 0; x < m.width(); ++x) {
       if (!m.get(x, y)) continue;
