@@ -167,6 +167,12 @@ function M.default_workspace(opt, mode)
   opt.workspace, opt.workspace_default = mode, true
 end
 
+-- Whether an error message is the auto workspace failing to fit the support (no support region,
+-- or a fit outside the size limits): what the default workspace falls back to the square on.
+function M.workspace_fit_failed(message)
+  return tostring(message):find("workspace auto", 1, true) ~= nil
+end
+
 -- fn(v) for a scene; when the workspace is auto by default and cannot be fitted, the square
 -- instead, with a warning naming `file`.
 local function with_workspace_fallback(opt, command, file, fn, v, ...)
@@ -174,7 +180,7 @@ local function with_workspace_fallback(opt, command, file, fn, v, ...)
   local r = table.pack(pcall(fn, v, ...))
   if r[1] then return table.unpack(r, 2, r.n) end
   local message = tostring(r[2])
-  if not message:find("workspace auto", 1, true) then return M.naming(file, fn, v, ...) end
+  if not M.workspace_fit_failed(message) then return M.naming(file, fn, v, ...) end
   io.stderr:write(("xgrasp %s: warning: %s: the workspace could not be fitted to the support (%s): " ..
     "the %d px square instead (--workspace square says so; --workspace-mm W,H sets a size)\n"):format(
     command, file ~= "" and file or "the views", message:gsub("^.-workspace auto: ", ""), v.size_px or 224))

@@ -52,7 +52,7 @@ function M.scene(dir, name, view)
   local ok, scene = pcall(xg.scene.from_rgbd, v)
   if ok then return scene end
   -- The workspace auto by default, and this frame's support region cannot be fitted: the square.
-  if not (fallback and tostring(scene):find("workspace auto", 1, true)) then error(scene, 0) end
+  if not (fallback and inputs.workspace_fit_failed(scene)) then error(scene, 0) end
   io.stderr:write(("xgrasp predict: warning: frame '%s': the workspace could not be fitted to the support: " ..
     "the %d px square instead\n"):format(name, v.size_px or 224))
   v.workspace = nil
