@@ -132,6 +132,10 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     o.holes_are_unseen = opt_field_bool(L, idx, "holes_are_unseen", o.holes_are_unseen);
     o.geometry_check = opt_field_bool(L, idx, "geometry_check", o.geometry_check);
     o.min_agreement = opt_field_number(L, idx, "min_agreement", o.min_agreement);
+    o.geometry_grow_px = opt_field_int(L, idx, "geometry_grow_px", o.geometry_grow_px);
+    if (o.geometry_grow_px > 10)
+      raise_error(L, "Predictor:predict: geometry_grow_px must be at most 10, got %d",
+                  o.geometry_grow_px);
     GeometryOptions& g = o.geometry;
     g.object_height_m =
         opt_field_number(L, idx, "object_height_mm", g.object_height_m * 1000) / 1000;
@@ -372,7 +376,7 @@ const Function predictor_methods[] = {
      "min_distance_px = 6, min_angle_deg = 30, collision_threshold = 0.1, fallback_all_points = "
      "true, fallback_in_batches = true, "
      "fallback_no_clearance = true, holes_are_unseen = false, geometry_check = true, "
-     "min_agreement = 0.75, "
+     "min_agreement = 0.75, geometry_grow_px = 3, "
      "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
      "geometry_min_pixels = 30, support_quantile = 0.9, hold_weight = 0, hold_candidates = 8, "
      "threads = 0}]) -> "
@@ -393,7 +397,8 @@ const Function predictor_methods[] = {
      "scene network's objects against the measured heights (object_height_mm: above is object, "
      "flat_height_mm: below is flat); when their agreement (IoU) is below min_agreement it "
      "searches on the height segmentation instead (segment_height_mm, split at steps over "
-     "step_mm, components of geometry_min_pixels or more) and multiplies the scores by the "
+     "step_mm, components of geometry_min_pixels or more), R1 against those objects grown by "
+     "geometry_grow_px (negative: grow_px), and multiplies the scores by the "
      "agreement; both heights rise with the support's own unevenness (the support_quantile of "
      "the heights of the measured pixels clear of objects, plus 2 mm; 0: fixed heights). "
      "Each point's hold_candidates best actions are ranked by score x hold^hold_weight (0: score "

@@ -28,8 +28,8 @@
 // measured heights (geometry_agreement, core/search/search.h). When they agree less than
 // min_agreement, the learned map is not trusted: the search runs on instances_from_height
 // instead (R1 keeping clear of every measured pixel above segment_height_m, the candidates
-// deepest inside first), the result says so (geometry_fallback, agreement) and every grasp's
-// score is multiplied by the agreement: the confidence drops with it.
+// deepest inside first, fingers geometry_grow_px clear of them), the result says so
+// (geometry_fallback, agreement) and every grasp's score is multiplied by the agreement.
 #include <opencv2/core.hpp>
 
 #include <memory>
@@ -70,6 +70,13 @@ struct PredictorOptions {
   bool geometry_check = true;
   double min_agreement = kMinGeometryAgreement;  // in [0, 1]; 0: never fall back
   GeometryOptions geometry;                      // the thresholds of the check and segmentation
+  // search, on a geometry fallback: R1's clearance in pixels, instead of search.grow_px. The
+  // height segmentation cuts each object at the segmentation height, and a real camera's object
+  // reaches further than what it measured above that: the sloped foot below it, mixed pixels at
+  // its edges, colour registered a few pixels off depth. Neutral on the renders' noisy camera
+  // views (83.6 / 83.6 / 83.1 / 83.8 % at 1 / 2 / 3 / 4 px, 60 realism scenes, seed 40000), it
+  // keeps the fingers off what the real frames' own masks hold (docs/search.md). Negative: grow_px.
+  int geometry_grow_px = 3;
 
   PredictOptions awp;  // "awp" (awp.top_k is set from top_k)
 };

@@ -27,8 +27,8 @@ local opt = cli.parse({
     "input, in the camera frame), overlay.png (the action's mask red and path blue | the prior or\n" ..
     "heatmap) and scene/ (the scene the predictor saw). search checks the learned objects against the\n" ..
     "measured heights: grasp.json's agreement (IoU) and geometry_fallback say whether it searched on the\n" ..
-    "height segmentation instead (then with a warning, and the score and confidence multiplied by the\n" ..
-    "agreement).\n" ..
+    "height segmentation instead (then with a warning, the score multiplied by the agreement, and the\n" ..
+    "confidence the height segmentation's own calibration, docs/search.md).\n" ..
     "Pixels the camera did not measure are never grasped. When no action of the gripper passes on the\n" ..
     "predicted objects (or the scene is empty) grasp.json says \"feasible\": false and the exit\n" ..
     "status is 3.\n" ..
@@ -82,19 +82,13 @@ end
 
 local calibration_fit = false  -- loaded on the first feasible search grasp (nil: none)
 local function confidence(grasp)
-  -- The estimated chance of success: the score through the model's calibration (search only). The
-  -- calibration was fitted where the learned objects are right (renders: agreement about 1), so on a
-  -- geometry fallback it reads the search's own score (the score before the agreement was applied)
-  -- and the agreement multiplies the probability: a monotone map of a scaled score alone would
-  -- hardly move (the fit is above 0.8 from a score of 0.01).
+  -- The estimated chance of success: the score through the model's calibration (search only;
+  -- calibration.search_confidence says how a geometry fallback reads it).
   local cal = require("calibration")
   if calibration_fit == false then calibration_fit = cal.load(predictors.model_dir("search", opt.model)) end
   local fit = calibration_fit
   if not fit then return nil end
-  if grasp.geometry_fallback then
-    return grasp.agreement > 0 and cal.apply(fit, grasp.score / grasp.agreement) * grasp.agreement or 0
-  end
-  return cal.apply(fit, grasp.score)
+  return cal.search_confidence(fit, grasp)
 end
 
 local gripper, atlas
@@ -130,12 +124,12 @@ local function predict_scene(scene, out, save_scene, warm, views)
   grasp.fingers = gripper:fingers()
   record_input(grasp)
   -- Geometry is the anchor: when the scene network's objects disagree with the measured heights the
-  -- search ran on the height segmentation instead, and the scores and the confidence carry the
-  -- agreement. grasp.json records both fields either way (search).
+  -- search ran on the height segmentation instead: the scores carry the agreement, the confidence
+  -- is the segmentation's own calibration. grasp.json records both fields either way (search).
   if grasp.geometry_fallback then
     grasp.warning = ("the scene network's objects disagree with the measured heights (agreement %.2f, " ..
-      "below the threshold): searched on the height segmentation instead, score and confidence multiplied by %.2f"):format(
-      grasp.agreement, grasp.agreement)
+      "below the threshold): searched on the height segmentation instead, score multiplied by %.2f, " ..
+      "confidence from the height segmentation's calibration"):format(grasp.agreement, grasp.agreement)
   end
   xg.fs.mkdir(out)
   if save_scene then scene:save(out .. "/scene") end

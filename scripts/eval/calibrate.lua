@@ -7,6 +7,65 @@ local progress = require("progress")
 
 local NOVEL = choose.novel
 
+-- --geometry: the search on its height segmentation (the fallback a disagreeing scene network
+-- falls back to, forced here with min_agreement 1) on the camera views of realism scenes (real
+-- sensors' noise, holes, tilts and appearances), judged by the rule on the true masks: the
+-- isotonic map of the search's own score (before the agreement multiplies it) to that success,
+-- merged into the calibration file as its "geometry" entry.
+local function calibrate_geometry(opt, command, dir, predictor, fleet, out)
+  local list = {}
+  local options = require("predictors").options({}, { top_k = 1, min_agreement = 1 })
+  local bar = progress.new(opt.scenes * #fleet, "calibrate geometry", "grasps")
+  for k = 0, opt.scenes - 1 do
+    local _, camera = xg.scene.synthetic({ split = "test", seed = opt.seed + k, res_mm = predictor:mm_per_px(),
+      camera = true, reprojected = true, realism = true })
+    options.analysis = predictor:analyse(camera)
+    for _, g in ipairs(fleet) do
+      local grasp = predictor:predict(camera, g.atlas, options)
+      if grasp.feasible then
+        local ok = g.rule:check(camera, grasp.point_px[1], grasp.point_px[2], grasp.angle_index, grasp.width_index).passes
+        local score = grasp.agreement and grasp.agreement > 0 and grasp.score / grasp.agreement or grasp.score
+        list[#list + 1] = { score = score, success = ok == true }
+      else
+        list[#list + 1] = { none = true }
+      end
+      bar:step()
+    end
+  end
+  bar:finish()
+  local answered, none = {}, 0
+  for _, p in ipairs(list) do
+    if p.none then none = none + 1 else answered[#answered + 1] = p end
+  end
+  if #answered == 0 then cli.fail(command, "--geometry: no feasible grasp on any scene") end
+  local fit = cal.fit_isotonic(answered)
+  local raw = cal.reliability(answered, 10)
+  local calibrated = {}
+  for k, p in ipairs(answered) do calibrated[k] = { score = cal.apply(fit, p.score), success = p.success } end
+  local after = cal.reliability(calibrated, 10)
+  fit.fitted_on = { scenes = opt.scenes, seed = opt.seed, views = { "camera" }, realism = true,
+    grippers = cli.list(opt.grippers), grasps = #answered, none = none, split = "test",
+    command = ("xgrasp eval --calibrate --geometry --scenes %d --seed %d"):format(opt.scenes, opt.seed) }
+  fit.ece_fit_raw, fit.ece_fit_calibrated = raw.ece, after.ece
+  -- The rest of the file is kept: the geometry map joins the learned path's.
+  local whole = xg.fs.exists(out) and cal.load_file(out) or nil
+  if not whole then cli.fail(command, ("--geometry: '%s' does not exist (run eval --calibrate first)"):format(out)) end
+  whole.geometry = fit
+  xg.json.write(out, whole)
+  local png = out:gsub("%.json$", "") .. "-geometry-fit.png"
+  cal.diagram({ { name = "score", bins = raw.bins }, { name = "calibrated", bins = after.bins } },
+    "search on the height segmentation, realism camera views"):save(png)
+  local successes = 0
+  for _, p in ipairs(answered) do
+    if p.success then successes = successes + 1 end
+  end
+  print(("fit       %d grasps (%d scenes x %d grippers, %d without a feasible grasp), success %.1f %%"):format(
+    #answered, opt.scenes, #fleet, none, 100 * successes / #answered))
+  print(("ECE       %.3f as scored, %.3f calibrated (on the fit scenes)"):format(raw.ece, after.ece))
+  print(("map       %d steps from %.2f to %.2f"):format(#fit.x, fit.y[1], fit.y[#fit.y]))
+  print("wrote     " .. out .. " (its geometry entry), " .. png)
+end
+
 return function(argv)
   local command = "eval --calibrate"
   local opt = cli.parse({
@@ -30,6 +89,7 @@ return function(argv)
       { "views", arg = "LIST", help = "canonical and/or camera", default = "canonical,camera" },
       { "physics-scenes", arg = "N", help = "the first N scenes' canonical grasps also in MuJoCo: each gripper's lift rate (0: none)", default = 100, type = "integer", min = 0, max = 100000 },
       { "out", arg = "FILE", help = "where to write the calibration (default: MODEL/calibration.json)" },
+      { "geometry", help = "fit the search on its height segmentation instead (what it falls back to where the scene network disagrees with the measured heights, as on real frames), on the camera views of realism scenes, and add it to the calibration file as its geometry entry", flag = true },
     },
   }, argv)
   local methods = require("methods")
@@ -42,6 +102,10 @@ return function(argv)
     ctx = methods.context({ methods = { method }, search = predictor, threads = 1 })
   end
   local out = opt.out or (method and cal.path_for(method.name, ctx) or (dir .. "/calibration.json"))
+  if opt.geometry then
+    if opt.method ~= "search" then cli.fail(command, "--geometry: only for --method search") end
+    return calibrate_geometry(opt, command, dir, predictor, fleet, out)
+  end
   local views = cli.list(opt.views)
   local list = {}
   local lifts = {}

@@ -55,9 +55,8 @@ local function confidences(trials, fit)
   else
     for k, t in ipairs(trials) do
       if not t.feasible or not t.score then out[k] = 0
-      elseif fit and t.agreement and t.agreement > 0 and t.agreement < 1 then
-        -- as predict reads it: the calibration of the search's own score, times the agreement
-        out[k] = cal.apply(fit, t.score / t.agreement) * t.agreement
+      elseif fit and t.geometry_fallback ~= nil then
+        out[k] = cal.search_confidence(fit, t)  -- the search's, as predict reads it
       elseif fit then out[k] = cal.apply(fit, t.score)
       else out[k] = t.score end
     end
@@ -226,7 +225,7 @@ return function(argv)
           rec.ms = grasp.ms
           if rec.feasible then
             rec.point_px, rec.angle_index, rec.width_index = { u, v }, grasp.angle_index, grasp.width_index
-            rec.score, rec.agreement = grasp.score, grasp.agreement
+            rec.score, rec.agreement, rec.geometry_fallback = grasp.score, grasp.agreement, grasp.geometry_fallback
             local inside = u >= 0 and v >= 0 and u < facts.w and v < facts.h
             rec.passes = inside and g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index).passes or false
             local at = real.where(facts, u, v)

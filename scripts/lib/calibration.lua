@@ -97,6 +97,21 @@ function M.apply(fit, score)
   return fit.y[#fit.y]
 end
 
+-- The search's confidence in one grasp ({score, agreement, geometry_fallback}) through its
+-- model's calibration `fit`. On a geometry fallback the search's own score (before the agreement
+-- multiplied it) goes through the fit's geometry entry, fitted on the height segmentation's
+-- grasps on realism camera views (eval --calibrate --geometry); without that entry, the learned
+-- path's map times the agreement (the learned path's map was fitted where the learned objects
+-- are right, and is above 0.8 from a score of 0.01).
+function M.search_confidence(fit, grasp)
+  if not grasp.geometry_fallback then return M.apply(fit, grasp.score) end
+  local agreement = grasp.agreement or 0
+  if agreement <= 0 then return 0 end
+  local own = grasp.score / agreement
+  if fit.geometry then return M.apply(fit.geometry, own) end
+  return M.apply(fit, own) * agreement
+end
+
 -- Where a method's calibration lives: with its model (the search predictor's
 -- MODEL/calibration.json; MODEL/calibration-<method>.json for the GPP + AWP and GR-ConvNet
 -- methods), or assets/calibration/<method>.json for the methods without a learnt model. A name
@@ -128,18 +143,24 @@ function M.load(model_dir)
   return M.load_file(path)
 end
 
--- A calibration file, checked: x and y lists of one length, y a monotone map into [0, 1].
+-- A calibration file, checked: x and y lists of one length, y a monotone map into [0, 1]; the
+-- same for its geometry entry where it has one.
 function M.load_file(path)
   local ok, fit = pcall(xg.json.read, path)
-  if not ok or type(fit) ~= "table" or type(fit.x) ~= "table" or type(fit.y) ~= "table" or #fit.x ~= #fit.y or #fit.x == 0 then
-    error(("calibration: '%s' is not a calibration (need x and y lists of the same length)"):format(path), 2)
-  end
-  for k = 1, #fit.x do
-    if type(fit.x[k]) ~= "number" or type(fit.y[k]) ~= "number" or fit.y[k] < 0 or fit.y[k] > 1 or
-        (k > 1 and (fit.x[k] < fit.x[k - 1] or fit.y[k] < fit.y[k - 1])) then
-      error(("calibration: '%s' entry %d is not a monotone map into [0, 1]"):format(path, k), 2)
+  local function check(map, what)
+    if type(map) ~= "table" or type(map.x) ~= "table" or type(map.y) ~= "table" or #map.x ~= #map.y or #map.x == 0 then
+      error(("calibration: '%s'%s is not a calibration (need x and y lists of the same length)"):format(path, what), 3)
+    end
+    for k = 1, #map.x do
+      if type(map.x[k]) ~= "number" or type(map.y[k]) ~= "number" or map.y[k] < 0 or map.y[k] > 1 or
+          (k > 1 and (map.x[k] < map.x[k - 1] or map.y[k] < map.y[k - 1])) then
+        error(("calibration: '%s'%s entry %d is not a monotone map into [0, 1]"):format(path, what, k), 3)
+      end
     end
   end
+  if not ok then check(nil, "") end
+  check(fit, "")
+  if fit.geometry ~= nil then check(fit.geometry, " (its geometry entry)") end
   return fit
 end
 

@@ -44,7 +44,7 @@ end
 -- The estimated chance of success of a grasp: the calibrated score, 0 for "no feasible action".
 function M.confidence(grasp, fit)
   if not grasp.feasible then return 0 end
-  return fit and cal.apply(fit, grasp.score) or grasp.score
+  return fit and cal.search_confidence(fit, grasp) or grasp.score
 end
 
 -- The estimated chance that the grasp lifts the object in MuJoCo: the confidence times the

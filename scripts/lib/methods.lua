@@ -96,7 +96,7 @@ local function grasp_or_none(scene, p)
     -- agreement: search's learned objects against the measured heights (the score is scaled by it)
     -- hold, hold_features: the search's hold score of the grasp (core/search/hold.h)
     return { point_px = p.point_px, angle_index = p.angle_index, width_index = p.width_index, score = p.score,
-      agreement = p.agreement, hold = p.hold, hold_features = p.hold_features, ms = p.timing_ms.total }
+      agreement = p.agreement, geometry_fallback = p.geometry_fallback, hold = p.hold, hold_features = p.hold_features, ms = p.timing_ms.total }
   end
   return { point_px = { scene:width() // 2, scene:height() // 2 }, angle_index = 0, width_index = 11, none = true,
     ms = p.timing_ms.total }

@@ -14,7 +14,8 @@ M.default_model = { search = "assets/models/scene", awp = "assets/models/default
 
 -- The settings of the search predictor (chosen on validation seeds 9000+, docs/search.md).
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
-  width_window = 2, point_window = 1, collision_threshold = 0.1, hold_weight = 0 }
+  width_window = 2, point_window = 1, collision_threshold = 0.1, hold_weight = 0,
+  geometry_grow_px = 3 }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
 M.awp_defaults = { width_margin = 1, pick = "window", angle_window = 1, points = 4, rank = "distance", heat_blur_px = 2 }
 
@@ -35,6 +36,7 @@ function M.with(options)
     { "hold-weight", arg = "W", help = "search: rank each point's best actions by score x hold^W, the hold score from the friction cone, force closure, pad contact and the weight's torque (0: the score alone; docs/results/table2/hold.md)", default = s.hold_weight, type = "number", min = 0, max = 4 },
     { "holes-are-unseen", help = "search: every pixel without a height measurement is unseen space (an obstacle in every pass, never a target); by default only unmeasured regions that reach the canvas edge are, and smaller holes are kept clear of but may be crossed in the no-clearance fallback", flag = true },
     { "min-agreement", arg = "A", help = "search: below this agreement (IoU) of the scene network's objects with the measured heights, search the height segmentation instead (1: always; 0: never)", type = "number", min = 0, max = 1 },
+    { "geometry-grow-px", arg = "PX", help = "search, height segmentation: R1 clearance, its objects grown by this (a real camera's object reaches beyond what it measured above the segmentation height)", default = s.geometry_grow_px, type = "integer", min = 0, max = 10 },
     { "support-quantile", arg = "Q", help = "search, height segmentation: the segmentation height rises to this quantile of the support's measured heights + 2 mm (0: fixed heights)", type = "number", min = 0, max = 1 },
     { "no-fallback", help = "search: when none of the --max-points has a feasible action with the clearance, say so (by default every other candidate is checked, then the instances without clearance)", flag = true },
     { "fallback-at-once", help = "search: when none of the first --max-points has a feasible action, check every other candidate at once and take the most robust of all (by default they are checked in batches of --max-points, highest prior first, up to the first batch with a feasible point)", flag = true },
@@ -89,6 +91,7 @@ function M.options(opt, extra)
     o.fallback_in_batches = not opt.fallback_at_once
     o.holes_are_unseen = opt.holes_are_unseen or nil
     o.min_agreement = opt.min_agreement
+    o.geometry_grow_px = opt.geometry_grow_px
     o.support_quantile = opt.support_quantile
   end
   o.angle_window = opt.angle_window or o.angle_window

@@ -16,12 +16,17 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 -- unevenness (core/search/search.h, height_levels): search 33.3 % (7 of 21), the rest unchanged;
 -- and later that day, with the surfaces between a camera's pixels closed
 -- (SceneFromCloudOptions::fill_surfaces): search 42.9 % (9 of 21), analytic_pcl 23.8 %.
+-- and later still, with the height segmentation's clearance (PredictorOptions::geometry_grow_px
+-- 3): search 52.4 % (11 of 21), its ECE 0.29 through the geometry calibration.
 -- Each floor is the measured rate less a margin of 3 trials (14 points), at least 0. Raise them
 -- as the work on real frames lands (the goal: search >= 90 %, within 5 points of truth).
 local FLOORS = {
   truth = 0.62,
-  search = 0.28,
+  search = 0.38,
 }
+-- The search's calibration error on these frames may not rise above this (0.42 with the learned
+-- map times the agreement, 0.29 with the geometry calibration).
+local SEARCH_ECE_CEILING = 0.40
 
 local dir = os.getenv("XGRASP_REAL_DIR")
 if not dir or dir == "" then dir = xg.home .. "/../shared/real" end
@@ -50,4 +55,6 @@ for name, floor in pairs(FLOORS) do
   local got = r.results[name].overall.pass_rate
   H.expect(got >= floor, ("%s passes %.1f %%, below its floor %.1f %%"):format(name, 100 * got, 100 * floor))
 end
+local ece = r.results.search.overall.ece
+H.expect(ece <= SEARCH_ECE_CEILING, ("search ECE %.3f above its ceiling %.2f"):format(ece, SEARCH_ECE_CEILING))
 print("eval_real_shared: ok")

@@ -37,6 +37,23 @@ xg.json.write(bad_model .. "/calibration.json", { x = { 0, 1 }, y = { 0.9, 0.1 }
 local okb, err = pcall(cal.load, bad_model)
 H.expect(not okb and tostring(err):find("not a monotone map", 1, true), tostring(err))
 
+-- A bad geometry entry is refused too, naming it.
+xg.json.write(bad_model .. "/calibration.json", { x = { 0, 1 }, y = { 0.1, 0.9 }, geometry = { x = { 0 }, y = { 2 } } })
+okb, err = pcall(cal.load, bad_model)
+H.expect(not okb and tostring(err):find("geometry entry", 1, true), tostring(err))
+
+-- The search's confidence: the learned path's map; on a geometry fallback the geometry entry of
+-- the search's own score (score / agreement), or without one the learned map times the agreement.
+local two = { x = { 0.5, 1 }, y = { 0.6, 0.9 } }
+H.expect(cal.search_confidence(two, { score = 0.7, agreement = 0.99, geometry_fallback = false }) == 0.9, "learned path")
+H.expect(math.abs(cal.search_confidence(two, { score = 0.2, agreement = 0.25, geometry_fallback = true }) - 0.9 * 0.25) < 1e-12,
+  "fallback without a geometry entry: times the agreement")
+two.geometry = { x = { 0.5, 1 }, y = { 0.3, 0.55 } }
+H.expect(cal.search_confidence(two, { score = 0.2, agreement = 0.25, geometry_fallback = true }) == 0.55,
+  "fallback: the geometry entry of score / agreement (0.8)")
+H.expect(cal.search_confidence(two, { score = 0.1, agreement = 0.25, geometry_fallback = true }) == 0.3, "own score 0.4")
+H.expect(cal.search_confidence(two, { score = 0.1, agreement = 0, geometry_fallback = true }) == 0, "no agreement")
+
 -- choose on a synthetic scene: a ranking of every gripper, sorted by confidence, and the picture.
 H.expect_run(0, "scene", "scene", "--synthetic", "--seed", "5", "--out", W .. "/scene")
 local fleet = "wsg50,robotiq_3f,delto_dg4f"
@@ -68,6 +85,16 @@ H.expect_run(0, "ECE", "eval", "--calibrate", "--scenes", "10", "--seed", "9150"
   "--grippers", "wsg50,dh3", "--out", W .. "/cal.json")
 local f = xg.json.read(W .. "/cal.json")
 for k = 2, #f.y do H.expect(f.y[k] >= f.y[k - 1], "fitted map monotone") end
+-- --geometry adds the height segmentation's map to that file and keeps the rest.
+H.expect_run(0, "its geometry entry", "eval", "--calibrate", "--geometry", "--scenes", "10", "--seed", "9150",
+  "--grippers", "wsg50,dh3", "--out", W .. "/cal.json")
+local fg = cal.load_file(W .. "/cal.json")
+H.expect(fg.geometry and fg.geometry.fitted_on.realism == true and #fg.geometry.x >= 1, "geometry entry")
+H.expect(#fg.x == #f.x and fg.x[1] == f.x[1] and fg.fitted_on.seed == f.fitted_on.seed, "the learned map kept")
+H.expect(fg.geometry.fitted_on.grasps + fg.geometry.fitted_on.none == 20, "10 scenes x 2 grippers")
+H.expect(xg.fs.exists(W .. "/cal-geometry-fit.png"), "geometry fit diagram")
+H.expect_run(2, "does not exist", "eval", "--calibrate", "--geometry", "--scenes", "10", "--grippers", "wsg50",
+  "--out", W .. "/none/cal.json")
 local md = H.expect_run(0, "fleet average", "eval", "--choose", "--scenes", "4", "--physics-scenes", "2",
   "--grippers", "wsg50,robotiq_3f", "--out", W .. "/ec")
 local rep = xg.json.read(W .. "/ec/choose.json")

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <set>
+#include <string>
 #include <vector>
 
 #include "core/common/error.h"
@@ -30,15 +31,22 @@ struct Frame {
   cv::Mat unseen;  // CV_8U 255 where not measured
 };
 
+// An empty, fully measured table of rows x cols pixels, grey, with no objects yet.
+Scene empty_table(const std::string& name, int rows, int cols) {
+  Scene s;
+  s.name = name;
+  s.source = "rgbd";
+  s.rgb = cv::Mat(rows, cols, CV_8UC3, cv::Scalar(90, 110, 130));
+  s.height = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
+  s.valid = cv::Mat(rows, cols, CV_8U, cv::Scalar(255));
+  s.objects = cv::Mat(rows, cols, CV_16U, cv::Scalar(0));
+  return s;
+}
+
 Frame corner_frame() {
   Frame f;
+  f.scene = empty_table("corners", 224, 224);
   Scene& s = f.scene;
-  s.name = "corners";
-  s.source = "rgbd";
-  s.rgb = cv::Mat(224, 224, CV_8UC3, cv::Scalar(90, 110, 130));
-  s.height = cv::Mat(224, 224, CV_32F, cv::Scalar(0));
-  s.valid = cv::Mat(224, 224, CV_8U, cv::Scalar(255));
-  s.objects = cv::Mat(224, 224, CV_16U, cv::Scalar(0));
   cv::rectangle(s.objects, cv::Rect(70, 90, 20, 36), cv::Scalar(1), cv::FILLED);
   cv::circle(s.objects, cv::Point(150, 120), 14, cv::Scalar(2), cv::FILLED);
   s.height.setTo(0.03, s.objects == 1);
@@ -187,13 +195,7 @@ TEST(Predictor, EveryCornerOfAWholeToteIsFoundAndGrasped) {
   // A 60 x 40 cm tote at 1.5 mm/px (400 x 267 px) with a 40 x 30 mm box, 30 mm tall, in each
   // corner, 15 mm from the walls: the search covers the whole scene, whatever its size, and the
   // network runs on all of it.
-  Scene s;
-  s.name = "tote";
-  s.source = "rgbd";
-  s.rgb = cv::Mat(267, 400, CV_8UC3, cv::Scalar(90, 110, 130));
-  s.height = cv::Mat(267, 400, CV_32F, cv::Scalar(0));
-  s.valid = cv::Mat(267, 400, CV_8U, cv::Scalar(255));
-  s.objects = cv::Mat(267, 400, CV_16U, cv::Scalar(0));
+  Scene s = empty_table("tote", 267, 400);
   const std::vector<cv::Rect> boxes = {
       {10, 10, 27, 20}, {363, 10, 27, 20}, {10, 237, 27, 20}, {363, 237, 27, 20}};
   for (size_t k = 0; k < boxes.size(); ++k) s.objects(boxes[k]).setTo(int(k + 1));
@@ -318,6 +320,7 @@ TEST(Predictor, WhenTheLearnedObjectsDisagreeWithTheHeightsTheGeometryWins) {
     geo.instances = instances_from_height(f.scene.height, f.scene.valid);
     PredictorOptions o = many();
     o.geometry_check = false;
+    o.search.grow_px = o.geometry_grow_px;  // the fallback's clearance
     // The fallback's R1 map: every measured pixel above the segmentation height.
     geo.maps.occupancy = cv::Mat(224, 224, CV_32F, cv::Scalar(0));
     geo.maps.occupancy.setTo(1.0, (f.scene.height > 0.005) & (f.scene.valid != 0));
@@ -342,6 +345,50 @@ TEST(Predictor, WhenTheLearnedObjectsDisagreeWithTheHeightsTheGeometryWins) {
   EXPECT_GT(on_phantom(kept), 0);
   never.min_agreement = 1.5;
   EXPECT_THROW(search_predictor()->predict(f.scene, wrong, jaw_atlas(), never), Error);
+}
+
+TEST(Predictor, TheGeometryFallbackKeepsItsFingersGeometryGrowPxClear) {
+  // Two boxes 12 px apart: on the height segmentation every grasp keeps geometry_grow_px clear
+  // of both (the measured objects' real extent is uncertain), and geometry_grow_px -1 gives the
+  // learned path's grow_px back. (That the fallback's grasps are those of a search at that
+  // clearance is checked in WhenTheLearnedObjectsDisagreeWithTheHeightsTheGeometryWins.)
+  Scene s = empty_table("two boxes", 224, 224);
+  cv::rectangle(s.objects, cv::Rect(80, 90, 16, 40), cv::Scalar(1), cv::FILLED);
+  cv::rectangle(s.objects, cv::Rect(108, 90, 16, 40), cv::Scalar(2), cv::FILLED);
+  s.height.setTo(0.03, s.objects > 0);
+  const SceneAnalysis a = *search_predictor()->analyse(s);
+  const cv::Mat measured = s.height > 0.005;
+  auto clear_by = [&](const PredictorResult& r, int px) {
+    cv::Mat grown;
+    cv::dilate(measured, grown,
+               cv::getStructuringElement(cv::MORPH_RECT, {2 * px + 1, 2 * px + 1}));
+    int touching = 0;
+    for (const auto& g : r.grasps) touching += mask_touches(g, grown);
+    return touching;
+  };
+  PredictorOptions o = many();
+  o.min_agreement = 1;  // always the height segmentation
+  ASSERT_EQ(o.geometry_grow_px, 3);
+  const PredictorResult wide = search_predictor()->predict(s, a, jaw_atlas(), o);
+  ASSERT_TRUE(wide.feasible);
+  ASSERT_TRUE(wide.geometry_fallback);
+  ASSERT_FALSE(wide.clearance_dropped);
+  EXPECT_EQ(clear_by(wide, 3), 0);
+  // -1: the learned path's grow_px (1 here), exactly.
+  o.geometry_grow_px = -1;
+  const PredictorResult narrow = search_predictor()->predict(s, a, jaw_atlas(), o);
+  o.geometry_grow_px = 1;
+  const PredictorResult one = search_predictor()->predict(s, a, jaw_atlas(), o);
+  ASSERT_TRUE(narrow.feasible);
+  EXPECT_EQ(clear_by(narrow, 1), 0);
+  ASSERT_EQ(narrow.grasps.size(), one.grasps.size());
+  for (size_t k = 0; k < one.grasps.size(); ++k) {
+    EXPECT_EQ(narrow.grasps[k].u, one.grasps[k].u);
+    EXPECT_EQ(narrow.grasps[k].v, one.grasps[k].v);
+    EXPECT_EQ(narrow.grasps[k].angle_index, one.grasps[k].angle_index);
+  }
+  o.geometry_grow_px = 11;
+  EXPECT_THROW(search_predictor()->predict(s, a, jaw_atlas(), o), Error);
 }
 
 TEST(Predictor, AwpCentresLieOnMeasuredPixels) {
