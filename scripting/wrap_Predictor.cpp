@@ -123,6 +123,8 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     s.fallback_in_batches = opt_field_bool(L, idx, "fallback_in_batches", s.fallback_in_batches);
     s.fallback_no_clearance =
         opt_field_bool(L, idx, "fallback_no_clearance", s.fallback_no_clearance);
+    s.fallback_budget_points =
+        opt_field_int(L, idx, "fallback_budget_points", s.fallback_budget_points);
     // Unseen space is always an obstacle now (core/model/predictor.h); asking otherwise is an
     // error rather than a silent no-op.
     if (!opt_field_bool(L, idx, "unseen_is_object", true))
@@ -375,7 +377,8 @@ const Function predictor_methods[] = {
      "point_window = 1, "
      "min_distance_px = 6, min_angle_deg = 30, collision_threshold = 0.1, fallback_all_points = "
      "true, fallback_in_batches = true, "
-     "fallback_no_clearance = true, holes_are_unseen = false, geometry_check = true, "
+     "fallback_no_clearance = true, fallback_budget_points = 480, holes_are_unseen = false, "
+     "geometry_check = true, "
      "min_agreement = 0.75, geometry_grow_px = 3, "
      "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
      "geometry_min_pixels = 30, support_quantile = 0.9, hold_weight = 0, hold_candidates = 8, "
@@ -386,7 +389,9 @@ const Function predictor_methods[] = {
      "gripper's atlas at every stride_px-th pixel of every object (max_points > 0 keeps the "
      "highest prior; when none of them has a feasible action, fallback_all_points checks the "
      "others in batches of max_points, highest prior first, up to the first batch with one, or "
-     "all at once with fallback_in_batches = false), R1 against the objects grown by grow_px, "
+     "all at once with fallback_in_batches = false; with the clearance at most "
+     "fallback_budget_points candidates, then the same without it, then the rest), R1 against the "
+     "objects grown by grow_px, "
      "R2/R3 against them shrunk by "
      "shrink_px, and rank feasible actions by robustness (the share of feasible actions within "
      "angle_window angle steps and width_window width steps). Unmeasured regions at least "

@@ -386,10 +386,18 @@ void check_mask(const cv::Mat& m, const char* fn, const char* name, const cv::Si
          " ", m.cols, " x ", m.rows);
 }
 
+// The candidates one pass checks, in their order (highest prior first): from `begin` (those
+// before it were checked by an earlier pass with the same options) up to `end` (0: all).
+struct CandidateRange {
+  size_t begin = 0, end = 0;
+};
+
 // One pass of the search; `clearance` false: the no-clearance pass (holes are then free for R1).
+// `candidates_total` (may be null) gets how many candidates there are in all.
 SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv::Mat& instances,
                          const cv::Mat& prior, const SearchOptions& o, const cv::Mat& occupancy,
-                         const cv::Mat& obstacles, const cv::Mat& holes, bool clearance) {
+                         const cv::Mat& obstacles, const cv::Mat& holes, bool clearance,
+                         CandidateRange range = {}, size_t* candidates_total = nullptr) {
   const char* fn = "search_grasps";
   if (instances.empty() || instances.type() != CV_16U)
     fail(fn, ": instances must be a non-empty CV_16U image");
@@ -461,6 +469,12 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
     for (const size_t k : order) sorted.push_back(candidates[k]);
     candidates = std::move(sorted);
   }
+  if (candidates_total) *candidates_total = candidates.size();
+  // This pass's share of the candidates.
+  const size_t end = range.end > 0 ? std::min(candidates.size(), range.end) : candidates.size();
+  const size_t begin = std::min(range.begin, end);
+  candidates.erase(candidates.begin() + long(end), candidates.end());
+  candidates.erase(candidates.begin(), candidates.begin() + long(begin));
   std::vector<GraspPoint> points;
   points.reserve(candidates.size());
   for (const auto& c : candidates) points.push_back(c.point);
@@ -681,20 +695,50 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
 SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, const cv::Mat& prior,
                            const SearchOptions& o, const cv::Mat& occupancy,
                            const cv::Mat& obstacles, const cv::Mat& holes, const HoldInput& hold) {
-  SearchResult r = search_once(rule, hold, instances, prior, o, occupancy, obstacles, holes, true);
+  if (o.fallback_budget_points < 0)
+    fail("search_grasps: fallback_budget_points must be >= 0, got ", o.fallback_budget_points);
+  // The budget applies to the batched fallback only; it is at least the first batch.
+  const size_t budget = o.fallback_all_points && o.fallback_in_batches && o.max_points > 0 &&
+                                o.fallback_budget_points > 0
+                            ? size_t(std::max(o.fallback_budget_points, o.max_points))
+                            : 0;
+  size_t total = 0;
+  SearchResult r = search_once(rule, hold, instances, prior, o, occupancy, obstacles, holes, true,
+                               {0, budget}, &total);
+  if (r.feasible || r.instances == 0) return r;
   const bool clearance = o.grow_px > 0 || o.shrink_px > 0 ||
                          (!occupancy.empty() && o.collision_threshold < 1) ||
                          (!holes.empty() && cv::countNonZero(holes) > 0);
-  if (r.feasible || r.instances == 0 || !o.fallback_no_clearance || !clearance) return r;
+  const bool bare_too = o.fallback_no_clearance && clearance;
   // Without the clearance, but never without the obstacles: unseen space stays unseen.
   SearchOptions bare = o;
   bare.grow_px = bare.shrink_px = 0;
   bare.collision_threshold = 1;
-  SearchResult again =
-      search_once(rule, hold, instances, prior, bare, occupancy, obstacles, holes, false);
-  again.points_checked += r.points_checked;
-  again.clearance_dropped = true;
-  return again;
+  int checked = r.points_checked;
+  auto finish = [&](SearchResult s, bool dropped) {
+    s.points_checked += checked;
+    s.clearance_dropped = dropped;
+    return s;
+  };
+  const bool rest = budget > 0 && total > budget;
+  if (bare_too) {
+    // The same candidates without the clearance.
+    SearchResult again = search_once(rule, hold, instances, prior, bare, occupancy, obstacles,
+                                     holes, false, {0, budget});
+    if (again.feasible || !rest) return finish(again, true);
+    checked += again.points_checked;
+  }
+  if (!rest) return r;
+  // Neither found a point within the budget: the candidates beyond it, with the clearance and
+  // then without (each pass skips what the same options already checked), so a feasible grasp
+  // anywhere is still found.
+  SearchResult beyond =
+      search_once(rule, hold, instances, prior, o, occupancy, obstacles, holes, true, {budget, 0});
+  if (beyond.feasible || !bare_too) return finish(beyond, false);
+  checked += beyond.points_checked;
+  return finish(search_once(rule, hold, instances, prior, bare, occupancy, obstacles, holes, false,
+                            {budget, 0}),
+                true);
 }
 
 }  // namespace xg

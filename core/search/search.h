@@ -155,6 +155,13 @@ struct SearchOptions {
   // canvas edge stay): a grasp with less margin rather than none (SearchResult::clearance_dropped
   // says so).
   bool fallback_no_clearance = true;
+  // The batched fallback with the clearance stops after this many candidates in all (at least
+  // max_points; 0: no limit); the same candidates are then tried without the clearance
+  // (fallback_no_clearance), and only when neither pass finds a feasible point are the
+  // candidates beyond it checked, with the clearance and then without. Where nothing fits with
+  // the clearance (a packed shelf for a large hand) this bounds the search at ten batches
+  // instead of every point of every object (docs/search.md).
+  int fallback_budget_points = 480;
   int angle_window = 2;  // robustness window half-widths (angle steps of 5°, width steps)
   int width_window = 2;
   // Grid steps either side over which the score averages the window share of the same action

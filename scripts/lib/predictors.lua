@@ -15,7 +15,7 @@ M.default_model = { search = "assets/models/scene", awp = "assets/models/default
 -- The settings of the search predictor (chosen on validation seeds 9000+, docs/search.md).
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
   width_window = 2, point_window = 1, collision_threshold = 0.1, hold_weight = 0,
-  geometry_grow_px = 3 }
+  geometry_grow_px = 3, fallback_budget_points = 480 }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
 M.awp_defaults = { width_margin = 1, pick = "window", angle_window = 1, points = 4, rank = "distance", heat_blur_px = 2 }
 
@@ -39,6 +39,7 @@ function M.with(options)
     { "geometry-grow-px", arg = "PX", help = "search, height segmentation: R1 clearance, its objects grown by this (a real camera's object reaches beyond what it measured above the segmentation height)", default = s.geometry_grow_px, type = "integer", min = 0, max = 10 },
     { "support-quantile", arg = "Q", help = "search, height segmentation: the segmentation height rises to this quantile of the support's measured heights + 2 mm (0: fixed heights)", type = "number", min = 0, max = 1 },
     { "no-fallback", help = "search: when none of the --max-points has a feasible action with the clearance, say so (by default every other candidate is checked, then the instances without clearance)", flag = true },
+    { "fallback-budget", arg = "N", help = "search: the batched fallback with the clearance stops after N candidates; the same are then tried without the clearance, and only then the rest (0: no limit)", default = s.fallback_budget_points, type = "integer", min = 0, max = 1000000 },
     { "fallback-at-once", help = "search: when none of the first --max-points has a feasible action, check every other candidate at once and take the most robust of all (by default they are checked in batches of --max-points, highest prior first, up to the first batch with a feasible point)", flag = true },
     { "width-window", arg = "STEPS", help = "search: robustness window, width steps either side", default = s.width_window, type = "integer", min = 0, max = 11 },
     { "angle-window", arg = "STEPS", help = "angle steps (5°) either side: search robustness window (default " .. s.angle_window .. "), awp pick window (default " .. a.angle_window .. ")", type = "integer", min = 0, max = 35 },
@@ -89,6 +90,7 @@ function M.options(opt, extra)
     o.fallback_all_points = not opt.no_fallback
     o.fallback_no_clearance = not opt.no_fallback
     o.fallback_in_batches = not opt.fallback_at_once
+    o.fallback_budget_points = opt.fallback_budget
     o.holes_are_unseen = opt.holes_are_unseen or nil
     o.min_agreement = opt.min_agreement
     o.geometry_grow_px = opt.geometry_grow_px

@@ -216,6 +216,46 @@ TEST(Search, CollisionThresholdKeepsClearOfWhatMightBeObject) {
   EXPECT_THROW(search_grasps(jaw_rule(), l, cv::Mat(), o, cv::Mat(10, 10, CV_32F)), Error);
 }
 
+TEST(Search, TheClearanceFallbackStopsAtItsBudgetAndTriesTheSameCandidatesBare) {
+  // The ringed disc first (its prior 1), the box after it (prior 0): with the ring nothing on the
+  // disc fits under the clearance, and only the box does. With a budget of 3 candidates the
+  // clearance pass stops after the disc's three deepest points and the same three are tried
+  // without the clearance, which holds the disc; without a budget the clearance pass goes on
+  // through the disc to the box.
+  const cv::Mat l = scene_labels();
+  const cv::Mat occupancy = ringed_occupancy(l);
+  cv::Mat prior(l.size(), CV_32F, cv::Scalar(0));
+  prior.setTo(1.0, l == 2);
+  SearchOptions o;
+  o.max_points = 1;
+  o.collision_threshold = 0.2;
+  o.fallback_budget_points = 3;
+  SearchResult r = search_grasps(jaw_rule(), l, prior, o, occupancy);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_TRUE(r.clearance_dropped);
+  EXPECT_EQ(r.grasps[0].target, 2);
+  EXPECT_EQ(r.points_checked, 3 + 1);  // three with the clearance, the first of them bare
+  EXPECT_TRUE(passes(l, r.grasps[0]));
+  o.fallback_budget_points = 0;
+  r = search_grasps(jaw_rule(), l, prior, o, occupancy);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_FALSE(r.clearance_dropped);
+  EXPECT_EQ(r.grasps[0].target, 1);
+  EXPECT_GT(r.points_checked, 3);
+  // Nothing within the budget either way (a speck first, prior 2): the candidates beyond it are
+  // still checked, with the clearance first, so the box is found as without a budget.
+  cv::Mat speck = l.clone();
+  speck.at<uint16_t>(140, 140) = 3;
+  prior.at<float>(140, 140) = 2.f;
+  o.fallback_budget_points = 1;
+  r = search_grasps(jaw_rule(), speck, prior, o, occupancy);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_FALSE(r.clearance_dropped);
+  EXPECT_EQ(r.grasps[0].target, 1);
+  o.fallback_budget_points = -1;
+  EXPECT_THROW(search_grasps(jaw_rule(), l, prior, o, occupancy), Error);
+}
+
 TEST(Search, WithoutAnyFitUnderTheClearanceTheBareInstancesAreSearched) {
   // The disc alone, ringed: nothing passes with the threshold; the fallback drops it.
   cv::Mat l = scene_labels();
