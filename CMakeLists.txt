@@ -72,7 +72,7 @@ endif()
 
 # Dependencies: Debian packages only.
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui dnn)
 find_package(assimp REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(OpenMP REQUIRED)

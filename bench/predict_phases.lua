@@ -1,12 +1,13 @@
 -- The steps of `xgrasp predict --scene F --gripper wsg50 --out O`, each timed inside the process:
---   xgrasp run bench/predict_phases.lua F O   (docs/results/robot-loop/README.md)
+--   xgrasp run bench/predict_phases.lua F O [RUNTIME]   (docs/results/robot-loop/README.md;
+--   RUNTIME as predict's --runtime, default auto as predict's)
 local t0 = xg.time.now()
 local last, rows = t0, {}
 local function mark(what) local n = xg.time.now(); rows[#rows + 1] = { what, 1000 * (n - last) }; last = n end
 local cli = require("cli"); local inputs = require("inputs"); local predictors = require("predictors")
 mark("Lua modules (cli, inputs, predictors)")
-local p = predictors.load({})
-mark("scene network: LibTorch plugin + model file")
+local p = predictors.load({ runtime = arg[3] }, "auto")
+mark("scene network (" .. p:runtime() .. "): its plugin + model file")
 local s = xg.scene.load(arg[1])
 mark("scene folder read (codecs plugin + 4 images)")
 local g = xg.gripper.load("wsg50")

@@ -3,7 +3,9 @@
 # process against N x the in-process grasp time + 1 s, and a whole `predict` process for one frame
 # (median of hyperfine's runs, timed from outside).
 #
-#   bench/robot_loop.sh [XGRASP] [FRAMES] [RUNS]   (default build/bin/xgrasp, 100 frames, 20 runs)
+#   bench/robot_loop.sh [XGRASP] [FRAMES] [RUNS] [RUNTIME]
+#   (default build/bin/xgrasp, 100 frames, 20 runs; RUNTIME: predict's --runtime for both, default
+#   its own: auto)
 set -euo pipefail
 xgrasp=${1:-build/bin/xgrasp}
 n=${2:-100}
@@ -21,8 +23,8 @@ end
 LUA
 "$xgrasp" run "$T/make.lua" "$T/frames" "$n"
 "$xgrasp" atlas --gripper wsg50 --out "$T/warm" > /dev/null  # fills the atlas cache
-one="$xgrasp predict --scene $T/frames/frame-001 --gripper wsg50 --out $T/one"
-many="$xgrasp predict --frames $T/frames --gripper wsg50 --out $T/many"
+one="$xgrasp predict --scene $T/frames/frame-001 --gripper wsg50 --out $T/one${4:+ --runtime $4}"
+many="$xgrasp predict --frames $T/frames --gripper wsg50 --out $T/many${4:+ --runtime $4}"
 hyperfine -N --warmup 3 --runs "$runs" --export-json "$T/one.json" "$one" > /dev/null
 hyperfine -N --warmup 1 --runs 5 --export-json "$T/many.json" "$many" > /dev/null
 python3 - "$T" "$n" << 'PY'

@@ -10,7 +10,7 @@ include(CMakePackageConfigHelpers)
 
 set(XGRASP_SHARE ${CMAKE_INSTALL_DATADIR}/xgrasp)
 
-install(TARGETS xg_core xg_viz xg_model xg_sim xg_api EXPORT xgraspTargets
+install(TARGETS xg_core xg_viz xg_infer xg_model xg_sim xg_api EXPORT xgraspTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime)
 set_target_properties(xg_scripting PROPERTIES EXPORT_NAME lua)
 set_target_properties(xg_gripper_loader PROPERTIES EXPORT_NAME gripper_loader)

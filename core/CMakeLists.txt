@@ -16,6 +16,7 @@ set(XG_CORE_SOURCES
   common/search_paths.cpp
   common/stop.cpp
   io/atomic_file.cpp
+  io/model_folder.cpp
   io/image_codec.cpp
   io/image_io.cpp
   gripper/spec.cpp
@@ -64,6 +65,12 @@ target_compile_definitions(xg_pcl_plugin PRIVATE ${PCL_DEFINITIONS})
 # Executables and tests that load the plugins depend on this target, so that building one of them
 # builds the plugins too.
 add_custom_target(xg_core_plugins ALL DEPENDS xg_codecs_plugin xg_render_plugin xg_pcl_plugin)
+
+# xg_infer (libxgrasp_infer.so): the search predictor's scene network through OpenCV's DNN
+# module, without LibTorch (infer/scene_net_cv.h), for processes that predict a frame and exit.
+add_library(xg_infer SHARED infer/scene_net_cv.cpp)
+set_target_properties(xg_infer PROPERTIES OUTPUT_NAME xgrasp_infer EXPORT_NAME infer)
+target_link_libraries(xg_infer PUBLIC xg_core PRIVATE opencv_dnn)
 
 # xg_model (libxgrasp_model.so): GPP + AWP, the scene network and the GR-ConvNet baseline in
 # LibTorch. model.h is torch-free; torch stays in model/*.cpp.

@@ -3,13 +3,14 @@
 # Otherwise: fuzz_<target>_replay runs the harness over fuzz/seeds/<target>/ and every input kept
 # in fuzz/regressions/<target>/, as the ctest test fuzz.<target> (label fuzz).
 set(XG_FUZZ_TARGETS gripper_spec urdf cloud_header ply_mesh jacquard cornell intrinsics
-  model_json labels atlas dataset scene lua_json lua_bindings)
+  model_json folded_net labels atlas dataset scene lua_json lua_bindings)
 # The library each harness reaches (default xg_core).
 set(XG_FUZZ_LIB_gripper_spec xg_gripper_loader)
 set(XG_FUZZ_LIB_urdf xg_gripper_loader)
 set(XG_FUZZ_LIB_lua_json xg_scripting)
 set(XG_FUZZ_LIB_lua_bindings xg_scripting)
 set(XG_FUZZ_LIB_model_json xg_model)
+set(XG_FUZZ_LIB_folded_net xg_infer)
 
 # Fixtures that seed a target besides fuzz/seeds/<target>/ (fuzz/fixtures.txt).
 file(STRINGS fixtures.txt XG_FUZZ_FIXTURE_LINES REGEX "^[a-z_]+ ")

@@ -203,12 +203,13 @@ const Function xg_functions[] = {
 
 // ---- Modules in plugins, loaded on first use ----
 //
-// xg.model, xg.grconvnet and xg.predictor (LibTorch), xg.sim (MuJoCo), xg.cloud (PCL) and
-// xg.window (OpenCV's windows) live in plugin libraries (core/common/plugin.h), so that a command
-// that never touches them does not load them. Until then each is a stub table whose metatable
-// loads the plugin on the first read of a field; the plugin's register_module then fills that
-// same table (register_module reuses a stub), so `local model = xg.model` taken before the load
-// sees the real functions. Functions a plugin adds to a module of the base (xg.scene.from_rgbd,
+// xg.predictor (without LibTorch), xg.model and xg.grconvnet (LibTorch), xg.sim (MuJoCo), xg.cloud
+// (PCL) and xg.window (OpenCV's windows) live in plugin libraries (core/common/plugin.h), so that a
+// command that never touches them does not load them. Until then each is a stub table whose
+// metatable loads the plugin on the first read of a field; the plugin's register_module then fills
+// that same table (register_module reuses a stub), so `local model = xg.model` taken before the
+// load sees the real functions. Functions a plugin adds to a module of the base
+// (xg.scene.from_rgbd,
 // ...) are stub functions that load the plugin and call the real one.
 
 struct LazyPlugin {
@@ -219,7 +220,14 @@ struct LazyPlugin {
 
 const std::vector<LazyPlugin>& lazy_plugins() {
   static const std::vector<LazyPlugin> plugins = {
-      {"xgrasp_lua_model", {"model", "grconvnet", "predictor"}, {}},
+      // xg.predictor first: the model plugin adds its LibTorch functions to that module.
+      {"xgrasp_lua_predictor", {"predictor"}, {}},
+      {"xgrasp_lua_model",
+       {"model", "grconvnet"},
+       {{"predictor", "meta"},
+        {"predictor", "train"},
+        {"predictor", "train_ranks"},
+        {"predictor", "write_inference"}}},
       {"xgrasp_lua_sim", {"sim"}, {}},
       {"xgrasp_lua_cloud",
        {"cloud"},

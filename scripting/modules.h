@@ -30,9 +30,10 @@ void open_cloud(lua_State* L);      // xg.cloud, type Cloud; xg.scene.from_rgbd/
 void open_model(lua_State* L);      // xg.model, types Model and Tensor
 void open_grconvnet(lua_State* L);  // xg.grconvnet, type GrConvNet (wrap_GrConvNet.cpp)
 void open_predictor(lua_State* L);  // xg.predictor, types Predictor and SceneAnalysis
-void open_window(lua_State* L);     // xg.window (module only)
-void open_json(lua_State* L);       // xg.json (module only)
-void open_sim(lua_State* L);        // xg.sim, type SimWorld (physics trials, wrap_Sim.cpp)
+void open_predictor_torch(lua_State* L);  // xg.predictor.meta, train, train_ranks, write_inference
+void open_window(lua_State* L);           // xg.window (module only)
+void open_json(lua_State* L);             // xg.json (module only)
+void open_sim(lua_State* L);              // xg.sim, type SimWorld (physics trials, wrap_Sim.cpp)
 
 // Loads every plugin module (xg.model, xg.sim, xg.cloud, ...) now rather than on first use: for
 // the binding docs, which list them all. Throws xg::Error naming a plugin that cannot be loaded.

@@ -1,19 +1,18 @@
 // Lua types Predictor (one interface for every grasp method: search, truth, awp) and
-// SceneAnalysis (a predictor's per-scene work), and module xg.predictor (load, truth, train).
+// SceneAnalysis (a predictor's per-scene work), and module xg.predictor (load). Without
+// LibTorch: the methods that need it are made by the model plugin (wrap_PredictorTorch.cpp), which
+// also adds train, train_ranks, meta and write_inference to xg.predictor.
 #include <cmath>
 #include <memory>
 #include <string>
 
-#include <unistd.h>
-
 #include "core/common/error.h"
-#include "core/common/local_ranks.h"
-#include "core/model/predictor.h"
-#include "core/model/scene_net.h"
+#include "core/common/plugin.h"
+#include "core/infer/scene_net_cv.h"
+#include "core/search/predictor.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
 #include "scripting/state.h"
-#include "scripting/trainer_options.h"
 #include "scripting/wrap_Atlas.h"
 #include "scripting/wrap_Image.h"
 #include "scripting/wrap_Scene.h"
@@ -28,6 +27,7 @@ constexpr const char* kAnalysisType = "SceneAnalysis";
 struct LuaPredictor {
   std::shared_ptr<Predictor> predictor;
   std::string model_dir;  // "" for truth
+  std::string runtime;    // search, awp: "torch" or "opencv"; "" for truth
 };
 
 LuaPredictor& check_predictor(lua_State* L, int idx) {
@@ -40,6 +40,16 @@ const SceneAnalysis& check_analysis(lua_State* L, int idx) {
 
 int w_Predictor_method(lua_State* L) {
   lua_pushstring(L, check_predictor(L, 1).predictor->method().c_str());
+  return 1;
+}
+
+int w_Predictor_runtime(lua_State* L) {
+  const std::string& r = check_predictor(L, 1).runtime;
+  if (r.empty()) {
+    lua_pushnil(L);
+  } else {
+    lua_pushstring(L, r.c_str());
+  }
   return 1;
 }
 
@@ -264,9 +274,30 @@ int w_SceneAnalysis_ms(lua_State* L) {
   return 2;
 }
 
+// The predictors that need LibTorch ("awp", "search" on LibTorch), made by the model plugin
+// (wrap_PredictorTorch.cpp), which this loads only then.
+std::shared_ptr<Predictor> torch_predictor(lua_State* L, const std::string& method,
+                                           const std::string& dir) {
+  using Make = int (*)(const char*, const char*, std::shared_ptr<Predictor>*, char*, size_t);
+  Make make = nullptr;
+  try {
+    make = reinterpret_cast<Make>(plugin_symbol("xgrasp_lua_model", "xgrasp_torch_predictor"));
+  } catch (const std::exception& e) {
+    raise_error(L, "xg.predictor.load: %s", e.what());
+  }
+  std::shared_ptr<Predictor> out;
+  char why[2048] = "";
+  if (make(method.c_str(), dir.c_str(), &out, why, sizeof why) != 0) raise_error(L, "%s", why);
+  return out;
+}
+
 int w_predictor_load(lua_State* L) {
   check_table_arg(L, 1);
   const std::string method = opt_field_string(L, 1, "method", "search");
+  const std::string runtime = opt_field_string(L, 1, "runtime", "torch");
+  if (runtime != "torch" && runtime != "opencv" && runtime != "auto")
+    return raise_error(L, "xg.predictor.load: runtime must be torch, opencv or auto, got '%s'",
+                       runtime.c_str());
   auto p = std::make_shared<LuaPredictor>();
   if (method == "truth") {
     const double res_mm = opt_field_number(L, 1, "res_mm", kDefaultMetresPerPixel * 1000);
@@ -276,11 +307,23 @@ int w_predictor_load(lua_State* L) {
     p->model_dir = opt_path_field(L, 1, "model", false);
     if (p->model_dir.empty())
       return raise_error(L, "xg.predictor.load: method '%s' needs model = DIR", method.c_str());
-    catch_except(L, [&] {
-      p->predictor = method == "search" ? make_search_predictor(SceneNet::load(p->model_dir))
-                                        : make_awp_predictor(GraspModel::load(p->model_dir));
-      return 0;
-    });
+    if (method == "awp" && runtime == "opencv")
+      return raise_error(L,
+                         "xg.predictor.load: runtime 'opencv' runs the search's scene "
+                         "network only; awp needs LibTorch");
+    const bool opencv =
+        method == "search" &&
+        (runtime == "opencv" || (runtime == "auto" && SceneNetCv::available(p->model_dir)));
+    if (opencv) {
+      catch_except(L, [&] {
+        p->predictor = make_search_predictor_cv(p->model_dir);
+        return 0;
+      });
+      p->runtime = "opencv";
+    } else {
+      p->predictor = torch_predictor(L, method, p->model_dir);
+      p->runtime = "torch";
+    }
   } else {
     return raise_error(L, "xg.predictor.load: unknown method '%s' (search, awp or truth)",
                        method.c_str());
@@ -289,82 +332,11 @@ int w_predictor_load(lua_State* L) {
   return 1;
 }
 
-int w_predictor_meta(lua_State* L) {
-  const std::string dir = check_path_arg(L, 1, false);
-  SceneNetMeta m;
-  int64_t params = 0;
-  catch_except(L, [&] {
-    SceneNet n = SceneNet::load(dir);
-    m = n.meta();
-    params = n.parameter_count();
-    return 0;
-  });
-  lua_newtable(L);
-  lua_pushstring(L, kSceneNetKind);
-  lua_setfield(L, -2, "kind");
-  set_int(L, "version", m.version);
-  set_number(L, "mm_per_px", m.m_per_px * 1000);
-  set_int(L, "scene_px", m.scene_px);
-  set_number(L, "camera_views", m.camera_views);
-  set_int(L, "seed", int64_t(m.seed));
-  set_int(L, "parameters", params);
-  lua_pushstring(L, m.notes.c_str());
-  lua_setfield(L, -2, "notes");
-  lua_createtable(L, int(m.training_grippers.size()), 0);
-  for (size_t k = 0; k < m.training_grippers.size(); ++k) {
-    lua_pushstring(L, m.training_grippers[k].c_str());
-    lua_rawseti(L, -2, lua_Integer(k + 1));
-  }
-  lua_setfield(L, -2, "training_grippers");
-  return 1;
-}
-
-void push_epoch(lua_State* L, const SceneNetEpochStats& e) {
-  lua_newtable(L);
-  set_int(L, "epoch", e.epoch);
-  set_number(L, "train", e.train);
-  set_number(L, "val", e.val);
-  set_number(L, "iou_canonical", e.iou_canonical);
-  set_number(L, "iou_camera", e.iou_camera);
-  set_number(L, "seconds", e.seconds);
-  set_int(L, "steps", e.steps);
-  set_number(L, "all_reduce_seconds", e.all_reduce_seconds);
-  set_int(L, "rank", e.rank);
-  set_int(L, "world_size", e.world_size);
-}
-
-int w_predictor_train(lua_State* L) {
-  const char* who = "xg.predictor.train";
-  SceneNetTrainOptions o;
-  read_trainer_options(L, 1, who, o);
-  o.camera_views = opt_field_number(L, 1, "camera_views", o.camera_views);
-  o.colour_dropout = opt_field_number(L, 1, "colour_dropout", o.colour_dropout);
-  o.colour_jitter = opt_field_number(L, 1, "colour_jitter", o.colour_jitter);
-  o.micro_batch = opt_field_int(L, 1, "micro_batch", 0);
-  o.rank_timeout_s = opt_field_number(L, 1, "rank_timeout", o.rank_timeout_s);
-  // Data-parallel when the launcher set torchrun's variables (WORLD_SIZE, RANK, MASTER_ADDR, ...).
-  if (opt_field_bool(L, 1, "distributed", true)) {
-    catch_except(L, [&] {
-      o.ranks = ranks_from_environment();
-      return 0;
-    });
-  }
-  return run_trainer(
-      L, who,
-      [&](int progress_ref, const auto& on_epoch) {
-        o.on_step = [&, progress_ref](const SceneNetTrainProgress& pr) {
-          call_back(L, progress_ref, who, [&] {
-            push_progress(L, pr);
-            set_number(L, "loss", pr.loss);
-          });
-        };
-        return train_scene_net(o, on_epoch);
-      },
-      [](lua_State* L, const SceneNetEpochStats& e) { push_epoch(L, e); });
-}
-
 const Function predictor_methods[] = {
     {"method", w_Predictor_method, "p:method() -> string\nsearch, truth or awp."},
+    {"runtime", w_Predictor_runtime,
+     "p:runtime() -> string | nil\nWhat runs the scene network: torch (LibTorch) or opencv "
+     "(OpenCV's DNN module, core/infer/scene_net_cv.h); nil for truth."},
     {"mm_per_px", w_Predictor_mm_per_px,
      "p:mm_per_px() -> number\nThe resolution the predictor's scenes and atlases must have."},
     {"analyse", w_Predictor_analyse,
@@ -446,69 +418,17 @@ const Function analysis_methods[] = {
      "a:ms() -> total_ms, network_ms\nWhat the analysis took, and its network pass."},
     {nullptr, nullptr, nullptr}};
 
-// xg.predictor.train_ranks(n, args) -> exit code, summary, port
-int w_predictor_train_ranks(lua_State* L) {
-  const int n = check_int_arg(L, 1, "xg.predictor.train_ranks", "ranks", 2, 256);
-  check_table_arg(L, 2);
-  if (!may_start_processes(L))
-    return raise_error(L,
-                       "xg.predictor.train_ranks: a sandboxed script may not start processes; "
-                       "pass --allow-exec");
-  // Always `xgrasp <the same global flags> train ARGS`: the children get this process's
-  // restrictions (--sandbox, --timeout) and nothing else; train's own options follow the command.
-  std::vector<std::string> args = global_flags();
-  args.push_back("train");
-  for (lua_Integer k = 1; k <= lua_Integer(lua_rawlen(L, 2)); ++k) {
-    lua_rawgeti(L, 2, k);
-    if (!lua_isstring(L, -1))
-      return raise_error(L, "xg.predictor.train_ranks: args[%d] must be a string", int(k));
-    args.emplace_back(lua_tostring(L, -1));
-    lua_pop(L, 1);
-  }
-  char exe[4096];
-  const ssize_t len = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (len <= 0) return raise_error(L, "xg.predictor.train_ranks: cannot find this executable");
-  exe[len] = 0;
-  LocalRanksReport r;
-  catch_except(L, [&] {
-    r = run_local_ranks(exe, args, n);
-    return 0;
-  });
-  lua_pushinteger(L, r.exit_code);
-  lua_pushstring(L, r.summary.c_str());
-  lua_pushinteger(L, r.port);
-  return 3;
-}
-
 const Function functions[] = {
     {"load", w_predictor_load,
-     "xg.predictor.load{method = 'search', model = DIR, res_mm = 1.5} -> Predictor\n"
+     "xg.predictor.load{method = 'search', model = DIR, res_mm = 1.5, runtime = 'torch'} -> "
+     "Predictor\n"
      "search: the scene network in DIR (kind scene_net) + the exact rule search; awp: the GPP + "
      "AWP model in DIR; truth: the search on the scene's true masks at res_mm (a reference, needs "
-     "no model). Error naming the file for a bad model folder."},
-    {"meta", w_predictor_meta,
-     "xg.predictor.meta(dir) -> table\nA scene network folder's metadata: {kind, version, "
-     "mm_per_px, scene_px, camera_views, seed, parameters, notes, training_grippers}."},
-    {"train_ranks", w_predictor_train_ranks,
-     "xg.predictor.train_ranks(n, args) -> exit_code, summary, port\n"
-     "Runs `xgrasp train ARGS` as n local ranks (2..256) of one data-parallel run, with the "
-     "global flags of this process and torchrun's variables (RANK, WORLD_SIZE, LOCAL_RANK, "
-     "MASTER_ADDR = 127.0.0.1, MASTER_PORT = a free port); waits for all. exit_code is 0 when "
-     "every rank exited 0; summary names the ranks that did not."},
-    {"train", w_predictor_train,
-     "xg.predictor.train{data = DIR, out = DIR, epochs = 8, batch = 4, lr = 2e-3, "
-     "val_fraction = 0.1, camera_views = 0.5, seed = 0, threads = 1, resume = false, "
-     "max_scenes = -1, micro_batch = 0, distributed = true, rank_timeout = 30, progress = "
-     "function(p), epoch = function(e)} -> {epochs}\n"
-     "Trains the search predictor's scene network (occupancy, separation, prior) on a dataset; "
-     "camera_views is the share of training scenes seen as their camera view. A checkpoint is "
-     "written every epoch to out.checkpoint (resume continues from it). micro_batch splits each "
-     "batch into batch / micro_batch forward and backward passes. With distributed and torchrun's "
-     "variables set (RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT) this process is one rank of a "
-     "data-parallel run over Gloo: the micro-batches are dealt out to the ranks, rank 0 writes "
-     "the files and alone calls progress and epoch (docs/cluster.md). epoch and the result get "
-     "{epoch, train, val, iou_canonical, iou_camera, seconds, steps, all_reduce_seconds, rank, "
-     "world_size}."},
+     "no model). runtime (search): torch runs the scene network in LibTorch (the fastest per "
+     "scene), opencv in OpenCV's DNN module from DIR/inference.bin without loading LibTorch (a "
+     "process that predicts once starts in about 0.1 s instead of 0.7 s, and a scene takes about "
+     "twice as long), auto opencv where DIR has those weights, else torch. Error naming the file "
+     "for a bad model folder."},
     {nullptr, nullptr, nullptr}};
 
 }  // namespace

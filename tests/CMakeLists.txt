@@ -33,9 +33,9 @@ gtest_discover_tests(xg_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
 add_executable(xg_model_tests core/model/test_model.cpp core/model/test_trainer.cpp core/model/test_scene_net.cpp
   core/model/test_aligned_awp.cpp core/model/test_predictor.cpp core/model/test_predictor_views.cpp
-  core/model/test_grconvnet.cpp core/model/test_networks.cpp)
+  core/model/test_grconvnet.cpp core/model/test_networks.cpp core/infer/test_scene_net_cv.cpp)
 # test_networks.cpp reaches the networks themselves, so this target also sees torch.
-target_link_libraries(xg_model_tests PRIVATE xg_model ${TORCH_LIBRARIES} GTest::gtest_main)
+target_link_libraries(xg_model_tests PRIVATE xg_model xg_infer ${TORCH_LIBRARIES} GTest::gtest_main)
 add_dependencies(xg_model_tests xg_core_plugins)
 target_include_directories(xg_model_tests PRIVATE ${PROJECT_SOURCE_DIR} ${TORCH_INCLUDE_DIRS})
 gtest_discover_tests(xg_model_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS model)

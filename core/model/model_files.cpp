@@ -8,77 +8,42 @@
 #include <sstream>
 
 #include "core/common/error.h"
-#include "core/common/hash.h"
 #include "core/common/path_gate.h"
 #include "core/common/stop.h"
 #include "core/io/atomic_file.h"
 #include "core/io/json_int.h"
+#include "core/io/model_folder.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 namespace xg::model_files {
 
-namespace {
-
-std::string hex(uint64_t v) {
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", (unsigned long long)v);
-  return text;
+json file_entry(const std::string& file, const std::string& bytes) {
+  return model_file_entry(file, bytes);
 }
 
-}  // namespace
-
-void write(const std::string& dir, const std::string& weights, json meta, const char* who) {
+void write(const std::string& dir, const std::string& weights, json meta, const char* who,
+           const std::vector<ExtraFile>& extra) {
   gate_write(dir, who);
-  meta["weights"] = {
-      {"file", "weights.pt"}, {"bytes", weights.size()}, {"fnv1a64", hex(fnv1a64(weights))}};
+  meta["weights"] = file_entry("weights.pt", weights);
+  for (const auto& e : extra) meta[e.key] = file_entry(e.file, e.bytes);
   TempDir folder(dir, who);
   const fs::path tmp = folder.path();
   folder.fill([&] {
     write_file_atomic((tmp / "weights.pt").string(), weights);
+    for (const auto& e : extra) write_file_atomic((tmp / e.file).string(), e.bytes);
     write_file_atomic((tmp / "model.json").string(), meta.dump(2) + "\n");
   });
   folder.commit();
 }
 
 json read_meta(const std::string& dir, const char* who) {
-  const std::string path = (fs::path(dir) / "model.json").string();
-  json j;
-  try {
-    j = json::parse(read_file(path, who));
-  } catch (const json::exception& e) {
-    fail(who, ": '", path, "' is not valid JSON: ", e.what());
-  }
-  // The format is checked by type first: json::value throws its own error for a non-string.
-  if (!j.is_object() || !j.contains("format") || !j["format"].is_string() ||
-      j["format"].get<std::string>() != "xgrasp-model")
-    fail(who, ": '", path, "' is not an xgrasp model");
-  return j;
+  return read_model_meta(dir, who);
 }
 
 std::string read_weights(const std::string& dir, const json& meta, const char* who) {
-  const std::string meta_path = (fs::path(dir) / "model.json").string();
-  const std::string path = (fs::path(dir) / "weights.pt").string();
-  std::string expected_hash;
-  size_t expected_bytes = 0;
-  // The weights are always DIR/weights.pt: a model.json that points elsewhere is not ours.
-  if (meta.contains("weights") && meta["weights"].is_object() && meta["weights"].contains("file") &&
-      meta["weights"]["file"] != "weights.pt")
-    fail(who, ": '", meta_path, "': weights.file must be \"weights.pt\", got ",
-         meta["weights"]["file"].dump());
-  try {
-    expected_hash = meta.at("weights").at("fnv1a64").get<std::string>();
-    expected_bytes = json_int<size_t>(meta.at("weights").at("bytes"));
-  } catch (const json::exception& e) {
-    fail(who, ": '", meta_path, "': ", e.what());
-  }
-  const std::string weights = read_file(path, who);
-  const std::string hash = hex(fnv1a64(weights));
-  if (weights.size() != expected_bytes || expected_hash != hash)
-    fail(who, ": '", path, "' is truncated or corrupt (", weights.size(), " bytes, checksum ", hash,
-         "; model.json says ", expected_bytes, " bytes, ", expected_hash, ")");
-  return weights;
+  return read_model_file(dir, meta, "weights", "weights.pt", who);
 }
 
 void finish_checkpoint(const std::string& checkpoint, torch::optim::Optimizer& optimiser,

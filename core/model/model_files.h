@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <vector>
 
 namespace torch::optim {
 class Optimizer;
@@ -16,8 +17,16 @@ namespace xg::model_files {
 // Writes DIR/weights.pt and DIR/model.json (`meta` plus its "weights" entry: size and checksum)
 // into a temp folder beside DIR, then renames it to DIR: a reader never sees half a model.
 // Throws xg::Error naming `who` and DIR when the folder cannot be moved into place.
-void write(const std::string& dir, const std::string& weights, nlohmann::json meta,
-           const char* who);
+// `extra` files go into the same folder, each recorded in `meta` under its key as {file, bytes,
+// fnv1a64} (checked by read_extra).
+struct ExtraFile {
+  std::string key, file, bytes;
+};
+void write(const std::string& dir, const std::string& weights, nlohmann::json meta, const char* who,
+           const std::vector<ExtraFile>& extra = {});
+
+// The {file, bytes, fnv1a64} entry that records `bytes` as `file`.
+nlohmann::json file_entry(const std::string& file, const std::string& bytes);
 
 // DIR/model.json parsed; throws xg::Error naming `who` and the file when it is missing, not
 // JSON, or not an xgrasp model folder.

@@ -167,26 +167,6 @@ cv::Mat plane_of(const torch::Tensor& t, int k) {  // t: (1, 3, H, W) contiguous
 
 }  // namespace
 
-std::vector<float> scene_net_channels(const Scene& scene) {
-  scene.validate("scene_net_channels");
-  const int rows = scene.rows(), cols = scene.cols();
-  const size_t plane = size_t(rows) * cols;
-  std::vector<float> out(kSceneNetInputChannels * plane);
-  for (int v = 0; v < rows; ++v) {
-    const cv::Vec3b* rgb = scene.rgb.ptr<cv::Vec3b>(v);
-    const float* h = scene.height.ptr<float>(v);
-    const uint8_t* ok = scene.valid.ptr<uint8_t>(v);
-    for (int u = 0; u < cols; ++u) {
-      const size_t k = size_t(v) * cols + u;
-      for (int c = 0; c < 3; ++c) out[c * plane + k] = rgb[u][c] / 255.f;
-      const bool valid = ok[u] && std::isfinite(h[u]);
-      out[3 * plane + k] = valid ? h[u] / 0.1f : 0.f;
-      out[4 * plane + k] = valid ? 1.f : 0.f;
-    }
-  }
-  return out;
-}
-
 void scene_net_targets(const cv::Mat& labels, cv::Mat& occupancy, cv::Mat& separation) {
   if (labels.empty() || labels.type() != CV_16U)
     fail("scene_net_targets: labels must be a non-empty CV_16U image");
@@ -258,7 +238,44 @@ void SceneNet::save(const std::string& dir) const {
                   {"colour_jitter", m.colour_jitter},
                   {"seed", m.seed},
                   {"notes", m.notes}};
-  model_files::write(dir, buf.str(), j, "SceneNet::save");
+  model_files::write(dir, buf.str(), j, "SceneNet::save",
+                     {{"inference", kSceneNetInferenceFile, encode_folded(folded())}});
+}
+
+std::vector<FoldedTensor> SceneNet::folded() const {
+  const auto f = impl_->fused_net();
+  auto tensor = [](const std::string& name, const torch::Tensor& t) {
+    FoldedTensor out;
+    out.name = name;
+    const torch::Tensor c = t.contiguous();  // row-major (out, in, k, k), whatever its layout was
+    for (int64_t d = 0; d < c.dim(); ++d) out.shape.push_back(int(c.size(d)));
+    out.values.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+    return out;
+  };
+  const FoldedConv* convs[] = {&f->e0, &f->e1, &f->e2, &f->e3,     &f->e4,    &f->d3,
+                               &f->d2, &f->d1, &f->d0, &f->reduce, &f->refine};
+  std::vector<FoldedTensor> out;
+  for (size_t k = 0; k < std::size(convs); ++k) {
+    const std::string name = kSceneNetLayers[k].name;
+    out.push_back(tensor(name + ".weight", convs[k]->weight));
+    out.push_back(tensor(name + ".bias", convs[k]->bias));
+  }
+  FoldedTensor w{"out.weight", {3, int(f->out_weight.size() / 3), 1, 1}, f->out_weight};
+  FoldedTensor b{"out.bias", {3}, f->out_bias};
+  out.push_back(std::move(w));
+  out.push_back(std::move(b));
+  return out;
+}
+
+void SceneNet::write_inference(const std::string& dir) {
+  const char* who = "SceneNet::write_inference";
+  gate_write(dir, who);
+  const SceneNet net = load(dir);
+  json j = model_files::read_meta(dir, who);
+  const std::string bytes = encode_folded(net.folded());
+  j["inference"] = model_files::file_entry(kSceneNetInferenceFile, bytes);
+  write_file_atomic((fs::path(dir) / kSceneNetInferenceFile).string(), bytes);
+  write_file_atomic((fs::path(dir) / "model.json").string(), j.dump(2) + "\n");
 }
 
 SceneNet SceneNet::load(const std::string& dir) {
@@ -323,51 +340,11 @@ void SceneNet::check_scene(const Scene& scene, const char* fn) const {
          " to ", kMaxScenePx, " px a side");
 }
 
-namespace {
-
-// The network halves its input five times and doubles it back: a scene whose sides are not
-// multiples of 32 runs padded on the right and at the bottom with unmeasured pixels (the
-// network's own notion of "no data": colour, height and validity 0), and its maps are cropped.
-constexpr int kSceneNetStride = 32;
-
-int round_up(int n, int k) {
-  return (n + k - 1) / k * k;
-}
-
-Scene padded_scene(const Scene& scene) {
-  const int rows = round_up(scene.rows(), kSceneNetStride),
-            cols = round_up(scene.cols(), kSceneNetStride);
-  Scene p;
-  p.m_per_px = scene.m_per_px;
-  p.rgb = cv::Mat(rows, cols, CV_8UC3, cv::Scalar::all(0));
-  p.height = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
-  p.valid = cv::Mat(rows, cols, CV_8U, cv::Scalar(0));
-  const cv::Rect inside(0, 0, scene.cols(), scene.rows());
-  scene.rgb.copyTo(p.rgb(inside));
-  scene.height.copyTo(p.height(inside));
-  scene.valid.copyTo(p.valid(inside));
-  return p;
-}
-
-SceneMaps cropped(SceneMaps m, int rows, int cols) {
-  const cv::Rect inside(0, 0, cols, rows);
-  m.occupancy = m.occupancy(inside).clone();
-  m.separation = m.separation(inside).clone();
-  m.prior = m.prior(inside).clone();
-  return m;
-}
-
-bool needs_padding(const Scene& s) {
-  return s.rows() % kSceneNetStride != 0 || s.cols() % kSceneNetStride != 0;
-}
-
-}  // namespace
-
 SceneMaps SceneNet::maps(const Scene& scene) const {
   check_scene(scene, "SceneNet::maps");
-  if (needs_padding(scene)) {
+  if (needs_network_padding(scene)) {
     const auto t0 = std::chrono::steady_clock::now();
-    SceneMaps m = cropped(maps(padded_scene(scene)), scene.rows(), scene.cols());
+    SceneMaps m = crop_maps(maps(network_padded(scene)), scene.rows(), scene.cols());
     m.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return m;
   }
@@ -436,8 +413,8 @@ SceneMaps SceneNet::maps(const Scene& scene) const {
 
 SceneMaps SceneNet::maps_unfused(const Scene& scene) const {
   check_scene(scene, "SceneNet::maps_unfused");
-  if (needs_padding(scene))
-    return cropped(maps_unfused(padded_scene(scene)), scene.rows(), scene.cols());
+  if (needs_network_padding(scene))
+    return crop_maps(maps_unfused(network_padded(scene)), scene.rows(), scene.cols());
   const auto t0 = std::chrono::steady_clock::now();
   torch::NoGradGuard no_grad;
   auto out = torch::sigmoid(impl_->net->forward(scene_tensor(scene))).contiguous();

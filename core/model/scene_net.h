@@ -29,13 +29,14 @@
 
 #include "core/common/launch_env.h"
 #include "core/scene/scene.h"
+#include "core/search/predictor.h"
+#include "core/search/scene_net_io.h"
 
 namespace xg {
 
 inline constexpr int kSceneNetFormatVersion = 1;
 inline constexpr const char* kSceneNetKind = "scene_net";  // model.json "kind"
-inline constexpr int kSceneNetInputChannels = 5;
-inline constexpr int kSeparationRadiusPx = 2;  // the separation target's reach
+inline constexpr int kSeparationRadiusPx = 2;              // the separation target's reach
 
 struct SceneNetMeta {
   int version = kSceneNetFormatVersion;
@@ -48,14 +49,6 @@ struct SceneNetMeta {
   std::string notes;
 };
 
-// The network's output at scene size (CV_32F, [0, 1]).
-struct SceneMaps {
-  cv::Mat occupancy, separation, prior;
-  double ms = 0;  // forward pass, input preparation included
-};
-
-inline constexpr int kMinScenePx = 32, kMaxScenePx = 4096;  // SceneNet::maps' scene sides
-
 class SceneNet {
  public:
   // A network with random weights (deterministic for meta.seed).
@@ -63,8 +56,16 @@ class SceneNet {
   // Reads DIR/model.json (kind "scene_net") and DIR/weights.pt; throws xg::Error naming the file
   // for a missing, truncated or corrupt file, another kind or version.
   static SceneNet load(const std::string& dir);
-  // Writes DIR/model.json and DIR/weights.pt atomically.
+  // Writes DIR/model.json, DIR/weights.pt and DIR/inference.bin (the folded weights the OpenCV
+  // runtime reads, core/search/scene_net_io.h) atomically.
   void save(const std::string& dir) const;
+  // The network as inference runs it: each convolution with its batch norm folded in, in the
+  // order of kSceneNetLayers.
+  std::vector<FoldedTensor> folded() const;
+  // Adds DIR/inference.bin and its entry in DIR/model.json to a scene network folder saved
+  // without them (each file replaced atomically, inference.bin first, so a reader sees the old
+  // model.json or one whose entry matches). Throws xg::Error naming the file.
+  static void write_inference(const std::string& dir);
 
   const SceneNetMeta& meta() const;
   SceneNetMeta& meta();
@@ -88,9 +89,6 @@ class SceneNet {
   void check_scene(const Scene& scene, const char* fn) const;
   std::shared_ptr<Impl> impl_;
 };
-
-// The input channels of a scene (CHW, 5 x rows x cols), torch-free and tested on its own.
-std::vector<float> scene_net_channels(const Scene& scene);
 
 // Training targets from true instance labels (CV_16U): occupancy (labels > 0) and separation (an
 // object pixel with a pixel of another object within kSeparationRadiusPx), both CV_8U 0/1.

@@ -61,7 +61,10 @@ if opt.depth or opt.cloud or opt.view or opt.frames then
   inputs.default_workspace(opt, method == "awp" and "square" or "auto")
 end
 
-local predictor = predictors.load(opt)
+-- LibTorch's start-up (0.6 s) would be most of a one-frame process and more than half of a
+-- hundred frames' (docs/results/robot-loop/), so the scene network runs in OpenCV's DNN module
+-- where the model has its folded weights; --runtime torch is 3 ms a frame faster after that.
+local predictor = predictors.load(opt, "auto")
 local res_mm = predictor:mm_per_px()
 
 -- Why `scene` cannot be predicted on with these settings, or nil.

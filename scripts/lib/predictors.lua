@@ -27,6 +27,7 @@ function M.with(options)
   local more = {
     { "method", arg = "NAME", help = "search (scene network + exact rule search), awp (the paper's GPP + AWP) or truth (the search on the true masks: a reference)", default = M.default_method, choices = M.methods },
     { "model", arg = "DIR", help = "model folder (default: the shipped one of the method: " .. M.default_model.search .. " for search, " .. M.default_model.awp .. " for awp)" },
+    { "runtime", arg = "NAME", help = "search: what runs the scene network: torch (LibTorch, the fastest per scene), opencv (OpenCV's DNN module from the model's inference.bin, without loading LibTorch: a one-frame process starts in 0.1 s instead of 0.7 s) or auto (opencv where the model has those weights) (default: auto for predict, torch for the commands that run long)", choices = { "torch", "opencv", "auto" } },
     { "grow-px", arg = "PX", help = "search: R1 clearance, objects grown by this", default = s.grow_px, type = "integer", min = 0, max = 10 },
     { "shrink-px", arg = "PX", help = "search: R2/R3 on objects shrunk by this", default = s.shrink_px, type = "integer", min = 0, max = 10 },
     { "stride-px", arg = "PX", help = "search: candidate points every PX pixels of every object", default = s.stride_px, type = "integer", min = 1, max = 64 },
@@ -60,10 +61,14 @@ function M.model_dir(method, dir)
 end
 
 -- predictors.load(opt) -> Predictor for opt.method (default search) and opt.model.
-function M.load(opt)
+-- The predictor of parsed flags `opt`; the scene network's runtime is --runtime, else
+-- `runtime` (the command's default), else torch (xg.predictor.load).
+function M.load(opt, runtime)
   local method = opt.method or M.default_method
   if method == "truth" then return xg.predictor.load({ method = "truth", res_mm = opt.res_mm }) end
-  return xg.predictor.load({ method = method, model = M.model_dir(method, opt.model) })
+  runtime = opt.runtime or runtime or "torch"
+  if method == "awp" and runtime == "auto" then runtime = "torch" end
+  return xg.predictor.load({ method = method, model = M.model_dir(method, opt.model), runtime = runtime })
 end
 
 -- The predict options for parsed flags `opt` (missing ones take the defaults), plus `extra`.

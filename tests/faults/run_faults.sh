@@ -258,15 +258,21 @@ EOF
     ! grep -q "warning" "$work/err" || fail "the rebuilt cache file was not written back: $(cat "$work/err")"
     echo "ok: a corrupt atlas cache file is rebuilt with a warning"
 
-    # Truncated weights of the search predictor's scene network: an error naming the file.
-    cp -r "$root/assets/models/scene" "$work/cut"
-    truncate -s 100000 "$work/cut/weights.pt"
+    # Truncated weights of the search predictor's scene network: an error naming the file, for
+    # the folded weights predict reads by default (OpenCV's runtime) and LibTorch's.
     run scene --synthetic --seed 5 --out "$work/scene"
-    run predict --scene "$work/scene" --gripper wsg50 --model "$work/cut" --out "$work/p"
-    ((rc != 0)) || fail "predict with truncated weights exited 0"
-    grep -q -F "'$work/cut/weights.pt' is truncated or corrupt" "$work/err" ||
-      fail "the error does not name the truncated weights: $(cat "$work/err")"
-    [[ ! -e "$work/p/grasp.json" ]] || fail "predict wrote grasp.json with a broken model"
+    for cut in inference.bin weights.pt; do
+      rm -rf "$work/cut" "$work/p"
+      cp -r "$root/assets/models/scene" "$work/cut"
+      truncate -s 100000 "$work/cut/$cut"
+      runtime=opencv
+      [[ $cut == weights.pt ]] && runtime=torch
+      run predict --scene "$work/scene" --gripper wsg50 --model "$work/cut" --runtime $runtime --out "$work/p"
+      ((rc != 0)) || fail "predict with a truncated $cut exited 0"
+      grep -q -F "'$work/cut/$cut' is truncated or corrupt" "$work/err" ||
+        fail "the error does not name the truncated $cut: $(cat "$work/err")"
+      [[ ! -e "$work/p/grasp.json" ]] || fail "predict wrote grasp.json with a broken model"
+    done
     echo "ok: truncated weights are an error naming the file"
     ;;
 

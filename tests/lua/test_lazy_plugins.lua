@@ -32,9 +32,22 @@ local predictor = xg.predictor
 local sim = xg.sim
 expect(not loaded("libtorch_cpu"), "taking xg.predictor loaded LibTorch")
 expect(type(predictor.load) == "function", "xg.predictor.load is missing")
-expect(loaded("libtorch_cpu"), "xg.predictor.load did not load LibTorch")
+expect(loaded("libxgrasp_lua_predictor") and not loaded("libtorch_cpu"),
+  "reading xg.predictor.load loaded LibTorch (the predictor plugin has none)")
 expect(rawequal(predictor, xg.predictor), "xg.predictor is a different table after the load")
 expect(getmetatable(xg.predictor) == nil, "the stub's metatable survived the load")
+-- The search on OpenCV's runtime, and truth, need no LibTorch; LibTorch's predictor loads it.
+local model_dir = xg.home .. "/assets/models/scene"
+local cv = xg.predictor.load({ method = "search", model = model_dir, runtime = "opencv" })
+expect(cv:runtime() == "opencv", "runtime opencv")
+expect(xg.predictor.load({ method = "search", model = model_dir, runtime = "auto" }):runtime() == "opencv",
+  "runtime auto takes the folded weights the shipped model has")
+xg.predictor.load({ method = "truth" })
+expect(not loaded("libtorch_cpu"), "the OpenCV runtime or truth loaded LibTorch")
+expect(xg.predictor.load({ method = "search", model = model_dir }):runtime() == "torch", "the default runtime")
+expect(loaded("libtorch_cpu"), "the LibTorch predictor did not load LibTorch")
+expect(type(xg.predictor.train) == "function" and type(xg.predictor.meta) == "function",
+  "the model plugin did not add train and meta to xg.predictor")
 expect(type(xg.model.load) == "function" and type(xg.grconvnet.load) == "function",
   "the model plugin did not fill xg.model and xg.grconvnet")
 expect(not loaded("libmujoco"), "the model plugin loaded MuJoCo")
