@@ -147,14 +147,7 @@ std::shared_ptr<const SceneNetCv> SceneNetCv::load(const std::string& dir) {
 }
 
 SceneMaps SceneNetCv::maps(const Scene& scene) const {
-  const char* fn = "SceneNetCv::maps";
-  if (std::abs(scene.m_per_px - m_per_px_) > 1e-12)
-    fail(fn, ": scene resolution ", scene.m_per_px * 1000, " mm/px does not match the model's ",
-         m_per_px_ * 1000, " mm/px");
-  if (scene.rows() < kMinScenePx || scene.cols() < kMinScenePx || scene.rows() > kMaxScenePx ||
-      scene.cols() > kMaxScenePx)
-    fail(fn, ": scene is ", scene.cols(), " x ", scene.rows(), " px, the model takes ", kMinScenePx,
-         " to ", kMaxScenePx, " px a side");
+  check_network_scene(scene, m_per_px_, "SceneNetCv::maps");
   const auto t0 = std::chrono::steady_clock::now();
   if (needs_network_padding(scene)) {
     SceneMaps m = crop_maps(maps(network_padded(scene)), scene.rows(), scene.cols());

@@ -330,14 +330,7 @@ SceneNet SceneNet::load(const std::string& dir) {
 }
 
 void SceneNet::check_scene(const Scene& scene, const char* fn) const {
-  const SceneNetMeta& m = impl_->meta;
-  if (std::abs(scene.m_per_px - m.m_per_px) > 1e-12)
-    fail(fn, ": scene resolution ", scene.m_per_px * 1000, " mm/px does not match the model's ",
-         m.m_per_px * 1000, " mm/px");
-  if (scene.rows() < kMinScenePx || scene.cols() < kMinScenePx || scene.rows() > kMaxScenePx ||
-      scene.cols() > kMaxScenePx)
-    fail(fn, ": scene is ", scene.cols(), " x ", scene.rows(), " px, the model takes ", kMinScenePx,
-         " to ", kMaxScenePx, " px a side");
+  check_network_scene(scene, impl_->meta.m_per_px, fn);
 }
 
 SceneMaps SceneNet::maps(const Scene& scene) const {

@@ -9,6 +9,16 @@
 
 namespace xg {
 
+void check_network_scene(const Scene& scene, double m_per_px, const char* fn) {
+  if (std::abs(scene.m_per_px - m_per_px) > 1e-12)
+    fail(fn, ": scene resolution ", scene.m_per_px * 1000, " mm/px does not match the model's ",
+         m_per_px * 1000, " mm/px");
+  if (scene.rows() < kMinScenePx || scene.cols() < kMinScenePx || scene.rows() > kMaxScenePx ||
+      scene.cols() > kMaxScenePx)
+    fail(fn, ": scene is ", scene.cols(), " x ", scene.rows(), " px, the model takes ", kMinScenePx,
+         " to ", kMaxScenePx, " px a side");
+}
+
 std::vector<float> scene_net_channels(const Scene& scene) {
   scene.validate("scene_net_channels");
   const int rows = scene.rows(), cols = scene.cols();

@@ -29,6 +29,10 @@ inline constexpr int kSceneNetInputChannels = 5;
 inline constexpr int kSceneNetStride = 32;
 inline constexpr int kMinScenePx = 32, kMaxScenePx = 4096;  // the scene sides it takes
 
+// Throws xg::Error (naming `fn` and both values) when the scene's resolution is not the
+// network's m_per_px or a side is outside kMinScenePx..kMaxScenePx.
+void check_network_scene(const Scene& scene, double m_per_px, const char* fn);
+
 // The input channels of a scene (CHW, 5 x rows x cols).
 std::vector<float> scene_net_channels(const Scene& scene);
 

@@ -7,13 +7,34 @@ local progress = require("progress")
 
 local NOVEL = choose.novel
 
+-- The isotonic map of `list` ({score, success}), its reliability before (of `raw`, default
+-- `list`: scores outside [0, 1] are given as ranks) and after, and how many succeeded.
+local function fit_map(list, raw)
+  local fit = cal.fit_isotonic(list)
+  local before = cal.reliability(raw or list, 10)
+  local calibrated = {}
+  for k, p in ipairs(list) do calibrated[k] = { score = cal.apply(fit, p.score), success = p.success } end
+  local after = cal.reliability(calibrated, 10)
+  fit.ece_fit_raw, fit.ece_fit_calibrated = before.ece, after.ece
+  local successes = 0
+  for _, p in ipairs(list) do
+    if p.success then successes = successes + 1 end
+  end
+  return fit, before, after, successes
+end
+
 -- --geometry: the search on its height segmentation (the fallback a disagreeing scene network
 -- falls back to, forced here with min_agreement 1) on the camera views of realism scenes (real
 -- sensors' noise, holes, tilts and appearances), judged by the rule on the true masks: the
 -- isotonic map of the search's own score (before the agreement multiplies it) to that success,
 -- merged into the calibration file as its "geometry" entry.
-local function calibrate_geometry(opt, command, dir, predictor, fleet, out)
-  local list = {}
+local function calibrate_geometry(opt, command, predictor, fleet, out)
+  -- The rest of the file is kept (the geometry map joins the learned path's): it must be there.
+  if not xg.fs.exists(out) then
+    cli.fail(command, ("--geometry: '%s' does not exist (run eval --calibrate first)"):format(out))
+  end
+  local whole = cal.load_file(out)
+  local list, none = {}, 0
   local options = require("predictors").options({}, { top_k = 1, min_agreement = 1 })
   local bar = progress.new(opt.scenes * #fleet, "calibrate geometry", "grasps")
   for k = 0, opt.scenes - 1 do
@@ -27,40 +48,24 @@ local function calibrate_geometry(opt, command, dir, predictor, fleet, out)
         local score = grasp.agreement and grasp.agreement > 0 and grasp.score / grasp.agreement or grasp.score
         list[#list + 1] = { score = score, success = ok == true }
       else
-        list[#list + 1] = { none = true }
+        none = none + 1
       end
       bar:step()
     end
   end
   bar:finish()
-  local answered, none = {}, 0
-  for _, p in ipairs(list) do
-    if p.none then none = none + 1 else answered[#answered + 1] = p end
-  end
-  if #answered == 0 then cli.fail(command, "--geometry: no feasible grasp on any scene") end
-  local fit = cal.fit_isotonic(answered)
-  local raw = cal.reliability(answered, 10)
-  local calibrated = {}
-  for k, p in ipairs(answered) do calibrated[k] = { score = cal.apply(fit, p.score), success = p.success } end
-  local after = cal.reliability(calibrated, 10)
+  if #list == 0 then cli.fail(command, "--geometry: no feasible grasp on any scene") end
+  local fit, raw, after, successes = fit_map(list)
   fit.fitted_on = { scenes = opt.scenes, seed = opt.seed, views = { "camera" }, realism = true,
-    grippers = cli.list(opt.grippers), grasps = #answered, none = none, split = "test",
+    grippers = cli.list(opt.grippers), grasps = #list, none = none, split = "test",
     command = ("xgrasp eval --calibrate --geometry --scenes %d --seed %d"):format(opt.scenes, opt.seed) }
-  fit.ece_fit_raw, fit.ece_fit_calibrated = raw.ece, after.ece
-  -- The rest of the file is kept: the geometry map joins the learned path's.
-  local whole = xg.fs.exists(out) and cal.load_file(out) or nil
-  if not whole then cli.fail(command, ("--geometry: '%s' does not exist (run eval --calibrate first)"):format(out)) end
   whole.geometry = fit
   xg.json.write(out, whole)
   local png = out:gsub("%.json$", "") .. "-geometry-fit.png"
   cal.diagram({ { name = "score", bins = raw.bins }, { name = "calibrated", bins = after.bins } },
     "search on the height segmentation, realism camera views"):save(png)
-  local successes = 0
-  for _, p in ipairs(answered) do
-    if p.success then successes = successes + 1 end
-  end
   print(("fit       %d grasps (%d scenes x %d grippers, %d without a feasible grasp), success %.1f %%"):format(
-    #answered, opt.scenes, #fleet, none, 100 * successes / #answered))
+    #list, opt.scenes, #fleet, none, 100 * successes / #list))
   print(("ECE       %.3f as scored, %.3f calibrated (on the fit scenes)"):format(raw.ece, after.ece))
   print(("map       %d steps from %.2f to %.2f"):format(#fit.x, fit.y[1], fit.y[#fit.y]))
   print("wrote     " .. out .. " (its geometry entry), " .. png)
@@ -104,7 +109,7 @@ return function(argv)
   local out = opt.out or (method and cal.path_for(method.name, ctx) or (dir .. "/calibration.json"))
   if opt.geometry then
     if opt.method ~= "search" then cli.fail(command, "--geometry: only for --method search") end
-    return calibrate_geometry(opt, command, dir, predictor, fleet, out)
+    return calibrate_geometry(opt, command, predictor, fleet, out)
   end
   local views = cli.list(opt.views)
   local list = {}
@@ -148,16 +153,11 @@ return function(argv)
     end
   end
   bar:finish()
-  local fit = cal.fit_isotonic(list)
-  local raw = cal.reliability(cal.in_unit_range(list) and list or cal.normalise(list), 10)
-  local calibrated = {}
-  for k, p in ipairs(list) do calibrated[k] = { score = cal.apply(fit, p.score), success = p.success } end
-  local after = cal.reliability(calibrated, 10)
+  local fit, raw, after, successes = fit_map(list, cal.in_unit_range(list) and list or cal.normalise(list))
   fit.fitted_on = { scenes = opt.scenes, seed = opt.seed, views = views, grippers = cli.list(opt.grippers),
     grasps = #list, split = "test", method = opt.method,
     command = ("xgrasp eval --calibrate --method %s --scenes %d --seed %d --views %s"):format(opt.method, opt.scenes,
       opt.seed, table.concat(views, ",")) }
-  fit.ece_fit_raw, fit.ece_fit_calibrated = raw.ece, after.ece
   if n_phys > 0 and not method then
     -- Lift rate per gripper of its feasible grasps, with one success and one failure added
     -- (Laplace) so that a few trials do not give 0 or 1.
@@ -175,10 +175,6 @@ return function(argv)
   local png = out:gsub("%.json$", "") .. "-fit.png"
   cal.diagram({ { name = "score", bins = raw.bins }, { name = "calibrated", bins = after.bins } },
     opt.method .. " score on the fit scenes"):save(png)
-  local successes = 0
-  for _, p in ipairs(list) do
-    if p.success then successes = successes + 1 end
-  end
   print(("fit       %d grasps (%d scenes x %d views x %d grippers), success %.1f %%"):format(#list, opt.scenes,
     #views, #fleet, 100 * successes / #list))
   print(("ECE       %.3f as scored, %.3f calibrated (on the fit scenes: held-out figures come from eval --table 1)"):format(raw.ece, after.ece))
