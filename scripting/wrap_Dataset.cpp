@@ -364,6 +364,11 @@ int w_RuleAtlas_label(lua_State* L) {
   return 1;
 }
 
+void set_bool(lua_State* L, const char* key, bool v) {
+  lua_pushboolean(L, v);
+  lua_setfield(L, -2, key);
+}
+
 // The rule's action set at pixel (u, v) of s, against the object the point belongs to (the
 // nearest), as the labels are made; errors name `who`.
 struct RuleAtPoint {
@@ -394,11 +399,31 @@ int w_RuleAtlas_check(lua_State* L) {
   const int j = check_int_arg(L, 6, who, "width index", 0, kNumWidths - 1);
   const std::pair<int, int> pixel = check_pixel_args(L, 3, who, s.cols(), s.rows());
   const RuleAtPoint at = rule_at_pixel(L, r, s, pixel.first, pixel.second, who);
-  lua_createtable(L, 0, 3);
-  lua_pushboolean(L, at.set.test(i, j));
-  lua_setfield(L, -2, "passes");
+  ActionCheck why;
+  catch_except(L, [&] {
+    const cv::Mat labels = s.objects.isContinuous() ? s.objects : s.objects.clone();
+    const ObjectPlanes planes(labels.ptr<uint16_t>(), labels.rows, labels.cols, r.radius() + 2);
+    why = r.explain(planes, pixel.first, pixel.second, i, j, uint16_t(at.target));
+    return 0;
+  });
+  lua_createtable(L, 0, 10);
+  set_bool(L, "passes", at.set.test(i, j));
   set_int(L, "feasible_actions", at.set.count());
   set_int(L, "target", at.target);
+  // Each part of the rule on its own: why an action fails.
+  set_bool(L, "r1", why.r1);
+  set_bool(L, "r2", why.r2);
+  set_bool(L, "r3", why.r3);
+  set_int(L, "collision_pixels", why.collision_pixels);
+  set_int(L, "collided", why.collided);
+  lua_createtable(L, int(why.contact_pixels.size()), 0);
+  for (size_t k = 0; k < why.contact_pixels.size(); ++k) {
+    lua_pushinteger(L, why.contact_pixels[k]);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  lua_setfield(L, -2, "contact_pixels");
+  lua_pushnumber(L, why.centre_offset_mm);
+  lua_setfield(L, -2, "centre_offset_mm");
   return 1;
 }
 
@@ -465,12 +490,17 @@ const Function rule_methods[] = {
      "centres). feasible lists each point's feasible action count. Error when the scene has no "
      "masks or another resolution than the atlas."},
     {"check", w_RuleAtlas_check,
-     "rule:check(scene, u, v, i, j) -> {passes, feasible_actions, target}\n"
+     "rule:check(scene, u, v, i, j) -> {passes, feasible_actions, target, r1, r2, r3, "
+     "collision_pixels, collided, contact_pixels = {n, ...}, centre_offset_mm}\n"
      "The decision rule for action (angle index i, width index j) at pixel (u, v) of a scene "
      "with object masks, against the object the point belongs to (the nearest), as the labels "
      "are made: passes (boolean: whether this action passes R1-R3), feasible_actions (how many "
      "of the 864 actions pass there) and target (the object label the rule judged against). "
-     "Error when the scene has no masks or another resolution than the atlas."},
+     "Why: r1, r2, r3 each part on its own (R1 no fingertip on an object: collision_pixels of "
+     "the mask on one, most of them on label collided; R2 every finger's path reaches the "
+     "target: contact_pixels per finger; R3 the centre of path and target within 6 mm: "
+     "centre_offset_mm, -1 when the path misses it). Error when the scene has no masks or "
+     "another resolution than the atlas."},
     {"check_all", w_RuleAtlas_check_all,
      "rule:check_all(scene, u, v) or (scene, {u, v}) -> feasible, q\n"
      "The decision rule for all 864 actions at pixel (u, v), in one pass (rule:check computes "

@@ -118,6 +118,8 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     SearchOptions& s = o.search;
     s.grow_px = opt_field_int(L, idx, "grow_px", s.grow_px);
     s.shrink_px = opt_field_int(L, idx, "shrink_px", s.shrink_px);
+    s.stability_margin_mm = opt_field_number(L, idx, "stability_margin_mm", s.stability_margin_mm);
+    s.grown_contact = opt_field_bool(L, idx, "grown_contact", s.grown_contact);
     s.stride_px = opt_field_int(L, idx, "stride_px", s.stride_px);
     s.max_points = opt_field_int(L, idx, "max_points", s.max_points);
     s.angle_window = opt_field_int(L, idx, "angle_window", s.angle_window);
@@ -145,6 +147,8 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     o.geometry_check = opt_field_bool(L, idx, "geometry_check", o.geometry_check);
     o.min_agreement = opt_field_number(L, idx, "min_agreement", o.min_agreement);
     o.geometry_grow_px = opt_field_int(L, idx, "geometry_grow_px", o.geometry_grow_px);
+    o.geometry_stability_margin_mm =
+        opt_field_number(L, idx, "geometry_stability_margin_mm", o.geometry_stability_margin_mm);
     if (o.geometry_grow_px > 10)
       raise_error(L, "Predictor:predict: geometry_grow_px must be at most 10, got %d",
                   o.geometry_grow_px);
@@ -345,13 +349,14 @@ const Function predictor_methods[] = {
      "truth, nothing for awp), to pass as predict's `analysis` for every gripper of the scene."},
     {"predict", w_Predictor_predict,
      "p:predict(scene, atlas_or_gripper [, {top_k = 5, analysis = SceneAnalysis, grow_px = 1, "
-     "shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2, width_window = 2, "
+     "shrink_px = 1, grown_contact = true, stability_margin_mm = 0, stride_px = 2, max_points = "
+     "48, angle_window = 2, width_window = 2, "
      "point_window = 1, "
      "min_distance_px = 6, min_angle_deg = 30, collision_threshold = 0.1, fallback_all_points = "
      "true, fallback_in_batches = true, "
      "fallback_no_clearance = true, fallback_budget_points = 480, holes_are_unseen = false, "
      "geometry_check = true, "
-     "min_agreement = 0.75, geometry_grow_px = 3, "
+     "min_agreement = 0.75, geometry_grow_px = 3, geometry_stability_margin_mm = -1, "
      "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
      "geometry_min_pixels = 30, support_quantile = 0.9, hold_weight = 0, hold_candidates = 8, "
      "threads = 0}]) -> "
@@ -365,7 +370,9 @@ const Function predictor_methods[] = {
      "fallback_budget_points candidates, then the same without it, then the rest), R1 against the "
      "objects grown by grow_px, "
      "R2/R3 against them shrunk by "
-     "shrink_px, and rank feasible actions by robustness (the share of feasible actions within "
+     "shrink_px and (grown_contact) grown by grow_px, both holding, R3 within 6 mm minus "
+     "stability_margin_mm, and rank feasible actions by robustness (the share of feasible actions "
+     "within "
      "angle_window angle steps and width_window width steps). Unmeasured regions at least "
      "5 px thick that reach the canvas edge, and everything off the canvas, are obstacles in "
      "every pass and never targets; the other unmeasured pixels (holes) are never a grasp centre "
@@ -375,7 +382,8 @@ const Function predictor_methods[] = {
      "flat_height_mm: below is flat); when their agreement (IoU) is below min_agreement it "
      "searches on the height segmentation instead (segment_height_mm, split at steps over "
      "step_mm, components of geometry_min_pixels or more), R1 against those objects grown by "
-     "geometry_grow_px (negative: grow_px), and multiplies the scores by the "
+     "geometry_grow_px (negative: grow_px; R3's margin geometry_stability_margin_mm, negative: "
+     "stability_margin_mm), and multiplies the scores by the "
      "agreement; both heights rise with the support's own unevenness (the support_quantile of "
      "the heights of the measured pixels clear of objects, plus 2 mm; 0: fixed heights). "
      "Each point's hold_candidates best actions are ranked by score x hold^hold_weight (0: score "

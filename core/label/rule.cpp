@@ -224,8 +224,8 @@ static inline std::pair<uint32_t, uint32_t> rows_within(const std::vector<RuleAt
 
 void RuleAtlas::evaluate_angle(int i, int u, int v, const ObjectPlanes::View& target_plane,
                                const ObjectPlanes::View& all_objects, const std::array<int, 4>& tb,
-                               const std::array<int, 4>& ab, int& last_failed,
-                               ActionSet& out) const {
+                               const std::array<int, 4>& ab, double tolerance_px2,
+                               const OuterTarget& outer, int& last_failed, ActionSet& out) const {
   auto misses = [&](const std::array<int16_t, 4>& box) {
     return u + box[2] < tb[0] || u + box[0] > tb[2] || v + box[3] < tb[1] || v + box[1] > tb[3];
   };
@@ -262,6 +262,7 @@ void RuleAtlas::evaluate_angle(int i, int u, int v, const ObjectPlanes::View& ta
   // accumulated lazily from the union path's increments, so an angle costs at most one pass
   // over its widest path and none when every width collides.
   int64_t count = 0, sum_x = 0, sum_y = 0;
+  int64_t outer_count = 0, outer_x = 0, outer_y = 0;  // the same against the outer target
   int accumulated = -1;  // union increments 0..accumulated are in the sums
   for (int j = all_reach_at; j < kNumWidths; ++j) {
     const int a = i * kNumWidths + j;
@@ -287,10 +288,30 @@ void RuleAtlas::evaluate_angle(int i, int u, int v, const ObjectPlanes::View& ta
         sum_x += int64_t(ch.dx) * n + bit_position_sum(hit);
         sum_y += int64_t(ch.dy) * n;
       }
+      if (!outer.plane) continue;
+      const auto& ob = outer.box;
+      const auto [o0, o1] = rows_within(chunks_, r.begin, r.end, v, ob[1], ob[3]);
+      for (uint32_t c = o0; c < o1; ++c) {
+        const Chunk& ch = chunks_[c];
+        if (u + ch.dx > ob[2] || u + ch.dx + 55 < ob[0]) continue;
+        uint64_t hit = ch.bits & outer.plane->fetch(u + ch.dx, v + ch.dy);
+        if (!hit) continue;
+        int n = std::popcount(hit);
+        outer_count += n;
+        outer_x += int64_t(ch.dx) * n + bit_position_sum(hit);
+        outer_y += int64_t(ch.dy) * n;
+      }
     }
     if (count == 0) continue;
     double cx = double(sum_x) / double(count), cy = double(sum_y) / double(count);
-    if (cx * cx + cy * cy <= tolerance_px2_) out.set(i, j);
+    if (cx * cx + cy * cy > tolerance_px2) continue;
+    if (outer.plane) {
+      if (outer_count == 0) continue;
+      const double ox = double(outer_x) / double(outer_count),
+                   oy = double(outer_y) / double(outer_count);
+      if (ox * ox + oy * oy > tolerance_px2) continue;
+    }
+    out.set(i, j);
   }
 }
 
@@ -301,6 +322,18 @@ void RuleAtlas::evaluate_batch(const ObjectPlanes& objects, const GraspPoint* po
 
 void RuleAtlas::evaluate_batch(const ObjectPlanes& collision, const ObjectPlanes& contact,
                                const GraspPoint* points, size_t n, ActionSet* out) const {
+  evaluate_batch(collision, contact, points, n, out, kStabilityToleranceMm);
+}
+
+void RuleAtlas::evaluate_batch(const ObjectPlanes& collision, const ObjectPlanes& contact,
+                               const GraspPoint* points, size_t n, ActionSet* out,
+                               double stability_tolerance_mm,
+                               const ObjectPlanes* contact_outer) const {
+  if (!(stability_tolerance_mm > 0 && stability_tolerance_mm <= kStabilityToleranceMm))
+    fail("RuleAtlas::evaluate: stability tolerance must be in (0, ", kStabilityToleranceMm,
+         "] mm, got ", stability_tolerance_mm);
+  const double tol_px = stability_tolerance_mm / 1000.0 / m_per_px_;
+  const double tolerance_px2 = tol_px * tol_px;
   for (const ObjectPlanes* objects : {&collision, &contact})
     if (objects->pad() < radius_ + 1)
       fail("RuleAtlas::evaluate: object planes padded by ", objects->pad(), " px, need ",
@@ -310,10 +343,18 @@ void RuleAtlas::evaluate_batch(const ObjectPlanes& collision, const ObjectPlanes
     fail("RuleAtlas::evaluate: collision planes ", collision.cols(), " x ", collision.rows(),
          " (pad ", collision.pad(), ") and contact planes ", contact.cols(), " x ", contact.rows(),
          " (pad ", contact.pad(), ") differ");
+  if (contact_outer &&
+      (contact_outer->rows() != contact.rows() || contact_outer->cols() != contact.cols() ||
+       contact_outer->pad() != contact.pad()))
+    fail("RuleAtlas::evaluate: outer contact planes ", contact_outer->cols(), " x ",
+         contact_outer->rows(), " (pad ", contact_outer->pad(), ") and contact planes ",
+         contact.cols(), " x ", contact.rows(), " (pad ", contact.pad(), ") differ");
   struct State {
     int plane;
     std::array<int, 4> box;
     int last_failed;
+    int outer_plane;
+    std::array<int, 4> outer_box;
   };
   std::vector<State> state(n);
   for (size_t p = 0; p < n; ++p) {
@@ -325,7 +366,15 @@ void RuleAtlas::evaluate_batch(const ObjectPlanes& collision, const ObjectPlanes
         v >= contact.rows() + contact.pad() - radius_)
       fail("RuleAtlas::evaluate: grasp point (", u, ", ", v, ") is outside the padded scene");
     const int plane = contact.plane_index(points[p].target);
-    state[p] = {plane, plane > 0 ? contact.bbox(points[p].target) : std::array<int, 4>{}, 0};
+    const uint16_t t = points[p].target;
+    state[p] = {plane, plane > 0 ? contact.bbox(t) : std::array<int, 4>{}, 0, 0, {}};
+    if (contact_outer && plane > 0) {
+      state[p].outer_plane = contact_outer->plane_index(t);
+      if (state[p].outer_plane > 0)
+        state[p].outer_box = contact_outer->bbox(t);
+      else
+        state[p].plane = 0;  // no outer target: nothing can pass both
+    }
     out[p] = ActionSet();
   }
   const ObjectPlanes::View all_objects = collision.view(0);
@@ -334,9 +383,87 @@ void RuleAtlas::evaluate_batch(const ObjectPlanes& collision, const ObjectPlanes
   for (int i = 0; i < kNumAngles; ++i)
     for (size_t p = 0; p < n; ++p) {
       if (state[p].plane <= 0) continue;
+      ObjectPlanes::View outer_view{};
+      OuterTarget outer;
+      if (contact_outer) {
+        outer_view = contact_outer->view(state[p].outer_plane);
+        outer = {&outer_view, state[p].outer_box};
+      }
       evaluate_angle(i, points[p].u, points[p].v, contact.view(state[p].plane), all_objects,
-                     state[p].box, ab, state[p].last_failed, out[p]);
+                     state[p].box, ab, tolerance_px2, outer, state[p].last_failed, out[p]);
     }
+}
+
+ActionCheck RuleAtlas::explain(const ObjectPlanes& objects, int u, int v, int i, int j,
+                               uint16_t target) const {
+  if (i < 0 || i >= kNumAngles || j < 0 || j >= kNumWidths)
+    fail("RuleAtlas::explain: action (", i, ", ", j, ") is outside 72 angles x 12 widths");
+  if (objects.pad() < radius_ + 1)
+    fail("RuleAtlas::explain: object planes padded by ", objects.pad(), " px, need ", radius_ + 1);
+  if (u < radius_ - objects.pad() || v < radius_ - objects.pad() ||
+      u >= objects.cols() + objects.pad() - radius_ ||
+      v >= objects.rows() + objects.pad() - radius_)
+    fail("RuleAtlas::explain: grasp point (", u, ", ", v, ") is outside the padded scene");
+  ActionCheck out;
+  const int plane = objects.plane_index(target);
+  // R1: every mask pixel on any object, and which object holds most of them.
+  const ObjectPlanes::View all = objects.view(0);
+  std::vector<std::pair<uint16_t, int>> hits;
+  const Range m = mask_[size_t(i * kNumWidths + j)];
+  for (uint32_t c = m.begin; c < m.end; ++c) {
+    const Chunk& ch = chunks_[c];
+    uint64_t hit = ch.bits & all.fetch(u + ch.dx, v + ch.dy);
+    out.collision_pixels += std::popcount(hit);
+    for (; hit; hit &= hit - 1) {
+      const int x = u + ch.dx + std::countr_zero(hit), y = v + ch.dy;
+      const uint16_t label = objects.label_at(x, y);
+      auto at =
+          std::find_if(hits.begin(), hits.end(), [&](const auto& h) { return h.first == label; });
+      if (at == hits.end())
+        hits.push_back({label, 1});
+      else
+        ++at->second;
+    }
+  }
+  for (const auto& h : hits)
+    if (out.collided == 0 || h.second > std::find_if(hits.begin(), hits.end(), [&](const auto& g) {
+                                          return g.first == out.collided;
+                                        })->second)
+      out.collided = h.first;
+  out.r1 = out.collision_pixels == 0;
+  // R2 and R3 over the paths from the narrowest width up to j (the increments' union).
+  out.contact_pixels.assign(size_t(fingers_), 0);
+  int64_t count = 0, sum_x = 0, sum_y = 0;
+  if (plane > 0) {
+    const ObjectPlanes::View target_plane = objects.view(plane);
+    for (int w = 0; w <= j; ++w) {
+      for (int k = 0; k < fingers_; ++k) {
+        const Range r = finger_delta_[size_t(i * kNumWidths + w) * fingers_ + k];
+        for (uint32_t c = r.begin; c < r.end; ++c) {
+          const Chunk& ch = chunks_[c];
+          out.contact_pixels[size_t(k)] +=
+              std::popcount(ch.bits & target_plane.fetch(u + ch.dx, v + ch.dy));
+        }
+      }
+      const Range r = union_delta_[size_t(i * kNumWidths + w)];
+      for (uint32_t c = r.begin; c < r.end; ++c) {
+        const Chunk& ch = chunks_[c];
+        const uint64_t hit = ch.bits & target_plane.fetch(u + ch.dx, v + ch.dy);
+        const int n = std::popcount(hit);
+        count += n;
+        sum_x += int64_t(ch.dx) * n + bit_position_sum(hit);
+        sum_y += int64_t(ch.dy) * n;
+      }
+    }
+  }
+  out.r2 = std::all_of(out.contact_pixels.begin(), out.contact_pixels.end(),
+                       [](int n) { return n >= kMinContactPixels; });
+  if (count > 0) {
+    const double cx = double(sum_x) / double(count), cy = double(sum_y) / double(count);
+    out.centre_offset_mm = std::sqrt(cx * cx + cy * cy) * m_per_px_ * 1000.0;
+    out.r3 = cx * cx + cy * cy <= tolerance_px2_;
+  }
+  return out;
 }
 
 ActionSet RuleAtlas::evaluate(const ObjectPlanes& objects, int u, int v, uint16_t target) const {

@@ -94,6 +94,19 @@ class ObjectPlanes {
   std::vector<std::array<int, 4>> bboxes_;  // per plane
 };
 
+// Why one action passes or fails the rule at one point (RuleAtlas::explain): each of R1-R3 on its
+// own, judged in full (no early exit), so a failing grasp can name the rule it breaks.
+struct ActionCheck {
+  bool r1 = false;                  // the fingertip mask touches no object
+  int collision_pixels = 0;         // mask pixels on an object
+  uint16_t collided = 0;            // the label most of them lie on (0: none)
+  bool r2 = false;                  // every finger's own path reaches the target
+  std::vector<int> contact_pixels;  // per finger: its path's pixels on the target
+  bool r3 = false;                  // the centre of (path ∩ target) within kStabilityToleranceMm
+  double centre_offset_mm = -1;     // |centre(path ∩ target)|; -1 when the path misses the target
+  bool passes() const { return r1 && r2 && r3; }
+};
+
 class RuleAtlas {
  public:
   explicit RuleAtlas(const Atlas& atlas);
@@ -114,6 +127,21 @@ class RuleAtlas {
   // of the same size and padding. A point whose target `contact` lacks gets none.
   void evaluate_batch(const ObjectPlanes& collision, const ObjectPlanes& contact,
                       const GraspPoint* points, size_t n, ActionSet* out) const;
+  // ...and with R3's tolerance `stability_tolerance_mm` instead of kStabilityToleranceMm (a
+  // search's margin: grasps whose contact centre stays well inside the tolerance), and, when
+  // `contact_outer` is given, R3 against its targets too (both must hold). `contact_outer` must
+  // hold every target pixel of `contact` (the targets grown, where `contact` has them shrunk):
+  // R2 on it then follows from R2 on `contact`. Same size and padding as the others.
+  void evaluate_batch(const ObjectPlanes& collision, const ObjectPlanes& contact,
+                      const GraspPoint* points, size_t n, ActionSet* out,
+                      double stability_tolerance_mm,
+                      const ObjectPlanes* contact_outer = nullptr) const;
+
+  // Action (i, j) at (u, v) against the objects (R1) and `target` (R2, R3), each part of the rule
+  // separately; passes() agrees with evaluate(). Throws as evaluate() does, and for i, j out of
+  // range.
+  ActionCheck explain(const ObjectPlanes& objects, int u, int v, int i, int j,
+                      uint16_t target) const;
 
   struct Chunk {
     int16_t dy, dx;
@@ -124,9 +152,15 @@ class RuleAtlas {
   struct Range {
     uint32_t begin = 0, end = 0;
   };
+  // The second target (outer plane and its box) for R3 only; outer_plane null: none.
+  struct OuterTarget {
+    const ObjectPlanes::View* plane = nullptr;
+    std::array<int, 4> box{};
+  };
   void evaluate_angle(int i, int u, int v, const ObjectPlanes::View& target_plane,
                       const ObjectPlanes::View& all_objects, const std::array<int, 4>& tb,
-                      const std::array<int, 4>& ab, int& last_failed, ActionSet& out) const;
+                      const std::array<int, 4>& ab, double tolerance_px2, const OuterTarget& outer,
+                      int& last_failed, ActionSet& out) const;
   int fingers_ = 0;
   int radius_ = 0;
   double m_per_px_ = 0;

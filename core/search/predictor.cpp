@@ -35,6 +35,11 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
          " scene, this one is ", scene.cols(), " x ", scene.rows());
   if (!(o.min_agreement >= 0 && o.min_agreement <= 1))
     fail(fn, ": min_agreement must be in [0, 1], got ", o.min_agreement);
+  if (!(o.geometry_stability_margin_mm <= 4))
+    fail(fn,
+         ": geometry_stability_margin_mm must be at most 4 (negative: "
+         "search.stability_margin_mm), got ",
+         o.geometry_stability_margin_mm);
   if (o.geometry_grow_px > 10)
     fail(fn, ": geometry_grow_px must be at most 10 (negative: search.grow_px), got ",
          o.geometry_grow_px);
@@ -70,6 +75,8 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
       // deepest inside their object first (the learned prior is no better than its objects).
       fallback = true;
       if (o.geometry_grow_px >= 0) so.grow_px = o.geometry_grow_px;
+      if (o.geometry_stability_margin_mm >= 0)
+        so.stability_margin_mm = o.geometry_stability_margin_mm;
       instances = instances_from_height(scene.height, scene.valid, at_levels);
       cv::Mat above = scene.height > levels.segment_m;
       if (!scene.valid.empty()) above.setTo(0, scene.valid == 0);

@@ -86,6 +86,11 @@ struct PredictorOptions {
   // views (83.6 / 83.6 / 83.1 / 83.8 % at 1 / 2 / 3 / 4 px, 60 realism scenes, seed 40000), it
   // keeps the fingers off what the real frames' own masks hold (docs/search.md). Negative: grow_px.
   int geometry_grow_px = 3;
+  // search, on a geometry fallback: R3's margin (SearchOptions::stability_margin_mm) instead of
+  // search.stability_margin_mm. Negative: search.stability_margin_mm. Neutral where measured
+  // (realism camera views, fallback forced, seed 40000: 83.1 / 83.3 / 84.0 / 82.4 % at 0-3 mm),
+  // so off.
+  double geometry_stability_margin_mm = -1;
 
   PredictOptions awp;  // "awp" (awp.top_k is set from top_k)
 };

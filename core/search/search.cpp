@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include "core/common/error.h"
 
@@ -356,8 +357,9 @@ bool distinct(const SearchGrasp& a, const SearchGrasp& b, const SearchOptions& o
 }
 
 void evaluate_points(const RuleAtlas& rule, const ObjectPlanes& collision,
-                     const ObjectPlanes& contact, const std::vector<GraspPoint>& points,
-                     int threads, std::vector<ActionSet>& out) {
+                     const ObjectPlanes& contact, const ObjectPlanes* contact_outer,
+                     const std::vector<GraspPoint>& points, int threads, double tolerance_mm,
+                     std::vector<ActionSet>& out) {
   out.assign(points.size(), ActionSet());
   if (points.empty()) return;
   const long block = 4;
@@ -366,13 +368,15 @@ void evaluate_points(const RuleAtlas& rule, const ObjectPlanes& collision,
   // spinning, so they take the blocks at once instead of competing with new threads for a core.
   const int n = int(std::min<long>(blocks, threads > 0 ? threads : omp_get_max_threads()));
   if (n <= 1) {
-    rule.evaluate_batch(collision, contact, points.data(), points.size(), out.data());
+    rule.evaluate_batch(collision, contact, points.data(), points.size(), out.data(), tolerance_mm,
+                        contact_outer);
     return;
   }
 #pragma omp parallel for num_threads(n) schedule(dynamic)
   for (long b = 0; b < blocks; ++b) {
     const size_t first = size_t(b * block), count = std::min(size_t(block), points.size() - first);
-    rule.evaluate_batch(collision, contact, points.data() + first, count, out.data() + first);
+    rule.evaluate_batch(collision, contact, points.data() + first, count, out.data() + first,
+                        tolerance_mm, contact_outer);
   }
 }
 
@@ -410,6 +414,9 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
   if (o.grow_px < 0 || o.grow_px > 10) fail(fn, ": grow_px must be in [0, 10], got ", o.grow_px);
   if (o.shrink_px < 0 || o.shrink_px > 10)
     fail(fn, ": shrink_px must be in [0, 10], got ", o.shrink_px);
+  if (!(o.stability_margin_mm >= 0 && o.stability_margin_mm <= 4))
+    fail(fn, ": stability_margin_mm must be in [0, 4], got ", o.stability_margin_mm);
+  const double tolerance_mm = kStabilityToleranceMm - o.stability_margin_mm;
   if (o.stride_px < 1 || o.stride_px > 64)
     fail(fn, ": stride_px must be in [1, 64], got ", o.stride_px);
   if (o.max_points < 0) fail(fn, ": max_points must be >= 0, got ", o.max_points);
@@ -516,6 +523,11 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
                      cv::BORDER_CONSTANT, cv::Scalar(1));
   cv::copyMakeBorder(shrink_labels(labels, o.shrink_px), contact_labels, top, bottom, left, right,
                      cv::BORDER_CONSTANT, cv::Scalar(0));
+  const bool grown_contact = o.grown_contact && o.grow_px > 0;
+  cv::Mat grown_labels;
+  if (grown_contact)
+    cv::copyMakeBorder(grow_labels(labels, o.grow_px), grown_labels, top, bottom, left, right,
+                       cv::BORDER_CONSTANT, cv::Scalar(0));
   for (auto& p : points) {
     p.u = int16_t(p.u + left);
     p.v = int16_t(p.v + top);
@@ -526,12 +538,20 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
                            collision_labels.cols, pad);
     ObjectPlanes contact(contact_labels.ptr<uint16_t>(), contact_labels.rows, contact_labels.cols,
                          pad);
+    std::optional<ObjectPlanes> grown;
+    if (grown_contact)
+      grown.emplace(grown_labels.ptr<uint16_t>(), grown_labels.rows, grown_labels.cols, pad);
+    // R2/R3 on the target shrunk and, with grown_contact, R3 on it grown too: both must hold.
+    auto evaluate = [&](const std::vector<GraspPoint>& at, std::vector<ActionSet>& out) {
+      evaluate_points(rule, collision, contact, grown ? &*grown : nullptr, at, o.threads,
+                      tolerance_mm, out);
+    };
     // The max_points of highest prior first; only when none of them has a feasible action, the
     // rest (a small gripper's only fit can lie where the prior is low).
     const size_t first =
         o.max_points > 0 ? std::min(points.size(), size_t(o.max_points)) : points.size();
     std::vector<GraspPoint> head(points.begin(), points.begin() + long(first));
-    evaluate_points(rule, collision, contact, head, o.threads, sets);
+    evaluate(head, sets);
     const bool any =
         std::any_of(sets.begin(), sets.end(), [](const ActionSet& f) { return f.any(); });
     if (!any && o.fallback_all_points && first < points.size()) {
@@ -540,7 +560,7 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
         const size_t end = std::min(points.size(), begin + batch);
         std::vector<GraspPoint> rest(points.begin() + long(begin), points.begin() + long(end));
         std::vector<ActionSet> more;
-        evaluate_points(rule, collision, contact, rest, o.threads, more);
+        evaluate(rest, more);
         sets.insert(sets.end(), more.begin(), more.end());
         begin = end;
         if (std::any_of(more.begin(), more.end(), [](const ActionSet& f) { return f.any(); }))
@@ -706,13 +726,14 @@ SearchResult search_grasps(const RuleAtlas& rule, const cv::Mat& instances, cons
   SearchResult r = search_once(rule, hold, instances, prior, o, occupancy, obstacles, holes, true,
                                {0, budget}, &total);
   if (r.feasible || r.instances == 0) return r;
-  const bool clearance = o.grow_px > 0 || o.shrink_px > 0 ||
+  const bool clearance = o.grow_px > 0 || o.shrink_px > 0 || o.stability_margin_mm > 0 ||
                          (!occupancy.empty() && o.collision_threshold < 1) ||
                          (!holes.empty() && cv::countNonZero(holes) > 0);
   const bool bare_too = o.fallback_no_clearance && clearance;
   // Without the clearance, but never without the obstacles: unseen space stays unseen.
   SearchOptions bare = o;
   bare.grow_px = bare.shrink_px = 0;
+  bare.stability_margin_mm = 0;
   bare.collision_threshold = 1;
   int checked = r.points_checked;
   auto finish = [&](SearchResult s, bool dropped) {

@@ -138,6 +138,20 @@ cv::Mat depth_prior(const cv::Mat& instances);
 struct SearchOptions {
   int grow_px = 1;    // R1 clearance: instances dilated by this many pixels (0: none)
   int shrink_px = 1;  // R2/R3: target eroded by this many pixels (0: none)
+  // R3 with a margin: the centre of (path ∩ target) within kStabilityToleranceMm minus this
+  // (mm, [0, 4]). A contact centre at the tolerance's edge flips with a few pixels of the
+  // target's outline, which is where a segmentation and the object's true outline differ.
+  // Part of the clearance: the no-clearance pass drops it too.
+  double stability_margin_mm = 0;
+  // R2/R3 also against the target grown by grow_px, as well as shrunk by shrink_px: the contact
+  // and its centre hold whether the object ends a little inside or a little beyond its outline
+  // (R1's clearance assumes it may reach that far). Part of the clearance. R3 is what the
+  // search's wrong answers break (35 of 39 on 40 realism camera views with the height
+  // segmentation). Validation seeds, 700 grasps per view (docs/search.md "Contact both ways"):
+  // canonical 98.9 -> 99.3 % and 98.1 -> 98.6 %, camera 95.4 -> 96.4 % and 92.4 -> 93.7 %
+  // (seeds 40000, 41000); realism camera views on the height segmentation, 420 grasps: 83.1 ->
+  // 85.2 % and 81.9 -> 83.8 %.
+  bool grown_contact = true;
   int stride_px = 2;  // candidate grid: every stride_px-th pixel of every instance
   // Candidates checked, highest prior first (ties and no prior: deepest inside the object first);
   // 0: all of them.

@@ -39,7 +39,8 @@ local function calibrate_geometry(opt, command, predictor, fleet, out)
   local bar = progress.new(opt.scenes * #fleet, "calibrate geometry", "grasps")
   for k = 0, opt.scenes - 1 do
     local _, camera = xg.scene.synthetic({ split = "test", seed = opt.seed + k, res_mm = predictor:mm_per_px(),
-      camera = true, reprojected = true, realism = true })
+      camera = true, reprojected = true, realism = true, max_objects = opt.max_objects,
+      multi_fraction = opt.max_objects > 3 and 0.8 or nil })
     options.analysis = predictor:analyse(camera)
     for _, g in ipairs(fleet) do
       local grasp = predictor:predict(camera, g.atlas, options)
@@ -57,8 +58,10 @@ local function calibrate_geometry(opt, command, predictor, fleet, out)
   if #list == 0 then cli.fail(command, "--geometry: no feasible grasp on any scene") end
   local fit, raw, after, successes = fit_map(list)
   fit.fitted_on = { scenes = opt.scenes, seed = opt.seed, views = { "camera" }, realism = true,
+    max_objects = opt.max_objects,
     grippers = cli.list(opt.grippers), grasps = #list, none = none, split = "test",
-    command = ("xgrasp eval --calibrate --geometry --scenes %d --seed %d"):format(opt.scenes, opt.seed) }
+    command = ("xgrasp eval --calibrate --geometry --scenes %d --seed %d --max-objects %d"):format(opt.scenes,
+      opt.seed, opt.max_objects) }
   whole.geometry = fit
   xg.json.write(out, whole)
   local png = out:gsub("%.json$", "") .. "-geometry-fit.png"
@@ -94,6 +97,7 @@ return function(argv)
       { "views", arg = "LIST", help = "canonical and/or camera", default = "canonical,camera" },
       { "physics-scenes", arg = "N", help = "the first N scenes' canonical grasps also in MuJoCo: each gripper's lift rate (0: none)", default = 100, type = "integer", min = 0, max = 100000 },
       { "out", arg = "FILE", help = "where to write the calibration (default: MODEL/calibration.json)" },
+      { "max-objects", arg = "N", help = "--geometry: objects per scene at most (more than one in 80 % of the scenes when N > 3, as in a bin; the dataset's 3 otherwise, 40 %)", default = 3, type = "integer", min = 1, max = 20 },
       { "geometry", help = "fit the search on its height segmentation instead (what it falls back to where the scene network disagrees with the measured heights, as on real frames), on the camera views of realism scenes, and add it to the calibration file as its geometry entry", flag = true },
     },
   }, argv)

@@ -66,12 +66,18 @@ end
 
 -- The figures of a set of trials: passes, on object, feasible, median ms, unseen, near edge, ECE.
 local function summarise(trials, fit)
-  local s = { n = #trials, passes = 0, on_object = 0, feasible = 0, unseen = 0, near_edge = 0, errors = 0 }
+  local s = { n = #trials, passes = 0, on_object = 0, feasible = 0, unseen = 0, near_edge = 0, errors = 0,
+    fails_r1 = 0, fails_r2 = 0, fails_r3 = 0 }
   local ms, all_ms = {}, {}
   for _, t in ipairs(trials) do
     if t.error then s.errors = s.errors + 1 end
     if t.passes then s.passes = s.passes + 1 end
     if t.on_object then s.on_object = s.on_object + 1 end
+    if t.feasible and not t.passes then
+      if t.r1 == false then s.fails_r1 = s.fails_r1 + 1 end
+      if t.r2 == false then s.fails_r2 = s.fails_r2 + 1 end
+      if t.r3 == false then s.fails_r3 = s.fails_r3 + 1 end
+    end
     if t.feasible then
       s.feasible = s.feasible + 1
       if t.unseen then s.unseen = s.unseen + 1 end
@@ -227,7 +233,13 @@ return function(argv)
             rec.point_px, rec.angle_index, rec.width_index = { u, v }, grasp.angle_index, grasp.width_index
             rec.score, rec.agreement, rec.geometry_fallback = grasp.score, grasp.agreement, grasp.geometry_fallback
             local inside = u >= 0 and v >= 0 and u < facts.w and v < facts.h
-            rec.passes = inside and g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index).passes or false
+            if inside then
+              local c = g.rule:check(scene, u, v, grasp.angle_index, grasp.width_index)
+              rec.passes, rec.r1, rec.r2, rec.r3 = c.passes, c.r1, c.r2, c.r3
+              rec.centre_offset_mm = c.centre_offset_mm
+            else
+              rec.passes = false
+            end
             local at = real.where(facts, u, v)
             rec.on_object, rec.unseen, rec.near_edge = at.on_object, at.unseen, at.near_edge
           else
@@ -321,6 +333,20 @@ return function(argv)
         pct(s.pass_rate), pct(s.on_object_rate), pct(s.feasible_rate), ms_text(s.ms_median), s.ece, s.unseen,
         s.near_edge)
     end
+  end
+  lines[#lines + 1] = ""
+  lines[#lines + 1] = "## Why answers failed"
+  lines[#lines + 1] = ""
+  lines[#lines + 1] = "Of the answers that fail against the frames' masks, how many break each part of the rule (one answer "
+    .. "can break several): R1 a fingertip on an object, R2 a finger whose path misses the target, R3 the contact "
+    .. "centre more than 6 mm off the grasp point; no answer: the method said no grasp is feasible."
+  lines[#lines + 1] = ""
+  lines[#lines + 1] = "| method | answers failed | R1 collision | R2 contact | R3 stability | no answer |"
+  lines[#lines + 1] = "|---|---:|---:|---:|---:|---:|"
+  for _, e in ipairs(list) do
+    local o = results[e.name].overall
+    lines[#lines + 1] = ("| %s | %d | %d | %d | %d | %d |"):format(e.name, o.feasible - o.passes, o.fails_r1,
+      o.fails_r2, o.fails_r3, o.n - o.feasible)
   end
   lines[#lines + 1] = ""
   lines[#lines + 1] = "## Frames"

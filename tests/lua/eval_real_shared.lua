@@ -17,16 +17,18 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 -- and later that day, with the surfaces between a camera's pixels closed
 -- (SceneFromCloudOptions::fill_surfaces): search 42.9 % (9 of 21), analytic_pcl 23.8 %.
 -- and later still, with the height segmentation's clearance (PredictorOptions::geometry_grow_px
--- 3): search 52.4 % (11 of 21), its ECE 0.29 through the geometry calibration.
+-- 3): search 52.4 % (11 of 21), its ECE 0.29 through the geometry calibration;
+-- and on 2026-12-25, with R3 held on each target grown as well as shrunk (SearchOptions::
+-- grown_contact): search 57.1 % (12 of 21), ECE 0.26.
 -- Each floor is the measured rate less a margin of 3 trials (14 points), at least 0. Raise them
 -- as the work on real frames lands (the goal: search >= 90 %, within 5 points of truth).
 local FLOORS = {
   truth = 0.62,
-  search = 0.38,
+  search = 0.42,
 }
 -- The search's calibration error on these frames may not rise above this (0.42 with the learned
--- map times the agreement, 0.29 with the geometry calibration).
-local SEARCH_ECE_CEILING = 0.40
+-- map times the agreement, 0.29 with the geometry calibration, 0.26 with grown_contact).
+local SEARCH_ECE_CEILING = 0.36
 
 local dir = os.getenv("XGRASP_REAL_DIR")
 if not dir or dir == "" then dir = xg.home .. "/../shared/real" end

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <random>
 
@@ -190,6 +191,79 @@ TEST(Rule, FastRuleEqualsTheReferenceOnRandomScenes) {
       }
     }
   }
+}
+
+TEST(Rule, ExplainNamesThePartThatFailsAndAgreesWithEvaluate) {
+  const Atlas& a = test::jaw_atlas();
+  RuleAtlas rule(a);
+  Labels l(224, 224);
+  l.box(1, 102, 92, 121, 131);  // the box of CentredParallelGraspOnABox
+  ObjectPlanes planes(l.data.data(), l.rows, l.cols, rule.radius() + 2);
+  const ActionSet set = rule.evaluate(planes, 111, 111, 1);
+  int r1_failures = 0;
+  for (int i = 0; i < kNumAngles; ++i)
+    for (int j = 0; j < kNumWidths; ++j) {
+      const ActionCheck c = rule.explain(planes, 111, 111, i, j, 1);
+      ASSERT_EQ(c.passes(), set.test(i, j)) << i << "," << j;
+      ASSERT_EQ(c.contact_pixels.size(), size_t(a.finger_count()));
+      EXPECT_EQ(c.r1, c.collision_pixels == 0);
+      if (!c.r1) ++r1_failures;
+    }
+  EXPECT_GT(r1_failures, 0);
+  // Closing along x at the narrowest width: the pads land on the box itself.
+  const ActionCheck narrow = rule.explain(planes, 111, 111, 0, 0, 1);
+  EXPECT_FALSE(narrow.r1);
+  EXPECT_EQ(narrow.collided, 1);
+  // Around the box every part of the rule is the one that fails somewhere, and explain agrees
+  // with evaluate at every point and action.
+  int r3_only = 0, r2_failures = 0;
+  for (int v = 80; v <= 140; v += 10)
+    for (int u = 95; u <= 130; u += 7) {
+      const ActionSet at = rule.evaluate(planes, u, v, 1);
+      for (int i = 0; i < kNumAngles; i += 3)
+        for (int j = 0; j < kNumWidths; ++j) {
+          const ActionCheck c = rule.explain(planes, u, v, i, j, 1);
+          ASSERT_EQ(c.passes(), at.test(i, j)) << u << "," << v << " " << i << "," << j;
+          r3_only += c.r1 && c.r2 && !c.r3;
+          r2_failures += !c.r2;
+          if (c.r1 && c.r2 && !c.r3) EXPECT_GT(c.centre_offset_mm, kStabilityToleranceMm);
+        }
+    }
+  EXPECT_GT(r3_only, 0);
+  EXPECT_GT(r2_failures, 0);
+  // A point that misses every target: no contact and no centre.
+  const ActionCheck none = rule.explain(planes, 30, 30, 0, 0, 1);
+  EXPECT_FALSE(none.r2);
+  EXPECT_EQ(none.centre_offset_mm, -1);
+  EXPECT_THROW(rule.explain(planes, 111, 111, 72, 0, 1), Error);
+  EXPECT_THROW(rule.explain(planes, 111, 111, 0, 12, 1), Error);
+}
+
+TEST(Rule, AnOuterContactTargetAddsItsR3ToTheInnerOnes) {
+  // R3 against an outer target (what the object may be: here a foot 10 px wide on one side) as
+  // well as against the inner one: the same as both evaluations ANDed (R2 on the outer target
+  // follows from R2 on the inner one).
+  const Atlas& a = test::jaw_atlas();
+  RuleAtlas rule(a);
+  Labels inner(224, 224), outer(224, 224);
+  inner.box(1, 102, 92, 121, 131);
+  outer.box(1, 102, 92, 131, 131);
+  const int pad = rule.radius() + 2;
+  ObjectPlanes in(inner.data.data(), 224, 224, pad), out(outer.data.data(), 224, 224, pad);
+  int differ = 0;
+  for (int v = 96; v <= 128; v += 8)
+    for (int u = 104; u <= 120; u += 4) {
+      const GraspPoint point{int16_t(u), int16_t(v), 1};
+      ActionSet both, on_inner, on_outer;
+      rule.evaluate_batch(out, in, &point, 1, &both, kStabilityToleranceMm, &out);
+      rule.evaluate_batch(out, in, &point, 1, &on_inner);
+      rule.evaluate_batch(out, out, &point, 1, &on_outer);
+      for (size_t b = 0; b < both.bits.size(); ++b) {
+        ASSERT_EQ(both.bits[b], on_inner.bits[b] & on_outer.bits[b]) << u << "," << v;
+        differ += std::popcount(both.bits[b] ^ on_inner.bits[b]);
+      }
+    }
+  EXPECT_GT(differ, 0);  // the outer target rules out some actions the inner one allows
 }
 
 TEST(Rule, TooLittlePaddingIsAnError) {

@@ -729,6 +729,52 @@ TEST(Search, InstancesSplitTouchingObjectsAtTheSeparation) {
   EXPECT_THROW(instances_from_maps(occ, cv::Mat(10, 10, CV_32F)), Error);
 }
 
+TEST(Search, GrownContactHoldsOnTheTargetShrunkAndGrown) {
+  // R2/R3 must hold whether the object ends grow_px beyond its outline or shrink_px inside it.
+  const cv::Mat l = scene_labels();
+  SearchOptions o;
+  o.grow_px = 3;
+  o.shrink_px = 1;
+  o.grown_contact = true;
+  o.top_k = 6;
+  const SearchResult r = search_grasps(jaw_rule(), l, cv::Mat(), o);
+  ASSERT_TRUE(r.feasible);
+  ASSERT_FALSE(r.clearance_dropped);
+  const int pad = jaw_rule().radius() + 2;
+  const cv::Mat grown = grow_labels(l, 3), shrunk = shrink_labels(l, 1);
+  const ObjectPlanes grown_planes(grown.ptr<uint16_t>(), grown.rows, grown.cols, pad);
+  const ObjectPlanes shrunk_planes(shrunk.ptr<uint16_t>(), shrunk.rows, shrunk.cols, pad);
+  for (const auto& g : r.grasps) {
+    const GraspPoint point{int16_t(g.u), int16_t(g.v), g.target};
+    ActionSet on_grown, on_shrunk;
+    jaw_rule().evaluate_batch(grown_planes, grown_planes, &point, 1, &on_grown);
+    jaw_rule().evaluate_batch(grown_planes, shrunk_planes, &point, 1, &on_shrunk);
+    EXPECT_TRUE(on_grown.test(g.angle_index, g.width_index)) << g.u << "," << g.v;
+    EXPECT_TRUE(on_shrunk.test(g.angle_index, g.width_index)) << g.u << "," << g.v;
+  }
+}
+
+TEST(Search, StabilityMarginKeepsTheContactCentreInside) {
+  const cv::Mat l = scene_labels();
+  SearchOptions o;
+  o.grow_px = 0;
+  o.shrink_px = 0;
+  o.stability_margin_mm = 3;
+  o.top_k = 6;
+  const SearchResult r = search_grasps(jaw_rule(), l, cv::Mat(), o);
+  ASSERT_TRUE(r.feasible);
+  ASSERT_FALSE(r.clearance_dropped);
+  const ObjectPlanes planes(l.ptr<uint16_t>(), l.rows, l.cols, jaw_rule().radius() + 2);
+  for (const auto& g : r.grasps) {
+    const ActionCheck c =
+        jaw_rule().explain(planes, g.u, g.v, g.angle_index, g.width_index, g.target);
+    EXPECT_TRUE(c.passes());
+    EXPECT_LE(c.centre_offset_mm, kStabilityToleranceMm - 3 + 1e-9) << g.u << "," << g.v;
+  }
+  o.stability_margin_mm = 4.5;
+  EXPECT_THROW(search_grasps(jaw_rule(), l, cv::Mat(), o), Error);
+}
+
 TEST(Search, BadOptionsAreErrorsNamingTheValue) {
   const cv::Mat l = scene_labels();
   SearchOptions o;
