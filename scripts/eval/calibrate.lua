@@ -175,6 +175,13 @@ return function(argv)
   end
   local folder = out:match("^(.*)/[^/]*$")
   if folder and folder ~= "" then xg.fs.mkdir(folder) end
+  -- The height segmentation's map (eval --calibrate --geometry) is fitted on its own scenes and
+  -- does not depend on this one: a file that has it keeps it.
+  local kept_geometry = false
+  if not method and xg.fs.exists(out) then
+    local ok, old = pcall(cal.load_file, out)
+    if ok and type(old) == "table" and old.geometry then fit.geometry, kept_geometry = old.geometry, true end
+  end
   xg.json.write(out, fit)
   local png = out:gsub("%.json$", "") .. "-fit.png"
   cal.diagram({ { name = "score", bins = raw.bins }, { name = "calibrated", bins = after.bins } },
@@ -183,6 +190,7 @@ return function(argv)
     #views, #fleet, 100 * successes / #list))
   print(("ECE       %.3f as scored, %.3f calibrated (on the fit scenes: held-out figures come from eval --table 1)"):format(raw.ece, after.ece))
   print(("map       %d steps from %.2f to %.2f"):format(#fit.x, fit.y[1], fit.y[#fit.y]))
+  if kept_geometry then print(("kept      the geometry entry of %s (eval --calibrate --geometry refits it)"):format(out)) end
   if fit.physics then
     local names = {}
     for name in pairs(fit.physics.grippers) do names[#names + 1] = name end

@@ -93,6 +93,11 @@ H.expect(fg.geometry and fg.geometry.fitted_on.realism == true and #fg.geometry.
 H.expect(#fg.x == #f.x and fg.x[1] == f.x[1] and fg.fitted_on.seed == f.fitted_on.seed, "the learned map kept")
 H.expect(fg.geometry.fitted_on.grasps + fg.geometry.fitted_on.none == 20, "10 scenes x 2 grippers")
 H.expect(xg.fs.exists(W .. "/cal-geometry-fit.png"), "geometry fit diagram")
+-- Refitting the learned map keeps the geometry entry (it was fitted on its own scenes).
+H.expect_run(0, "kept      the geometry entry", "eval", "--calibrate", "--scenes", "10", "--seed", "9160",
+  "--views", "canonical", "--grippers", "wsg50,dh3", "--physics-scenes", "0", "--out", W .. "/cal.json")
+local fr = cal.load_file(W .. "/cal.json")
+H.expect(fr.fitted_on.seed == 9160 and fr.geometry and #fr.geometry.x == #fg.geometry.x, "geometry kept on a refit")
 H.expect_run(2, "does not exist", "eval", "--calibrate", "--geometry", "--scenes", "10", "--grippers", "wsg50",
   "--out", W .. "/none/cal.json")
 local md = H.expect_run(0, "fleet average", "eval", "--choose", "--scenes", "4", "--physics-scenes", "2",
