@@ -2,6 +2,7 @@
 -- test objects (simple and complex) in random resting poses, one grasp per attempt and gripper
 -- from each method, tried in physics; success rate Simple / Complex / Total per gripper.
 local cli = require("cli")
+local inputs = require("inputs")
 local models = require("models")
 local progress = require("progress")
 
@@ -25,7 +26,7 @@ return function(argv)
   local opt = cli.parse({
     command = "eval --table 2",
     usage = "--out DIR [--objects 30] [--simple 18] [--attempts 5] [--grippers LIST] [--methods LIST]\n" ..
-      "        [--model DIR] [--grconvnet DIR] [--seed 0] [--threads 0] [--force-n 40] [--density 500]",
+      "        [--meshes DIR --units mm|cm|m] [--model DIR] [--grconvnet DIR] [--seed 0] [--threads 0] [--force-n 40] [--density 500]",
     summary = "The paper's Table 2 with MuJoCo physics: --objects test objects (--simple of them simple,\n" ..
       "the rest complex; drawn from the test split in seed order), each in --attempts random resting\n" ..
       "poses alone on the table. Per attempt and gripper every method picks one grasp, and a\n" ..
@@ -34,12 +35,14 @@ return function(argv)
       "(PCL segment centroids + the AWP), grconvnet (the GR-ConvNet baseline trained on 2f-v1\n" ..
       "labels, from --grconvnet), grconvnet_awp (its point, the AWP's action there), analytic_pcl\n" ..
       "(decision-rule search on the PCL segments), truth (the decision rule searched on the\n" ..
-      "ground-truth masks: an oracle reference, not a method of the paper). Writes\n" ..
+      "ground-truth masks: an oracle reference, not a method of the paper). --meshes adds your\n" ..
+      "own objects: every mesh file in the folder (OBJ, STL, PLY, OFF, glTF/GLB, DAE, 3DS), in\n" ..
+      "--units, tried in --attempts poses like the rest and reported in a Meshes column. Writes\n" ..
       "DIR/results.json (every trial) and DIR/table2.md; each finished (gripper, method) part is\n" ..
       "kept in DIR/parts/, so a rerun with the same options resumes.",
     options = {
       { "out", arg = "DIR", help = "output folder", required = true },
-      { "objects", arg = "N", help = "test objects", default = 30, type = "integer", min = 1, max = 10000 },
+      { "objects", arg = "N", help = "test objects (0: only the --meshes)", default = 30, type = "integer", min = 0, max = 10000 },
       { "simple", arg = "N", help = "how many of them simple (default: 60 %, 18 of 30)", type = "integer", min = 0, max = 10000 },
       { "attempts", arg = "N", help = "random poses per object", default = 5, type = "integer", min = 1, max = 1000 },
       { "grippers", arg = "LIST", help = "comma-separated gripper names or paths", default = NOVEL },
@@ -51,6 +54,9 @@ return function(argv)
       { "width-margin", arg = "STEPS", help = "awp, centroid_awp, grconvnet_awp: width steps added to the nearest-prototype action (the `predict --method awp` default)", default = require("predictors").awp_defaults.width_margin, type = "integer", min = 0, max = 11 },
       { "force-n", arg = "N", help = "closing force of each finger", default = 40, type = "number", min = 0.1, max = 10000 },
       { "density", arg = "KG_M3", help = "object density", default = 500, type = "number", min = 1, max = 100000 },
+      { "meshes", arg = "DIR", help = "also every mesh file in DIR (not its sub-folders), as objects of their own kind" },
+      { "units", arg = "mm|cm|m", help = "--meshes: the files' length unit (required unless the format says it: glTF/GLB and DAE)", choices = { "mm", "cm", "m" } },
+      { "force", help = "--meshes: accept a mesh smaller than 5 mm or larger than 0.5 m across", flag = true },
     },
   }, argv)
   local t_start = xg.time.now()
@@ -80,6 +86,33 @@ return function(argv)
     end
     s = s + 1
   end
+
+  -- The user's meshes (--meshes DIR): every mesh file there, in name order, each checked (unit,
+  -- size, a parse that cannot take this process down) before any work.
+  local mesh_exts = { obj = true, stl = true, ply = true, off = true, gltf = true, glb = true, dae = true, ["3ds"] = true }
+  local meshes = {}
+  if opt.meshes then
+    local ok, names = pcall(xg.fs.list, opt.meshes)
+    if not ok then cli.fail("eval --table 2", ("--meshes: '%s' is not a folder"):format(opt.meshes)) end
+    table.sort(names)
+    for _, name in ipairs(names) do
+      local ext = (name:match("%.([%w]+)$") or ""):lower()
+      if mesh_exts[ext] then
+        local file = opt.meshes .. "/" .. name
+        local ok_load, objs = pcall(inputs.mesh_objects, { mesh = { file }, units = opt.units, mesh_scale = 1,
+          force = opt.force }, "eval --table 2")
+        if not ok_load then cli.fail("eval --table 2", ("--meshes: %s"):format((tostring(objs):gsub("^[^:]*%.lua:%d+: ", "")))) end
+        meshes[#meshes + 1] = name
+        objects[#objects + 1] = { object = objs[1], seed = -1, complex = false, kind = "mesh", mesh = name }
+      end
+    end
+    if #meshes == 0 then
+      cli.fail("eval --table 2", ("--meshes: no mesh file (.obj, .stl, .ply, .off, .gltf, .glb, .dae, .3ds) in '%s'"):format(opt.meshes))
+    end
+  elseif opt.units then
+    cli.fail("eval --table 2", "--units belongs to --meshes")
+  end
+  if #objects == 0 then cli.fail("eval --table 2", "no objects: --objects 0 needs --meshes") end
 
   -- Scenes: each object alone in each attempt's random resting pose.
   local worlds = {}
@@ -117,7 +150,8 @@ return function(argv)
   local sim_opts = { threads = opt.threads, finger_force_n = opt.force_n, density_kg_m3 = opt.density }
   local params = { objects = #objects, simple = n_simple, attempts = opt.attempts, seed = opt.seed,
     force_n = opt.force_n, density_kg_m3 = opt.density, width_margin = opt.width_margin,
-    model = model_dir or "", grconvnet = ctx.grconvnet and ctx.grconvnet_dir or "" }
+    model = model_dir or "", grconvnet = ctx.grconvnet and ctx.grconvnet_dir or "",
+    meshes = table.concat(meshes, ","), units = opt.units or "" }
   local function same_params(p)
     if type(p) ~= "table" then return false end
     for k, v in pairs(params) do
@@ -144,7 +178,8 @@ return function(argv)
         local recs, jobs, part_start = {}, {}, xg.time.now()
         for _, w in ipairs(worlds) do
           local rec = { gripper = g.name, method = m, object = w.obj.object:name(), family = w.obj.object:family(),
-            complex = w.obj.complex, object_seed = w.obj.seed, attempt = w.attempt, pose_seed = w.pose_seed }
+            complex = w.obj.complex, kind = w.obj.kind or (w.obj.complex and "complex" or "simple"),
+            mesh = w.obj.mesh, object_seed = w.obj.seed, attempt = w.attempt, pose_seed = w.pose_seed }
           local grasp, err = nil, w.error
           if not err then
             ctx.world = w.world
@@ -209,9 +244,9 @@ return function(argv)
   for _, rec in ipairs(records) do
     if rec.error then errors = errors + 1 end
     local key = rec.gripper .. "/" .. rec.method
-    local t = tally[key] or { simple_ok = 0, simple_n = 0, complex_ok = 0, complex_n = 0, errors = 0 }
+    local t = tally[key] or { simple_ok = 0, simple_n = 0, complex_ok = 0, complex_n = 0, mesh_ok = 0, mesh_n = 0, errors = 0 }
     tally[key] = t
-    local kind = rec.complex and "complex" or "simple"
+    local kind = rec.kind or (rec.complex and "complex" or "simple")
     t[kind .. "_n"] = t[kind .. "_n"] + 1
     if rec.success then t[kind .. "_ok"] = t[kind .. "_ok"] + 1 end
     if rec.error then t.errors = t.errors + 1 end
@@ -222,15 +257,16 @@ return function(argv)
   local lines = {
     "# Table 2 (MuJoCo): grasp success in physics simulation, %",
     "",
-    ("%d test objects (%d simple, %d complex) x %d random resting poses, one grasp per method, pose and gripper; "
+    ("%d test objects (%d simple, %d complex%s) x %d random resting poses, one grasp per method, pose and gripper; "
       .. "success = lifted >= 5 cm and still held after a 1 s hold and a shake."):format(#objects, n_simple,
-      n_complex, opt.attempts),
+      n_complex, #meshes > 0 and (", %d of your meshes from `%s`"):format(#meshes, opt.meshes) or "", opt.attempts),
     "",
   }
   local head, rule = "| Gripper |", "|---|"
   for _, m in ipairs(methods) do
-    head = head .. (" %s Simple | %s Complex | %s Total |"):format(METHODS[m].label, METHODS[m].label, METHODS[m].label)
-    rule = rule .. "---:|---:|---:|"
+    local l = METHODS[m].label
+    head = head .. (" %s Simple | %s Complex |%s %s Total |"):format(l, l, #meshes > 0 and (" %s Meshes |"):format(l) or "", l)
+    rule = rule .. "---:|---:|" .. (#meshes > 0 and "---:|" or "") .. "---:|"
   end
   lines[#lines + 1] = head
   lines[#lines + 1] = rule
@@ -240,20 +276,24 @@ return function(argv)
     summary[g.name] = {}
     for _, m in ipairs(methods) do
       local t = tally[g.name .. "/" .. m]
-      local ok, n = t.simple_ok + t.complex_ok, t.simple_n + t.complex_n
+      local ok, n = t.simple_ok + t.complex_ok + t.mesh_ok, t.simple_n + t.complex_n + t.mesh_n
       summary[g.name][m] = { simple = t.simple_ok / math.max(1, t.simple_n), complex = t.complex_ok / math.max(1, t.complex_n),
+        mesh = #meshes > 0 and t.mesh_ok / math.max(1, t.mesh_n) or nil, mesh_n = #meshes > 0 and t.mesh_n or nil,
         total = ok / math.max(1, n), simple_n = t.simple_n, complex_n = t.complex_n, errors = t.errors }
-      row = row .. (" %s | %s | %s |"):format(pct(t.simple_ok, t.simple_n), pct(t.complex_ok, t.complex_n), pct(ok, n))
-      local a = all[m] or { so = 0, sn = 0, co = 0, cn = 0 }
+      row = row .. (" %s | %s |%s %s |"):format(pct(t.simple_ok, t.simple_n), pct(t.complex_ok, t.complex_n),
+        #meshes > 0 and (" %s |"):format(pct(t.mesh_ok, t.mesh_n)) or "", pct(ok, n))
+      local a = all[m] or { so = 0, sn = 0, co = 0, cn = 0, mo = 0, mn = 0 }
       all[m] = a
       a.so, a.sn, a.co, a.cn = a.so + t.simple_ok, a.sn + t.simple_n, a.co + t.complex_ok, a.cn + t.complex_n
+      a.mo, a.mn = a.mo + t.mesh_ok, a.mn + t.mesh_n
     end
     lines[#lines + 1] = row
   end
   local row = "| **all** |"
   for _, m in ipairs(methods) do
     local a = all[m]
-    row = row .. (" %s | %s | %s |"):format(pct(a.so, a.sn), pct(a.co, a.cn), pct(a.so + a.co, a.sn + a.cn))
+    row = row .. (" %s | %s |%s %s |"):format(pct(a.so, a.sn), pct(a.co, a.cn),
+      #meshes > 0 and (" %s |"):format(pct(a.mo, a.mn)) or "", pct(a.so + a.co + a.mo, a.sn + a.cn + a.mn))
   end
   lines[#lines + 1] = row
   lines[#lines + 1] = ""
@@ -274,7 +314,7 @@ return function(argv)
 
   xg.json.write(opt.out .. "/results.json", {
     format = "xgrasp-eval-table2", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir, methods = methods, objects = #objects, simple = n_simple,
-    complex = n_complex, attempts = opt.attempts, seed = opt.seed, force_n = opt.force_n, density_kg_m3 = opt.density,
+    complex = n_complex, meshes = meshes, meshes_dir = opt.meshes, units = opt.units, attempts = opt.attempts, seed = opt.seed, force_n = opt.force_n, density_kg_m3 = opt.density,
     width_margin = opt.width_margin, wall_s = wall, threads = xg.time.threads(), errors = errors,
     summary = summary, trials = records,
   })

@@ -74,4 +74,52 @@ H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "1", "--simple
   "--grippers", "wsg50", "--methods", "analytic_pcl", "--out", out2)
 local r2 = xg.json.read(out2 .. "/results.json")
 H.expect(#r2.trials == 1 and r2.trials[1].method == "analytic_pcl" and r2.methods[1] == "analytic_pcl", "subset")
+-- --meshes: the user's mesh files join the objects as their own kind (a Meshes column); bad
+-- files and missing units are errors naming the file, before any work.
+local mesh_dir = H.work .. "/meshes"
+xg.fs.mkdir(mesh_dir)
+local function box_obj(path, a, b, c)  -- an a x b x c box in the file's units
+  local f = assert(io.open(path, "w"))
+  for _, x in ipairs({ 0, a }) do for _, y in ipairs({ 0, b }) do for _, z in ipairs({ 0, c }) do
+    f:write(("v %g %g %g\n"):format(x, y, z))
+  end end end
+  for _, q in ipairs({ { 1, 3, 4, 2 }, { 5, 6, 8, 7 }, { 1, 2, 6, 5 }, { 3, 7, 8, 4 }, { 1, 5, 7, 3 }, { 2, 4, 8, 6 } }) do
+    f:write(("f %d %d %d\nf %d %d %d\n"):format(q[1], q[2], q[3], q[1], q[3], q[4]))
+  end
+  f:close()
+end
+box_obj(mesh_dir .. "/bar.obj", 70, 18, 18)
+box_obj(mesh_dir .. "/block.obj", 40, 30, 25)
+local notes = assert(io.open(mesh_dir .. "/README.txt", "w"))
+notes:write("not a mesh\n")
+notes:close()
+local out3 = H.work .. "/t2m"
+local mt = H.expect_run(0, "truth (GT masks) Meshes", "eval", "--table", "2", "--objects", "0", "--attempts", "2",
+  "--grippers", "wsg50", "--methods", "truth", "--meshes", mesh_dir, "--units", "mm", "--out", out3)
+H.expect(mt:find("2 of your meshes", 1, true), mt)
+local r3 = xg.json.read(out3 .. "/results.json")
+H.expect(#r3.trials == 4 and #r3.meshes == 2 and r3.meshes[1] == "bar.obj" and r3.units == "mm", "2 meshes x 2 poses")
+for _, t in ipairs(r3.trials) do
+  H.expect(t.kind == "mesh" and (t.mesh == "bar.obj" or t.mesh == "block.obj"), "a mesh trial: " .. tostring(t.mesh))
+  H.expect(t.error == nil, "mesh trial error: " .. tostring(t.error))
+end
+H.expect(r3.summary.wsg50.truth.mesh_n == 4 and r3.summary.wsg50.truth.simple_n == 0, "mesh counts")
+-- A 70 mm bar read as metres is 70 m across: refused, naming the file and the likely unit.
+H.expect_run(2, "is the file in mm?", "eval", "--table", "2", "--objects", "0", "--grippers", "wsg50",
+  "--methods", "truth", "--meshes", mesh_dir, "--units", "m", "--out", out3)
+H.expect_run(2, "--units mm|cm|m is required for", "eval", "--table", "2", "--objects", "0", "--grippers", "wsg50",
+  "--methods", "truth", "--meshes", mesh_dir, "--out", out3)
+local bad_dir = H.work .. "/bad-meshes"
+xg.fs.mkdir(bad_dir)
+local bad = assert(io.open(bad_dir .. "/broken.stl", "w"))
+bad:write("solid x\nfacet normal 0 0 1\n outer loop\n vertex 1 2\nendsolid\n")
+bad:close()
+H.expect_run(2, "broken.stl", "eval", "--table", "2", "--objects", "0", "--grippers", "wsg50", "--methods", "truth",
+  "--meshes", bad_dir, "--units", "mm", "--out", out3)
+H.expect_run(2, "no mesh file", "eval", "--table", "2", "--objects", "0", "--grippers", "wsg50", "--methods", "truth",
+  "--meshes", H.work .. "/t2b", "--units", "mm", "--out", out3)
+H.expect_run(2, "--objects 0 needs --meshes", "eval", "--table", "2", "--objects", "0", "--grippers", "wsg50",
+  "--methods", "truth", "--out", out3)
+H.expect_run(2, "--units belongs to --meshes", "eval", "--table", "2", "--objects", "1", "--grippers", "wsg50",
+  "--methods", "truth", "--units", "mm", "--out", out3)
 print("test_eval_table2: ok")
