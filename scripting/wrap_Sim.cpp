@@ -145,6 +145,8 @@ void push_result(lua_State* L, const SimResult& r) {
   set_number(L, "object_height_m", r.object_height_m);
   set_number(L, "lift_m", r.lift_m);
   set_number(L, "held_lift_m", r.held_lift_m);
+  set_int(L, "others", r.others);
+  set_number(L, "others_moved_m", r.others_moved_m);
   set_int(L, "contacts", r.contacts);
   set_int(L, "fingers_touching", r.fingers_touching);
   set_int(L, "contacts_end", r.contacts_end);
@@ -406,13 +408,17 @@ const Function functions[] = {
      "not synthetic, holds user meshes or does not match."},
     {"trial", w_sim_trial,
      "xg.sim.trial(world_or_scene, gripper, grasp [, opts]) -> {success, outcome, "
-     "object_height_m, lift_m, held_lift_m, rest_height_m, contacts, fingers_touching, "
+     "object_height_m, lift_m, held_lift_m, rest_height_m, others, others_moved_m, contacts, "
+     "fingers_touching, "
      "contacts_end, target_label, grasp_height_m, descent_blocked, sim_time_s, steps, build_ms, "
      "run_ms, frames = {Image...}?, frame_labels?}\n"
      "One MuJoCo trial of a top-down grasp (spec grippers; URDF grippers approximated): descend, "
      "close with the force "
      "limit, lift, hold, shake; success = the target lifted >= success_lift_mm and still "
-     "touched. grasp as grasp.json: point_px = {u, v}, angle_deg or angle_index, width_mm or "
+     "touched; others counts the other objects and others_moved_m is the farthest any of "
+     "their centres of mass moved between settling and the end (a clutter grasp should leave "
+     "them in place). grasp as grasp.json: point_px = {u, v}, angle_deg or angle_index, width_mm "
+     "or "
      "width_index. Errors name the bad value (grasp outside the scene, width outside the "
      "gripper's range, degenerate object part). " XG_SIM_OPTS},
     {"trials", w_sim_trials,

@@ -830,7 +830,20 @@ SimResult run_trial(const SimWorld& world, const Gripper& gripper, const SimGras
     if (any) *any = all;
     return n;
   };
+  // Where the other objects rest after settling, to measure how far the grasp moved them.
+  std::vector<std::pair<int, Eigen::Vector3d>> others_at_rest;
+  auto others_rest = [&] {
+    for (int b = 0; b < m->nbody; ++b)
+      if (is_object[size_t(b)] && b != target)
+        others_at_rest.push_back(
+            {b, Eigen::Vector3d(d->xipos[3 * b], d->xipos[3 * b + 1], d->xipos[3 * b + 2])});
+    r.others = int(others_at_rest.size());
+  };
   auto finish = [&](const std::string& outcome) {
+    for (const auto& [b, at] : others_at_rest) {
+      const Eigen::Vector3d now(d->xipos[3 * b], d->xipos[3 * b + 1], d->xipos[3 * b + 2]);
+      r.others_moved_m = std::max(r.others_moved_m, (now - at).norm());
+    }
     r.object_height_m = com_z();
     r.lift_m = r.object_height_m - r.rest_height_m;
     r.contacts_end = count_contacts(nullptr, nullptr);
@@ -845,6 +858,7 @@ SimResult run_trial(const SimWorld& world, const Gripper& gripper, const SimGras
   // 1. Settle.
   run_until(o.settle_s, nullptr);
   r.rest_height_m = com_z();
+  others_rest();
   // 2. Descend to the grasp height, or until the gripper is pushed up by more than
   // descent_stop_n (it landed on something: it stays there, as a force-guarded robot would).
   {

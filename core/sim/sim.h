@@ -131,13 +131,17 @@ void validate(const SimOptions& options);
 
 struct SimResult {
   bool success = false;
-  std::string outcome;           // "held", "not touched", "slipped during lift", "dropped in shake"
-  int target_label = 0;          // the object the grasp was for (under the grasp point, else the
-                                 // nearest to it)
-  double rest_height_m = 0;      // target's centre of mass z after settling
-  double object_height_m = 0;    // ... at the end of the trial
-  double lift_m = 0;             // object_height_m - rest_height_m
-  double held_lift_m = 0;        // lift at the end of the hold, before the shake
+  std::string outcome;         // "held", "not touched", "slipped during lift", "dropped in shake"
+  int target_label = 0;        // the object the grasp was for (under the grasp point, else the
+                               // nearest to it)
+  double rest_height_m = 0;    // target's centre of mass z after settling
+  double object_height_m = 0;  // ... at the end of the trial
+  double lift_m = 0;           // object_height_m - rest_height_m
+  double held_lift_m = 0;      // lift at the end of the hold, before the shake
+  // The other objects: how many there are, and the farthest any of their centres of mass moved
+  // between settling and the end of the trial (a clutter grasp should leave them in place).
+  int others = 0;
+  double others_moved_m = 0;
   int contacts = 0;              // finger-target contact points when the fingers have closed
   int fingers_touching = 0;      // fingers touching the target then
   int contacts_end = 0;          // finger-target contact points at the end

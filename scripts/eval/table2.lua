@@ -26,7 +26,7 @@ return function(argv)
   local opt = cli.parse({
     command = "eval --table 2",
     usage = "--out DIR [--objects 30] [--simple 18] [--attempts 5] [--grippers LIST] [--methods LIST]\n" ..
-      "        [--meshes DIR --units mm|cm|m] [--model DIR] [--grconvnet DIR] [--seed 0] [--threads 0] [--force-n 40] [--density 500]",
+      "        [--meshes DIR --units mm|cm|m] [--clutter 10] [--model DIR] [--grconvnet DIR] [--seed 0] [--threads 0] [--force-n 40] [--density 500]",
     summary = "The paper's Table 2 with MuJoCo physics: --objects test objects (--simple of them simple,\n" ..
       "the rest complex; drawn from the test split in seed order), each in --attempts random resting\n" ..
       "poses alone on the table. Per attempt and gripper every method picks one grasp, and a\n" ..
@@ -37,7 +37,10 @@ return function(argv)
       "(decision-rule search on the PCL segments), truth (the decision rule searched on the\n" ..
       "ground-truth masks: an oracle reference, not a method of the paper). --meshes adds your\n" ..
       "own objects: every mesh file in the folder (OBJ, STL, PLY, OFF, glTF/GLB, DAE, 3DS), in\n" ..
-      "--units, tried in --attempts poses like the rest and reported in a Meshes column. Writes\n" ..
+      "--units, tried in --attempts poses like the rest and reported in a Meshes column. --clutter\n" ..
+      "adds scenes of 2-5 test objects, a column of their own (not in Total): a grasp there\n" ..
+      "succeeds when it lifts its target and leaves every other object within 2 cm of where it\n" ..
+      "lay (--disturb-mm). Writes\n" ..
       "DIR/results.json (every trial) and DIR/table2.md; each finished (gripper, method) part is\n" ..
       "kept in DIR/parts/, so a rerun with the same options resumes.",
     options = {
@@ -57,6 +60,8 @@ return function(argv)
       { "meshes", arg = "DIR", help = "also every mesh file in DIR (not its sub-folders), as objects of their own kind" },
       { "units", arg = "mm|cm|m", help = "--meshes: the files' length unit (required unless the format says it: glTF/GLB and DAE)", choices = { "mm", "cm", "m" } },
       { "force", help = "--meshes: accept a mesh smaller than 5 mm or larger than 0.5 m across", flag = true },
+      { "clutter", arg = "N", help = "clutter scenes (2-5 test objects each; one grasp per scene, method and gripper)", default = 10, type = "integer", min = 0, max = 10000 },
+      { "disturb-mm", arg = "MM", help = "clutter: the farthest another object may move (its centre of mass, from rest to the end of the trial)", default = 20, type = "number", min = 0, max = 1000 },
     },
   }, argv)
   local t_start = xg.time.now()
@@ -114,7 +119,9 @@ return function(argv)
   end
   if #objects == 0 then cli.fail("eval --table 2", "no objects: --objects 0 needs --meshes") end
 
-  -- Scenes: each object alone in each attempt's random resting pose.
+  -- Scenes: each object alone in each attempt's random resting pose; then the clutter scenes,
+  -- 2-5 test objects each (seeds from seed * 100000 + 90000, apart from the poses' while
+  -- objects x attempts < 90000).
   local worlds = {}
   for k, o in ipairs(objects) do
     for a = 1, opt.attempts do
@@ -124,6 +131,16 @@ return function(argv)
       worlds[#worlds + 1] = { obj = o, attempt = a, pose_seed = pose_seed, world = ok and world or nil,
         error = (not ok) and tostring(world) or nil }
     end
+  end
+  if #objects * opt.attempts > 90000 and opt.clutter > 0 then
+    cli.fail("eval --table 2", "--clutter: objects x attempts must stay below 90000 (their pose seeds)")
+  end
+  for c = 0, opt.clutter - 1 do
+    local seed = opt.seed * 100000 + 90000 + c
+    local ok, world = pcall(xg.sim.synthetic, { split = "test", seed = seed, max_objects = 5, multi_fraction = 1,
+      res_mm = res_mm })
+    worlds[#worlds + 1] = { obj = { kind = "clutter", complex = false, seed = seed, name = ("clutter-%d"):format(seed) },
+      attempt = 1, pose_seed = seed, world = ok and world or nil, error = (not ok) and tostring(world) or nil }
   end
 
   local grippers = {}
@@ -151,7 +168,7 @@ return function(argv)
   local params = { objects = #objects, simple = n_simple, attempts = opt.attempts, seed = opt.seed,
     force_n = opt.force_n, density_kg_m3 = opt.density, width_margin = opt.width_margin,
     model = model_dir or "", grconvnet = ctx.grconvnet and ctx.grconvnet_dir or "",
-    meshes = table.concat(meshes, ","), units = opt.units or "" }
+    meshes = table.concat(meshes, ","), units = opt.units or "", clutter = opt.clutter, disturb_mm = opt.disturb_mm }
   local function same_params(p)
     if type(p) ~= "table" then return false end
     for k, v in pairs(params) do
@@ -177,7 +194,8 @@ return function(argv)
       else
         local recs, jobs, part_start = {}, {}, xg.time.now()
         for _, w in ipairs(worlds) do
-          local rec = { gripper = g.name, method = m, object = w.obj.object:name(), family = w.obj.object:family(),
+          local rec = { gripper = g.name, method = m, object = w.obj.name or w.obj.object:name(),
+            family = w.obj.object and w.obj.object:family() or "clutter",
             complex = w.obj.complex, kind = w.obj.kind or (w.obj.complex and "complex" or "simple"),
             mesh = w.obj.mesh, object_seed = w.obj.seed, attempt = w.attempt, pose_seed = w.pose_seed }
           local grasp, err = nil, w.error
@@ -214,6 +232,12 @@ return function(argv)
           for k, r in ipairs(rs) do
             local rec = batch_recs[k]
             rec.success, rec.outcome = r.success, r.outcome
+            if rec.kind == "clutter" and not r.error then
+              rec.others, rec.others_moved_mm = r.others, r.others_moved_m * 1000
+              if r.success and rec.others_moved_mm > opt.disturb_mm then
+                rec.success, rec.outcome = false, "held, but disturbed another object"
+              end
+            end
             if r.error then
               rec.error = r.error
             else
@@ -244,7 +268,8 @@ return function(argv)
   for _, rec in ipairs(records) do
     if rec.error then errors = errors + 1 end
     local key = rec.gripper .. "/" .. rec.method
-    local t = tally[key] or { simple_ok = 0, simple_n = 0, complex_ok = 0, complex_n = 0, mesh_ok = 0, mesh_n = 0, errors = 0 }
+    local t = tally[key] or { simple_ok = 0, simple_n = 0, complex_ok = 0, complex_n = 0, mesh_ok = 0, mesh_n = 0,
+      clutter_ok = 0, clutter_n = 0, errors = 0 }
     tally[key] = t
     local kind = rec.kind or (rec.complex and "complex" or "simple")
     t[kind .. "_n"] = t[kind .. "_n"] + 1
@@ -258,15 +283,19 @@ return function(argv)
     "# Table 2 (MuJoCo): grasp success in physics simulation, %",
     "",
     ("%d test objects (%d simple, %d complex%s) x %d random resting poses, one grasp per method, pose and gripper; "
-      .. "success = lifted >= 5 cm and still held after a 1 s hold and a shake."):format(#objects, n_simple,
-      n_complex, #meshes > 0 and (", %d of your meshes from `%s`"):format(#meshes, opt.meshes) or "", opt.attempts),
+      .. "success = lifted >= 5 cm and still held after a 1 s hold and a shake.%s"):format(#objects, n_simple,
+      n_complex, #meshes > 0 and (", %d of your meshes from `%s`"):format(#meshes, opt.meshes) or "", opt.attempts,
+      opt.clutter > 0 and (" Clutter (not in Total): %d scenes of 2-5 test objects, one grasp per scene, method and "
+        .. "gripper; success = the target held as above and every other object within %g mm of where it lay."):format(
+        opt.clutter, opt.disturb_mm) or ""),
     "",
   }
   local head, rule = "| Gripper |", "|---|"
   for _, m in ipairs(methods) do
     local l = METHODS[m].label
-    head = head .. (" %s Simple | %s Complex |%s %s Total |"):format(l, l, #meshes > 0 and (" %s Meshes |"):format(l) or "", l)
-    rule = rule .. "---:|---:|" .. (#meshes > 0 and "---:|" or "") .. "---:|"
+    head = head .. (" %s Simple | %s Complex |%s %s Total |%s"):format(l, l, #meshes > 0 and (" %s Meshes |"):format(l) or "",
+      l, opt.clutter > 0 and (" %s Clutter |"):format(l) or "")
+    rule = rule .. "---:|---:|" .. (#meshes > 0 and "---:|" or "") .. "---:|" .. (opt.clutter > 0 and "---:|" or "")
   end
   lines[#lines + 1] = head
   lines[#lines + 1] = rule
@@ -279,21 +308,26 @@ return function(argv)
       local ok, n = t.simple_ok + t.complex_ok + t.mesh_ok, t.simple_n + t.complex_n + t.mesh_n
       summary[g.name][m] = { simple = t.simple_ok / math.max(1, t.simple_n), complex = t.complex_ok / math.max(1, t.complex_n),
         mesh = #meshes > 0 and t.mesh_ok / math.max(1, t.mesh_n) or nil, mesh_n = #meshes > 0 and t.mesh_n or nil,
+        clutter = opt.clutter > 0 and t.clutter_ok / math.max(1, t.clutter_n) or nil,
+        clutter_n = opt.clutter > 0 and t.clutter_n or nil,
         total = ok / math.max(1, n), simple_n = t.simple_n, complex_n = t.complex_n, errors = t.errors }
-      row = row .. (" %s | %s |%s %s |"):format(pct(t.simple_ok, t.simple_n), pct(t.complex_ok, t.complex_n),
-        #meshes > 0 and (" %s |"):format(pct(t.mesh_ok, t.mesh_n)) or "", pct(ok, n))
-      local a = all[m] or { so = 0, sn = 0, co = 0, cn = 0, mo = 0, mn = 0 }
+      row = row .. (" %s | %s |%s %s |%s"):format(pct(t.simple_ok, t.simple_n), pct(t.complex_ok, t.complex_n),
+        #meshes > 0 and (" %s |"):format(pct(t.mesh_ok, t.mesh_n)) or "", pct(ok, n),
+        opt.clutter > 0 and (" %s |"):format(pct(t.clutter_ok, t.clutter_n)) or "")
+      local a = all[m] or { so = 0, sn = 0, co = 0, cn = 0, mo = 0, mn = 0, lo = 0, ln = 0 }
       all[m] = a
       a.so, a.sn, a.co, a.cn = a.so + t.simple_ok, a.sn + t.simple_n, a.co + t.complex_ok, a.cn + t.complex_n
       a.mo, a.mn = a.mo + t.mesh_ok, a.mn + t.mesh_n
+      a.lo, a.ln = a.lo + t.clutter_ok, a.ln + t.clutter_n
     end
     lines[#lines + 1] = row
   end
   local row = "| **all** |"
   for _, m in ipairs(methods) do
     local a = all[m]
-    row = row .. (" %s | %s |%s %s |"):format(pct(a.so, a.sn), pct(a.co, a.cn),
-      #meshes > 0 and (" %s |"):format(pct(a.mo, a.mn)) or "", pct(a.so + a.co + a.mo, a.sn + a.cn + a.mn))
+    row = row .. (" %s | %s |%s %s |%s"):format(pct(a.so, a.sn), pct(a.co, a.cn),
+      #meshes > 0 and (" %s |"):format(pct(a.mo, a.mn)) or "", pct(a.so + a.co + a.mo, a.sn + a.cn + a.mn),
+      opt.clutter > 0 and (" %s |"):format(pct(a.lo, a.ln)) or "")
   end
   lines[#lines + 1] = row
   lines[#lines + 1] = ""
@@ -314,7 +348,8 @@ return function(argv)
 
   xg.json.write(opt.out .. "/results.json", {
     format = "xgrasp-eval-table2", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir, methods = methods, objects = #objects, simple = n_simple,
-    complex = n_complex, meshes = meshes, meshes_dir = opt.meshes, units = opt.units, attempts = opt.attempts, seed = opt.seed, force_n = opt.force_n, density_kg_m3 = opt.density,
+    complex = n_complex, meshes = meshes, meshes_dir = opt.meshes, units = opt.units, clutter = opt.clutter,
+    disturb_mm = opt.disturb_mm, attempts = opt.attempts, seed = opt.seed, force_n = opt.force_n, density_kg_m3 = opt.density,
     width_margin = opt.width_margin, wall_s = wall, threads = xg.time.threads(), errors = errors,
     summary = summary, trials = records,
   })

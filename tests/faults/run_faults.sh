@@ -67,7 +67,7 @@ products() {
     "dataset --out $out/data --scenes 2 --grippers 2f-v1 --seed 3 --no-camera --stride-px 6"
     "train --data $work/data --out $out/model --epochs 1 --points-per-scene 4 --threads 1 --val-fraction 0.3"
     "evaluate --method truth --grippers wsg50 --scenes 1 --out $out/report.json"
-    "eval --table 2 --out $out/table2 --objects 1 --simple 1 --attempts 1 --grippers wsg50 --methods truth --threads 1"
+    "eval --table 2 --out $out/table2 --objects 1 --simple 1 --attempts 1 --clutter 0 --grippers wsg50 --methods truth --threads 1"
   )
   for c in "${commands[@]}"; do
     # shellcheck disable=SC2086
@@ -217,7 +217,7 @@ case "$mode" in
     echo "ok: train stopped by SIGTERM with $epochs epoch(s) in the checkpoint, resumed to 3"
 
     # eval --table 2, SIGTERM: the finished (gripper, method) parts are kept and reused.
-    t2=(--objects 2 --simple 1 --attempts 2 --grippers wsg50,franka,dh3,barrett,kinova_kg3 --methods truth --threads 1)
+    t2=(--objects 2 --simple 1 --attempts 2 --clutter 0 --grippers wsg50,franka,dh3,barrett,kinova_kg3 --methods truth --threads 1)
     run eval --table 2 --out "$work/t2-ref" "${t2[@]}"
     ((rc == 0)) || fail "eval: $(cat "$work/err")"
     interrupt TERM 143 '(($(count "$work/t2/parts" -name "*.json") >= 1))' \

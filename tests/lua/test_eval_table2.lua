@@ -14,7 +14,7 @@ H.expect_run(0, "--attempts", "eval", "--table", "2", "--help")
 -- Two objects (one simple, one complex), one pose each, one gripper, every method (the default).
 local out = H.work .. "/t2"
 local text = H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "2", "--simple", "1",
-  "--attempts", "1", "--grippers", "wsg50", "--out", out)
+  "--attempts", "1", "--clutter", "0", "--grippers", "wsg50", "--out", out)
 H.expect(text:find("awp (GPP + AWP) Simple", 1, true) and text:find("search (scene network + rule) Total", 1, true) and text:find("truth (GT masks) Total", 1, true), text)
 H.expect(text:find("centroid_awp (Centroid + AWP) Total", 1, true) and text:find("analytic_pcl (PCL masks) Total", 1, true), text)
 H.expect(text:find("grconvnet (GR-ConvNet) Total", 1, true) and text:find("grconvnet_awp (GR-ConvNet + AWP) Total", 1, true), text)
@@ -50,7 +50,7 @@ end
 -- Resume: a rerun with the same options reads every finished (gripper, method) part back; a lost
 -- part (an interrupted run) is redone alone; other options redo everything.
 local again = H.expect_run(0, "resumed   7 of 7", "eval", "--table", "2", "--objects", "2", "--simple", "1",
-  "--attempts", "1", "--grippers", "wsg50", "--out", out)
+  "--attempts", "1", "--clutter", "0", "--grippers", "wsg50", "--out", out)
 local r_again = xg.json.read(out .. "/results.json")
 H.expect(#r_again.trials == #r.trials, "resumed trial count")
 for k, t in ipairs(r.trials) do
@@ -61,17 +61,17 @@ H.expect(again:find("| wsg50 |", 1, true), again)
 H.expect(again:find("7 of 7 (gripper, method) parts resumed from an earlier run; all parts together took", 1, true), again)
 os.remove(out .. "/parts/wsg50__truth.json")
 H.expect_run(0, "resumed   6 of 7", "eval", "--table", "2", "--objects", "2", "--simple", "1",
-  "--attempts", "1", "--grippers", "wsg50", "--out", out)
+  "--attempts", "1", "--clutter", "0", "--grippers", "wsg50", "--out", out)
 H.expect(xg.fs.exists(out .. "/parts/wsg50__truth.json"), "the lost part is written again")
 local code, fresh = H.run("eval", "--table", "2", "--objects", "2", "--simple", "1", "--attempts", "1",
-  "--grippers", "wsg50", "--force-n", "30", "--methods", "truth", "--out", out)
+  "--clutter", "0", "--grippers", "wsg50", "--force-n", "30", "--methods", "truth", "--out", out)
 H.expect(code == 0 and not fresh:find("resumed", 1, true), "other options start afresh:\n" .. fresh)
 H.expect(xg.json.read(out .. "/results.json").force_n == 30, "the new run's results")
 
 -- --methods picks a subset, in the given order.
 local out2 = H.work .. "/t2b"
 H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "1", "--simple", "1", "--attempts", "1",
-  "--grippers", "wsg50", "--methods", "analytic_pcl", "--out", out2)
+  "--clutter", "0", "--grippers", "wsg50", "--methods", "analytic_pcl", "--out", out2)
 local r2 = xg.json.read(out2 .. "/results.json")
 H.expect(#r2.trials == 1 and r2.trials[1].method == "analytic_pcl" and r2.methods[1] == "analytic_pcl", "subset")
 -- --meshes: the user's mesh files join the objects as their own kind (a Meshes column); bad
@@ -94,7 +94,7 @@ local notes = assert(io.open(mesh_dir .. "/README.txt", "w"))
 notes:write("not a mesh\n")
 notes:close()
 local out3 = H.work .. "/t2m"
-local mt = H.expect_run(0, "truth (GT masks) Meshes", "eval", "--table", "2", "--objects", "0", "--attempts", "2",
+local mt = H.expect_run(0, "truth (GT masks) Meshes", "eval", "--table", "2", "--objects", "0", "--attempts", "2", "--clutter", "0",
   "--grippers", "wsg50", "--methods", "truth", "--meshes", mesh_dir, "--units", "mm", "--out", out3)
 H.expect(mt:find("2 of your meshes", 1, true), mt)
 local r3 = xg.json.read(out3 .. "/results.json")
@@ -122,4 +122,26 @@ H.expect_run(2, "--objects 0 needs --meshes", "eval", "--table", "2", "--objects
   "--methods", "truth", "--out", out3)
 H.expect_run(2, "--units belongs to --meshes", "eval", "--table", "2", "--objects", "1", "--grippers", "wsg50",
   "--methods", "truth", "--units", "mm", "--out", out3)
+-- --clutter: scenes of 2-5 objects, a column of their own; a trial there records how far the
+-- other objects moved, and one that moved them more than --disturb-mm fails.
+local out4 = H.work .. "/t2c"
+local ct = H.expect_run(0, "truth (GT masks) Clutter", "eval", "--table", "2", "--objects", "1", "--simple", "1",
+  "--attempts", "1", "--clutter", "2", "--grippers", "wsg50", "--methods", "truth", "--out", out4)
+H.expect(ct:find("Clutter (not in Total): 2 scenes", 1, true), ct)
+local r4 = xg.json.read(out4 .. "/results.json")
+H.expect(#r4.trials == 3 and r4.clutter == 2 and r4.disturb_mm == 20, "1 single + 2 clutter trials")
+local clutter_trials = 0
+for _, t in ipairs(r4.trials) do
+  if t.kind == "clutter" then
+    clutter_trials = clutter_trials + 1
+    H.expect(t.family == "clutter" and t.object:find("^clutter%-"), "clutter trial names its scene: " .. tostring(t.object))
+    if not t.none and not t.error then
+      H.expect(t.others >= 1 and t.others <= 4, "2-5 objects: others " .. tostring(t.others))
+      H.expect(type(t.others_moved_mm) == "number" and t.others_moved_mm >= 0, "others_moved_mm")
+      H.expect(not (t.success and t.others_moved_mm > 20), "a success left the others in place")
+    end
+  end
+end
+H.expect(clutter_trials == 2, "two clutter trials")
+H.expect(r4.summary.wsg50.truth.clutter_n == 2 and r4.summary.wsg50.truth.simple_n == 1, "clutter counts apart")
 print("test_eval_table2: ok")

@@ -84,6 +84,29 @@ SimWorld world_of(const Object& obj, double yaw = 0, Eigen::Vector2d at = {0, 0}
   return w;
 }
 
+// Several objects, each on its natural base at its (x, y), labels 1, 2, ... in order.
+SimWorld world_of_many(const std::vector<std::pair<Object, Eigen::Vector2d>>& objects) {
+  SimWorld w;
+  std::vector<RenderItem> items;
+  for (size_t k = 0; k < objects.size(); ++k) {
+    const auto& [obj, at] = objects[k];
+    Eigen::Isometry3d pose = rest_on_natural_base(obj, 0);
+    pose.pretranslate(Eigen::Vector3d(at.x(), at.y(), 0));
+    RenderItem item;
+    for (const auto& v : obj.mesh().vertices) item.mesh.vertices.push_back(pose * v);
+    item.colour = {40, 60, 200};
+    item.label = int(k + 1);
+    items.push_back(item);
+    w.bodies.push_back({obj, pose, int(k + 1)});
+  }
+  w.scene = render_top_down(items);
+  w.scene.source = "synthetic";
+  w.scene.name = "test";
+  for (size_t k = 0; k < objects.size(); ++k)
+    w.scene.object_info.push_back({int(k + 1), objects[k].first.family, false, 0});
+  return w;
+}
+
 // Scene pixel of world point (x, y).
 Eigen::Vector2d px(const SimWorld& w, double x, double y) {
   return w.scene.world_to_pixel(x, y);
@@ -135,6 +158,31 @@ TEST(Sim, CentredParallelGraspLiftsASmallBox) {
   EXPECT_GE(r.contacts, 2);
   EXPECT_GE(r.contacts_end, 2);
   EXPECT_NEAR(r.grasp_height_m, SimOptions{}.clearance_m, 1e-9);  // a low box: down to the table
+}
+
+TEST(Sim, TheOtherObjectsDisplacementIsMeasured) {
+  const GripperPtr g = parallel_gripper();
+  // Alone: no other object.
+  const SimWorld alone = world_of(box_object({0.02, 0.015, 0.015}));
+  const SimResult one = run_trial(alone, *g, grasp_at(alone, 0, 0, 0, 0.07));
+  EXPECT_EQ(one.others, 0);
+  EXPECT_EQ(one.others_moved_m, 0);
+  // A neighbour well clear of the fingers stays where it was.
+  const SimWorld apart = world_of_many(
+      {{box_object({0.02, 0.015, 0.015}), {0, 0}}, {box_object({0.015, 0.015, 0.015}), {0, 0.08}}});
+  const SimResult clear = run_trial(apart, *g, grasp_at(apart, 0, 0, 0, 0.07));
+  EXPECT_TRUE(clear.success) << clear.outcome;
+  EXPECT_EQ(clear.target_label, 1);
+  EXPECT_EQ(clear.others, 1);
+  EXPECT_LT(clear.others_moved_m, 0.002);
+  // A small neighbour inside one finger's sweep is pushed against the target and lifted with
+  // it: the grasp disturbs it by far more than the 2 cm a clutter trial allows.
+  const SimWorld beside = world_of_many({{box_object({0.02, 0.015, 0.015}), {0, 0}},
+                                         {box_object({0.006, 0.006, 0.006}), {0.032, 0}}});
+  const SimResult pushed = run_trial(beside, *g, grasp_at(beside, 0, 0, 0, 0.085));
+  EXPECT_EQ(pushed.target_label, 1);
+  EXPECT_EQ(pushed.others, 1);
+  EXPECT_GT(pushed.others_moved_m, 0.02) << pushed.outcome;  // squeezed in and lifted with it
 }
 
 TEST(Sim, TurnedBoxIsGraspedAcrossItsNarrowSide) {
