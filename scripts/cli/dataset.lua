@@ -23,6 +23,9 @@ local opt = cli.parse({
     { "margin-px", arg = "PX", help = "grasp points this far around objects", default = 12, type = "integer", min = 0, max = 200 },
     { "no-camera", help = "skip the perspective RGB-D view", flag = true },
     { "realism", help = "draw table, bin, object and light appearance, walls, clutter beyond the canvas, sensor models (shadows, flying pixels, holes, quantisation, misregistration), camera heights 0.4-1.2 m, tilts to 45 degrees and common intrinsics per scene (SceneRealism, core/scene/synthetic.h)", flag = true },
+    { "physics", help = "also try rule-feasible actions in MuJoCo: per scene and gripper --physics-points grasp points, two actions each (the rule's best and a random feasible one), their outcomes in DIR/physics/ (resumable and sharded like the scenes; docs/dataset-format.md)", flag = true },
+    { "physics-points", arg = "N", help = "with --physics: grasp points per scene and gripper", default = 8, type = "integer", min = 1, max = 1000 },
+    { "threads", arg = "N", help = "with --physics: trial threads (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
     { "inspect", arg = "DIR", help = "print statistics of an existing dataset and verify its checksums" },
     { "sheet", arg = "FILE", help = "with --inspect: write a sample sheet PNG" },
     { "max-scenes", arg = "N", help = "with --inspect: read at most N scenes", type = "integer", min = 1 },
@@ -47,6 +50,15 @@ local function inspect(dir)
     local act = g.actions > 0 and g.actions_feasible / g.actions or 0
     print(("%-16s %9d %9d %8.1f%% %9.2f%%  %s"):format(name, g.points, g.points_feasible, 100 * pos, 100 * act,
       table.concat(g.q_histogram, " ")))
+  end
+  local phys = require("dataset_physics").summary(dir)
+  local phys_names = {}
+  for name in pairs(phys) do phys_names[#phys_names + 1] = name end
+  table.sort(phys_names)
+  for _, name in ipairs(phys_names) do
+    local p = phys[name]
+    print(("physics   %-12s %d scene files, %d trials, %d held (%.1f%%)%s"):format(name, p.files, p.trials, p.held,
+      p.trials > 0 and 100 * p.held / p.trials or 0, p.errors > 0 and (", %d scenes could not be rebuilt"):format(p.errors) or ""))
   end
   if opt.sheet then
     xg.viz.dataset_sheet(dir, { scenes = 4 }):save(opt.sheet)
@@ -123,6 +135,25 @@ for made, s in ipairs(todo) do
   if recorded then ds:shard_progress(made) end
   bar:step()
 end
-if recorded then ds:shard_progress(#todo, true) end
 local seconds = bar:finish()
 print(("done      %d scenes in %.1f s; inspect with: xgrasp dataset --inspect %s"):format(#todo, seconds, opt.out))
+-- Physics: this shard's scenes (all complete now), each gripper's file unless already there.
+if opt.physics then
+  local physics = require("dataset_physics")
+  local mine_list = {}
+  for s = 0, opt.scenes - 1 do
+    if s % n == k - 1 then mine_list[#mine_list + 1] = s end
+  end
+  local gl = {}
+  for _, name in ipairs(cli.list(opt.grippers)) do
+    local g = xg.gripper.load(name)
+    gl[#gl + 1] = { name = g:name(), gripper = g, rule = xg.label.rule(g:atlas({ res_mm = 1.5 })) }
+  end
+  local pbar = progress.new(#mine_list * #gl, "physics", "scene files")
+  local wrote, kept = physics.label(opt.out, mine_list, gl, { points = opt.physics_points, seed = opt.seed,
+    threads = opt.threads }, pbar)
+  local pseconds = pbar:finish()
+  print(("physics   %d scene files written, %d kept from an earlier run, in %.1f s (%s/physics/)"):format(wrote, kept,
+    pseconds, opt.out))
+end
+if recorded then ds:shard_progress(#todo, true) end

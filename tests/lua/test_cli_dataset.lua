@@ -117,4 +117,36 @@ H.expect_run(2, "--split must be train or test", args(W .. "/c", "--split", "val
 H.expect_run(1, "seed = 4, not 5", "dataset", "--out", W .. "/a", "--scenes", "12", "--grippers", "2f-v1,3f-v2", "--seed", "5")
 H.expect_run(2, "--scenes is required", "dataset", "--out", W .. "/c")
 H.expect(not xg.fs.exists(W .. "/c/scenes/scene-000000"), "a failed run left a scene behind")
+-- --physics: MuJoCo outcomes of rule-feasible actions, one file per scene and gripper; resumable,
+-- sharded like the scenes, and the same bytes on a rerun (any thread count).
+local P = W .. "/phys"
+local function phys(...)
+  return "dataset", "--out", P, "--scenes", "3", "--grippers", "2f-v1,3f-v2", "--seed", "4", "--no-camera",
+    "--physics", "--physics-points", "3", "--threads", "1", ...
+end
+H.expect_run(0, "physics   4 scene files written, 0 kept", phys("--shard", "1/2"))
+H.expect(xg.fs.exists(P .. "/physics/scene-000000-2f-v1.json") and not xg.fs.exists(P .. "/physics/scene-000001-2f-v1.json"),
+  "shard 1/2 labels scene 0 only (of 0, 1, 2: scenes 0 and 2)")
+H.expect_run(0, "physics   2 scene files written, 4 kept", phys())
+local doc = xg.json.read(P .. "/physics/scene-000000-3f-v2.json")
+H.expect(doc.format == "xgrasp-physics-labels" and doc.scene == 0 and doc.gripper == "3f-v2" and doc.points_per_scene == 3,
+  "physics file header")
+H.expect(#doc.trials >= 1 and #doc.trials <= 6, "at most 3 points x 2 actions: " .. #doc.trials)
+local rule = xg.label.rule(xg.gripper.load("3f-v2"):atlas({ res_mm = 1.5 }))
+local scene0 = xg.scene.load(P .. "/scenes/scene-000000")
+local held = 0
+for _, t in ipairs(doc.trials) do
+  H.expect(t.pick == "best" or t.pick == "random", "pick")
+  H.expect(type(t.success) == "boolean" and type(t.outcome) == "string" and t.error == nil, "trial outcome")
+  -- Every action tried is one the rule accepts at its point.
+  H.expect(rule:check(scene0, t.u, t.v, t.angle_index, t.width_index).passes, "a rule-feasible action")
+  if t.success then held = held + 1 end
+end
+H.expect(doc.held == held, "held count")
+local first = assert(io.open(P .. "/physics/scene-000000-3f-v2.json", "rb")):read("a")
+os.remove(P .. "/physics/scene-000000-3f-v2.json")
+H.expect_run(0, "physics   1 scene files written, 5 kept", phys("--threads", "2"))
+H.expect(assert(io.open(P .. "/physics/scene-000000-3f-v2.json", "rb")):read("a") == first, "the same bytes on a rerun")
+local ins = H.expect_run(0, "physics   3f-v2", "dataset", "--inspect", P)
+H.expect(ins:find("physics   2f%-v1 +3 scene files, %d+ trials, %d+ held"), ins)
 print("test_cli_dataset: ok")
