@@ -2,6 +2,7 @@
 // SceneAnalysis (a predictor's per-scene work), and module xg.predictor (load). Without
 // LibTorch: the methods that need it are made by the model plugin (wrap_PredictorTorch.cpp), which
 // also adds train, train_ranks, meta and write_inference to xg.predictor.
+#include <array>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -9,6 +10,8 @@
 #include "core/common/error.h"
 #include "core/common/plugin.h"
 #include "core/infer/scene_net_cv.h"
+#include "core/label/labeler.h"
+#include "core/search/hold.h"
 #include "core/search/predictor.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
@@ -70,6 +73,22 @@ int w_Predictor_analyse(lua_State* L) {
   return 1;
 }
 
+// The hold score's features as a new table (with_score: its score too; a grasp keeps that in
+// its own `hold` field).
+void push_hold_features(lua_State* L, const HoldFeatures& h, bool with_score) {
+  lua_createtable(L, 0, 9);
+  set_int(L, "contacts", h.contacts);
+  set_int(L, "nested", h.nested);
+  set_number(L, "cone", h.cone);
+  lua_pushboolean(L, h.force_closure);
+  lua_setfield(L, -2, "force_closure");
+  set_number(L, "pad_mm", h.pad_m * 1000);
+  set_number(L, "depth_mm", h.depth_m * 1000);
+  set_number(L, "offset_mm", h.offset_m * 1000);
+  set_number(L, "torque_nm", h.torque_nm);
+  if (with_score) set_number(L, "score", h.score);
+}
+
 void push_grasp_fields(lua_State* L, const PredictedGrasp& g, const Atlas& atlas) {
   lua_createtable(L, 2, 0);
   lua_pushinteger(L, g.u);
@@ -85,17 +104,7 @@ void push_grasp_fields(lua_State* L, const PredictedGrasp& g, const Atlas& atlas
   set_number(L, "robustness", g.robustness);
   if (g.hold >= 0) {
     set_number(L, "hold", g.hold);
-    const HoldFeatures& h = g.hold_features;
-    lua_createtable(L, 0, 7);
-    set_int(L, "contacts", h.contacts);
-    set_int(L, "nested", h.nested);
-    set_number(L, "cone", h.cone);
-    lua_pushboolean(L, h.force_closure);
-    lua_setfield(L, -2, "force_closure");
-    set_number(L, "pad_mm", h.pad_m * 1000);
-    set_number(L, "depth_mm", h.depth_m * 1000);
-    set_number(L, "offset_mm", h.offset_m * 1000);
-    set_number(L, "torque_nm", h.torque_nm);
+    push_hold_features(L, g.hold_features, false);
     lua_setfield(L, -2, "hold_features");
   }
   set_number(L, "quality", g.quality);
@@ -426,7 +435,72 @@ const Function analysis_methods[] = {
      "a:ms() -> total_ms, network_ms\nWhat the analysis took, and its network pass."},
     {nullptr, nullptr, nullptr}};
 
+// xg.predictor.hold_features(scene, atlas_or_gripper, {{u, v, i, j}, ...}) -> {{...}, ...}
+int w_predictor_hold_features(lua_State* L) {
+  const char* who = "xg.predictor.hold_features";
+  Scene& s = check_scene(L, 1);
+  std::shared_ptr<Atlas> holder;
+  const Atlas& atlas = atlas_or_gripper_arg(L, 2, s.m_per_px, holder, who);
+  luaL_checktype(L, 3, LUA_TTABLE);
+  struct Action {
+    int u, v, i, j;
+  };
+  std::vector<Action> actions;
+  const lua_Integer n = luaL_len(L, 3);
+  for (lua_Integer k = 1; k <= n; ++k) {
+    lua_rawgeti(L, 3, k);
+    if (!lua_istable(L, -1))
+      return raise_error(L, "%s: actions[%d] must be {u, v, i, j}", who, int(k));
+    int field[4];
+    for (int f = 0; f < 4; ++f) {
+      lua_rawgeti(L, -1, f + 1);
+      if (!lua_isinteger(L, -1))
+        return raise_error(L, "%s: actions[%d] must be {u, v, i, j}, four integers", who, int(k));
+      field[f] = int(lua_tointeger(L, -1));
+      lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    if (field[0] < 0 || field[1] < 0 || field[0] >= s.cols() || field[1] >= s.rows())
+      return raise_error(L, "%s: actions[%d]: pixel (%d, %d) is outside the %d x %d scene", who,
+                         int(k), field[0], field[1], s.cols(), s.rows());
+    if (field[2] < 0 || field[2] >= kNumAngles || field[3] < 0 || field[3] >= kNumWidths)
+      return raise_error(L, "%s: actions[%d]: action (%d, %d) is outside 72 angles x 12 widths",
+                         who, int(k), field[2], field[3]);
+    actions.push_back({field[0], field[1], field[2], field[3]});
+  }
+  std::vector<HoldFeatures> out;
+  catch_except(L, [&] {
+    if (!s.has_ground_truth()) fail(who, ": scene '", s.name, "' has no object masks");
+    if (std::abs(s.m_per_px - atlas.m_per_px()) > 1e-12)
+      fail(who, ": scene at ", s.m_per_px * 1000, " mm/px, atlas at ", atlas.m_per_px() * 1000,
+           " mm/px");
+    std::vector<std::array<int, 2>> pixels;
+    for (const auto& a : actions) pixels.push_back({a.u, a.v});
+    const auto targets = assign_targets(s.objects, pixels);
+    const HoldGeometry geometry(atlas);
+    const HoldScene scene(s.objects, s.height);
+    for (size_t k = 0; k < actions.size(); ++k)
+      out.push_back(scene.features(geometry, actions[k].u, actions[k].v, targets[k].target,
+                                   actions[k].i, actions[k].j));
+    return 0;
+  });
+  lua_createtable(L, int(out.size()), 0);
+  for (size_t k = 0; k < out.size(); ++k) {
+    push_hold_features(L, out[k], true);
+    lua_rawseti(L, -2, lua_Integer(k + 1));
+  }
+  return 1;
+}
+
 const Function functions[] = {
+    {"hold_features", w_predictor_hold_features,
+     "xg.predictor.hold_features(scene, atlas_or_gripper, {{u, v, i, j}, ...}) -> {{contacts, "
+     "nested, cone, force_closure, pad_mm, depth_mm, offset_mm, torque_nm, score}, ...}\n"
+     "The hold score's exact features (core/search/hold.h) of each action (angle index i, width "
+     "index j) at pixel (u, v), on the scene's true masks and heights, the target the object the "
+     "point belongs to (the nearest), as the search computes them for its candidates: what "
+     "`xgrasp hold fit` learns the lift confidence from. Error naming the entry for a pixel or "
+     "action out of range, and for a scene without masks or at another resolution."},
     {"load", w_predictor_load,
      "xg.predictor.load{method = 'search', model = DIR, res_mm = 1.5, runtime = 'torch'} -> "
      "Predictor\n"

@@ -94,6 +94,22 @@ local function confidence(grasp)
   return cal.search_confidence(fit, grasp)
 end
 
+local hold_model = false  -- the lift-confidence head beside the scene network (nil: none)
+local function lift_confidence(grasp)
+  -- The chance that MuJoCo lifts and holds it (scripts/lib/hold_head.lua, `xgrasp hold fit`).
+  local head = require("hold_head")
+  if hold_model == false then
+    local ok, m = pcall(head.load, predictors.model_dir("search", opt.model) .. "/hold.json")
+    if not ok then cli.fail("predict", tostring(m)) end
+    hold_model = m
+  end
+  if not hold_model or not grasp.hold_features then return nil end
+  local h = {}
+  for k, v in pairs(grasp.hold_features) do h[k] = v end
+  h.score = grasp.hold
+  return head.confidence(hold_model, h, gripper:fingers(), grasp.width_index)
+end
+
 local gripper, atlas
 local options_warm = predictors.options(opt, { top_k = 1 })
 local options = predictors.options(opt, { top_k = opt.top_k })
@@ -121,7 +137,10 @@ local function predict_scene(scene, out, save_scene, warm, views)
   if warm then predictor:predict(scene, atlas, options_warm) end
   local grasp, heat = predictor:predict(scene, atlas, options)
   grasp.settings = settings
-  if grasp.feasible and method == "search" then grasp.confidence = confidence(grasp) end
+  if grasp.feasible and method == "search" then
+    grasp.confidence = confidence(grasp)
+    grasp.lift_confidence = lift_confidence(grasp)
+  end
   grasp.mm_per_px = res_mm
   grasp.scene = scene:name()
   grasp.fingers = gripper:fingers()
@@ -179,7 +198,8 @@ end
 
 print(("grasp     %s (%s): point (%d, %d) px, angle %.0f deg, width %.1f mm (index %d), score %.3f%s"):format(
   grasp.gripper, grasp.method, grasp.point_px[1], grasp.point_px[2], grasp.angle_deg, grasp.width_mm,
-  grasp.width_index, grasp.score, grasp.confidence and (", confidence %.2f"):format(grasp.confidence) or ""))
+  grasp.width_index, grasp.score, (grasp.confidence and (", confidence %.2f"):format(grasp.confidence) or "") ..
+  (grasp.lift_confidence and (", lift confidence %.2f"):format(grasp.lift_confidence) or "")))
 if grasp.clearance_dropped then
   print(("note      no action passes with the safety clearance (--grow-px %d, --shrink-px %d); this one passes on the objects as predicted, with less margin"):format(
     grasp.settings.grow_px, grasp.settings.shrink_px))

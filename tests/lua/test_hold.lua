@@ -1,0 +1,77 @@
+-- The lift confidence: xg.predictor.hold_features, the logistic head (scripts/lib/hold_head.lua)
+-- and `xgrasp hold fit / check` on physics labels from `xgrasp dataset --physics`.
+local H = dofile(xg.home .. "/tests/lua/helpers.lua")
+local head = require("hold_head")
+local W = H.work
+
+-- 1. The features of an action are the ones the search computes: the truth predictor searches
+-- the true masks, so its grasp's hold features equal hold_features at the same action.
+local scene = xg.scene.synthetic({ split = "test", seed = 3, camera = false })
+local g = xg.gripper.load("robotiq_3f")
+local truth = xg.predictor.load({ method = "truth" })
+local grasp = truth:predict(scene, g, { hold_candidates = 4 })
+H.expect(grasp.feasible and grasp.hold_features, "truth grasp with hold features")
+local f = xg.predictor.hold_features(scene, g, { { grasp.point_px[1], grasp.point_px[2], grasp.angle_index,
+  grasp.width_index } })[1]
+for _, key in ipairs({ "contacts", "nested", "cone", "pad_mm", "depth_mm", "offset_mm", "torque_nm" }) do
+  H.expect(math.abs(f[key] - grasp.hold_features[key]) < 1e-9, ("hold feature %s: %s vs %s"):format(key,
+    tostring(f[key]), tostring(grasp.hold_features[key])))
+end
+H.expect(f.force_closure == grasp.hold_features.force_closure and math.abs(f.score - grasp.hold) < 1e-6, "closure, score (a float in the grasp)")
+local ok, err = pcall(xg.predictor.hold_features, scene, g, { { 500, 10, 0, 0 } })
+H.expect(not ok and tostring(err):find("outside the 224 x 224 scene", 1, true), tostring(err))
+ok, err = pcall(xg.predictor.hold_features, scene, g, { { 10, 10, 72, 0 } })
+H.expect(not ok and tostring(err):find("outside 72 angles x 12 widths", 1, true), tostring(err))
+
+-- 2. The fit: on samples whose outcome follows one feature, that feature's weight is positive,
+-- and (with an unpenalised bias) the mean confidence equals the success rate on the fit data.
+local samples = {}
+local state = 7
+local function rand()
+  state = (state * 48271) % 2147483647
+  return state / 2147483647
+end
+for k = 1, 400 do
+  local x = { 1 }
+  for d = 2, #head.FEATURES do x[d] = rand() end
+  local y = (x[2] + 0.3 * (rand() - 0.5) > 0.5) and 1 or 0
+  samples[k] = { x = x, y = y }
+end
+local w = head.fit(samples, 1.0)
+H.expect(#w == #head.FEATURES and w[2] > 3, "the feature that decides gets a large positive weight: " .. tostring(w[2]))
+local mean_p, mean_y = 0, 0
+for _, s in ipairs(samples) do mean_p, mean_y = mean_p + head.predict(w, s.x), mean_y + s.y end
+H.expect(math.abs(mean_p - mean_y) / #samples < 1e-6, ("mean confidence %.6f vs rate %.6f"):format(mean_p / 400, mean_y / 400))
+
+-- 3. hold fit / check on real physics labels, and the confidence of a grasp.
+local function dataset(dir, ...)
+  H.expect_run(0, "physics ", "dataset", "--out", dir, "--no-camera", "--physics", "--physics-points", "3",
+    "--threads", "1", ...)
+end
+dataset(W .. "/a", "--scenes", "3", "--grippers", "2f-v1,3f-v1", "--seed", "4")
+dataset(W .. "/b", "--scenes", "2", "--split", "test", "--grippers", "wsg50,robotiq_3f", "--seed", "5")
+local fit_out = H.expect_run(0, "validate ", "hold", "fit", "--data", W .. "/a", "--validate", W .. "/b",
+  "--out", W .. "/hold.json")
+local model = head.load(W .. "/hold.json")
+H.expect(model and #model.weights == #head.FEATURES and model.validation.trials > 0, "head written")
+H.expect(model.validation.ece >= 0 and model.validation.ece <= 1 and xg.fs.exists(W .. "/hold-reliability.png"),
+  "validation ECE and diagram")
+local check = H.expect_run(0, "check ", "hold", "check", "--data", W .. "/b", "--model", W .. "/hold.json")
+H.expect(check:find(("ECE %.3f"):format(model.validation.ece), 1, true), "check agrees with fit:\n" .. check .. fit_out)
+local h = {}
+for k, v in pairs(grasp.hold_features) do h[k] = v end
+h.score = grasp.hold
+local c = head.confidence(model, h, g:fingers(), grasp.width_index)
+H.expect(c > 0 and c < 1 and math.abs(c - head.predict(model.weights, head.features(h, g:fingers(), grasp.width_index))) < 1e-12,
+  "a grasp's lift confidence")
+
+-- Bad input: clear errors, exit 2.
+H.expect_run(2, "no head at", "hold", "check", "--data", W .. "/b", "--model", W .. "/none.json")
+local bad = assert(io.open(W .. "/bad.json", "w"))
+bad:write('{"format": "xgrasp-hold-head", "version": 1, "weights": [1, 2]}')
+bad:close()
+H.expect_run(2, "bad.json': weights must be 12 numbers", "hold", "check", "--data", W .. "/b", "--model", W .. "/bad.json")
+xg.fs.mkdir(W .. "/empty")
+H.expect_run(2, "has no physics labels", "hold", "fit", "--data", W .. "/empty", "--out", W .. "/x.json")
+H.expect_run(2, "unknown action 'nope'", "hold", "nope")
+print("test_hold: ok")
