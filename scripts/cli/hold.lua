@@ -8,8 +8,8 @@ local progress = require("progress")
 local action = arg[1]
 local rest = {}
 for k = 2, #arg do rest[#rest + 1] = arg[k] end
-local usage = "usage: xgrasp hold fit --data DIR[,DIR...] [--validate DIR[,DIR...]] [--out FILE] [--ridge L]\n" ..
-  "       xgrasp hold check --data DIR[,DIR...] [--model FILE] [--out PNG]"
+local usage = "usage: xgrasp hold fit --data DIR[,DIR...] [--validate DIR[,DIR...]] [--calibrate results.json,...] [--out FILE] [--ridge L]\n" ..
+  "       xgrasp hold check (--data DIR[,DIR...] | --trials results.json) [--model FILE] [--out PNG]"
 if action == nil or action == "--help" or action == "-h" then
   print(usage .. "\n\n" ..
     "The lift confidence of the search's grasps: the chance that MuJoCo lifts and holds what the\n" ..
@@ -29,13 +29,15 @@ end
 
 local opt = cli.parse({
   command = "hold " .. action,
-  usage = action == "fit" and "--data DIR[,DIR...] [--validate DIR[,DIR...]] [--out FILE] [--ridge L]"
-    or "--data DIR[,DIR...] [--model FILE] [--out PNG]",
+  usage = action == "fit" and "--data DIR[,DIR...] [--validate DIR[,DIR...]] [--calibrate results.json,...] [--out FILE] [--ridge L]"
+    or "(--data DIR[,DIR...] | --trials results.json) [--model FILE] [--out PNG]",
   summary = action == "fit" and "Fits the lift confidence on physics labels (xgrasp dataset --physics) and checks it on --validate."
     or "Reports a lift-confidence head's ECE and reliability on physics labels.",
   options = {
-    { "data", arg = "DIR[,DIR...]", help = "datasets with physics labels (DIR/physics/)", required = true },
+    { "data", arg = "DIR[,DIR...]", help = "datasets with physics labels (DIR/physics/)" },
+    { "trials", arg = "FILE", help = "check: instead of --data, the search's grasps of an `eval --table 2` run (its results.json, which keeps each grasp's hold features): the head on the grasps the search picks" },
     { "validate", arg = "DIR[,DIR...]", help = "fit: held-out datasets with physics labels, for the ECE" },
+    { "calibrate", arg = "FILE[,FILE...]", help = "fit: the search's grasps of `eval --table 2` runs on validation seeds (their results.json): an isotonic map from the head's output to their outcomes, so the confidence is calibrated on the grasps the search picks" },
     { "model", arg = "FILE", help = "check: the head", default = "assets/models/scene/hold.json" },
     { "out", arg = "FILE", help = "fit: where to write the head (default: assets/models/scene/hold.json); check: the reliability diagram PNG" },
     { "ridge", arg = "L", help = "fit: L2 penalty on the weights (not the bias)", default = 1.0, type = "number", min = 0, max = 1e6 },
@@ -88,11 +90,11 @@ local function samples_of(dirs, what)
   return out
 end
 
-local function report(weights, samples, title, png)
+local function report(model, samples, title, png)
   local list, held, conf = {}, 0, 0
   local per = {}
   for k, s in ipairs(samples) do
-    local p = head.predict(weights, s.x)
+    local p = head.probability(model, s.x)
     list[k] = { score = p, success = s.y == 1 }
     held, conf = held + s.y, conf + p
     local g = per[s.gripper] or { n = 0, held = 0, conf = 0 }
@@ -100,8 +102,31 @@ local function report(weights, samples, title, png)
     g.n, g.held, g.conf = g.n + 1, g.held + s.y, g.conf + p
   end
   local r = cal.reliability(list, 10)
-  print(("%-9s %d trials, %.1f%% held, mean confidence %.3f, ECE %.3f"):format(title, #samples,
-    100 * held / #samples, conf / #samples, r.ece))
+  -- How well it tells held from dropped, not only how calibrated (a constant at the held rate is
+  -- calibrated too): the AUC (the chance a held trial scores above a dropped one, ties half) and
+  -- the Brier score against that constant's.
+  local order = {}
+  for k = 1, #list do order[k] = k end
+  table.sort(order, function(a, b) return list[a].score < list[b].score end)
+  local rank_sum, pos, k = 0, 0, 1
+  while k <= #order do
+    local e = k
+    while e < #order and list[order[e + 1]].score == list[order[k]].score do e = e + 1 end
+    for t = k, e do
+      if list[order[t]].success then rank_sum, pos = rank_sum + (k + e) / 2, pos + 1 end
+    end
+    k = e + 1
+  end
+  local neg = #list - pos
+  local auc = (pos > 0 and neg > 0) and (rank_sum - pos * (pos + 1) / 2) / (pos * neg) or 0 / 0
+  local rate, brier, brier0 = held / #samples, 0, 0
+  for _, p in ipairs(list) do
+    local y = p.success and 1 or 0
+    brier, brier0 = brier + (p.score - y) ^ 2, brier0 + (rate - y) ^ 2
+  end
+  brier, brier0 = brier / #list, brier0 / #list
+  print(("%-9s %d trials, %.1f%% held, mean confidence %.3f, ECE %.3f, AUC %.3f, Brier %.3f (the held rate alone: %.3f)"):format(
+    title, #samples, 100 * held / #samples, conf / #samples, r.ece, auc, brier, brier0))
   local names = {}
   for name in pairs(per) do names[#names + 1] = name end
   table.sort(names)
@@ -114,7 +139,45 @@ local function report(weights, samples, title, png)
     print("wrote     " .. png)
   end
   return { trials = #samples, held_rate = held / #samples, mean_confidence = conf / #samples, ece = r.ece,
-    bins = r.bins }
+    auc = auc, brier = brier, brier_constant = brier0, bins = r.bins }
+end
+
+-- The search's trials of an eval --table 2 run, as samples (grasps with hold features; "no
+-- feasible grasp" and trials that could not run are left out: they have no lift to predict).
+local function samples_of_trials(path)
+  local ok, run = pcall(xg.json.read, path)
+  if not ok or type(run) ~= "table" or run.format ~= "xgrasp-eval-table2" then
+    cli.fail("hold " .. action, ("'%s' is not the results.json of xgrasp eval --table 2"):format(path))
+  end
+  local out, fingers = {}, {}
+  for _, t in ipairs(run.trials or {}) do
+    local gr = t.grasp
+    if t.method == "search" and t.kind ~= "clutter" and not t.none and not t.error and gr and gr.hold_features then
+      fingers[t.gripper] = fingers[t.gripper] or xg.gripper.load(t.gripper):fingers()
+      local h = {}
+      for k, v in pairs(gr.hold_features) do h[k] = v end
+      h.score = gr.hold
+      out[#out + 1] = { x = head.features(h, fingers[t.gripper], gr.width_index), y = t.success and 1 or 0,
+        gripper = t.gripper }
+    end
+  end
+  if #out == 0 then cli.fail("hold " .. action, ("'%s' has no search grasp with hold features"):format(path)) end
+  return out
+end
+
+if action == "fit" and not opt.data then cli.fail("hold fit", "--data is required") end
+if action == "check" and not opt.data == not opt.trials then
+  cli.fail("hold check", "give --data DIR[,DIR...] or --trials results.json")
+end
+
+-- What a written head records of its inputs: their names, not where they lay on this machine.
+local function names_of(list)
+  local out = {}
+  for k, path in ipairs(cli.list(list)) do
+    -- A folder by its name; a file by its folder and name (RUN/results.json).
+    out[k] = path:match("%.json$") and (path:match("([^/]+/[^/]+)$") or path) or (path:match("([^/]+)/*$") or path)
+  end
+  return out
 end
 
 if action == "fit" then
@@ -124,21 +187,38 @@ if action == "fit" then
   local out = opt.out or "assets/models/scene/hold.json"
   local stem = out:gsub("%.json$", "")
   local doc = { format = head.FORMAT, version = head.VERSION, features = head.FEATURES, weights = weights,
-    ridge = opt.ridge, fitted_on = { data = data, fit = nil } }
-  doc.fitted_on.fit = report(weights, train, "fit", nil)
+    ridge = opt.ridge, fitted_on = { data = names_of(opt.data), fit = nil } }
+  doc.fitted_on.fit = report(doc, train, "fit", nil)
   doc.fitted_on.fit.bins = nil
   if opt.validate then
     local held_out = samples_of(cli.list(opt.validate), "validate")
-    doc.validation = report(weights, held_out, "validate", stem .. "-reliability.png")
-    doc.validation.data = cli.list(opt.validate)
+    doc.validation = report(doc, held_out, "validate", stem .. "-reliability.png")
+    doc.validation.data = names_of(opt.validate)
   end
-  doc.command = "xgrasp hold fit --data " .. opt.data .. (opt.validate and (" --validate " .. opt.validate) or "") ..
-    (opt.ridge ~= 1.0 and (" --ridge " .. opt.ridge) or "")
+  if opt.calibrate then
+    -- The search's picks are not the labels' points: an isotonic map from the head's output to
+    -- their outcomes (the head's ranking kept, its probabilities those of the search's grasps).
+    local picks = {}
+    for _, file in ipairs(cli.list(opt.calibrate)) do
+      for _, p in ipairs(samples_of_trials(file)) do picks[#picks + 1] = p end
+    end
+    report(doc, picks, "picks raw", nil)
+    local pairs_ = {}
+    for k, p in ipairs(picks) do pairs_[k] = { score = head.predict(weights, p.x), success = p.y == 1 } end
+    doc.calibration = cal.fit_isotonic(pairs_)
+    doc.calibration.fitted_on = names_of(opt.calibrate)
+    doc.calibration.trials = #picks
+    report(doc, picks, "picks", stem .. "-picks-fit.png")
+  end
+  local function joined(list) return table.concat(names_of(list), ",") end
+  doc.command = "xgrasp hold fit --data " .. joined(opt.data) .. (opt.validate and (" --validate " .. joined(opt.validate)) or "") ..
+    (opt.calibrate and (" --calibrate " .. joined(opt.calibrate)) or "") .. (opt.ridge ~= 1.0 and (" --ridge " .. opt.ridge) or "")
   xg.json.write(out, doc)
   print("wrote     " .. out)
 else
   local ok, model = pcall(head.load, opt.model)
   if not ok then cli.fail("hold check", tostring(model)) end
   if not model then cli.fail("hold check", ("no head at '%s' (run xgrasp hold fit)"):format(opt.model)) end
-  report(model.weights, samples_of(cli.list(opt.data), "check"), "check", opt.out)
+  report(model, opt.trials and samples_of_trials(opt.trials) or samples_of(cli.list(opt.data), "check"), "check",
+    opt.out)
 end

@@ -94,6 +94,7 @@ local function confidence(grasp)
   return cal.search_confidence(fit, grasp)
 end
 
+local gripper, atlas
 local hold_model = false  -- the lift-confidence head beside the scene network (nil: none)
 local function lift_confidence(grasp)
   -- The chance that MuJoCo lifts and holds it (scripts/lib/hold_head.lua, `xgrasp hold fit`).
@@ -110,7 +111,6 @@ local function lift_confidence(grasp)
   return head.confidence(hold_model, h, gripper:fingers(), grasp.width_index)
 end
 
-local gripper, atlas
 local options_warm = predictors.options(opt, { top_k = 1 })
 local options = predictors.options(opt, { top_k = opt.top_k })
 local settings = predictors.settings(opt)

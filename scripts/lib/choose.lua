@@ -47,25 +47,45 @@ function M.confidence(grasp, fit)
   return fit and cal.search_confidence(fit, grasp) or grasp.score
 end
 
--- The estimated chance that the grasp lifts the object in MuJoCo: the confidence times the
--- gripper's lift rate measured on validation scenes (calibration.json's physics; a gripper it
--- has not measured gets the fleet's rate). nil without a physics calibration.
-function M.lift_confidence(confidence, gripper, fit)
-  if not (fit and fit.physics) then return nil end
-  local g = fit.physics.grippers and fit.physics.grippers[gripper]
-  return confidence * (g and g.rate or fit.physics.rate or 1)
+-- The lift-confidence head beside the scene network of opts.model (MODEL/hold.json, `xgrasp hold
+-- fit`), or false when there is none.
+function M.hold_head(opts)
+  local dir = predictors.model_dir("search", (opts or {}).model)
+  return require("hold_head").load(dir .. "/hold.json") or false
 end
 
--- Every gripper's grasp on `scene`, ranked by the lift confidence when the calibration has a
--- physics part, else by the confidence (then score, the share of candidate points with a
+-- The estimated chance that the grasp lifts the object in MuJoCo: the confidence times the
+-- grasp's own lift confidence where the model has a hold head (`hold`, its features: friction
+-- cone, closure, pads, torque), else times the gripper's lift rate measured on validation scenes
+-- (calibration.json's physics; a gripper it has not measured gets the fleet's rate). nil with
+-- neither. Second: what it is, in words.
+function M.lift_confidence(confidence, gripper, fit, grasp, fingers, hold)
+  if hold and grasp and grasp.feasible and grasp.hold_features then
+    local h = {}
+    for k, v in pairs(grasp.hold_features) do h[k] = v end
+    h.score = grasp.hold
+    return confidence * require("hold_head").confidence(hold, h, fingers, grasp.width_index),
+      "chance of a physical lift (calibrated, times the grasp's lift confidence)"
+  end
+  if not (fit and fit.physics) then return nil end
+  local g = fit.physics.grippers and fit.physics.grippers[gripper]
+  return confidence * (g and g.rate or fit.physics.rate or 1),
+    "chance of a physical lift (calibrated, times its measured lift rate)"
+end
+
+-- Every gripper's grasp on `scene`, ranked by the lift confidence when the model has a hold head
+-- or the calibration a physics part, else by the confidence (then score, the share of candidate points with a
 -- feasible action, and fleet order).
--- opts: predictor, calibration (or model), search = predictors option overrides, analysis.
+-- opts: predictor, calibration (or model), hold (a hold head, false: none; default the model's),
+-- search = predictors option overrides, analysis.
 function M.choose(scene, fleet, opts)
   opts = opts or {}
   if type(fleet) ~= "table" or #fleet == 0 then error("choose: give a list of grippers", 2) end
   if fleet[1].atlas == nil then fleet = M.fleet(fleet, scene:mm_per_px()) end
   local predictor, fit = opts.predictor, opts.calibration
   if not predictor then predictor, fit = M.predictor(opts) end
+  local hold = opts.hold
+  if hold == nil then hold = M.hold_head(opts) end
   local t0 = xg.time.now()
   local analysis = opts.analysis or predictor:analyse(scene)
   local scene_ms = 1000 * (xg.time.now() - t0)
@@ -77,9 +97,9 @@ function M.choose(scene, fleet, opts)
     -- gripper that can take the object almost anywhere forgives a misplaced mask).
     local share = (grasp.feasible and (grasp.points_checked or 0) > 0) and (grasp.feasible_points or 0) / grasp.points_checked or 0
     local confidence = M.confidence(grasp, fit)
-    local lift = M.lift_confidence(confidence, g.name, fit)
+    local lift, lift_what = M.lift_confidence(confidence, g.name, fit, grasp, g.gripper:fingers(), hold)
     ranking[#ranking + 1] = { order = k, gripper = g.name, fingers = g.gripper:fingers(), grasp = grasp,
-      confidence = confidence, lift_confidence = lift, rank_by = lift or confidence,
+      confidence = confidence, lift_confidence = lift, lift_what = lift_what, rank_by = lift or confidence,
       score = grasp.feasible and grasp.score or 0, feasible_share = share, entry = g }
   end
   table.sort(ranking, function(a, b)
@@ -89,7 +109,7 @@ function M.choose(scene, fleet, opts)
     return a.order < b.order
   end)
   local best = ranking[1]
-  local what = best.lift_confidence and "chance of a physical lift (calibrated, times its measured lift rate)"
+  local what = best.lift_confidence and best.lift_what
     or (fit and "chance of success (calibrated)" or "score (uncalibrated)")
   local why
   if best.confidence <= 0 then

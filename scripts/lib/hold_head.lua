@@ -121,13 +121,32 @@ function M.load(path)
       error(("hold head '%s': weight %d is not a finite number"):format(path, k), 0)
     end
   end
+  local c = doc.calibration
+  if c ~= nil then
+    local ok = type(c) == "table" and type(c.x) == "table" and type(c.y) == "table" and #c.x == #c.y and #c.x > 0
+    for k = 1, ok and #c.x or 0 do
+      ok = ok and type(c.x[k]) == "number" and type(c.y[k]) == "number" and c.y[k] >= 0 and c.y[k] <= 1
+        and (k == 1 or c.x[k] >= c.x[k - 1])
+    end
+    if not ok then
+      error(("hold head '%s': calibration must be a monotone map {x = {...}, y = {...}} of equal lengths, y in [0, 1]"):format(path), 0)
+    end
+  end
   return doc
+end
+
+-- The head's probability for feature vector x, through its calibration when it has one (an
+-- isotonic map fitted on the search's own grasps: `xgrasp hold fit --calibrate`).
+function M.probability(model, x)
+  local p = M.predict(model.weights, x)
+  if model.calibration then p = require("calibration").apply(model.calibration, p) end
+  return p
 end
 
 -- The lift confidence of a grasp in [0, 1] (nil without a head or hold features).
 function M.confidence(model, h, fingers, j)
   if not model or not h then return nil end
-  return M.predict(model.weights, M.features(h, fingers, j))
+  return M.probability(model, M.features(h, fingers, j))
 end
 
 return M

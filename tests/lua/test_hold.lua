@@ -65,6 +65,32 @@ local c = head.confidence(model, h, g:fingers(), grasp.width_index)
 H.expect(c > 0 and c < 1 and math.abs(c - head.predict(model.weights, head.features(h, g:fingers(), grasp.width_index))) < 1e-12,
   "a grasp's lift confidence")
 
+-- check --trials: the head on the grasps the search picked in an eval --table 2 run.
+H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "2", "--simple", "1", "--attempts", "1",
+  "--clutter", "0", "--grippers", "wsg50", "--methods", "search", "--out", W .. "/t2")
+H.expect_run(0, "check     2 trials", "hold", "check", "--trials", W .. "/t2/results.json", "--model", W .. "/hold.json")
+-- fit --calibrate: an isotonic map from the head's output to the outcomes of the search's grasps.
+H.expect_run(0, "picks ", "hold", "fit", "--data", W .. "/a", "--calibrate", W .. "/t2/results.json",
+  "--out", W .. "/hold-cal.json")
+local mc = head.load(W .. "/hold-cal.json")
+H.expect(mc.calibration and mc.calibration.trials == 2 and #mc.calibration.x >= 1, "calibration stored")
+local raw = head.predict(mc.weights, head.features(h, g:fingers(), grasp.width_index))
+H.expect(head.confidence(mc, h, g:fingers(), grasp.width_index) == require("calibration").apply(mc.calibration, raw),
+  "the confidence goes through the map")
+local broken = xg.json.read(W .. "/hold-cal.json")
+broken.calibration.y[1] = 2
+xg.json.write(W .. "/hold-broken.json", broken)
+H.expect_run(2, "calibration must be a monotone map", "hold", "check", "--trials", W .. "/t2/results.json",
+  "--model", W .. "/hold-broken.json")
+H.expect_run(2, "is not the results.json of xgrasp eval --table 2", "hold", "check", "--trials", W .. "/hold.json",
+  "--model", W .. "/hold.json")
+H.expect_run(2, "give --data DIR[,DIR...] or --trials", "hold", "check", "--model", W .. "/hold.json")
+
+-- predict reports the shipped head's lift confidence (assets/models/scene/hold.json) in grasp.json.
+H.expect_run(0, "lift confidence", "predict", "--synthetic", "--gripper", "wsg50", "--out", W .. "/p")
+local pj = xg.json.read(W .. "/p/grasp.json")
+H.expect(type(pj.lift_confidence) == "number" and pj.lift_confidence > 0 and pj.lift_confidence < 1, "lift_confidence")
+
 -- Bad input: clear errors, exit 2.
 H.expect_run(2, "no head at", "hold", "check", "--data", W .. "/b", "--model", W .. "/none.json")
 local bad = assert(io.open(W .. "/bad.json", "w"))
