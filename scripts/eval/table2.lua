@@ -49,7 +49,8 @@ return function(argv)
       { "simple", arg = "N", help = "how many of them simple (default: 60 %, 18 of 30)", type = "integer", min = 0, max = 10000 },
       { "attempts", arg = "N", help = "random poses per object", default = 5, type = "integer", min = 1, max = 1000 },
       { "grippers", arg = "LIST", help = "comma-separated gripper names or paths", default = NOVEL },
-      { "methods", arg = "LIST", help = table.concat(registry.names, ", "), default = table.concat(registry.names, ",") },
+      { "methods", arg = "LIST", help = table.concat(registry.names, ", ") .. "; also " .. table.concat(registry.extra, ", ")
+        .. " (the search's 5 best grasps re-ranked by confidence x lift confidence)", default = table.concat(registry.names, ",") },
       { "model", arg = "DIR", help = "model folder", default = models.default },
       { "grconvnet", arg = "DIR", help = "GR-ConvNet folder (grconvnet, grconvnet_awp)", default = registry.grconvnet_default },
       { "seed", arg = "S", help = "first object seed; poses use seed * 100000 + k", default = 0, type = "integer", min = 0 },
@@ -70,7 +71,10 @@ return function(argv)
   local n_complex = opt.objects - n_simple
   local chosen = registry.parse(opt.methods, "eval --table 2")
   local methods = {}
-  for k, m in ipairs(chosen) do methods[k] = m.name end
+  for k, m in ipairs(chosen) do
+    methods[k] = m.name
+    METHODS[m.name] = m  -- methods beyond the listed ones (search_lift) too
+  end
 
   local ctx = registry.context({ methods = chosen, model = opt.model, grconvnet = opt.grconvnet,
     width_margin = opt.width_margin, threads = opt.threads })

@@ -102,6 +102,13 @@ local function grasp_or_none(scene, p)
     ms = p.timing_ms.total }
 end
 
+-- The search's answer on `scene` for gripper entry g, its top_k distinct grasps as candidates.
+local function search_answer(ctx, scene, g, top_k)
+  local a = analysis_of(ctx.search, scene)
+  return ctx.search:predict(scene, g.atlas, require("predictors").options({ method = "search" },
+    { top_k = top_k, analysis = a.analysis }))
+end
+
 local registry = {
   search = {
     label = "search (scene network + rule)",
@@ -109,10 +116,42 @@ local registry = {
       .. "decision rule with the gripper's atlas at points on the predicted objects, with clearance, the most "
       .. "robust feasible action (xg.predictor, settings as predictors.search_defaults)",
     needs_search = true,
+    predict = function(ctx, scene, g) return grasp_or_none(scene, search_answer(ctx, scene, g, 1)) end,
+  },
+  search_lift = {
+    label = "search_lift (search ranked by lift confidence)",
+    note = "the search's 5 distinct best grasps re-ranked by confidence x lift confidence (the model's "
+      .. "calibration.json and hold.json, `xgrasp hold fit`); the search's own first grasp without a hold head",
+    needs_search = true,
     predict = function(ctx, scene, g)
-      local a = analysis_of(ctx.search, scene)
-      local p = ctx.search:predict(scene, g.atlas, require("predictors").options({ method = "search" },
-        { top_k = 1, analysis = a.analysis }))
+      local p = search_answer(ctx, scene, g, 5)
+      if p.feasible and p.candidates and #p.candidates > 1 then
+        if ctx.hold_head == nil then
+          local dir = require("predictors").model_dir("search", ctx.search_dir)
+          ctx.hold_head = require("hold_head").load(dir .. "/hold.json") or false
+          ctx.search_calibration = require("calibration").load(dir) or false
+        end
+        if ctx.hold_head then
+          local head, cal = require("hold_head"), require("calibration")
+          local fingers = g.fingers or g.gripper:fingers()
+          local best, best_value = nil, -1
+          for _, c in ipairs(p.candidates) do
+            if c.hold_features then
+              local h = {}
+              for k, v in pairs(c.hold_features) do h[k] = v end
+              h.score = c.hold
+              local conf = ctx.search_calibration and cal.search_confidence(ctx.search_calibration,
+                { score = c.score, agreement = p.agreement, geometry_fallback = p.geometry_fallback }) or c.score
+              local value = conf * head.confidence(ctx.hold_head, h, fingers, c.width_index)
+              if value > best_value then best, best_value = c, value end
+            end
+          end
+          if best then
+            p.point_px, p.angle_index, p.width_index, p.score = best.point_px, best.angle_index, best.width_index, best.score
+            p.hold, p.hold_features = best.hold, best.hold_features
+          end
+        end
+      end
       return grasp_or_none(scene, p)
     end,
   },
@@ -229,6 +268,9 @@ local registry = {
 -- The names, in the order tables list them.
 M.names = { "search", "awp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "truth" }
 
+-- Methods run only when asked for by name (not in the tables' default lists).
+M.extra = { "search_lift" }
+
 -- The previous release's names -> this one's (accepted with a warning for one release).
 M.renamed = { xgrasp = "awp", rule = "truth", pcl = "analytic_pcl" }
 
@@ -264,7 +306,8 @@ function M.parse(list, command)
   for _, given in ipairs(cli.list(list)) do
     local name = M.current(given, command)
     if not registry[name] then
-      cli.fail(command, ("--methods: unknown method '%s' (available: %s)"):format(given, table.concat(M.names, ", ")))
+      cli.fail(command, ("--methods: unknown method '%s' (available: %s; also %s)"):format(given,
+        table.concat(M.names, ", "), table.concat(M.extra, ", ")))
     end
     if not seen[name] then
       seen[name] = true
