@@ -11,7 +11,8 @@ for k = 2, #arg do rest[#rest + 1] = arg[k] end
 local usage = "usage: xgrasp hold fit --data DIR[,DIR...] [--validate DIR[,DIR...]] [--calibrate results.json,...] [--out FILE] [--ridge L]\n" ..
   "       xgrasp hold check (--data DIR[,DIR...] | --trials results.json) [--model FILE] [--out PNG]"
 if action == nil or action == "--help" or action == "-h" then
-  print(usage .. "\n\n" ..
+  local write = action == nil and function(t) io.stderr:write(t .. "\n") end or print
+  write(usage .. "\n\n" ..
     "The lift confidence of the search's grasps: the chance that MuJoCo lifts and holds what the\n" ..
     "rule accepts, from the hold score's exact features (friction cone, force closure, pad length,\n" ..
     "pressed depth, the weight's torque, fingers reaching and nested; core/search/hold.h).\n" ..
@@ -19,7 +20,9 @@ if action == nil or action == "--help" or action == "-h" then
     "--physics` (training grippers and objects), reports its expected calibration error (ECE) on\n" ..
     "--validate (other seeds, objects and grippers) with a reliability diagram beside --out, and\n" ..
     "writes the head (default: assets/models/scene/hold.json, which predict reads to report\n" ..
-    "lift_confidence). check reports a head's ECE on any physics labels.\n\n" ..
+    "lift_confidence). --calibrate maps its output onto the outcomes of the search's own grasps\n" ..
+    "(eval --table 2 runs on validation seeds). check reports a head's ECE, AUC and Brier score on\n" ..
+    "physics labels or on an eval --table 2 run's search grasps (--trials).\n\n" ..
     "Run `xgrasp hold fit --help` or `xgrasp hold check --help` for the options.")
   xg.exit(action == nil and 2 or 0)
 end
