@@ -166,7 +166,7 @@ function M.run(ctx)
         if status == 0 then
           row.status = "grasp"
           row.point_px, row.angle_deg, row.width_mm, row.score = grasp.point_px, grasp.angle_deg, grasp.width_mm, grasp.score
-          row.confidence = grasp.confidence
+          row.confidence, row.lift_confidence = grasp.confidence, grasp.lift_confidence
           counts.grasp = counts.grasp + 1
           report(("grasp     %s: point (%d, %d) px, angle %.0f deg, width %.1f mm, score %.3f, %.1f ms"):format(name,
             grasp.point_px[1], grasp.point_px[2], grasp.angle_deg, grasp.width_mm, grasp.score, grasp.timing_ms.total))
