@@ -73,7 +73,7 @@ return function(argv)
   for _, name in ipairs(cli.list(opt.grippers)) do
     local g = xg.gripper.load(name)
     local atlas = g:atlas({ res_mm = res_mm })
-    grippers[#grippers + 1] = { name = g:name(), atlas = atlas, rule = xg.label.rule(atlas) }
+    grippers[#grippers + 1] = { name = g:name(), fingers = g:fingers(), atlas = atlas, rule = xg.label.rule(atlas) }
   end
   if #grippers == 0 then cli.fail(command, "--grippers: no gripper given") end
 

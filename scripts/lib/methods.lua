@@ -133,7 +133,8 @@ local registry = {
         end
         if ctx.hold_head then
           local head, cal = require("hold_head"), require("calibration")
-          local fingers = g.fingers or g.gripper:fingers()
+          -- Every table's gripper entry has its name; most also its fingers or Gripper.
+          local fingers = g.fingers or (g.gripper and g.gripper:fingers()) or xg.gripper.load(g.name):fingers()
           local best, best_value = nil, -1
           for _, c in ipairs(p.candidates) do
             if c.hold_features then
