@@ -71,14 +71,17 @@ local function samples_of(dirs, what)
     if doc.trials and #doc.trials > 0 then
       local g = grippers[doc.gripper]
       if not g then
-        local gripper = xg.gripper.load(doc.gripper)
+        local ok_g, gripper = pcall(xg.gripper.load, doc.gripper)
+        if not ok_g then cli.fail("hold " .. action, ("%s: '%s': gripper: %s"):format(what, path, tostring(gripper))) end
         g = { gripper = gripper, fingers = gripper:fingers() }
         grippers[doc.gripper] = g
       end
-      local scene = xg.scene.load(("%s/scenes/scene-%06d"):format(f.dir, doc.scene))
+      local ok_scene, scene = pcall(xg.scene.load, ("%s/scenes/scene-%06d"):format(f.dir, tonumber(doc.scene) or -1))
+      if not ok_scene then cli.fail("hold " .. action, ("%s: '%s': its scene: %s"):format(what, path, tostring(scene))) end
       local actions = {}
       for k, t in ipairs(doc.trials) do actions[k] = { t.u, t.v, t.angle_index, t.width_index } end
-      local feats = xg.predictor.hold_features(scene, g.gripper, actions)
+      local ok_feats, feats = pcall(xg.predictor.hold_features, scene, g.gripper, actions)
+      if not ok_feats then cli.fail("hold " .. action, ("%s: '%s': %s"):format(what, path, tostring(feats))) end
       for k, t in ipairs(doc.trials) do
         if not t.error then
           out[#out + 1] = { x = head.features(feats[k], g.fingers, t.width_index), y = t.success and 1 or 0,

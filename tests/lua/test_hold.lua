@@ -100,4 +100,19 @@ H.expect_run(2, "bad.json': weights must be 12 numbers", "hold", "check", "--dat
 xg.fs.mkdir(W .. "/empty")
 H.expect_run(2, "has no physics labels", "hold", "fit", "--data", W .. "/empty", "--out", W .. "/x.json")
 H.expect_run(2, "unknown action 'nope'", "hold", "nope")
+-- A physics label file with an action outside the scene is refused naming the file.
+local victim
+for _, name in ipairs(xg.fs.list(W .. "/b/physics")) do
+  local d = xg.json.read(W .. "/b/physics/" .. name)
+  if not victim and #d.trials > 0 then victim = { name = name, doc = d } end
+end
+H.expect(victim ~= nil, "dataset b has a physics file with trials")
+victim.doc.trials[1].u = 9999
+xg.fs.mkdir(W .. "/c")
+xg.fs.mkdir(W .. "/c/physics")
+xg.fs.mkdir(W .. "/c/scenes")
+xg.json.write(W .. "/c/physics/" .. victim.name, victim.doc)
+H.expect_run(0, "", "scene", "--synthetic", "--seed", "1", "--out", ("%s/c/scenes/scene-%06d"):format(W, victim.doc.scene))
+H.expect_run(2, victim.name .. "': xg.predictor.hold_features: actions[1]", "hold", "check", "--data", W .. "/c",
+  "--model", W .. "/hold.json")
 print("test_hold: ok")
