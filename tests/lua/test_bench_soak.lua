@@ -5,7 +5,9 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 local C = dofile(xg.home .. "/tests/lua/checks.lua")
 local W = H.work
 
-local code, out, err = H.run("bench", "soak", "--minutes", "0.04", "--warmup-minutes", "0.01", "--report-s", "0.5",
+-- A warm-up of several report intervals: the first prediction (cold caches, a loaded machine) can
+-- take most of a second, and the first report must still fall inside it.
+local code, out, err = H.run("bench", "soak", "--minutes", "0.06", "--warmup-minutes", "0.03", "--report-s", "0.5",
   "--grippers", "wsg50,robotiq_3f", "--scenes", "2", "--out", W .. "/soak.json")
 H.expect(code == 0 or code == 1, ("exit %s\n%s%s"):format(tostring(code), out, err))
 C.contains(out, "p99.9 ms", "the header")
