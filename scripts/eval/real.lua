@@ -255,7 +255,15 @@ return function(argv)
           if rec.error then caption = e.name .. ": error"
           elseif not rec.feasible then caption = e.name .. ": no feasible grasp"
           else
-            caption = ("%s: %s%s %.2f %.0fms"):format(e.name, rec.passes and "PASS" or "fail",
+            -- A failure names the parts of the rule it breaks against the frame's masks.
+            local broke = {}
+            if not rec.passes then
+              if rec.r1 == false then broke[#broke + 1] = "R1" end
+              if rec.r2 == false then broke[#broke + 1] = "R2" end
+              if rec.r3 == false then broke[#broke + 1] = "R3" end
+            end
+            caption = ("%s: %s%s%s %.2f %.0fms"):format(e.name, rec.passes and "PASS" or "fail",
+              #broke > 0 and (" " .. table.concat(broke, "+")) or "",
               rec.unseen and " unseen" or (rec.on_object and "" or " off-object"), rec.score or 0 / 0, rec.ms or 0 / 0)
           end
           -- No answer: nothing drawn (the point lies off the canvas).
