@@ -154,6 +154,10 @@ inline void set_int(lua_State* L, const char* key, int64_t v) {
   lua_pushinteger(L, v);
   lua_setfield(L, -2, key);
 }
+inline void set_bool(lua_State* L, const char* key, bool v) {
+  lua_pushboolean(L, v);
+  lua_setfield(L, -2, key);
+}
 
 // A trainer's progress as a new table with the fields every trainer reports: {epoch, epochs,
 // step, steps, validation}; the caller adds its losses.

@@ -364,11 +364,6 @@ int w_RuleAtlas_label(lua_State* L) {
   return 1;
 }
 
-void set_bool(lua_State* L, const char* key, bool v) {
-  lua_pushboolean(L, v);
-  lua_setfield(L, -2, key);
-}
-
 // The rule's action set at pixel (u, v) of s, against the object the point belongs to (the
 // nearest), as the labels are made; errors name `who`.
 struct RuleAtPoint {

@@ -80,8 +80,7 @@ void push_hold_features(lua_State* L, const HoldFeatures& h, bool with_score) {
   set_int(L, "contacts", h.contacts);
   set_int(L, "nested", h.nested);
   set_number(L, "cone", h.cone);
-  lua_pushboolean(L, h.force_closure);
-  lua_setfield(L, -2, "force_closure");
+  set_bool(L, "force_closure", h.force_closure);
   set_number(L, "pad_mm", h.pad_m * 1000);
   set_number(L, "depth_mm", h.depth_m * 1000);
   set_number(L, "offset_mm", h.offset_m * 1000);

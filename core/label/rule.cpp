@@ -425,11 +425,9 @@ ActionCheck RuleAtlas::explain(const ObjectPlanes& objects, int u, int v, int i,
         ++at->second;
     }
   }
-  for (const auto& h : hits)
-    if (out.collided == 0 || h.second > std::find_if(hits.begin(), hits.end(), [&](const auto& g) {
-                                          return g.first == out.collided;
-                                        })->second)
-      out.collided = h.first;
+  const auto most = std::max_element(
+      hits.begin(), hits.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  if (most != hits.end()) out.collided = most->first;
   out.r1 = out.collision_pixels == 0;
   // R2 and R3 over the paths from the narrowest width up to j (the increments' union).
   out.contact_pixels.assign(size_t(fingers_), 0);

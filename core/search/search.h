@@ -143,9 +143,10 @@ struct SearchOptions {
   // target's outline, which is where a segmentation and the object's true outline differ.
   // Part of the clearance: the no-clearance pass drops it too.
   double stability_margin_mm = 0;
-  // R2/R3 also against the target grown by grow_px, as well as shrunk by shrink_px: the contact
-  // and its centre hold whether the object ends a little inside or a little beyond its outline
-  // (R1's clearance assumes it may reach that far). Part of the clearance. R3 is what the
+  // R3 also against the target grown by grow_px, as well as R2/R3 against it shrunk by shrink_px
+  // (R2 on the grown target follows): the contact centre holds whether the object ends a little
+  // inside or a little beyond its outline (R1's clearance assumes it may reach that far). Part
+  // of the clearance. R3 is what the
   // search's wrong answers break (35 of 39 on 40 realism camera views with the height
   // segmentation). Validation seeds, 700 grasps per view (docs/search.md "Contact both ways"):
   // canonical 98.9 -> 99.3 % and 98.1 -> 98.6 %, camera 95.4 -> 96.4 % and 92.4 -> 93.7 %

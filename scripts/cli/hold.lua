@@ -160,10 +160,7 @@ local function samples_of_trials(path)
     local gr = t.grasp
     if t.method == "search" and t.kind ~= "clutter" and not t.none and not t.error and gr and gr.hold_features then
       fingers[t.gripper] = fingers[t.gripper] or xg.gripper.load(t.gripper):fingers()
-      local h = {}
-      for k, v in pairs(gr.hold_features) do h[k] = v end
-      h.score = gr.hold
-      out[#out + 1] = { x = head.features(h, fingers[t.gripper], gr.width_index), y = t.success and 1 or 0,
+      out[#out + 1] = { x = head.grasp_features(gr, fingers[t.gripper]), y = t.success and 1 or 0,
         gripper = t.gripper }
     end
   end

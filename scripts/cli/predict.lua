@@ -100,15 +100,11 @@ local function lift_confidence(grasp)
   -- The chance that MuJoCo lifts and holds it (scripts/lib/hold_head.lua, `xgrasp hold fit`).
   local head = require("hold_head")
   if hold_model == false then
-    local ok, m = pcall(head.load, predictors.model_dir("search", opt.model) .. "/hold.json")
+    local ok, m = pcall(head.for_model, predictors.model_dir("search", opt.model))
     if not ok then cli.fail("predict", tostring(m)) end
-    hold_model = m
+    hold_model = m or nil
   end
-  if not hold_model or not grasp.hold_features then return nil end
-  local h = {}
-  for k, v in pairs(grasp.hold_features) do h[k] = v end
-  h.score = grasp.hold
-  return head.confidence(hold_model, h, gripper:fingers(), grasp.width_index)
+  return head.grasp_confidence(hold_model, grasp, gripper:fingers())
 end
 
 local options_warm = predictors.options(opt, { top_k = 1 })

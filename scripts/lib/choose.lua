@@ -50,8 +50,7 @@ end
 -- The lift-confidence head beside the scene network of opts.model (MODEL/hold.json, `xgrasp hold
 -- fit`), or false when there is none.
 function M.hold_head(opts)
-  local dir = predictors.model_dir("search", (opts or {}).model)
-  return require("hold_head").load(dir .. "/hold.json") or false
+  return require("hold_head").for_model(predictors.model_dir("search", (opts or {}).model))
 end
 
 -- The estimated chance that the grasp lifts the object in MuJoCo: the confidence times the
@@ -60,13 +59,8 @@ end
 -- (calibration.json's physics; a gripper it has not measured gets the fleet's rate). nil with
 -- neither. Second: what it is, in words.
 function M.lift_confidence(confidence, gripper, fit, grasp, fingers, hold)
-  if hold and grasp and grasp.feasible and grasp.hold_features then
-    local h = {}
-    for k, v in pairs(grasp.hold_features) do h[k] = v end
-    h.score = grasp.hold
-    return confidence * require("hold_head").confidence(hold, h, fingers, grasp.width_index),
-      "chance of a physical lift (calibrated, times the grasp's lift confidence)"
-  end
+  local lift = hold and grasp and grasp.feasible and require("hold_head").grasp_confidence(hold, grasp, fingers)
+  if lift then return confidence * lift, "chance of a physical lift (calibrated, times the grasp's lift confidence)" end
   if not (fit and fit.physics) then return nil end
   local g = fit.physics.grippers and fit.physics.grippers[gripper]
   return confidence * (g and g.rate or fit.physics.rate or 1),

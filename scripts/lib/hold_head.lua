@@ -143,10 +143,33 @@ function M.probability(model, x)
   return p
 end
 
--- The lift confidence of a grasp in [0, 1] (nil without a head or hold features).
+-- The lift confidence of an action in [0, 1] (nil without a head or hold features).
 function M.confidence(model, h, fingers, j)
   if not model or not h then return nil end
   return M.probability(model, M.features(h, fingers, j))
+end
+
+-- The feature vector of a search grasp as Predictor:predict returns it (and its candidates, and
+-- eval --table 2's records): hold_features, hold (the hold score) and width_index; nil without
+-- hold features.
+function M.grasp_features(grasp, fingers)
+  if not grasp.hold_features then return nil end
+  local h = {}
+  for k, v in pairs(grasp.hold_features) do h[k] = v end
+  h.score = grasp.hold
+  return M.features(h, fingers, grasp.width_index)
+end
+
+-- The lift confidence of such a grasp (nil without a head or hold features).
+function M.grasp_confidence(model, grasp, fingers)
+  local x = model and M.grasp_features(grasp, fingers)
+  return x and M.probability(model, x) or nil
+end
+
+-- The head beside a model folder (DIR/hold.json), or false when it has none; a bad file is an
+-- error naming it.
+function M.for_model(dir)
+  return M.load(dir .. "/hold.json") or false
 end
 
 return M

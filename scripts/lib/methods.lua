@@ -128,7 +128,7 @@ local registry = {
       if p.feasible and p.candidates and #p.candidates > 1 then
         if ctx.hold_head == nil then
           local dir = require("predictors").model_dir("search", ctx.search_dir)
-          ctx.hold_head = require("hold_head").load(dir .. "/hold.json") or false
+          ctx.hold_head = require("hold_head").for_model(dir)
           ctx.search_calibration = require("calibration").load(dir) or false
         end
         if ctx.hold_head then
@@ -137,14 +137,11 @@ local registry = {
           local fingers = g.fingers or (g.gripper and g.gripper:fingers()) or xg.gripper.load(g.name):fingers()
           local best, best_value = nil, -1
           for _, c in ipairs(p.candidates) do
-            if c.hold_features then
-              local h = {}
-              for k, v in pairs(c.hold_features) do h[k] = v end
-              h.score = c.hold
+            local lift = head.grasp_confidence(ctx.hold_head, c, fingers)
+            if lift then
               local conf = ctx.search_calibration and cal.search_confidence(ctx.search_calibration,
                 { score = c.score, agreement = p.agreement, geometry_fallback = p.geometry_fallback }) or c.score
-              local value = conf * head.confidence(ctx.hold_head, h, fingers, c.width_index)
-              if value > best_value then best, best_value = c, value end
+              if conf * lift > best_value then best, best_value = c, conf * lift end
             end
           end
           if best then

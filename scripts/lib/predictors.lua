@@ -15,7 +15,7 @@ M.default_model = { search = "assets/models/scene", awp = "assets/models/default
 -- The settings of the search predictor (chosen on validation seeds 9000+, docs/search.md).
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
   width_window = 2, point_window = 1, collision_threshold = 0.1, hold_weight = 0,
-  geometry_grow_px = 3, fallback_budget_points = 480, stability_margin_mm = 0, geometry_stability_margin_mm = 0,
+  geometry_grow_px = 3, fallback_budget_points = 480, stability_margin_mm = 0,
   grown_contact = true }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
 M.awp_defaults = { width_margin = 1, pick = "window", angle_window = 1, points = 4, rank = "distance", heat_blur_px = 2 }
@@ -40,7 +40,7 @@ function M.with(options)
     { "min-agreement", arg = "A", help = "search: below this agreement (IoU) of the scene network's objects with the measured heights, search the height segmentation instead (1: always; 0: never)", type = "number", min = 0, max = 1 },
     { "geometry-grow-px", arg = "PX", help = "search, height segmentation: R1 clearance, its objects grown by this (a real camera's object reaches beyond what it measured above the segmentation height)", default = s.geometry_grow_px, type = "integer", min = 0, max = 10 },
     { "stability-margin-mm", arg = "MM", help = "search: R3 with a margin, the contact centre within 6 mm minus MM of the grasp point (part of the clearance)", default = s.stability_margin_mm, type = "number", min = 0, max = 4 },
-    { "geometry-stability-margin-mm", arg = "MM", help = "search, height segmentation: R3's margin there (a segmentation's outline is not the object's, and R3 moves with it)", default = s.geometry_stability_margin_mm, type = "number", min = 0, max = 4 },
+    { "geometry-stability-margin-mm", arg = "MM", help = "search, height segmentation: R3's margin there (a segmentation's outline is not the object's, and R3 moves with it) (default: --stability-margin-mm)", type = "number", min = 0, max = 4 },
     { "no-grown-contact", help = "search: R2/R3 against each target shrunk by --shrink-px only (by default also against it grown by --grow-px, or --geometry-grow-px on the height segmentation: both must hold, so the contact holds whether the object ends inside or beyond the outline)", flag = true },
     { "support-quantile", arg = "Q", help = "search, height segmentation: the segmentation height rises to this quantile of the support's measured heights + 2 mm (0: fixed heights)", type = "number", min = 0, max = 1 },
     { "no-fallback", help = "search: when none of the --max-points has a feasible action with the clearance, say so (by default every other candidate is checked, then the instances without clearance)", flag = true },

@@ -64,6 +64,7 @@ h.score = grasp.hold
 local c = head.confidence(model, h, g:fingers(), grasp.width_index)
 H.expect(c > 0 and c < 1 and math.abs(c - head.predict(model.weights, head.features(h, g:fingers(), grasp.width_index))) < 1e-12,
   "a grasp's lift confidence")
+H.expect(head.grasp_confidence(model, grasp, g:fingers()) == c, "grasp_confidence reads the grasp's own fields")
 
 -- check --trials: the head on the grasps the search picked in an eval --table 2 run.
 H.expect_run(0, "| wsg50 |", "eval", "--table", "2", "--objects", "2", "--simple", "1", "--attempts", "1",
