@@ -69,6 +69,7 @@ struct SceneImpl {
 
 struct PredictorImpl {
   std::shared_ptr<xg::Predictor> predictor;
+  std::shared_ptr<const xg::LiftHead> lift_head;  // search: the model's hold.json, when it has one
 };
 
 // Runs `body`, turning any exception into xgrasp::Error prefixed with the call's name.
@@ -472,6 +473,9 @@ Predictor Predictor::load(const std::string& method, const std::string& model_di
       }
       impl->predictor = method == "search" ? xg::make_search_predictor(xg::SceneNet::load(dir))
                                            : xg::make_awp_predictor(xg::GraspModel::load(dir));
+      const std::string head = dir + "/hold.json";
+      if (method == "search" && std::filesystem::exists(head))
+        impl->lift_head = std::make_shared<const xg::LiftHead>(xg::read_lift_head(head));
     } else {
       throw Error("unknown method '" + method + "' (search, awp or truth)");
     }
@@ -492,11 +496,13 @@ Prediction Predictor::predict(const Scene& scene, const Gripper& gripper,
     if (!impl) throw Error("the Predictor is empty (use Predictor::load)");
     if (options.top_k < 1 || options.top_k > 100)
       throw Error("top_k " + std::to_string(options.top_k) + " is outside [1, 100]");
-    const xg::Predictor& p = *static_cast<const PredictorImpl*>(impl.get())->predictor;
+    const PredictorImpl& pi = *static_cast<const PredictorImpl*>(impl.get());
+    const xg::Predictor& p = *pi.predictor;
     SceneImpl& s = impl_of(scene);
     const xg::Atlas& atlas = atlas_of(impl_of(gripper));
     xg::PredictorOptions o;
     o.top_k = options.top_k;
+    o.search.lift_head = pi.lift_head;
     std::shared_ptr<const xg::SceneAnalysis> analysis = p.analyse(s.scene);
     xg::PredictorResult r = p.predict(s.scene, *analysis, atlas, o);
     // What the search ran on (on a geometry fallback, the height segmentation's instances).
@@ -518,6 +524,7 @@ Prediction Predictor::predict(const Scene& scene, const Gripper& gripper,
       grasp.angle_rad = Gripper::angle_rad(g.angle_index);
       grasp.width_m = atlas.width_m(g.width_index);
       grasp.score = g.score;
+      grasp.lift_confidence = g.lift;
       const xg::GraspPose world = xg::grasp_pose_world(s.scene, g.u, g.v, grasp.angle_rad);
       grasp.pose_table = to_pose(world);
       if (s.scene.camera)

@@ -279,6 +279,7 @@ PYBIND11_MODULE(xgrasp, m) {
       .def_readonly("angle_rad", &xgrasp::Grasp::angle_rad)
       .def_readonly("width_m", &xgrasp::Grasp::width_m)
       .def_readonly("score", &xgrasp::Grasp::score)
+      .def_readonly("lift_confidence", &xgrasp::Grasp::lift_confidence)
       .def_property_readonly("pose_table",
                              [](const xgrasp::Grasp& g) { return pose_to_dict(g.pose_table); })
       .def_property_readonly("pose_camera",

@@ -4,6 +4,7 @@
 // also adds train, train_ranks, meta and write_inference to xg.predictor.
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -12,6 +13,7 @@
 #include "core/infer/scene_net_cv.h"
 #include "core/label/labeler.h"
 #include "core/search/hold.h"
+#include "core/search/lift_head.h"
 #include "core/search/predictor.h"
 #include "scripting/modules.h"
 #include "scripting/runtime.h"
@@ -31,6 +33,8 @@ struct LuaPredictor {
   std::shared_ptr<Predictor> predictor;
   std::string model_dir;  // "" for truth
   std::string runtime;    // search, awp: "torch" or "opencv"; "" for truth
+  // search: the lift confidence of MODEL/hold.json, when the folder has one
+  std::shared_ptr<const LiftHead> lift_head;
 };
 
 LuaPredictor& check_predictor(lua_State* L, int idx) {
@@ -101,6 +105,7 @@ void push_grasp_fields(lua_State* L, const PredictedGrasp& g, const Atlas& atlas
   set_number(L, "width_mm", atlas.width_m(g.width_index) * 1000);
   set_number(L, "score", g.score);
   set_number(L, "robustness", g.robustness);
+  if (g.lift >= 0) set_number(L, "lift_confidence", g.lift);
   if (g.hold >= 0) {
     set_number(L, "hold", g.hold);
     push_hold_features(L, g.hold_features, false);
@@ -135,6 +140,8 @@ PredictorOptions predictor_options(lua_State* L, int idx, const std::string& met
     s.point_window = opt_field_int(L, idx, "point_window", s.point_window);
     s.hold_weight = opt_field_number(L, idx, "hold_weight", s.hold_weight);
     s.hold_candidates = opt_field_int(L, idx, "hold_candidates", s.hold_candidates);
+    s.lift_weight = opt_field_number(L, idx, "lift_weight", s.lift_weight);
+    s.lift_candidates = opt_field_int(L, idx, "lift_candidates", s.lift_candidates);
     s.min_distance_px = opt_field_number(L, idx, "min_distance_px", s.min_distance_px);
     s.min_angle_deg = opt_field_number(L, idx, "min_angle_deg", s.min_angle_deg);
     s.threads = opt_field_int(L, idx, "threads", s.threads);
@@ -185,7 +192,8 @@ int w_Predictor_predict(lua_State* L) {
   std::shared_ptr<Atlas> holder;
   const Atlas& atlas =
       atlas_or_gripper_arg(L, 3, p.predictor->m_per_px(), holder, "Predictor:predict");
-  const PredictorOptions o = predictor_options(L, 4, p.predictor->method());
+  PredictorOptions o = predictor_options(L, 4, p.predictor->method());
+  o.search.lift_head = p.lift_head;
   std::shared_ptr<const SceneAnalysis> given;
   if (lua_istable(L, 4) && lua_getfield(L, 4, "analysis") != LUA_TNIL) {
     given = check_shared<SceneAnalysis>(L, -1, kAnalysisType);
@@ -336,6 +344,12 @@ int w_predictor_load(lua_State* L) {
       p->predictor = torch_predictor(L, method, p->model_dir);
       p->runtime = "torch";
     }
+    const std::string head = p->model_dir + "/hold.json";
+    if (method == "search" && std::filesystem::exists(head))
+      catch_except(L, [&] {
+        p->lift_head = std::make_shared<const LiftHead>(read_lift_head(head));
+        return 0;
+      });
   } else {
     return raise_error(L, "xg.predictor.load: unknown method '%s' (search, awp or truth)",
                        method.c_str());
@@ -367,6 +381,7 @@ const Function predictor_methods[] = {
      "min_agreement = 0.75, geometry_grow_px = 3, geometry_stability_margin_mm = -1, "
      "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
      "geometry_min_pixels = 30, support_quantile = 0.9, hold_weight = 0, hold_candidates = 8, "
+     "lift_weight = 1, lift_candidates = 5, "
      "threads = 0}]) -> "
      "grasp, heatmap, labels\n"
      "The best grasps for the gripper (an Atlas, or a Gripper whose atlas at the predictor's "
@@ -397,13 +412,18 @@ const Function predictor_methods[] = {
      "Each point's hold_candidates best actions are ranked by score x hold^hold_weight (0: score "
      "alone) "
      "(friction cone, force closure, pad length, pressed depth, gravity torque: "
-     "core/search/hold.h). For awp "
+     "core/search/hold.h); with lift_weight > 0 and a model with a lift confidence "
+     "(DIR/hold.json: a logistic head over those features fitted on MuJoCo outcomes, "
+     "core/search/lift_head.h) the lift_candidates best distinct grasps are re-ordered by that "
+     "rank x lift_confidence^lift_weight. For awp "
      "the options are those of "
      "model:predict (points, heat_blur_px, rank, width_margin, pick, angle_window). grasp = "
      "{method, feasible, "
      "gripper, "
      "point_px = {u, v}, angle_index, angle_deg, width_index, width_mm, score, robustness, "
-     "quality, prior, point_feasible, target, hold (search: the hold score, [0, 1]) and "
+     "quality, prior, point_feasible, target, lift_confidence (search with DIR/hold.json: the "
+     "calibrated probability that the grasp lifts and holds, [0, 1]), hold (search: the hold "
+     "score, [0, 1]) and "
      "hold_features = {contacts, nested (fingers in a concave corner), cone (worst tan(angle to "
      "the inward normal) / mu), force_closure, "
      "pad_mm, depth_mm, offset_mm, torque_nm}, pose_world = "
@@ -508,8 +528,9 @@ const Function functions[] = {
      "no model). runtime (search): torch runs the scene network in LibTorch (the fastest per "
      "scene), opencv in OpenCV's DNN module from DIR/inference.bin without loading LibTorch (a "
      "process that predicts once starts in about 0.1 s instead of 0.7 s, and a scene takes about "
-     "twice as long), auto opencv where DIR has those weights, else torch. Error naming the file "
-     "for a bad model folder."},
+     "twice as long), auto opencv where DIR has those weights, else torch. search also reads "
+     "DIR/hold.json, the lift confidence its grasps report (when the folder has one). Error "
+     "naming the file for a bad model folder."},
     {nullptr, nullptr, nullptr}};
 
 }  // namespace

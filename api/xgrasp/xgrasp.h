@@ -187,6 +187,9 @@ struct Grasp {
   double angle_rad = 0;  // in the image, from u towards -v (counter-clockwise as seen)
   double width_m = 0;    // the opening the fingers start from
   double score = 0;      // what the grasps are ranked by
+  // search with a model that has a lift confidence (MODEL/hold.json, the shipped one does): the
+  // calibrated chance that the grasp lifts and holds the object in MuJoCo, [0, 1]; -1: none
+  double lift_confidence = -1;
   Pose pose_table;
   std::optional<Pose> pose_camera;  // when the scene has a camera
 };

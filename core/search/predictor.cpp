@@ -113,6 +113,7 @@ PredictorResult run_search(const std::string& method, const Scene& scene,
     p.prior = g.prior;
     p.point_feasible = g.point_feasible;
     p.hold = g.hold;
+    p.lift = g.lift;
     p.hold_features =
         hold_scene.features(hold_geometry, g.u, g.v, g.target, g.angle_index, g.width_index);
     if (fallback) p.score = float(p.score * agreement);  // the confidence says so

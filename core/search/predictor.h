@@ -104,6 +104,9 @@ struct PredictedGrasp {
   float robustness = 0, quality = 0, prior = 0;
   int point_feasible = 0;
   float hold = -1;  // search: the hold score (core/search/hold.h), [0, 1]; -1: none (awp)
+  // search, with SearchOptions::lift_head: the lift confidence (core/search/lift_head.h), [0, 1];
+  // -1: none
+  float lift = -1;
   HoldFeatures hold_features;  // search: what the hold score is made of (contacts 0: none)
 };
 

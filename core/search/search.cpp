@@ -427,6 +427,9 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
   if (!(o.hold_weight >= 0 && o.hold_weight <= 10))
     fail(fn, ": hold_weight must be in [0, 10], got ", o.hold_weight);
   if (o.hold_candidates < 1) fail(fn, ": hold_candidates must be >= 1, got ", o.hold_candidates);
+  if (!(o.lift_weight >= 0 && o.lift_weight <= 10))
+    fail(fn, ": lift_weight must be in [0, 10], got ", o.lift_weight);
+  if (o.lift_candidates < 1) fail(fn, ": lift_candidates must be >= 1, got ", o.lift_candidates);
   if (!(o.min_distance_px >= 0) || !(o.min_angle_deg >= 0))
     fail(fn, ": min_distance_px and min_angle_deg must be >= 0");
   // action_robustness checks the windows; fail early, before any work.
@@ -597,8 +600,13 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
   std::vector<int> neighbours;
   std::vector<float> score, plain, hold_of;
   std::vector<int> ranked;
-  const bool hold_on = o.hold_weight > 0 && hold.geometry && hold.scene;
-  const int per_point = std::min(o.top_k, 4);
+  const bool have_hold = hold.geometry && hold.scene;
+  const bool hold_on = have_hold && o.hold_weight > 0;
+  const bool lift_on = have_hold && o.lift_head && o.lift_weight > 0;
+  const int fingers = have_hold ? hold.geometry->atlas().finger_count() : 0;
+  // With the lift ranking, the lift_candidates best distinct grasps are gathered first.
+  const int wanted = lift_on ? std::max(o.top_k, o.lift_candidates) : o.top_k;
+  const int per_point = std::min(wanted, 4);
   for (size_t k = 0; k < points.size(); ++k) {
     const ActionSet& f = sets[k];
     if (!f.any()) continue;
@@ -697,15 +705,25 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
     bool ok = true;
     for (const auto& h : result.grasps) ok = ok && distinct(g, h, o);
     if (ok) result.grasps.push_back(g);
-    if (int(result.grasps.size()) >= o.top_k) break;
+    if (int(result.grasps.size()) >= wanted) break;
   }
-  // Report the hold score of what is returned, ranked by it or not.
-  if (hold.geometry && hold.scene)
+  // Report the hold score and the lift confidence of what is returned, ranked by them or not.
+  if (have_hold)
     for (auto& g : result.grasps)
-      if (g.hold < 0)
-        g.hold = float(
-            hold.scene->features(*hold.geometry, g.u, g.v, g.target, g.angle_index, g.width_index)
-                .score);
+      if (g.hold < 0 || (o.lift_head && g.lift < 0)) {
+        const HoldFeatures h =
+            hold.scene->features(*hold.geometry, g.u, g.v, g.target, g.angle_index, g.width_index);
+        g.hold = float(h.score);
+        if (o.lift_head) g.lift = float(lift_confidence(*o.lift_head, h, fingers, g.width_index));
+      }
+  // The lift ranking: those best distinct grasps re-ordered by rank x lift^lift_weight (the first
+  // of equals stays first), then cut to top_k.
+  if (lift_on) {
+    for (auto& g : result.grasps) g.rank *= float(std::pow(std::max(g.lift, 1e-3f), o.lift_weight));
+    std::stable_sort(result.grasps.begin(), result.grasps.end(),
+                     [](const SearchGrasp& a, const SearchGrasp& b) { return a.rank > b.rank; });
+    if (int(result.grasps.size()) > o.top_k) result.grasps.resize(size_t(o.top_k));
+  }
   result.feasible = !result.grasps.empty();
   return result;
 }

@@ -29,10 +29,12 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/label/rule.h"
 #include "core/search/hold.h"
+#include "core/search/lift_head.h"
 
 namespace xg {
 
@@ -202,6 +204,16 @@ struct SearchOptions {
   // ../shared/real the search falls from 42.9 to 23.8 % (docs/results/table2/hold.md).
   double hold_weight = 0;
   int hold_candidates = 8;
+  // The lift confidence (core/search/lift_head.h), when set: every returned grasp reports it, and
+  // with lift_weight > 0 the lift_candidates best distinct grasps (by rank) are re-ordered by
+  // rank x lift^lift_weight before the top_k are returned (needs the HoldInput, as hold_weight
+  // does). Only the best few: ranking every point's actions by it picks grasps the head was not
+  // calibrated on (validation, MuJoCo, Table 2 seeds 14 and 15: 87.7 / 90.9 % against 89.2 /
+  // 90.8 % unranked; re-ordering the 5 best: 89.5 / 92.0 %, and by the rule on validation renders
+  // and the real frames no lower; docs/results/table2/hold.md). 0: the rank alone.
+  std::shared_ptr<const LiftHead> lift_head;
+  double lift_weight = 1;
+  int lift_candidates = 5;
 };
 
 // What the hold score needs (both set, or the score is not computed): the gripper's finger
@@ -221,6 +233,7 @@ struct SearchGrasp {
   int point_feasible = 0;  // feasible actions at the point, with clearance
   float score = 0;         // the robustness score (the window share averaged over the points)
   float hold = -1;         // the action's hold score, [0, 1] (-1: no HoldInput given)
+  float lift = -1;         // its lift confidence, [0, 1] (-1: no lift_head or no HoldInput)
   // What grasps are ranked by (ties as the header says): score, times hold^hold_weight with
   // SearchOptions::hold_weight (score stays the robustness, which the calibration maps).
   float rank = 0;

@@ -95,17 +95,6 @@ local function confidence(grasp)
 end
 
 local gripper, atlas
-local hold_model = false  -- the lift-confidence head beside the scene network (nil: none)
-local function lift_confidence(grasp)
-  -- The chance that MuJoCo lifts and holds it (scripts/lib/hold_head.lua, `xgrasp hold fit`).
-  local head = require("hold_head")
-  if hold_model == false then
-    local ok, m = pcall(head.for_model, predictors.model_dir("search", opt.model))
-    if not ok then cli.fail("predict", tostring(m)) end
-    hold_model = m or nil
-  end
-  return head.grasp_confidence(hold_model, grasp, gripper:fingers())
-end
 
 local options_warm = predictors.options(opt, { top_k = 1 })
 local options = predictors.options(opt, { top_k = opt.top_k })
@@ -135,7 +124,7 @@ local function predict_scene(scene, out, save_scene, warm, views)
   grasp.settings = settings
   if grasp.feasible and method == "search" then
     grasp.confidence = confidence(grasp)
-    grasp.lift_confidence = lift_confidence(grasp)
+    -- grasp.lift_confidence: the search's own, from the model's hold.json (core/search/lift_head.h).
   end
   grasp.mm_per_px = res_mm
   grasp.scene = scene:name()

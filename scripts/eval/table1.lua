@@ -43,6 +43,7 @@ return function(argv)
       { "grippers", arg = "LIST", help = "comma-separated gripper names or paths", default = GRIPPERS },
       { "model", arg = "DIR", help = "model folder", default = models.default },
       { "grconvnet", arg = "DIR", help = "GR-ConvNet folder (grconvnet, grconvnet_awp)", default = methods.grconvnet_default },
+      { "search-model", arg = "DIR", help = "the search's scene network folder (search and the methods built on it; its hold.json, when it has one, ranks by the lift confidence) (default: " .. require("predictors").default_model.search .. ")" },
       { "seed", arg = "S", help = "first scene seed", default = 0, type = "integer", min = 0 },
       { "max-objects", arg = "N", help = "objects per scene at most", default = 3, type = "integer", min = 1, max = 10 },
       { "multi-fraction", arg = "P", help = "share of scenes with more than one object", default = 0.4, type = "number", min = 0, max = 1 },
@@ -66,7 +67,7 @@ return function(argv)
   if #views == 0 then cli.fail(command, "--views: no view given") end
 
   local ctx = methods.context({ methods = list, model = opt.model, grconvnet = opt.grconvnet,
-    width_margin = opt.width_margin, threads = opt.threads })
+    search = opt.search_model, width_margin = opt.width_margin, threads = opt.threads })
   local model_dir, res_mm = ctx.model_dir, ctx.mm_per_px
 
   local grippers = {}

@@ -53,6 +53,7 @@ return function(argv)
         .. " (the search's 5 best grasps re-ranked by confidence x lift confidence)", default = table.concat(registry.names, ",") },
       { "model", arg = "DIR", help = "model folder", default = models.default },
       { "grconvnet", arg = "DIR", help = "GR-ConvNet folder (grconvnet, grconvnet_awp)", default = registry.grconvnet_default },
+      { "search-model", arg = "DIR", help = "the search's scene network folder (search and the methods built on it; its hold.json, when it has one, ranks by the lift confidence) (default: " .. require("predictors").default_model.search .. ")" },
       { "seed", arg = "S", help = "first object seed; poses use seed * 100000 + k", default = 0, type = "integer", min = 0 },
       { "threads", arg = "N", help = "trial threads and the analytic search's rule threads (0 = all cores)", default = 0, type = "integer", min = 0, max = 1024 },
       { "width-margin", arg = "STEPS", help = "awp, centroid_awp, grconvnet_awp: width steps added to the nearest-prototype action (the `predict --method awp` default)", default = require("predictors").awp_defaults.width_margin, type = "integer", min = 0, max = 11 },
@@ -73,11 +74,11 @@ return function(argv)
   local methods = {}
   for k, m in ipairs(chosen) do
     methods[k] = m.name
-    METHODS[m.name] = m  -- methods beyond the listed ones (search_lift) too
+    METHODS[m.name] = m  -- methods beyond the listed ones (search_score) too
   end
 
   local ctx = registry.context({ methods = chosen, model = opt.model, grconvnet = opt.grconvnet,
-    width_margin = opt.width_margin, threads = opt.threads })
+    search = opt.search_model, width_margin = opt.width_margin, threads = opt.threads })
   local model_dir, res_mm = ctx.model_dir, ctx.mm_per_px
 
   -- Objects: the test split in seed order until the quotas are met.
@@ -172,7 +173,7 @@ return function(argv)
   local params = { objects = #objects, simple = n_simple, attempts = opt.attempts, seed = opt.seed,
     force_n = opt.force_n, density_kg_m3 = opt.density, width_margin = opt.width_margin,
     model = model_dir or "", grconvnet = ctx.grconvnet and ctx.grconvnet_dir or "",
-    meshes = table.concat(meshes, ","), units = opt.units or "", clutter = opt.clutter, disturb_mm = opt.disturb_mm }
+    search_model = ctx.search_dir or "", meshes = table.concat(meshes, ","), units = opt.units or "", clutter = opt.clutter, disturb_mm = opt.disturb_mm }
   local function same_params(p)
     if type(p) ~= "table" then return false end
     for k, v in pairs(params) do
@@ -351,7 +352,7 @@ return function(argv)
   local md = table.concat(lines, "\n") .. "\n"
 
   xg.json.write(opt.out .. "/results.json", {
-    format = "xgrasp-eval-table2", model = model_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir, methods = methods, objects = #objects, simple = n_simple,
+    format = "xgrasp-eval-table2", model = model_dir, search_model = ctx.search_dir, grconvnet = ctx.grconvnet and ctx.grconvnet_dir, methods = methods, objects = #objects, simple = n_simple,
     complex = n_complex, meshes = meshes, meshes_dir = opt.meshes, units = opt.units, clutter = opt.clutter,
     disturb_mm = opt.disturb_mm, attempts = opt.attempts, seed = opt.seed, force_n = opt.force_n, density_kg_m3 = opt.density,
     width_margin = opt.width_margin, wall_s = wall, threads = xg.time.threads(), errors = errors,

@@ -118,39 +118,15 @@ local registry = {
     needs_search = true,
     predict = function(ctx, scene, g) return grasp_or_none(scene, search_answer(ctx, scene, g, 1)) end,
   },
-  search_lift = {
-    label = "search_lift (search ranked by lift confidence)",
-    note = "the search's 5 distinct best grasps re-ranked by confidence x lift confidence (the model's "
-      .. "calibration.json and hold.json, `xgrasp hold fit`); the search's own first grasp without a hold head",
+  search_score = {
+    label = "search_score (search ranked by its score alone)",
+    note = "the search without the lift ranking (lift_weight 0): its most robust grasp by the rule, as it ranked "
+      .. "before the lift confidence re-ordered its best five",
     needs_search = true,
     predict = function(ctx, scene, g)
-      local p = search_answer(ctx, scene, g, 5)
-      if p.feasible and p.candidates and #p.candidates > 1 then
-        if ctx.hold_head == nil then
-          local dir = require("predictors").model_dir("search", ctx.search_dir)
-          ctx.hold_head = require("hold_head").for_model(dir)
-          ctx.search_calibration = require("calibration").load(dir) or false
-        end
-        if ctx.hold_head then
-          local head, cal = require("hold_head"), require("calibration")
-          -- Every table's gripper entry has its name; most also its fingers or Gripper.
-          local fingers = g.fingers or (g.gripper and g.gripper:fingers()) or xg.gripper.load(g.name):fingers()
-          local best, best_value = nil, -1
-          for _, c in ipairs(p.candidates) do
-            local lift = head.grasp_confidence(ctx.hold_head, c, fingers)
-            if lift then
-              local conf = ctx.search_calibration and cal.search_confidence(ctx.search_calibration,
-                { score = c.score, agreement = p.agreement, geometry_fallback = p.geometry_fallback }) or c.score
-              if conf * lift > best_value then best, best_value = c, conf * lift end
-            end
-          end
-          if best then
-            p.point_px, p.angle_index, p.width_index, p.score = best.point_px, best.angle_index, best.width_index, best.score
-            p.hold, p.hold_features = best.hold, best.hold_features
-          end
-        end
-      end
-      return grasp_or_none(scene, p)
+      local a = analysis_of(ctx.search, scene)
+      return grasp_or_none(scene, ctx.search:predict(scene, g.atlas, require("predictors").options({ method = "search" },
+        { top_k = 1, analysis = a.analysis, lift_weight = 0 })))
     end,
   },
   awp = {
@@ -267,7 +243,7 @@ local registry = {
 M.names = { "search", "awp", "centroid_awp", "grconvnet", "grconvnet_awp", "analytic_pcl", "truth" }
 
 -- Methods run only when asked for by name (not in the tables' default lists).
-M.extra = { "search_lift" }
+M.extra = { "search_score" }
 
 -- The previous release's names -> this one's (accepted with a warning for one release).
 M.renamed = { xgrasp = "awp", rule = "truth", pcl = "analytic_pcl" }

@@ -14,7 +14,7 @@ M.default_model = { search = "assets/models/scene", awp = "assets/models/default
 
 -- The settings of the search predictor (chosen on validation seeds 9000+, docs/search.md).
 M.search_defaults = { grow_px = 1, shrink_px = 1, stride_px = 2, max_points = 48, angle_window = 2,
-  width_window = 2, point_window = 1, collision_threshold = 0.1, hold_weight = 0,
+  width_window = 2, point_window = 1, collision_threshold = 0.1, hold_weight = 0, lift_weight = 1,
   geometry_grow_px = 3, fallback_budget_points = 480, stability_margin_mm = 0,
   grown_contact = true }
 -- The settings of the paper's predictor (the shipped AWP's pick, docs/model.md).
@@ -36,6 +36,7 @@ function M.with(options)
     { "point-window", arg = "STEPS", help = "search: score averaged over the candidate grid points this many steps around (0: the point alone)", default = s.point_window, type = "integer", min = 0, max = 4 },
     { "collision-threshold", arg = "P", help = "search: R1 also against pixels whose predicted occupancy exceeds P (1: off; the instances are occupancy > 0.5)", default = s.collision_threshold, type = "number", min = 0, max = 1 },
     { "hold-weight", arg = "W", help = "search: rank each point's best actions by score x hold^W, the hold score from the friction cone, force closure, pad contact and the weight's torque (0: the score alone; docs/results/table2/hold.md)", default = s.hold_weight, type = "number", min = 0, max = 4 },
+    { "lift-weight", arg = "W", help = "search: re-order the 5 best distinct grasps by score x lift^W, the lift confidence of the model's hold.json (a head over the hold score's features fitted on MuJoCo outcomes; 0: the score alone; docs/results/table2/hold.md)", default = s.lift_weight, type = "number", min = 0, max = 4 },
     { "holes-are-unseen", help = "search: every pixel without a height measurement is unseen space (an obstacle in every pass, never a target); by default only unmeasured regions that reach the canvas edge are, and smaller holes are kept clear of but may be crossed in the no-clearance fallback", flag = true },
     { "min-agreement", arg = "A", help = "search: below this agreement (IoU) of the scene network's objects with the measured heights, search the height segmentation instead (1: always; 0: never)", type = "number", min = 0, max = 1 },
     { "geometry-grow-px", arg = "PX", help = "search, height segmentation: R1 clearance, its objects grown by this (a real camera's object reaches beyond what it measured above the segmentation height)", default = s.geometry_grow_px, type = "integer", min = 0, max = 10 },
@@ -96,6 +97,7 @@ function M.options(opt, extra)
     o.collision_threshold = opt.collision_threshold or o.collision_threshold
     o.point_window = opt.point_window or o.point_window
     o.hold_weight = opt.hold_weight or o.hold_weight
+    o.lift_weight = opt.lift_weight or o.lift_weight
     o.fallback_all_points = not opt.no_fallback
     o.fallback_no_clearance = not opt.no_fallback
     o.fallback_in_batches = not opt.fallback_at_once

@@ -118,6 +118,11 @@ TEST(Api, DefaultPredictorOnACameraViewAndPictures) {
   EXPECT_EQ(p.method, "search");
   ASSERT_EQ(p.heatmap.rows, scene.rows());
   if (!p.feasible) GTEST_SKIP() << "no feasible grasp on this scene";
+  // The shipped model has a lift confidence: every grasp reports it.
+  for (const xgrasp::Grasp& grasp : p.grasps) {
+    EXPECT_GE(grasp.lift_confidence, 0);
+    EXPECT_LE(grasp.lift_confidence, 1);
+  }
   const xgrasp::Image overlay = xgrasp::draw_grasp(scene, g, p);
   EXPECT_EQ(overlay.channels, 3);
   EXPECT_EQ(overlay.cols, 2 * 2 * scene.cols());  // scene | heatmap, scale 2

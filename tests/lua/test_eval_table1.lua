@@ -3,7 +3,7 @@
 local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 
 H.expect_run(0, "--scenes", "eval", "--table", "1", "--help")
-H.expect_run(2, "--methods: unknown method 'centroid' (available: search, awp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, truth; also search_lift)",
+H.expect_run(2, "--methods: unknown method 'centroid' (available: search, awp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, truth; also search_score)",
   "eval", "--table", "1", "--scenes", "1", "--methods", "awp,centroid", "--out", H.work .. "/x")
 H.expect_run(2, "--scenes", "eval", "--table", "1", "--scenes", "0", "--out", H.work .. "/x")
 

@@ -5,7 +5,7 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 H.expect_run(2, "tables: 1, 2", "eval")
 H.expect_run(0, "usage: xgrasp eval --table N", "eval", "--help")
 H.expect_run(2, "no table '9'", "eval", "--table", "9", "--out", H.work .. "/x")
-H.expect_run(2, "--methods: unknown method 'nope' (available: search, awp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, truth; also search_lift)", "eval",
+H.expect_run(2, "--methods: unknown method 'nope' (available: search, awp, centroid_awp, grconvnet, grconvnet_awp, analytic_pcl, truth; also search_score)", "eval",
   "--table", "2", "--methods", "awp,nope", "--out", H.work .. "/x")
 -- The previous release's names still work, with a warning naming the new one.
 H.expect_run(2, "method 'xgrasp' is now 'awp'", "eval", "--table", "2", "--methods", "xgrasp,nope", "--out", H.work .. "/x")
@@ -144,13 +144,13 @@ for _, t in ipairs(r4.trials) do
 end
 H.expect(clutter_trials == 2, "two clutter trials")
 H.expect(r4.summary.wsg50.truth.clutter_n == 2 and r4.summary.wsg50.truth.simple_n == 1, "clutter counts apart")
--- search_lift (asked for by name): the search's best grasps re-ranked by confidence x lift
--- confidence; it answers like the search and runs in the same trials.
+-- search_score (asked for by name): the search ranked by its score alone (no lift ranking); it
+-- answers like the search and runs in the same trials.
 local out5 = H.work .. "/t2l"
-H.expect_run(0, "search_lift (search ranked by lift confidence) Total", "eval", "--table", "2", "--objects", "2",
-  "--simple", "1", "--attempts", "1", "--clutter", "0", "--grippers", "robotiq_3f", "--methods", "search,search_lift",
+H.expect_run(0, "search_score (search ranked by its score alone) Total", "eval", "--table", "2", "--objects", "2",
+  "--simple", "1", "--attempts", "1", "--clutter", "0", "--grippers", "robotiq_3f", "--methods", "search,search_score",
   "--out", out5)
 local r5 = xg.json.read(out5 .. "/results.json")
 H.expect(#r5.trials == 4, "2 objects x 2 methods")
-for _, t in ipairs(r5.trials) do H.expect(t.error == nil and type(t.success) == "boolean", "search_lift trial") end
+for _, t in ipairs(r5.trials) do H.expect(t.error == nil and type(t.success) == "boolean", "search_score trial") end
 print("test_eval_table2: ok")

@@ -116,4 +116,38 @@ xg.json.write(W .. "/c/physics/" .. victim.name, victim.doc)
 H.expect_run(0, "", "scene", "--synthetic", "--seed", "1", "--out", ("%s/c/scenes/scene-%06d"):format(W, victim.doc.scene))
 H.expect_run(2, victim.name .. "': xg.predictor.hold_features: actions[1]", "hold", "check", "--data", W .. "/c",
   "--model", W .. "/hold.json")
+-- The search computes the same lift confidence in C++ (core/search/lift_head.h) from its model's
+-- hold.json, reports it for every grasp, and with lift_weight ranks by it.
+local search = xg.predictor.load({ method = "search", model = xg.home .. "/assets/models/scene" })
+local shipped = head.load(xg.home .. "/assets/models/scene/hold.json")
+local cam = xg.scene.synthetic({ split = "test", seed = 5, camera = false })
+local sg = search:predict(cam, g, { top_k = 3, lift_weight = 0 })
+H.expect(sg.feasible and type(sg.lift_confidence) == "number", "the search reports lift_confidence")
+for _, c in ipairs(sg.candidates) do
+  local lua_side = head.grasp_confidence(shipped, c, g:fingers())
+  H.expect(math.abs(c.lift_confidence - lua_side) < 1e-6,
+    ("C++ and Lua lift confidence: %s vs %s"):format(tostring(c.lift_confidence), tostring(lua_side)))
+end
+local ranked = search:predict(cam, g, { top_k = 3 })  -- lift_weight 1 by default
+H.expect(ranked.feasible and ranked.lift_confidence >= sg.lift_confidence - 1e-6,
+  ("ranked by it, the first grasp's lift confidence does not fall: %s vs %s"):format(
+    tostring(ranked.lift_confidence), tostring(sg.lift_confidence)))
+ok, err = pcall(search.predict, search, cam, g, { lift_weight = -1 })
+H.expect(not ok and tostring(err):find("lift_weight must be in [0, 10]", 1, true), tostring(err))
+-- A model folder without hold.json: no lift confidence; with a broken one: an error naming it.
+xg.fs.mkdir(W .. "/net")
+for _, name in ipairs({ "model.json", "weights.pt", "inference.bin" }) do
+  local src = assert(io.open(xg.home .. "/assets/models/scene/" .. name, "rb"))
+  local dst = assert(io.open(W .. "/net/" .. name, "wb"))
+  dst:write(src:read("a"))
+  src:close()
+  dst:close()
+end
+local bare = xg.predictor.load({ method = "search", model = W .. "/net" })
+H.expect(bare:predict(cam, g).lift_confidence == nil, "no hold.json, no lift confidence")
+local broken_head = assert(io.open(W .. "/net/hold.json", "w"))
+broken_head:write('{"format": "xgrasp-hold-head", "version": 1, "weights": [1]}')
+broken_head:close()
+ok, err = pcall(xg.predictor.load, { method = "search", model = W .. "/net" })
+H.expect(not ok and tostring(err):find("hold.json': weights must be 12 numbers", 1, true), tostring(err))
 print("test_hold: ok")

@@ -72,6 +72,8 @@ def main():
     search = xgrasp.Predictor.load().predict(scene, g)
     expect(search.method == "search" and search.heatmap.shape == (224, 224), search.method)
     if search.feasible:
+        lift = search.grasps[0].lift_confidence
+        expect(0 <= lift <= 1, "lift_confidence %s" % lift)
         overlay = xgrasp.draw_grasp(scene, g, search)
         expect(overlay.shape[2] == 3 and overlay.shape[1] == 4 * 224, overlay.shape)
         with tempfile.TemporaryDirectory() as d:
