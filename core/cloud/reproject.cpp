@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <set>
 
@@ -139,6 +140,45 @@ cv::Mat labels_from_background(const cv::Mat& depth, const cv::Mat& bgr,
   return clean_and_label(object, o.min_object_px, what);
 }
 
+namespace {
+
+// An 8-bit label image (grey, or colour with one colour per instance; an alpha channel is not
+// read): every value (colour) other than 0 (black) covering at least min_px pixels is an
+// instance, the largest first; the pixels of rarer values (a binary mask's anti-aliased rim) are
+// dropped. Empty when fewer than two values are that common: a binary mask.
+cv::Mat labels_from_values(const cv::Mat& mask, int min_px) {
+  const int channels = std::min(3, mask.channels());
+  const auto key_at = [&](int v, int u) -> uint32_t {
+    const uint8_t* p = mask.ptr<uint8_t>(v) + size_t(u) * size_t(mask.channels());
+    uint32_t k = 0;
+    for (int c = 0; c < channels; ++c) k = (k << 8) | p[c];
+    return k;
+  };
+  std::map<uint32_t, int64_t> count;
+  for (int v = 0; v < mask.rows; ++v)
+    for (int u = 0; u < mask.cols; ++u)
+      if (const uint32_t k = key_at(v, u)) ++count[k];
+  std::vector<std::pair<int64_t, uint32_t>> common;
+  for (const auto& [k, n] : count)
+    if (n >= std::max(1, min_px)) common.push_back({n, k});
+  if (common.size() < 2) return cv::Mat();
+  if (common.size() > 65535) return cv::Mat();  // not labels: a photograph, say
+  // Largest first; equal areas by value.
+  std::stable_sort(common.begin(), common.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::map<uint32_t, uint16_t> label;
+  for (size_t k = 0; k < common.size(); ++k) label[common[k].second] = uint16_t(k + 1);
+  cv::Mat out(mask.size(), CV_16U, cv::Scalar(0));
+  for (int v = 0; v < mask.rows; ++v)
+    for (int u = 0; u < mask.cols; ++u) {
+      const auto it = label.find(key_at(v, u));
+      if (it != label.end()) out.at<uint16_t>(v, u) = it->second;
+    }
+  return out;
+}
+
+}  // namespace
+
 cv::Mat labels_from_mask(const cv::Mat& mask, const FrameLabelOptions& o) {
   const std::string what = "labels_from_mask";
   o.validate(what);
@@ -151,6 +191,10 @@ cv::Mat labels_from_mask(const cv::Mat& mask, const FrameLabelOptions& o) {
       for (int u = 0; u < mask.cols && values.size() < 2; ++u)
         if (mask.at<uint16_t>(v, u)) values.insert(mask.at<uint16_t>(v, u));
     if (values.size() >= 2) return mask.clone();  // a label image: its instances as given
+  }
+  if (mask.depth() == CV_8U) {
+    const cv::Mat ids = labels_from_values(mask, o.min_object_px);
+    if (!ids.empty()) return ids;
   }
   // Object where any channel is non-zero (an alpha channel is not a mask).
   std::vector<cv::Mat> channels;

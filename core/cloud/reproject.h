@@ -43,9 +43,12 @@ cv::Mat labels_from_background(const cv::Mat& depth, const cv::Mat& bgr,
                                const FrameLabelOptions& options = {});
 
 // Labels from a mask image: CV_16U with two or more distinct non-zero values is a label image
-// (kept as it is); otherwise (8-bit grey or colour, or 16-bit with one value) its non-zero pixels
-// are object, specks cleaned, split into instances by 8-connected components. Throws xg::Error
-// for an empty image or one of another depth.
+// (kept as it is); so is an 8-bit grey or colour image with two or more values (colours) other
+// than 0 (black) that each cover at least min_object_px pixels: each such value is an instance,
+// the largest first, and rarer values (an anti-aliased rim) are dropped. Otherwise (a binary
+// mask: one such value) its non-zero pixels are object, specks cleaned, split into instances by
+// 8-connected components. An alpha channel is never read. Throws xg::Error for an empty image or
+// one of another depth.
 cv::Mat labels_from_mask(const cv::Mat& mask, const FrameLabelOptions& options = {});
 
 }  // namespace xg

@@ -115,7 +115,8 @@ return function(argv)
     summary = "Judges the grasp methods on real RGB-D frames. DIR holds one folder per frame: rgb.png\n" ..
       "(optional), depth.png (16-bit x the camera's depth_scale) or depth.tiff (float metres), camera.json\n" ..
       "(intrinsics, depth_scale, world_from_camera when known) and the ground truth, either mask.png\n" ..
-      "(object pixels, instances as connected components, or a 16-bit label image) or\n" ..
+      "(object pixels, instances as connected components, or a label image: 16-bit, or 8-bit grey\n" ..
+      "or colour with one value or colour per object) or\n" ..
       "background.depth.png (+ background.color.png): the empty view, the objects being what is more\n" ..
       "than 2 cm nearer, or differs by more than 0.3 in a colour channel (xg.cloud.frame_labels).\n" ..
       "Each frame is levelled and reprojected into the canonical scene, its ground truth with it\n" ..

@@ -52,6 +52,11 @@ local function write_frame(dir, o)
     H.write(dir .. "/mask.png", bytes.png(o.mask_w or W, o.mask_h or HT, 0, 8, function(u, v)
       return box_at(u, v) and 255 or 0
     end))
+  elseif o.mask == "ids8" then  -- an 8-bit label image: one grey value per box
+    H.write(dir .. "/mask.png", bytes.png(W, HT, 0, 8, function(u, v)
+      local k = box_at(u, v)
+      return k and 40 * k or 0
+    end))
   elseif o.mask == 16 then
     H.write(dir .. "/mask.png", bytes.png(W, HT, 0, 16, function(u, v) return box_at(u, v) or 0 end))
   elseif o.background then
@@ -68,6 +73,7 @@ local root = H.work .. "/frames"
 write_frame(root .. "/boxes-mask", { mask = 8 })
 write_frame(root .. "/boxes-labels", { mask = 16 })
 write_frame(root .. "/boxes-background", { background = true })
+write_frame(H.work .. "/frames-ids8/boxes-ids8", { mask = "ids8" })
 H.write(root .. "/README.md", "frames written by test_eval_real.lua\n")
 
 -- The ground truth of each kind: two instances, largest first, where the boxes are.
@@ -78,8 +84,8 @@ for v = 0, HT - 1 do
     if k then expected_px[k] = expected_px[k] + 1 end
   end
 end
-for _, name in ipairs({ "boxes-mask", "boxes-labels", "boxes-background" }) do
-  local d = root .. "/" .. name
+for _, name in ipairs({ "boxes-mask", "boxes-labels", "boxes-background", "boxes-ids8" }) do
+  local d = (name == "boxes-ids8" and (H.work .. "/frames-ids8") or root) .. "/" .. name
   local bg = name == "boxes-background"
   local labels, info = xg.cloud.frame_labels({ depth = d .. "/depth.png", camera = d .. "/camera.json",
     rgb = d .. "/rgb.png", mask = (not bg) and (d .. "/mask.png") or nil,

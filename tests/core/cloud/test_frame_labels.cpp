@@ -144,6 +144,30 @@ TEST(CloudFrameLabels, FromMasks) {
   cv::Mat colour(60, 80, CV_8UC3, cv::Scalar(0, 0, 0));
   colour(cv::Rect(5, 5, 10, 10)).setTo(cv::Scalar(0, 0, 9));
   EXPECT_EQ(count(labels_from_mask(colour, o), 1), 100);
+  // An 8-bit label image: two touching objects stay apart, each value one instance, the larger
+  // first; a value on fewer than min_object_px pixels (an anti-aliased rim) is dropped.
+  cv::Mat grey_ids(60, 80, CV_8U, cv::Scalar(0));
+  grey_ids(cv::Rect(0, 0, 10, 10)).setTo(1);
+  grey_ids(cv::Rect(10, 0, 20, 10)).setTo(2);
+  grey_ids.at<uint8_t>(30, 30) = 200;
+  const cv::Mat g8 = labels_from_mask(grey_ids, o);
+  EXPECT_EQ(count(g8, 1), 200);
+  EXPECT_EQ(count(g8, 2), 100);
+  EXPECT_EQ(g8.at<uint16_t>(5, 15), 1);
+  EXPECT_EQ(g8.at<uint16_t>(5, 5), 2);
+  EXPECT_EQ(g8.at<uint16_t>(30, 30), 0);
+  // A colour label image: one colour per instance.
+  cv::Mat colour_ids(60, 80, CV_8UC3, cv::Scalar(0, 0, 0));
+  colour_ids(cv::Rect(0, 0, 10, 10)).setTo(cv::Scalar(255, 0, 0));
+  colour_ids(cv::Rect(10, 0, 10, 10)).setTo(cv::Scalar(0, 255, 0));
+  const cv::Mat c8 = labels_from_mask(colour_ids, o);
+  EXPECT_EQ(count(c8, 1) + count(c8, 2), 200);
+  EXPECT_NE(c8.at<uint16_t>(5, 5), c8.at<uint16_t>(5, 15));
+  // A binary mask with an anti-aliased rim: one common value, so connected components as before.
+  cv::Mat rim = mask.clone();
+  rim.at<uint8_t>(4, 5) = 128;
+  rim.at<uint8_t>(4, 6) = 64;
+  EXPECT_EQ(count(labels_from_mask(rim, o), 1), 300);
   // A 16-bit label image stays as it is; a 16-bit image with one value is a binary mask.
   cv::Mat ids(60, 80, CV_16U, cv::Scalar(0));
   ids(cv::Rect(0, 0, 10, 10)).setTo(7);
