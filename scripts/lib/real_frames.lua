@@ -55,6 +55,26 @@ function M.files(dir, command)
     cli.fail(command, ("frame '%s': no ground truth: '%s' or '%s' is needed"):format(f.name, at("mask.png"),
       at("background.depth.png")))
   end
+  -- Colour is optional: a colour image of another size than its depth image is not registered to
+  -- it, so the frame is used without that colour (a warning names both files) rather than not at
+  -- all. An unreadable image is left to the loaders, whose errors name it.
+  local function size_of(path)
+    local ok, img = pcall(xg.image.load, path)
+    if ok then return img:width(), img:height() end
+  end
+  local function check_colour(colour_key, depth_path, what)
+    local colour = f[colour_key]
+    if not colour then return end
+    local cw, ch = size_of(colour)
+    local dw, dh = size_of(depth_path)
+    if cw and dw and (cw ~= dw or ch ~= dh) then
+      io.stderr:write(("xgrasp %s: frame '%s': '%s' is %d x %d but '%s' is %d x %d: %s is not used\n"):format(
+        command, f.name, colour, cw, ch, depth_path, dw, dh, what))
+      f[colour_key] = nil
+    end
+  end
+  check_colour("rgb", f.depth, "its colour")
+  if f.background_depth then check_colour("background_rgb", f.background_depth, "the background's colour") end
   return f
 end
 

@@ -233,6 +233,15 @@ H.expect_run(2, "--min-passes: 'truth=2'", "eval", "--real", root, "--methods", 
   "--out", H.work .. "/x")
 H.expect_run(2, "does not exist", "eval", "--real", H.work .. "/nowhere", "--out", H.work .. "/x")
 
+-- A colour image of another size than the depth is not registered to it: the frame is judged
+-- without its colour, with a warning naming both files, not refused.
+local odd = H.work .. "/odd-rgb"
+write_frame(odd .. "/frame", { mask = 8 })
+H.write(odd .. "/frame/rgb.png", bytes.png(80, 60, 2, 8, function() return { 120, 120, 110 } end))
+H.expect_run(0, "frame/rgb.png' is 80 x 60 but '" .. odd .. "/frame/depth.png' is", "eval", "--real", odd,
+  "--methods", "search,truth", "--grippers", "wsg50", "--no-overlays", "--out", H.work .. "/odd-out")
+H.expect(xg.json.read(H.work .. "/odd-out/report.json").results.truth.overall.passes == 1, "judged without colour")
+
 -- Bad folders: each error names the file.
 local function bad(name, setup, needle)
   local dir = H.work .. "/bad-" .. name
