@@ -486,6 +486,15 @@ std::string build_mjcf(const TrialPlan& p, const Gripper& gripper, const SimOpti
   }
   bodies << "    </body>\n";
 
+  // MuJoCo's buffers sized by the scene: a fixed contact buffer overflows on a crowded table (a
+  // ring is 16 convex parts, each with up to 4 table contacts) and MuJoCo then drops contacts,
+  // the fingers' among them, so a grasp would read as "not touched". Per object part room for 8
+  // contacts, 6 constraint rows a contact (elliptic cones), and a stack for the dense matrices.
+  size_t parts = 0;
+  for (const auto& b : p.world->bodies) parts += b.object.parts.size();
+  const size_t ncon = 150 + 8 * parts, nj = 6 * ncon;
+  const size_t nv = 6 * p.world->bodies.size() + 3 + p.fingers.size();
+  const size_t nstack = std::max<size_t>(100000, 4 * nj * nv + 10 * nv * nv);
   std::ostringstream x;
   x << "<mujoco model=\"xgrasp-trial\">\n"
     << "  <compiler angle=\"radian\"/>\n"
@@ -493,7 +502,7 @@ std::string build_mjcf(const TrialPlan& p, const Gripper& gripper, const SimOpti
     << "\" integrator=\"implicit\" cone=\"" << (o.elliptic_cones ? "elliptic" : "pyramidal")
     << "\" iterations=\"" << o.solver_iterations << "\" tolerance=\"1e-8\">\n"
     << "    <flag multiccd=\"" << (o.multi_ccd ? "enable" : "disable") << "\"/>\n  </option>\n"
-    << "  <size njmax=\"600\" nconmax=\"150\" nstack=\"100000\"/>\n"
+    << "  <size njmax=\"" << nj << "\" nconmax=\"" << ncon << "\" nstack=\"" << nstack << "\"/>\n"
     << "  <asset>\n"
     << assets.str() << "  </asset>\n"
     << "  <worldbody>\n"
@@ -767,6 +776,12 @@ SimResult run_trial(const SimWorld& world, const Gripper& gripper, const SimGras
                            0.1;
   const int max_steps = int(2 * planned_s / o.timestep_s) + 1000;
   auto check_stable = [&] {
+    // A full buffer drops contacts or constraints: the outcome would be made up.
+    for (int w : {mjWARN_CONTACTFULL, mjWARN_CNSTRFULL})
+      if (d->warning[w].number > 0)
+        fail(fn, ": MuJoCo's ", w == mjWARN_CONTACTFULL ? "contact" : "constraint",
+             " buffer overflowed at step ", r.steps, " (gripper '", gripper.name(), "', object '",
+             world.bodies[size_t(p.target)].object.name, "', ", world.bodies.size(), " objects)");
     for (int w : {mjWARN_BADQACC, mjWARN_BADQVEL, mjWARN_BADQPOS})
       if (d->warning[w].number > 0)
         fail(fn, ": the simulation became unstable at step ", r.steps, " (gripper '",
@@ -784,7 +799,8 @@ SimResult run_trial(const SimWorld& world, const Gripper& gripper, const SimGras
       mj_step(m, d);
       // MuJoCo resets the data (time back to 0) when it meets a bad number: stop at once.
       if (++r.steps > max_steps || d->warning[mjWARN_BADQACC].number > 0 ||
-          d->warning[mjWARN_BADQVEL].number > 0 || d->warning[mjWARN_BADQPOS].number > 0)
+          d->warning[mjWARN_BADQVEL].number > 0 || d->warning[mjWARN_BADQPOS].number > 0 ||
+          d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0)
         check_stable();
       if (frames && d->time >= next_frame) {
         capture("t=" + num(std::round(d->time * 1000) / 1000));

@@ -185,6 +185,25 @@ TEST(Sim, TheOtherObjectsDisplacementIsMeasured) {
   EXPECT_GT(pushed.others_moved_m, 0.02) << pushed.outcome;  // squeezed in and lifted with it
 }
 
+TEST(Sim, ACrowdedTableKeepsEveryContact) {
+  // 48 small cubes around the target, each resting on the table with four contacts: more contacts
+  // than a fixed buffer of 150 holds. The fingers' contacts must still count, and the grasp
+  // lifts the box as it does alone.
+  std::vector<std::pair<Object, Eigen::Vector2d>> crowd = {
+      {box_object({0.02, 0.015, 0.015}), {0, 0}}};
+  for (int k = 0; k < 48; ++k)
+    crowd.push_back(
+        {box_object({0.004, 0.004, 0.004}),
+         {-0.14 + 0.04 * (k % 8), k < 24 ? -0.12 + 0.02 * (k / 8) : 0.08 + 0.02 * ((k - 24) / 8)}});
+  const SimWorld w = world_of_many(crowd);
+  const GripperPtr g = parallel_gripper();
+  const SimResult r = run_trial(w, *g, grasp_at(w, 0, 0, 0, 0.07));
+  EXPECT_TRUE(r.success) << r.outcome;
+  EXPECT_GT(r.fingers_touching, 0);
+  EXPECT_EQ(r.others, 48);
+  EXPECT_LT(r.others_moved_m, 0.002);
+}
+
 TEST(Sim, TurnedBoxIsGraspedAcrossItsNarrowSide) {
   // The box's long side along world y; a grasp at 90 degrees closes along y (its long side,
   // 80 mm: fits in 100 mm), at 0 degrees across its 30 mm: both lift it.
