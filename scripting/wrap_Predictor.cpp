@@ -378,7 +378,7 @@ const Function predictor_methods[] = {
      "true, fallback_in_batches = true, "
      "fallback_no_clearance = true, fallback_budget_points = 480, holes_are_unseen = false, "
      "geometry_check = true, "
-     "min_agreement = 0.75, geometry_grow_px = 3, geometry_stability_margin_mm = -1, "
+     "min_agreement = 0.97, geometry_grow_px = 3, geometry_stability_margin_mm = -1, "
      "object_height_mm = 10, flat_height_mm = 3, segment_height_mm = 5, step_mm = 20, "
      "geometry_min_pixels = 30, support_quantile = 0.9, hold_weight = 0, hold_candidates = 8, "
      "lift_weight = 1, lift_candidates = 5, "

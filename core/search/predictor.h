@@ -63,9 +63,11 @@ struct SceneAnalysis {
 
 // The agreement below which "search" falls back to the geometric segmentation. The shipped scene
 // network reaches at least 0.988 on every one of 400 validation renders (seeds 9000-9199, both
-// views) and at most 0.29 on the real frames of ../shared/real/ (0.46-0.73 without their
-// colour), docs/search.md: well below what it reaches at home is a disagreement.
-inline constexpr double kMinGeometryAgreement = 0.75;
+// views), and each of the three training seeds at least 0.993 on 200 of them (seeds 9000-9099);
+// on the real frames of ../shared/real/ the shipped one reaches at most 0.29, but training seeds
+// 2 and 3 reach 0.83-0.96 there, and trusted, their grasps fail (docs/results/real/): anything
+// below what a network reaches at home is a disagreement.
+inline constexpr double kMinGeometryAgreement = 0.97;
 
 struct PredictorOptions {
   int top_k = 5;         // grasps returned, best first, distinct

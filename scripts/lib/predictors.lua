@@ -103,7 +103,7 @@ function M.options(opt, extra)
     o.fallback_in_batches = not opt.fallback_at_once
     o.fallback_budget_points = opt.fallback_budget
     o.holes_are_unseen = opt.holes_are_unseen or nil
-    o.min_agreement = opt.min_agreement
+    o.min_agreement = opt.min_agreement or o.min_agreement
     o.geometry_grow_px = opt.geometry_grow_px
     o.stability_margin_mm = opt.stability_margin_mm or o.stability_margin_mm
     if opt.no_grown_contact then o.grown_contact = false end
