@@ -454,6 +454,35 @@ const Function analysis_methods[] = {
      "a:ms() -> total_ms, network_ms\nWhat the analysis took, and its network pass."},
     {nullptr, nullptr, nullptr}};
 
+// xg.predictor.lift_features(hold_features, fingers, width_index) -> {x1, ..., x12}
+int w_predictor_lift_features(lua_State* L) {
+  const char* who = "xg.predictor.lift_features";
+  check_table_arg(L, 1);
+  const int fingers = int(luaL_checkinteger(L, 2));
+  const int j = int(luaL_checkinteger(L, 3));
+  if (fingers < 2 || fingers > 4)
+    return raise_error(L, "%s: fingers must be 2, 3 or 4, got %d", who, fingers);
+  if (j < 0 || j >= kNumWidths)
+    return raise_error(L, "%s: width index %d is outside 0..%d", who, j, kNumWidths - 1);
+  HoldFeatures h;
+  h.contacts = opt_field_int(L, 1, "contacts", 0);
+  h.nested = opt_field_int(L, 1, "nested", 0);
+  h.cone = opt_field_number(L, 1, "cone", 0);
+  h.force_closure = opt_field_bool(L, 1, "force_closure", false);
+  h.pad_m = opt_field_number(L, 1, "pad_mm", 0) / 1000;
+  h.depth_m = opt_field_number(L, 1, "depth_mm", 0) / 1000;
+  h.offset_m = opt_field_number(L, 1, "offset_mm", 0) / 1000;
+  h.torque_nm = opt_field_number(L, 1, "torque_nm", 0);
+  h.score = opt_field_number(L, 1, "score", 0);
+  const auto x = lift_features(h, fingers, j);
+  lua_createtable(L, kLiftFeatures, 0);
+  for (int k = 0; k < kLiftFeatures; ++k) {
+    lua_pushnumber(L, x[size_t(k)]);
+    lua_rawseti(L, -2, k + 1);
+  }
+  return 1;
+}
+
 // xg.predictor.hold_features(scene, atlas_or_gripper, {{u, v, i, j}, ...}) -> {{...}, ...}
 int w_predictor_hold_features(lua_State* L) {
   const char* who = "xg.predictor.hold_features";
@@ -512,6 +541,13 @@ int w_predictor_hold_features(lua_State* L) {
 }
 
 const Function functions[] = {
+    {"lift_features", w_predictor_lift_features,
+     "xg.predictor.lift_features(hold_features, fingers, width_index) -> {x1, ..., x12}\n"
+     "The lift confidence's feature vector of one action (core/search/lift_head.h), as the search "
+     "computes it: from a hold_features table (contacts, nested, cone, force_closure, pad_mm, "
+     "depth_mm, offset_mm, torque_nm, score; missing fields read 0), the gripper's finger count "
+     "and the width index. What `xgrasp hold fit` fits the head on. Error for a finger count "
+     "other than 2-4 or a width index outside 0-11."},
     {"hold_features", w_predictor_hold_features,
      "xg.predictor.hold_features(scene, atlas_or_gripper, {{u, v, i, j}, ...}) -> {{contacts, "
      "nested, cone, force_closure, pad_mm, depth_mm, offset_mm, torque_nm, score}, ...}\n"

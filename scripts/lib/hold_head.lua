@@ -17,16 +17,11 @@ M.VERSION = 1
 M.FEATURES = { "bias", "cone", "force_closure", "pad", "depth", "log_torque", "offset", "reach",
   "nested", "score", "width", "two_fingers" }
 
-local function clamp(x, lo, hi) return math.max(lo, math.min(hi, x)) end
-
 -- The feature vector of one action (h: hold_features as xg.predictor.hold_features or a grasp's
--- hold_features give them; fingers: the gripper's finger count; j: the width index).
+-- hold_features give them; fingers: the gripper's finger count; j: the width index), computed by
+-- the search's own code (core/search/lift_head.h), so the head is fitted on what it is applied to.
 function M.features(h, fingers, j)
-  local f = math.max(1, fingers)
-  local cone = (h.contacts or 0) > (h.nested or 0) and math.max(0, 1 - h.cone) or 1
-  return { 1, cone, h.force_closure and 1 or 0, clamp(h.pad_mm / 6, 0, 1), clamp((h.depth_mm - 2) / 8, 0, 1),
-    math.log(1 + math.max(0, h.torque_nm) / 0.05), clamp(h.offset_mm / 20, 0, 3), (h.contacts or 0) / f,
-    (h.nested or 0) / f, h.score or 0, j / 11, fingers == 2 and 1 or 0 }
+  return xg.predictor.lift_features(h, fingers, j)
 end
 
 local function sigmoid(z)

@@ -134,6 +134,15 @@ H.expect(ranked.feasible and ranked.lift_confidence >= sg.lift_confidence - 1e-6
     tostring(ranked.lift_confidence), tostring(sg.lift_confidence)))
 ok, err = pcall(search.predict, search, cam, g, { lift_weight = -1 })
 H.expect(not ok and tostring(err):find("lift_weight must be in [0, 10]", 1, true), tostring(err))
+-- The feature vector the head is fitted on is the search's own (core/search/lift_head.h).
+local x = xg.predictor.lift_features({ contacts = 2, cone = 0.25, force_closure = true, pad_mm = 3, depth_mm = 20,
+  offset_mm = 10, torque_nm = 0.05, score = 0.4 }, 2, 11)
+local want = { 1, 0.75, 1, 0.5, 1, math.log(2), 0.5, 1, 0, 0.4, 1, 1 }
+for k = 1, #want do H.expect(math.abs(x[k] - want[k]) < 1e-12, ("lift feature %d: %s vs %s"):format(k, x[k], want[k])) end
+ok, err = pcall(xg.predictor.lift_features, {}, 5, 0)
+H.expect(not ok and tostring(err):find("fingers must be 2, 3 or 4, got 5", 1, true), tostring(err))
+ok, err = pcall(xg.predictor.lift_features, {}, 2, 12)
+H.expect(not ok and tostring(err):find("width index 12 is outside 0..11", 1, true), tostring(err))
 -- A model folder without hold.json: no lift confidence; with a broken one: an error naming it.
 xg.fs.mkdir(W .. "/net")
 for _, name in ipairs({ "model.json", "weights.pt", "inference.bin" }) do
