@@ -19,7 +19,8 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 -- and later still, with the height segmentation's clearance (PredictorOptions::geometry_grow_px
 -- 3): search 52.4 % (11 of 21), its ECE 0.29 through the geometry calibration;
 -- and on 2026-12-25, with R3 held on each target grown as well as shrunk (SearchOptions::
--- grown_contact): search 57.1 % (12 of 21), ECE 0.26.
+-- grown_contact): search 57.1 % (12 of 21), ECE 0.26; the same with the lift ranking and the
+-- fallback threshold at 0.97, and then for all three training seeds of the scene network.
 -- Each floor is the measured rate less a margin of 3 trials (14 points), at least 0. Raise them
 -- as the work on real frames lands (the goal: search >= 90 %, within 5 points of truth).
 local FLOORS = {
