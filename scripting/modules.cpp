@@ -338,6 +338,26 @@ void add_lazy_stubs(lua_State* L) {
 
 }  // namespace
 
+void resolve_lazy_stub(lua_State* L, int idx) {
+  idx = lua_absindex(L, idx);
+  if (!lua_iscfunction(L, idx) || lua_tocfunction(L, idx) != lazy_call) return;
+  lua_getupvalue(L, idx, 1);
+  const size_t k = size_t(lua_tointeger(L, -1));
+  lua_pop(L, 1);
+  char why[1024];
+  if (!load_lazy_plugin(L, k, why, sizeof why)) return;  // the stub stays, undocumented
+  lua_getglobal(L, "xg");
+  lua_getupvalue(L, idx, 2);
+  lua_gettable(L, -2);  // xg, module
+  lua_getupvalue(L, idx, 3);
+  lua_gettable(L, -2);  // xg, module, fn
+  if (lua_isfunction(L, -1) && lua_tocfunction(L, -1) != lazy_call)
+    lua_replace(L, idx);
+  else
+    lua_pop(L, 1);
+  lua_pop(L, 2);
+}
+
 void load_all_plugins(lua_State* L) {
   char why[1024];
   for (size_t k = 0; k < lazy_plugins().size(); ++k)

@@ -38,6 +38,10 @@ void open_sim(lua_State* L);              // xg.sim, type SimWorld (physics tria
 // Loads every plugin module (xg.model, xg.sim, xg.cloud, ...) now rather than on first use: for
 // the binding docs, which list them all. Throws xg::Error naming a plugin that cannot be loaded.
 void load_all_plugins(lua_State* L);
+// A stub at `idx` standing for a plugin's function in a module of the base (xg.predictor.meta
+// before the model plugin loads) is replaced there by the real function, its plugin loaded: so
+// the docs and help() of a function taken before the load find it. Other values stay.
+void resolve_lazy_stub(lua_State* L, int idx);
 
 // The flags given before the command (--sandbox, --out, --timeout, ...): a command that starts
 // copies of itself (`xgrasp train --ranks N`) starts them with the same restrictions. Set by main.

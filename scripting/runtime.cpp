@@ -385,6 +385,7 @@ void push_doc_entry(lua_State* L, int idx) {
   idx = lua_absindex(L, idx);
   switch (lua_type(L, idx)) {
     case LUA_TFUNCTION:
+      resolve_lazy_stub(L, idx);  // a plugin's function taken before its plugin loaded
       push_docs_field(L, "funcs");
       break;
     case LUA_TTABLE:

@@ -4,6 +4,14 @@ local H = dofile(xg.home .. "/tests/lua/helpers.lua")
 
 local problems = {}
 
+-- 0. A plugin's function taken before its plugin loads (a stub that loads it on first call) is
+-- documented as the real one: here xg.predictor.meta, which the model plugin defines. (Whether
+-- the walk below met such a stub first depended on the table's hash order.)
+local stub = xg.predictor.meta
+local entry = xg.docs(stub)
+H.expect(entry and entry.documented and entry.signature:find("xg.predictor.meta(dir)", 1, true),
+  "a stub taken before its plugin loaded has the real function's documentation")
+
 -- 1. Every bound function is documented: walk the live xg table and every registered type.
 local missing, seen = {}, {}
 local function check(name, fn)
