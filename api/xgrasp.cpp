@@ -473,9 +473,7 @@ Predictor Predictor::load(const std::string& method, const std::string& model_di
       }
       impl->predictor = method == "search" ? xg::make_search_predictor(xg::SceneNet::load(dir))
                                            : xg::make_awp_predictor(xg::GraspModel::load(dir));
-      const std::string head = dir + "/hold.json";
-      if (method == "search" && std::filesystem::exists(head))
-        impl->lift_head = std::make_shared<const xg::LiftHead>(xg::read_lift_head(head));
+      if (method == "search") impl->lift_head = xg::lift_head_of_model(dir);
     } else {
       throw Error("unknown method '" + method + "' (search, awp or truth)");
     }

@@ -4,7 +4,6 @@
 // also adds train, train_ranks, meta and write_inference to xg.predictor.
 #include <array>
 #include <cmath>
-#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -344,10 +343,9 @@ int w_predictor_load(lua_State* L) {
       p->predictor = torch_predictor(L, method, p->model_dir);
       p->runtime = "torch";
     }
-    const std::string head = p->model_dir + "/hold.json";
-    if (method == "search" && std::filesystem::exists(head))
+    if (method == "search")
       catch_except(L, [&] {
-        p->lift_head = std::make_shared<const LiftHead>(read_lift_head(head));
+        p->lift_head = lift_head_of_model(p->model_dir);
         return 0;
       });
   } else {

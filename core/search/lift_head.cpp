@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "core/common/error.h"
 #include "core/io/atomic_file.h"
@@ -90,6 +91,12 @@ LiftHead read_lift_head(const std::string& path) {
     }
   }
   return head;
+}
+
+std::shared_ptr<const LiftHead> lift_head_of_model(const std::string& dir) {
+  const std::string path = dir + "/hold.json";
+  if (!std::filesystem::exists(path)) return nullptr;
+  return std::make_shared<const LiftHead>(read_lift_head(path));
 }
 
 }  // namespace xg

@@ -11,6 +11,7 @@
 // y[k] for the first x[k] >= p, and to the last y beyond. scripts/lib/hold_head.lua reads and
 // writes the same file and computes the same features.
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,5 +41,9 @@ double lift_confidence(const LiftHead& head, const HoldFeatures& h, int fingers,
 // format or version, weights not kLiftFeatures finite numbers, a calibration that is not a
 // monotone map into [0, 1]).
 LiftHead read_lift_head(const std::string& path);
+
+// The head of a model folder (DIR/hold.json), or null when the folder has none; a bad file
+// throws as read_lift_head does.
+std::shared_ptr<const LiftHead> lift_head_of_model(const std::string& dir);
 
 }  // namespace xg

@@ -710,7 +710,7 @@ SearchResult search_once(const RuleAtlas& rule, const HoldInput& hold, const cv:
   // Report the hold score and the lift confidence of what is returned, ranked by them or not.
   if (have_hold)
     for (auto& g : result.grasps)
-      if (g.hold < 0 || (o.lift_head && g.lift < 0)) {
+      if (g.hold < 0 || o.lift_head) {
         const HoldFeatures h =
             hold.scene->features(*hold.geometry, g.u, g.v, g.target, g.angle_index, g.width_index);
         g.hold = float(h.score);

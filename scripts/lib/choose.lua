@@ -47,19 +47,14 @@ function M.confidence(grasp, fit)
   return fit and cal.search_confidence(fit, grasp) or grasp.score
 end
 
--- The lift-confidence head beside the scene network of opts.model (MODEL/hold.json, `xgrasp hold
--- fit`), or false when there is none.
-function M.hold_head(opts)
-  return require("hold_head").for_model(predictors.model_dir("search", (opts or {}).model))
-end
-
 -- The estimated chance that the grasp lifts the object in MuJoCo: the confidence times the
--- grasp's own lift confidence where the model has a hold head (`hold`, its features: friction
--- cone, closure, pads, torque), else times the gripper's lift rate measured on validation scenes
--- (calibration.json's physics; a gripper it has not measured gets the fleet's rate). nil with
--- neither. Second: what it is, in words.
-function M.lift_confidence(confidence, gripper, fit, grasp, fingers, hold)
-  local lift = hold and grasp and grasp.feasible and require("hold_head").grasp_confidence(hold, grasp, fingers)
+-- grasp's own lift confidence where the search reports one (its model has a hold head, `xgrasp
+-- hold fit`: friction cone, closure, pads, torque), else times the gripper's lift rate measured on
+-- validation scenes (calibration.json's physics; a gripper it has not measured gets the fleet's
+-- rate). use_lift = false leaves the grasp's own out. nil with neither. Second: what it is, in
+-- words.
+function M.lift_confidence(confidence, gripper, fit, grasp, use_lift)
+  local lift = use_lift ~= false and grasp and grasp.feasible and grasp.lift_confidence
   if lift then return confidence * lift, "chance of a physical lift (calibrated, times the grasp's lift confidence)" end
   if not (fit and fit.physics) then return nil end
   local g = fit.physics.grippers and fit.physics.grippers[gripper]
@@ -70,7 +65,7 @@ end
 -- Every gripper's grasp on `scene`, ranked by the lift confidence when the model has a hold head
 -- or the calibration a physics part, else by the confidence (then score, the share of candidate points with a
 -- feasible action, and fleet order).
--- opts: predictor, calibration (or model), hold (a hold head, false: none; default the model's),
+-- opts: predictor, calibration (or model), hold (false: leave the grasps' lift confidence out),
 -- search = predictors option overrides, analysis.
 function M.choose(scene, fleet, opts)
   opts = opts or {}
@@ -78,8 +73,6 @@ function M.choose(scene, fleet, opts)
   if fleet[1].atlas == nil then fleet = M.fleet(fleet, scene:mm_per_px()) end
   local predictor, fit = opts.predictor, opts.calibration
   if not predictor then predictor, fit = M.predictor(opts) end
-  local hold = opts.hold
-  if hold == nil then hold = M.hold_head(opts) end
   local t0 = xg.time.now()
   local analysis = opts.analysis or predictor:analyse(scene)
   local scene_ms = 1000 * (xg.time.now() - t0)
@@ -91,7 +84,7 @@ function M.choose(scene, fleet, opts)
     -- gripper that can take the object almost anywhere forgives a misplaced mask).
     local share = (grasp.feasible and (grasp.points_checked or 0) > 0) and (grasp.feasible_points or 0) / grasp.points_checked or 0
     local confidence = M.confidence(grasp, fit)
-    local lift, lift_what = M.lift_confidence(confidence, g.name, fit, grasp, g.gripper:fingers(), hold)
+    local lift, lift_what = M.lift_confidence(confidence, g.name, fit, grasp, opts.hold)
     ranking[#ranking + 1] = { order = k, gripper = g.name, fingers = g.gripper:fingers(), grasp = grasp,
       confidence = confidence, lift_confidence = lift, lift_what = lift_what, rank_by = lift or confidence,
       score = grasp.feasible and grasp.score or 0, feasible_share = share, entry = g }

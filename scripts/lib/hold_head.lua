@@ -161,10 +161,4 @@ function M.grasp_confidence(model, grasp, fingers)
   return x and M.probability(model, x) or nil
 end
 
--- The head beside a model folder (DIR/hold.json), or false when it has none; a bad file is an
--- error naming it.
-function M.for_model(dir)
-  return M.load(dir .. "/hold.json") or false
-end
-
 return M
